@@ -1,0 +1,34 @@
+"""Hydraulic actuator layer: servo valve, chambers and internal leakage (eqs. 5-9)."""
+
+from hydftc.actuators.force_dynamics import (
+    leakage_regressor,
+    motion_and_leakage_rate,
+    stiffness,
+    valve_authority,
+)
+from hydftc.actuators.hydraulics import (
+    chamber_volumes,
+    leakage_flow,
+    pressure_rates,
+    signed_root,
+    smooth_friction,
+    valve_flows,
+)
+from hydftc.actuators.parameters import KIND_CYLINDER, KIND_ROTARY, ActuatorArrays, actuator_arrays
+
+__all__ = [
+    "KIND_CYLINDER",
+    "KIND_ROTARY",
+    "ActuatorArrays",
+    "actuator_arrays",
+    "chamber_volumes",
+    "leakage_flow",
+    "leakage_regressor",
+    "motion_and_leakage_rate",
+    "pressure_rates",
+    "signed_root",
+    "smooth_friction",
+    "stiffness",
+    "valve_authority",
+    "valve_flows",
+]

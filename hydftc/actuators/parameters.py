@@ -1,0 +1,90 @@
+"""Actuator parameters packed as arrays for the compiled hot path."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import NamedTuple
+
+import numpy as np
+
+from hydftc.model.annotations import ActuatorSpec
+
+KIND_CYLINDER = 0
+KIND_ROTARY = 1
+
+
+class ActuatorArrays(NamedTuple):
+    """Per-actuator hydraulic parameters, one entry per actuator (shape (n,) each).
+
+    Attributes:
+        kind: 0 cylinder (c = pin-to-pin length), 1 rotary (c = joint coordinate).
+        area_cap: Cap-side piston area A1 [m^2] (rotary: displacement [m^3/rad]).
+        area_rod: Rod-side annulus area A2 [m^2] (rotary: displacement [m^3/rad]).
+        mid_length: Actuator coordinate at mid-stroke [m] (rotary [rad]).
+        volume_cap: Chamber-1 volume V01 at mid-stroke [m^3].
+        volume_rod: Chamber-2 volume V02 at mid-stroke [m^3].
+        valve_gain: Product k_q k_u of flow and spool gains [m^3/(s V sqrt(Pa))].
+        u_min: Lower valve voltage limit [V].
+        u_max: Upper valve voltage limit [V].
+        supply_pressure: Supply pressure Ps [Pa].
+        return_pressure: Return pressure Pr [Pa].
+        bulk_modulus: Effective bulk modulus beta_e [Pa].
+        leakage_nominal: Known laminar leakage coefficient C0 [m^3/(s Pa)].
+        viscous_friction: Actuator viscous friction D_v [N s/m].
+        coulomb_friction: Actuator Coulomb friction D_C [N].
+    """
+
+    kind: np.ndarray
+    area_cap: np.ndarray
+    area_rod: np.ndarray
+    mid_length: np.ndarray
+    volume_cap: np.ndarray
+    volume_rod: np.ndarray
+    valve_gain: np.ndarray
+    u_min: np.ndarray
+    u_max: np.ndarray
+    supply_pressure: np.ndarray
+    return_pressure: np.ndarray
+    bulk_modulus: np.ndarray
+    leakage_nominal: np.ndarray
+    viscous_friction: np.ndarray
+    coulomb_friction: np.ndarray
+
+
+def actuator_arrays(
+    specs: Sequence[ActuatorSpec],
+    bulk_modulus_scale: float = 1.0,
+    valve_gain_scale: float = 1.0,
+) -> ActuatorArrays:
+    """Pack actuator specifications into arrays.
+
+    Args:
+        specs: Actuator specifications, ordered by joint index.
+        bulk_modulus_scale: Factor applied to every bulk modulus [-] (plant/controller mismatch).
+        valve_gain_scale: Factor applied to every valve gain k_q k_u [-] (plant/controller mismatch).
+
+    Returns:
+        The parameters as float64 arrays (kind as int64).
+    """
+
+    def column(name: str) -> np.ndarray:
+        return np.array([float(getattr(spec, name)) for spec in specs])
+
+    kinds = [KIND_ROTARY if spec.kind == "rotary" else KIND_CYLINDER for spec in specs]
+    return ActuatorArrays(
+        kind=np.array(kinds, dtype=np.int64),
+        area_cap=column("area_cap"),
+        area_rod=column("area_rod"),
+        mid_length=column("mid_length"),
+        volume_cap=column("volume_cap"),
+        volume_rod=column("volume_rod"),
+        valve_gain=column("flow_gain") * column("spool_gain") * valve_gain_scale,
+        u_min=column("u_min"),
+        u_max=column("u_max"),
+        supply_pressure=column("supply_pressure"),
+        return_pressure=column("return_pressure"),
+        bulk_modulus=column("bulk_modulus") * bulk_modulus_scale,
+        leakage_nominal=column("leakage_nominal"),
+        viscous_friction=column("viscous_friction"),
+        coulomb_friction=column("coulomb_friction"),
+    )

@@ -1,0 +1,289 @@
+"""Scenario configuration: TOML files validated against a schema, resolved with defaults.
+
+Every field has a type, a unit and an allowed range. Unknown keys are rejected with the nearest
+valid name; a value out of range is named with its unit and the allowed range. The resolved
+configuration (a plain, JSON-serialisable dict with every default filled in) is stored with each
+result, so any result can be re-run.
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import math
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from hydftc.errors import ConfigError
+
+INF = math.inf
+
+
+@dataclass(frozen=True)
+class Field:
+    """One configuration value.
+
+    Attributes:
+        kind: "float", "int", "bool", "str", "floats" (a scalar or a list of floats), "path".
+        default: Value used when the key is absent (None: required).
+        unit: Unit shown in messages ("" for none).
+        low: Lower bound (inclusive unless low_open).
+        high: Upper bound (inclusive).
+        low_open: Whether the lower bound is excluded.
+        choices: Allowed strings for kind "str".
+        length: Required list length for "floats" (None: any, scalars allowed).
+    """
+
+    kind: str
+    default: Any = None
+    unit: str = ""
+    low: float = -INF
+    high: float = INF
+    low_open: bool = False
+    choices: tuple[str, ...] = ()
+    length: int | None = None
+
+    def allowed(self) -> str:
+        """Human-readable allowed range."""
+        if self.choices:
+            return "one of " + ", ".join(repr(c) for c in self.choices)
+        left = "(" if self.low_open else "["
+        unit = f" {self.unit}" if self.unit else ""
+        return f"{left}{self.low:g}, {self.high:g}]{unit}"
+
+
+def positive(unit: str, default: Any = None, high: float = INF) -> Field:
+    """A strictly positive float."""
+    return Field("float", default, unit, 0.0, high, low_open=True)
+
+
+def nonnegative(unit: str, default: Any = None, high: float = INF) -> Field:
+    """A non-negative float."""
+    return Field("float", default, unit, 0.0, high)
+
+
+FAULT_SCHEMA: dict[str, Field] = {
+    "actuator": Field("str"),
+    "profile": Field("str", "exponential", choices=("step", "ramp", "exponential")),
+    "onset": nonnegative("s"),
+    "final": nonnegative("m^3/(s sqrt(Pa))", high=1e-6),
+    "rate": positive("1/s", 0.5),
+    "duration": positive("s", 1.0),
+}
+
+DIFFERENTIATOR_SCHEMA: dict[str, Field] = {
+    "order": Field("int", 2, "", 1, 2),
+    "lipschitz": Field("floats", None, "unit/s^(order+1)", 0.0, INF, low_open=True),
+}
+
+SCHEMA: dict[str, Any] = {
+    "robot": {"urdf": Field("path")},
+    "simulation": {
+        "duration": positive("s", high=1e5),
+        "controller_period": positive("s", 2e-4, high=0.1),
+        "plant_step": positive("s", 5e-5, high=0.01),
+        "record_period": positive("s", 1e-3, high=10.0),
+        "orifice_transition": positive("Pa", 1e4, high=1e6),
+        "pressure_tolerance": positive("Pa", 4e6),
+        "initial_velocity": Field("str", "reference", choices=("reference", "rest")),
+    },
+    "reference": {
+        "offset": Field("floats", None, "rad"),
+        "amplitude": Field("floats", None, "rad", 0.0),
+        "period": Field("floats", None, "s", 0.0, INF, low_open=True),
+        "phase": Field("floats", 0.0, "rad"),
+    },
+    "disturbances": {
+        "joint_friction": Field("bool", True),
+        "actuator_friction": Field("bool", True),
+        "joint_velocity_scale": positive("rad/s", 1.0),
+        "actuator_velocity_scale": positive("m/s", 1.0),
+        "external_force": Field("floats", [0.0, 0.0, 0.0], "N", length=3),
+        "external_force_profile": Field(
+            "str", "exponential", choices=("none", "step", "ramp", "exponential")
+        ),
+        "external_force_onset": nonnegative("s", 0.0),
+        "external_force_rate": positive("1/s", 1.0),
+        "matched": {
+            "interpretation": Field(
+                "str", "pressure_rate", choices=("pressure_rate", "force_rate")
+            ),
+            "amplitudes": Field("floats", [], "Pa/s or N/s"),
+            "periods": Field("floats", [], "s", 0.0, INF, low_open=True),
+        },
+    },
+    "faults": [FAULT_SCHEMA],
+    "mismatch": {
+        "mass_scale": Field("floats", 1.0, "", 0.0, 10.0, low_open=True),
+        "bulk_modulus_scale": positive("", 1.0, high=10.0),
+        "valve_gain_scale": positive("", 1.0, high=10.0),
+    },
+    "controller": {
+        "k1": positive("1/s", 70.0),
+        "k2": positive("1/s", 70.0),
+        "k3": positive("1/s", 70.0),
+        "mismatched_bandwidth": positive("1/s", 150.0),
+        "matched_bandwidth": positive("1/s", 100.0),
+        "identifier_gain": Field("floats", 1e-28, "m^6/(N^2 Pa s)", 0.0, INF, low_open=True),
+        "leakage_max": positive("m^3/(s sqrt(Pa))", 1e-6),
+        "detection_threshold": Field("floats", 2e4, "N/s", 0.0, INF, low_open=True),
+        "detection_ignore_until": nonnegative("s", 5.0),
+        "detection_hold_time": nonnegative("s", 0.0),
+        "min_authority": positive("N/(s V)", 1e3),
+        "rate_differentiator": DIFFERENTIATOR_SCHEMA,
+        "force_differentiator": DIFFERENTIATOR_SCHEMA,
+        "alpha2_differentiator": DIFFERENTIATOR_SCHEMA,
+    },
+    "noise": {
+        "position_std": nonnegative("rad", 0.0),
+        "pressure_std": nonnegative("Pa", 0.0),
+        "seed": Field("int", 0, "", 0, 2**32 - 1),
+    },
+    "metrics": {
+        "healthy_window": Field("floats", None, "s", 0.0, length=2),
+        "faulty_window": Field("floats", None, "s", 0.0, length=2),
+        "transient_window": positive("s", 5.0),
+    },
+}
+
+
+def _suggest(key: str, valid: list[str]) -> str:
+    close = difflib.get_close_matches(key, valid, n=1, cutoff=0.5)
+    hint = f"; did you mean {close[0]!r}?" if close else ""
+    return f"valid keys: {', '.join(valid)}{hint}"
+
+
+def _check_number(where: str, field: Field, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ConfigError(f"{where} = {value!r} must be a number {field.allowed()}")
+    x = float(value)
+    too_low = x <= field.low if field.low_open else x < field.low
+    if not math.isfinite(x) or too_low or x > field.high:
+        unit = f" {field.unit}" if field.unit else ""
+        raise ConfigError(f"{where} = {value!r}{unit} is out of range; allowed {field.allowed()}")
+    return x
+
+
+def _check_value(where: str, field: Field, value: Any, base: Path) -> Any:
+    kind = field.kind
+    if kind == "bool":
+        if not isinstance(value, bool):
+            raise ConfigError(f"{where} = {value!r} must be true or false")
+        return value
+    if kind == "str":
+        if not isinstance(value, str) or (field.choices and value not in field.choices):
+            raise ConfigError(f"{where} = {value!r} is not allowed; {field.allowed()}")
+        return value
+    if kind == "path":
+        if not isinstance(value, str):
+            raise ConfigError(f"{where} = {value!r} must be a path string")
+        return str((base / value).resolve())
+    if kind == "int":
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(f"{where} = {value!r} must be an integer {field.allowed()}")
+        return int(_check_number(where, field, value))
+    if kind == "float":
+        return _check_number(where, field, value)
+    values = value if isinstance(value, list) else [value]
+    if field.length is not None and (not isinstance(value, list) or len(values) != field.length):
+        raise ConfigError(f"{where} = {value!r} must be a list of {field.length} numbers")
+    checked = [_check_number(f"{where}[{i}]", field, v) for i, v in enumerate(values)]
+    return checked if isinstance(value, list) else checked[0]
+
+
+def _resolve(where: str, schema: Any, data: Any, base: Path) -> Any:
+    if isinstance(schema, Field):
+        return _check_value(where, schema, data, base)
+    if isinstance(schema, list):
+        if not isinstance(data, list):
+            raise ConfigError(f"{where} must be an array of tables ([[{where}]])")
+        return [_resolve(f"{where}[{i}]", schema[0], item, base) for i, item in enumerate(data)]
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"{where} must be a table")
+    unknown = [k for k in data if k not in schema]
+    if unknown:
+        raise ConfigError(f"unknown key {where}.{unknown[0]}; " + _suggest(unknown[0], list(schema)))
+    resolved = {}
+    for key, sub in schema.items():
+        path = f"{where}.{key}" if where else key
+        if key in data:
+            resolved[key] = _resolve(path, sub, data[key], base)
+        elif isinstance(sub, Field):
+            if sub.default is None:
+                raise ConfigError(f"missing required key {path} ({sub.allowed()})")
+            resolved[key] = copy.deepcopy(sub.default)
+        elif isinstance(sub, list):
+            resolved[key] = []
+        else:
+            resolved[key] = _resolve(path, sub, {}, base)
+    return resolved
+
+
+def resolve_config(data: Mapping[str, Any], base: Path, source: str = "<config>") -> dict:
+    """Validate a configuration mapping and fill in every default.
+
+    Args:
+        data: The parsed TOML (or an equivalent dict).
+        base: Directory that relative paths are resolved against.
+        source: Name used in error messages (usually the file name).
+
+    Raises:
+        ConfigError: On an unknown key, a wrong type, a missing required key or a value out of
+            range; the message starts with `source`.
+    """
+    try:
+        resolved = _resolve("", SCHEMA, data, base)
+        _check_windows(resolved)
+    except ConfigError as err:
+        raise ConfigError(f"{source}: {err}") from None
+    return resolved
+
+
+def _check_windows(resolved: dict) -> None:
+    sim = resolved["simulation"]
+    if sim["plant_step"] > sim["controller_period"]:
+        raise ConfigError(
+            f"simulation.plant_step = {sim['plant_step']} s must not exceed "
+            f"simulation.controller_period = {sim['controller_period']} s"
+        )
+    for name in ("healthy_window", "faulty_window"):
+        start, end = resolved["metrics"][name]
+        if not start < end <= sim["duration"]:
+            raise ConfigError(
+                f"metrics.{name} = [{start}, {end}] s must satisfy start < end <= "
+                f"simulation.duration = {sim['duration']} s"
+            )
+
+
+def load_config(path: str | Path, overrides: Mapping[str, Any] | None = None) -> dict:
+    """Read, validate and resolve a TOML scenario file.
+
+    Args:
+        path: The TOML file.
+        overrides: Dotted keys replacing values before validation, e.g.
+            {"simulation.duration": 5.0}.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as err:
+        raise ConfigError(f"{path}: cannot read configuration ({err.strerror})") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ConfigError(f"{path}: invalid TOML: {err}") from None
+    for dotted, value in (overrides or {}).items():
+        apply_override(data, dotted, value)
+    return resolve_config(data, path.parent, str(path))
+
+
+def apply_override(data: dict, dotted: str, value: Any) -> None:
+    """Set data[a][b][c] = value for dotted = "a.b.c", creating tables as needed."""
+    *parents, leaf = dotted.split(".")
+    node = data
+    for key in parents:
+        node = node.setdefault(key, {})
+    node[leaf] = value

@@ -1,0 +1,297 @@
+"""The backstepping fault-tolerant law of Section III, eqs. (26)-(32), as a compiled kernel.
+
+The three controllers of the paper are one law with three ways of setting the switching term s
+of eq. (26):
+
+- ``SWITCH_NEVER`` (BC2): s = 0, the matched observer's estimate x5_hat is always compensated and
+  the leakage identifier is off;
+- ``SWITCH_ALWAYS`` (BCA): s = 1, the matched observer is unused and the identifier always adapts;
+- ``SWITCH_ON_DETECTION`` (proposed): s_i latches to 1 when |x5_hat_i| >= rho_i (after the
+  start-up window); from then on actuator i's identifier adapts and its term replaces x5_hat_i.
+
+Per sample t_k the kernel sees only what Assumption 2 allows (q, P1, P2), then:
+1. Levant differentiators give x2_bar (joint rates) and z = x3_bar (actuator force rate);
+2. the nominal model gives M, C x2_bar + G, c, J_a at (q, x2_bar);
+3. the observers (19), (21) and the identifier (24) are advanced with the command held over the
+   last sample, and the detector (26) with the new x5_hat;
+4. eqs. (28)-(32) give u, with d(alpha2)/dt from a Levant differentiator on alpha2;
+5. u is saturated, eq. (39).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numba as nb
+import numpy as np
+
+from hydftc.actuators.force_dynamics import (
+    leakage_regressor,
+    motion_and_leakage_rate,
+    valve_authority,
+)
+from hydftc.estimators import (
+    DetectorParams,
+    DetectorState,
+    EsoParams,
+    IdentifierParams,
+    LevantParams,
+    detector_step,
+    eso_step,
+    identifier_step,
+    levant_step,
+)
+from hydftc.plant.dynamics import plant_kinematics
+from hydftc.plant.linalg import solve_general, solve_spd
+from hydftc.plant.parameters import PlantParams, PlantWorkspace
+from hydftc.scenario.reference import SinusoidReference, reference_at
+
+SWITCH_NEVER = 0
+SWITCH_ALWAYS = 1
+SWITCH_ON_DETECTION = 2
+
+
+class BacksteppingParams(NamedTuple):
+    """Everything the law needs, fixed for a run.
+
+    Attributes:
+        model: The controller's nominal plant (its disturbances are unused).
+        reference: Desired joint trajectory x_d.
+        k1: Position gain (n,) [1/s].
+        k2: Velocity gain (n,) [1/s].
+        k3: Force gain (n,) [1/s].
+        switch: SWITCH_NEVER, SWITCH_ALWAYS or SWITCH_ON_DETECTION.
+        period: Controller sample period T [s].
+        min_authority: Floor on f1 that keeps u = (...)/f1 finite [N/(s V)].
+        rate_differentiator: Levant differentiator q -> x2_bar.
+        force_differentiator: Levant differentiator x3 -> x3_bar.
+        alpha2_differentiator: Levant differentiator alpha2 -> d(alpha2)/dt.
+        mismatched: Observer (19), states (x1, x2, x4).
+        matched: Observer (21), states (x3, x5).
+        identifier: Leakage identification (24).
+        detector: Fault detection (26).
+    """
+
+    model: PlantParams
+    reference: SinusoidReference
+    k1: np.ndarray
+    k2: np.ndarray
+    k3: np.ndarray
+    switch: int
+    period: float
+    min_authority: float
+    rate_differentiator: LevantParams
+    force_differentiator: LevantParams
+    alpha2_differentiator: LevantParams
+    mismatched: EsoParams
+    matched: EsoParams
+    identifier: IdentifierParams
+    detector: DetectorParams
+
+
+class BacksteppingState(NamedTuple):
+    """Internal state of the law, updated in place every sample.
+
+    Attributes:
+        rate: Levant state of q (order+1, n).
+        force_rate: Levant state of x3 (order+1, n).
+        alpha2_rate: Levant state of alpha2 (order+1, n).
+        mismatched: Observer (19) state (n, 3): x1_hat, x2_hat, x4_hat [rad, rad/s, rad/s^2].
+        matched: Observer (21) state (n, 2): x3_hat, x5_hat [N, N/s].
+        leakage: Identified C_t (n,) [m^3/(s sqrt(Pa))].
+        detector: Detection flags and times.
+        switch: The switching term s actually applied (n,) [0/1].
+        command: The last saturated command u (n,) [V].
+        started: 0 before the first sample (differentiators initialised on it), else 1.
+    """
+
+    rate: np.ndarray
+    force_rate: np.ndarray
+    alpha2_rate: np.ndarray
+    mismatched: np.ndarray
+    matched: np.ndarray
+    leakage: np.ndarray
+    detector: DetectorState
+    switch: np.ndarray
+    command: np.ndarray
+    started: np.ndarray
+
+
+class BacksteppingWork(NamedTuple):
+    """Scratch arrays of the law."""
+
+    plant: PlantWorkspace
+    force: np.ndarray  # (n,) x3 [N]
+    authority: np.ndarray  # (n,) f1 for the held command [N/(s V)]
+    motion: np.ndarray  # (n,) f2 [N/s]
+    regressor: np.ndarray  # (n,) f3
+    nominal_rate: np.ndarray  # (n,) f1 u - f2 [N/s]
+    acceleration: np.ndarray  # (n,) nominal acceleration / scratch [rad/s^2]
+    qd: np.ndarray  # (n,)
+    qd_dot: np.ndarray  # (n,)
+    qd_ddot: np.ndarray  # (n,)
+    alpha2: np.ndarray  # (n,)
+    z2: np.ndarray  # (n,)
+    vector: np.ndarray  # (n,)
+    matrix: np.ndarray  # (n, n)
+
+
+@nb.njit(cache=True)
+def force_terms(
+    params: BacksteppingParams, work: BacksteppingWork, p1: np.ndarray, p2: np.ndarray,
+    rate: np.ndarray, command: np.ndarray,
+) -> None:
+    """x3, f1 (for the sign of `command`), f2, f3 and f1 u - f2 at the current kinematics."""
+    act = params.model.actuators
+    pw = work.plant
+    n = p1.shape[0]
+    for i in range(n):
+        c_dot = 0.0
+        for j in range(n):
+            c_dot += pw.jacobian[i, j] * rate[j]
+        c = pw.length[i]
+        work.force[i] = act.area_cap[i] * p1[i] - act.area_rod[i] * p2[i]
+        work.authority[i] = valve_authority(act, i, c, p1[i], p2[i], command[i] >= 0.0)
+        work.motion[i] = motion_and_leakage_rate(act, i, c, c_dot, p1[i], p2[i])
+        work.regressor[i] = leakage_regressor(act, i, c, p1[i], p2[i])
+        work.nominal_rate[i] = work.authority[i] * command[i] - work.motion[i]
+
+
+@nb.njit(cache=True)
+def nominal_acceleration(work: BacksteppingWork, out: np.ndarray) -> None:
+    """M^-1 (J_a^T x3 - C x2_bar - G) of eq. (19) [rad/s^2]."""
+    pw = work.plant
+    n = out.shape[0]
+    for j in range(n):
+        total = -pw.bias[j]
+        for i in range(n):
+            total += pw.jacobian[i, j] * work.force[i]
+        work.vector[j] = total
+    solve_spd(pw.mass, work.vector, pw.cholesky, out)
+
+
+@nb.njit(cache=True)
+def update_estimators(
+    params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork, t: float,
+    q: np.ndarray,
+) -> None:
+    """Observers (19), (21), detector (26) and identifier (24) for the sample at t [s]."""
+    nominal_acceleration(work, work.acceleration)
+    eso_step(params.mismatched, state.mismatched, work.acceleration, q)
+    eso_step(params.matched, state.matched, work.nominal_rate, work.force)
+    if params.switch == SWITCH_ON_DETECTION:
+        detector_step(params.detector, state.detector, state.matched[:, 1], t)
+        state.switch[:] = state.detector.flags
+    elif params.switch == SWITCH_ALWAYS:
+        state.switch[:] = 1.0
+    else:
+        state.switch[:] = 0.0
+    if params.switch != SWITCH_NEVER:
+        identifier_step(
+            params.identifier, state.leakage, work.regressor, state.force_rate[1],
+            work.nominal_rate, state.switch,
+        )
+
+
+@nb.njit(cache=True)
+def virtual_force(
+    params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork, t: float,
+    q: np.ndarray,
+) -> None:
+    """alpha2 of eq. (30) into work.alpha2 [N] and z2 into work.z2 [rad/s]."""
+    pw = work.plant
+    rate = state.rate[1]
+    reference_at(params.reference, t, work.qd, work.qd_dot, work.qd_ddot)
+    n = q.shape[0]
+    for j in range(n):
+        z1 = q[j] - work.qd[j]
+        alpha1 = work.qd_dot[j] - params.k1[j] * z1
+        work.z2[j] = rate[j] - alpha1
+        alpha1_dot = work.qd_ddot[j] - params.k1[j] * (rate[j] - work.qd_dot[j])
+        work.acceleration[j] = (
+            alpha1_dot - z1 - params.k2[j] * work.z2[j] - state.mismatched[j, 2]
+        )
+    for j in range(n):
+        total = pw.bias[j]
+        for k in range(n):
+            total += pw.mass[j, k] * work.acceleration[k]
+        work.vector[j] = total
+    for i in range(n):
+        for j in range(n):
+            work.matrix[i, j] = pw.jacobian[j, i]
+    solve_general(work.matrix, work.vector, work.alpha2)
+
+
+@nb.njit(cache=True)
+def control_law(
+    params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork,
+    p1: np.ndarray, p2: np.ndarray, u: np.ndarray,
+) -> None:
+    """Eq. (32) with the saturation (39): valve voltages u (n,) [V]."""
+    pw = work.plant
+    act = params.model.actuators
+    n = u.shape[0]
+    levant_step(params.alpha2_differentiator, state.alpha2_rate, work.alpha2, params.period)
+    alpha2_dot = state.alpha2_rate[1]
+    solve_spd(pw.mass, work.z2, pw.cholesky, work.vector)  # M^-1 z2 (M symmetric)
+    for i in range(n):
+        coupling = 0.0
+        for j in range(n):
+            coupling += pw.jacobian[i, j] * work.vector[j]
+        s = state.switch[i]
+        z3 = work.force[i] - work.alpha2[i]
+        numerator = (
+            work.motion[i]
+            - (1.0 - s) * state.matched[i, 1]
+            + s * work.regressor[i] * state.leakage[i]
+            + alpha2_dot[i]
+            - coupling
+            - params.k3[i] * z3
+        )
+        authority = valve_authority(act, i, pw.length[i], p1[i], p2[i], numerator >= 0.0)
+        value = numerator / max(authority, params.min_authority)
+        u[i] = min(max(value, act.u_min[i]), act.u_max[i])
+
+
+@nb.njit(cache=True)
+def initialise(
+    params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork,
+    q: np.ndarray, p1: np.ndarray, p2: np.ndarray,
+) -> None:
+    """Start the differentiators and observers on the first sample (at rest, no disturbance)."""
+    act = params.model.actuators
+    n = q.shape[0]
+    for i in range(n):
+        work.force[i] = act.area_cap[i] * p1[i] - act.area_rod[i] * p2[i]
+    state.rate[:] = 0.0
+    state.rate[0] = q
+    state.force_rate[:] = 0.0
+    state.force_rate[0] = work.force
+    state.mismatched[:] = 0.0
+    state.mismatched[:, 0] = q
+    state.matched[:] = 0.0
+    state.matched[:, 0] = work.force
+    state.started[0] = 1.0
+
+
+@nb.njit(cache=True)
+def backstepping_step(
+    params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork, t: float,
+    q: np.ndarray, p1: np.ndarray, p2: np.ndarray, u: np.ndarray,
+) -> None:
+    """One controller sample at t [s] from measured q [rad], P1, P2 [Pa]; writes u [V]."""
+    first = state.started[0] == 0.0
+    if first:
+        initialise(params, state, work, q, p1, p2)
+    levant_step(params.rate_differentiator, state.rate, q, params.period)
+    rate = state.rate[1]
+    plant_kinematics(params.model, work.plant, q, rate)
+    force_terms(params, work, p1, p2, rate, state.command)
+    levant_step(params.force_differentiator, state.force_rate, work.force, params.period)
+    update_estimators(params, state, work, t, q)
+    virtual_force(params, state, work, t, q)
+    if first:
+        state.alpha2_rate[:] = 0.0
+        state.alpha2_rate[0] = work.alpha2
+    control_law(params, state, work, p1, p2, u)
+    state.command[:] = u

@@ -1,0 +1,468 @@
+"""The hydraulic annotation of a URDF: ``<hydftc:...>`` elements -> :class:`ActuatorSpec`.
+
+URDF has no notion of a hydraulic actuator, so hydftc adds a small, flat XML extension in its own
+namespace. urdfdom (Pinocchio's parser) and yourdfpy ignore elements they do not know, so an
+annotated file stays a valid URDF for every other tool.
+
+Specification
+-------------
+The namespace URI is ``https://github.com/hydftc/hydftc/urdf``; the prefix used below is ``hydftc``
+(any prefix bound to that URI works). All annotation elements are children of ``<robot>``::
+
+    <robot name="hyq_leg" xmlns:hydftc="https://github.com/hydftc/hydftc/urdf">
+      <hydftc:end_effector frame="foot"/>
+      <hydftc:actuator name="hip_cylinder" joint="hip_fe" type="cylinder">
+        <hydftc:pivots base="hip_cylinder_base" rod="hip_cylinder_rod"/>
+        <hydftc:cylinder bore="0.016" rod="0.010" stroke="0.080" retracted_length="0.281"
+                         volume_cap="9.65e-6" volume_rod="5.88e-6"/>
+        <hydftc:valve flow_gain="4.65e-4" spool_gain="3e-6" u_min="-12" u_max="12"/>
+        <hydftc:supply pressure="16e6" return_pressure="3e5"/>
+        <hydftc:fluid bulk_modulus="1.25e9"/>
+        <hydftc:leakage nominal="1e-15"/>
+        <hydftc:friction viscous="50" coulomb="5"/>
+      </hydftc:actuator>
+    </robot>
+
+``<hydftc:end_effector frame>`` (exactly one): name of the frame (link) that is the end effector.
+
+``<hydftc:actuator name joint type>`` (one per non-fixed joint, none twice): ``name`` unique,
+``joint`` the URDF joint it drives, ``type`` = ``cylinder`` or ``rotary``. Children, each exactly
+once, all attributes required, all values SI:
+
+=================  ==========================================================================
+element            attributes
+=================  ==========================================================================
+``pivots``         (cylinder only) ``base``, ``rod``: frame names of the two pins. One must be
+                   rigidly attached to the joint's parent body, the other to its child body.
+                   The cylinder length c is the pin-to-pin distance [m].
+``cylinder``       (cylinder only) ``bore``, ``rod`` diameters [m] (rod < bore), ``stroke`` [m],
+                   ``retracted_length`` pin-to-pin length when fully retracted [m],
+                   ``volume_cap``, ``volume_rod`` chamber volumes at mid-stroke [m^3].
+``rotary``         (rotary only) ``displacement`` [m^3/rad], ``volume_cap``, ``volume_rod``
+                   chamber volumes at the joint's mid-range [m^3].
+``valve``          ``flow_gain`` k_q [m^2/(s sqrt(Pa))], ``spool_gain`` k_u [m/V],
+                   ``u_min`` < ``u_max`` command limits [V].
+``supply``         ``pressure`` Ps [Pa] > ``return_pressure`` Pr [Pa] >= 0.
+``fluid``          ``bulk_modulus`` [Pa] > 0.
+``leakage``        ``nominal`` internal leakage coefficient C0 [m^3/(s Pa)] >= 0.
+``friction``       actuator friction: ``viscous`` [N s/m] (rotary: [N m s/rad]) >= 0,
+                   ``coulomb`` [N] (rotary: [N m]) >= 0.
+=================  ==========================================================================
+
+Chamber volumes follow V1 = V01 + A1 (c - c_mid), V2 = V02 - A2 (c - c_mid), with
+A1 = pi bore^2 / 4, A2 = pi (bore^2 - rod^2) / 4 and c_mid = retracted_length + stroke / 2.
+A rotary actuator has A1 = A2 = displacement; its c is the joint angle relative to the joint's
+mid-range, c = q - (q_min + q_max) / 2, so c_mid = 0, retracted_length = -(q_max - q_min) / 2 and
+stroke = q_max - q_min.
+
+Unknown elements in the namespace, unknown attributes and missing ones are errors; the message
+suggests the nearest valid name. Geometric checks (stroke range, chamber volumes over the joint
+range) need the kinematics and are done by :func:`hydftc.model.load_robot`.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import xml.etree.ElementTree as ET
+from collections.abc import Collection, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import NamedTuple
+
+from hydftc.errors import ModelError
+
+NAMESPACE = "https://github.com/hydftc/hydftc/urdf"
+"""XML namespace URI of the hydftc annotation."""
+
+_KINDS = ("cylinder", "rotary")
+_COMMON = ("valve", "supply", "fluid", "leakage", "friction")
+_CHILDREN = {"cylinder": ("pivots", "cylinder", *_COMMON), "rotary": ("rotary", *_COMMON)}
+
+# attribute -> (unit, constraint) with constraint in {"name", "positive", "nonnegative", "real"}
+_SCHEMA: dict[str, dict[str, tuple[str, str]]] = {
+    "end_effector": {"frame": ("", "name")},
+    "actuator": {"name": ("", "name"), "joint": ("", "name"), "type": ("", "name")},
+    "pivots": {"base": ("", "name"), "rod": ("", "name")},
+    "cylinder": {
+        "bore": ("m", "positive"),
+        "rod": ("m", "positive"),
+        "stroke": ("m", "positive"),
+        "retracted_length": ("m", "positive"),
+        "volume_cap": ("m^3", "positive"),
+        "volume_rod": ("m^3", "positive"),
+    },
+    "rotary": {
+        "displacement": ("m^3/rad", "positive"),
+        "volume_cap": ("m^3", "positive"),
+        "volume_rod": ("m^3", "positive"),
+    },
+    "valve": {
+        "flow_gain": ("m^2/(s sqrt(Pa))", "positive"),
+        "spool_gain": ("m/V", "positive"),
+        "u_min": ("V", "real"),
+        "u_max": ("V", "real"),
+    },
+    "supply": {"pressure": ("Pa", "positive"), "return_pressure": ("Pa", "nonnegative")},
+    "fluid": {"bulk_modulus": ("Pa", "positive")},
+    "leakage": {"nominal": ("m^3/(s Pa)", "nonnegative")},
+    "friction": {"viscous": ("N s/m", "nonnegative"), "coulomb": ("N", "nonnegative")},
+}
+_ALLOWED = {"positive": "> 0", "nonnegative": ">= 0", "real": "a finite number"}
+
+
+@dataclass(frozen=True)
+class ActuatorSpec:
+    """One hydraulic actuator, all values SI.
+
+    Attributes:
+        name: Actuator name.
+        joint: Name of the joint it drives.
+        joint_index: 0-based index of that joint in q and v.
+        kind: ``"cylinder"`` or ``"rotary"``.
+        base_frame: Frame of the cylinder's base pin (None for a rotary actuator).
+        rod_frame: Frame of the cylinder's rod-end pin (None for a rotary actuator).
+        bore: Bore diameter [m] (None for a rotary actuator).
+        rod: Rod diameter [m] (None for a rotary actuator).
+        area_cap: Cap-side piston area A1 = pi bore^2 / 4 [m^2] (rotary: displacement [m^3/rad]).
+        area_rod: Annulus area A2 = pi (bore^2 - rod^2) / 4 [m^2] (rotary: displacement).
+        stroke: Stroke [m] (rotary: joint range [rad]).
+        retracted_length: Pin-to-pin length fully retracted [m] (rotary: -range / 2 [rad]).
+        mid_length: retracted_length + stroke / 2 [m] (rotary: 0, c being q - mid-range).
+        volume_cap: Cap chamber volume V01 at mid_length [m^3].
+        volume_rod: Rod chamber volume V02 at mid_length [m^3].
+        flow_gain: Valve flow gain k_q [m^2/(s sqrt(Pa))].
+        spool_gain: Spool gain k_u [m/V].
+        u_min: Lowest valve command [V].
+        u_max: Highest valve command [V].
+        supply_pressure: Supply pressure Ps [Pa].
+        return_pressure: Return pressure Pr [Pa].
+        bulk_modulus: Effective bulk modulus beta_e [Pa].
+        leakage_nominal: Nominal internal leakage coefficient C0 [m^3/(s Pa)].
+        viscous_friction: Actuator viscous friction [N s/m] (rotary: [N m s/rad]).
+        coulomb_friction: Actuator Coulomb friction [N] (rotary: [N m]).
+    """
+
+    name: str
+    joint: str
+    joint_index: int
+    kind: str
+    base_frame: str | None
+    rod_frame: str | None
+    bore: float | None
+    rod: float | None
+    area_cap: float
+    area_rod: float
+    stroke: float
+    retracted_length: float
+    mid_length: float
+    volume_cap: float
+    volume_rod: float
+    flow_gain: float
+    spool_gain: float
+    u_min: float
+    u_max: float
+    supply_pressure: float
+    return_pressure: float
+    bulk_modulus: float
+    leakage_nominal: float
+    viscous_friction: float
+    coulomb_friction: float
+
+    def chamber_volumes(self, c: float) -> tuple[float, float]:
+        """Chamber volumes at actuator position c.
+
+        Args:
+            c: Cylinder length [m] (rotary: joint angle relative to mid-range [rad]).
+
+        Returns:
+            (V1, V2): cap and rod chamber volumes [m^3].
+        """
+        dc = c - self.mid_length
+        return self.volume_cap + self.area_cap * dc, self.volume_rod - self.area_rod * dc
+
+
+class JointInfo(NamedTuple):
+    """What the annotation parser needs to know about a non-fixed joint."""
+
+    index: int  # 0-based index in q / v
+    lower: float  # [rad] or [m]
+    upper: float  # [rad] or [m]
+
+
+class Annotations(NamedTuple):
+    """The parsed annotation of one URDF."""
+
+    end_effector: str
+    actuators: tuple[ActuatorSpec, ...]  # ordered by joint index
+
+
+def read_xml(path: Path) -> ET.Element:
+    """Read and parse an XML file.
+
+    Args:
+        path: File to read.
+
+    Returns:
+        The root element.
+
+    Raises:
+        ModelError: The file is missing, unreadable or not well-formed XML.
+    """
+    if not path.is_file():
+        raise ModelError(f"{path}: robot description not found (no such file)")
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        hint = ""
+        if "unbound prefix" in str(exc):
+            hint = f'; declare xmlns:hydftc="{NAMESPACE}" on <robot>'
+        raise ModelError(f"{path.name}: malformed XML: {exc}{hint}") from exc
+    if root.tag != "robot":
+        raise ModelError(f"{path.name}: root element is <{root.tag}>, a URDF needs <robot>")
+    return root
+
+
+def _local(tag: str) -> str | None:
+    """Local name of an element in the hydftc namespace, or None for any other element."""
+    prefix = "{" + NAMESPACE + "}"
+    return tag[len(prefix) :] if tag.startswith(prefix) else None
+
+
+def _nearest(word: str, choices: Collection[str]) -> str:
+    """A ' Did you mean ...?' suffix, or an empty string."""
+    close = difflib.get_close_matches(word, list(choices), n=1)
+    return f" Did you mean '{close[0]}'?" if close else ""
+
+
+class _Element:
+    """One annotation element with the context needed for one-line error messages."""
+
+    def __init__(self, elem: ET.Element, source: str, owner: str) -> None:
+        self.elem = elem
+        self.tag = _local(elem.tag) or elem.tag
+        self.where = f"{source}: <hydftc:{self.tag}>{owner}"
+        self._check_attributes()
+
+    def fail(self, attr: str, value: object, unit: str, allowed: str) -> ModelError:
+        """Build the error for attribute ``attr`` having the disallowed ``value``."""
+        shown = f"{value} {unit}".strip() if unit else f"'{value}'"
+        return ModelError(f"{self.where}: attribute '{attr}' = {shown} must be {allowed}")
+
+    def _check_attributes(self) -> None:
+        schema = _SCHEMA[self.tag]
+        for attr in self.elem.attrib:
+            if attr not in schema:
+                raise ModelError(
+                    f"{self.where}: unknown attribute '{attr}'; allowed: "
+                    f"{', '.join(schema)}.{_nearest(attr, schema)}"
+                )
+        for attr in schema:
+            if attr not in self.elem.attrib:
+                raise ModelError(f"{self.where}: missing attribute '{attr}'")
+
+    def text(self, attr: str) -> str:
+        """A name-valued attribute (non-empty)."""
+        value = self.elem.attrib[attr].strip()
+        if not value:
+            raise self.fail(attr, value, "", "a non-empty name")
+        return value
+
+    def number(self, attr: str) -> float:
+        """A numeric attribute, checked against its schema constraint."""
+        unit, constraint = _SCHEMA[self.tag][attr]
+        raw = self.elem.attrib[attr]
+        try:
+            value = float(raw)
+        except ValueError:
+            raise self.fail(attr, raw, "", f"a number [{unit}]") from None
+        ok = math.isfinite(value) and (
+            constraint == "real"
+            or (constraint == "positive" and value > 0.0)
+            or (constraint == "nonnegative" and value >= 0.0)
+        )
+        if not ok:
+            raise self.fail(attr, value, unit, _ALLOWED[constraint])
+        return value
+
+    def numbers(self) -> dict[str, float]:
+        """All numeric attributes of the element."""
+        return {attr: self.number(attr) for attr in _SCHEMA[self.tag]}
+
+
+def _children(actuator: _Element, kind: str, source: str, name: str) -> dict[str, _Element]:
+    """The actuator's child elements by local name, each required exactly once."""
+    owner = f" of actuator '{name}'"
+    allowed = _CHILDREN[kind]
+    found: dict[str, _Element] = {}
+    for child in actuator.elem:
+        tag = _local(child.tag)
+        if tag is None:
+            continue
+        if tag not in allowed:
+            raise ModelError(
+                f"{actuator.where}: unknown child <hydftc:{tag}> for type '{kind}'; allowed: "
+                f"{', '.join(allowed)}.{_nearest(tag, allowed)}"
+            )
+        if tag in found:
+            raise ModelError(f"{actuator.where}: <hydftc:{tag}> given twice")
+        found[tag] = _Element(child, source, owner)
+    for tag in allowed:
+        if tag not in found:
+            raise ModelError(f"{actuator.where}: missing child <hydftc:{tag}>")
+    return found
+
+
+def _check_frame(el: _Element, attr: str, frames: Collection[str]) -> str:
+    """A frame-valued attribute that must name an existing frame."""
+    frame = el.text(attr)
+    if frame not in frames:
+        raise ModelError(
+            f"{el.where}: attribute '{attr}' = '{frame}' is not a frame of the URDF."
+            f"{_nearest(frame, frames)}"
+        )
+    return frame
+
+
+def _geometry(ch: dict[str, _Element], kind: str, joint: JointInfo) -> dict[str, object]:
+    """Kind-specific fields of ActuatorSpec (areas, stroke, volumes)."""
+    if kind == "rotary":
+        p = ch["rotary"].numbers()
+        span = joint.upper - joint.lower  # [rad]
+        return dict(
+            bore=None, rod=None, area_cap=p["displacement"], area_rod=p["displacement"],
+            stroke=span, retracted_length=-span / 2.0, mid_length=0.0,
+            volume_cap=p["volume_cap"], volume_rod=p["volume_rod"],
+        )  # fmt: skip
+    cyl = ch["cylinder"]
+    p = cyl.numbers()
+    if p["rod"] >= p["bore"]:
+        raise cyl.fail("rod", p["rod"], "m", f"smaller than bore = {p['bore']} m")
+    return dict(
+        bore=p["bore"], rod=p["rod"], area_cap=math.pi * p["bore"] ** 2 / 4.0,
+        area_rod=math.pi * (p["bore"] ** 2 - p["rod"] ** 2) / 4.0, stroke=p["stroke"],
+        retracted_length=p["retracted_length"],
+        mid_length=p["retracted_length"] + p["stroke"] / 2.0,
+        volume_cap=p["volume_cap"], volume_rod=p["volume_rod"],
+    )  # fmt: skip
+
+
+def _hydraulics(ch: dict[str, _Element]) -> dict[str, float]:
+    """Valve, supply, fluid, leakage and friction fields of ActuatorSpec."""
+    valve, supply = ch["valve"].numbers(), ch["supply"].numbers()
+    if valve["u_min"] >= valve["u_max"]:
+        raise ch["valve"].fail(
+            "u_min", valve["u_min"], "V", f"smaller than u_max = {valve['u_max']} V"
+        )
+    if supply["return_pressure"] >= supply["pressure"]:
+        raise ch["supply"].fail(
+            "return_pressure", supply["return_pressure"], "Pa",
+            f"smaller than pressure = {supply['pressure']} Pa",
+        )  # fmt: skip
+    friction = ch["friction"].numbers()
+    return dict(
+        flow_gain=valve["flow_gain"], spool_gain=valve["spool_gain"],
+        u_min=valve["u_min"], u_max=valve["u_max"],
+        supply_pressure=supply["pressure"], return_pressure=supply["return_pressure"],
+        bulk_modulus=ch["fluid"].number("bulk_modulus"),
+        leakage_nominal=ch["leakage"].number("nominal"),
+        viscous_friction=friction["viscous"], coulomb_friction=friction["coulomb"],
+    )  # fmt: skip
+
+
+def _actuator(
+    elem: ET.Element, source: str, joints: Mapping[str, JointInfo], frames: Collection[str]
+) -> ActuatorSpec:
+    """Parse one ``<hydftc:actuator>`` element."""
+    act = _Element(elem, source, "")
+    name = act.text("name")
+    act.where = f"{source}: <hydftc:actuator> '{name}'"
+    kind = act.text("type")
+    if kind not in _KINDS:
+        raise act.fail("type", kind, "", f"one of {', '.join(_KINDS)}.{_nearest(kind, _KINDS)}")
+    joint = act.text("joint")
+    if joint not in joints:
+        raise act.fail(
+            "joint", joint, "", f"a non-fixed joint of the URDF ({', '.join(joints)})."
+            f"{_nearest(joint, joints)}"
+        )  # fmt: skip
+    ch = _children(act, kind, source, name)
+    base = rod = None
+    if kind == "cylinder":
+        base = _check_frame(ch["pivots"], "base", frames)
+        rod = _check_frame(ch["pivots"], "rod", frames)
+        if base == rod:
+            raise ch["pivots"].fail("rod", rod, "", "a frame other than base")
+    return ActuatorSpec(
+        name=name, joint=joint, joint_index=joints[joint].index, kind=kind,
+        base_frame=base, rod_frame=rod,
+        **_geometry(ch, kind, joints[joint]), **_hydraulics(ch),
+    )  # fmt: skip
+
+
+def _end_effector(root: ET.Element, source: str, frames: Collection[str]) -> str:
+    """The single ``<hydftc:end_effector>`` frame."""
+    elems = [e for e in root if _local(e.tag) == "end_effector"]
+    if len(elems) != 1:
+        raise ModelError(
+            f"{source}: <robot> needs exactly one <hydftc:end_effector frame=...>, "
+            f"found {len(elems)}"
+        )
+    return _check_frame(_Element(elems[0], source, ""), "frame", frames)
+
+
+def _check_coverage(
+    specs: list[ActuatorSpec], source: str, joints: Mapping[str, JointInfo]
+) -> None:
+    """Exactly one actuator per non-fixed joint, unique actuator names."""
+    names = [s.name for s in specs]
+    for name in names:
+        if names.count(name) > 1:
+            raise ModelError(f"{source}: actuator name '{name}' is used more than once")
+    for joint in joints:
+        driving = [s.name for s in specs if s.joint == joint]
+        if not driving:
+            raise ModelError(
+                f"{source}: joint '{joint}' is not actuated; every non-fixed joint needs one "
+                "<hydftc:actuator joint=...> (or make the joint fixed)"
+            )
+        if len(driving) > 1:
+            raise ModelError(
+                f"{source}: joint '{joint}' is actuated twice ({', '.join(driving)}); "
+                "exactly one actuator per joint is allowed"
+            )
+
+
+def parse_annotations(
+    root: ET.Element, source: str, joints: Mapping[str, JointInfo], frames: Collection[str]
+) -> Annotations:
+    """Parse and check the hydftc annotation of a URDF.
+
+    Args:
+        root: The ``<robot>`` element.
+        source: File name used in error messages.
+        joints: Non-fixed joints of the model by name.
+        frames: Names of all frames of the model.
+
+    Returns:
+        The end-effector frame and the actuators ordered by joint index.
+
+    Raises:
+        ModelError: An element or attribute is missing, unknown or out of range, or the
+            actuators do not cover the joints exactly once.
+    """
+    specs = []
+    for elem in root:
+        tag = _local(elem.tag)
+        if tag is None or tag == "end_effector":
+            continue
+        if tag != "actuator":
+            allowed = ("actuator", "end_effector")
+            raise ModelError(
+                f"{source}: unknown element <hydftc:{tag}> under <robot>; allowed: "
+                f"{', '.join(allowed)}.{_nearest(tag, allowed)}"
+            )
+        specs.append(_actuator(elem, source, joints, frames))
+    _check_coverage(specs, source, joints)
+    end_effector = _end_effector(root, source, frames)
+    return Annotations(end_effector, tuple(sorted(specs, key=lambda s: s.joint_index)))

@@ -1,0 +1,355 @@
+"""``load_robot(path) -> Robot``: a Pinocchio model with its hydraulic actuators.
+
+The :class:`Robot` is the public rigid-body API of hydftc: mass matrix, Coriolis and gravity
+vectors, actuator lengths and the actuator Jacobian J_a = dc/dq, frame kinematics. Everything is
+computed by Pinocchio from the URDF; nothing here assumes a particular number of joints.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from hydftc.errors import HydftcError, ModelError
+from hydftc.model.annotations import ActuatorSpec, JointInfo, parse_annotations, read_xml
+
+RANGE_SAMPLES = 2001
+"""Joint-range samples used to check each actuator's stroke and chamber volumes."""
+
+MIN_LEVER_ARM = 1e-4
+"""Smallest |dc/dq| [m] (rotary: dimensionless) accepted over the joint range (dead centre)."""
+
+
+class StateShapeError(HydftcError, ValueError):
+    """A joint-space input (q, v) has the wrong shape or is not finite."""
+
+
+def _build_model(path: Path) -> pin.Model:
+    """Build the Pinocchio model, wrapping the parser's exceptions."""
+    try:
+        return pin.buildModelFromUrdf(str(path))
+    except Exception as exc:  # urdfdom / Pinocchio raise ValueError, RuntimeError, ...
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise ModelError(
+            f"{path.name}: Pinocchio could not build the URDF: {first} (urdfdom prints the reason "
+            "on stderr)"
+        ) from exc
+
+
+def _joint_infos(model: pin.Model, source: str) -> dict[str, JointInfo]:
+    """Non-fixed joints by name; only single-DOF joints (nq = nv = 1) are accepted."""
+    infos = {}
+    for jid in range(1, model.njoints):
+        joint, name = model.joints[jid], model.names[jid]
+        if joint.nq != 1 or joint.nv != 1:
+            raise ModelError(
+                f"{source}: joint '{name}' has type {joint.shortname()} (nq = {joint.nq}, "
+                f"nv = {joint.nv}); only revolute (with limits) and prismatic joints are allowed"
+            )
+        lo, hi = model.lowerPositionLimit[joint.idx_q], model.upperPositionLimit[joint.idx_q]
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            raise ModelError(
+                f"{source}: joint '{name}': <limit lower={lo} upper={hi}> must be finite "
+                "with lower < upper"
+            )
+        infos[name] = JointInfo(joint.idx_q, float(lo), float(hi))
+    return infos
+
+
+def _check_pivot_bodies(model: pin.Model, spec: ActuatorSpec, source: str) -> None:
+    """A cylinder's pins must sit one on its joint's parent body and one on its child body."""
+    jid = spec.joint_index + 1  # fixed base: joint id = q index + 1 for 1-DOF joints
+    expected = {model.parents[jid], jid}
+    frames = (spec.base_frame, spec.rod_frame)
+    bodies = {model.frames[model.getFrameId(f)].parentJoint for f in frames}
+    if bodies != expected:
+        names = [model.names[model.frames[model.getFrameId(f)].parentJoint] for f in frames]
+        raise ModelError(
+            f"{source}: <hydftc:pivots> of actuator '{spec.name}': frames "
+            f"'{frames[0]}', '{frames[1]}' move with joints {names[0]}, {names[1]}; one must be "
+            f"on the parent body and one on the child body of joint '{spec.joint}'"
+        )
+
+
+class Robot:
+    """A fixed-base manipulator with one hydraulic actuator per joint.
+
+    The Robot owns one ``pin.Data`` per model and reuses it in every call: it is cheap but NOT
+    thread-safe (use one Robot per thread). Arrays it exposes are read-only.
+
+    Attributes:
+        path: The URDF file.
+        name: Robot name (URDF ``<robot name>``).
+        model: The Pinocchio model (do not modify).
+        n: Number of joints (= nq = nv).
+        joint_names: Joint names in q order.
+        q_min: Lower joint limits (n,) [rad] (prismatic: [m]).
+        q_max: Upper joint limits (n,) [rad] (prismatic: [m]).
+        joint_damping: Joint viscous friction from ``<dynamics damping>`` (n,) [N m s/rad].
+        joint_coulomb: Joint Coulomb friction from ``<dynamics friction>`` (n,) [N m].
+        actuators: One ActuatorSpec per joint, ordered by joint index.
+        end_effector: Name of the end-effector frame.
+    """
+
+    def __init__(self, path: Path) -> None:
+        """Load and check a URDF with its hydftc annotation (see :func:`load_robot`)."""
+        self.path = Path(path)
+        source = self.path.name
+        root = read_xml(self.path)
+        self.model = _build_model(self.path)
+        self.name = root.get("name", self.model.name)
+        infos = _joint_infos(self.model, source)
+        frames = [f.name for f in self.model.frames]
+        annotations = parse_annotations(root, source, infos, frames)
+        self.actuators: tuple[ActuatorSpec, ...] = annotations.actuators
+        self.end_effector: str = annotations.end_effector
+        self.n: int = self.model.nq
+        self.joint_names: tuple[str, ...] = tuple(self.model.names[1:])
+        self.q_min = _readonly(self.model.lowerPositionLimit)  # (n,)
+        self.q_max = _readonly(self.model.upperPositionLimit)  # (n,)
+        self.joint_damping = _readonly(self.model.damping)  # (n,)
+        self.joint_coulomb = _readonly(self.model.friction)  # (n,)
+        self._data = self.model.createData()
+        self._model0 = self.model.copy()  # same model without gravity: rnea(q, v, 0) = C(q, v) v
+        self._model0.gravity.linear[:] = 0.0
+        self._data0 = self._model0.createData()
+        self._q_mid = _readonly(0.5 * (self.q_min + self.q_max))  # (n,)
+        self._pivot_ids = self._resolve_pivots(source)
+        self._check_ranges(source)
+
+    def __repr__(self) -> str:
+        return f"Robot(name={self.name!r}, n={self.n}, path={str(self.path)!r})"
+
+    # ----------------------------------------------------------------- input checks
+    def _vector(self, x: np.ndarray, what: str) -> np.ndarray:
+        arr = np.asarray(x, dtype=float)
+        if arr.shape != (self.n,):
+            raise StateShapeError(
+                f"Robot '{self.name}': {what} must have shape ({self.n},), got {arr.shape}"
+            )
+        if not np.all(np.isfinite(arr)):
+            raise StateShapeError(f"Robot '{self.name}': {what} must be finite, got {arr}")
+        return arr
+
+    def _frame_id(self, frame: str) -> int:
+        if not self.model.existFrame(frame):
+            names = ", ".join(f.name for f in self.model.frames)
+            raise ModelError(f"Robot '{self.name}': unknown frame '{frame}'; frames: {names}")
+        return self.model.getFrameId(frame)
+
+    # ----------------------------------------------------------------- dynamics
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        """Joint-space inertia matrix M(q) by CRBA, symmetrised.
+
+        Args:
+            q: Joint positions (n,) [rad].
+
+        Returns:
+            M (n, n) [kg m^2].
+        """
+        upper = np.triu(pin.crba(self.model, self._data, self._vector(q, "q")))
+        return upper + np.triu(upper, 1).T
+
+    def coriolis(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Centrifugal and Coriolis torques C(q, v) v by RNEA without gravity.
+
+        Args:
+            q: Joint positions (n,) [rad].
+            v: Joint velocities (n,) [rad/s].
+
+        Returns:
+            C(q, v) v (n,) [N m].
+        """
+        q, v = self._vector(q, "q"), self._vector(v, "v")
+        return pin.rnea(self._model0, self._data0, q, v, np.zeros(self.n)).copy()
+
+    def gravity(self, q: np.ndarray) -> np.ndarray:
+        """Gravity torques G(q).
+
+        Args:
+            q: Joint positions (n,) [rad].
+
+        Returns:
+            G (n,) [N m].
+        """
+        q = self._vector(q, "q")
+        return pin.computeGeneralizedGravity(self.model, self._data, q).copy()
+
+    # ----------------------------------------------------------------- actuators
+    def cylinder_lengths(self, q: np.ndarray) -> np.ndarray:
+        """Actuator positions c(q): pin-to-pin lengths of cylinders, q - mid-range for rotaries.
+
+        Args:
+            q: Joint positions (n,) [rad].
+
+        Returns:
+            c (n,) [m] (rotary entries [rad]), in actuator (= joint) order.
+        """
+        q = self._vector(q, "q")
+        pin.framesForwardKinematics(self.model, self._data, q)
+        c = np.empty(self.n)  # (n,)
+        for spec, ids in zip(self.actuators, self._pivot_ids, strict=True):
+            i = spec.joint_index
+            if ids is None:
+                c[i] = q[i] - self._q_mid[i]
+            else:
+                c[i] = np.linalg.norm(self._pivot_delta(ids))
+        return c
+
+    def actuator_jacobian(self, q: np.ndarray) -> np.ndarray:
+        """Actuator Jacobian J_a = dc/dq from the pivot frames' linear Jacobians.
+
+        Row i is dc_i/dq = e^T (J_rod - J_base), e the unit vector from base pin to rod pin.
+
+        Args:
+            q: Joint positions (n,) [rad].
+
+        Returns:
+            J_a (n, n) [m/rad] (rotary rows dimensionless).
+        """
+        q = self._vector(q, "q")
+        pin.computeJointJacobians(self.model, self._data, q)
+        pin.updateFramePlacements(self.model, self._data)
+        jac = np.zeros((self.n, self.n))  # (n, n)
+        for spec, ids in zip(self.actuators, self._pivot_ids, strict=True):
+            i = spec.joint_index
+            if ids is None:
+                jac[i, i] = 1.0
+                continue
+            delta = self._pivot_delta(ids)
+            e = delta / np.linalg.norm(delta)  # (3,)
+            j_base, j_rod = (self._linear_jacobian(fid) for fid in ids)
+            jac[i] = e @ (j_rod - j_base)
+        return jac
+
+    def _pivot_delta(self, ids: tuple[int, int]) -> np.ndarray:
+        """Rod pin minus base pin, world frame (3,) [m]; placements must be up to date."""
+        return self._data.oMf[ids[1]].translation - self._data.oMf[ids[0]].translation
+
+    def _linear_jacobian(self, fid: int) -> np.ndarray:
+        """d(frame origin)/dq (3, n) [m/rad]; joint Jacobians must be up to date."""
+        frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        return pin.getFrameJacobian(self.model, self._data, fid, frame)[:3]
+
+    # ----------------------------------------------------------------- frames
+    def frame_position(self, frame: str, q: np.ndarray) -> np.ndarray:
+        """World position of a frame's origin.
+
+        Args:
+            frame: Frame name.
+            q: Joint positions (n,) [rad].
+
+        Returns:
+            Position (3,) [m].
+        """
+        fid = self._frame_id(frame)
+        pin.framesForwardKinematics(self.model, self._data, self._vector(q, "q"))
+        return self._data.oMf[fid].translation.copy()
+
+    def frame_jacobian(self, frame_name: str, q: np.ndarray) -> np.ndarray:
+        """Frame Jacobian in LOCAL_WORLD_ALIGNED (origin at the frame, world axes).
+
+        Args:
+            frame_name: Frame name.
+            q: Joint positions (n,) [rad].
+
+        Returns:
+            J (6, n): rows 0-2 linear [m/rad], rows 3-5 angular [rad/rad].
+        """
+        fid = self._frame_id(frame_name)
+        q = self._vector(q, "q")
+        frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        return pin.computeFrameJacobian(self.model, self._data, q, fid, frame).copy()
+
+    # ----------------------------------------------------------------- load-time checks
+    def _resolve_pivots(self, source: str) -> tuple[tuple[int, int] | None, ...]:
+        ids = []
+        for spec in self.actuators:
+            if spec.kind == "rotary":
+                ids.append(None)
+                continue
+            _check_pivot_bodies(self.model, spec, source)
+            ids.append(
+                (self.model.getFrameId(spec.base_frame), self.model.getFrameId(spec.rod_frame))
+            )
+        return tuple(ids)
+
+    def _check_ranges(self, source: str) -> None:
+        """Sample each joint's range: stroke, chamber volumes and lever arm must stay valid."""
+        for spec in self.actuators:
+            i = spec.joint_index
+            qs = np.tile(self._q_mid, (RANGE_SAMPLES, 1))  # (N, n)
+            qs[:, i] = np.linspace(self.q_min[i], self.q_max[i], RANGE_SAMPLES)
+            c = np.array([self.cylinder_lengths(q)[i] for q in qs])  # (N,)
+            ja = np.array([self.actuator_jacobian(q)[i, i] for q in qs])  # (N,)
+            where = f"{source}: actuator '{spec.name}' on joint '{spec.joint}'"
+            if spec.kind == "cylinder":
+                _check_stroke(spec, c, qs[:, i], where)
+            _check_volumes(spec, c, qs[:, i], where)
+            _check_lever(ja, qs[:, i], where)
+
+
+def _check_stroke(spec: ActuatorSpec, c: np.ndarray, q: np.ndarray, where: str) -> None:
+    """The cylinder length must stay within [retracted, retracted + stroke]."""
+    lo, hi = spec.retracted_length, spec.retracted_length + spec.stroke
+    k_lo, k_hi = int(np.argmin(c)), int(np.argmax(c))
+    if c[k_lo] < lo:
+        raise ModelError(
+            f"{where}: cylinder length reaches {c[k_lo]:.5f} m at q = {q[k_lo]:.4f} rad, "
+            f"{1e3 * (lo - c[k_lo]):.2f} mm below retracted_length = {lo} m; allowed "
+            f"[{lo}, {hi:.6g}] m over the joint range"
+        )
+    if c[k_hi] > hi:
+        raise ModelError(
+            f"{where}: cylinder length reaches {c[k_hi]:.5f} m at q = {q[k_hi]:.4f} rad, "
+            f"{1e3 * (c[k_hi] - hi):.2f} mm beyond retracted_length + stroke = {hi:.6g} m; "
+            f"allowed [{lo}, {hi:.6g}] m over the joint range"
+        )
+
+
+def _check_volumes(spec: ActuatorSpec, c: np.ndarray, q: np.ndarray, where: str) -> None:
+    """Both chamber volumes must stay positive over the joint range."""
+    v1, v2 = spec.chamber_volumes(c)  # (N,), (N,)
+    for vol, label, attr in ((v1, "V1 (cap)", "volume_cap"), (v2, "V2 (rod)", "volume_rod")):
+        k = int(np.argmin(vol))
+        if vol[k] <= 0.0:
+            raise ModelError(
+                f"{where}: chamber volume {label} = {vol[k]:.4g} m^3 at q = {q[k]:.4f} rad "
+                f"must be > 0; increase {attr} = {getattr(spec, attr)} m^3"
+            )
+
+
+def _check_lever(ja: np.ndarray, q: np.ndarray, where: str) -> None:
+    """dc/dq must not vanish or change sign within the joint range (dead centre)."""
+    k = int(np.argmin(np.abs(ja)))
+    if abs(ja[k]) < MIN_LEVER_ARM or not (np.all(ja > 0.0) or np.all(ja < 0.0)):
+        raise ModelError(
+            f"{where}: lever arm dc/dq = {ja[k]:.3g} at q = {q[k]:.4f} rad; |dc/dq| must stay "
+            f">= {MIN_LEVER_ARM} with one sign over the joint range (cylinder passes dead centre)"
+        )
+
+
+def _readonly(x: np.ndarray) -> np.ndarray:
+    """A read-only float copy."""
+    arr = np.array(x, dtype=float)
+    arr.setflags(write=False)
+    return arr
+
+
+def load_robot(path: str | Path) -> Robot:
+    """Load a hydftc-annotated URDF.
+
+    Args:
+        path: Path of the URDF file.
+
+    Returns:
+        The Robot.
+
+    Raises:
+        ModelError: The file is missing or invalid (one-line message naming file, element,
+            attribute, value and what is allowed).
+    """
+    return Robot(Path(path))

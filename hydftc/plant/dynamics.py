@@ -1,0 +1,151 @@
+"""The plant's state derivative: rigid bodies (4) driven by hydraulic actuators (5)-(9).
+
+State layout x = [q (n), v (n), P1 (n), P2 (n)]: joint positions [rad], joint velocities
+[rad/s], chamber pressures [Pa]. Actuator i drives joint i.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from hydftc.actuators.hydraulics import (
+    chamber_volumes,
+    leakage_flow,
+    pressure_rates,
+    smooth_friction,
+    valve_flows,
+)
+from hydftc.actuators.parameters import KIND_ROTARY
+from hydftc.model.tree_dynamics import rigid_body_terms
+from hydftc.plant.linalg import solve_spd
+from hydftc.plant.parameters import PlantParams, PlantWorkspace
+from hydftc.scenario.disturbances import external_force, leakage_fault, matched_disturbance
+
+
+@nb.njit(cache=True)
+def actuator_geometry(
+    params: PlantParams, q: np.ndarray, frame_position: np.ndarray,
+    frame_jacobian: np.ndarray, length: np.ndarray, jacobian: np.ndarray,
+) -> None:
+    """Actuator coordinates c (n,) [m] and J_a = dc/dq (n, n) from the pivot frames.
+
+    For a cylinder c = |p_rod - p_base| and dc/dq = e^T (J_rod - J_base) with e the unit vector
+    from base to rod pivot; a rotary actuator has c = q_i and dc/dq = e_i.
+    """
+    n = q.shape[0]
+    for i in range(n):
+        for j in range(n):
+            jacobian[i, j] = 0.0
+        if params.actuators.kind[i] == KIND_ROTARY:
+            length[i] = q[i]
+            jacobian[i, i] = 1.0
+            continue
+        base = params.base_frame[i]
+        rod = params.rod_frame[i]
+        d0 = frame_position[rod, 0] - frame_position[base, 0]
+        d1 = frame_position[rod, 1] - frame_position[base, 1]
+        d2 = frame_position[rod, 2] - frame_position[base, 2]
+        c = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        length[i] = c
+        for j in range(n):
+            jacobian[i, j] = (
+                d0 * (frame_jacobian[rod, 0, j] - frame_jacobian[base, 0, j])
+                + d1 * (frame_jacobian[rod, 1, j] - frame_jacobian[base, 1, j])
+                + d2 * (frame_jacobian[rod, 2, j] - frame_jacobian[base, 2, j])
+            ) / c
+
+
+@nb.njit(cache=True)
+def plant_kinematics(params: PlantParams, work: PlantWorkspace, q: np.ndarray, v: np.ndarray):
+    """Fill the workspace's M, C v + G, frame kinematics, c and J_a at (q, v)."""
+    rigid_body_terms(
+        params.tree, q, v, work.mass, work.bias, work.frame_position, work.frame_jacobian
+    )
+    actuator_geometry(
+        params, q, work.frame_position, work.frame_jacobian, work.length, work.jacobian
+    )
+
+
+@nb.njit(cache=True)
+def external_torque(params: PlantParams, work: PlantWorkspace, t: float, out: np.ndarray):
+    """Generalized force J^T F_d(t) of the external end-effector force (n,) [N m]."""
+    external_force(params.disturbances, t, work.force)
+    ee = params.end_effector_frame
+    for j in range(out.shape[0]):
+        out[j] = (
+            work.frame_jacobian[ee, 0, j] * work.force[0]
+            + work.frame_jacobian[ee, 1, j] * work.force[1]
+            + work.frame_jacobian[ee, 2, j] * work.force[2]
+        )
+
+
+@nb.njit(cache=True)
+def plant_derivative(
+    params: PlantParams, work: PlantWorkspace, t: float, x: np.ndarray, u: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """Write dx/dt of the true plant into out (4n,).
+
+    Args:
+        params: Plant parameters.
+        work: Scratch arrays.
+        t: Time [s].
+        x: State [q, v, P1, P2] (4n,).
+        u: Valve voltages (n,) [V], already saturated.
+        out: Derivative [v, qdd, dP1, dP2] (4n,).
+    """
+    n = u.shape[0]
+    q = x[:n]
+    v = x[n : 2 * n]
+    act = params.actuators
+    dist = params.disturbances
+    plant_kinematics(params, work, q, v)
+    tau = work.torque
+    external_torque(params, work, t, tau)
+    for j in range(n):
+        tau[j] -= work.bias[j] + smooth_friction(
+            v[j], dist.joint_viscous[j], dist.joint_coulomb[j], dist.joint_velocity_scale
+        )
+    for i in range(n):
+        p1 = x[2 * n + i]
+        p2 = x[3 * n + i]
+        c_dot = 0.0
+        for j in range(n):
+            c_dot += work.jacobian[i, j] * v[j]
+        force = act.area_cap[i] * p1 - act.area_rod[i] * p2 - smooth_friction(
+            c_dot, dist.actuator_viscous[i], dist.actuator_coulomb[i],
+            dist.actuator_velocity_scale,
+        )
+        for j in range(n):
+            tau[j] += work.jacobian[i, j] * force
+        out[2 * n + i], out[3 * n + i] = chamber_pressure_rates(params, work, i, t, p1, p2, c_dot, u[i])
+    for j in range(n):
+        out[j] = v[j]
+    solve_spd(work.mass, tau, work.cholesky, out[n : 2 * n])
+
+
+@nb.njit(cache=True)
+def chamber_pressure_rates(
+    params: PlantParams, work: PlantWorkspace, i: int, t: float, p1: float, p2: float,
+    c_dot: float, u: float,
+) -> tuple[float, float]:
+    """Pressure rates of actuator i including leakage fault and matched disturbance [Pa/s]."""
+    act = params.actuators
+    dist = params.disturbances
+    v1, v2 = chamber_volumes(
+        work.length[i], act.mid_length[i], act.area_cap[i], act.area_rod[i],
+        act.volume_cap[i], act.volume_rod[i],
+    )
+    q1, q2 = valve_flows(
+        u, p1, p2, act.valve_gain[i], act.supply_pressure[i], act.return_pressure[i],
+        params.orifice_transition,
+    )
+    q_leak = leakage_flow(
+        p1, p2, act.leakage_nominal[i], leakage_fault(dist, i, t), params.orifice_transition
+    )
+    dp1, dp2 = pressure_rates(
+        c_dot, v1, v2, q1, q2, q_leak, act.area_cap[i], act.area_rod[i], act.bulk_modulus[i]
+    )
+    f = matched_disturbance(dist, i, t)
+    return dp1 + dist.matched_to_p1[i] * f, dp2 + dist.matched_to_p2[i] * f

@@ -1,0 +1,25 @@
+"""Scenario elements: reference trajectory, disturbances and faults."""
+
+from hydftc.scenario.disturbances import (
+    MATCHED_INTERPRETATIONS,
+    Disturbances,
+    external_force,
+    leakage_fault,
+    matched_coupling,
+    matched_disturbance,
+)
+from hydftc.scenario.profiles import PROFILE_CODES, profile_value
+from hydftc.scenario.reference import SinusoidReference, reference_at
+
+__all__ = [
+    "MATCHED_INTERPRETATIONS",
+    "PROFILE_CODES",
+    "Disturbances",
+    "SinusoidReference",
+    "external_force",
+    "leakage_fault",
+    "matched_coupling",
+    "matched_disturbance",
+    "profile_value",
+    "reference_at",
+]

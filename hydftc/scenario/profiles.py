@@ -1,0 +1,39 @@
+"""Time profiles of scenario elements (faults, loads): none, step, ramp, exponential."""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+PROFILE_NONE = 0
+PROFILE_STEP = 1
+PROFILE_RAMP = 2
+PROFILE_EXPONENTIAL = 3
+
+PROFILE_CODES = {
+    "none": PROFILE_NONE,
+    "step": PROFILE_STEP,
+    "ramp": PROFILE_RAMP,
+    "exponential": PROFILE_EXPONENTIAL,
+}
+
+
+@nb.njit(cache=True)
+def profile_value(kind: int, onset: float, final: float, rate: float, t: float) -> float:
+    """Value of a profile at time t (in the unit of `final`).
+
+    Args:
+        kind: One of PROFILE_NONE, PROFILE_STEP, PROFILE_RAMP, PROFILE_EXPONENTIAL.
+        onset: Start time [s]; the value is 0 before it.
+        final: Value reached (step, ramp) or approached (exponential).
+        rate: Ramp: 1/duration [1/s]; exponential: rate of 1 - exp(-rate (t - onset)) [1/s].
+        t: Time [s].
+    """
+    if kind == PROFILE_NONE or t < onset:
+        return 0.0
+    elapsed = t - onset
+    if kind == PROFILE_STEP:
+        return final
+    if kind == PROFILE_RAMP:
+        return final * min(1.0, rate * elapsed)
+    return final * (1.0 - np.exp(-rate * elapsed))

@@ -1,0 +1,38 @@
+"""Reference joint trajectories: offset plus sinusoid per joint."""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numba as nb
+import numpy as np
+
+
+class SinusoidReference(NamedTuple):
+    """q_d(t) = offset + amplitude sin(omega t + phase), per joint (shape (n,) each).
+
+    Attributes:
+        offset: Mean position [rad].
+        amplitude: Amplitude [rad].
+        omega: Angular frequency [rad/s].
+        phase: Phase [rad].
+    """
+
+    offset: np.ndarray
+    amplitude: np.ndarray
+    omega: np.ndarray
+    phase: np.ndarray
+
+
+@nb.njit(cache=True)
+def reference_at(
+    ref: SinusoidReference, t: float, qd: np.ndarray, qd_dot: np.ndarray, qd_ddot: np.ndarray
+) -> None:
+    """Write q_d [rad], its rate [rad/s] and acceleration [rad/s^2] at time t [s] into the outputs."""
+    for i in range(ref.offset.shape[0]):
+        angle = ref.omega[i] * t + ref.phase[i]
+        s = np.sin(angle)
+        c = np.cos(angle)
+        qd[i] = ref.offset[i] + ref.amplitude[i] * s
+        qd_dot[i] = ref.amplitude[i] * ref.omega[i] * c
+        qd_ddot[i] = -ref.amplitude[i] * ref.omega[i] ** 2 * s

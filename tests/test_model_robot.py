@@ -1,0 +1,335 @@
+"""Robot: rigid-body dynamics and actuator kinematics vs closed forms and finite differences."""
+
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+import yourdfpy
+
+from hydftc.errors import ModelError
+from hydftc.model import Robot, StateShapeError
+
+SEEDS = range(8)
+G0 = 9.81  # Pinocchio's default gravity [m/s^2]
+FD_STEP = 1e-6  # central-difference step [rad]
+FD_TOL = 1e-8  # absolute tolerance of central differences of c [m/rad]
+L0, L1, L2, L3 = 0.08, 0.35, 0.35, 0.02  # published leg lengths [m] (IIT Table IV)
+DEG = np.pi / 180.0
+
+
+# --------------------------------------------------------------------------- helpers
+def random_state(robot: Robot, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Seeded q within the joint limits, and v, a in [-3, 3]."""
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(robot.q_min, robot.q_max)
+    return q, rng.uniform(-3, 3, robot.n), rng.uniform(-3, 3, robot.n)
+
+
+def link_params(urdf: Path) -> dict[str, tuple[float, np.ndarray, float]]:
+    """Link name -> (mass [kg], COM in the link frame (3,) [m], I_com about y [kg m^2])."""
+    out = {}
+    for link in ET.parse(urdf).getroot().iter("link"):
+        inertial = link.find("inertial")
+        if inertial is None:
+            continue
+        com = np.array([float(x) for x in inertial.find("origin").get("xyz").split()])
+        mass = float(inertial.find("mass").get("value"))
+        out[link.get("name")] = (mass, com, float(inertial.find("inertia").get("iyy")))
+    return out
+
+
+def leg_closed_form(urdf: Path, q: np.ndarray, v: np.ndarray):
+    """M, C v, G of the two-link leg from the URDF's masses, COMs and I_com (COM on link axis)."""
+    p = link_params(urdf)
+    m1, com1, i1 = p["upper_leg"]
+    m2, com2, i2 = p["lower_leg"]
+    d1, d2 = -com1[2], -com2[2]  # COM distances below the joints [m]
+    c2, s2 = np.cos(q[1]), np.sin(q[1])
+    m22 = i2 + m2 * d2**2
+    m12 = m22 + m2 * L1 * d2 * c2
+    m11 = i1 + m1 * d1**2 + i2 + m2 * (L1**2 + d2**2 + 2 * L1 * d2 * c2)
+    mass = np.array([[m11, m12], [m12, m22]])
+    h = m2 * L1 * d2 * s2
+    cv = np.array([-h * (2 * v[0] * v[1] + v[1] ** 2), h * v[0] ** 2])
+    s1, s12 = np.sin(q[0]), np.sin(q[0] + q[1])
+    grav = G0 * np.array([m1 * d1 * s1 + m2 * (L1 * s1 + d2 * s12), m2 * d2 * s12])
+    return mass, cv, grav
+
+
+def planar_mass_matrix(robot: Robot, q: np.ndarray) -> np.ndarray:
+    """M of a chain of +y revolute joints from link masses, COMs and Iyy (no Pinocchio dynamics).
+
+    Joint origins are taken from the model's placements (pure translations); COM Jacobian
+    columns are e_y x (p_com - o_j) = ((p - o)_z, 0, -(p - o)_x).
+    """
+    params = link_params(robot.path)
+    model = robot.model
+    rot, pos, origins = np.eye(3), np.zeros(3), []
+    mass = np.zeros((robot.n, robot.n))
+    for j in range(1, model.njoints):
+        pos = pos + rot @ model.jointPlacements[j].translation
+        rot = rot @ pin.exp3(np.array([0.0, q[j - 1], 0.0]))
+        origins.append(pos)
+        m, com, iyy = params[_child(robot, j)]
+        p_com = pos + rot @ com
+        jac = np.zeros((3, robot.n))
+        for k, o in enumerate(origins):
+            r = p_com - o
+            jac[:, k] = (r[2], 0.0, -r[0])
+        w = np.zeros(robot.n)
+        w[: len(origins)] = 1.0
+        mass += m * jac.T @ jac + iyy * np.outer(w, w)
+    return mass
+
+
+def _child(robot: Robot, joint_id: int) -> str:
+    """Name of the link a joint moves (the first BODY frame whose parent joint is it)."""
+    for frame in robot.model.frames:
+        if frame.parentJoint == joint_id and frame.type == pin.FrameType.BODY:
+            return frame.name
+    raise LookupError(joint_id)
+
+
+def fd_lengths(robot: Robot, q: np.ndarray) -> np.ndarray:
+    """Central finite differences of cylinder_lengths (n, n) [m/rad]."""
+    jac = np.empty((robot.n, robot.n))
+    for k in range(robot.n):
+        dq = np.zeros(robot.n)
+        dq[k] = FD_STEP
+        jac[:, k] = (robot.cylinder_lengths(q + dq) - robot.cylinder_lengths(q - dq)) / (
+            2 * FD_STEP
+        )
+    return jac
+
+
+def fd_mass_derivatives(robot: Robot, q: np.ndarray, v: np.ndarray):
+    """dM/dt = sum_k dM/dq_k v_k (n, n) and grad_q (v^T M v) (n,) by central differences."""
+    mdot = np.zeros((robot.n, robot.n))
+    grad = np.zeros(robot.n)
+    for k in range(robot.n):
+        dq = np.zeros(robot.n)
+        dq[k] = FD_STEP
+        dm = (robot.mass_matrix(q + dq) - robot.mass_matrix(q - dq)) / (2 * FD_STEP)
+        mdot += dm * v[k]
+        grad[k] = v @ dm @ v
+    return mdot, grad
+
+
+def triangle(a: float, b: float, gamma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Published triangle model: length c [m] and lever arm dc/dgamma [m]."""
+    c = np.sqrt(a**2 + b**2 - 2 * a * b * np.cos(gamma))
+    return c, a * b * np.sin(gamma) / c
+
+
+def leg_triangle(q1: np.ndarray, q2: np.ndarray):
+    """(c1, dc1/dq1, c2, dc2/dq2) of the published HyQ model (Semini 2010, Table 6.1)."""
+    c1, l1 = triangle(0.3219, 0.045, np.pi / 2 + q1 + 6.24 * DEG)
+    c2, l2 = triangle(0.3218, 0.045, np.pi - q2 - (8.04 + 6.0) * DEG)
+    return c1, l1, c2, -l2
+
+
+# --------------------------------------------------------------------------- the leg
+def test_leg_basic_attributes(leg: Robot) -> None:
+    assert leg.n == 2 and leg.name == "hyq_leg"
+    assert leg.joint_names == ("hip_fe", "knee_fe")
+    assert leg.end_effector == "foot"
+    assert [a.name for a in leg.actuators] == ["hip_cylinder", "knee_cylinder"]
+    np.testing.assert_allclose(leg.q_min, np.array([-70, 20]) * DEG, rtol=1e-14)
+    np.testing.assert_allclose(leg.q_max, np.array([50, 140]) * DEG, rtol=1e-14)
+    np.testing.assert_array_equal(leg.joint_damping, [10.0, 10.0])
+    np.testing.assert_array_equal(leg.joint_coulomb, [1.0, 1.0])
+    assert isinstance(leg.model, pin.Model)
+    with pytest.raises(ValueError):
+        leg.q_min[0] = 0.0  # read-only
+
+
+def test_leg_inertia_about_joint_axes_matches_table1(leg: Robot) -> None:
+    """I_com + m d^2 reproduces the paper's 0.0704 / 0.0486 kg m^2 about the joint axes."""
+    for joint, (mass, i_joint) in zip((1, 2), ((1.77, 0.0704), (1.48, 0.0486)), strict=True):
+        inertia = leg.model.inertias[joint]
+        d = np.linalg.norm(inertia.lever)
+        assert inertia.mass == pytest.approx(mass, rel=1e-14)
+        assert inertia.inertia[1, 1] + mass * d**2 == pytest.approx(i_joint, rel=1e-12)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_leg_dynamics_match_closed_form(leg: Robot, seed: int) -> None:
+    q, v, _ = random_state(leg, seed)
+    mass, cv, grav = leg_closed_form(leg.path, q, v)
+    np.testing.assert_allclose(leg.mass_matrix(q), mass, rtol=1e-10, atol=0)
+    np.testing.assert_allclose(leg.coriolis(q, v), cv, rtol=1e-10, atol=1e-13)
+    np.testing.assert_allclose(leg.gravity(q), grav, rtol=1e-10, atol=0)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_leg_foot_position_matches_published_formula(leg: Robot, seed: int) -> None:
+    """The formula's -l3 is the foot sphere's radius: contact point = foot centre - l3 e_z."""
+    q, _, _ = random_state(leg, seed)
+    x = -L1 * np.sin(q[0]) - L2 * np.sin(q[0] + q[1])
+    z = -L0 - L1 * np.cos(q[0]) - L2 * np.cos(q[0] + q[1]) - L3
+    contact = leg.frame_position("foot", q) - np.array([0.0, 0.0, L3])
+    np.testing.assert_allclose(contact, [x, 0.0, z], atol=1e-14)
+
+
+def test_leg_cylinders_match_triangle_model(leg: Robot) -> None:
+    """c(q) and dc/dq reproduce the published triangle model over the whole joint ranges."""
+    q1 = np.linspace(leg.q_min[0], leg.q_max[0], 241)
+    q2 = np.linspace(leg.q_min[1], leg.q_max[1], 241)
+    c1, l1, c2, l2 = leg_triangle(q1, q2)
+    qs = np.stack([q1, q2], axis=1)
+    c = np.array([leg.cylinder_lengths(q) for q in qs])  # (N, 2)
+    ja = np.array([np.diag(leg.actuator_jacobian(q)) for q in qs])  # (N, 2)
+    err_c = np.abs(c - np.stack([c1, c2], axis=1)).max()
+    err_l = np.abs(ja - np.stack([l1, l2], axis=1)).max()
+    print(f"max |c - c_triangle| = {1e3 * err_c:.3e} mm, max |J_a - L| = {1e3 * err_l:.3e} mm")
+    assert err_c < 1e-9  # spec: 0.5 mm; pivots are exact to 1e-10 m
+    assert err_l < 1e-9
+    assert np.all(ja[:, 0] > 0) and np.all(ja[:, 1] < 0)  # dc/dq1 = +L1, dc/dq2 = -L2
+
+
+def test_leg_strokes_span_published_ranges(leg: Robot) -> None:
+    q1 = np.linspace(leg.q_min[0], leg.q_max[0], 1201)
+    q2 = np.linspace(leg.q_min[1], leg.q_max[1], 1201)
+    c = np.array([leg.cylinder_lengths(q) for q in np.stack([q1, q2], axis=1)])  # (N, 2)
+    assert 1e3 * c[0, 0] == pytest.approx(282.2, abs=0.05)
+    assert 1e3 * c[-1, 0] == pytest.approx(360.2, abs=0.05)
+    assert 1e3 * c[0, 1] == pytest.approx(360.0, abs=0.05)
+    assert 1e3 * c[-1, 1] == pytest.approx(282.0, abs=0.05)
+    for spec, col in zip(leg.actuators, c.T, strict=True):
+        assert (
+            spec.retracted_length <= col.min() and col.max() <= spec.retracted_length + spec.stroke
+        )
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_leg_frame_jacobian_against_fd(leg: Robot, seed: int) -> None:
+    q, _, _ = random_state(leg, seed)
+    jac = leg.frame_jacobian("foot", q)
+    assert jac.shape == (6, 2)
+    for k in range(2):
+        dq = np.zeros(2)
+        dq[k] = FD_STEP
+        fd = (leg.frame_position("foot", q + dq) - leg.frame_position("foot", q - dq)) / (
+            2 * FD_STEP
+        )
+        np.testing.assert_allclose(jac[:3, k], fd, atol=1e-8)
+    np.testing.assert_allclose(jac[3:], [[0, 0], [1, 1], [0, 0]], atol=1e-15)
+
+
+# --------------------------------------------------------------------------- every robot
+ROBOTS = ["leg", "planar3", "planar3_rotary"]
+
+
+@pytest.fixture(params=ROBOTS)
+def robot(request: pytest.FixtureRequest) -> Robot:
+    return request.getfixturevalue(request.param)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_actuator_jacobian_against_fd(robot: Robot, seed: int) -> None:
+    q, _, _ = random_state(robot, seed)
+    q = np.clip(q, robot.q_min + 2 * FD_STEP, robot.q_max - 2 * FD_STEP)
+    np.testing.assert_allclose(robot.actuator_jacobian(q), fd_lengths(robot, q), atol=FD_TOL)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_mass_matrix_symmetric_positive_definite(robot: Robot, seed: int) -> None:
+    q, _, _ = random_state(robot, seed)
+    mass = robot.mass_matrix(q)
+    np.testing.assert_array_equal(mass, mass.T)
+    assert np.linalg.eigvalsh(mass).min() > 0
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_mass_matrix_matches_planar_closed_form(robot: Robot, seed: int) -> None:
+    q, _, _ = random_state(robot, seed)
+    np.testing.assert_allclose(robot.mass_matrix(q), planar_mass_matrix(robot, q), rtol=1e-10)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_coriolis_consistent_with_mass_matrix(robot: Robot, seed: int) -> None:
+    """Lagrange: C(q, v) v = dM/dt v - 1/2 grad_q(v^T M v); hence v^T (dM/dt - 2 C) v = 0."""
+    q, v, _ = random_state(robot, seed)
+    q = np.clip(q, robot.q_min + 2 * FD_STEP, robot.q_max - 2 * FD_STEP)
+    mdot, grad = fd_mass_derivatives(robot, q, v)
+    cv = robot.coriolis(q, v)
+    scale = np.abs(mdot @ v).max()
+    np.testing.assert_allclose(cv, mdot @ v - 0.5 * grad, atol=1e-7 * scale)
+    assert abs(v @ mdot @ v - 2 * v @ cv) < 1e-7 * scale * np.abs(v).max()
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_inverse_dynamics_decomposition(robot: Robot, seed: int) -> None:
+    """M a + C v + G equals Pinocchio's full RNEA (ties the three terms together)."""
+    q, v, a = random_state(robot, seed)
+    total = robot.mass_matrix(q) @ a + robot.coriolis(q, v) + robot.gravity(q)
+    data = robot.model.createData()
+    np.testing.assert_allclose(total, pin.rnea(robot.model, data, q, v, a), rtol=1e-10, atol=1e-12)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_gravity_matches_potential_energy_gradient(robot: Robot, seed: int) -> None:
+    q, _, _ = random_state(robot, seed)
+    q = np.clip(q, robot.q_min + 2 * FD_STEP, robot.q_max - 2 * FD_STEP)
+    data = robot.model.createData()
+
+    def potential(x: np.ndarray) -> float:
+        return pin.computePotentialEnergy(robot.model, data, x)
+
+    grad = np.array(
+        [(potential(q + FD_STEP * e) - potential(q - FD_STEP * e)) / (2 * FD_STEP)
+         for e in np.eye(robot.n)]
+    )  # fmt: skip
+    np.testing.assert_allclose(robot.gravity(q), grad, atol=1e-7)
+
+
+def test_actuators_ordered_and_cover_joints(robot: Robot) -> None:
+    assert [a.joint_index for a in robot.actuators] == list(range(robot.n))
+    assert tuple(a.joint for a in robot.actuators) == robot.joint_names
+
+
+def test_rotary_actuator_is_joint_angle_about_mid_range(planar3_rotary: Robot) -> None:
+    q = np.array([0.3, 1.1, 0.7])
+    mid = 0.5 * (planar3_rotary.q_min[2] + planar3_rotary.q_max[2])
+    assert planar3_rotary.cylinder_lengths(q)[2] == pytest.approx(q[2] - mid, abs=1e-15)
+    jac = planar3_rotary.actuator_jacobian(q)
+    np.testing.assert_array_equal(jac[2], [0.0, 0.0, 1.0])
+
+
+@pytest.mark.parametrize("name", ["robots/hyq_leg.urdf", "tests/robots/planar3.urdf",
+                                  "tests/robots/planar3_rotary.urdf"])  # fmt: skip
+def test_annotated_files_are_plain_urdf(name: str) -> None:
+    """urdfdom / Pinocchio and yourdfpy both accept (and ignore) the hydftc annotation."""
+    path = Path(__file__).parents[1] / name
+    model = pin.buildModelFromUrdf(str(path))
+    urdf = yourdfpy.URDF.load(str(path), load_meshes=False, build_collision_scene_graph=False)
+    assert tuple(urdf.actuated_joint_names) == tuple(model.names[1:])
+
+
+# --------------------------------------------------------------------------- input checks
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda r: r.mass_matrix(np.zeros(3)),
+        lambda r: r.coriolis(np.zeros(2), np.zeros((2, 1))),
+        lambda r: r.gravity([0.0]),
+        lambda r: r.cylinder_lengths(np.zeros((1, 2))),
+        lambda r: r.actuator_jacobian(np.zeros(4)),
+        lambda r: r.frame_position("foot", np.zeros(1)),
+    ],
+)
+def test_wrong_shapes_are_rejected(leg: Robot, call) -> None:
+    with pytest.raises(StateShapeError, match=r"must have shape \(2,\), got"):
+        call(leg)
+
+
+def test_non_finite_state_rejected(leg: Robot) -> None:
+    with pytest.raises(StateShapeError, match="v must be finite"):
+        leg.coriolis(np.zeros(2), np.array([np.nan, 0.0]))
+
+
+def test_unknown_frame_rejected(leg: Robot) -> None:
+    with pytest.raises(ModelError, match="unknown frame 'toe'.*foot"):
+        leg.frame_jacobian("toe", np.zeros(2))
