@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
 
-from hydftc.model.annotations import ActuatorSpec
+from hydftc.model.robot import Robot
 
 KIND_CYLINDER = 0
 KIND_ROTARY = 1
@@ -20,7 +19,7 @@ class ActuatorArrays(NamedTuple):
         kind: 0 cylinder (c = pin-to-pin length), 1 rotary (c = joint coordinate).
         area_cap: Cap-side piston area A1 [m^2] (rotary: displacement [m^3/rad]).
         area_rod: Rod-side annulus area A2 [m^2] (rotary: displacement [m^3/rad]).
-        mid_length: Actuator coordinate at mid-stroke [m] (rotary [rad]).
+        mid_length: Actuator coordinate at mid-stroke [m] (rotary: mid-range joint angle [rad]).
         volume_cap: Chamber-1 volume V01 at mid-stroke [m^3].
         volume_rod: Chamber-2 volume V02 at mid-stroke [m^3].
         valve_gain: Product k_q k_u of flow and spool gains [m^3/(s V sqrt(Pa))].
@@ -52,14 +51,14 @@ class ActuatorArrays(NamedTuple):
 
 
 def actuator_arrays(
-    specs: Sequence[ActuatorSpec],
+    robot: Robot,
     bulk_modulus_scale: float = 1.0,
     valve_gain_scale: float = 1.0,
 ) -> ActuatorArrays:
     """Pack actuator specifications into arrays.
 
     Args:
-        specs: Actuator specifications, ordered by joint index.
+        robot: The loaded robot; its actuators are ordered by joint index.
         bulk_modulus_scale: Factor applied to every bulk modulus [-] (plant/controller mismatch).
         valve_gain_scale: Factor applied to every valve gain k_q k_u [-] (plant/controller mismatch).
 
@@ -67,15 +66,19 @@ def actuator_arrays(
         The parameters as float64 arrays (kind as int64).
     """
 
+    specs = robot.actuators
+
     def column(name: str) -> np.ndarray:
         return np.array([float(getattr(spec, name)) for spec in specs])
 
-    kinds = [KIND_ROTARY if spec.kind == "rotary" else KIND_CYLINDER for spec in specs]
+    rotary = np.array([spec.kind == "rotary" for spec in specs])
+    # A rotary actuator's coordinate is c = q itself in the plant; its mid-stroke is mid-range.
+    mid_range = 0.5 * (np.asarray(robot.q_min) + np.asarray(robot.q_max))
     return ActuatorArrays(
-        kind=np.array(kinds, dtype=np.int64),
+        kind=np.where(rotary, KIND_ROTARY, KIND_CYLINDER).astype(np.int64),
         area_cap=column("area_cap"),
         area_rod=column("area_rod"),
-        mid_length=column("mid_length"),
+        mid_length=np.where(rotary, mid_range, column("mid_length")),
         volume_cap=column("volume_cap"),
         volume_rod=column("volume_rod"),
         valve_gain=column("flow_gain") * column("spool_gain") * valve_gain_scale,

@@ -37,8 +37,9 @@ __all__ = [
 ]
 
 _njit = numba.njit(cache=True)
-# The passes over the tree are inlined into the public kernels: a non-inlined call passes the whole
-# `KinematicTree` by value and reference-counts each of its arrays, which costs ~0.2 us per call.
+# Helpers and passes are inlined (numba IR) into the public kernels: a non-inlined call passes the
+# whole `KinematicTree` by value and reference-counts each of its arrays (~0.2 us per call, measured
+# at n = 3), and array-view arguments of small helpers cost another ~20 %. Costs compile time only.
 _njit_inline = numba.njit(cache=True, inline="always")
 
 

@@ -1,0 +1,29 @@
+"""Controllers: the backstepping FTC law, its three configurations and the registry."""
+
+from hydftc.controllers.backstepping import (
+    SWITCH_ALWAYS,
+    SWITCH_NEVER,
+    SWITCH_ON_DETECTION,
+    BacksteppingParams,
+    BacksteppingState,
+    backstepping_step,
+)
+from hydftc.controllers.base import Controller, ControllerContext, Estimates
+from hydftc.controllers.builtin import BacksteppingController
+from hydftc.controllers.registry import ControllerRegistry, default_registry, registry
+
+__all__ = [
+    "SWITCH_ALWAYS",
+    "SWITCH_NEVER",
+    "SWITCH_ON_DETECTION",
+    "BacksteppingController",
+    "BacksteppingParams",
+    "BacksteppingState",
+    "Controller",
+    "ControllerContext",
+    "ControllerRegistry",
+    "Estimates",
+    "backstepping_step",
+    "default_registry",
+    "registry",
+]

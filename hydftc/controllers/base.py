@@ -1,0 +1,78 @@
+"""What a controller is: a sampled-data law from (q, P1, P2) to valve voltages."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from hydftc.model.robot import Robot
+from hydftc.plant.parameters import PlantParams
+from hydftc.scenario.reference import SinusoidReference
+
+
+class ControllerContext(NamedTuple):
+    """What a controller factory is given.
+
+    Attributes:
+        robot: The loaded robot (Pinocchio model and actuator specs, nominal parameters).
+        model: The nominal plant as compiled arrays (no disturbances).
+        reference: The desired joint trajectory.
+        period: Controller sample period [s].
+        settings: The resolved `[controller]` section of the scenario.
+    """
+
+    robot: Robot
+    model: PlantParams
+    reference: SinusoidReference
+    period: float
+    settings: dict[str, Any]
+
+
+class Estimates(NamedTuple):
+    """What a controller believes, recorded beside the truth (NaN where it has no estimate).
+
+    Attributes:
+        mismatched: Mismatched-disturbance estimate x4_hat (n,) [rad/s^2].
+        matched: Matched-disturbance estimate x5_hat (n,) [N/s].
+        leakage: Identified leakage coefficient (n,) [m^3/(s sqrt(Pa))].
+        switch: Fault-detection switching term s (n,) [0/1].
+    """
+
+    mismatched: np.ndarray
+    matched: np.ndarray
+    leakage: np.ndarray
+    switch: np.ndarray
+
+
+class Controller(ABC):
+    """A sampled-data controller.
+
+    Subclasses implement `reset` and `step`. The simulation calls `step` once per controller
+    period with the measurements Assumption 2 allows and saturates the result to the valve
+    limits (eq. 39). A controller that also provides `compiled()` runs inside the compiled loop.
+    """
+
+    @abstractmethod
+    def reset(self) -> None:
+        """Return to the initial state (before the first sample)."""
+
+    @abstractmethod
+    def step(self, t: float, q: np.ndarray, p1: np.ndarray, p2: np.ndarray) -> np.ndarray:
+        """Valve voltages u (n,) [V] for the sample at t [s].
+
+        Args:
+            t: Sample time [s].
+            q: Measured joint positions (n,) [rad].
+            p1: Measured chamber-1 pressures (n,) [Pa].
+            p2: Measured chamber-2 pressures (n,) [Pa].
+        """
+
+    def estimates(self) -> Estimates | None:
+        """The current estimates, or None if the controller has none."""
+        return None
+
+    def compiled(self) -> Any | None:
+        """(params, state, work) of a compiled backstepping law, or None (Python path)."""
+        return None

@@ -1,0 +1,160 @@
+"""The paper's three controllers: proposed, BC2 and BCA (Section V.B), built from a config."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hydftc.controllers.backstepping import (
+    SWITCH_ALWAYS,
+    SWITCH_NEVER,
+    SWITCH_ON_DETECTION,
+    BacksteppingParams,
+    BacksteppingState,
+    BacksteppingWork,
+    backstepping_step,
+)
+from hydftc.controllers.base import Controller, ControllerContext, Estimates
+from hydftc.errors import ConfigError
+from hydftc.estimators import (
+    detector_state,
+    eso_state,
+    identifier_state,
+    levant_state,
+    make_detector,
+    make_identifier,
+    make_levant,
+    make_matched_observer,
+    make_mismatched_observer,
+)
+from hydftc.plant.parameters import make_workspace
+
+
+def per_joint(name: str, value, n: int) -> np.ndarray:
+    """Broadcast a scalar or check a list of n values for controller setting `name`."""
+    arr = np.atleast_1d(np.asarray(value, dtype=float))
+    if arr.size == 1:
+        return np.full(n, arr[0])
+    if arr.size != n:
+        raise ConfigError(f"controller.{name} has {arr.size} values; the robot has {n} joints")
+    return arr
+
+
+def law_params(context: ControllerContext, switch: int) -> BacksteppingParams:
+    """Assemble the backstepping law's parameters from the `[controller]` settings."""
+    s = context.settings
+    n = context.robot.n
+    period = context.period
+
+    def differentiator(key: str):
+        d = s[key]
+        return make_levant(d["order"], per_joint(f"{key}.lipschitz", d["lipschitz"], n))
+
+    return BacksteppingParams(
+        model=context.model,
+        reference=context.reference,
+        k1=per_joint("k1", s["k1"], n),
+        k2=per_joint("k2", s["k2"], n),
+        k3=per_joint("k3", s["k3"], n),
+        switch=switch,
+        period=period,
+        min_authority=float(s["min_authority"]),
+        rate_differentiator=differentiator("rate_differentiator"),
+        force_differentiator=differentiator("force_differentiator"),
+        alpha2_differentiator=differentiator("alpha2_differentiator"),
+        mismatched=make_mismatched_observer(
+            per_joint("mismatched_bandwidth", s["mismatched_bandwidth"], n), period
+        ),
+        matched=make_matched_observer(
+            per_joint("matched_bandwidth", s["matched_bandwidth"], n), period
+        ),
+        identifier=make_identifier(
+            per_joint("identifier_gain", s["identifier_gain"], n), period,
+            c_max=float(s["leakage_max"]),
+        ),
+        detector=make_detector(
+            per_joint("detection_threshold", s["detection_threshold"], n), period,
+            ignore_until=float(s["detection_ignore_until"]),
+            hold_time=float(s["detection_hold_time"]),
+        ),
+    )
+
+
+def law_state(params: BacksteppingParams, n: int) -> BacksteppingState:
+    """Fresh state of the law (initialised on its first sample)."""
+    zeros = np.zeros(n)
+    return BacksteppingState(
+        rate=levant_state(params.rate_differentiator, zeros),
+        force_rate=levant_state(params.force_differentiator, zeros),
+        alpha2_rate=levant_state(params.alpha2_differentiator, zeros),
+        mismatched=eso_state(params.mismatched, zeros),
+        matched=eso_state(params.matched, zeros),
+        leakage=identifier_state(params.identifier),
+        detector=detector_state(n),
+        switch=np.zeros(n),
+        command=np.zeros(n),
+        started=np.zeros(1),
+    )
+
+
+def law_work(params: BacksteppingParams, n: int) -> BacksteppingWork:
+    """Scratch arrays of the law."""
+    return BacksteppingWork(
+        plant=make_workspace(params.model),
+        **{name: np.zeros(n) for name in BacksteppingWork._fields[1:-1]},
+        matrix=np.zeros((n, n)),
+    )
+
+
+class BacksteppingController(Controller):
+    """Backstepping law (28)-(32) with observers (19), (21), identifier (24), detector (26).
+
+    Args:
+        context: What the factory was given.
+        switch: How the switching term s is set (see `hydftc.controllers.backstepping`).
+    """
+
+    def __init__(self, context: ControllerContext, switch: int) -> None:
+        self.n = context.robot.n
+        self.params = law_params(context, switch)
+        self.work = law_work(self.params, self.n)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget everything learnt; the next sample initialises the estimators."""
+        self.state = law_state(self.params, self.n)
+
+    def step(self, t: float, q: np.ndarray, p1: np.ndarray, p2: np.ndarray) -> np.ndarray:
+        """Valve voltages (n,) [V] for the sample at t [s]."""
+        u = np.zeros(self.n)
+        backstepping_step(
+            self.params, self.state, self.work, float(t), np.ascontiguousarray(q, float),
+            np.ascontiguousarray(p1, float), np.ascontiguousarray(p2, float), u,
+        )
+        return u
+
+    def estimates(self) -> Estimates:
+        """Current x4_hat, x5_hat, C_t_hat and s."""
+        st = self.state
+        return Estimates(
+            st.mismatched[:, 2].copy(), st.matched[:, 1].copy(), st.leakage.copy(),
+            st.switch.copy(),
+        )
+
+    def compiled(self):
+        """The law's (params, state, work) for the compiled loop."""
+        return self.params, self.state, self.work
+
+
+def proposed(context: ControllerContext) -> Controller:
+    """The paper's active FTC: s from the fault detector (26)."""
+    return BacksteppingController(context, SWITCH_ON_DETECTION)
+
+
+def bc2(context: ControllerContext) -> Controller:
+    """Backstepping with two disturbance observers, no identification (s = 0)."""
+    return BacksteppingController(context, SWITCH_NEVER)
+
+
+def bca(context: ControllerContext) -> Controller:
+    """Backstepping with the mismatched observer and always-on identification (s = 1)."""
+    return BacksteppingController(context, SWITCH_ALWAYS)

@@ -1,0 +1,202 @@
+"""The sampled-data closed loop: controller every period, plant by RK4 with the command held.
+
+Per controller sample k at t_k = k T:
+1. measure q, P1, P2 (plus optional Gaussian noise) — all the controller may see (Assumption 2);
+2. the controller computes u, saturated to the valve limits (eq. 39);
+3. the tracking error is stored, and every `record_every` samples a record row;
+4. the plant advances T = substeps * h with u held (zero-order hold);
+5. the state is checked: a non-finite value or a pressure far outside [Pr, Ps] stops the run.
+
+Two loops share these pieces: `run_compiled` runs everything, the built-in backstepping law
+included, inside one numba function; `run_python` calls any `Controller.step` from Python and the
+compiled plant for the rest.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numba as nb
+import numpy as np
+
+from hydftc.controllers.backstepping import (
+    BacksteppingParams,
+    BacksteppingState,
+    BacksteppingWork,
+    backstepping_step,
+)
+from hydftc.controllers.base import Controller
+from hydftc.plant.checks import STATUS_OK, check_state
+from hydftc.plant.integrator import advance
+from hydftc.plant.parameters import PlantParams, PlantWorkspace
+from hydftc.scenario.disturbances import leakage_fault
+from hydftc.scenario.reference import SinusoidReference, reference_at
+from hydftc.simulation.trace import Trace
+from hydftc.simulation.truth import lumped_disturbances
+
+
+class LoopSettings(NamedTuple):
+    """Timing and measurement settings of a run.
+
+    Attributes:
+        period: Controller period T [s].
+        plant_step: RK4 step h = T / substeps [s].
+        substeps: Plant steps per controller period [-].
+        samples: Number of controller samples [-].
+        record_every: Controller samples per record row [-].
+        position_std: Standard deviation of the position noise [rad].
+        pressure_std: Standard deviation of the pressure noise [Pa].
+        seed: Seed of the measurement noise [-].
+    """
+
+    period: float
+    plant_step: float
+    substeps: int
+    samples: int
+    record_every: int
+    position_std: float
+    pressure_std: float
+    seed: int
+
+
+class Truth(NamedTuple):
+    """What the bookkeeping needs besides the controller: plant, nominal model, reference."""
+
+    plant: PlantParams
+    plant_work: PlantWorkspace
+    model: PlantParams
+    model_work: PlantWorkspace
+    reference: SinusoidReference
+
+
+class Buffers(NamedTuple):
+    """Per-sample scratch of the loop."""
+
+    q: np.ndarray  # (n,) measured positions [rad]
+    p1: np.ndarray  # (n,) measured P1 [Pa]
+    p2: np.ndarray  # (n,) measured P2 [Pa]
+    u: np.ndarray  # (n,) command [V]
+    qd: np.ndarray  # (n,)
+    qd_dot: np.ndarray  # (n,)
+    qd_ddot: np.ndarray  # (n,)
+    x4: np.ndarray  # (n,)
+    x5: np.ndarray  # (n,)
+    xdot: np.ndarray  # (4n,)
+
+
+def make_buffers(n: int) -> Buffers:
+    """Allocate the loop's scratch arrays."""
+    return Buffers(*(np.zeros(n) for _ in range(9)), xdot=np.zeros(4 * n))
+
+
+@nb.njit(cache=True)
+def measure(settings: LoopSettings, x: np.ndarray, buf: Buffers) -> None:
+    """Sample q, P1, P2 from the state, with noise if configured (numba's generator)."""
+    n = buf.q.shape[0]
+    for i in range(n):
+        buf.q[i] = x[i]
+        buf.p1[i] = x[2 * n + i]
+        buf.p2[i] = x[3 * n + i]
+        if settings.position_std > 0.0:
+            buf.q[i] += np.random.normal(0.0, settings.position_std)
+        if settings.pressure_std > 0.0:
+            buf.p1[i] += np.random.normal(0.0, settings.pressure_std)
+            buf.p2[i] += np.random.normal(0.0, settings.pressure_std)
+
+
+@nb.njit(cache=True)
+def seed_noise(seed: int) -> None:
+    """Seed numba's generator used by `measure`."""
+    np.random.seed(seed)
+
+
+@nb.njit(cache=True)
+def saturate(plant: PlantParams, u: np.ndarray) -> None:
+    """Clip u to the valve limits in place (eq. 39)."""
+    act = plant.actuators
+    for i in range(u.shape[0]):
+        u[i] = min(max(u[i], act.u_min[i]), act.u_max[i])
+
+
+@nb.njit(cache=True)
+def bookkeeping(
+    truth: Truth, settings: LoopSettings, trace: Trace, buf: Buffers, k: int, t: float,
+    x: np.ndarray, x4_hat: np.ndarray, x5_hat: np.ndarray, c_hat: np.ndarray, s: np.ndarray,
+) -> None:
+    """Store the tracking error of sample k and, every record_every samples, a record row."""
+    n = buf.u.shape[0]
+    reference_at(truth.reference, t, buf.qd, buf.qd_dot, buf.qd_ddot)
+    trace.error_time[k] = t
+    for j in range(n):
+        trace.error[k, j] = x[j] - buf.qd[j]
+    if k % settings.record_every != 0:
+        return
+    r = k // settings.record_every
+    lumped_disturbances(
+        truth.plant, truth.plant_work, truth.model, truth.model_work, t, x, buf.u, buf.xdot,
+        buf.x4, buf.x5,
+    )
+    trace.time[r] = t
+    for i in range(n):
+        trace.position[r, i] = x[i]
+        trace.desired[r, i] = buf.qd[i]
+        trace.velocity[r, i] = x[n + i]
+        trace.pressure_cap[r, i] = x[2 * n + i]
+        trace.pressure_rod[r, i] = x[3 * n + i]
+        trace.command[r, i] = buf.u[i]
+        trace.mismatched_estimate[r, i] = x4_hat[i]
+        trace.mismatched_true[r, i] = buf.x4[i]
+        trace.matched_estimate[r, i] = x5_hat[i]
+        trace.matched_true[r, i] = buf.x5[i]
+        trace.leakage_estimate[r, i] = c_hat[i]
+        trace.leakage_true[r, i] = leakage_fault(truth.plant.disturbances, i, t)
+        trace.switch[r, i] = s[i]
+
+
+@nb.njit(cache=True)
+def run_compiled(
+    truth: Truth, settings: LoopSettings, law: BacksteppingParams, state: BacksteppingState,
+    work: BacksteppingWork, x: np.ndarray, trace: Trace, buf: Buffers,
+) -> tuple[int, int, int]:
+    """Run the whole closed loop with the built-in law; x is advanced in place.
+
+    Returns:
+        (status, state index, samples done): status STATUS_OK or the failed check's code.
+    """
+    seed_noise(settings.seed)
+    for k in range(settings.samples):
+        t = k * settings.period
+        measure(settings, x, buf)
+        backstepping_step(law, state, work, t, buf.q, buf.p1, buf.p2, buf.u)
+        saturate(truth.plant, buf.u)
+        bookkeeping(
+            truth, settings, trace, buf, k, t, x, state.mismatched[:, 2], state.matched[:, 1],
+            state.leakage, state.switch,
+        )
+        advance(truth.plant, truth.plant_work, t, x, buf.u, settings.plant_step, settings.substeps)
+        status, index = check_state(truth.plant, x)
+        if status != STATUS_OK:
+            return status, index, k + 1
+    return STATUS_OK, -1, settings.samples
+
+
+def run_python(
+    truth: Truth, settings: LoopSettings, controller: Controller, x: np.ndarray, trace: Trace,
+    buf: Buffers,
+) -> tuple[int, int, int]:
+    """Run the closed loop calling `controller.step` from Python (any controller)."""
+    seed_noise(settings.seed)
+    nan = np.full(buf.u.shape[0], np.nan)
+    for k in range(settings.samples):
+        t = k * settings.period
+        measure(settings, x, buf)
+        buf.u[:] = controller.step(t, buf.q.copy(), buf.p1.copy(), buf.p2.copy())
+        saturate(truth.plant, buf.u)
+        est = controller.estimates()
+        x4_hat, x5_hat, c_hat, s = est if est is not None else (nan, nan, nan, nan)
+        bookkeeping(truth, settings, trace, buf, k, t, x, x4_hat, x5_hat, c_hat, s)
+        advance(truth.plant, truth.plant_work, t, x, buf.u, settings.plant_step, settings.substeps)
+        status, index = check_state(truth.plant, x)
+        if status != STATUS_OK:
+            return status, index, k + 1
+    return STATUS_OK, -1, settings.samples

@@ -1,0 +1,127 @@
+"""Run one controller on one scenario and return the recorded result."""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import NamedTuple
+
+from hydftc.controllers.base import ControllerContext
+from hydftc.controllers.registry import ControllerRegistry, registry as default_registry
+from hydftc.errors import ConfigError, SimulationError
+from hydftc.plant.checks import STATUS_OK, describe_failure
+from hydftc.plant.parameters import make_workspace
+from hydftc.simulation.closed_loop import (
+    LoopSettings,
+    Truth,
+    make_buffers,
+    run_compiled,
+    run_python,
+)
+from hydftc.simulation.setup import Scenario
+from hydftc.simulation.trace import Trace, allocate_trace
+
+BACKENDS = ("compiled", "python")
+
+
+class RunResult(NamedTuple):
+    """One finished run.
+
+    Attributes:
+        controller: Registered name of the controller.
+        config: The resolved configuration of the scenario.
+        trace: Recorded signals.
+        wall_time: Wall-clock time of the simulation itself [s].
+        backend: "compiled" or "python".
+    """
+
+    controller: str
+    config: dict
+    trace: Trace
+    wall_time: float
+    backend: str
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated seconds per wall-clock second [-]."""
+        return self.config["simulation"]["duration"] / self.wall_time
+
+
+def loop_settings(config: dict) -> LoopSettings:
+    """Timing and noise settings from the `[simulation]` and `[noise]` sections."""
+    sim = config["simulation"]
+    period = sim["controller_period"]
+    substeps = max(1, round(period / sim["plant_step"]))
+    if not math.isclose(substeps * sim["plant_step"], period, rel_tol=1e-9):
+        raise ConfigError(
+            f"simulation.controller_period = {period} s must be an integer multiple of "
+            f"simulation.plant_step = {sim['plant_step']} s"
+        )
+    record_every = max(1, round(sim["record_period"] / period))
+    noise = config["noise"]
+    return LoopSettings(
+        period=period,
+        plant_step=period / substeps,
+        substeps=substeps,
+        samples=round(sim["duration"] / period),
+        record_every=record_every,
+        position_std=noise["position_std"],
+        pressure_std=noise["pressure_std"],
+        seed=noise["seed"],
+    )
+
+
+def simulate(
+    scenario: Scenario,
+    controller: str,
+    backend: str = "compiled",
+    registry: ControllerRegistry = default_registry,
+) -> RunResult:
+    """Run `controller` on `scenario`.
+
+    Args:
+        scenario: Built scenario (see `build_scenario`).
+        controller: Registered controller name.
+        backend: "compiled" runs a compiled law inside the compiled loop (falls back to
+            "python" for a controller without one); "python" calls `Controller.step` per sample.
+        registry: Where controller names are looked up.
+
+    Raises:
+        SimulationError: If the state diverges; the message names the quantity, the actuator
+            or joint and the time.
+    """
+    if backend not in BACKENDS:
+        raise ConfigError(f"backend {backend!r} is not one of {', '.join(BACKENDS)}")
+    config = scenario.config
+    settings = loop_settings(config)
+    context = ControllerContext(
+        scenario.robot, scenario.model, scenario.reference, settings.period, config["controller"]
+    )
+    law = registry.make(controller, context)
+    n = scenario.robot.n
+    truth = Truth(
+        scenario.plant, make_workspace(scenario.plant), scenario.model,
+        make_workspace(scenario.model), scenario.reference,
+    )
+    records = (settings.samples - 1) // settings.record_every + 1
+    trace = allocate_trace(n, records, settings.samples)
+    buf = make_buffers(n)
+    x = scenario.initial_state.copy()
+    compiled = law.compiled() if backend == "compiled" else None
+    start = time.perf_counter()
+    if compiled is not None:
+        status, index, done = run_compiled(truth, settings, *compiled, x, trace, buf)
+        used = "compiled"
+    else:
+        status, index, done = run_python(truth, settings, law, x, trace, buf)
+        used = "python"
+    wall = time.perf_counter() - start
+    if status != STATUS_OK:
+        robot = scenario.robot
+        message = describe_failure(
+            scenario.plant, status, index, done * settings.period, x,
+            tuple(a.name for a in robot.actuators), robot.joint_names,
+        )
+        raise SimulationError(f"{controller}: {message}")
+    return RunResult(controller, config, trace, wall, used)
+

@@ -1,0 +1,164 @@
+"""Everything a run needs, built from a resolved scenario configuration."""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from hydftc.actuators.parameters import ActuatorArrays, actuator_arrays
+from hydftc.errors import ConfigError
+from hydftc.model.robot import Robot, load_robot
+from hydftc.plant.parameters import PlantParams, build_plant
+from hydftc.scenario.disturbances import Disturbances, matched_coupling
+from hydftc.scenario.profiles import PROFILE_CODES
+from hydftc.scenario.reference import SinusoidReference, reference_at
+
+
+class Scenario(NamedTuple):
+    """A scenario ready to simulate.
+
+    Attributes:
+        config: The resolved configuration it was built from.
+        robot: The loaded robot (nominal parameters).
+        plant: The true plant (mismatch, disturbances and faults applied).
+        model: The controller's nominal plant (no disturbances).
+        reference: Desired joint trajectory.
+        initial_state: x0 = [q, v, P1, P2] (4n,).
+    """
+
+    config: dict
+    robot: Robot
+    plant: PlantParams
+    model: PlantParams
+    reference: SinusoidReference
+    initial_state: np.ndarray
+
+
+def vector(config_key: str, value, n: int) -> np.ndarray:
+    """A scalar broadcast to n values, or a list checked to have n values."""
+    arr = np.atleast_1d(np.asarray(value, dtype=float))
+    if arr.size == 1:
+        return np.full(n, arr[0])
+    if arr.size != n:
+        raise ConfigError(f"{config_key} has {arr.size} values; the robot has {n} joints")
+    return arr
+
+
+def build_reference(config: dict, n: int) -> SinusoidReference:
+    """The `[reference]` section as a SinusoidReference."""
+    ref = config["reference"]
+    return SinusoidReference(
+        offset=vector("reference.offset", ref["offset"], n),
+        amplitude=vector("reference.amplitude", ref["amplitude"], n),
+        omega=2.0 * np.pi / vector("reference.period", ref["period"], n),
+        phase=vector("reference.phase", ref["phase"], n),
+    )
+
+
+def fault_arrays(config: dict, robot: Robot) -> dict[str, np.ndarray]:
+    """The `[[faults]]` entries as per-actuator profile arrays."""
+    n = robot.n
+    names = [a.name for a in robot.actuators]
+    kind = np.zeros(n, dtype=np.int64)
+    onset, final, rate = np.zeros(n), np.zeros(n), np.ones(n)
+    for k, fault in enumerate(config["faults"]):
+        if fault["actuator"] not in names:
+            raise ConfigError(
+                f"faults[{k}].actuator = {fault['actuator']!r} is not an actuator of "
+                f"{robot.name}; allowed: {', '.join(names)}"
+            )
+        i = names.index(fault["actuator"])
+        if kind[i] != 0:
+            raise ConfigError(f"faults[{k}]: actuator {fault['actuator']!r} has two faults")
+        kind[i] = PROFILE_CODES[fault["profile"]]
+        onset[i], final[i] = fault["onset"], fault["final"]
+        rate[i] = 1.0 / fault["duration"] if fault["profile"] == "ramp" else fault["rate"]
+    return {"fault_kind": kind, "fault_onset": onset, "fault_final": final, "fault_rate": rate}
+
+
+def build_disturbances(config: dict, robot: Robot, actuators: ActuatorArrays) -> Disturbances:
+    """The `[disturbances]` and `[[faults]]` sections as compiled arrays."""
+    d = config["disturbances"]
+    n = robot.n
+    matched = d["matched"]
+    amplitudes = np.atleast_1d(np.asarray(matched["amplitudes"], dtype=float))
+    periods = np.atleast_1d(np.asarray(matched["periods"], dtype=float))
+    if amplitudes.shape != periods.shape:
+        raise ConfigError(
+            f"disturbances.matched.amplitudes has {amplitudes.size} values but "
+            f"disturbances.matched.periods has {periods.size}; they must pair up"
+        )
+    to_p1, to_p2 = matched_coupling(
+        matched["interpretation"], actuators.area_cap, actuators.area_rod
+    )
+    joint_on = 1.0 if d["joint_friction"] else 0.0
+    act_on = 1.0 if d["actuator_friction"] else 0.0
+    return Disturbances(
+        joint_viscous=joint_on * np.asarray(robot.joint_damping, dtype=float),
+        joint_coulomb=joint_on * np.asarray(robot.joint_coulomb, dtype=float),
+        joint_velocity_scale=float(d["joint_velocity_scale"]),
+        actuator_viscous=act_on * actuators.viscous_friction,
+        actuator_coulomb=act_on * actuators.coulomb_friction,
+        actuator_velocity_scale=float(d["actuator_velocity_scale"]),
+        force=np.asarray(d["external_force"], dtype=float),
+        force_kind=PROFILE_CODES[d["external_force_profile"]],
+        force_onset=float(d["external_force_onset"]),
+        force_rate=float(d["external_force_rate"]),
+        matched_amplitude=np.tile(amplitudes, (n, 1)),
+        matched_omega=2.0 * np.pi / periods,
+        matched_phase=np.zeros(periods.size),
+        matched_to_p1=to_p1,
+        matched_to_p2=to_p2,
+        **fault_arrays(config, robot),
+    )
+
+
+def quiet(dist: Disturbances) -> Disturbances:
+    """The same disturbance layout with every element switched off (the nominal model's)."""
+    zero = {
+        name: np.zeros_like(value) if isinstance(value, np.ndarray) else value
+        for name, value in dist._asdict().items()
+    }
+    zero["force_kind"] = PROFILE_CODES["none"]
+    return Disturbances(**zero)
+
+
+def initial_state(config: dict, robot: Robot, reference: SinusoidReference) -> np.ndarray:
+    """x0: on the reference position, at its velocity (or at rest), pressures holding gravity.
+
+    The chamber-2 pressure is set to mid-range (Ps + Pr) / 2 and chamber 1 to the pressure that
+    makes A1 P1 - A2 P2 balance gravity through J_a, clipped to [Pr, Ps].
+    """
+    n = robot.n
+    qd, qd_dot, qd_ddot = np.zeros(n), np.zeros(n), np.zeros(n)
+    reference_at(reference, 0.0, qd, qd_dot, qd_ddot)
+    v0 = qd_dot if config["simulation"]["initial_velocity"] == "reference" else np.zeros(n)
+    force = np.linalg.solve(robot.actuator_jacobian(qd).T, robot.gravity(qd))
+    act = actuator_arrays(robot)
+    p2 = 0.5 * (act.supply_pressure + act.return_pressure)
+    p1 = np.clip((force + act.area_rod * p2) / act.area_cap, act.return_pressure,
+                 act.supply_pressure)
+    return np.concatenate([qd, v0, p1, p2])
+
+
+def build_scenario(config: dict) -> Scenario:
+    """Load the robot and assemble plant, nominal model, reference and x0 from a config."""
+    robot = load_robot(config["robot"]["urdf"])
+    sim = config["simulation"]
+    mismatch = config["mismatch"]
+    true_act = actuator_arrays(
+        robot, mismatch["bulk_modulus_scale"], mismatch["valve_gain_scale"]
+    )
+    dist = build_disturbances(config, robot, true_act)
+    common = {
+        "orifice_transition": sim["orifice_transition"],
+        "pressure_tolerance": sim["pressure_tolerance"],
+    }
+    plant = build_plant(
+        robot, true_act, dist, vector("mismatch.mass_scale", mismatch["mass_scale"], robot.n),
+        **common,
+    )
+    model = build_plant(robot, actuator_arrays(robot), quiet(dist), None, **common)
+    reference = build_reference(config, robot.n)
+    return Scenario(config, robot, plant, model, reference, initial_state(config, robot, reference))
