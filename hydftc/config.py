@@ -50,6 +50,8 @@ class Field:
         """Human-readable allowed range."""
         if self.choices:
             return "one of " + ", ".join(repr(c) for c in self.choices)
+        if self.kind in ("str", "path", "bool"):
+            return {"str": "a string", "path": "a path string", "bool": "true or false"}[self.kind]
         left = "(" if self.low_open else "["
         unit = f" {self.unit}" if self.unit else ""
         return f"{left}{self.low:g}, {self.high:g}]{unit}"
@@ -205,7 +207,8 @@ def _resolve(where: str, schema: Any, data: Any, base: Path) -> Any:
         raise ConfigError(f"{where} must be a table")
     unknown = [k for k in data if k not in schema]
     if unknown:
-        raise ConfigError(f"unknown key {where}.{unknown[0]}; " + _suggest(unknown[0], list(schema)))
+        key = f"{where}.{unknown[0]}" if where else unknown[0]
+        raise ConfigError(f"unknown key {key}; " + _suggest(unknown[0], list(schema)))
     resolved = {}
     for key, sub in schema.items():
         path = f"{where}.{key}" if where else key

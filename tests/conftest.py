@@ -2,6 +2,7 @@
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from hydftc.model import Robot, load_robot
@@ -38,3 +39,45 @@ def planar3(test_robots_dir: Path) -> Robot:
 def planar3_rotary(test_robots_dir: Path) -> Robot:
     """The planar 3-DOF chain with a rotary actuator on its third joint."""
     return load_robot(test_robots_dir / "planar3_rotary.urdf")
+
+
+def _quiet_disturbances(robot: Robot, **changes):
+    """Disturbances of `robot` with everything off; keyword arguments replace fields."""
+    from hydftc.scenario import Disturbances
+
+    n = robot.n
+    fields = {
+        "joint_viscous": np.zeros(n),
+        "joint_coulomb": np.zeros(n),
+        "joint_velocity_scale": 1.0,
+        "actuator_viscous": np.zeros(n),
+        "actuator_coulomb": np.zeros(n),
+        "actuator_velocity_scale": 1.0,
+        "force": np.zeros(3),
+        "force_kind": 0,
+        "force_onset": 0.0,
+        "force_rate": 1.0,
+        "matched_amplitude": np.zeros((n, 1)),
+        "matched_omega": np.ones(1),
+        "matched_phase": np.zeros(1),
+        "matched_to_p1": np.zeros(n),
+        "matched_to_p2": np.zeros(n),
+        "fault_kind": np.zeros(n, dtype=np.int64),
+        "fault_onset": np.zeros(n),
+        "fault_final": np.zeros(n),
+        "fault_rate": np.ones(n),
+    }
+    fields.update(changes)
+    return Disturbances(**fields)
+
+
+@pytest.fixture(scope="session")
+def quiet_disturbances():
+    """Factory: `quiet_disturbances(robot, **field_overrides)` -> Disturbances, all off."""
+    return _quiet_disturbances
+
+
+@pytest.fixture(scope="session")
+def paper_config_path() -> Path:
+    """configs/paper_tables.toml."""
+    return REPO_DIR / "configs" / "paper_tables.toml"

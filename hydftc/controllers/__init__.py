@@ -10,6 +10,7 @@ from hydftc.controllers.backstepping import (
 )
 from hydftc.controllers.base import Controller, ControllerContext, Estimates
 from hydftc.controllers.builtin import BacksteppingController
+from hydftc.controllers.conformance import ConformanceError, check_controller
 from hydftc.controllers.registry import ControllerRegistry, default_registry, registry
 
 __all__ = [
@@ -19,11 +20,13 @@ __all__ = [
     "BacksteppingController",
     "BacksteppingParams",
     "BacksteppingState",
+    "ConformanceError",
     "Controller",
     "ControllerContext",
     "ControllerRegistry",
     "Estimates",
     "backstepping_step",
+    "check_controller",
     "default_registry",
     "registry",
 ]

@@ -10,12 +10,13 @@ of eq. (26):
   start-up window); from then on actuator i's identifier adapts and its term replaces x5_hat_i.
 
 Per sample t_k the kernel sees only what Assumption 2 allows (q, P1, P2), then:
-1. Levant differentiators give x2_bar (joint rates) and z = x3_bar (actuator force rate);
-2. the nominal model gives M, C x2_bar + G, c, J_a at (q, x2_bar);
-3. the observers (19), (21) and the identifier (24) are advanced with the command held over the
-   last sample, and the detector (26) with the new x5_hat;
-4. eqs. (28)-(32) give u, with d(alpha2)/dt from a Levant differentiator on alpha2;
-5. u is saturated, eq. (39).
+1. reads the estimates for t_k: x2_bar, z = x3_bar (Levant differentiators), x4_hat (19),
+   x5_hat (21), C_t_hat (24) and d(alpha2)/dt (Levant differentiator on alpha2);
+2. evaluates the nominal model at (q, x2_bar): M, C x2_bar + G, c, J_a, f2, f3;
+3. updates the detector (26) with x5_hat and sets s;
+4. computes alpha2 (30) and u (32), saturated (39);
+5. advances every estimator to t_k+1 with this sample's data and the held u (their exact
+   zero-order-hold discretizations then see exactly the input the plant receives).
 """
 
 from __future__ import annotations
@@ -122,7 +123,8 @@ class BacksteppingWork(NamedTuple):
 
     plant: PlantWorkspace
     force: np.ndarray  # (n,) x3 [N]
-    authority: np.ndarray  # (n,) f1 for the held command [N/(s V)]
+    p1: np.ndarray  # (n,) measured P1 [Pa]
+    p2: np.ndarray  # (n,) measured P2 [Pa]
     motion: np.ndarray  # (n,) f2 [N/s]
     regressor: np.ndarray  # (n,) f3
     nominal_rate: np.ndarray  # (n,) f1 u - f2 [N/s]
@@ -139,9 +141,9 @@ class BacksteppingWork(NamedTuple):
 @nb.njit(cache=True)
 def force_terms(
     params: BacksteppingParams, work: BacksteppingWork, p1: np.ndarray, p2: np.ndarray,
-    rate: np.ndarray, command: np.ndarray,
+    rate: np.ndarray,
 ) -> None:
-    """x3, f1 (for the sign of `command`), f2, f3 and f1 u - f2 at the current kinematics."""
+    """x3, f2 and f3 of eq. (11) at the current kinematics; keeps P1, P2 for later terms."""
     act = params.model.actuators
     pw = work.plant
     n = p1.shape[0]
@@ -150,11 +152,11 @@ def force_terms(
         for j in range(n):
             c_dot += pw.jacobian[i, j] * rate[j]
         c = pw.length[i]
+        work.p1[i] = p1[i]
+        work.p2[i] = p2[i]
         work.force[i] = act.area_cap[i] * p1[i] - act.area_rod[i] * p2[i]
-        work.authority[i] = valve_authority(act, i, c, p1[i], p2[i], command[i] >= 0.0)
         work.motion[i] = motion_and_leakage_rate(act, i, c, c_dot, p1[i], p2[i])
         work.regressor[i] = leakage_regressor(act, i, c, p1[i], p2[i])
-        work.nominal_rate[i] = work.authority[i] * command[i] - work.motion[i]
 
 
 @nb.njit(cache=True)
@@ -171,14 +173,8 @@ def nominal_acceleration(work: BacksteppingWork, out: np.ndarray) -> None:
 
 
 @nb.njit(cache=True)
-def update_estimators(
-    params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork, t: float,
-    q: np.ndarray,
-) -> None:
-    """Observers (19), (21), detector (26) and identifier (24) for the sample at t [s]."""
-    nominal_acceleration(work, work.acceleration)
-    eso_step(params.mismatched, state.mismatched, work.acceleration, q)
-    eso_step(params.matched, state.matched, work.nominal_rate, work.force)
+def detect(params: BacksteppingParams, state: BacksteppingState, t: float) -> None:
+    """The switching term s of eq. (26) for the sample at t [s]."""
     if params.switch == SWITCH_ON_DETECTION:
         detector_step(params.detector, state.detector, state.matched[:, 1], t)
         state.switch[:] = state.detector.flags
@@ -186,11 +182,37 @@ def update_estimators(
         state.switch[:] = 1.0
     else:
         state.switch[:] = 0.0
+
+
+@nb.njit(cache=True)
+def advance_estimators(
+    params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork,
+    q: np.ndarray, u: np.ndarray,
+) -> None:
+    """Advance differentiators, observers (19), (21) and identifier (24) to the next sample.
+
+    Uses this sample's measurements and the command u that is held until the next sample, so
+    the exact zero-order-hold discretizations see exactly the input the plant receives.
+    """
+    period = params.period
+    for i in range(u.shape[0]):
+        work.nominal_rate[i] = (
+            valve_authority(
+                params.model.actuators, i, work.plant.length[i], work.p1[i], work.p2[i],
+                u[i] >= 0.0,
+            ) * u[i] - work.motion[i]
+        )
     if params.switch != SWITCH_NEVER:
         identifier_step(
             params.identifier, state.leakage, work.regressor, state.force_rate[1],
             work.nominal_rate, state.switch,
         )
+    nominal_acceleration(work, work.acceleration)
+    eso_step(params.mismatched, state.mismatched, work.acceleration, q)
+    eso_step(params.matched, state.matched, work.nominal_rate, work.force)
+    levant_step(params.rate_differentiator, state.rate, q, period)
+    levant_step(params.force_differentiator, state.force_rate, work.force, period)
+    levant_step(params.alpha2_differentiator, state.alpha2_rate, work.alpha2, period)
 
 
 @nb.njit(cache=True)
@@ -225,13 +247,12 @@ def virtual_force(
 @nb.njit(cache=True)
 def control_law(
     params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork,
-    p1: np.ndarray, p2: np.ndarray, u: np.ndarray,
+    u: np.ndarray,
 ) -> None:
     """Eq. (32) with the saturation (39): valve voltages u (n,) [V]."""
     pw = work.plant
     act = params.model.actuators
     n = u.shape[0]
-    levant_step(params.alpha2_differentiator, state.alpha2_rate, work.alpha2, params.period)
     alpha2_dot = state.alpha2_rate[1]
     solve_spd(pw.mass, work.z2, pw.cholesky, work.vector)  # M^-1 z2 (M symmetric)
     for i in range(n):
@@ -248,7 +269,9 @@ def control_law(
             - coupling
             - params.k3[i] * z3
         )
-        authority = valve_authority(act, i, pw.length[i], p1[i], p2[i], numerator >= 0.0)
+        authority = valve_authority(
+            act, i, pw.length[i], work.p1[i], work.p2[i], numerator >= 0.0
+        )
         value = numerator / max(authority, params.min_authority)
         u[i] = min(max(value, act.u_min[i]), act.u_max[i])
 
@@ -279,19 +302,22 @@ def backstepping_step(
     params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork, t: float,
     q: np.ndarray, p1: np.ndarray, p2: np.ndarray, u: np.ndarray,
 ) -> None:
-    """One controller sample at t [s] from measured q [rad], P1, P2 [Pa]; writes u [V]."""
+    """One controller sample at t [s] from measured q [rad], P1, P2 [Pa]; writes u [V].
+
+    The estimates used are those for t (built from the samples before it); once u is known,
+    every estimator is advanced to the next sample with this sample's data and the held u.
+    """
     first = state.started[0] == 0.0
     if first:
         initialise(params, state, work, q, p1, p2)
-    levant_step(params.rate_differentiator, state.rate, q, params.period)
     rate = state.rate[1]
     plant_kinematics(params.model, work.plant, q, rate)
-    force_terms(params, work, p1, p2, rate, state.command)
-    levant_step(params.force_differentiator, state.force_rate, work.force, params.period)
-    update_estimators(params, state, work, t, q)
+    force_terms(params, work, p1, p2, rate)
+    detect(params, state, t)
     virtual_force(params, state, work, t, q)
     if first:
         state.alpha2_rate[:] = 0.0
         state.alpha2_rate[0] = work.alpha2
-    control_law(params, state, work, p1, p2, u)
+    control_law(params, state, work, u)
     state.command[:] = u
+    advance_estimators(params, state, work, q, u)

@@ -70,8 +70,11 @@ class ControllerRegistry:
 
     def _unknown(self, name: str) -> str:
         names = sorted(self._entries)
-        close = difflib.get_close_matches(name, names, n=1, cutoff=0.4)
-        hint = f" Did you mean {close[0]!r}?" if close else ""
+        # Closest name by difflib's ratio; among equally close names the first in sorted order
+        # (get_close_matches alone would prefer the largest string, 'bca' over 'bc2' for 'bc3').
+        close = difflib.get_close_matches(name, names, n=len(names), cutoff=0.4)
+        best = [c for c in close if _similarity(name, c) == _similarity(name, close[0])]
+        hint = f" Did you mean {min(best)!r}?" if close else ""
         return f"Unknown controller {name!r}; registered: {', '.join(names)}.{hint}"
 
     def _load_plugins(self) -> None:
@@ -80,6 +83,11 @@ class ControllerRegistry:
         self._plugins_loaded = True
         for ep in entry_points(group=ENTRY_POINT_GROUP):
             self._entries.setdefault(ep.name, ep.value)
+
+
+def _similarity(a: str, b: str) -> float:
+    """difflib's similarity ratio of two names [0, 1]."""
+    return difflib.SequenceMatcher(None, a, b).ratio()
 
 
 def _import(name: str, target: str) -> Factory:

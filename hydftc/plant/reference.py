@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from hydftc.actuators.hydraulics import smooth_friction
+from hydftc.actuators.parameters import KIND_ROTARY
 from hydftc.model.robot import Robot
 from hydftc.plant.dynamics import chamber_pressure_rates
 from hydftc.plant.parameters import PlantParams, PlantWorkspace
@@ -32,7 +33,10 @@ def reference_derivative(
     q, v, p1, p2 = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
     dist = params.disturbances
     jac = robot.actuator_jacobian(q)  # (n, n)
-    work.length[:] = robot.cylinder_lengths(q)
+    # The plant's actuator coordinate is the joint angle itself for a rotary actuator (its
+    # mid_length is the mid-range angle); Robot.cylinder_lengths measures it from mid-range.
+    act = params.actuators
+    work.length[:] = np.where(act.kind == KIND_ROTARY, q, robot.cylinder_lengths(q))
     c_dot = jac @ v
     force = np.empty(3)
     external_force(dist, t, force)
@@ -45,7 +49,6 @@ def reference_derivative(
         smooth_friction(c_dot[i], dist.actuator_viscous[i], dist.actuator_coulomb[i],
                         dist.actuator_velocity_scale) for i in range(n)
     ])
-    act = params.actuators
     piston = act.area_cap * p1 - act.area_rod * p2 - friction_act
     tau = (jac.T @ piston + ee_jacobian.T @ force - friction_joint
            - robot.coriolis(q, v) - robot.gravity(q))

@@ -1,0 +1,394 @@
+"""The ``hydftc`` console script: ``run``, ``compare`` and ``reproduce``.
+
+Commands::
+
+    hydftc run CONFIG --controller NAME [--backend compiled|python] [--json PATH] [--set K=V ...]
+    hydftc compare CONFIG [--controllers proposed,bc2,bca] [--jobs N] [--backend B]
+                   [--json PATH] [--set K=V ...]
+    hydftc reproduce CONFIG [--out docs/reproduction.md] [--json PATH] [--jobs N] [--set K=V ...]
+
+``--set KEY=VALUE`` parses VALUE as TOML (``--set simulation.duration=2.0``,
+``--set 'metrics.healthy_window=[0.5, 1.0]'``); a bare word that is not TOML is taken as a
+string (``--set disturbances.matched.interpretation=force_rate``).
+
+JSON layout (``--json``, written atomically; tracking metrics in degrees)::
+
+    {"config": <resolved config>, "hydftc_version": "...",
+     "controllers": {NAME: {
+         "healthy" | "faulty": {"joint1" | "joint2" | ...: {"max", "mean", "std", "rmse"}},
+         "detection": {ACTUATOR: {"onset", "detection_time", "delay" [s], "false_alarm",
+                                  "status"}},
+         "identification": {ACTUATOR: {"absolute", "relative", "mean_relative"} | null},
+         "transient_peak": {ACTUATOR: {"onset" [s], "joint1" ... [deg]}},
+         "wall_time": s, "real_time_factor": x}},
+     "orderings": [{"claim", "measured", "passed"}], "ratio_range": [lo, hi] | null}
+
+``reproduce`` adds ``"sensitivity": {TITLE: {"overrides", "controllers"}}`` when it ran any.
+
+Exit codes: 0 success, 1 simulation failure (`SimulationError`) or an I/O error, 2 bad input
+(missing file, invalid config or ``--set``, unknown controller). Errors print one line
+``hydftc: error: <message>`` on stderr.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shlex
+import sys
+import time
+import tomllib
+from collections.abc import Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from typing import IO, Any, NamedTuple
+
+from hydftc import __version__
+from hydftc.config import load_config
+from hydftc.controllers.registry import registry
+from hydftc.errors import ConfigError, HydftcError, SimulationError
+from hydftc.metrics import RunMetrics, run_metrics
+from hydftc.paper import CONTROLLERS, is_paper_scenario
+from hydftc.report import (
+    cells,
+    check_orderings,
+    comparison_text,
+    faults_text,
+    ratio_range,
+    reproduction_markdown,
+    tables_text,
+    write_atomic,
+)
+from hydftc.simulation import BACKENDS, build_scenario, simulate
+
+EXIT_OK = 0
+EXIT_FAILURE = 1
+EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130
+DEFAULT_OUT = "docs/reproduction.md"
+# A --set value that is not TOML but matches this is taken as a bare string.
+_BARE_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_\-]*")
+
+
+class UsageError(ConfigError):
+    """Invalid command-line input (exit code 2)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line: ``hydftc: error: <message>``."""
+
+    def error(self, message: str) -> None:  # noqa: D102 (argparse API)
+        self.exit(EXIT_USAGE, f"hydftc: error: {self.prog}: {message}\n")
+
+
+class RunOutcome(NamedTuple):
+    """What a worker sends back: metrics, or the HydftcError that stopped the run.
+
+    Attributes:
+        controller: Controller name.
+        metrics: The run's metrics (None on error).
+        error: The error (None on success).
+        elapsed: Wall-clock time of the whole task (build + simulate + metrics) [s].
+    """
+
+    controller: str
+    metrics: RunMetrics | None
+    error: HydftcError | None
+    elapsed: float
+
+
+# --------------------------------------------------------------------------- overrides
+def parse_override(text: str) -> tuple[str, Any]:
+    """``KEY=VALUE`` -> (KEY, VALUE parsed as TOML).
+
+    Raises:
+        UsageError: If there is no "=", the key is empty or VALUE is not valid TOML.
+    """
+    key, sep, raw = text.partition("=")
+    key = key.strip()
+    if not sep or not key or not all(part for part in key.split(".")):
+        raise UsageError(f"--set {text!r} must look like KEY=VALUE, e.g. simulation.duration=2.0")
+    try:
+        return key, tomllib.loads(f"value = {raw.strip()}")["value"]
+    except tomllib.TOMLDecodeError as err:
+        if _BARE_WORD.fullmatch(raw.strip()):
+            return key, raw.strip()
+        raise UsageError(f"--set {text!r}: VALUE is not valid TOML ({err})") from None
+
+
+def parse_overrides(items: Sequence[str] | None) -> dict[str, Any]:
+    """All ``--set`` items as a dotted-key override mapping (later items win)."""
+    return dict(parse_override(item) for item in items or ())
+
+
+def parse_controllers(text: str) -> list[str]:
+    """"proposed,bc2" -> ["proposed", "bc2"], checked against the registry.
+
+    Raises:
+        UsageError: If the list is empty.
+        RegistryError: On an unknown name (the message lists the registered ones).
+    """
+    names = list(dict.fromkeys(n.strip() for n in text.split(",") if n.strip()))
+    if not names:
+        raise UsageError(f"--controllers {text!r} names no controller")
+    for name in names:
+        registry.factory(name)
+    return names
+
+
+# --------------------------------------------------------------------------- running
+def run_controller(config: dict, controller: str, backend: str = "compiled") -> RunMetrics:
+    """Build the scenario of `config`, simulate `controller` and compute its metrics."""
+    scenario = build_scenario(config)
+    result = simulate(scenario, controller, backend)
+    names = [a.name for a in scenario.robot.actuators]
+    return run_metrics(result.trace, config, names, result.wall_time, result.real_time_factor)
+
+
+def _worker(config: dict, controller: str, backend: str) -> RunOutcome:
+    start = time.perf_counter()
+    try:
+        metrics = run_controller(config, controller, backend)
+    except HydftcError as err:  # sent back as data: the parent re-raises it
+        return RunOutcome(controller, None, err, time.perf_counter() - start)
+    return RunOutcome(controller, metrics, None, time.perf_counter() - start)
+
+
+def _progress(stream: IO[str] | None, outcome: RunOutcome, done: int, total: int,
+              start: float) -> None:
+    if stream is None:
+        return
+    result = "failed" if outcome.error else "done"
+    print(f"hydftc: [{done}/{total}] {outcome.controller} {result} in {outcome.elapsed:.1f} s "
+          f"(elapsed {time.perf_counter() - start:.1f} s)", file=stream, flush=True)
+
+
+def run_all(
+    config: dict,
+    controllers: Sequence[str],
+    backend: str = "compiled",
+    jobs: int | None = None,
+    progress: IO[str] | None = sys.stderr,
+) -> dict[str, RunMetrics]:
+    """Run every controller on `config`, in parallel processes when jobs > 1.
+
+    Args:
+        config: Resolved configuration.
+        controllers: Registered controller names.
+        backend: "compiled" or "python".
+        jobs: Worker processes; default min(len(controllers), os.cpu_count()). 1 runs in-process.
+        progress: Stream for one line per finished controller (None: silent).
+
+    Raises:
+        HydftcError: The first error (in `controllers` order) of any run.
+    """
+    jobs = jobs or min(len(controllers), os.cpu_count() or 1)
+    if progress is not None:
+        print(f"hydftc: running {', '.join(controllers)} ({config['simulation']['duration']:g} s "
+              f"simulated, {jobs} process{'es' if jobs > 1 else ''})", file=progress, flush=True)
+    start = time.perf_counter()
+    outcomes: dict[str, RunOutcome] = {}
+    if jobs == 1:
+        for name in controllers:
+            outcomes[name] = _worker(config, name, backend)
+            _progress(progress, outcomes[name], len(outcomes), len(controllers), start)
+    else:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            futures = [pool.submit(_worker, config, name, backend) for name in controllers]
+            for future in as_completed(futures):
+                outcome = future.result()
+                outcomes[outcome.controller] = outcome
+                _progress(progress, outcome, len(outcomes), len(controllers), start)
+    for name in controllers:
+        if outcomes[name].error is not None:
+            raise outcomes[name].error
+    return {name: outcomes[name].metrics for name in controllers}
+
+
+def comparison_json(config: Mapping[str, Any], results: Mapping[str, RunMetrics]) -> dict:
+    """The ``--json`` document of a comparison (layout in the module docstring)."""
+    span = ratio_range(cells(results))
+    return {
+        "config": config,
+        "hydftc_version": __version__,
+        "controllers": {name: m.to_dict() for name, m in results.items()},
+        "orderings": [c.to_dict() for c in check_orderings(results)],
+        "ratio_range": None if span is None else list(span),
+    }
+
+
+def write_json(path: str, document: Mapping[str, Any]) -> None:
+    """Write `document` as indented JSON, atomically."""
+    write_atomic(path, json.dumps(document, indent=2) + "\n")
+
+
+def reproduce(
+    config_path: str,
+    out: str = DEFAULT_OUT,
+    extra_configs: Mapping[str, Mapping[str, Any]] | None = None,
+    *,
+    overrides: Mapping[str, Any] | None = None,
+    json_path: str | None = None,
+    jobs: int | None = None,
+    backend: str = "compiled",
+    command: str | None = None,
+    progress: IO[str] | None = sys.stderr,
+) -> dict[str, RunMetrics]:
+    """Run the comparison (and sensitivity experiments) and write the reproduction document.
+
+    Args:
+        config_path: The scenario TOML file.
+        out: Markdown file to write.
+        extra_configs: Sensitivity experiments: title -> dotted-key overrides applied on top of
+            `overrides`, e.g. {"controller period 1 ms": {"simulation.controller_period": 1e-3}}.
+        overrides: Dotted-key overrides of the main comparison (``--set``).
+        json_path: Also write the JSON document here.
+        jobs: Worker processes per comparison.
+        backend: "compiled" or "python".
+        command: Command line shown in the document's header.
+        progress: Stream for progress lines (None: silent).
+
+    Returns:
+        The main comparison's metrics.
+    """
+    overrides = dict(overrides or {})
+    config = load_config(config_path, overrides)
+    results = run_all(config, CONTROLLERS, backend, jobs, progress)
+    sensitivity, documents = {}, {}
+    for title, extra in (extra_configs or {}).items():
+        variant = load_config(config_path, {**overrides, **extra})
+        sensitivity[title] = run_all(variant, CONTROLLERS, backend, jobs, progress)
+        documents[title] = {"overrides": dict(extra),
+                            **comparison_json(variant, sensitivity[title])}
+    text = reproduction_markdown(
+        results, config, command=command or f"hydftc reproduce {config_path} --out {out}",
+        config_path=str(config_path), version=__version__, sensitivity=sensitivity,
+        sensitivity_overrides=extra_configs,
+    )
+    write_atomic(out, text)
+    if json_path:
+        document = comparison_json(config, results)
+        if documents:
+            document["sensitivity"] = documents
+        write_json(json_path, document)
+    return results
+
+
+# --------------------------------------------------------------------------- commands
+def _cmd_run(args: argparse.Namespace) -> int:
+    config = load_config(args.config, parse_overrides(args.set))
+    registry.factory(args.controller)
+    metrics = run_controller(config, args.controller, args.backend)
+    results = {args.controller: metrics}
+    print(tables_text(results, with_paper=is_paper_scenario(config)))
+    print()
+    print(faults_text(results))
+    print(f"\nreal-time factor: {metrics.real_time_factor:.3g} "
+          f"(wall time {metrics.wall_time:.2f} s)")
+    if args.json:
+        write_json(args.json, comparison_json(config, results))
+    return EXIT_OK
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    config = load_config(args.config, parse_overrides(args.set))
+    controllers = parse_controllers(args.controllers)
+    results = run_all(config, controllers, args.backend, args.jobs)
+    if not is_paper_scenario(config):
+        print("note: duration, windows or fault onsets differ from the paper's Tables 3-6 "
+              "scenario; ratios to the paper are indicative only\n")
+    print(comparison_text(results))
+    print("\nreal-time factor: " + ", ".join(
+        f"{n} {m.real_time_factor:.3g}" for n, m in results.items()))
+    if args.json:
+        write_json(args.json, comparison_json(config, results))
+    return EXIT_OK
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    reproduce(args.config, args.out, overrides=parse_overrides(args.set), json_path=args.json,
+              jobs=args.jobs, backend=args.backend, command=args.command_line)
+    print(f"wrote {args.out}" + (f" and {args.json}" if args.json else ""))
+    return EXIT_OK
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} must be a positive integer")
+    return value
+
+
+def _common(parser: argparse.ArgumentParser, json_help: str) -> None:
+    parser.add_argument("config", metavar="CONFIG", help="scenario TOML file")
+    parser.add_argument("--backend", choices=BACKENDS, default="compiled",
+                        help="closed-loop implementation (default: compiled)")
+    parser.add_argument("--json", metavar="PATH", help=json_help)
+    parser.add_argument("--set", metavar="KEY=VALUE", action="append", default=[],
+                        help="override a config value; VALUE is TOML (repeatable)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``hydftc`` command."""
+    parser = _Parser(prog="hydftc", description="Hydraulic manipulator FTC simulations.")
+    parser.add_argument("--version", action="version", version=f"hydftc {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    jobs_help = "worker processes (default: one per controller, at most the CPU count)"
+
+    run = sub.add_parser("run", help="run one controller", description="Run one controller "
+                         "and print its metrics (against the paper on the paper's scenario).")
+    _common(run, "write the metrics as JSON")
+    run.add_argument("--controller", required=True, metavar="NAME", help="registered controller")
+    run.set_defaults(handler=_cmd_run)
+
+    compare = sub.add_parser("compare", help="run several controllers, compare with the paper",
+                             description="Run controllers in parallel and print Tables 3-6 "
+                             "with the paper's values, fault figures and ordering checks.")
+    _common(compare, "write all metrics as JSON")
+    compare.add_argument("--controllers", default=",".join(CONTROLLERS), metavar="A,B,...",
+                         help=f"comma-separated names (default: {','.join(CONTROLLERS)})")
+    compare.add_argument("--jobs", type=_positive_int, metavar="N", help=jobs_help)
+    compare.set_defaults(handler=_cmd_compare)
+
+    repro = sub.add_parser("reproduce", help="write docs/reproduction.md",
+                           description="Run the paper's comparison and write the generated "
+                           "reproduction document.")
+    _common(repro, "also write all metrics as JSON")
+    repro.add_argument("--out", default=DEFAULT_OUT, metavar="PATH",
+                       help=f"Markdown file to write (default: {DEFAULT_OUT})")
+    repro.add_argument("--jobs", type=_positive_int, metavar="N", help=jobs_help)
+    repro.set_defaults(handler=_cmd_reproduce)
+    return parser
+
+
+def _fail(message: str, code: int) -> int:
+    print(f"hydftc: error: {message}", file=sys.stderr)
+    return code
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``hydftc`` console script; returns the exit code."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as exit_:  # --help, --version, usage errors
+        return exit_.code if isinstance(exit_.code, int) else EXIT_USAGE
+    args.command_line = "hydftc " + shlex.join(argv)
+    try:
+        return args.handler(args)
+    except SimulationError as err:
+        return _fail(str(err), EXIT_FAILURE)
+    except HydftcError as err:
+        return _fail(str(err), EXIT_USAGE)
+    except OSError as err:
+        return _fail(f"{err.filename or ''}: {err.strerror or err}", EXIT_FAILURE)
+    except KeyboardInterrupt:
+        return _fail("interrupted", EXIT_INTERRUPTED)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,395 @@
+"""Our metrics against the paper's Tables 3-6: terminal tables, ordering checks, reproduction.md.
+
+Input everywhere is ``{controller name: RunMetrics}``. Each table cell reads
+``ours  (reference, ours/reference)``; the reference is the paper's value (`hydftc.paper`) or,
+for sensitivity experiments, the baseline run's value.
+
+The orderings checked are the paper's claims of Section V.C, per metric and joint:
+
+* healthy window: proposed equals BC2 within `tolerance`; proposed and BC2 both beat BCA;
+* faulty window: proposed equals BCA within `tolerance`; proposed and BCA both beat BC2.
+
+"Equals within 5 %" means ``|a - b| <= 0.05 |b|`` with b the second controller; "beat" means a
+strictly smaller value.
+"""
+
+from __future__ import annotations
+
+import datetime
+import os
+import tempfile
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any, NamedTuple
+
+from hydftc.metrics import METRICS, WINDOWS, RunMetrics
+from hydftc.paper import TABLE_NUMBERS, TABLE_TITLES, paper_value
+
+#: Tolerance of the paper's "equal" claims [-].
+EQUAL_TOLERANCE = 0.05
+#: Cells whose ratio ours/paper lies outside [1/FACTOR, FACTOR] are deviations [-].
+DEVIATION_FACTOR = 2.0
+#: (window, equal pair a, equal pair b, the controller both must beat), Section V.C.
+CLAIMS = (
+    ("healthy", "proposed", "bc2", "bca"),
+    ("faulty", "proposed", "bca", "bc2"),
+)
+
+#: Permissions of written files (mkstemp would leave 0o600).
+FILE_MODE = 0o644
+
+Reference = Callable[[str, str, str, int], "float | None"]
+Results = Mapping[str, RunMetrics]
+
+
+class Cell(NamedTuple):
+    """One table cell compared with a reference value.
+
+    Attributes:
+        controller: Controller name.
+        metric: "max", "mean", "std" or "rmse".
+        window: "healthy" or "faulty".
+        joint: 0-based joint index.
+        ours: Our value [deg].
+        reference: The reference (paper) value [deg].
+        ratio: ours / reference [-].
+    """
+
+    controller: str
+    metric: str
+    window: str
+    joint: int
+    ours: float
+    reference: float
+    ratio: float
+
+    def label(self) -> str:
+        """E.g. "bc2 rmse faulty joint 2"."""
+        return f"{self.controller} {self.metric} {self.window} joint {self.joint + 1}"
+
+
+class OrderingCheck(NamedTuple):
+    """One of the paper's ordering claims, checked on our metrics.
+
+    Attributes:
+        claim: The claim, e.g. "healthy rmse joint 1: proposed = bc2 within 5%".
+        measured: Controller name -> measured value [deg].
+        passed: Whether our values satisfy it.
+    """
+
+    claim: str
+    measured: dict[str, float]
+    passed: bool
+
+    def to_dict(self) -> dict[str, Any]:
+        """{"claim", "measured", "passed"}."""
+        return {"claim": self.claim, "measured": dict(self.measured), "passed": self.passed}
+
+
+# --------------------------------------------------------------------------- data
+def joint_count(results: Results) -> int:
+    """Number of joints of the runs (the largest, if they differ)."""
+    return max((len(m.healthy) for m in results.values()), default=0)
+
+
+def cells(results: Results, reference: Reference = paper_value) -> list[Cell]:
+    """Every cell of `results` that has a reference value, in table order."""
+    out = []
+    for metric in METRICS:
+        for name, m in results.items():
+            for window in WINDOWS:
+                for joint, stats in enumerate(m.window(window)):
+                    ref = reference(metric, name, window, joint)
+                    if ref:
+                        ours = getattr(stats, metric)
+                        out.append(Cell(name, metric, window, joint, ours, ref, ours / ref))
+    return out
+
+
+def ratio_range(compared: Sequence[Cell]) -> tuple[float, float] | None:
+    """(smallest, largest) ours/reference ratio, None without cells."""
+    if not compared:
+        return None
+    ratios = [c.ratio for c in compared]
+    return min(ratios), max(ratios)
+
+
+def deviations(compared: Sequence[Cell], factor: float = DEVIATION_FACTOR) -> list[Cell]:
+    """The cells whose ratio lies outside [1/factor, factor]."""
+    return [c for c in compared if not 1.0 / factor <= c.ratio <= factor]
+
+
+def check_orderings(results: Results, tolerance: float = EQUAL_TOLERANCE) -> list[OrderingCheck]:
+    """The paper's orderings, one check per window x metric x joint x claim.
+
+    Claims whose controllers are not all in `results` are skipped.
+    """
+    checks = []
+    pct = f"{tolerance * 100:g}%"
+    for window, a, b, worse in CLAIMS:
+        if not all(name in results for name in (a, b, worse)):
+            continue
+        for metric in METRICS:
+            for joint in range(joint_count(results)):
+                va, vb, vw = (results[n].value(metric, window, joint) for n in (a, b, worse))
+                where = f"{window} {metric} joint {joint + 1}"
+                checks.append(OrderingCheck(
+                    f"{where}: {a} = {b} within {pct}", {a: va, b: vb},
+                    abs(va - vb) <= tolerance * abs(vb),
+                ))
+                checks.append(OrderingCheck(
+                    f"{where}: {a} and {b} beat {worse}", {a: va, b: vb, worse: vw},
+                    va < vw and vb < vw,
+                ))
+    return checks
+
+
+# --------------------------------------------------------------------------- tables
+def _fmt(value: float | None, spec: str = ".4f") -> str:
+    return "-" if value is None else format(value, spec)
+
+
+def metric_rows(
+    metric: str, results: Results, reference: Reference | None = paper_value
+) -> tuple[list[str], list[list[str]]]:
+    """Header and rows of one metric's table: rows = controllers, columns = joint x window."""
+    n = joint_count(results)
+    header = ["controller"] + [f"joint {j + 1} {w}" for j in range(n) for w in WINDOWS]
+    rows = []
+    for name, m in results.items():
+        row = [name]
+        for j in range(n):
+            for w in WINDOWS:
+                ours = m.value(metric, w, j)
+                ref = reference(metric, name, w, j) if reference else None
+                cell = f"{ours:.4f}"
+                if ref:
+                    cell += f"  ({ref:.4f}, {ours / ref:.2f})"
+                row.append(cell)
+        rows.append(row)
+    return header, rows
+
+
+def fault_rows(results: Results) -> tuple[list[str], list[list[str]]]:
+    """Header and rows of the fault-tolerance figures: one row per controller x actuator."""
+    n = joint_count(results)
+    header = ["controller", "actuator", "onset [s]", "detected [s]", "delay [s]", "status",
+              "C_t err rel", "C_t mean err rel"]
+    header += [f"peak joint {j + 1} [deg]" for j in range(n)]
+    rows = []
+    for name, m in results.items():
+        f = m.faults
+        peaks = {t.actuator: t.peaks for t in f.transient}
+        for det, ident in zip(f.detection, f.identification, strict=True):
+            row = [name, det.actuator, _fmt(det.onset, "g"), _fmt(det.detection_time, ".3f"),
+                   _fmt(det.delay, ".3f"), det.status.replace("_", " "),
+                   _fmt(ident and ident.relative, ".3f"),
+                   _fmt(ident and ident.mean_relative, "+.3f")]
+            row += [_fmt(p) for p in peaks.get(det.actuator, (None,) * n)]
+            rows.append(row)
+    return header, rows
+
+
+def text_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    """Columns padded to their widest entry."""
+    widths = [max(len(r[i]) for r in [header, *rows]) for i in range(len(header))]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
+             for r in [header, *rows]]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    return "\n".join(lines)
+
+
+def markdown_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    """A GitHub-flavoured Markdown table."""
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def table_title(metric: str) -> str:
+    """E.g. "Table 6. RMSE of the tracking errors [deg]"."""
+    return f"Table {TABLE_NUMBERS[metric]}. {TABLE_TITLES[metric]} [deg]"
+
+
+# --------------------------------------------------------------------------- terminal
+def tables_text(results: Results, with_paper: bool = True) -> str:
+    """The four metric tables; cells "ours  (paper, ratio)" when `with_paper`."""
+    reference = paper_value if with_paper else None
+    legend = "cells: ours  (paper, ours/paper)" if with_paper else "cells: ours"
+    parts = [legend]
+    for metric in METRICS:
+        parts.append(table_title(metric) + "\n" + text_table(*metric_rows(metric, results,
+                                                                          reference)))
+    return "\n\n".join(parts)
+
+
+def faults_text(results: Results) -> str:
+    """The fault-tolerance figures as a text table."""
+    return "Fault tolerance\n" + text_table(*fault_rows(results))
+
+
+def orderings_text(checks: Sequence[OrderingCheck]) -> str:
+    """One line per ordering check, then a pass count."""
+    lines = []
+    for check in checks:
+        values = ", ".join(f"{k} {v:.4f}" for k, v in check.measured.items())
+        lines.append(f"[{'pass' if check.passed else 'FAIL'}] {check.claim}  ({values})")
+    passed = sum(c.passed for c in checks)
+    lines.append(f"{passed}/{len(checks)} ordering checks pass")
+    return "Orderings claimed by the paper\n" + "\n".join(lines)
+
+
+def ratio_text(compared: Sequence[Cell], factor: float = DEVIATION_FACTOR) -> str:
+    """The ratio range and the cells outside a factor `factor`."""
+    span = ratio_range(compared)
+    if span is None:
+        return "No cell has a paper value."
+    lines = [f"ours/paper over {len(compared)} cells: {span[0]:.2f} .. {span[1]:.2f}"]
+    outside = deviations(compared, factor)
+    lines.append(f"{len(outside)} cells outside a factor {factor:g}")
+    lines += [f"  {c.label()}: {c.ours:.4f} vs {c.reference:.4f} ({c.ratio:.2f})"
+              for c in outside]
+    return "\n".join(lines)
+
+
+def comparison_text(results: Results, with_paper: bool = True) -> str:
+    """Everything for the terminal: tables, fault figures, orderings, ratio range."""
+    parts = [tables_text(results, with_paper), faults_text(results)]
+    checks = check_orderings(results)
+    if checks:
+        parts.append(orderings_text(checks))
+    if with_paper:
+        parts.append(ratio_text(cells(results)))
+    return "\n\n".join(parts)
+
+
+# --------------------------------------------------------------------------- markdown
+def settings_lines(config: Mapping[str, Any]) -> list[str]:
+    """The resolved config's key settings as Markdown list items."""
+    sim, ctl, m = config["simulation"], config["controller"], config["metrics"]
+    faults = "; ".join(f"{f['actuator']} {f['profile']} from {f['onset']:g} s to "
+                       f"{f['final']:g}" for f in config["faults"]) or "none"
+    return [
+        f"- duration: {sim['duration']:g} s; controller period: {sim['controller_period']:g} s; "
+        f"plant step (RK4): {sim['plant_step']:g} s; record period: {sim['record_period']:g} s",
+        f"- matched disturbance interpretation: "
+        f"`{config['disturbances']['matched']['interpretation']}`",
+        f"- detection threshold: {ctl['detection_threshold']} N/s; ignored until "
+        f"{ctl['detection_ignore_until']:g} s; hold time {ctl['detection_hold_time']:g} s",
+        f"- windows: healthy {list(m['healthy_window'])} s, faulty {list(m['faulty_window'])} s, "
+        f"transient {m['transient_window']:g} s after each onset",
+        f"- faults: {faults}",
+    ]
+
+
+def _metric_sections(results: Results, reference: Reference, what: str) -> list[str]:
+    parts = [f"Cells: ours ({what}, ours/{what}) [deg]."]
+    for metric in METRICS:
+        parts.append(f"#### {table_title(metric)}\n\n"
+                     + markdown_table(*metric_rows(metric, results, reference)))
+    return parts
+
+
+def _deviation_lines(compared: Sequence[Cell], checks: Sequence[OrderingCheck]) -> list[str]:
+    outside = deviations(compared)
+    failed = [c for c in checks if not c.passed]
+    lines = [f"- cell {c.label()}: ours {c.ours:.4f} deg vs paper {c.reference:.4f} deg "
+             f"(ratio {c.ratio:.2f}, outside a factor {DEVIATION_FACTOR:g})" for c in outside]
+    for check in failed:
+        values = ", ".join(f"{k} {v:.4f}" for k, v in check.measured.items())
+        lines.append(f"- ordering failed: {check.claim} ({values})")
+    return lines or ["None: every cell is within a factor 2 of the paper and every ordering holds."]
+
+
+def _ratio_markdown(compared: Sequence[Cell]) -> str:
+    span = ratio_range(compared)
+    if span is None:
+        return "No cell has a paper value."
+    outside = deviations(compared)
+    return (f"ours/paper over the {len(compared)} cells: {span[0]:.2f} .. {span[1]:.2f}; "
+            f"{len(outside)} cells outside a factor {DEVIATION_FACTOR:g} (listed under "
+            "Deviations).")
+
+
+def _sensitivity_section(
+    sensitivity: Mapping[str, Results], baseline: Results,
+    overrides: Mapping[str, Mapping[str, Any]],
+) -> list[str]:
+    def from_baseline(metric: str, name: str, window: str, joint: int) -> float | None:
+        m = baseline.get(name)
+        return None if m is None else m.value(metric, window, joint)
+
+    parts = ["## Sensitivity"]
+    for title, results in sensitivity.items():
+        parts.append(f"### {title}")
+        if title in overrides:
+            parts.append("Overrides: " + ", ".join(
+                f"`{k} = {v!r}`" for k, v in overrides[title].items()))
+        checks = check_orderings(results)
+        parts.append(f"{sum(c.passed for c in checks)}/{len(checks)} ordering checks pass.")
+        parts += _metric_sections(results, from_baseline, "baseline")
+    return parts
+
+
+def reproduction_markdown(
+    results: Results,
+    config: Mapping[str, Any],
+    *,
+    command: str,
+    config_path: str,
+    version: str,
+    date: str | None = None,
+    sensitivity: Mapping[str, Results] | None = None,
+    sensitivity_overrides: Mapping[str, Mapping[str, Any]] | None = None,
+) -> str:
+    """The text of docs/reproduction.md.
+
+    Args:
+        results: Controller name -> metrics of the main comparison.
+        config: The resolved configuration of the main comparison.
+        command: The command line that generated the document.
+        config_path: The configuration file, as given.
+        version: hydftc version.
+        date: ISO date; today if None.
+        sensitivity: Experiment title -> {controller: metrics}, each a variation of `config`.
+        sensitivity_overrides: Experiment title -> the overrides it applied (shown if given).
+    """
+    date = date or datetime.date.today().isoformat()
+    compared, checks = cells(results), check_orderings(results)
+    wall = ", ".join(f"{n} {_fmt(m.wall_time, '.1f')} s (x{_fmt(m.real_time_factor, '.2f')})"
+                     for n, m in results.items())
+    parts = [
+        "# Reproduction of Tables 3-6",
+        f"Generated file, do not edit: written by `{command}` from `{config_path}` with hydftc "
+        f"{version} on {date}.",
+        "## Settings\n\n" + "\n".join(settings_lines(config)),
+        f"Wall time (real-time factor): {wall}.",
+        "## Tables 3-6",
+        *_metric_sections(results, paper_value, "paper"),
+        "## Ratio range\n\n" + _ratio_markdown(compared),
+        "## Fault tolerance\n\n" + markdown_table(*fault_rows(results)),
+        "## Orderings claimed by the paper\n\n" + markdown_table(
+            ["claim", "measured [deg]", "result"],
+            [[c.claim, ", ".join(f"{k} {v:.4f}" for k, v in c.measured.items()),
+              "pass" if c.passed else "**FAIL**"] for c in checks]),
+        "## Deviations\n\n" + "\n".join(_deviation_lines(compared, checks)),
+    ]
+    if sensitivity:
+        parts += _sensitivity_section(sensitivity, results, sensitivity_overrides or {})
+    return "\n\n".join(parts) + "\n"
+
+
+def write_atomic(path: str | Path, text: str) -> Path:
+    """Write `text` to `path` through a temporary file in the same directory and os.replace."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            handle.write(text)
+        os.chmod(tmp, FILE_MODE)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path

@@ -1,0 +1,133 @@
+"""Scenario configuration loading: validation messages and resolution."""
+
+from pathlib import Path
+
+import pytest
+
+from hydftc.config import load_config, resolve_config
+from hydftc.errors import ConfigError
+
+MINIMAL = """
+[robot]
+urdf = "robots/hyq_leg.urdf"
+[simulation]
+duration = 2.0
+[reference]
+offset = [-0.2, 1.4]
+amplitude = [0.5, 0.5]
+period = [1.5, 1.5]
+[controller.rate_differentiator]
+lipschitz = 1.0e4
+[controller.force_differentiator]
+lipschitz = 1.0e8
+[controller.alpha2_differentiator]
+lipschitz = 1.0e8
+[metrics]
+healthy_window = [0.0, 1.0]
+faulty_window = [1.0, 2.0]
+"""
+
+
+def write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "scenario.toml"
+    path.write_text(text)
+    return path
+
+
+def test_paper_config_resolves(paper_config_path):
+    config = load_config(paper_config_path)
+    assert config["simulation"]["duration"] == 100.0
+    assert config["controller"]["min_authority"] == 1e3  # default filled in
+    assert [f["actuator"] for f in config["faults"]] == ["hip_cylinder", "knee_cylinder"]
+    assert config["noise"] == {"position_std": 0.0, "pressure_std": 0.0, "seed": 0}
+
+
+def test_relative_robot_path_resolved_against_file(tmp_path):
+    config = load_config(write(tmp_path, MINIMAL))
+    assert config["robot"]["urdf"] == str((tmp_path / "robots/hyq_leg.urdf").resolve())
+    assert Path(config["robot"]["urdf"]).is_absolute()
+
+
+def test_overrides(paper_config_path):
+    config = load_config(paper_config_path, {
+        "simulation.duration": 3.0, "metrics.healthy_window": [0.5, 1.0],
+        "metrics.faulty_window": [1.0, 3.0], "noise.seed": 7,
+    })
+    assert config["simulation"]["duration"] == 3.0
+    assert config["metrics"]["healthy_window"] == [0.5, 1.0]
+    assert config["noise"]["seed"] == 7
+
+
+@pytest.mark.parametrize(
+    ("overrides", "pattern"),
+    [
+        ({"simulation.duratoin": 3.0},
+         r"unknown key simulation\.duratoin; valid keys: .*did you mean 'duration'\?"),
+        ({"controller.kk1": 3.0}, r"unknown key controller\.kk1;.*did you mean 'k1'\?"),
+        ({"simulation.duration": "long"},
+         r"simulation\.duration = 'long' must be a number \(0, 100000\] s"),
+        ({"disturbances.joint_friction": 1}, r"disturbances\.joint_friction = 1 must be true or"),
+        ({"simulation.controller_period": -1e-3},
+         r"simulation\.controller_period = -0\.001 s is out of range; allowed \(0, 0\.1\] s"),
+        ({"controller.k1": 0.0}, r"controller\.k1 = 0\.0 1/s is out of range; allowed \(0, inf\]"),
+        ({"faults": [{"actuator": "hip_cylinder", "onset": 1.0, "final": 1.0}]},
+         r"faults\[0\]\.final = 1\.0 m\^3/\(s sqrt\(Pa\)\) is out of range; allowed \[0, 1e-06\]"),
+        ({"simulation.initial_velocity": "fast"},
+         r"simulation\.initial_velocity = 'fast' is not allowed; one of 'reference', 'rest'"),
+        ({"simulation.plant_step": 5e-4, "simulation.controller_period": 2e-4},
+         r"simulation\.plant_step = 0\.0005 s must not exceed simulation\.controller_period"),
+        ({"metrics.faulty_window": [70.0, 120.0]},
+         r"metrics\.faulty_window = \[70\.0, 120\.0\] s must satisfy start < end <= "
+         r"simulation\.duration = 100\.0 s"),
+        ({"metrics.healthy_window": [40.0, 10.0]}, r"metrics\.healthy_window = \[40\.0, 10\.0\]"),
+        ({"metrics.healthy_window": [1.0]}, r"metrics\.healthy_window = \[1\.0\] must be a list of 2"),
+        ({"disturbances.external_force": [1.0, 2.0]}, r"external_force = .* list of 3 numbers"),
+        ({"faults": {"actuator": "x"}}, r"faults must be an array of tables"),
+        ({"controller.rate_differentiator.order": 3},
+         r"controller\.rate_differentiator\.order = 3 is out of range; allowed \[1, 2\]"),
+    ],
+)
+def test_invalid_values(paper_config_path, overrides, pattern):
+    with pytest.raises(ConfigError, match=pattern) as info:
+        load_config(paper_config_path, overrides)
+    assert str(info.value).startswith(str(paper_config_path))
+
+
+def test_missing_required_key(tmp_path):
+    text = MINIMAL.replace("duration = 2.0\n", "")
+    with pytest.raises(ConfigError, match=r"scenario\.toml: missing required key "
+                                          r"simulation\.duration \(\(0, 100000\] s\)"):
+        load_config(write(tmp_path, text))
+
+
+def test_missing_required_fault_field(tmp_path):
+    text = MINIMAL + '[[faults]]\nactuator = "hip_cylinder"\nfinal = 1e-9\n'
+    with pytest.raises(ConfigError, match=r"missing required key faults\[0\]\.onset"):
+        load_config(write(tmp_path, text))
+
+
+def test_unreadable_file(tmp_path):
+    with pytest.raises(ConfigError, match=r"nope\.toml: cannot read configuration \(No such file"):
+        load_config(tmp_path / "nope.toml")
+
+
+def test_invalid_toml(tmp_path):
+    with pytest.raises(ConfigError, match=r"scenario\.toml: invalid TOML: .*line 2"):
+        load_config(write(tmp_path, "[simulation]\nduration = = 3\n"))
+
+
+def test_section_must_be_table():
+    with pytest.raises(ConfigError, match=r"^inline: simulation must be a table"):
+        resolve_config({"robot": {"urdf": "x.urdf"}, "simulation": 3}, Path("."), "inline")
+
+
+def test_missing_path_names_its_kind():
+    with pytest.raises(ConfigError, match=r"^inline: missing required key robot\.urdf "
+                                          r"\(a path string\)$"):
+        resolve_config({}, Path("."), "inline")
+
+
+def test_unknown_top_level_section(tmp_path):
+    with pytest.raises(ConfigError, match=r"unknown key simulaton; valid keys: robot, simulation, .*did you "
+                                          r"mean 'simulation'\?"):
+        load_config(write(tmp_path, MINIMAL + "[simulaton]\nx = 1\n"))

@@ -1,0 +1,80 @@
+"""Divergence checks: what stops a run, and what the message says."""
+
+import numpy as np
+import pytest
+
+from hydftc.actuators import actuator_arrays
+from hydftc.config import load_config
+from hydftc.errors import SimulationError
+from hydftc.plant import STATUS_OK, build_plant, check_state, describe_failure
+from hydftc.plant.checks import STATUS_NON_FINITE, STATUS_PRESSURE
+from hydftc.simulation import build_scenario, simulate
+
+TOL = 4e6  # pressure tolerance [Pa] (build_plant default)
+
+
+@pytest.fixture(scope="module")
+def leg_plant(leg, quiet_disturbances):
+    return build_plant(leg, actuator_arrays(leg), quiet_disturbances(leg), pressure_tolerance=TOL)
+
+
+def healthy_state(leg):
+    return np.array([-0.2, 1.4, 0.0, 0.0, 8e6, 7e6, 6e6, 5e6])
+
+
+def names(leg):
+    return tuple(a.name for a in leg.actuators), leg.joint_names
+
+
+def test_healthy_state_ok(leg, leg_plant):
+    assert check_state(leg_plant, healthy_state(leg)) == (STATUS_OK, -1)
+
+
+def test_nan_velocity(leg, leg_plant):
+    x = healthy_state(leg)
+    x[3] = np.nan  # velocity of the knee joint
+    status, index = check_state(leg_plant, x)
+    assert (status, index) == (STATUS_NON_FINITE, 3)
+    message = describe_failure(leg_plant, status, index, 1.2345, x, *names(leg))
+    assert message == (
+        f"simulation diverged at t = 1.234500 s: joint velocity of joint '{leg.joint_names[1]}'"
+        " = nan rad/s is not finite"
+    )
+
+
+def test_pressure_out_of_range(leg, leg_plant):
+    x = healthy_state(leg)
+    ps = leg_plant.actuators.supply_pressure[1]
+    x[7] = ps + TOL + 1.0  # chamber 2 of the knee cylinder
+    status, index = check_state(leg_plant, x)
+    assert (status, index) == (STATUS_PRESSURE, 7)
+    message = describe_failure(leg_plant, status, index, 0.5, x, *names(leg))
+    knee = leg.actuators[1].name
+    assert f"chamber-2 pressure of actuator '{knee}'" in message
+    assert "t = 0.500000 s" in message and "Pa is outside the allowed" in message
+    # Just inside the tolerance is accepted; below Pr - tol is not.
+    x[7] = ps + TOL - 1.0
+    assert check_state(leg_plant, x) == (STATUS_OK, -1)
+    x[4] = leg_plant.actuators.return_pressure[0] - TOL - 1.0
+    assert check_state(leg_plant, x) == (STATUS_PRESSURE, 4)
+
+
+def test_infinite_pressure_is_non_finite(leg, leg_plant):
+    x = healthy_state(leg)
+    x[5] = np.inf
+    assert check_state(leg_plant, x) == (STATUS_NON_FINITE, 5)
+
+
+def test_diverging_run_raises(paper_config_path):
+    """A 10 ms plant step is far beyond RK4's stability limit of the hydraulic mode."""
+    config = load_config(paper_config_path, {
+        "simulation.duration": 0.5, "simulation.plant_step": 1e-2,
+        "simulation.controller_period": 1e-2, "metrics.healthy_window": [0.1, 0.2],
+        "metrics.faulty_window": [0.2, 0.5],
+    })
+    with pytest.raises(
+        SimulationError,
+        match=r"^proposed: simulation diverged at t = \d+\.\d{6} s: chamber-[12] pressure of "
+              r"actuator '\w+' = .* Pa is outside the allowed \[Pr - tol, Ps \+ tol\]",
+    ):
+        simulate(build_scenario(config), "proposed")

@@ -1,0 +1,115 @@
+"""The compiled plant derivative against the Pinocchio reference derivative."""
+
+import numpy as np
+import pytest
+
+from hydftc.actuators import actuator_arrays
+from hydftc.config import load_config
+from hydftc.model import load_robot
+from hydftc.plant import build_plant, make_workspace, plant_derivative, reference_derivative
+from hydftc.scenario import PROFILE_CODES
+from hydftc.simulation.setup import build_disturbances
+
+RTOL = 1e-9  # compiled vs Pinocchio, relative to each block's magnitude
+
+
+def random_state(robot, act, rng):
+    n = robot.n
+    lo, hi = np.asarray(robot.q_min), np.asarray(robot.q_max)
+    q = 0.5 * (lo + hi) + rng.uniform(-0.4, 0.4, n) * (hi - lo)
+    v = rng.uniform(-3.0, 3.0, n)
+    # Pressures slightly beyond [Pr, Ps] too: the regularised roots must agree there as well.
+    p1 = rng.uniform(act.return_pressure - 2e5, act.supply_pressure + 2e5)
+    p2 = rng.uniform(act.return_pressure - 2e5, act.supply_pressure + 2e5)
+    return np.concatenate([q, v, p1, p2])
+
+
+def disturbed(robot, quiet_disturbances):
+    """Every disturbance switched on, with made-up magnitudes."""
+    n = robot.n
+    act = actuator_arrays(robot)
+    return quiet_disturbances(
+        robot,
+        joint_viscous=np.full(n, 3.0), joint_coulomb=np.full(n, 2.0), joint_velocity_scale=0.5,
+        actuator_viscous=np.full(n, 40.0), actuator_coulomb=np.full(n, 3.0),
+        actuator_velocity_scale=0.05,
+        force=np.array([10.0, 5.0, -20.0]), force_kind=PROFILE_CODES["exponential"],
+        force_rate=1.0,
+        matched_amplitude=np.tile([3.75e7, 1.25e7], (n, 1)),
+        matched_omega=np.array([2 * np.pi / 3, 4 * np.pi / 3]), matched_phase=np.zeros(2),
+        matched_to_p1=0.5 / act.area_cap, matched_to_p2=-0.5 / act.area_rod,
+        fault_kind=np.full(n, PROFILE_CODES["step"], dtype=np.int64),
+        fault_final=np.full(n, 1e-9),
+    )
+
+
+def max_block_error(robot, params, seed, samples=30):
+    n = robot.n
+    work = make_workspace(params)
+    ref_work = make_workspace(params)
+    rng = np.random.default_rng(seed)
+    out = np.zeros(4 * n)
+    worst = 0.0
+    for _ in range(samples):
+        x = random_state(robot, params.actuators, rng)
+        u = rng.uniform(-12.0, 12.0, n)
+        t = rng.uniform(0.0, 3.0)
+        plant_derivative(params, work, t, x, u, out)
+        expected = reference_derivative(robot, params, ref_work, t, x, u)
+        for block in range(4):
+            part = slice(block * n, (block + 1) * n)
+            scale = np.max(np.abs(expected[part])) + 1e-12
+            worst = max(worst, np.max(np.abs(out[part] - expected[part])) / scale)
+    return worst
+
+
+def test_leg_paper_disturbances(leg, paper_config_path):
+    config = load_config(paper_config_path, {"faults": [
+        {"actuator": "hip_cylinder", "profile": "step", "onset": 0.0, "final": 1.5e-9}]})
+    act = actuator_arrays(leg)
+    params = build_plant(leg, act, build_disturbances(config, leg, act))
+    worst = max_block_error(leg, params, seed=0)
+    print(f"leg: max relative error compiled vs reference {worst:.2e}")
+    assert worst < RTOL
+
+
+@pytest.mark.parametrize("name", ["leg", "planar3", "planar3_rotary"])
+def test_compiled_matches_reference(request, quiet_disturbances, name):
+    robot = request.getfixturevalue(name)
+    params = build_plant(robot, actuator_arrays(robot), disturbed(robot, quiet_disturbances))
+    worst = max_block_error(robot, params, seed=1)
+    print(f"{name}: max relative error compiled vs reference {worst:.2e}")
+    assert worst < RTOL
+
+
+def test_rotary_with_offset_mid_range(tmp_path, test_robots_dir, quiet_disturbances):
+    """A rotary joint whose range is not centred on 0 (c = q, V1 = V01 + A1 (q - q_mid))."""
+    text = (test_robots_dir / "planar3_rotary.urdf").read_text()
+    lines = text.splitlines()
+    # The third <limit> belongs to j3: shift its range to [-0.5, 1.5] (mid-range 0.5 rad).
+    limit_lines = [k for k, line in enumerate(lines) if "<limit" in line]
+    lines[limit_lines[2]] = lines[limit_lines[2]].replace(
+        'lower="-1.0" upper="1.0"', 'lower="-0.5" upper="1.5"')
+    path = tmp_path / "planar3_rotary_offset.urdf"
+    path.write_text("\n".join(lines))
+    robot = load_robot(path)
+    assert robot.q_min[2] == -0.5
+    params = build_plant(robot, actuator_arrays(robot), disturbed(robot, quiet_disturbances))
+    assert max_block_error(robot, params, seed=2) < RTOL
+
+
+def test_pressure_rates_depend_on_plant_volumes(planar3_rotary, quiet_disturbances):
+    """The rotary chamber volumes are V01, V02 at mid-range (c - mid_length = 0)."""
+    robot = planar3_rotary
+    act = actuator_arrays(robot)
+    params = build_plant(robot, act, quiet_disturbances(robot))
+    work = make_workspace(params)
+    n = robot.n
+    q = 0.5 * (np.asarray(robot.q_min) + np.asarray(robot.q_max))
+    x = np.concatenate([q, np.zeros(n), np.full(n, 8e6), np.full(n, 6e6)])
+    x[n + 2] = 0.5  # rotary rate [rad/s]
+    out = np.zeros(4 * n)
+    plant_derivative(params, work, 0.0, x, np.zeros(n), out)
+    leak = act.leakage_nominal[2] * 2e6
+    expected = act.bulk_modulus[2] / act.volume_cap[2] * (-act.area_cap[2] * 0.5 - leak)
+    assert out[2 * n + 2] == pytest.approx(expected, rel=1e-9)
