@@ -42,7 +42,7 @@ import time
 import tomllib
 from collections.abc import Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from typing import IO, Any, NamedTuple
+from typing import Any, NamedTuple
 
 from hydftc import __version__
 from hydftc.config import load_config
@@ -79,7 +79,9 @@ class _Parser(argparse.ArgumentParser):
     """An ArgumentParser whose errors are one line: ``hydftc: error: <message>``."""
 
     def error(self, message: str) -> None:  # noqa: D102 (argparse API)
-        self.exit(EXIT_USAGE, f"hydftc: error: {self.prog}: {message}\n")
+        command = self.prog.removeprefix("hydftc").strip()
+        where = f"{command}: " if command else ""
+        self.exit(EXIT_USAGE, f"hydftc: error: {where}{message}\n")
 
 
 class RunOutcome(NamedTuple):
@@ -155,13 +157,12 @@ def _worker(config: dict, controller: str, backend: str) -> RunOutcome:
     return RunOutcome(controller, metrics, None, time.perf_counter() - start)
 
 
-def _progress(stream: IO[str] | None, outcome: RunOutcome, done: int, total: int,
-              start: float) -> None:
-    if stream is None:
+def _progress(show: bool, outcome: RunOutcome, done: int, total: int, start: float) -> None:
+    if not show:
         return
     result = "failed" if outcome.error else "done"
     print(f"hydftc: [{done}/{total}] {outcome.controller} {result} in {outcome.elapsed:.1f} s "
-          f"(elapsed {time.perf_counter() - start:.1f} s)", file=stream, flush=True)
+          f"(elapsed {time.perf_counter() - start:.1f} s)", file=sys.stderr, flush=True)
 
 
 def run_all(
@@ -169,7 +170,7 @@ def run_all(
     controllers: Sequence[str],
     backend: str = "compiled",
     jobs: int | None = None,
-    progress: IO[str] | None = sys.stderr,
+    progress: bool = True,
 ) -> dict[str, RunMetrics]:
     """Run every controller on `config`, in parallel processes when jobs > 1.
 
@@ -178,15 +179,15 @@ def run_all(
         controllers: Registered controller names.
         backend: "compiled" or "python".
         jobs: Worker processes; default min(len(controllers), os.cpu_count()). 1 runs in-process.
-        progress: Stream for one line per finished controller (None: silent).
+        progress: Whether to print one line per finished controller on stderr.
 
     Raises:
         HydftcError: The first error (in `controllers` order) of any run.
     """
     jobs = jobs or min(len(controllers), os.cpu_count() or 1)
-    if progress is not None:
+    if progress:
         print(f"hydftc: running {', '.join(controllers)} ({config['simulation']['duration']:g} s "
-              f"simulated, {jobs} process{'es' if jobs > 1 else ''})", file=progress, flush=True)
+              f"simulated, {jobs} process{'es' if jobs > 1 else ''})", file=sys.stderr, flush=True)
     start = time.perf_counter()
     outcomes: dict[str, RunOutcome] = {}
     if jobs == 1:
@@ -233,7 +234,7 @@ def reproduce(
     jobs: int | None = None,
     backend: str = "compiled",
     command: str | None = None,
-    progress: IO[str] | None = sys.stderr,
+    progress: bool = True,
 ) -> dict[str, RunMetrics]:
     """Run the comparison (and sensitivity experiments) and write the reproduction document.
 
@@ -247,7 +248,7 @@ def reproduce(
         jobs: Worker processes per comparison.
         backend: "compiled" or "python".
         command: Command line shown in the document's header.
-        progress: Stream for progress lines (None: silent).
+        progress: Whether to print progress lines on stderr.
 
     Returns:
         The main comparison's metrics.

@@ -203,7 +203,12 @@ class RunMetrics:
         return getattr(self.window(window)[joint], metric)
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON layout of one controller (see the module docstring of hydftc.cli)."""
+        """JSON layout of one run.
+
+        {"healthy" | "faulty": {"joint1" | ...: {"max", "mean", "std", "rmse"}} [deg],
+        "detection", "identification", "transient_peak" (see `FaultFigures.to_dict`),
+        "wall_time" [s], "real_time_factor" [-]}.
+        """
         out: dict[str, Any] = {
             w: {joint_key(j): s.to_dict() for j, s in enumerate(self.window(w))} for w in WINDOWS
         }

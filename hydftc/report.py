@@ -10,7 +10,9 @@ The orderings checked are the paper's claims of Section V.C, per metric and join
 * faulty window: proposed equals BCA within `tolerance`; proposed and BCA both beat BC2.
 
 "Equals within 5 %" means ``|a - b| <= 0.05 |b|`` with b the second controller; "beat" means a
-strictly smaller value.
+value smaller by more than `BEAT_MARGIN` (1 %) of the beaten one, so that a tie (e.g. a
+maximum set by a transient common to all controllers) is not counted as a win. The paper's
+smallest winning gap is 7.6 % (Table 4, healthy joint 1).
 """
 
 from __future__ import annotations
@@ -27,6 +29,8 @@ from hydftc.paper import TABLE_NUMBERS, TABLE_TITLES, paper_value
 
 #: Tolerance of the paper's "equal" claims [-].
 EQUAL_TOLERANCE = 0.05
+#: A controller "beats" another only if smaller by more than this fraction of its value [-].
+BEAT_MARGIN = 0.01
 #: Cells whose ratio ours/paper lies outside [1/FACTOR, FACTOR] are deviations [-].
 DEVIATION_FACTOR = 2.0
 #: (window, equal pair a, equal pair b, the controller both must beat), Section V.C.
@@ -139,7 +143,7 @@ def check_orderings(results: Results, tolerance: float = EQUAL_TOLERANCE) -> lis
                 ))
                 checks.append(OrderingCheck(
                     f"{where}: {a} and {b} beat {worse}", {a: va, b: vb, worse: vw},
-                    va < vw and vb < vw,
+                    max(va, vb) < (1.0 - BEAT_MARGIN) * vw,
                 ))
     return checks
 

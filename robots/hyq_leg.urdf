@@ -16,17 +16,14 @@
 
   Joint ranges (hind-leg convention): q1 in [-70, 50] deg, q2 in [20, 140] deg.
 
-  Inertia (Table 1 of the seed paper = IIT Table III): masses 1.77 kg and 1.48 kg, moments of inertia
-  0.0704 and 0.0486 kg m^2 about the JOINT axis. No COM is published. COM choice: each link is taken
-  as a uniform slender rod starting at its joint, whose effective length L follows from the published
-  moment about the joint, I_joint = m L^2 / 3, so COM at d = L / 2 = sqrt(3 I_joint / m) / 2 and
-  I_com = I_joint - m d^2 (= I_joint / 4 before rounding d to 0.1 mm).
-    upper leg: L = 0.345 m (the 0.35 m link length within 1.3 %: the published pair (m, I) is that
-               of a uniform thigh), d1 = 0.1727 m, I_com = 0.0704 - 1.77 * 0.1727^2 = 0.0176092367
-    lower leg: L = 0.314 m (mass biased towards the knee: cylinder rod-end clevis and knee
-               bearings; the 0.37 kg foot is not part of the paper's model), d2 = 0.1569 m,
-               I_com = 0.0486 - 1.48 * 0.1569^2 = 0.0121659372
-  Ixx = Iyy = I_com (rod), Izz = m r^2 / 2 with a tube radius r = 0.02 m (irrelevant in the plane).
+  Inertia (Table 1 of the seed paper): masses 1.77 kg and 1.48 kg, moments of inertia J_c1 = 0.0704
+  and J_c2 = 0.0486 kg m^2. This file follows the seed paper's own notation: J_c is the moment of
+  inertia about the link's centre of mass (subscript c), as in the standard two-link model
+  M11 = J_c1 + m1 lc1^2 + J_c2 + m2 (l1^2 + lc2^2 + 2 l1 lc2 cos q2), and no COM being given, the
+  COM is at mid-link, lc = l / 2 = 0.175 m (a uniform link). IIT's table the numbers come from
+  states them about the joint axis instead; that reading is `hyq_leg_joint_inertia.urdf`, and
+  docs/assumptions.md and docs/reproduction.md compare the two.
+  Ixx = Iyy = J_c (rod), Izz = m r^2 / 2 with a tube radius r = 0.02 m (irrelevant in the plane).
 
   Joint friction (Table 1): viscous 10 Nm/(rad/s) -> damping, Coulomb 1 Nm -> friction.
   Limits: effort 200 Nm (peak cylinder torque 16 MPa x 2.01 cm^2 x 45 mm = 145 Nm, with margin);
@@ -82,9 +79,9 @@
 
   <link name="upper_leg">
     <inertial>
-      <origin xyz="0 0 -0.1727" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.175" rpy="0 0 0"/>
       <mass value="1.77"/>
-      <inertia ixx="0.0176092367" ixy="0" ixz="0" iyy="0.0176092367" iyz="0" izz="0.000354"/>
+      <inertia ixx="0.0704" ixy="0" ixz="0" iyy="0.0704" iyz="0" izz="0.000354"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.175" rpy="0 0 0"/>
@@ -103,9 +100,9 @@
 
   <link name="lower_leg">
     <inertial>
-      <origin xyz="0 0 -0.1569" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.175" rpy="0 0 0"/>
       <mass value="1.48"/>
-      <inertia ixx="0.0121659372" ixy="0" ixz="0" iyy="0.0121659372" iyz="0" izz="0.000296"/>
+      <inertia ixx="0.0486" ixy="0" ixz="0" iyy="0.0486" iyz="0" izz="0.000296"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.175" rpy="0 0 0"/>

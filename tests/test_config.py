@@ -80,7 +80,8 @@ def test_overrides(paper_config_path):
          r"metrics\.faulty_window = \[70\.0, 120\.0\] s must satisfy start < end <= "
          r"simulation\.duration = 100\.0 s"),
         ({"metrics.healthy_window": [40.0, 10.0]}, r"metrics\.healthy_window = \[40\.0, 10\.0\]"),
-        ({"metrics.healthy_window": [1.0]}, r"metrics\.healthy_window = \[1\.0\] must be a list of 2"),
+        ({"metrics.healthy_window": [1.0]},
+         r"metrics\.healthy_window = \[1\.0\] must be a list of 2"),
         ({"disturbances.external_force": [1.0, 2.0]}, r"external_force = .* list of 3 numbers"),
         ({"faults": {"actuator": "x"}}, r"faults must be an array of tables"),
         ({"controller.rate_differentiator.order": 3},
@@ -128,6 +129,6 @@ def test_missing_path_names_its_kind():
 
 
 def test_unknown_top_level_section(tmp_path):
-    with pytest.raises(ConfigError, match=r"unknown key simulaton; valid keys: robot, simulation, .*did you "
-                                          r"mean 'simulation'\?"):
+    with pytest.raises(ConfigError, match=r"unknown key simulaton; valid keys: robot, "
+                                          r"simulation, .*did you mean 'simulation'\?"):
         load_config(write(tmp_path, MINIMAL + "[simulaton]\nx = 1\n"))

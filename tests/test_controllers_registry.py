@@ -50,7 +50,7 @@ def test_duplicate_and_bad_names():
         reg.register("bc2", proposed)
     reg.register("bc2", proposed, replace=True)
     assert reg.factory("bc2") is proposed
-    with pytest.raises(RegistryError, match=r"controller name 'my-law' must be a Python identifier"):
+    with pytest.raises(RegistryError, match=r"name 'my-law' must be a Python identifier"):
         reg.register("my-law", proposed)
 
 

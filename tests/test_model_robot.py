@@ -9,7 +9,7 @@ import pytest
 import yourdfpy
 
 from hydftc.errors import ModelError
-from hydftc.model import Robot, StateShapeError
+from hydftc.model import Robot, StateShapeError, load_robot
 
 SEEDS = range(8)
 G0 = 9.81  # Pinocchio's default gravity [m/s^2]
@@ -145,12 +145,21 @@ def test_leg_basic_attributes(leg: Robot) -> None:
         leg.q_min[0] = 0.0  # read-only
 
 
-def test_leg_inertia_about_joint_axes_matches_table1(leg: Robot) -> None:
-    """I_com + m d^2 reproduces the paper's 0.0704 / 0.0486 kg m^2 about the joint axes."""
-    for joint, (mass, i_joint) in zip((1, 2), ((1.77, 0.0704), (1.48, 0.0486)), strict=True):
+def test_leg_inertias_are_table1_about_the_com(leg: Robot) -> None:
+    """The default leg reads Table 1's J_c as centroidal inertias, COM at mid-link."""
+    for joint, (mass, i_com) in zip((1, 2), ((1.77, 0.0704), (1.48, 0.0486)), strict=True):
         inertia = leg.model.inertias[joint]
-        d = np.linalg.norm(inertia.lever)
         assert inertia.mass == pytest.approx(mass, rel=1e-14)
+        assert np.linalg.norm(inertia.lever) == pytest.approx(0.175, rel=1e-12)
+        assert inertia.inertia[1, 1] == pytest.approx(i_com, rel=1e-12)
+
+
+def test_joint_inertia_variant_matches_table1_about_the_joints(robots_dir: Path) -> None:
+    """The variant reads them about the joint axes: I_com + m d^2 = J."""
+    variant = load_robot(robots_dir / "hyq_leg_joint_inertia.urdf")
+    for joint, (mass, i_joint) in zip((1, 2), ((1.77, 0.0704), (1.48, 0.0486)), strict=True):
+        inertia = variant.model.inertias[joint]
+        d = np.linalg.norm(inertia.lever)
         assert inertia.inertia[1, 1] + mass * d**2 == pytest.approx(i_joint, rel=1e-12)
 
 

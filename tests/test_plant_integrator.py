@@ -65,7 +65,7 @@ def test_rk4_order_on_hydraulic_plant(paper_scenario):
     sc = paper_scenario
     u = np.array([0.8, -0.5])  # [V]
 
-    def final_state(h, duration=0.05):
+    def final_state(h, duration=0.02):  # open loop: the leg falls; keep it short
         x = sc.initial_state.copy()
         advance(sc.plant, make_workspace(sc.plant), 0.0, x, u, h, round(duration / h))
         return x

@@ -80,6 +80,16 @@ def test_failing_orderings_are_reported(bad_results):
     assert "faulty max joint 1: proposed = bca within 5%" not in failed
 
 
+def test_a_tie_is_not_a_win(paper_results):
+    tied = dict(paper_results)
+    # BCA's healthy max of joint 2 equal to proposed / BC2 up to 0.1 %.
+    healthy = list(tied["bca"].healthy)
+    healthy[1] = WindowStats(0.3760, healthy[1].mean, healthy[1].std, healthy[1].rmse, 10)
+    tied["bca"] = RunMetrics(tuple(healthy), tied["bca"].faulty, tied["bca"].faults)
+    failed = [c.claim for c in check_orderings(tied) if not c.passed]
+    assert failed == ["healthy max joint 2: proposed and bc2 beat bca"]
+
+
 def test_orderings_skip_missing_controllers(paper_results):
     assert check_orderings({"proposed": paper_results["proposed"]}) == []
 

@@ -86,7 +86,7 @@ class ControllerRegistry:
 
 
 def _similarity(a: str, b: str) -> float:
-    """difflib's similarity ratio of two names [0, 1]."""
+    """Similarity ratio of two names by difflib [0, 1]."""
     return difflib.SequenceMatcher(None, a, b).ratio()
 
 

@@ -16,6 +16,8 @@
 
   Joint ranges (hind-leg convention): q1 in [-70, 50] deg, q2 in [20, 140] deg.
 
+  VARIANT: the inertias read as IIT states them (about the joint axis). The default
+  robots/hyq_leg.urdf reads them as the seed paper's notation J_c suggests (about the COM).
   Inertia (Table 1 of the seed paper = IIT Table III): masses 1.77 kg and 1.48 kg, moments of inertia
   0.0704 and 0.0486 kg m^2 about the JOINT axis. No COM is published. COM choice: each link is taken
   as a uniform slender rod starting at its joint, whose effective length L follows from the published
@@ -82,9 +84,9 @@
 
   <link name="upper_leg">
     <inertial>
-      <origin xyz="0 0 -0.175" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.1727" rpy="0 0 0"/>
       <mass value="1.77"/>
-      <inertia ixx="0.0704" ixy="0" ixz="0" iyy="0.0704" iyz="0" izz="0.000354"/>
+      <inertia ixx="0.0176092367" ixy="0" ixz="0" iyy="0.0176092367" iyz="0" izz="0.000354"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.175" rpy="0 0 0"/>
@@ -103,9 +105,9 @@
 
   <link name="lower_leg">
     <inertial>
-      <origin xyz="0 0 -0.175" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.1569" rpy="0 0 0"/>
       <mass value="1.48"/>
-      <inertia ixx="0.0486" ixy="0" ixz="0" iyy="0.0486" iyz="0" izz="0.000296"/>
+      <inertia ixx="0.0121659372" ixy="0" ixz="0" iyy="0.0121659372" iyz="0" izz="0.000296"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.175" rpy="0 0 0"/>

@@ -1,0 +1,166 @@
+"""The hydftc console script: help, error paths, one real tiny comparison."""
+
+import contextlib
+import io
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from hydftc import cli
+from hydftc.errors import ConfigError, SimulationError
+
+CONFIG = str(Path(__file__).parent.parent / "configs" / "paper_tables.toml")
+# A 0.3 s scenario with both windows, both fault onsets and their detection inside it.
+TINY = [
+    "--set", "simulation.duration=0.3",
+    "--set", "metrics.healthy_window=[0.05, 0.15]",
+    "--set", "metrics.faulty_window=[0.2, 0.3]",
+    "--set", "metrics.transient_window=0.05",
+    "--set", "controller.detection_ignore_until=0.05",
+    "--set", 'faults=[{actuator="hip_cylinder", onset=0.1, final=1.5e-9},'
+             ' {actuator="knee_cylinder", onset=0.15, final=0.7e-9}]',
+]
+
+
+def run_main(argv):
+    """main(argv) with stdout / stderr captured: (code, stdout, stderr)."""
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = cli.main(argv)
+    return code, out.getvalue(), err.getvalue()
+
+
+@pytest.fixture(scope="module")
+def tiny_compare(tmp_path_factory):
+    """One real `compare --json` of all three controllers (shared by the tests below)."""
+    path = tmp_path_factory.mktemp("compare") / "out" / "compare.json"
+    code, out, err = run_main(["compare", CONFIG, "--jobs", "2", "--json", str(path), *TINY])
+    return code, out, err, path
+
+
+def assert_one_line_error(code, out, err, expected_code, match):
+    assert code == expected_code
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("hydftc: error: ")
+    assert match in lines[0]
+    assert "Traceback" not in err + out
+
+
+@pytest.mark.parametrize("command", [[], ["run"], ["compare"], ["reproduce"]])
+def test_help(command):
+    code, out, _ = run_main([*command, "--help"])
+    assert code == 0
+    assert "usage: hydftc" in out
+
+
+def test_console_entry_point():
+    done = subprocess.run([sys.executable, "-m", "hydftc.cli", "--help"], capture_output=True,
+                          text=True, check=False, timeout=120)
+    assert done.returncode == 0, done.stderr
+    for command in ("run", "compare", "reproduce"):
+        assert command in done.stdout
+
+
+@pytest.mark.parametrize(
+    ("argv", "match"),
+    [
+        (["run", "missing.toml", "--controller", "proposed"], "cannot read configuration"),
+        (["run", CONFIG, "--controller", "bc3"], "Did you mean 'bc2'"),
+        (["compare", CONFIG, "--controllers", "proposed,bc3"], "Did you mean 'bc2'"),
+        (["compare", CONFIG, "--controllers", " , "], "names no controller"),
+        (["run", CONFIG, "--controller", "bc2", "--set", "simulation.duratoin=1.0"],
+         "did you mean 'duration'"),
+        (["compare", CONFIG, "--set", "simulation.duration=-1.0"], "out of range"),
+        (["compare", CONFIG, "--set", "simulation.duration"], "must look like KEY=VALUE"),
+        (["compare", CONFIG, "--set", "metrics.healthy_window=[1.0,"], "not valid TOML"),
+        (["compare", CONFIG, "--jobs", "0"], "must be a positive integer"),
+        (["run", CONFIG, "--controller", "bc2", "--backend", "matlab"], "invalid choice"),
+        (["frobnicate"], "invalid choice"),
+        ([], "required: COMMAND"),
+    ],
+)
+def test_bad_input(argv, match):
+    assert_one_line_error(*run_main(argv), 2, match)
+
+
+def test_worker_errors_are_transmitted():
+    # The fault's actuator is only checked when a worker builds the scenario.
+    bad = ["--set", 'faults=[{actuator="elbow", onset=0.1, final=1e-9}]']
+    code, _, err = run_main(["compare", CONFIG, "--jobs", "2", *TINY[:6], *bad])
+    assert code == 2
+    last = err.splitlines()[-1]
+    assert last.startswith("hydftc: error: ") and "faults[0].actuator = 'elbow'" in last
+    assert "Traceback" not in err
+
+
+def test_simulation_error_exits_1(monkeypatch):
+    def diverge(config, controller, backend):
+        raise SimulationError(f"{controller}: pressure P1 of hip_cylinder left [Pr, Ps]")
+
+    monkeypatch.setattr(cli, "run_controller", diverge)
+    code, out, err = run_main(["compare", CONFIG, "--jobs", "1", *TINY])
+    assert code == 1
+    assert err.splitlines()[-1] == (
+        "hydftc: error: proposed: pressure P1 of hip_cylinder left [Pr, Ps]")
+    assert "Traceback" not in err
+
+
+def test_parse_override():
+    assert cli.parse_override("simulation.duration=2") == ("simulation.duration", 2)
+    assert cli.parse_override("metrics.healthy_window=[0.5, 1.0]")[1] == [0.5, 1.0]
+    assert cli.parse_override("x.y=force_rate") == ("x.y", "force_rate")
+    assert cli.parse_override('x.y="a b"') == ("x.y", "a b")
+    with pytest.raises(ConfigError, match="KEY=VALUE"):
+        cli.parse_override("a..b=1")
+
+
+def test_run_one_controller(tmp_path):
+    path = tmp_path / "run.json"
+    code, out, err = run_main(["run", CONFIG, "--controller", "bc2", "--json", str(path), *TINY])
+    assert code == 0, err
+    assert "Table 3. Maximum of the tracking errors [deg]" in out
+    assert "cells: ours\n" in out  # not the paper's scenario: no paper column
+    assert "real-time factor:" in out
+    doc = json.loads(path.read_text())
+    assert list(doc["controllers"]) == ["bc2"] and doc["orderings"] == []
+
+
+def test_compare_output(tiny_compare):
+    code, out, err, _ = tiny_compare
+    assert code == 0, err
+    assert "Table 6. RMSE of the tracking errors [deg]" in out
+    assert "Orderings claimed by the paper" in out and "ordering checks pass" in out
+    assert "ours/paper over 48 cells" in out
+    progress = [line for line in err.splitlines() if "] " in line]
+    assert len(progress) == 3 and all(" in " in line for line in progress)
+
+
+def test_compare_json_layout(tiny_compare):
+    path = tiny_compare[3]
+    doc = json.loads(path.read_text())
+    assert set(doc) == {"config", "hydftc_version", "controllers", "orderings", "ratio_range"}
+    assert doc["config"]["simulation"]["duration"] == 0.3
+    assert list(doc["controllers"]) == ["proposed", "bc2", "bca"]
+    for entry in doc["controllers"].values():
+        for window in ("healthy", "faulty"):
+            assert set(entry[window]) == {"joint1", "joint2"}
+            stats = entry[window]["joint1"]
+            assert set(stats) == {"max", "mean", "std", "rmse"}
+            assert stats["rmse"] ** 2 == pytest.approx(stats["mean"] ** 2 + stats["std"] ** 2)
+        assert set(entry["detection"]) == {"hip_cylinder", "knee_cylinder"}
+        assert set(entry["transient_peak"]["knee_cylinder"]) == {"onset", "joint1", "joint2"}
+        assert entry["wall_time"] > 0 and entry["real_time_factor"] > 0
+    bca, bc2 = doc["controllers"]["bca"], doc["controllers"]["bc2"]
+    assert bca["detection"]["hip_cylinder"]["status"] == "not_applicable"
+    assert bc2["detection"]["hip_cylinder"]["status"] == "missed"
+    assert bc2["identification"]["hip_cylinder"] is None
+    assert bca["identification"]["hip_cylinder"]["relative"] >= 0
+    assert len(doc["orderings"]) == 32
+    assert set(doc["orderings"][0]) == {"claim", "measured", "passed"}
+    lo, hi = doc["ratio_range"]
+    assert 0 < lo <= hi
+    assert [p.name for p in path.parent.iterdir()] == ["compare.json"]  # atomic, no temp files

@@ -1,0 +1,128 @@
+"""Closed-loop runs of the paper's controllers: bounded tracking, fault detection, backends."""
+
+import numpy as np
+import pytest
+
+from hydftc.config import load_config
+from hydftc.errors import ConfigError, RegistryError
+from hydftc.simulation import build_scenario, loop_settings, simulate
+
+SHORT = {
+    "simulation.duration": 1.0,
+    "metrics.healthy_window": [0.2, 0.5],
+    "metrics.faulty_window": [0.5, 1.0],
+}
+SETTLE = 0.3  # [s] start-up transient excluded from the tracking bound
+HEALTHY_BOUND_DEG = 1.0  # [deg] max |e| after SETTLE; measured 0.44 (proposed, bc2), 0.69 (bca)
+FAULT_ONSET = 1.0  # [s]
+FAULT_FINAL = 1.5e-9  # [m^3/(s sqrt(Pa))]
+FAULT_DURATION = 5.0  # [s] identification needs ~3 s after the onset to settle
+DETECTION_DEADLINE = 1.0  # [s] after the onset
+IDENTIFICATION_BOUND = 0.10  # max rel. error of C_t_hat over the last second; measured 0.044
+
+
+@pytest.fixture(scope="module")
+def short_scenario(paper_config_path):
+    return build_scenario(load_config(paper_config_path, SHORT))
+
+
+@pytest.fixture(scope="module")
+def short_runs(short_scenario):
+    return {name: simulate(short_scenario, name) for name in ("proposed", "bc2", "bca")}
+
+
+@pytest.fixture(scope="module")
+def fault_run(paper_config_path):
+    config = load_config(paper_config_path, {
+        "simulation.duration": FAULT_DURATION,
+        "metrics.healthy_window": [0.5, FAULT_ONSET],
+        "metrics.faulty_window": [FAULT_ONSET, FAULT_DURATION],
+        "faults": [{"actuator": "hip_cylinder", "profile": "step", "onset": FAULT_ONSET,
+                    "final": FAULT_FINAL}],
+        "controller.detection_ignore_until": 0.5,
+    })
+    return simulate(build_scenario(config), "proposed")
+
+
+@pytest.mark.parametrize("name", ["proposed", "bc2", "bca"])
+def test_bounded_tracking_and_pressures(short_runs, short_scenario, name):
+    result = short_runs[name]
+    trace = result.trace
+    assert result.backend == "compiled"
+    assert trace.error.shape == (5000, 2) and np.all(np.isfinite(trace.error))
+    settled = trace.error_time >= SETTLE
+    worst = np.rad2deg(np.max(np.abs(trace.error[settled])))
+    print(f"{name}: max |e| after {SETTLE} s = {worst:.3f} deg")
+    assert worst < HEALTHY_BOUND_DEG
+    act = short_scenario.plant.actuators
+    tol = short_scenario.plant.pressure_tolerance
+    for pressure in (trace.pressure_cap, trace.pressure_rod):
+        assert np.all(np.isfinite(pressure))
+        assert np.all(pressure >= act.return_pressure - tol)
+        assert np.all(pressure <= act.supply_pressure + tol)
+        # Once settled they stay inside [Pr, Ps] (the start-up transient dips below Pr: the hip's
+        # P1 reaches about -1.2 MPa at t = 5 ms, within the tolerance).
+        inside = pressure[trace.time >= SETTLE]
+        assert np.all(inside >= act.return_pressure) and np.all(inside <= act.supply_pressure)
+    # Healthy run: nothing detected, no leakage identified by the switching controllers.
+    if name != "bca":
+        assert np.all(trace.switch == 0.0)
+        assert np.all(trace.leakage_estimate == 0.0)
+
+
+def test_record_rows(short_runs):
+    trace = short_runs["proposed"].trace
+    np.testing.assert_allclose(trace.time, np.arange(1000) * 1e-3, atol=1e-12)
+    np.testing.assert_allclose(trace.error[::5], trace.position - trace.desired, atol=0)
+    assert short_runs["proposed"].config["simulation"]["duration"] == 1.0
+
+
+def test_leakage_fault_detected_and_identified(fault_run):
+    trace = fault_run.trace
+    t = trace.time
+    switched = np.flatnonzero(trace.switch[:, 0] == 1.0)
+    assert switched.size > 0, "fault on hip_cylinder never detected"
+    detected_at = t[switched[0]]
+    delay = detected_at - FAULT_ONSET
+    assert 0.0 <= delay <= DETECTION_DEADLINE
+    assert np.all(trace.switch[switched[0]:, 0] == 1.0)  # latched
+    assert np.all(trace.switch[:, 1] == 0.0)  # the healthy knee is never flagged
+    assert np.all(trace.leakage_estimate[:, 1] == 0.0)
+    last = t >= FAULT_DURATION - 1.0
+    error = np.abs(trace.leakage_estimate[last, 0] - FAULT_FINAL) / FAULT_FINAL
+    print(f"detection delay {delay * 1e3:.1f} ms; C_t_hat relative error over the last second: "
+          f"max {error.max():.3f}, final {error[-1]:.3f}")
+    assert np.all(trace.leakage_true[last, 0] == FAULT_FINAL)
+    assert error.max() < IDENTIFICATION_BOUND
+
+
+def test_compiled_and_python_backends_agree(paper_config_path):
+    config = load_config(paper_config_path, {
+        "simulation.duration": 0.2, "metrics.healthy_window": [0.0, 0.1],
+        "metrics.faulty_window": [0.1, 0.2],
+    })
+    scenario = build_scenario(config)
+    compiled = simulate(scenario, "proposed", backend="compiled")
+    python = simulate(scenario, "proposed", backend="python")
+    assert (compiled.backend, python.backend) == ("compiled", "python")
+    for field in ("position", "velocity", "pressure_cap", "pressure_rod", "command",
+                  "matched_estimate", "leakage_estimate", "switch"):
+        a, b = getattr(compiled.trace, field), getattr(python.trace, field)
+        np.testing.assert_allclose(b, a, rtol=1e-9, atol=1e-9 * np.max(np.abs(a)), err_msg=field)
+    np.testing.assert_allclose(python.trace.error, compiled.trace.error, rtol=1e-9, atol=1e-12)
+
+
+def test_simulate_rejects_bad_requests(short_scenario):
+    with pytest.raises(ConfigError, match=r"backend 'gpu' is not one of compiled, python"):
+        simulate(short_scenario, "proposed", backend="gpu")
+    with pytest.raises(RegistryError, match=r"Unknown controller 'bc3'.*Did you mean 'bc2'\?"):
+        simulate(short_scenario, "bc3")
+
+
+def test_loop_settings_require_integer_substeps(paper_config_path):
+    config = load_config(paper_config_path, {"simulation.plant_step": 3e-5})
+    with pytest.raises(ConfigError, match=r"controller_period = 0\.0002 s must be an integer "
+                                          r"multiple of simulation\.plant_step = 3e-05 s"):
+        loop_settings(config)
+    settings = loop_settings(load_config(paper_config_path))
+    assert (settings.substeps, settings.samples, settings.record_every) == (4, 500000, 5)
