@@ -42,6 +42,7 @@ import time
 import tomllib
 from collections.abc import Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
 from typing import Any, NamedTuple
 
 from hydftc import __version__
@@ -122,6 +123,28 @@ def parse_override(text: str) -> tuple[str, Any]:
 def parse_overrides(items: Sequence[str] | None) -> dict[str, Any]:
     """All ``--set`` items as a dotted-key override mapping (later items win)."""
     return dict(parse_override(item) for item in items or ())
+
+
+def load_experiments(path: str) -> dict[str, dict[str, Any]]:
+    """Sensitivity experiments from a TOML file: ``[[experiment]]`` tables with ``title`` and
+    ``set`` (dotted-key overrides, like ``--set``).
+
+    Raises:
+        ConfigError: If the file is unreadable or an entry is malformed.
+    """
+    try:
+        data = tomllib.loads(Path(path).read_text())
+    except (OSError, tomllib.TOMLDecodeError) as err:
+        raise ConfigError(f"{path}: cannot read sensitivity experiments ({err})") from None
+    experiments: dict[str, dict[str, Any]] = {}
+    for k, entry in enumerate(data.get("experiment", [])):
+        if set(entry) != {"title", "set"} or not isinstance(entry.get("set"), dict):
+            raise ConfigError(
+                f"{path}: experiment[{k}] must have exactly the keys 'title' and 'set' "
+                f"(a table of dotted-key overrides); got {sorted(entry)}"
+            )
+        experiments[str(entry["title"])] = dict(entry["set"])
+    return experiments
 
 
 def parse_controllers(text: str) -> list[str]:
@@ -308,7 +331,9 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    reproduce(args.config, args.out, overrides=parse_overrides(args.set), json_path=args.json,
+    extra = load_experiments(args.sensitivity) if args.sensitivity else None
+    reproduce(args.config, args.out, extra, overrides=parse_overrides(args.set),
+              json_path=args.json,
               jobs=args.jobs, backend=args.backend, command=args.command_line)
     print(f"wrote {args.out}" + (f" and {args.json}" if args.json else ""))
     return EXIT_OK
@@ -362,6 +387,8 @@ def build_parser() -> argparse.ArgumentParser:
     repro.add_argument("--out", default=DEFAULT_OUT, metavar="PATH",
                        help=f"Markdown file to write (default: {DEFAULT_OUT})")
     repro.add_argument("--jobs", type=_positive_int, metavar="N", help=jobs_help)
+    repro.add_argument("--sensitivity", metavar="FILE",
+                       help="TOML file of [[experiment]] title/set entries run as variants")
     repro.set_defaults(handler=_cmd_reproduce)
     return parser
 
