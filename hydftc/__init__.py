@@ -2,8 +2,16 @@
 
 from hydftc.config import load_config
 from hydftc.controllers import Controller, ControllerContext, registry
-from hydftc.errors import ConfigError, HydftcError, ModelError, RegistryError, SimulationError
+from hydftc.errors import (
+    ConfigError,
+    HydftcError,
+    ModelError,
+    RecordError,
+    RegistryError,
+    SimulationError,
+)
 from hydftc.model import ActuatorSpec, Robot, load_robot
+from hydftc.record import LoadedRun, load_run
 from hydftc.simulation import RunResult, build_scenario, simulate
 
 __version__ = "0.1.0"
@@ -14,7 +22,9 @@ __all__ = [
     "Controller",
     "ControllerContext",
     "HydftcError",
+    "LoadedRun",
     "ModelError",
+    "RecordError",
     "RegistryError",
     "Robot",
     "RunResult",
@@ -22,6 +32,7 @@ __all__ = [
     "__version__",
     "build_scenario",
     "load_config",
+    "load_run",
     "load_robot",
     "registry",
     "simulate",

@@ -1,11 +1,19 @@
-"""The ``hydftc`` console script: ``run``, ``compare`` and ``reproduce``.
+"""The ``hydftc`` console script: ``run``, ``compare``, ``reproduce``, ``plot``, ``figures``.
 
 Commands::
 
-    hydftc run CONFIG --controller NAME [--backend compiled|python] [--json PATH] [--set K=V ...]
+    hydftc run CONFIG --controller NAME [--backend compiled|python] [--json PATH] [--out DIR]
+               [--set K=V ...]
     hydftc compare CONFIG [--controllers proposed,bc2,bca] [--jobs N] [--backend B]
-                   [--json PATH] [--set K=V ...]
+                   [--json PATH] [--out DIR] [--set K=V ...]
     hydftc reproduce CONFIG [--out docs/reproduction.md] [--json PATH] [--jobs N] [--set K=V ...]
+    hydftc plot RECORD... --out DIR [--formats png,pdf]
+    hydftc figures CONFIG --out DIR [--controllers A,B] [--formats png] [--jobs N] [--set K=V ...]
+
+``run --out DIR`` and ``compare --out DIR`` also save each run as the HDF5 record
+``DIR/<controller>.h5`` (layout in `hydftc.record`); ``plot`` draws Figures 6-14 from records
+(`hydftc.plots`); ``figures`` does both for the paper's figures
+(``hydftc figures configs/paper_fig.toml --out docs/figures`` regenerates docs/figures/).
 
 ``--set KEY=VALUE`` parses VALUE as TOML (``--set simulation.duration=2.0``,
 ``--set 'metrics.healthy_window=[0.5, 1.0]'``); a bare word that is not TOML is taken as a
@@ -38,6 +46,7 @@ import os
 import re
 import shlex
 import sys
+import tempfile
 import time
 import tomllib
 from collections.abc import Mapping, Sequence
@@ -51,6 +60,7 @@ from hydftc.controllers.registry import registry
 from hydftc.errors import ConfigError, HydftcError, SimulationError
 from hydftc.metrics import RunMetrics, run_metrics
 from hydftc.paper import CONTROLLERS, is_paper_scenario
+from hydftc.record import load_run
 from hydftc.report import (
     cells,
     check_orderings,
@@ -68,6 +78,8 @@ EXIT_FAILURE = 1
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
 DEFAULT_OUT = "docs/reproduction.md"
+#: Figure file formats of ``plot`` / ``figures`` (matplotlib savefig formats).
+PLOT_FORMATS = ("png", "pdf", "svg")
 # A --set value that is not TOML but matches this is taken as a bare string.
 _BARE_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_\-]*")
 
@@ -126,8 +138,10 @@ def parse_overrides(items: Sequence[str] | None) -> dict[str, Any]:
 
 
 def load_experiments(path: str) -> dict[str, dict[str, Any]]:
-    """Sensitivity experiments from a TOML file: ``[[experiment]]`` tables with ``title`` and
-    ``set`` (dotted-key overrides, like ``--set``).
+    """Sensitivity experiments from a TOML file.
+
+    The file holds ``[[experiment]]`` tables with ``title`` and ``set`` (dotted-key overrides,
+    like ``--set``).
 
     Raises:
         ConfigError: If the file is unreadable or an entry is malformed.
@@ -163,18 +177,35 @@ def parse_controllers(text: str) -> list[str]:
 
 
 # --------------------------------------------------------------------------- running
-def run_controller(config: dict, controller: str, backend: str = "compiled") -> RunMetrics:
-    """Build the scenario of `config`, simulate `controller` and compute its metrics."""
+def run_controller(
+    config: dict, controller: str, backend: str = "compiled", out: str | Path | None = None
+) -> RunMetrics:
+    """Build the scenario of `config`, simulate `controller` and compute its metrics.
+
+    With `out`, the run is also saved as the record ``out/<controller>.h5``.
+    """
     scenario = build_scenario(config)
     result = simulate(scenario, controller, backend)
     names = [a.name for a in scenario.robot.actuators]
-    return run_metrics(result.trace, config, names, result.wall_time, result.real_time_factor)
+    metrics = run_metrics(result.trace, config, names, result.wall_time, result.real_time_factor)
+    if out is not None:
+        result.save(record_path(out, controller), joint_names=scenario.robot.joint_names,
+                    actuator_names=tuple(names), metrics=metrics.to_dict())
+    return metrics
 
 
-def _worker(config: dict, controller: str, backend: str) -> RunOutcome:
+def record_path(out: str | Path, controller: str) -> Path:
+    """Where ``--out DIR`` puts the record of `controller`: ``DIR/<controller>.h5``."""
+    return Path(out) / f"{controller}.h5"
+
+
+def _worker(config: dict, controller: str, backend: str, out: str | None = None) -> RunOutcome:
+    # The record is written here, in the worker: only the small metrics cross the process
+    # boundary (a 100 s trace is ~30 MB to pickle), and the file is on disk before we return.
     start = time.perf_counter()
     try:
-        metrics = run_controller(config, controller, backend)
+        extra = {} if out is None else {"out": out}
+        metrics = run_controller(config, controller, backend, **extra)
     except HydftcError as err:  # sent back as data: the parent re-raises it
         return RunOutcome(controller, None, err, time.perf_counter() - start)
     return RunOutcome(controller, metrics, None, time.perf_counter() - start)
@@ -194,6 +225,7 @@ def run_all(
     backend: str = "compiled",
     jobs: int | None = None,
     progress: bool = True,
+    out: str | Path | None = None,
 ) -> dict[str, RunMetrics]:
     """Run every controller on `config`, in parallel processes when jobs > 1.
 
@@ -203,10 +235,12 @@ def run_all(
         backend: "compiled" or "python".
         jobs: Worker processes; default min(len(controllers), os.cpu_count()). 1 runs in-process.
         progress: Whether to print one line per finished controller on stderr.
+        out: Also save each run as the record ``out/<controller>.h5`` (written by the worker).
 
     Raises:
         HydftcError: The first error (in `controllers` order) of any run.
     """
+    out = None if out is None else str(out)
     jobs = jobs or min(len(controllers), os.cpu_count() or 1)
     if progress:
         print(f"hydftc: running {', '.join(controllers)} ({config['simulation']['duration']:g} s "
@@ -215,11 +249,11 @@ def run_all(
     outcomes: dict[str, RunOutcome] = {}
     if jobs == 1:
         for name in controllers:
-            outcomes[name] = _worker(config, name, backend)
+            outcomes[name] = _worker(config, name, backend, out)
             _progress(progress, outcomes[name], len(outcomes), len(controllers), start)
     else:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
-            futures = [pool.submit(_worker, config, name, backend) for name in controllers]
+            futures = [pool.submit(_worker, config, name, backend, out) for name in controllers]
             for future in as_completed(futures):
                 outcome = future.result()
                 outcomes[outcome.controller] = outcome
@@ -303,7 +337,7 @@ def reproduce(
 def _cmd_run(args: argparse.Namespace) -> int:
     config = load_config(args.config, parse_overrides(args.set))
     registry.factory(args.controller)
-    metrics = run_controller(config, args.controller, args.backend)
+    metrics = run_controller(config, args.controller, args.backend, out=args.out)
     results = {args.controller: metrics}
     print(tables_text(results, with_paper=is_paper_scenario(config)))
     print()
@@ -312,13 +346,15 @@ def _cmd_run(args: argparse.Namespace) -> int:
           f"(wall time {metrics.wall_time:.2f} s)")
     if args.json:
         write_json(args.json, comparison_json(config, results))
+    if args.out:
+        print(f"wrote {record_path(args.out, args.controller)}")
     return EXIT_OK
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
     config = load_config(args.config, parse_overrides(args.set))
     controllers = parse_controllers(args.controllers)
-    results = run_all(config, controllers, args.backend, args.jobs)
+    results = run_all(config, controllers, args.backend, args.jobs, out=args.out)
     if not is_paper_scenario(config):
         print("note: duration, windows or fault onsets differ from the paper's Tables 3-6 "
               "scenario; ratios to the paper are indicative only\n")
@@ -327,7 +363,46 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         f"{n} {m.real_time_factor:.3g}" for n, m in results.items()))
     if args.json:
         write_json(args.json, comparison_json(config, results))
+    if args.out:
+        print("wrote " + ", ".join(str(record_path(args.out, n)) for n in controllers))
     return EXIT_OK
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
+    from hydftc.plots import plot_records  # lazy: matplotlib only for plotting commands
+
+    formats = parse_formats(args.formats)
+    records = [load_run(path) for path in args.records]
+    written = plot_records(records, args.out, formats=formats)
+    print(f"wrote {len(written)} files to {args.out}")
+    return EXIT_OK
+
+
+def _cmd_figures(args: argparse.Namespace) -> int:
+    from hydftc.plots import plot_records
+
+    config = load_config(args.config, parse_overrides(args.set))
+    controllers = parse_controllers(args.controllers)
+    formats = parse_formats(args.formats)
+    with tempfile.TemporaryDirectory(prefix="hydftc-figures-") as records_dir:
+        run_all(config, controllers, args.backend, args.jobs, out=records_dir)
+        records = [load_run(record_path(records_dir, name)) for name in controllers]
+        written = plot_records(records, args.out, formats=formats)
+    print(f"wrote {len(written)} files to {args.out}")
+    return EXIT_OK
+
+
+def parse_formats(text: str) -> tuple[str, ...]:
+    """"png,pdf" -> ("png", "pdf").
+
+    Raises:
+        UsageError: If a format is not one of `PLOT_FORMATS` or none is given.
+    """
+    formats = tuple(dict.fromkeys(f.strip().lower() for f in text.split(",") if f.strip()))
+    bad = [f for f in formats if f not in PLOT_FORMATS]
+    if bad or not formats:
+        raise UsageError(f"--formats {text!r}: allowed formats are {', '.join(PLOT_FORMATS)}")
+    return formats
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
@@ -369,6 +444,7 @@ def build_parser() -> argparse.ArgumentParser:
                          "and print its metrics (against the paper on the paper's scenario).")
     _common(run, "write the metrics as JSON")
     run.add_argument("--controller", required=True, metavar="NAME", help="registered controller")
+    run.add_argument("--out", metavar="DIR", help="also save the run as DIR/<controller>.h5")
     run.set_defaults(handler=_cmd_run)
 
     compare = sub.add_parser("compare", help="run several controllers, compare with the paper",
@@ -378,7 +454,34 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("--controllers", default=",".join(CONTROLLERS), metavar="A,B,...",
                          help=f"comma-separated names (default: {','.join(CONTROLLERS)})")
     compare.add_argument("--jobs", type=_positive_int, metavar="N", help=jobs_help)
+    compare.add_argument("--out", metavar="DIR", help="also save each run as DIR/<controller>.h5")
     compare.set_defaults(handler=_cmd_compare)
+
+    plot = sub.add_parser("plot", help="draw Figures 6-14 from run records",
+                          description="Draw the equivalents of the paper's Figures 6-14 from "
+                          "one or more run records (controllers overlaid).")
+    plot.add_argument("records", nargs="+", metavar="RECORD", help="run record (.h5)")
+    plot.add_argument("--out", required=True, metavar="DIR", help="directory for the figures")
+    plot.add_argument("--formats", default="png,pdf", metavar="F,...",
+                      help=f"comma-separated, of {','.join(PLOT_FORMATS)} (default: png,pdf)")
+    plot.set_defaults(handler=_cmd_plot)
+
+    figures = sub.add_parser("figures", help="run the controllers and draw Figures 6-14",
+                             description="Run the controllers on CONFIG (records in a temporary "
+                             "directory) and draw Figures 6-14, e.g. "
+                             "hydftc figures configs/paper_fig.toml --out docs/figures")
+    figures.add_argument("config", metavar="CONFIG", help="scenario TOML file")
+    figures.add_argument("--out", required=True, metavar="DIR", help="directory for the figures")
+    figures.add_argument("--controllers", default=",".join(CONTROLLERS), metavar="A,B,...",
+                         help=f"comma-separated names (default: {','.join(CONTROLLERS)})")
+    figures.add_argument("--formats", default="png", metavar="F,...",
+                         help=f"comma-separated, of {','.join(PLOT_FORMATS)} (default: png)")
+    figures.add_argument("--jobs", type=_positive_int, metavar="N", help=jobs_help)
+    figures.add_argument("--backend", choices=BACKENDS, default="compiled",
+                         help="closed-loop implementation (default: compiled)")
+    figures.add_argument("--set", metavar="KEY=VALUE", action="append", default=[],
+                         help="override a config value; VALUE is TOML (repeatable)")
+    figures.set_defaults(handler=_cmd_figures)
 
     repro = sub.add_parser("reproduce", help="write docs/reproduction.md",
                            description="Run the paper's comparison and write the generated "

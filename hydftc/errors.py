@@ -24,3 +24,7 @@ class RegistryError(HydftcError, KeyError):
 
 class SimulationError(HydftcError, RuntimeError):
     """A simulation stopped because its state became non-physical."""
+
+
+class RecordError(HydftcError, ValueError):
+    """A run record file is missing, damaged, truncated or not a hydftc record."""

@@ -32,7 +32,7 @@ Transient peak (per faulty actuator, per joint):
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -175,6 +175,32 @@ class FaultFigures:
 
 
 @dataclass(frozen=True)
+class ObserverStats:
+    """How large the lumped disturbances were over a window, and how well they were estimated.
+
+    Attributes:
+        mismatched_rms: RMS of the true x4 [rad/s^2].
+        mismatched_error_rms: RMS of x4_hat - x4 [rad/s^2], None without an estimate.
+        matched_rms: RMS of the true x5 [N/s].
+        matched_error_rms: RMS of x5_hat - x5 [N/s], None without an estimate.
+    """
+
+    mismatched_rms: float
+    mismatched_error_rms: float | None
+    matched_rms: float
+    matched_error_rms: float | None
+
+    def to_dict(self) -> dict[str, float | None]:
+        """JSON layout."""
+        return {
+            "x4_rms": self.mismatched_rms,
+            "x4_error_rms": self.mismatched_error_rms,
+            "x5_rms": self.matched_rms,
+            "x5_error_rms": self.matched_error_rms,
+        }
+
+
+@dataclass(frozen=True)
 class RunMetrics:
     """All metrics of one run.
 
@@ -184,6 +210,7 @@ class RunMetrics:
         faults: Fault-tolerance figures.
         wall_time: Wall-clock time of the simulation [s], None if unknown.
         real_time_factor: Simulated seconds per wall-clock second [-], None if unknown.
+        observers: Window name -> disturbance and estimation-error RMS per joint.
     """
 
     healthy: tuple[WindowStats, ...]
@@ -191,6 +218,7 @@ class RunMetrics:
     faults: FaultFigures
     wall_time: float | None = None
     real_time_factor: float | None = None
+    observers: Mapping[str, tuple[ObserverStats, ...]] = field(default_factory=dict)
 
     def window(self, name: str) -> tuple[WindowStats, ...]:
         """The statistics of window `name` ("healthy" or "faulty")."""
@@ -213,6 +241,10 @@ class RunMetrics:
             w: {joint_key(j): s.to_dict() for j, s in enumerate(self.window(w))} for w in WINDOWS
         }
         out.update(self.faults.to_dict())
+        out["observers"] = {
+            w: {joint_key(j): s.to_dict() for j, s in enumerate(stats)}
+            for w, stats in self.observers.items()
+        }
         out["wall_time"] = self.wall_time
         out["real_time_factor"] = self.real_time_factor
         return out
@@ -362,6 +394,25 @@ def fault_figures(
     return FaultFigures(tuple(detection), tuple(identification), tuple(transient))
 
 
+def _rms(values: np.ndarray) -> float | None:
+    """RMS over rows, None if any value is NaN (no estimate)."""
+    if values.size == 0 or np.isnan(values).any():
+        return None
+    return float(np.sqrt(np.mean(values**2)))
+
+
+def observer_stats(trace: Trace, window: Sequence[float]) -> tuple[ObserverStats, ...]:
+    """RMS of x4, x5 and of their estimation errors per joint over the record rows in window."""
+    rows = window_mask(trace.time, window)
+    x4, x5 = trace.mismatched_true[rows], trace.matched_true[rows]
+    e4 = trace.mismatched_estimate[rows] - x4
+    e5 = trace.matched_estimate[rows] - x5
+    return tuple(
+        ObserverStats(_rms(x4[:, j]) or 0.0, _rms(e4[:, j]), _rms(x5[:, j]) or 0.0, _rms(e5[:, j]))
+        for j in range(trace.error.shape[1])
+    )
+
+
 def run_metrics(
     trace: Trace,
     config: Mapping[str, Any],
@@ -391,6 +442,7 @@ def run_metrics(
         healthy=window_stats(trace.error_time, trace.error, m["healthy_window"], "healthy_window"),
         faulty=window_stats(trace.error_time, trace.error, m["faulty_window"], "faulty_window"),
         faults=fault_figures(trace, config, actuator_names),
+        observers={w: observer_stats(trace, m[f"{w}_window"]) for w in WINDOWS},
         wall_time=wall_time,
         real_time_factor=real_time_factor,
     )

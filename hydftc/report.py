@@ -24,6 +24,8 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any, NamedTuple
 
+import numpy as np
+
 from hydftc.metrics import METRICS, WINDOWS, RunMetrics
 from hydftc.paper import TABLE_NUMBERS, TABLE_TITLES, paper_value
 
@@ -305,6 +307,30 @@ def _deviation_lines(compared: Sequence[Cell], checks: Sequence[OrderingCheck]) 
     return lines or ["None: every cell is within a factor 2 of the paper and every ordering holds."]
 
 
+def diagnosis_rows(
+    results: Results, config: Mapping[str, Any], window: str = "healthy"
+) -> tuple[list[str], list[list[str]]]:
+    """What sets the tracking error: the mismatched observer's residual per joint.
+
+    For residuals slower than the loop, the backstepping error dynamics give
+    z1 ~ x4_tilde / (1 + k1 k2); the table puts that prediction beside the measured RMSE.
+    """
+    gains = config["controller"]
+    header = ["controller", "joint", "x4 rms [rad/s^2]", "x4 error rms [rad/s^2]",
+              "x5 rms [N/s]", "x5 error rms [N/s]", "predicted rmse [deg]", "measured rmse [deg]"]
+    rows = []
+    for name, metrics in results.items():
+        for j, obs in enumerate(metrics.observers.get(window, ())):
+            k1, k2 = (float(np.atleast_1d(gains[k])[j % np.size(gains[k])]) for k in ("k1", "k2"))
+            predicted = (None if obs.mismatched_error_rms is None
+                         else float(np.degrees(obs.mismatched_error_rms / (1.0 + k1 * k2))))
+            rows.append([name, str(j + 1), _fmt(obs.mismatched_rms, ".1f"),
+                         _fmt(obs.mismatched_error_rms, ".2f"), _fmt(obs.matched_rms, ".0f"),
+                         _fmt(obs.matched_error_rms, ".0f"), _fmt(predicted),
+                         _fmt(metrics.value("rmse", window, j))])
+    return header, rows
+
+
 def _ratio_markdown(compared: Sequence[Cell]) -> str:
     span = ratio_range(compared)
     if span is None:
@@ -377,6 +403,12 @@ def reproduction_markdown(
             [[c.claim, ", ".join(f"{k} {v:.4f}" for k, v in c.measured.items()),
               "pass" if c.passed else "**FAIL**"] for c in checks]),
         "## Deviations\n\n" + "\n".join(_deviation_lines(compared, checks)),
+        "## What sets the tracking error (healthy window)\n\n"
+        "RMS of the lumped disturbances x4 (mismatched, eq. 15) and x5 (matched, eq. 16), of "
+        "their estimation errors, and the RMSE that the mismatched observer's residual alone "
+        "predicts, z1 ~ x4_tilde / (1 + k1 k2), beside the measured one. A joint whose measured "
+        "RMSE follows the prediction owes its error to the observer's lag on x4, hence to the size "
+        "of x4 = -M^-1 d.\n\n" + markdown_table(*diagnosis_rows(results, config)),
     ]
     if sensitivity:
         parts += _sensitivity_section(sensitivity, results, sensitivity_overrides or {})

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import math
 import time
-from typing import NamedTuple
+from pathlib import Path
+from typing import Any, NamedTuple
 
 from hydftc.controllers.base import ControllerContext
 from hydftc.controllers.registry import ControllerRegistry, registry as default_registry
@@ -45,6 +46,17 @@ class RunResult(NamedTuple):
     def real_time_factor(self) -> float:
         """Simulated seconds per wall-clock second [-]."""
         return self.config["simulation"]["duration"] / self.wall_time
+
+    def save(self, path: str | Path, **options: Any) -> Path:
+        """Write this run as an HDF5 record (see `hydftc.record.save_run`), atomically.
+
+        Args:
+            path: Target ``.h5`` file.
+            **options: Optional ``joint_names``, ``actuator_names``, ``metrics`` (see save_run).
+        """
+        from hydftc.record import save_run  # lazy: record sits above simulation
+
+        return save_run(self, path, **options)
 
 
 def loop_settings(config: dict) -> LoopSettings:

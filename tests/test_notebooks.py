@@ -1,0 +1,43 @@
+"""The notebooks in notebooks/ run top to bottom (nbclient, python3 kernel) and are stored clean."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import nbformat
+import pytest
+from nbclient import NotebookClient
+
+NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("*.ipynb"))
+CELL_TIMEOUT = 300  # [s] per cell
+NOTEBOOK_BUDGET = 180  # [s] a notebook must run in a couple of minutes
+
+
+def test_the_four_notebooks_are_there():
+    assert [p.stem for p in NOTEBOOKS] == [
+        "01_quickstart", "02_model_exploration", "03_custom_controller", "04_custom_urdf"]
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_notebook_is_stored_without_outputs(path):
+    book = nbformat.read(path, as_version=4)
+    nbformat.validate(book)
+    for cell in book.cells:
+        if cell.cell_type == "code":
+            assert cell.outputs == [] and cell.execution_count is None, path.name
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_notebook_runs(path, tmp_path):
+    book = nbformat.read(path, as_version=4)
+    client = NotebookClient(book, timeout=CELL_TIMEOUT, kernel_name="python3",
+                            resources={"metadata": {"path": str(tmp_path)}})
+    start = time.perf_counter()
+    client.execute()  # raises CellExecutionError naming the cell on the first failure
+    elapsed = time.perf_counter() - start
+    assert elapsed < NOTEBOOK_BUDGET, f"{path.name} took {elapsed:.0f} s"
+    errors = [o for c in book.cells if c.cell_type == "code" for o in c.outputs
+              if o.output_type == "error"]
+    assert not errors

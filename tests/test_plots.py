@@ -1,0 +1,155 @@
+"""Figures 6-14 from records, and the record/plot commands of the CLI."""
+
+import contextlib
+import io
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hydftc import RecordError, build_scenario, cli, load_config, load_run, simulate
+from hydftc.plots import all_plots, plot_mismatched, plot_records, plot_tracking
+
+REPO = Path(__file__).parent.parent
+CONFIG = REPO / "configs" / "paper_fig.toml"
+SHORT = {
+    "simulation.duration": 0.4,
+    "metrics.healthy_window": [0.05, 0.15],
+    "metrics.faulty_window": [0.3, 0.4],
+    "metrics.transient_window": 0.05,
+    "controller.detection_ignore_until": 0.05,
+    "faults": [{"actuator": "hip_cylinder", "onset": 0.15, "final": 1.5e-9},
+               {"actuator": "knee_cylinder", "onset": 0.25, "final": 0.7e-9}],
+}
+STEMS = ["fig06_tracking", "fig07_errors", "fig08_detection", "fig09_leakage",
+         "fig10_mismatched", "fig11_matched", "fig12_pressures_hip_cylinder",
+         "fig13_pressures_knee_cylinder", "fig14_control"]
+
+
+@pytest.fixture(scope="module")
+def records(tmp_path_factory):
+    """Short runs of proposed and bc2, saved and loaded back: [LoadedRun, LoadedRun]."""
+    scenario = build_scenario(load_config(CONFIG, SHORT))
+    out = tmp_path_factory.mktemp("records")
+    return [load_run(simulate(scenario, name).save(out / f"{name}.h5"))
+            for name in ("proposed", "bc2")]
+
+
+def run_main(argv):
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = cli.main(argv)
+    return code, out.getvalue(), err.getvalue()
+
+
+@pytest.mark.parametrize("count", [1, 2])
+def test_every_figure_is_written(records, tmp_path, count):
+    written = plot_records(records[:count], tmp_path, formats=("png",))
+    assert [p.name for p in written] == [f"{s}.png" for s in STEMS]
+    for path in written:
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_figures_have_units_legends_and_onsets(records):
+    for plot in all_plots(records):
+        axes = plot.figure.axes
+        assert len(axes) == 2, plot.stem  # one subplot per joint / actuator (or chamber)
+        for ax in axes:
+            assert "[" in ax.get_ylabel() and "]" in ax.get_ylabel(), plot.stem
+            onsets = sorted(line.get_xdata()[0] for line in ax.lines
+                            if line.get_linestyle() == "--" and line.get_color() == "0.45")
+            assert onsets == [0.15, 0.25], plot.stem
+        assert axes[-1].get_xlabel() == "time [s]"
+        labels = [t.get_text() for t in plot.figure.legends[0].get_texts()]
+        assert any("proposed" in label for label in labels), plot.stem
+        assert any("bc2" in label for label in labels), plot.stem
+
+
+def test_tracking_draws_reference_once_in_degrees(records):
+    ax = plot_tracking(records).figure.axes[0]
+    labels = [line.get_label() for line in ax.lines]
+    assert labels.count("q_d (reference)") == 1
+    q = next(line for line in ax.lines if line.get_label() == "proposed")
+    np.testing.assert_allclose(q.get_ydata(), np.degrees(records[0].trace.position[:, 0]))
+
+
+def test_nan_estimates_are_skipped(records):
+    trace = records[1].trace
+    no_estimate = records[1].__class__(**{
+        **records[1].__dict__, "controller": "plain",
+        "trace": trace._replace(mismatched_estimate=np.full_like(trace.position, np.nan)),
+    })
+    labels = [line.get_label() for line in
+              plot_mismatched([records[0], no_estimate]).figure.axes[0].lines]
+    assert "proposed: x4_hat" in labels
+    assert not any(label.startswith("plain") for label in labels)
+
+
+def test_records_of_different_robots_are_rejected(records):
+    other = records[1].__class__(**{**records[1].__dict__, "joint_names": ("a", "b")})
+    with pytest.raises(RecordError, match="only records of one robot overlay"):
+        plot_records([records[0], other], "unused")
+
+
+def test_cli_plot(records, tmp_path):
+    code, out, err = run_main(["plot", *(str(r.path) for r in records), "--out",
+                               str(tmp_path / "figs")])
+    assert code == 0, err
+    names = {p.name for p in (tmp_path / "figs").iterdir()}
+    assert names == {f"{s}.{ext}" for s in STEMS for ext in ("png", "pdf")}
+    assert "wrote 18 files" in out
+
+
+@pytest.mark.parametrize(
+    ("argv", "match"),
+    [
+        (["plot", "nowhere.h5", "--out", "x"], "nowhere.h5: no such record file"),
+        (["plot", str(CONFIG), "--out", "x"], "paper_fig.toml: not a readable HDF5"),
+        (["plot", "a.h5"], "the following arguments are required: --out"),
+        (["plot", "a.h5", "--out", "x", "--formats", "gif"], "allowed formats are png"),
+    ],
+)
+def test_cli_plot_bad_input(argv, match, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run_main(argv)
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("hydftc: error: ") and match in lines[0]
+    assert not (tmp_path / "x").exists()
+
+
+def short_sets():
+    """SHORT as --set arguments."""
+    argv = ["--set", 'faults=[{actuator="hip_cylinder", onset=0.15, final=1.5e-9}, '
+                     '{actuator="knee_cylinder", onset=0.25, final=0.7e-9}]']
+    for key, value in SHORT.items():
+        if key != "faults":
+            argv += ["--set", f"{key}={value}"]
+    return argv
+
+
+def test_cli_figures_and_compare_out(tmp_path):
+    code, out, err = run_main(["figures", str(CONFIG), "--controllers", "proposed,bc2",
+                               "--jobs", "2", "--out", str(tmp_path / "figs"), *short_sets()])
+    assert code == 0, err
+    assert sorted(p.name for p in (tmp_path / "figs").iterdir()) == [f"{s}.png" for s in STEMS]
+    code, out, err = run_main(["compare", str(CONFIG), "--controllers", "bca", "--jobs", "1",
+                               "--out", str(tmp_path / "rec"), *short_sets()])
+    assert code == 0, err
+    assert load_run(tmp_path / "rec" / "bca.h5").controller == "bca"
+
+
+def test_cli_figures_bad_config(tmp_path):
+    code, _, err = run_main(["figures", str(tmp_path / "none.toml"), "--out", str(tmp_path)])
+    assert code == 2 and "cannot read configuration" in err and len(err.splitlines()) == 1
+
+
+def test_cli_run_out(tmp_path):
+    argv = ["run", str(CONFIG), "--controller", "bc2", "--out", str(tmp_path / "rec"),
+            *short_sets()]
+    code, out, err = run_main(argv)
+    assert code == 0, err
+    assert f"wrote {tmp_path / 'rec' / 'bc2.h5'}" in out
+    loaded = load_run(tmp_path / "rec" / "bc2.h5")
+    assert loaded.controller == "bc2" and loaded.config["simulation"]["duration"] == 0.4
+    assert loaded.metrics["detection"]["hip_cylinder"]["onset"] == 0.15

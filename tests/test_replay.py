@@ -1,0 +1,319 @@
+"""hydftc.replay: frame sampling, colours, geometry of the animated scene, HTML export, CLI."""
+
+from __future__ import annotations
+
+import argparse
+import base64
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+import umsgpack
+
+from hydftc import ConfigError, build_scenario, load_config, simulate
+from hydftc.replay import (
+    COLOR_MODES,
+    PRESSURE_BINS,
+    StaticWindow,
+    add_replay_command,
+    close,
+    cylinder_drawings,
+    export_html,
+    fault_state,
+    frame_rows,
+    notebook_replay,
+    pressure_bins,
+    replay,
+    replay_trace,
+    segment_transform,
+    static_visualizer,
+)
+from hydftc.simulation.trace import allocate_trace
+
+REPO = Path(__file__).resolve().parent.parent
+PAPER_FIG = REPO / "configs" / "paper_fig.toml"
+DURATION = 1.0  # [s]
+SHORT = {
+    "simulation.duration": DURATION,
+    "metrics.healthy_window": [0.2, 0.5],
+    "metrics.faulty_window": [0.5, 1.0],
+    "faults": [{"actuator": "hip_cylinder", "profile": "step", "onset": 0.5, "final": 1.0e-9}],
+    "controller.detection_ignore_until": 0.1,
+}
+
+
+@pytest.fixture(scope="module")
+def run():
+    """A 1 s run of the paper's scenario with a step leakage fault on the hip at 0.5 s."""
+    config = load_config(PAPER_FIG, SHORT)
+    return simulate(build_scenario(config), "proposed")
+
+
+def commands(html: str) -> list[dict]:
+    """The meshcat commands inlined in a static page, decoded."""
+    blobs = re.findall(r'base64,([A-Za-z0-9+/=]+)"', html)
+    return [umsgpack.unpackb(base64.b64decode(b)) for b in blobs]
+
+
+def clips(html: str) -> dict[str, dict]:
+    """Animation clips by path."""
+    (anim,) = [c for c in commands(html) if c["type"] == "set_animation"]
+    return {a["path"]: a["clip"] for a in anim["animations"]}
+
+
+def track(clip: dict, name: str) -> list[dict]:
+    (t,) = [t for t in clip["tracks"] if t["name"] == name]
+    return t["keys"]
+
+
+def rotation(quaternion) -> np.ndarray:
+    """Rotation matrix of a three.js quaternion [x, y, z, w]."""
+    x, y, z, w = quaternion
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+# --------------------------------------------------------------------------- sampling, colours
+def test_frame_rows_pick_the_nearest_record_to_each_frame_time():
+    time = np.arange(2001) * 1e-3  # (R,) [s]
+    rows = frame_rows(time, 30)
+    assert len(rows) == 61
+    np.testing.assert_allclose(time[rows], np.arange(61) / 30, atol=0.5e-3 + 1e-12)
+
+
+def test_frame_rows_ignore_unwritten_rows_and_reject_an_empty_trace():
+    time = np.full(100, np.nan)
+    time[:50] = np.arange(50) * 0.01
+    rows = frame_rows(time, 10)
+    assert rows.max() < 50 and len(rows) == 5
+    with pytest.raises(ConfigError, match="no recorded row"):
+        frame_rows(np.full(3, np.nan), 30)
+
+
+def test_pressure_bins_map_the_range_onto_the_colours_with_zero_neutral():
+    scale = 2.0e6  # [Pa]
+    dp = np.array([[-scale, 0.0], [scale, np.nan], [-10 * scale, 0.1 * scale]])
+    bins = pressure_bins(dp, scale)
+    middle = PRESSURE_BINS // 2
+    np.testing.assert_array_equal(bins, [[0, middle], [PRESSURE_BINS - 1, middle], [0, middle]])
+
+
+def test_fault_state_is_leaking_first_then_switch():
+    trace = allocate_trace(2, 3, 3)
+    trace.leakage_true[:] = [[0.0, 0.0], [1e-9, 0.0], [1e-9, np.nan]]
+    trace.switch[:] = [[0.0, 1.0], [1.0, 0.0], [0.0, np.nan]]
+    np.testing.assert_array_equal(fault_state(trace, np.arange(3)), [[0, 2], [1, 0], [1, 0]])
+
+
+def test_segment_transform_lays_the_y_axis_along_the_segment():
+    rng = np.random.default_rng(4)
+    directions = [np.array([0.0, 1.0, 0.0]), np.array([0.0, -1.0, 0.0])]
+    directions += [d / np.linalg.norm(d) for d in rng.normal(size=(20, 3))]
+    start = np.array([0.1, -0.2, 0.3])
+    for e in directions:
+        pose = segment_transform(start, e, 0.4)
+        r = pose[:3, :3]
+        np.testing.assert_allclose(r.T @ r, np.eye(3), atol=1e-12)
+        assert np.linalg.det(r) == pytest.approx(1.0, abs=1e-12)
+        np.testing.assert_allclose(r[:, 1], e, atol=1e-12)
+        np.testing.assert_allclose(pose[:3, 3], start + 0.2 * e, atol=1e-12)
+
+
+# --------------------------------------------------------------------------- scene
+def test_animation_frames_speed_and_cylinders_follow_the_pivots(run, leg):
+    fps, speed = 20, 2.0
+    html = replay_trace(run.trace, run.config, fps=fps, speed=speed, robot=leg).static_html()
+    by_path = clips(html)
+    rows = frame_rows(run.trace.time, fps)
+    assert len(rows) == round(DURATION * fps)  # 1 s at 20 fps: frames 0 ... 19 (t < 1 s)
+    for cyl in cylinder_drawings(leg):
+        spec = leg.actuators[cyl.index]
+        barrel = by_path[f"/meshcat/hydftc/hyq_leg/actuators/{cyl.name}/barrel"]
+        rod = by_path[f"/meshcat/hydftc/hyq_leg/actuators/{cyl.name}/rod"]
+        assert barrel["fps"] == pytest.approx(fps * speed)
+        keys = track(barrel, ".position"), track(barrel, ".quaternion")
+        rod_keys = track(rod, ".position"), track(rod, ".quaternion")
+        assert [k["time"] for k in keys[0]] == list(range(len(rows)))
+        for k in (0, len(rows) // 2, len(rows) - 1):
+            q = run.trace.position[rows[k]]
+            base = leg.frame_position(spec.base_frame, q)
+            tip = leg.frame_position(spec.rod_frame, q)
+            e = (tip - base) / np.linalg.norm(tip - base)
+            np.testing.assert_allclose(keys[0][k]["value"], base + 0.5 * cyl.barrel_length * e,
+                                       atol=1e-9)
+            np.testing.assert_allclose(rotation(keys[1][k]["value"])[:, 1], e, atol=1e-9)
+            np.testing.assert_allclose(rod_keys[0][k]["value"], tip - 0.5 * cyl.rod_length * e,
+                                       atol=1e-9)
+        # the rod stays inside the pin-to-pin segment and overlaps the barrel over the stroke
+        assert cyl.rod_length <= spec.retracted_length
+        assert cyl.rod_length + cyl.barrel_length > spec.retracted_length + spec.stroke
+
+
+@pytest.mark.parametrize("color_by", COLOR_MODES)
+def test_exactly_one_colour_variant_is_visible_at_every_frame(run, leg, color_by):
+    html = replay_trace(run.trace, run.config, color_by=color_by, robot=leg).static_html()
+    by_path = clips(html)
+    rows = frame_rows(run.trace.time, 30)
+    for cyl in cylinder_drawings(leg):
+        prefix = f"/meshcat/hydftc/hyq_leg/actuators/{cyl.name}/barrel/color"
+        variants = sorted(p for p in by_path if p.startswith(prefix))
+        visible = np.zeros((len(variants), len(rows)), dtype=bool)
+        for v, path in enumerate(variants):
+            keys = track(by_path[path], ".visible")
+            times = np.array([k["time"] for k in keys])
+            values = np.array([k["value"] for k in keys])
+            # discrete track: each frame shows the value of the last key at or before it
+            visible[v] = values[np.searchsorted(times, np.arange(len(rows)), side="right") - 1]
+        np.testing.assert_array_equal(visible.sum(axis=0), 1)
+        if color_by == "fault":
+            state = fault_state(run.trace, rows)[:, cyl.index]
+            np.testing.assert_array_equal(np.argmax(visible, axis=0), state)
+            if cyl.name == "hip_cylinder":  # the step fault at 0.5 s turns the barrel red
+                assert state[0] != 1 and state[-1] == 1
+
+
+def test_foot_paths_are_the_forward_kinematics_of_q_and_q_d(run, leg):
+    html = replay_trace(run.trace, run.config, robot=leg).static_html()
+    lines = {c["path"]: c for c in commands(html) if c["type"] == "set_object"
+             and c["object"]["object"]["type"] == "Line"}
+    rows = frame_rows(run.trace.time, 30)
+    for name, signal in (("actual", run.trace.position), ("reference", run.trace.desired)):
+        obj = lines[f"/meshcat/hydftc/hyq_leg/paths/{name}"]["object"]
+        data = obj["geometries"][0]["data"]["attributes"]["position"]
+        points = np.frombuffer(data["array"].data, dtype=np.float32).reshape(-1, 3)
+        expected = np.array([leg.frame_position("foot", signal[r]) for r in rows])
+        np.testing.assert_allclose(points, expected, atol=1e-6)
+
+
+def test_settings_are_checked(run):
+    with pytest.raises(ConfigError, match=r"fps = 0 must be an integer in \[1, 240\]"):
+        replay_trace(run.trace, run.config, fps=0)
+    with pytest.raises(ConfigError, match="speed = -1.0 must be a finite number > 0"):
+        replay_trace(run.trace, run.config, speed=-1.0)
+    with pytest.raises(ConfigError, match="color_by = 'pink' is not one of 'pressure', 'fault'"):
+        replay_trace(run.trace, run.config, color_by="pink")
+    with pytest.raises(ConfigError, match="pressure_scale = 0.0 must be > 0"):
+        replay_trace(run.trace, run.config, pressure_scale=0.0)
+    narrow = run.trace._replace(position=run.trace.position[:, :1])
+    with pytest.raises(ConfigError, match="has 2 joints"):
+        replay_trace(narrow, run.config)
+    with pytest.raises(ConfigError, match="needs the run's config"):
+        replay(run.trace, html="unused.html")
+    with pytest.raises(ConfigError, match="cannot replay a int"):
+        replay(3)
+
+
+# --------------------------------------------------------------------------- outputs
+def test_export_writes_one_standalone_file_atomically(run, tmp_path):
+    out = tmp_path / "sub" / "replay.html"
+    assert replay(run, html=out, fps=10) == out
+    html = out.read_text(encoding="utf-8")
+    assert "new MeshCat.Viewer" in html
+    assert not re.search(r"<(script|link)[^>]*\b(src|href)=", html)  # nothing to fetch
+    assert any(c["type"] == "set_animation" for c in commands(html))
+    assert sorted(p.name for p in out.parent.iterdir()) == ["replay.html"]
+    assert out.stat().st_mode & 0o777 == 0o644
+
+
+def test_notebook_view_inlines_the_static_page(run):
+    view = notebook_replay(run.trace, run.config, height=300, fps=5)
+    assert 'height: 300px' in view.data and "srcdoc=" in view.data
+    assert "MeshCat.Viewer" in view.data
+
+
+class _Tee:
+    """Sends every command to two meshcat windows."""
+
+    def __init__(self, *windows):
+        self.windows = windows
+
+    def send(self, command):
+        for window in self.windows:
+            window.send(command)
+
+
+def test_static_window_records_what_the_meshcat_server_serves(run, leg):
+    """The same commands through meshcat's real server and through StaticWindow."""
+    import meshcat
+
+    live = meshcat.Visualizer()  # starts meshcat's ZeroMQ server subprocess
+    proc = live.window.server_proc
+    try:
+        static = StaticWindow()
+        tee = meshcat.Visualizer(window=_Tee(live.window, static))
+        replay_trace(run.trace, run.config, tee, fps=5, robot=leg)
+        served = commands(live.static_html())
+        assert served == commands(static.get_scene())
+        assert any(c["type"] == "set_animation" for c in served)
+    finally:
+        close(live)
+    assert proc.poll() is not None  # the server is gone
+
+
+def test_live_replay_starts_a_server_and_close_stops_it(run, capsys):
+    vis = replay(run, fps=5)
+    try:
+        assert vis.url().startswith("http://127.0.0.1:")
+        assert vis.url() in capsys.readouterr().out
+    finally:
+        close(vis)
+    assert vis.window.server_proc.poll() is not None
+    close(vis)  # idempotent
+    close(static_visualizer())  # nothing to stop
+
+
+# --------------------------------------------------------------------------- command line
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="hydftc")
+    add_replay_command(parser.add_subparsers(dest="command", required=True))
+    return parser
+
+
+def test_replay_command_arguments():
+    args = _parser().parse_args(["replay", "run.h5", "--html", "o.html", "--speed", "0.5",
+                                 "--fps", "24", "--color-by", "fault"])
+    assert (args.record, args.html, args.speed, args.fps, args.color_by) == (
+        "run.h5", "o.html", 0.5, 24, "fault")
+    defaults = _parser().parse_args(["replay", "run.h5"])
+    assert (defaults.html, defaults.speed, defaults.fps, defaults.color_by) == (
+        None, 1.0, 30, "pressure")
+    assert callable(defaults.handler)
+
+
+@pytest.mark.parametrize(("option", "value"), [("--fps", "0"), ("--fps", "x"),
+                                               ("--speed", "-2"), ("--speed", "nan")])
+def test_replay_command_rejects_bad_values(option, value, capsys):
+    with pytest.raises(SystemExit):
+        _parser().parse_args(["replay", "run.h5", option, value])
+    assert f"{value!r} must be" in capsys.readouterr().err
+
+
+def test_export_html_of_an_empty_trace_is_refused(run, tmp_path):
+    empty = allocate_trace(2, 4, 4)
+    with pytest.raises(ConfigError, match="no recorded row"):
+        export_html(empty, run.config, tmp_path / "x.html")
+    assert not list(tmp_path.iterdir())
+
+
+def test_replay_command_exports_a_record(run, tmp_path, capsys):
+    from hydftc.record import save_run
+
+    record = save_run(run, tmp_path / "run.h5")
+    out = tmp_path / "run.html"
+    args = _parser().parse_args(["replay", str(record), "--html", str(out), "--fps", "10",
+                                 "--color-by", "fault"])
+    assert args.handler(args) == 0
+    assert f"wrote {out}" in capsys.readouterr().out
+    marker = clips(out.read_text(encoding="utf-8"))["/meshcat/hydftc/hyq_leg/reference_marker"]
+    assert len(track(marker, ".position")) == round(DURATION * 10)
+
+
+def test_replay_of_a_missing_record_names_the_file(tmp_path):
+    from hydftc.errors import RecordError
+
+    with pytest.raises(RecordError, match="no such record file"):
+        replay(tmp_path / "missing.h5", html=tmp_path / "x.html")
