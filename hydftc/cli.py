@@ -61,6 +61,7 @@ from hydftc.errors import ConfigError, HydftcError, SimulationError
 from hydftc.metrics import RunMetrics, run_metrics
 from hydftc.paper import CONTROLLERS, is_paper_scenario
 from hydftc.record import load_run
+from hydftc.replay import add_replay_command
 from hydftc.report import (
     cells,
     check_orderings,
@@ -493,6 +494,7 @@ def build_parser() -> argparse.ArgumentParser:
     repro.add_argument("--sensitivity", metavar="FILE",
                        help="TOML file of [[experiment]] title/set entries run as variants")
     repro.set_defaults(handler=_cmd_reproduce)
+    add_replay_command(sub)
     return parser
 
 
