@@ -126,3 +126,24 @@ def test_loop_settings_require_integer_substeps(paper_config_path):
         loop_settings(config)
     settings = loop_settings(load_config(paper_config_path))
     assert (settings.substeps, settings.samples, settings.record_every) == (4, 500000, 5)
+
+
+def _noisy_run(paper_config_path, seed, position_std=1e-4, pressure_std=2e4):
+    config = load_config(paper_config_path, {
+        "simulation.duration": 0.1, "metrics.healthy_window": [0.0, 0.05],
+        "metrics.faulty_window": [0.05, 0.1], "noise.seed": seed,
+        "noise.position_std": position_std, "noise.pressure_std": pressure_std,
+    })
+    return simulate(build_scenario(config), "proposed").trace
+
+
+def test_measurement_noise_is_seeded(paper_config_path):
+    first = _noisy_run(paper_config_path, seed=7)
+    again = _noisy_run(paper_config_path, seed=7)
+    other = _noisy_run(paper_config_path, seed=8)
+    quiet = _noisy_run(paper_config_path, seed=7, position_std=0.0, pressure_std=0.0)
+    np.testing.assert_array_equal(first.command, again.command)
+    assert np.max(np.abs(first.command - other.command)) > 1e-3  # [V]
+    assert np.max(np.abs(first.command - quiet.command)) > 1e-3
+    # noise enters the measurements only: the true plant's error stays of the same size
+    assert np.max(np.abs(first.error)) < 2 * np.max(np.abs(quiet.error)) + 1e-3
