@@ -55,6 +55,7 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 from hydftc import __version__
+from hydftc.atomic import write_atomic
 from hydftc.config import load_config
 from hydftc.controllers.registry import registry
 from hydftc.errors import ConfigError, HydftcError, SimulationError
@@ -70,7 +71,6 @@ from hydftc.report import (
     ratio_range,
     reproduction_markdown,
     tables_text,
-    write_atomic,
 )
 from hydftc.simulation import BACKENDS, build_scenario, simulate
 

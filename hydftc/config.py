@@ -11,15 +11,20 @@ from __future__ import annotations
 import copy
 import difflib
 import math
+import re
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from hydftc.errors import ConfigError
 
 INF = math.inf
+# One part of a dotted key: a name and optional list indices, e.g. "faults[0]".
+_KEY_PART = re.compile(r"(?P<name>[A-Za-z_][A-Za-z0-9_\-]*)(?P<indices>(?:\[\d+\])*)")
 
 
 @dataclass(frozen=True)
@@ -283,10 +288,87 @@ def load_config(path: str | Path, overrides: Mapping[str, Any] | None = None) ->
     return resolve_config(data, path.parent, str(path))
 
 
+def per_joint(key: str, value: Any, n: int) -> np.ndarray:
+    """A scalar setting broadcast to n joints, or a list checked to have n values.
+
+    Args:
+        key: Dotted config key, for the error message.
+        value: A number or a list of numbers.
+        n: Number of joints (or actuators).
+
+    Raises:
+        ConfigError: If a list has another length than n.
+    """
+    arr = np.atleast_1d(np.asarray(value, dtype=float))
+    if arr.size == 1:
+        return np.full(n, arr[0])
+    if arr.size != n:
+        raise ConfigError(f"{key} has {arr.size} values; the robot has {n} joints")
+    return arr
+
+
+def split_key(dotted: str) -> list[str | int]:
+    """"faults[0].final" -> ["faults", 0, "final"]: table keys (str) and list indices (int).
+
+    Raises:
+        ConfigError: If a part is empty or an index is not a non-negative integer in brackets.
+    """
+    parts: list[str | int] = []
+    for part in dotted.split("."):
+        match = _KEY_PART.fullmatch(part)
+        if match is None:
+            raise ConfigError(
+                f"key {dotted!r}: {part!r} must be a name optionally followed by list indices, "
+                "e.g. faults[0].final"
+            )
+        parts.append(match["name"])
+        parts.extend(int(i) for i in re.findall(r"\[(\d+)\]", match["indices"]))
+    return parts
+
+
 def apply_override(data: dict, dotted: str, value: Any) -> None:
-    """Set data[a][b][c] = value for dotted = "a.b.c", creating tables as needed."""
-    *parents, leaf = dotted.split(".")
-    node = data
-    for key in parents:
-        node = node.setdefault(key, {})
-    node[leaf] = value
+    """Set data[a][b][c] = value for dotted = "a.b.c", creating tables as needed.
+
+    A part may index a list: "faults[0].final" sets data["faults"][0]["final"] and "faults[1]"
+    replaces the second fault. An index equal to the list's length appends (a new table for a
+    key below it); a larger index is an error.
+
+    Raises:
+        ConfigError: If the key is malformed, indexes something that is not a list, steps into
+            something that is not a table or skips list entries.
+    """
+    parts = split_key(dotted)
+    node: Any = data
+    for k, part in enumerate(parts):
+        last = k == len(parts) - 1
+        where = _join_key(parts[: k + 1])
+        if isinstance(part, int):
+            if not isinstance(node, list):
+                raise ConfigError(f"key {dotted!r}: {_join_key(parts[:k])} is not a list")
+            if part > len(node):
+                raise ConfigError(
+                    f"key {dotted!r}: index {part} is out of range; "
+                    f"{_join_key(parts[:k])} has {len(node)} entries"
+                )
+            if part == len(node):
+                node.append(None if last else {})
+        elif not isinstance(node, dict):
+            raise ConfigError(f"key {dotted!r}: {_join_key(parts[:k])} is not a table")
+        if last:
+            node[part] = value
+            return
+        child = node[part] if isinstance(part, int) else node.get(part)
+        if child is None:
+            child = [] if isinstance(parts[k + 1], int) else {}
+            node[part] = child
+        elif not isinstance(child, dict | list):
+            raise ConfigError(f"key {dotted!r}: {where} is a value, not a table or list")
+        node = child
+
+
+def _join_key(parts: list[str | int]) -> str:
+    """["faults", 0, "final"] -> "faults[0].final"."""
+    text = ""
+    for part in parts:
+        text += f"[{part}]" if isinstance(part, int) else (f".{part}" if text else part)
+    return text

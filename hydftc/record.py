@@ -39,9 +39,7 @@ from __future__ import annotations
 
 import datetime
 import json
-import os
 import platform
-import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -50,6 +48,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import h5py
 import numpy as np
 
+from hydftc.atomic import atomic_target
 from hydftc.errors import ConfigError, RecordError
 from hydftc.simulation.trace import Trace
 
@@ -64,8 +63,6 @@ FORMAT_VERSION = 1
 GZIP_LEVEL = 4
 #: Rows per chunk along time [-] (about 32-64 kB per chunk for n = 2..4).
 CHUNK_ROWS = 4096
-#: Mode of a written record (umask-independent, like report.write_atomic).
-FILE_MODE = 0o644
 
 
 class Field(NamedTuple):
@@ -276,20 +273,8 @@ def save_run(
     """
     path = Path(path)
     joint_names, actuator_names = _names(result, joint_names, actuator_names)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
-        with h5py.File(tmp, "w") as handle:
-            _write(handle, result, joint_names, actuator_names, metrics)
-            handle.flush()
-        with open(tmp, "rb+") as raw:
-            os.fsync(raw.fileno())
-        os.chmod(tmp, FILE_MODE)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_target(path) as tmp, h5py.File(tmp, "w") as handle:
+        _write(handle, result, joint_names, actuator_names, metrics)
     return path
 
 

@@ -40,7 +40,6 @@ import base64
 import math
 import os
 import sys
-import tempfile
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -54,6 +53,7 @@ import umsgpack
 from meshcat.animation import Animation
 from meshcat.servers.tree import SceneTree, find_node, walk
 
+from hydftc.atomic import write_atomic
 from hydftc.errors import ConfigError
 from hydftc.model.robot import Robot, load_robot
 from hydftc.simulation.trace import Trace
@@ -94,8 +94,6 @@ CAMERA_DIRECTION = (0.25, -1.0, 0.25)
 """Direction from the robot's centre to the camera (world frame; -y looks at the x-z plane)."""
 NOTEBOOK_HEIGHT = 400
 """Height of the inline notebook view [px]."""
-FILE_MODE = 0o644
-"""Permissions of written HTML files (mkstemp would leave 0o600)."""
 
 _MESH_LOADERS = {
     ".stl": mg.StlMeshGeometry,
@@ -572,20 +570,6 @@ def _animate_colours(
 
 
 # --------------------------------------------------------------------------- outputs
-def write_atomic(path: str | Path, text: str) -> Path:
-    """Write `text` to `path` through a temporary file in the same directory and os.replace."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
-        os.chmod(tmp, FILE_MODE)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
 
 
 def export_html(

@@ -18,10 +18,7 @@ smallest winning gap is 7.6 % (Table 4, healthy joint 1).
 from __future__ import annotations
 
 import datetime
-import os
-import tempfile
 from collections.abc import Callable, Mapping, Sequence
-from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -41,8 +38,6 @@ CLAIMS = (
     ("faulty", "proposed", "bca", "bc2"),
 )
 
-#: Permissions of written files (mkstemp would leave 0o600).
-FILE_MODE = 0o644
 
 Reference = Callable[[str, str, str, int], "float | None"]
 Results = Mapping[str, RunMetrics]
@@ -413,19 +408,3 @@ def reproduction_markdown(
     if sensitivity:
         parts += _sensitivity_section(sensitivity, results, sensitivity_overrides or {})
     return "\n\n".join(parts) + "\n"
-
-
-def write_atomic(path: str | Path, text: str) -> Path:
-    """Write `text` to `path` through a temporary file in the same directory and os.replace."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
-        os.chmod(tmp, FILE_MODE)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path

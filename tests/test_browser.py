@@ -19,7 +19,8 @@ import pytest
 from PIL import Image
 
 from hydftc import build_scenario, load_config, simulate
-from hydftc.replay import replay_trace, write_atomic
+from hydftc.atomic import write_atomic
+from hydftc.replay import replay_trace
 
 REPO = Path(__file__).resolve().parent.parent
 BROWSERS = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")

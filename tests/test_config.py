@@ -132,3 +132,36 @@ def test_unknown_top_level_section(tmp_path):
     with pytest.raises(ConfigError, match=r"unknown key simulaton; valid keys: robot, "
                                           r"simulation, .*did you mean 'simulation'\?"):
         load_config(write(tmp_path, MINIMAL + "[simulaton]\nx = 1\n"))
+
+
+def test_override_list_indices(paper_config_path):
+    config = load_config(paper_config_path, {
+        "faults[0].final": 0.5e-9, "faults[1]": {"actuator": "knee_cylinder", "onset": 70.0,
+                                                  "final": 1e-9, "profile": "step"},
+    })
+    assert config["faults"][0]["final"] == 0.5e-9
+    assert config["faults"][0]["onset"] == 40.0  # untouched
+    assert config["faults"][1] == {"actuator": "knee_cylinder", "profile": "step", "onset": 70.0,
+                                   "final": 1e-9, "rate": 0.5, "duration": 1.0}
+
+
+def test_override_appends_at_list_end():
+    from hydftc.config import apply_override
+
+    data = {"faults": [{"actuator": "a"}]}
+    apply_override(data, "faults[1].actuator", "b")
+    apply_override(data, "extra[0]", 3)
+    assert data == {"faults": [{"actuator": "a"}, {"actuator": "b"}], "extra": [3]}
+
+
+@pytest.mark.parametrize(("key", "pattern"), [
+    ("faults[5].final", r"index 5 is out of range; faults has 2 entries"),
+    ("simulation[0]", r"simulation is not a list"),
+    ("faults.final", r"faults is not a table"),
+    ("simulation.duration.x", r"simulation.duration is a value"),
+    ("faults[x].final", r"must be a name optionally followed by list indices"),
+    ("a..b", r"must be a name"),
+])
+def test_override_errors(paper_config_path, key, pattern):
+    with pytest.raises(ConfigError, match=pattern):
+        load_config(paper_config_path, {key: 1.0})

@@ -18,7 +18,6 @@ from hydftc.report import (
     deviations,
     ratio_range,
     reproduction_markdown,
-    write_atomic,
 )
 
 CONFIG = {
@@ -139,20 +138,3 @@ def test_markdown_without_deviations(paper_results):
                                  version="v")
     assert "None: every cell is within a factor 2" in text.split("## Deviations")[1]
     assert "## Sensitivity" not in text
-
-
-def test_atomic_write_leaves_no_temp_files(tmp_path):
-    target = tmp_path / "docs" / "reproduction.md"
-    write_atomic(target, "first\n")
-    write_atomic(target, "second\n")
-    assert target.read_text() == "second\n"
-    assert [p.name for p in target.parent.iterdir()] == ["reproduction.md"]
-
-
-def test_atomic_write_failure_keeps_old_file(tmp_path):
-    target = tmp_path / "out.md"
-    write_atomic(target, "old\n")
-    with pytest.raises(TypeError):
-        write_atomic(target, None)  # type: ignore[arg-type]
-    assert target.read_text() == "old\n"
-    assert [p.name for p in tmp_path.iterdir()] == ["out.md"]

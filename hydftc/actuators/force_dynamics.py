@@ -16,7 +16,7 @@ from hydftc.actuators.parameters import ActuatorArrays
 
 @nb.njit(cache=True)
 def stiffness(act: ActuatorArrays, i: int, c: float) -> tuple[float, float]:
-    """Hydraulic stiffness factors (A1 beta/V1, A2 beta/V2) of actuator i at coordinate c [N/m^3]."""
+    """Hydraulic stiffness factors (A1 beta / V1, A2 beta / V2) of actuator i at c [N/m^3]."""
     v1, v2 = chamber_volumes(
         c, act.mid_length[i], act.area_cap[i], act.area_rod[i], act.volume_cap[i],
         act.volume_rod[i],

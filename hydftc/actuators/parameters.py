@@ -19,7 +19,7 @@ class ActuatorArrays(NamedTuple):
         kind: 0 cylinder (c = pin-to-pin length), 1 rotary (c = joint coordinate).
         area_cap: Cap-side piston area A1 [m^2] (rotary: displacement [m^3/rad]).
         area_rod: Rod-side annulus area A2 [m^2] (rotary: displacement [m^3/rad]).
-        mid_length: Actuator coordinate at mid-stroke [m] (rotary: mid-range joint angle [rad]).
+        mid_length: Actuator coordinate at mid-stroke [m] (rotary: mid-range angle [rad]).
         volume_cap: Chamber-1 volume V01 at mid-stroke [m^3].
         volume_rod: Chamber-2 volume V02 at mid-stroke [m^3].
         valve_gain: Product k_q k_u of flow and spool gains [m^3/(s V sqrt(Pa))].
@@ -65,7 +65,6 @@ def actuator_arrays(
     Returns:
         The parameters as float64 arrays (kind as int64).
     """
-
     specs = robot.actuators
 
     def column(name: str) -> np.ndarray:

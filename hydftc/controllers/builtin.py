@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from hydftc.config import per_joint
 from hydftc.controllers.backstepping import (
     SWITCH_ALWAYS,
     SWITCH_NEVER,
@@ -14,7 +15,6 @@ from hydftc.controllers.backstepping import (
     backstepping_step,
 )
 from hydftc.controllers.base import Controller, ControllerContext, Estimates
-from hydftc.errors import ConfigError
 from hydftc.estimators import (
     detector_state,
     eso_state,
@@ -29,16 +29,6 @@ from hydftc.estimators import (
 from hydftc.plant.parameters import make_workspace
 
 
-def per_joint(name: str, value, n: int) -> np.ndarray:
-    """Broadcast a scalar or check a list of n values for controller setting `name`."""
-    arr = np.atleast_1d(np.asarray(value, dtype=float))
-    if arr.size == 1:
-        return np.full(n, arr[0])
-    if arr.size != n:
-        raise ConfigError(f"controller.{name} has {arr.size} values; the robot has {n} joints")
-    return arr
-
-
 def law_params(context: ControllerContext, switch: int) -> BacksteppingParams:
     """Assemble the backstepping law's parameters from the `[controller]` settings."""
     s = context.settings
@@ -47,14 +37,14 @@ def law_params(context: ControllerContext, switch: int) -> BacksteppingParams:
 
     def differentiator(key: str):
         d = s[key]
-        return make_levant(d["order"], per_joint(f"{key}.lipschitz", d["lipschitz"], n))
+        return make_levant(d["order"], per_joint(f"controller.{key}.lipschitz", d["lipschitz"], n))
 
     return BacksteppingParams(
         model=context.model,
         reference=context.reference,
-        k1=per_joint("k1", s["k1"], n),
-        k2=per_joint("k2", s["k2"], n),
-        k3=per_joint("k3", s["k3"], n),
+        k1=per_joint("controller.k1", s["k1"], n),
+        k2=per_joint("controller.k2", s["k2"], n),
+        k3=per_joint("controller.k3", s["k3"], n),
         switch=switch,
         period=period,
         min_authority=float(s["min_authority"]),
@@ -62,17 +52,17 @@ def law_params(context: ControllerContext, switch: int) -> BacksteppingParams:
         force_differentiator=differentiator("force_differentiator"),
         alpha2_differentiator=differentiator("alpha2_differentiator"),
         mismatched=make_mismatched_observer(
-            per_joint("mismatched_bandwidth", s["mismatched_bandwidth"], n), period
+            per_joint("controller.mismatched_bandwidth", s["mismatched_bandwidth"], n), period
         ),
         matched=make_matched_observer(
-            per_joint("matched_bandwidth", s["matched_bandwidth"], n), period
+            per_joint("controller.matched_bandwidth", s["matched_bandwidth"], n), period
         ),
         identifier=make_identifier(
-            per_joint("identifier_gain", s["identifier_gain"], n), period,
+            per_joint("controller.identifier_gain", s["identifier_gain"], n), period,
             c_max=float(s["leakage_max"]),
         ),
         detector=make_detector(
-            per_joint("detection_threshold", s["detection_threshold"], n), period,
+            per_joint("controller.detection_threshold", s["detection_threshold"], n), period,
             ignore_until=float(s["detection_ignore_until"]),
             hold_time=float(s["detection_hold_time"]),
         ),

@@ -28,7 +28,7 @@ class SinusoidReference(NamedTuple):
 def reference_at(
     ref: SinusoidReference, t: float, qd: np.ndarray, qd_dot: np.ndarray, qd_ddot: np.ndarray
 ) -> None:
-    """Write q_d [rad], its rate [rad/s] and acceleration [rad/s^2] at time t [s] into the outputs."""
+    """Write q_d [rad], its rate [rad/s] and acceleration [rad/s^2] at t [s] into the outputs."""
     for i in range(ref.offset.shape[0]):
         angle = ref.omega[i] * t + ref.phase[i]
         s = np.sin(angle)

@@ -7,6 +7,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hydftc.actuators.parameters import ActuatorArrays, actuator_arrays
+from hydftc.config import per_joint
 from hydftc.errors import ConfigError
 from hydftc.model.robot import Robot, load_robot
 from hydftc.plant.parameters import PlantParams, build_plant
@@ -35,24 +36,14 @@ class Scenario(NamedTuple):
     initial_state: np.ndarray
 
 
-def vector(config_key: str, value, n: int) -> np.ndarray:
-    """A scalar broadcast to n values, or a list checked to have n values."""
-    arr = np.atleast_1d(np.asarray(value, dtype=float))
-    if arr.size == 1:
-        return np.full(n, arr[0])
-    if arr.size != n:
-        raise ConfigError(f"{config_key} has {arr.size} values; the robot has {n} joints")
-    return arr
-
-
 def build_reference(config: dict, n: int) -> SinusoidReference:
     """The `[reference]` section as a SinusoidReference."""
     ref = config["reference"]
     return SinusoidReference(
-        offset=vector("reference.offset", ref["offset"], n),
-        amplitude=vector("reference.amplitude", ref["amplitude"], n),
-        omega=2.0 * np.pi / vector("reference.period", ref["period"], n),
-        phase=vector("reference.phase", ref["phase"], n),
+        offset=per_joint("reference.offset", ref["offset"], n),
+        amplitude=per_joint("reference.amplitude", ref["amplitude"], n),
+        omega=2.0 * np.pi / per_joint("reference.period", ref["period"], n),
+        phase=per_joint("reference.phase", ref["phase"], n),
     )
 
 
@@ -156,7 +147,7 @@ def build_scenario(config: dict) -> Scenario:
         "pressure_tolerance": sim["pressure_tolerance"],
     }
     plant = build_plant(
-        robot, true_act, dist, vector("mismatch.mass_scale", mismatch["mass_scale"], robot.n),
+        robot, true_act, dist, per_joint("mismatch.mass_scale", mismatch["mass_scale"], robot.n),
         **common,
     )
     model = build_plant(robot, actuator_arrays(robot), quiet(dist), None, **common)

@@ -8,8 +8,10 @@ import numpy as np
 
 
 class Trace(NamedTuple):
-    """Recorded signals. Rows of the `record` arrays are samples every record period;
-    `error` holds the tracking error at every controller sample (for the metrics).
+    """Recorded signals of one run.
+
+    Rows of the record arrays are samples every record period; `error` holds the tracking error
+    at every controller sample (for the metrics).
 
     Attributes:
         time: Record times (R,) [s].
