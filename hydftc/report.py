@@ -397,7 +397,9 @@ def reproduction_markdown(
             ["claim", "measured [deg]", "result"],
             [[c.claim, ", ".join(f"{k} {v:.4f}" for k, v in c.measured.items()),
               "pass" if c.passed else "**FAIL**"] for c in checks]),
-        "## Deviations\n\n" + "\n".join(_deviation_lines(compared, checks)),
+        "## Deviations\n\n" + "\n".join(_deviation_lines(compared, checks))
+        + "\n\nThe next section measures what sets each joint's error; docs/assumptions.md "
+        "(A3) explains the cells outside a factor 2 with it.",
         "## What sets the tracking error (healthy window)\n\n"
         "RMS of the lumped disturbances x4 (mismatched, eq. 15) and x5 (matched, eq. 16), of "
         "their estimation errors, and the RMSE that the mismatched observer's residual alone "
