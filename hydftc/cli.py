@@ -1,4 +1,4 @@
-"""The ``hydftc`` console script: ``run``, ``compare``, ``reproduce``, ``plot``, ``figures``.
+"""The ``hydftc`` console script: run, compare, reproduce, plot, figures, sweep, report.
 
 Commands::
 
@@ -9,11 +9,20 @@ Commands::
     hydftc reproduce CONFIG [--out docs/reproduction.md] [--json PATH] [--jobs N] [--set K=V ...]
     hydftc plot RECORD... --out DIR [--formats png,pdf]
     hydftc figures CONFIG --out DIR [--controllers A,B] [--formats png] [--jobs N] [--set K=V ...]
+    hydftc sweep STUDY --out DIR [--scheduler ADDRESS] [--jobs N] [--backend B] [--dry-run]
+    hydftc report DIR [--out DIR/report] [--rmse-limit DEG]
 
 ``run --out DIR`` and ``compare --out DIR`` also save each run as the HDF5 record
 ``DIR/<controller>.h5`` (layout in `hydftc.record`); ``plot`` draws Figures 6-14 from records
 (`hydftc.plots`); ``figures`` does both for the paper's figures
 (``hydftc figures configs/paper_fig.toml --out docs/figures`` regenerates docs/figures/).
+
+``sweep`` expands a study file (format in `hydftc.sweep.study`) into runs, prints their number,
+and runs those without a result file ``DIR/runs/<id>.json`` on local processes, or on the Dask
+cluster at ``--scheduler``; it then rebuilds ``DIR/results.parquet`` / ``.csv``. A failed run is
+recorded, not fatal (exit 0); Ctrl-C keeps what finished (exit 130) and the same command
+resumes. ``--dry-run`` lists the runs (id and swept values) and runs nothing. ``report`` draws
+the summary figures and ``README.md`` of a sweep directory (`hydftc.sweep.report`).
 
 ``--set KEY=VALUE`` parses VALUE as TOML (``--set simulation.duration=2.0``,
 ``--set 'metrics.healthy_window=[0.5, 1.0]'``); a bare word that is not TOML is taken as a
@@ -415,6 +424,61 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from hydftc.sweep.execute import WorkerError, run_sweep  # lazy: the sweep machinery
+    from hydftc.sweep.study import load_study
+
+    study = load_study(args.config)
+    runs = study.expand()
+    invalid = sum(r.error is not None for r in runs)
+    print(f"{study.name}: {len(runs)} runs" + (f" ({invalid} invalid)" if invalid else ""),
+          flush=True)
+    if args.dry_run:
+        for run in runs:
+            note = f"  INVALID: {run.error}" if run.error else ""
+            print(f"{run.id}  {run.label()}{note}")
+        return EXIT_OK
+    if not args.out:
+        raise UsageError("sweep: --out DIR is required (or use --dry-run)")
+    try:
+        summary = run_sweep(study, args.out, runs=runs, scheduler=args.scheduler,
+                            jobs=args.jobs, backend=args.backend)
+    except WorkerError as err:
+        return _fail(str(err), EXIT_FAILURE)
+    except KeyboardInterrupt:
+        return _fail(f"interrupted; finished runs are saved in {args.out}/runs, rerun the same "
+                     "command to resume", EXIT_INTERRUPTED)
+    print(f"ran {len(summary.executed)} runs ({summary.failed} failed), skipped "
+          f"{summary.skipped} already done, in {summary.wall_time:.1f} s; wrote "
+          + ", ".join(str(p) for p in summary.tables))
+    return EXIT_OK
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from hydftc.sweep.report import RMSE_LIMIT, write_report  # lazy: matplotlib
+
+    command = args.command_line
+    study_file = Path(args.dir) / "study.json"
+    if study_file.exists():
+        source = Path(json.loads(study_file.read_text()).get("study_file", ""))
+        with_cwd = source.relative_to(Path.cwd()) if source.is_relative_to(Path.cwd()) else source
+        command = f"hydftc sweep {with_cwd} --out {args.dir} && {command}"
+    limit = RMSE_LIMIT if args.rmse_limit is None else args.rmse_limit
+    written = write_report(args.dir, args.out, limit, command=command)
+    print(f"wrote {len(written)} files to {written[-1].parent}")
+    return EXIT_OK
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = 0.0
+    if not value > 0.0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be a positive number")
+    return value
+
+
 def _positive_int(text: str) -> int:
     try:
         value = int(text)
@@ -494,6 +558,34 @@ def build_parser() -> argparse.ArgumentParser:
     repro.add_argument("--sensitivity", metavar="FILE",
                        help="TOML file of [[experiment]] title/set entries run as variants")
     repro.set_defaults(handler=_cmd_reproduce)
+
+    sweep = sub.add_parser("sweep", help="run a study of many scenarios, resumable",
+                           description="Expand a study file into runs and run those without a "
+                           "result in DIR/runs/, in parallel on local processes or on a Dask "
+                           "cluster; rebuild DIR/results.parquet and DIR/results.csv.")
+    sweep.add_argument("config", metavar="STUDY", help="study TOML file (configs/sweep_*.toml)")
+    sweep.add_argument("--out", metavar="DIR", help="sweep directory (required unless --dry-run)")
+    sweep.add_argument("--scheduler", metavar="ADDRESS",
+                       help="address of a running Dask scheduler, e.g. tcp://host:8786 "
+                       "(default: local processes)")
+    sweep.add_argument("--jobs", type=_positive_int, metavar="N",
+                       help="local worker processes (default: the CPU count); with --scheduler "
+                       "the most runs in flight (default: twice the cluster's threads)")
+    sweep.add_argument("--backend", choices=BACKENDS, default="compiled",
+                       help="closed-loop implementation (default: compiled)")
+    sweep.add_argument("--dry-run", action="store_true",
+                       help="list the runs (id and swept values) and run nothing")
+    sweep.set_defaults(handler=_cmd_sweep)
+
+    report = sub.add_parser("report", help="summary figures and README of a sweep",
+                            description="Draw the summary figures of a sweep directory and "
+                            "write them with a Markdown summary (README.md).")
+    report.add_argument("dir", metavar="DIR", help="sweep directory (hydftc sweep --out DIR)")
+    report.add_argument("--out", metavar="DIR", help="report directory (default: DIR/report)")
+    report.add_argument("--rmse-limit", type=_positive_float, default=None, metavar="DEG",
+                        help="faulty-window RMSE above which a run counts as failed "
+                        "(default: 0.5 deg)")
+    report.set_defaults(handler=_cmd_report)
     add_replay_command(sub)
     return parser
 
