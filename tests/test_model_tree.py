@@ -284,3 +284,29 @@ def test_floating_base_is_rejected() -> None:
     model = pin.buildModelFromXML(PLANAR3_URDF, pin.JointModelFreeFlyer())
     with pytest.raises(ModelError, match=r"Joint 'root_joint' .*nq=7, nv=6"):
         export_tree(model, ["tool"])
+
+
+@pytest.mark.parametrize("name", sorted(MODELS))
+def test_workspace_kernel_matches_pinocchio_with_reused_workspace(
+    name: str, rng: np.random.Generator
+) -> None:
+    """rigid_body_terms_ws (the hot path) leaves nothing stale in its workspace between calls."""
+    model, frames = MODELS[name]()
+    tree = export_tree(model, frames)
+    data = model.createData()
+    n, nf = model.nv, len(frames)
+    frame_ids = [model.getFrameId(frame) for frame in frames]
+    ws = td.make_rigid_body_workspace(tree)
+    M, b, P, J = np.empty((n, n)), np.empty(n), np.empty((nf, 3)), np.empty((nf, 3, n))
+    for _ in range(N_STATES):
+        q = rng.uniform(-Q_RANGE, Q_RANGE, n)
+        v = rng.normal(0.0, V_SCALE, n)
+        td.rigid_body_terms_ws(tree, ws, q, v, M, b, P, J)
+        M_ref = pin.crba(model, data, q).copy()
+        _assert_close(M, np.triu(M_ref) + np.triu(M_ref, 1).T, "ws_M")
+        _assert_close(b, pin.rnea(model, data, q, v, np.zeros(n)), "ws_b")
+        pin.framesForwardKinematics(model, data, q)
+        pin.computeJointJacobians(model, data, q)
+        _assert_close(P, np.array([data.oMf[f].translation for f in frame_ids]), "ws_frame_p")
+        J_ref = [pin.getFrameJacobian(model, data, f, pin.LOCAL_WORLD_ALIGNED)[:3] for f in frame_ids]
+        _assert_close(J, np.array(J_ref).reshape(nf, 3, n), "ws_frame_J")

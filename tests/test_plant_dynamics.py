@@ -113,3 +113,17 @@ def test_pressure_rates_depend_on_plant_volumes(planar3_rotary, quiet_disturbanc
     leak = act.leakage_nominal[2] * 2e6
     expected = act.bulk_modulus[2] / act.volume_cap[2] * (-act.area_cap[2] * 0.5 - leak)
     assert out[2 * n + 2] == pytest.approx(expected, rel=1e-9)
+
+
+def test_time_terms_cache_matches_fresh_workspace(leg, quiet_disturbances):
+    """The workspace caches F_d, C_t and f per time; a reused workspace gives a fresh one's result."""
+    params = build_plant(leg, actuator_arrays(leg), disturbed(leg, quiet_disturbances))
+    reused = make_workspace(params)
+    rng = np.random.default_rng(3)
+    out, fresh_out = np.zeros(4 * leg.n), np.zeros(4 * leg.n)
+    for t in (0.5, 0.5, 1.25, 0.5, 2.0):
+        x = random_state(leg, params.actuators, rng)
+        u = rng.uniform(-10.0, 10.0, leg.n)
+        plant_derivative(params, reused, t, x, u, out)
+        plant_derivative(params, make_workspace(params), t, x, u, fresh_out)
+        np.testing.assert_array_equal(out, fresh_out)

@@ -47,6 +47,10 @@ from hydftc.plant.linalg import solve_general, solve_spd
 from hydftc.plant.parameters import PlantParams, PlantWorkspace
 from hydftc.scenario.reference import SinusoidReference, reference_at
 
+# The law's kernels allocate nothing; they are compiled without numba's reference counting
+# (`_nrt=False`, see `hydftc.plant.integrator`), which otherwise costs more than their arithmetic.
+_njit_no_refcount = nb.njit(cache=True, _nrt=False)
+
 SWITCH_NEVER = 0
 SWITCH_ALWAYS = 1
 SWITCH_ON_DETECTION = 2
@@ -138,7 +142,7 @@ class BacksteppingWork(NamedTuple):
     matrix: np.ndarray  # (n, n)
 
 
-@nb.njit(cache=True)
+@_njit_no_refcount
 def force_terms(
     params: BacksteppingParams, work: BacksteppingWork, p1: np.ndarray, p2: np.ndarray,
     rate: np.ndarray,
@@ -159,7 +163,7 @@ def force_terms(
         work.regressor[i] = leakage_regressor(act, i, c, p1[i], p2[i])
 
 
-@nb.njit(cache=True)
+@_njit_no_refcount
 def nominal_acceleration(work: BacksteppingWork, out: np.ndarray) -> None:
     """M^-1 (J_a^T x3 - C x2_bar - G) of eq. (19) [rad/s^2]."""
     pw = work.plant
@@ -172,19 +176,20 @@ def nominal_acceleration(work: BacksteppingWork, out: np.ndarray) -> None:
     solve_spd(pw.mass, work.vector, pw.cholesky, out)
 
 
-@nb.njit(cache=True)
+@_njit_no_refcount
 def detect(params: BacksteppingParams, state: BacksteppingState, t: float) -> None:
     """The switching term s of eq. (26) for the sample at t [s]."""
     if params.switch == SWITCH_ON_DETECTION:
         detector_step(params.detector, state.detector, state.matched[:, 1], t)
-        state.switch[:] = state.detector.flags
+        for i in range(state.switch.shape[0]):
+            state.switch[i] = state.detector.flags[i]
     elif params.switch == SWITCH_ALWAYS:
         state.switch[:] = 1.0
     else:
         state.switch[:] = 0.0
 
 
-@nb.njit(cache=True)
+@_njit_no_refcount
 def advance_estimators(
     params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork,
     q: np.ndarray, u: np.ndarray,
@@ -215,7 +220,7 @@ def advance_estimators(
     levant_step(params.alpha2_differentiator, state.alpha2_rate, work.alpha2, period)
 
 
-@nb.njit(cache=True)
+@_njit_no_refcount
 def virtual_force(
     params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork, t: float,
     q: np.ndarray,
@@ -244,7 +249,7 @@ def virtual_force(
     solve_general(work.matrix, work.vector, work.alpha2)
 
 
-@nb.njit(cache=True)
+@_njit_no_refcount
 def control_law(
     params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork,
     u: np.ndarray,
@@ -276,7 +281,7 @@ def control_law(
         u[i] = min(max(value, act.u_min[i]), act.u_max[i])
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, _nrt=True)  # once per run: may allocate
 def initialise(
     params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork,
     q: np.ndarray, p1: np.ndarray, p2: np.ndarray,
@@ -297,7 +302,7 @@ def initialise(
     state.started[0] = 1.0
 
 
-@nb.njit(cache=True)
+@_njit_no_refcount
 def backstepping_step(
     params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork, t: float,
     q: np.ndarray, p1: np.ndarray, p2: np.ndarray, u: np.ndarray,
@@ -316,8 +321,11 @@ def backstepping_step(
     detect(params, state, t)
     virtual_force(params, state, work, t, q)
     if first:
-        state.alpha2_rate[:] = 0.0
-        state.alpha2_rate[0] = work.alpha2
+        for i in range(work.alpha2.shape[0]):
+            for j in range(state.alpha2_rate.shape[0]):
+                state.alpha2_rate[j, i] = 0.0
+            state.alpha2_rate[0, i] = work.alpha2[i]
     control_law(params, state, work, u)
-    state.command[:] = u
+    for i in range(u.shape[0]):
+        state.command[i] = u[i]
     advance_estimators(params, state, work, q, u)

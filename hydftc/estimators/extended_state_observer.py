@@ -191,7 +191,9 @@ def eso_state(params: EsoParams, y0) -> np.ndarray:
     return state
 
 
-@numba.njit(cache=True)
+# _nrt=True: the general-r branch allocates; callers compiled without reference counting
+# (`_nrt=False`) would otherwise pass that setting down to this kernel.
+@numba.njit(cache=True, _nrt=True)
 def eso_step(params, state, b_known, y):
     """Advance the observer by one period with held inputs, in place.
 

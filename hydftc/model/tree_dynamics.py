@@ -21,177 +21,206 @@ C-contiguous float64 arrays of the documented shapes and do not check them (hot 
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba
 import numpy as np
 
 from hydftc.model.tree import JOINT_REVOLUTE, KinematicTree
 
 __all__ = [
+    "RigidBodyWorkspace",
     "bias_forces",
     "forward_kinematics",
     "frame_linear_jacobians",
     "frame_positions",
     "gravity_forces",
     "mass_matrix",
+    "make_rigid_body_workspace",
     "rigid_body_terms",
+    "rigid_body_terms_ws",
 ]
 
 _njit = numba.njit(cache=True)
-# Helpers and passes are inlined (numba IR) into the public kernels: a non-inlined call passes the
-# whole `KinematicTree` by value and reference-counts each of its arrays (~0.2 us per call, measured
-# at n = 3), and array-view arguments of small helpers cost another ~20 %. Costs compile time only.
+# The passes are inlined (numba IR) into the public kernels, and `rigid_body_terms_ws` into its
+# callers: a non-inlined call passes the whole `KinematicTree` by value and reference-counts each
+# of its arrays (~0.2 us per call, measured at n = 3). Costs compile time only.
 _njit_inline = numba.njit(cache=True, inline="always")
 
 
-# --- 3-vector and 6-vector helpers ------------------------------------------------------------
+# --- workspace --------------------------------------------------------------------------------
 
 
-@_njit_inline
-def _cross(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
-    """Write a x b into out, for 3-vectors (out may alias a or b)."""
-    x = a[1] * b[2] - a[2] * b[1]
-    y = a[2] * b[0] - a[0] * b[2]
-    z = a[0] * b[1] - a[1] * b[0]
-    out[0] = x
-    out[1] = y
-    out[2] = z
+class RigidBodyWorkspace(NamedTuple):
+    """Scratch arrays of the tree passes, allocated once per tree (`make_rigid_body_workspace`).
+
+    The hot path (`rigid_body_terms_ws`) writes every intermediate here instead of allocating;
+    after a call the per-joint fields hold the kinematics and inertias at the last q.
+
+    Attributes:
+        rotation: World rotation of each joint frame [-]. # (n, 3, 3)
+        position: World origin of each joint frame [m]. # (n, 3)
+        subspace: World motion subspace S of each joint. # (n, 6)
+        first_moment: h = m c of each body at the world origin [kg m]. # (n, 3)
+        inertia: I_o of each body at the world origin [kg m^2]. # (n, 3, 3)
+        composite_mass: Subtree masses (CRBA) [kg]. # (n,)
+        composite_first_moment: Subtree h (CRBA) [kg m]. # (n, 3)
+        composite_inertia: Subtree I_o (CRBA) [kg m^2]. # (n, 3, 3)
+        velocity: Body spatial velocities (RNEA). # (n, 6)
+        acceleration: Body spatial accelerations, base at -gravity (RNEA). # (n, 6)
+        force: Body forces, then subtree forces (RNEA) [N m, N]. # (n, 6)
+        joint_rotation: Scratch rotation of one joint's motion [-]. # (3, 3)
+        local_rotation: Scratch joint-frame rotation in the parent frame [-]. # (3, 3)
+        local_position: Scratch joint-frame origin in the parent frame [m]. # (3,)
+        com: Scratch world COM of one body [m]. # (3,)
+        rotated_inertia: Scratch R I_c of one body [kg m^2]. # (3, 3)
+        spatial: Scratch spatial 6-vector. # (6,)
+    """
+
+    rotation: np.ndarray
+    position: np.ndarray
+    subspace: np.ndarray
+    first_moment: np.ndarray
+    inertia: np.ndarray
+    composite_mass: np.ndarray
+    composite_first_moment: np.ndarray
+    composite_inertia: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    force: np.ndarray
+    joint_rotation: np.ndarray
+    local_rotation: np.ndarray
+    local_position: np.ndarray
+    com: np.ndarray
+    rotated_inertia: np.ndarray
+    spatial: np.ndarray
 
 
-@_njit_inline
-def _add_cross(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
-    """Add a x b to out, for 3-vectors (out must not alias a or b)."""
-    out[0] += a[1] * b[2] - a[2] * b[1]
-    out[1] += a[2] * b[0] - a[0] * b[2]
-    out[2] += a[0] * b[1] - a[1] * b[0]
-
-
-@_njit_inline
-def _matvec(A: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
-    """Write A x into out, for a 3x3 matrix (out must not alias x)."""
-    for r in range(3):
-        out[r] = A[r, 0] * x[0] + A[r, 1] * x[1] + A[r, 2] * x[2]
-
-
-@_njit_inline
-def _matmul(A: np.ndarray, B: np.ndarray, out: np.ndarray) -> None:
-    """Write A B into out, for 3x3 matrices (out must not alias A or B)."""
-    for r in range(3):
-        for c in range(3):
-            out[r, c] = A[r, 0] * B[0, c] + A[r, 1] * B[1, c] + A[r, 2] * B[2, c]
-
-
-@_njit_inline
-def _dot6(a: np.ndarray, b: np.ndarray) -> float:
-    """Pairing of a motion and a force 6-vector [W or J]."""
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
-
-
-@_njit_inline
-def _axis_rotation(axis: np.ndarray, angle: float, out: np.ndarray) -> None:
-    """Write the rotation by ``angle`` [rad] about the unit ``axis`` into out (Rodrigues)."""
-    c = np.cos(angle)
-    s = np.sin(angle)
-    t = 1.0 - c
-    x, y, z = axis[0], axis[1], axis[2]
-    out[0, 0] = c + t * x * x
-    out[0, 1] = t * x * y - s * z
-    out[0, 2] = t * x * z + s * y
-    out[1, 0] = t * x * y + s * z
-    out[1, 1] = c + t * y * y
-    out[1, 2] = t * y * z - s * x
-    out[2, 0] = t * x * z - s * y
-    out[2, 1] = t * y * z + s * x
-    out[2, 2] = c + t * z * z
-
-
-@_njit_inline
-def _apply_inertia(
-    m: float, h: np.ndarray, Io: np.ndarray, mv: np.ndarray, out: np.ndarray
-) -> None:
-    """Write inertia (m, h, Io) times motion mv = (w, v) into out: (Io w + h x v, m v - h x w)."""
-    _matvec(Io, mv[:3], out[:3])
-    _add_cross(h, mv[3:], out[:3])
-    _cross(mv[:3], h, out[3:])
-    for k in range(3):
-        out[3 + k] += m * mv[3 + k]
-
-
-@_njit_inline
-def _motion_cross(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
-    """Write the motion cross product a x b into out: (wa x wb, wa x vb + va x wb)."""
-    _cross(a[:3], b[:3], out[:3])
-    _cross(a[:3], b[3:], out[3:])
-    _add_cross(a[3:], b[:3], out[3:])
-
-
-@_njit_inline
-def _add_force_cross(mv: np.ndarray, f: np.ndarray, out: np.ndarray) -> None:
-    """Add mv x* f to out, for a motion mv = (w, v), a force f = (n, f): (w x n + v x f, w x f)."""
-    _add_cross(mv[:3], f[:3], out[:3])
-    _add_cross(mv[3:], f[3:], out[:3])
-    _add_cross(mv[:3], f[3:], out[3:])
+@_njit
+def make_rigid_body_workspace(tree: KinematicTree) -> RigidBodyWorkspace:
+    """Allocate the scratch arrays of the tree passes for ``tree`` (once, outside the hot path)."""
+    n = tree.parent.shape[0]
+    return RigidBodyWorkspace(
+        np.zeros((n, 3, 3)), np.zeros((n, 3)), np.zeros((n, 6)), np.zeros((n, 3)),
+        np.zeros((n, 3, 3)), np.zeros(n), np.zeros((n, 3)), np.zeros((n, 3, 3)),
+        np.zeros((n, 6)), np.zeros((n, 6)), np.zeros((n, 6)), np.zeros((3, 3)),
+        np.zeros((3, 3)), np.zeros(3), np.zeros(3), np.zeros((3, 3)), np.zeros(6),
+    )
 
 
 # --- passes over the tree ---------------------------------------------------------------------
+# The passes index the workspace and tree arrays element by element: a row view such as R[i] or a
+# slice assignment costs a reference-count pair (atomic) or a defensive copy in numba, which at
+# n = 2 dominated the arithmetic.
 
 
 @_njit_inline
 def _forward_kinematics(
-    tree: KinematicTree, q: np.ndarray, R_out: np.ndarray, p_out: np.ndarray
+    tree: KinematicTree, ws: RigidBodyWorkspace, q: np.ndarray, R_out: np.ndarray,
+    p_out: np.ndarray,
 ) -> None:
     """Write the world rotation R_out (n, 3, 3) and origin p_out (n, 3) of each joint frame."""
-    R_joint = np.empty((3, 3))
-    R_local = np.empty((3, 3))
-    p_local = np.empty(3)
+    R_joint = ws.joint_rotation
+    R_local = ws.local_rotation
+    p_local = ws.local_position
+    P = tree.placement_rotation
+    axis = tree.axis
     for i in range(tree.parent.shape[0]):
-        placement = tree.placement_rotation[i]
         if tree.joint_kind[i] == JOINT_REVOLUTE:
-            _axis_rotation(tree.axis[i], q[i], R_joint)
-            _matmul(placement, R_joint, R_local)
-            for k in range(3):
-                p_local[k] = tree.placement_translation[i, k]
+            c = np.cos(q[i])
+            s = np.sin(q[i])
+            t = 1.0 - c
+            x, y, z = axis[i, 0], axis[i, 1], axis[i, 2]
+            R_joint[0, 0] = c + t * x * x
+            R_joint[0, 1] = t * x * y - s * z
+            R_joint[0, 2] = t * x * z + s * y
+            R_joint[1, 0] = t * x * y + s * z
+            R_joint[1, 1] = c + t * y * y
+            R_joint[1, 2] = t * y * z - s * x
+            R_joint[2, 0] = t * x * z - s * y
+            R_joint[2, 1] = t * y * z + s * x
+            R_joint[2, 2] = c + t * z * z
+            for r in range(3):
+                for k in range(3):
+                    R_local[r, k] = (
+                        P[i, r, 0] * R_joint[0, k] + P[i, r, 1] * R_joint[1, k]
+                        + P[i, r, 2] * R_joint[2, k]
+                    )
+                p_local[r] = tree.placement_translation[i, r]
         else:
-            R_local[:, :] = placement
-            _matvec(placement, tree.axis[i], p_local)
-            for k in range(3):
-                p_local[k] = tree.placement_translation[i, k] + q[i] * p_local[k]
+            for r in range(3):
+                for k in range(3):
+                    R_local[r, k] = P[i, r, k]
+                p_local[r] = P[i, r, 0] * axis[i, 0] + P[i, r, 1] * axis[i, 1] + P[i, r, 2] * axis[i, 2]
+            for r in range(3):
+                p_local[r] = tree.placement_translation[i, r] + q[i] * p_local[r]
         parent = tree.parent[i]
         if parent < 0:
-            R_out[i] = R_local
-            p_out[i] = p_local
+            for r in range(3):
+                for k in range(3):
+                    R_out[i, r, k] = R_local[r, k]
+                p_out[i, r] = p_local[r]
         else:
-            _matmul(R_out[parent], R_local, R_out[i])
-            _matvec(R_out[parent], p_local, p_out[i])
-            for k in range(3):
-                p_out[i, k] += p_out[parent, k]
+            for r in range(3):
+                for k in range(3):
+                    R_out[i, r, k] = (
+                        R_out[parent, r, 0] * R_local[0, k] + R_out[parent, r, 1] * R_local[1, k]
+                        + R_out[parent, r, 2] * R_local[2, k]
+                    )
+            for r in range(3):
+                p_out[i, r] = (
+                    R_out[parent, r, 0] * p_local[0] + R_out[parent, r, 1] * p_local[1]
+                    + R_out[parent, r, 2] * p_local[2]
+                )
+            for r in range(3):
+                p_out[i, r] += p_out[parent, r]
 
 
 @_njit_inline
 def _motion_subspaces(tree: KinematicTree, R: np.ndarray, p: np.ndarray, S_out: np.ndarray) -> None:
     """Write each joint's world motion subspace, (z, p x z) or (0, z), into S_out (n, 6)."""
+    axis = tree.axis
     for i in range(tree.parent.shape[0]):
+        z0 = R[i, 0, 0] * axis[i, 0] + R[i, 0, 1] * axis[i, 1] + R[i, 0, 2] * axis[i, 2]
+        z1 = R[i, 1, 0] * axis[i, 0] + R[i, 1, 1] * axis[i, 1] + R[i, 1, 2] * axis[i, 2]
+        z2 = R[i, 2, 0] * axis[i, 0] + R[i, 2, 1] * axis[i, 1] + R[i, 2, 2] * axis[i, 2]
         if tree.joint_kind[i] == JOINT_REVOLUTE:
-            _matvec(R[i], tree.axis[i], S_out[i, :3])
-            _cross(p[i], S_out[i, :3], S_out[i, 3:])
+            S_out[i, 0] = z0
+            S_out[i, 1] = z1
+            S_out[i, 2] = z2
+            S_out[i, 3] = p[i, 1] * z2 - p[i, 2] * z1
+            S_out[i, 4] = p[i, 2] * z0 - p[i, 0] * z2
+            S_out[i, 5] = p[i, 0] * z1 - p[i, 1] * z0
         else:
-            S_out[i, :3] = 0.0
-            _matvec(R[i], tree.axis[i], S_out[i, 3:])
+            S_out[i, 0] = 0.0
+            S_out[i, 1] = 0.0
+            S_out[i, 2] = 0.0
+            S_out[i, 3] = z0
+            S_out[i, 4] = z1
+            S_out[i, 5] = z2
 
 
 @_njit_inline
-def _world_inertias(
-    tree: KinematicTree, R: np.ndarray, p: np.ndarray, h_out: np.ndarray, Io_out: np.ndarray
-) -> None:
-    """Spatial inertia of each body at the world origin: h_out (n, 3) [kg m], Io_out (n, 3, 3)."""
-    c = np.empty(3)
-    RI = np.empty((3, 3))
+def _world_inertias(tree: KinematicTree, ws: RigidBodyWorkspace) -> None:
+    """Spatial inertia of each body at the world origin into ws.first_moment, ws.inertia."""
+    R = ws.rotation
+    p = ws.position
+    h_out = ws.first_moment
+    Io_out = ws.inertia
+    c = ws.com
+    RI = ws.rotated_inertia
+    com = tree.com
+    Ic = tree.inertia_com
     for i in range(tree.parent.shape[0]):
         m = tree.mass[i]
-        _matvec(R[i], tree.com[i], c)
+        for k in range(3):
+            c[k] = R[i, k, 0] * com[i, 0] + R[i, k, 1] * com[i, 1] + R[i, k, 2] * com[i, 2]
         for k in range(3):
             c[k] += p[i, k]
             h_out[i, k] = m * c[k]
-        _matmul(R[i], tree.inertia_com[i], RI)
+        for r in range(3):
+            for s in range(3):
+                RI[r, s] = R[i, r, 0] * Ic[i, 0, s] + R[i, r, 1] * Ic[i, 1, s] + R[i, r, 2] * Ic[i, 2, s]
         cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2]
         for r in range(3):
             for s in range(3):
@@ -200,27 +229,61 @@ def _world_inertias(
 
 
 @_njit_inline
-def _crba(
-    tree: KinematicTree, S: np.ndarray, h: np.ndarray, Io: np.ndarray, M_out: np.ndarray
-) -> None:
+def _inertia_times(
+    m: float, h: np.ndarray, Io: np.ndarray, b: int, mv: np.ndarray, a: int
+) -> tuple[float, float, float, float, float, float]:
+    """Inertia (m, h[b], Io[b]) times the motion mv[a] = (w, v): (Io w + h x v, m v - h x w)."""
+    w0, w1, w2 = mv[a, 0], mv[a, 1], mv[a, 2]
+    v0, v1, v2 = mv[a, 3], mv[a, 4], mv[a, 5]
+    h0, h1, h2 = h[b, 0], h[b, 1], h[b, 2]
+    n0 = Io[b, 0, 0] * w0 + Io[b, 0, 1] * w1 + Io[b, 0, 2] * w2
+    n1 = Io[b, 1, 0] * w0 + Io[b, 1, 1] * w1 + Io[b, 1, 2] * w2
+    n2 = Io[b, 2, 0] * w0 + Io[b, 2, 1] * w1 + Io[b, 2, 2] * w2
+    n0 += h1 * v2 - h2 * v1
+    n1 += h2 * v0 - h0 * v2
+    n2 += h0 * v1 - h1 * v0
+    f0 = w1 * h2 - w2 * h1
+    f1 = w2 * h0 - w0 * h2
+    f2 = w0 * h1 - w1 * h0
+    f0 += m * v0
+    f1 += m * v1
+    f2 += m * v2
+    return n0, n1, n2, f0, f1, f2
+
+
+@_njit_inline
+def _crba(tree: KinematicTree, ws: RigidBodyWorkspace, M_out: np.ndarray) -> None:
     """Composite-rigid-body algorithm: write M(q) (full, with armature) into M_out (n, n)."""
     n = tree.parent.shape[0]
-    m_c = tree.mass.copy()  # composite inertias of the subtrees # (n,)
-    h_c = h.copy()  # (n, 3)
-    Io_c = Io.copy()  # (n, 3, 3)
+    S = ws.subspace
+    m_c = ws.composite_mass  # composite inertias of the subtrees # (n,)
+    h_c = ws.composite_first_moment  # (n, 3)
+    Io_c = ws.composite_inertia  # (n, 3, 3)
+    for i in range(n):
+        m_c[i] = tree.mass[i]
+        for r in range(3):
+            h_c[i, r] = ws.first_moment[i, r]
+            for s in range(3):
+                Io_c[i, r, s] = ws.inertia[i, r, s]
     for i in range(n - 1, -1, -1):  # children have larger indices than their parents
         parent = tree.parent[i]
         if parent >= 0:
             m_c[parent] += m_c[i]
-            h_c[parent] += h_c[i]
-            Io_c[parent] += Io_c[i]
-    M_out[:, :] = 0.0
-    force = np.empty(6)
+            for r in range(3):
+                h_c[parent, r] += h_c[i, r]
+                for s in range(3):
+                    Io_c[parent, r, s] += Io_c[i, r, s]
+    for i in range(n):
+        for j in range(n):
+            M_out[i, j] = 0.0
     for j in range(n):
-        _apply_inertia(m_c[j], h_c[j], Io_c[j], S[j], force)
+        f0, f1, f2, f3, f4, f5 = _inertia_times(m_c[j], h_c, Io_c, j, S, j)
         i = j
         while i >= 0:
-            M_out[i, j] = _dot6(S[i], force)
+            M_out[i, j] = (
+                S[i, 0] * f0 + S[i, 1] * f1 + S[i, 2] * f2 + S[i, 3] * f3 + S[i, 4] * f4
+                + S[i, 5] * f5
+            )
             M_out[j, i] = M_out[i, j]
             i = tree.parent[i]
         M_out[j, j] += tree.armature[j]
@@ -228,42 +291,67 @@ def _crba(
 
 @_njit_inline
 def _rnea_zero_acceleration(
-    tree: KinematicTree,
-    S: np.ndarray,
-    h: np.ndarray,
-    Io: np.ndarray,
-    v: np.ndarray,
-    out: np.ndarray,
+    tree: KinematicTree, ws: RigidBodyWorkspace, v: np.ndarray, out: np.ndarray
 ) -> None:
     """Recursive Newton-Euler with qdd = 0: write C(q, v) v + G(q) into out (n,)."""
     n = tree.parent.shape[0]
-    V = np.empty((n, 6))  # body spatial velocities
-    A = np.empty((n, 6))  # body spatial accelerations, base accelerating at -gravity
-    F = np.empty((n, 6))  # body forces, then subtree forces
-    tmp = np.empty(6)
+    S = ws.subspace
+    h = ws.first_moment
+    Io = ws.inertia
+    V = ws.velocity  # body spatial velocities
+    A = ws.acceleration  # body spatial accelerations, base accelerating at -gravity
+    F = ws.force  # body forces, then subtree forces
+    tmp = ws.spatial
     for i in range(n):
         parent = tree.parent[i]
         if parent < 0:
-            V[i] = 0.0
-            A[i, :3] = 0.0
             for k in range(3):
+                V[i, k] = 0.0
+                V[i, 3 + k] = 0.0
+                A[i, k] = 0.0
                 A[i, 3 + k] = -tree.gravity[k]
         else:
-            V[i] = V[parent]
-            A[i] = A[parent]
+            for k in range(6):
+                V[i, k] = V[parent, k]
+                A[i, k] = A[parent, k]
         for k in range(6):
             V[i, k] += S[i, k] * v[i]
-        _motion_cross(V[i], S[i], tmp)
+        # motion cross product V[i] x S[i]: (w x ws, w x vs + v x ws)
+        tmp[0] = V[i, 1] * S[i, 2] - V[i, 2] * S[i, 1]
+        tmp[1] = V[i, 2] * S[i, 0] - V[i, 0] * S[i, 2]
+        tmp[2] = V[i, 0] * S[i, 1] - V[i, 1] * S[i, 0]
+        tmp[3] = V[i, 1] * S[i, 5] - V[i, 2] * S[i, 4]
+        tmp[4] = V[i, 2] * S[i, 3] - V[i, 0] * S[i, 5]
+        tmp[5] = V[i, 0] * S[i, 4] - V[i, 1] * S[i, 3]
+        tmp[3] += V[i, 4] * S[i, 2] - V[i, 5] * S[i, 1]
+        tmp[4] += V[i, 5] * S[i, 0] - V[i, 3] * S[i, 2]
+        tmp[5] += V[i, 3] * S[i, 1] - V[i, 4] * S[i, 0]
         for k in range(6):
             A[i, k] += tmp[k] * v[i]
-        _apply_inertia(tree.mass[i], h[i], Io[i], A[i], F[i])
-        _apply_inertia(tree.mass[i], h[i], Io[i], V[i], tmp)  # momentum
-        _add_force_cross(V[i], tmp, F[i])
+        m = tree.mass[i]
+        F[i, 0], F[i, 1], F[i, 2], F[i, 3], F[i, 4], F[i, 5] = _inertia_times(m, h, Io, i, A, i)
+        n0, n1, n2, p0, p1, p2 = _inertia_times(m, h, Io, i, V, i)  # momentum
+        # force cross product V[i] x* (n, p): (w x n + v x p, w x p)
+        w0, w1, w2 = V[i, 0], V[i, 1], V[i, 2]
+        u0, u1, u2 = V[i, 3], V[i, 4], V[i, 5]
+        F[i, 0] += w1 * n2 - w2 * n1
+        F[i, 1] += w2 * n0 - w0 * n2
+        F[i, 2] += w0 * n1 - w1 * n0
+        F[i, 0] += u1 * p2 - u2 * p1
+        F[i, 1] += u2 * p0 - u0 * p2
+        F[i, 2] += u0 * p1 - u1 * p0
+        F[i, 3] += w1 * p2 - w2 * p1
+        F[i, 4] += w2 * p0 - w0 * p2
+        F[i, 5] += w0 * p1 - w1 * p0
     for i in range(n - 1, -1, -1):
-        out[i] = _dot6(S[i], F[i])
+        out[i] = (
+            S[i, 0] * F[i, 0] + S[i, 1] * F[i, 1] + S[i, 2] * F[i, 2] + S[i, 3] * F[i, 3]
+            + S[i, 4] * F[i, 4] + S[i, 5] * F[i, 5]
+        )
         parent = tree.parent[i]
         if parent >= 0:
-            F[parent] += F[i]
+            for k in range(6):
+                F[parent, k] += F[i, k]
 
 
 @_njit_inline
@@ -277,17 +365,23 @@ def _frame_kinematics(
     with_jacobians: bool,
 ) -> None:
     """Frame origins p_out (nf, 3) [m] and, if asked, their linear Jacobians J_out (nf, 3, n)."""
+    T = tree.frame_translation
+    n = tree.parent.shape[0]
     for f in range(tree.frame_joint.shape[0]):
         j = tree.frame_joint[f]
         if j < 0:  # fixed to the world
-            p_out[f] = tree.frame_translation[f]
+            for k in range(3):
+                p_out[f, k] = T[f, k]
         else:
-            _matvec(R[j], tree.frame_translation[f], p_out[f])
+            for k in range(3):
+                p_out[f, k] = R[j, k, 0] * T[f, 0] + R[j, k, 1] * T[f, 1] + R[j, k, 2] * T[f, 2]
             for k in range(3):
                 p_out[f, k] += p[j, k]
         if not with_jacobians:
             continue
-        J_out[f] = 0.0
+        for k in range(3):
+            for c in range(n):
+                J_out[f, k, c] = 0.0
         while j >= 0:  # column j: velocity of the point p_out[f] for S[j], i.e. v + w x p
             for k in range(3):
                 J_out[f, k, j] = S[j, 3 + k]
@@ -299,23 +393,18 @@ def _frame_kinematics(
 
 @_njit_inline
 def _kinematics_and_inertias(
-    tree: KinematicTree, q: np.ndarray, with_inertias: bool
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """One forward pass: (R, p, S, h, Io); h and Io are left empty unless ``with_inertias``."""
-    n = tree.parent.shape[0]
-    R = np.empty((n, 3, 3))
-    p = np.empty((n, 3))
-    S = np.empty((n, 6))
-    h = np.empty((n, 3))
-    Io = np.empty((n, 3, 3))
-    _forward_kinematics(tree, q, R, p)
-    _motion_subspaces(tree, R, p, S)
+    tree: KinematicTree, ws: RigidBodyWorkspace, q: np.ndarray, with_inertias: bool
+) -> None:
+    """One forward pass into ws: R, p, S and, if ``with_inertias``, h and I_o."""
+    _forward_kinematics(tree, ws, q, ws.rotation, ws.position)
+    _motion_subspaces(tree, ws.rotation, ws.position, ws.subspace)
     if with_inertias:
-        _world_inertias(tree, R, p, h, Io)
-    return R, p, S, h, Io
+        _world_inertias(tree, ws)
 
 
 # --- public kernels ---------------------------------------------------------------------------
+# The one-shot kernels allocate a workspace per call (tests, setup); the plant's hot path calls
+# `rigid_body_terms_ws` with a workspace it owns.
 
 
 @_njit
@@ -330,7 +419,7 @@ def forward_kinematics(
         R_out: Output, rotation of each joint frame in the world [-]. # (n, 3, 3)
         p_out: Output, origin of each joint frame in the world [m]. # (n, 3)
     """
-    _forward_kinematics(tree, q, R_out, p_out)
+    _forward_kinematics(tree, make_rigid_body_workspace(tree), q, R_out, p_out)
 
 
 @_njit
@@ -342,8 +431,9 @@ def mass_matrix(tree: KinematicTree, q: np.ndarray, M_out: np.ndarray) -> None:
         q: Joint positions [rad or m]. # (n,)
         M_out: Output, mass matrix [kg m^2, kg m or kg]. # (n, n)
     """
-    _, _, S, h, Io = _kinematics_and_inertias(tree, q, True)
-    _crba(tree, S, h, Io, M_out)
+    ws = make_rigid_body_workspace(tree)
+    _kinematics_and_inertias(tree, ws, q, True)
+    _crba(tree, ws, M_out)
 
 
 @_njit
@@ -356,8 +446,9 @@ def bias_forces(tree: KinematicTree, q: np.ndarray, v: np.ndarray, out: np.ndarr
         v: Joint velocities [rad/s or m/s]. # (n,)
         out: Output, generalized bias forces [N m or N]. # (n,)
     """
-    _, _, S, h, Io = _kinematics_and_inertias(tree, q, True)
-    _rnea_zero_acceleration(tree, S, h, Io, v, out)
+    ws = make_rigid_body_workspace(tree)
+    _kinematics_and_inertias(tree, ws, q, True)
+    _rnea_zero_acceleration(tree, ws, v, out)
 
 
 @_njit
@@ -369,8 +460,9 @@ def gravity_forces(tree: KinematicTree, q: np.ndarray, out: np.ndarray) -> None:
         q: Joint positions [rad or m]. # (n,)
         out: Output, generalized gravity forces [N m or N]. # (n,)
     """
-    _, _, S, h, Io = _kinematics_and_inertias(tree, q, True)
-    _rnea_zero_acceleration(tree, S, h, Io, np.zeros(tree.parent.shape[0]), out)
+    ws = make_rigid_body_workspace(tree)
+    _kinematics_and_inertias(tree, ws, q, True)
+    _rnea_zero_acceleration(tree, ws, np.zeros(tree.parent.shape[0]), out)
 
 
 @_njit
@@ -382,8 +474,9 @@ def frame_positions(tree: KinematicTree, q: np.ndarray, out: np.ndarray) -> None
         q: Joint positions [rad or m]. # (n,)
         out: Output, frame origins in the world [m]. # (nf, 3)
     """
-    R, p, S, _, _ = _kinematics_and_inertias(tree, q, False)
-    _frame_kinematics(tree, R, p, S, out, np.empty((0, 3, 0)), False)
+    ws = make_rigid_body_workspace(tree)
+    _kinematics_and_inertias(tree, ws, q, False)
+    _frame_kinematics(tree, ws.rotation, ws.position, ws.subspace, out, np.empty((0, 3, 0)), False)
 
 
 @_njit
@@ -395,9 +488,43 @@ def frame_linear_jacobians(tree: KinematicTree, q: np.ndarray, out: np.ndarray) 
         q: Joint positions [rad or m]. # (n,)
         out: Output, Jacobians [m/rad or -]. # (nf, 3, n)
     """
-    R, p, S, _, _ = _kinematics_and_inertias(tree, q, False)
+    ws = make_rigid_body_workspace(tree)
+    _kinematics_and_inertias(tree, ws, q, False)
     positions = np.empty((tree.frame_joint.shape[0], 3))
-    _frame_kinematics(tree, R, p, S, positions, out, True)
+    _frame_kinematics(tree, ws.rotation, ws.position, ws.subspace, positions, out, True)
+
+
+@_njit_inline
+def rigid_body_terms_ws(
+    tree: KinematicTree,
+    ws: RigidBodyWorkspace,
+    q: np.ndarray,
+    v: np.ndarray,
+    M_out: np.ndarray,
+    b_out: np.ndarray,
+    frame_p_out: np.ndarray,
+    frame_J_out: np.ndarray,
+) -> None:
+    """`rigid_body_terms` without allocation: intermediates go to a preallocated workspace.
+
+    Inlined (numba IR) into its callers, which then pass no tree or workspace by value.
+
+    Args:
+        tree: Kinematic tree.
+        ws: Workspace from `make_rigid_body_workspace(tree)`; overwritten.
+        q: Joint positions [rad or m]. # (n,)
+        v: Joint velocities [rad/s or m/s]. # (n,)
+        M_out: Output, mass matrix M(q) [kg m^2, kg m or kg]. # (n, n)
+        b_out: Output, bias forces C(q, v) v + G(q) [N m or N]. # (n,)
+        frame_p_out: Output, frame origins in the world [m]. # (nf, 3)
+        frame_J_out: Output, frame linear Jacobians [m/rad or -]. # (nf, 3, n)
+    """
+    _kinematics_and_inertias(tree, ws, q, True)
+    _crba(tree, ws, M_out)
+    _rnea_zero_acceleration(tree, ws, v, b_out)
+    _frame_kinematics(
+        tree, ws.rotation, ws.position, ws.subspace, frame_p_out, frame_J_out, True
+    )
 
 
 @_njit
@@ -412,6 +539,8 @@ def rigid_body_terms(
 ) -> None:
     """All rigid-body terms the plant needs, from one forward-kinematics pass.
 
+    Allocates a workspace per call; the hot path uses `rigid_body_terms_ws`.
+
     Args:
         tree: Kinematic tree.
         q: Joint positions [rad or m]. # (n,)
@@ -421,7 +550,6 @@ def rigid_body_terms(
         frame_p_out: Output, frame origins in the world [m]. # (nf, 3)
         frame_J_out: Output, frame linear Jacobians [m/rad or -]. # (nf, 3, n)
     """
-    R, p, S, h, Io = _kinematics_and_inertias(tree, q, True)
-    _crba(tree, S, h, Io, M_out)
-    _rnea_zero_acceleration(tree, S, h, Io, v, b_out)
-    _frame_kinematics(tree, R, p, S, frame_p_out, frame_J_out, True)
+    rigid_body_terms_ws(
+        tree, make_rigid_body_workspace(tree), q, v, M_out, b_out, frame_p_out, frame_J_out
+    )

@@ -16,14 +16,20 @@ from hydftc.actuators.hydraulics import (
     smooth_friction,
     valve_flows,
 )
-from hydftc.actuators.parameters import KIND_ROTARY
-from hydftc.model.tree_dynamics import rigid_body_terms
+from hydftc.actuators.parameters import KIND_ROTARY, ActuatorArrays
+from hydftc.model.tree_dynamics import rigid_body_terms_ws
 from hydftc.plant.linalg import solve_spd
 from hydftc.plant.parameters import PlantParams, PlantWorkspace
 from hydftc.scenario.disturbances import external_force, leakage_fault, matched_disturbance
 
+# The kernels below are inlined (numba IR) into `plant_derivative` and the controller: a call that
+# is not inlined passes the whole `PlantParams` / `PlantWorkspace` (~70 arrays) by value and
+# reference-counts them, which cost more than the arithmetic (measured ~2 us per call at n = 2).
+# They stay callable from Python. Costs compile time only.
+_njit_inline = nb.njit(cache=True, inline="always")
 
-@nb.njit(cache=True)
+
+@_njit_inline
 def actuator_geometry(
     params: PlantParams, q: np.ndarray, frame_position: np.ndarray,
     frame_jacobian: np.ndarray, length: np.ndarray, jacobian: np.ndarray,
@@ -56,21 +62,39 @@ def actuator_geometry(
             ) / c
 
 
-@nb.njit(cache=True)
+@_njit_inline
 def plant_kinematics(params: PlantParams, work: PlantWorkspace, q: np.ndarray, v: np.ndarray):
     """Fill the workspace's M, C v + G, frame kinematics, c and J_a at (q, v)."""
-    rigid_body_terms(
-        params.tree, q, v, work.mass, work.bias, work.frame_position, work.frame_jacobian
+    rigid_body_terms_ws(
+        params.tree, work.rigid_body, q, v, work.mass, work.bias, work.frame_position,
+        work.frame_jacobian,
     )
     actuator_geometry(
         params, q, work.frame_position, work.frame_jacobian, work.length, work.jacobian
     )
 
 
-@nb.njit(cache=True)
+@_njit_inline
+def update_time_terms(params: PlantParams, work: PlantWorkspace, t: float) -> None:
+    """Evaluate the time-dependent disturbances at t [s] into the workspace, once per t.
+
+    Fills work.force (3,) F_d(t) [N], work.fault (n,) C_t(t) [m^3/(s sqrt(Pa))] and
+    work.matched (n,) f(t); RK4's two mid-point stages share t, so they are evaluated there once.
+    """
+    if work.time_terms_at[0] == t:
+        return
+    dist = params.disturbances
+    external_force(dist, t, work.force)
+    for i in range(work.fault.shape[0]):
+        work.fault[i] = leakage_fault(dist, i, t)
+        work.matched[i] = matched_disturbance(dist, i, t)
+    work.time_terms_at[0] = t
+
+
+@_njit_inline
 def external_torque(params: PlantParams, work: PlantWorkspace, t: float, out: np.ndarray):
     """Generalized force J^T F_d(t) of the external end-effector force (n,) [N m]."""
-    external_force(params.disturbances, t, work.force)
+    update_time_terms(params, work, t)
     ee = params.end_effector_frame
     for j in range(out.shape[0]):
         out[j] = (
@@ -80,7 +104,7 @@ def external_torque(params: PlantParams, work: PlantWorkspace, t: float, out: np
         )
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, _nrt=False)
 def plant_derivative(
     params: PlantParams, work: PlantWorkspace, t: float, x: np.ndarray, u: np.ndarray,
     out: np.ndarray,
@@ -100,9 +124,11 @@ def plant_derivative(
     v = x[n : 2 * n]
     act = params.actuators
     dist = params.disturbances
+    transition = params.orifice_transition
     plant_kinematics(params, work, q, v)
     tau = work.torque
-    external_torque(params, work, t, tau)
+    external_torque(params, work, t, tau)  # also evaluates the time terms at t
+    jacobian = work.jacobian
     for j in range(n):
         tau[j] -= work.bias[j] + smooth_friction(
             v[j], dist.joint_viscous[j], dist.joint_coulomb[j], dist.joint_velocity_scale
@@ -112,40 +138,55 @@ def plant_derivative(
         p2 = x[3 * n + i]
         c_dot = 0.0
         for j in range(n):
-            c_dot += work.jacobian[i, j] * v[j]
+            c_dot += jacobian[i, j] * v[j]
         force = act.area_cap[i] * p1 - act.area_rod[i] * p2 - smooth_friction(
             c_dot, dist.actuator_viscous[i], dist.actuator_coulomb[i],
             dist.actuator_velocity_scale,
         )
         for j in range(n):
-            tau[j] += work.jacobian[i, j] * force
-        out[2 * n + i], out[3 * n + i] = chamber_pressure_rates(params, work, i, t, p1, p2, c_dot, u[i])
+            tau[j] += jacobian[i, j] * force
+        out[2 * n + i], out[3 * n + i] = _chamber_rates(
+            act, i, work.length[i], p1, p2, c_dot, u[i], transition, work.fault[i],
+            dist.matched_to_p1[i], dist.matched_to_p2[i], work.matched[i],
+        )
     for j in range(n):
         out[j] = v[j]
     solve_spd(work.mass, tau, work.cholesky, out[n : 2 * n])
 
 
-@nb.njit(cache=True)
+@_njit_inline
+def _chamber_rates(
+    act: ActuatorArrays, i: int, c: float, p1: float, p2: float, c_dot: float, u: float,
+    transition: float, fault: float, to_p1: float, to_p2: float, matched: float,
+) -> tuple[float, float]:
+    """Pressure rates of actuator i [Pa/s] at coordinate c [m] with the time terms given.
+
+    fault is C_t [m^3/(s sqrt(Pa))], matched the disturbance f and to_p1, to_p2 its couplings.
+    """
+    v1, v2 = chamber_volumes(
+        c, act.mid_length[i], act.area_cap[i], act.area_rod[i], act.volume_cap[i],
+        act.volume_rod[i],
+    )
+    q1, q2 = valve_flows(
+        u, p1, p2, act.valve_gain[i], act.supply_pressure[i], act.return_pressure[i],
+        transition,
+    )
+    q_leak = leakage_flow(p1, p2, act.leakage_nominal[i], fault, transition)
+    dp1, dp2 = pressure_rates(
+        c_dot, v1, v2, q1, q2, q_leak, act.area_cap[i], act.area_rod[i], act.bulk_modulus[i]
+    )
+    return dp1 + to_p1 * matched, dp2 + to_p2 * matched
+
+
+@_njit_inline
 def chamber_pressure_rates(
     params: PlantParams, work: PlantWorkspace, i: int, t: float, p1: float, p2: float,
     c_dot: float, u: float,
 ) -> tuple[float, float]:
     """Pressure rates of actuator i including leakage fault and matched disturbance [Pa/s]."""
-    act = params.actuators
     dist = params.disturbances
-    v1, v2 = chamber_volumes(
-        work.length[i], act.mid_length[i], act.area_cap[i], act.area_rod[i],
-        act.volume_cap[i], act.volume_rod[i],
+    return _chamber_rates(
+        params.actuators, i, work.length[i], p1, p2, c_dot, u, params.orifice_transition,
+        leakage_fault(dist, i, t), dist.matched_to_p1[i], dist.matched_to_p2[i],
+        matched_disturbance(dist, i, t),
     )
-    q1, q2 = valve_flows(
-        u, p1, p2, act.valve_gain[i], act.supply_pressure[i], act.return_pressure[i],
-        params.orifice_transition,
-    )
-    q_leak = leakage_flow(
-        p1, p2, act.leakage_nominal[i], leakage_fault(dist, i, t), params.orifice_transition
-    )
-    dp1, dp2 = pressure_rates(
-        c_dot, v1, v2, q1, q2, q_leak, act.area_cap[i], act.area_rod[i], act.bulk_modulus[i]
-    )
-    f = matched_disturbance(dist, i, t)
-    return dp1 + dist.matched_to_p1[i] * f, dp2 + dist.matched_to_p2[i] * f

@@ -6,7 +6,7 @@ import numba as nb
 import numpy as np
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")  # inlined: called per derivative with workspace arrays
 def solve_spd(a: np.ndarray, rhs: np.ndarray, work: np.ndarray, out: np.ndarray) -> None:
     """Solve a x = rhs for symmetric positive-definite a by Cholesky.
 

@@ -9,6 +9,7 @@ import numpy as np
 from hydftc.actuators.parameters import ActuatorArrays
 from hydftc.model.robot import Robot
 from hydftc.model.tree import KinematicTree, export_tree, scaled_masses
+from hydftc.model.tree_dynamics import RigidBodyWorkspace, make_rigid_body_workspace
 from hydftc.scenario.disturbances import Disturbances
 
 
@@ -53,6 +54,10 @@ class PlantWorkspace(NamedTuple):
     k3: np.ndarray
     k4: np.ndarray
     stage: np.ndarray  # (4n,)
+    rigid_body: RigidBodyWorkspace  # scratch of the tree passes (CRBA / RNEA / frames)
+    fault: np.ndarray  # (n,) leakage fault C_t(t) [m^3/(s sqrt(Pa))] at time_terms_at
+    matched: np.ndarray  # (n,) matched disturbance f(t) at time_terms_at
+    time_terms_at: np.ndarray  # (1,) time [s] of force, fault and matched; NaN: not yet
 
 
 def pivot_frame_names(robot: Robot) -> tuple[list[str], np.ndarray, np.ndarray, int]:
@@ -128,5 +133,9 @@ def make_workspace(params: PlantParams) -> PlantWorkspace:
         k3=np.zeros(4 * n),
         k4=np.zeros(4 * n),
         stage=np.zeros(4 * n),
+        rigid_body=make_rigid_body_workspace(params.tree),
+        fault=np.zeros(n),
+        matched=np.zeros(n),
+        time_terms_at=np.full(1, np.nan),
     )
 

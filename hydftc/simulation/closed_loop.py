@@ -7,9 +7,10 @@ Per controller sample k at t_k = k T:
 4. the plant advances T = substeps * h with u held (zero-order hold);
 5. the state is checked: a non-finite value or a pressure far outside [Pr, Ps] stops the run.
 
-Two loops share these pieces: `run_compiled` runs everything, the built-in backstepping law
+Three loops share these pieces: `run_compiled` runs everything, the built-in backstepping law
 included, inside one numba function; `run_python` calls any `Controller.step` from Python and the
-compiled plant for the rest.
+compiled plant for the rest; `run_reference` is `run_python` with the plant integrated in Python
+from the Pinocchio-based `reference_derivative` (slow; the oracle for the compiled plant).
 """
 
 from __future__ import annotations
@@ -26,13 +27,20 @@ from hydftc.controllers.backstepping import (
     backstepping_step,
 )
 from hydftc.controllers.base import Controller
+from hydftc.model.robot import Robot
 from hydftc.plant.checks import STATUS_OK, check_state
 from hydftc.plant.integrator import advance
 from hydftc.plant.parameters import PlantParams, PlantWorkspace
+from hydftc.plant.reference import reference_derivative
 from hydftc.scenario.disturbances import leakage_fault
 from hydftc.scenario.reference import SinusoidReference, reference_at
 from hydftc.simulation.trace import Trace
 from hydftc.simulation.truth import lumped_disturbances
+
+
+# The per-sample kernels allocate nothing and are compiled without numba's reference counting
+# (`_nrt=False`, see `hydftc.plant.integrator`).
+_njit_no_refcount = nb.njit(cache=True, _nrt=False)
 
 
 class LoopSettings(NamedTuple):
@@ -89,7 +97,7 @@ def make_buffers(n: int) -> Buffers:
     return Buffers(*(np.zeros(n) for _ in range(9)), xdot=np.zeros(4 * n))
 
 
-@nb.njit(cache=True)
+@_njit_no_refcount
 def measure(settings: LoopSettings, x: np.ndarray, buf: Buffers) -> None:
     """Sample q, P1, P2 from the state, with noise if configured (numba's generator)."""
     n = buf.q.shape[0]
@@ -110,7 +118,7 @@ def seed_noise(seed: int) -> None:
     np.random.seed(seed)
 
 
-@nb.njit(cache=True)
+@_njit_no_refcount
 def saturate(plant: PlantParams, u: np.ndarray) -> None:
     """Clip u to the valve limits in place (eq. 39)."""
     act = plant.actuators
@@ -118,7 +126,7 @@ def saturate(plant: PlantParams, u: np.ndarray) -> None:
         u[i] = min(max(u[i], act.u_min[i]), act.u_max[i])
 
 
-@nb.njit(cache=True)
+@_njit_no_refcount
 def bookkeeping(
     truth: Truth, settings: LoopSettings, trace: Trace, buf: Buffers, k: int, t: float,
     x: np.ndarray, x4_hat: np.ndarray, x5_hat: np.ndarray, c_hat: np.ndarray, s: np.ndarray,
@@ -153,7 +161,7 @@ def bookkeeping(
         trace.switch[r, i] = s[i]
 
 
-@nb.njit(cache=True)
+@_njit_no_refcount
 def run_compiled(
     truth: Truth, settings: LoopSettings, law: BacksteppingParams, state: BacksteppingState,
     work: BacksteppingWork, x: np.ndarray, trace: Trace, buf: Buffers,
@@ -196,6 +204,42 @@ def run_python(
         x4_hat, x5_hat, c_hat, s = est if est is not None else (nan, nan, nan, nan)
         bookkeeping(truth, settings, trace, buf, k, t, x, x4_hat, x5_hat, c_hat, s)
         advance(truth.plant, truth.plant_work, t, x, buf.u, settings.plant_step, settings.substeps)
+        status, index = check_state(truth.plant, x)
+        if status != STATUS_OK:
+            return status, index, k + 1
+    return STATUS_OK, -1, settings.samples
+
+
+def reference_rk4_step(
+    robot: Robot, params: PlantParams, work: PlantWorkspace, t: float, x: np.ndarray,
+    u: np.ndarray, h: float,
+) -> None:
+    """`rk4_step` in Python on `reference_derivative` (same stages and update formula)."""
+    k1 = reference_derivative(robot, params, work, t, x, u)
+    k2 = reference_derivative(robot, params, work, t + 0.5 * h, x + 0.5 * h * k1, u)
+    k3 = reference_derivative(robot, params, work, t + 0.5 * h, x + 0.5 * h * k2, u)
+    k4 = reference_derivative(robot, params, work, t + h, x + h * k3, u)
+    x += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
+def run_reference(
+    truth: Truth, settings: LoopSettings, controller: Controller, robot: Robot, x: np.ndarray,
+    trace: Trace, buf: Buffers,
+) -> tuple[int, int, int]:
+    """`run_python` with the plant integrated from the Pinocchio reference derivative."""
+    seed_noise(settings.seed)
+    nan = np.full(buf.u.shape[0], np.nan)
+    h = settings.plant_step
+    for k in range(settings.samples):
+        t = k * settings.period
+        measure(settings, x, buf)
+        buf.u[:] = controller.step(t, buf.q.copy(), buf.p1.copy(), buf.p2.copy())
+        saturate(truth.plant, buf.u)
+        est = controller.estimates()
+        x4_hat, x5_hat, c_hat, s = est if est is not None else (nan, nan, nan, nan)
+        bookkeeping(truth, settings, trace, buf, k, t, x, x4_hat, x5_hat, c_hat, s)
+        for j in range(settings.substeps):
+            reference_rk4_step(robot, truth.plant, truth.plant_work, t + j * h, x, buf.u, h)
         status, index = check_state(truth.plant, x)
         if status != STATUS_OK:
             return status, index, k + 1

@@ -18,11 +18,12 @@ from hydftc.simulation.closed_loop import (
     make_buffers,
     run_compiled,
     run_python,
+    run_reference,
 )
 from hydftc.simulation.setup import Scenario
 from hydftc.simulation.trace import Trace, allocate_trace
 
-BACKENDS = ("compiled", "python")
+BACKENDS = ("compiled", "python", "reference")
 
 
 class RunResult(NamedTuple):
@@ -33,7 +34,7 @@ class RunResult(NamedTuple):
         config: The resolved configuration of the scenario.
         trace: Recorded signals.
         wall_time: Wall-clock time of the simulation itself [s].
-        backend: "compiled" or "python".
+        backend: "compiled", "python" or "reference".
     """
 
     controller: str
@@ -95,7 +96,8 @@ def simulate(
         scenario: Built scenario (see `build_scenario`).
         controller: Registered controller name.
         backend: "compiled" runs a compiled law inside the compiled loop (falls back to
-            "python" for a controller without one); "python" calls `Controller.step` per sample.
+            "python" for a controller without one); "python" calls `Controller.step` per sample;
+            "reference" does too and integrates the Pinocchio reference plant in Python (slow).
         registry: Where controller names are looked up.
 
     Raises:
@@ -124,6 +126,9 @@ def simulate(
     if compiled is not None:
         status, index, done = run_compiled(truth, settings, *compiled, x, trace, buf)
         used = "compiled"
+    elif backend == "reference":
+        status, index, done = run_reference(truth, settings, law, scenario.robot, x, trace, buf)
+        used = "reference"
     else:
         status, index, done = run_python(truth, settings, law, x, trace, buf)
         used = "python"

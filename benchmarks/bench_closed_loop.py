@@ -1,0 +1,120 @@
+"""Closed-loop speed benchmark (a script, not a test): `python benchmarks/bench_closed_loop.py`.
+
+For the HyQ leg (configs/paper_tables.toml, proposed controller) and the 3-DOF test chain
+(benchmarks/planar3.toml) it prints, per backend: real-time factor, microseconds per controller
+step (loop wall time / samples), microseconds per plant-derivative evaluation (a compiled loop of
+`plant_derivative` calls), peak memory of the process and, once per case, the first-run compile
+time (a fresh, empty NUMBA_CACHE_DIR). Every measurement runs in its own subprocess, so peak
+memory (`ru_maxrss`) is that of one run. The python backend runs a short duration and its
+real-time factor is extrapolated (it is linear in the duration).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+CASES = (  # (label, config, compiled duration [s], python duration [s])
+    ("hyq_leg", REPO / "configs" / "paper_tables.toml", 100.0, 0.5),
+    ("planar3", REPO / "benchmarks" / "planar3.toml", 10.0, 0.5),
+)
+CONTROLLER = "proposed"
+DERIVATIVE_CALLS = 1_000_000  # plant_derivative evaluations timed per case
+WARM_DURATION = 0.01  # [s] run that compiles (or loads) the kernels before timing
+
+
+def _overrides(duration: float) -> dict:
+    """Shorten a scenario: duration and metric windows inside it."""
+    return {
+        "simulation.duration": duration,
+        "metrics.healthy_window": [0.0, duration / 2],
+        "metrics.faulty_window": [duration / 2, duration],
+    }
+
+
+def _measure(config_path: str, backend: str, duration: float) -> dict:
+    """One case in this process: compile / warm-up time, loop timing, derivative timing."""
+    import numba
+    import numpy as np
+
+    from hydftc.config import load_config
+    from hydftc.plant import make_workspace, plant_derivative
+    from hydftc.simulation.runner import loop_settings, simulate
+    from hydftc.simulation.setup import build_scenario
+
+    start = time.perf_counter()
+    simulate(build_scenario(load_config(config_path, _overrides(WARM_DURATION))), CONTROLLER,
+             backend)
+    warm = time.perf_counter() - start
+    config = load_config(config_path, _overrides(duration))
+    scenario = build_scenario(config)
+    result = simulate(scenario, CONTROLLER, backend)
+    samples = loop_settings(config).samples
+
+    @numba.njit
+    def derivative_loop(params, work, x, u, out, calls):
+        for k in range(calls):
+            plant_derivative(params, work, k * 1e-7, x, u, out)
+
+    n = scenario.robot.n
+    params, work = scenario.plant, make_workspace(scenario.plant)
+    x, u, out = scenario.initial_state.copy(), np.full(n, 0.5), np.zeros(4 * n)
+    derivative_loop(params, work, x, u, out, 10)
+    start = time.perf_counter()
+    derivative_loop(params, work, x, u, out, DERIVATIVE_CALLS)
+    per_derivative = (time.perf_counter() - start) / DERIVATIVE_CALLS
+    return {
+        "warm_up_s": warm,
+        "wall_s": result.wall_time,
+        "backend": result.backend,
+        "rtf": duration / result.wall_time,
+        "us_per_step": result.wall_time / samples * 1e6,
+        "us_per_derivative": per_derivative * 1e6,
+        "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+    }
+
+
+def _subprocess(config: Path, backend: str, duration: float, cache_dir: str | None) -> dict:
+    env = dict(os.environ)
+    if cache_dir is not None:
+        env["NUMBA_CACHE_DIR"] = cache_dir
+    cmd = [sys.executable, __file__, "--one", str(config), backend, str(duration)]
+    done = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def main() -> None:
+    print(f"{'case':<9} {'backend':<9} {'sim [s]':>8} {'wall [s]':>9} {'RTF':>8} "
+          f"{'us/step':>9} {'us/deriv':>9} {'peak MB':>8}")
+    compile_times = {}
+    for label, config, compiled_duration, python_duration in CASES:
+        with tempfile.TemporaryDirectory() as empty_cache:  # first run: compile everything
+            first = _subprocess(config, "compiled", WARM_DURATION, empty_cache)
+        compile_times[label] = first["warm_up_s"]
+        for backend, duration in (("compiled", compiled_duration), ("python", python_duration)):
+            r = _subprocess(config, backend, duration, None)
+            note = "" if backend == "compiled" else "  (RTF extrapolated from the short run)"
+            print(f"{label:<9} {r['backend']:<9} {duration:>8.1f} {r['wall_s']:>9.3f} "
+                  f"{r['rtf']:>8.2f} {r['us_per_step']:>9.2f} {r['us_per_derivative']:>9.3f} "
+                  f"{r['peak_mb']:>8.0f}{note}")
+    for label, seconds in compile_times.items():
+        print(f"{label}: first-run compile time (empty NUMBA_CACHE_DIR) {seconds:.1f} s")
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--one", nargs=3, metavar=("CONFIG", "BACKEND", "DURATION"),
+                        help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.one:
+        print(json.dumps(_measure(args.one[0], args.one[1], float(args.one[2]))))
+    else:
+        main()
