@@ -308,5 +308,7 @@ def test_workspace_kernel_matches_pinocchio_with_reused_workspace(
         pin.framesForwardKinematics(model, data, q)
         pin.computeJointJacobians(model, data, q)
         _assert_close(P, np.array([data.oMf[f].translation for f in frame_ids]), "ws_frame_p")
-        J_ref = [pin.getFrameJacobian(model, data, f, pin.LOCAL_WORLD_ALIGNED)[:3] for f in frame_ids]
+        J_ref = [
+            pin.getFrameJacobian(model, data, f, pin.LOCAL_WORLD_ALIGNED)[:3] for f in frame_ids
+        ]
         _assert_close(J, np.array(J_ref).reshape(nf, 3, n), "ws_frame_J")

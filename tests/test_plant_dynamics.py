@@ -116,7 +116,7 @@ def test_pressure_rates_depend_on_plant_volumes(planar3_rotary, quiet_disturbanc
 
 
 def test_time_terms_cache_matches_fresh_workspace(leg, quiet_disturbances):
-    """The workspace caches F_d, C_t and f per time; a reused workspace gives a fresh one's result."""
+    """Per-time caching of F_d, C_t and f: a reused workspace equals a fresh one."""
     params = build_plant(leg, actuator_arrays(leg), disturbed(leg, quiet_disturbances))
     reused = make_workspace(params)
     rng = np.random.default_rng(3)

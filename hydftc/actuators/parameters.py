@@ -59,8 +59,8 @@ def actuator_arrays(
 
     Args:
         robot: The loaded robot; its actuators are ordered by joint index.
-        bulk_modulus_scale: Factor applied to every bulk modulus [-] (plant/controller mismatch).
-        valve_gain_scale: Factor applied to every valve gain k_q k_u [-] (plant/controller mismatch).
+        bulk_modulus_scale: Factor applied to every bulk modulus [-] (plant mismatch).
+        valve_gain_scale: Factor applied to every valve gain k_q k_u [-] (plant mismatch).
 
     Returns:
         The parameters as float64 arrays (kind as int64).

@@ -30,6 +30,7 @@ import numpy as np
 import scipy.linalg
 
 from hydftc.errors import ConfigError
+from hydftc.estimators.validation import bounded_scalar, positive_vector
 
 
 class EsoParams(NamedTuple):
@@ -46,32 +47,6 @@ class EsoParams(NamedTuple):
     Bd: np.ndarray  # (m, r, 2)
     bandwidth: np.ndarray  # (m,)
     period: float
-
-
-def _check_period(period) -> float:
-    try:
-        value = float(period)
-    except (TypeError, ValueError):
-        raise ConfigError(f"period = {period!r} [s] is not a number; allowed (0, inf) s") from None
-    if not (math.isfinite(value) and value > 0.0):
-        raise ConfigError(f"period = {value!r} [s] out of range; allowed (0, inf) s")
-    return value
-
-
-def _check_bandwidth(bandwidth) -> np.ndarray:
-    w = np.atleast_1d(np.asarray(bandwidth, dtype=np.float64))
-    if w.ndim != 1 or w.size == 0:
-        raise ConfigError(
-            f"bandwidth must be a scalar or a non-empty 1-D array (one per channel) [1/s]; got "
-            f"shape {np.shape(bandwidth)}"
-        )
-    bad = np.flatnonzero(~(np.isfinite(w) & (w > 0.0)))
-    if bad.size:
-        i = int(bad[0])
-        raise ConfigError(
-            f"bandwidth[{i}] = {float(w[i])!r} [1/s] out of range; allowed (0, inf) 1/s"
-        )
-    return w
 
 
 def observer_gain(order: int, bandwidth: float) -> np.ndarray:
@@ -122,8 +97,8 @@ def make_eso(order: int, bandwidth, period) -> EsoParams:
     if isinstance(order, bool) or not isinstance(order, int | np.integer) or order < 2:
         raise ConfigError(f"order = {order!r} [-] out of range; allowed integers >= 2")
     order = int(order)
-    w = _check_bandwidth(bandwidth)
-    t = _check_period(period)
+    w = positive_vector("bandwidth", bandwidth, "1/s")
+    t = bounded_scalar("period", period, "s")
     m = w.shape[0]
     ad = np.empty((m, order, order))
     bd = np.empty((m, order, 2))

@@ -15,13 +15,13 @@ The detection time (NaN until detected) is the time of the sample at which the f
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numba
 import numpy as np
 
 from hydftc.errors import ConfigError
+from hydftc.estimators.validation import bounded_scalar, positive_vector
 
 # Relative tolerance (fraction of a period) when comparing accumulated time with hold_time.
 _TIME_TOLERANCE = 1e-6
@@ -58,16 +58,6 @@ class DetectorState(NamedTuple):
     time_over_threshold: np.ndarray  # (m,)
 
 
-def _nonnegative(name: str, value) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ConfigError(f"{name} = {value!r} [s] is not a number; allowed [0, inf) s") from None
-    if not (math.isfinite(v) and v >= 0.0):
-        raise ConfigError(f"{name} = {v!r} [s] out of range; allowed [0, inf) s")
-    return v
-
-
 def make_detector(
     threshold, period, ignore_until=0.0, hold_time=0.0, channels=None
 ) -> DetectorParams:
@@ -91,25 +81,12 @@ def make_detector(
             raise ConfigError(f"channels = {channels!r} out of range; allowed integers >= 1")
         if np.ndim(threshold) == 0:
             threshold = np.full(int(channels), float(threshold))
-    rho = np.atleast_1d(np.asarray(threshold, dtype=np.float64))
-    if rho.ndim != 1 or rho.size == 0:
-        raise ConfigError(
-            f"threshold must be a scalar or a non-empty 1-D array (one per channel) [N/s]; got "
-            f"shape {np.shape(threshold)}"
-        )
-    bad = np.flatnonzero(~(np.isfinite(rho) & (rho > 0.0)))
-    if bad.size:
-        i = int(bad[0])
-        raise ConfigError(
-            f"threshold[{i}] = {float(rho[i])!r} [N/s] out of range; allowed (0, inf) N/s"
-        )
-    t = _nonnegative("period", period)
-    if t == 0.0:
-        raise ConfigError("period = 0.0 [s] out of range; allowed (0, inf) s")
+    rho = positive_vector("threshold", threshold, "N/s")
+    t = bounded_scalar("period", period, "s")
     return DetectorParams(
         threshold=rho,
-        ignore_until=_nonnegative("ignore_until", ignore_until),
-        hold_time=_nonnegative("hold_time", hold_time),
+        ignore_until=bounded_scalar("ignore_until", ignore_until, "s", allow_zero=True),
+        hold_time=bounded_scalar("hold_time", hold_time, "s", allow_zero=True),
         period=t,
     )
 

@@ -40,6 +40,7 @@ import numba
 import numpy as np
 
 from hydftc.errors import ConfigError
+from hydftc.estimators.validation import bounded_scalar, positive_vector
 
 # Below this a T the series 1 - x/2 + x^2/6 of phi(x) = (1 - e^-x)/x is exact to double precision.
 _PHI_SERIES_LIMIT = 1e-5
@@ -76,24 +77,8 @@ def make_identifier(gamma, period, c_min=0.0, c_max=math.inf) -> IdentifierParam
     Raises:
         ConfigError: On a non-positive gain or period, a bad shape or c_min > c_max.
     """
-    g = np.atleast_1d(np.asarray(gamma, dtype=np.float64))
-    if g.ndim != 1 or g.size == 0:
-        raise ConfigError(
-            f"gamma must be a scalar or a non-empty 1-D array (one per channel); got shape "
-            f"{np.shape(gamma)}"
-        )
-    bad = np.flatnonzero(~(np.isfinite(g) & (g > 0.0)))
-    if bad.size:
-        i = int(bad[0])
-        raise ConfigError(
-            f"gamma[{i}] = {float(g[i])!r} [m^6/(N^2 Pa s)] out of range; allowed (0, inf)"
-        )
-    try:
-        t = float(period)
-    except (TypeError, ValueError):
-        raise ConfigError(f"period = {period!r} [s] is not a number; allowed (0, inf) s") from None
-    if not (math.isfinite(t) and t > 0.0):
-        raise ConfigError(f"period = {t!r} [s] out of range; allowed (0, inf) s")
+    g = positive_vector("gamma", gamma, "m^6/(N^2 Pa s)")
+    t = bounded_scalar("period", period, "s")
     m = g.shape[0]
     bounds = []
     for name, value in (("c_min", c_min), ("c_max", c_max)):

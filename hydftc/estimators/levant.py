@@ -43,6 +43,7 @@ import numba
 import numpy as np
 
 from hydftc.errors import ConfigError
+from hydftc.estimators.validation import positive_vector
 
 # Levant (2003), Sec. 6: recursive-form gains lambda_0 .. lambda_5, valid for orders k <= 5.
 LEVANT_2003_GAINS = (1.1, 1.5, 3.0, 5.0, 8.0, 12.0)
@@ -69,22 +70,6 @@ class LevantParams(NamedTuple):
     exponents: np.ndarray  # (k+1,)
     substeps: int
     taylor: int
-
-
-def _positive_vector(name: str, value, unit: str) -> np.ndarray:
-    arr = np.atleast_1d(np.asarray(value, dtype=np.float64))
-    if arr.ndim != 1 or arr.size == 0:
-        raise ConfigError(
-            f"{name} must be a scalar or a non-empty 1-D array (one per channel); got shape "
-            f"{np.shape(value)}"
-        )
-    bad = np.flatnonzero(~(np.isfinite(arr) & (arr > 0.0)))
-    if bad.size:
-        i = int(bad[0])
-        raise ConfigError(
-            f"{name}[{i}] = {float(arr[i])!r} {unit} out of range; allowed (0, inf) {unit}"
-        )
-    return arr
 
 
 def make_levant(
@@ -116,7 +101,7 @@ def make_levant(
     ):
         raise ConfigError(f"order = {order!r} [-] out of range; allowed integers 1..{MAX_ORDER}")
     order = int(order)
-    lip = _positive_vector("lipschitz", lipschitz, "[unit of f / s^(k+1)]")
+    lip = positive_vector("lipschitz", lipschitz, "unit of f / s^(k+1)")
     if isinstance(substeps, bool) or not isinstance(substeps, int | np.integer) or substeps < 1:
         raise ConfigError(f"substeps = {substeps!r} [-] out of range; allowed integers >= 1")
     if gains is None:
@@ -127,7 +112,7 @@ def make_levant(
             raise ConfigError(
                 f"gains has shape {g.shape}; expected ({order + 1},) for order {order}"
             )
-        g = _positive_vector("gains", g, "[-]")
+        g = positive_vector("gains", g, "-")
     j = np.arange(order + 1)
     exponents = (order - j) / (order - j + 1.0)
     scaled = g[:, None] * lip[None, :] ** (1.0 / (order - j + 1.0))[:, None]

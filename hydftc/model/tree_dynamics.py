@@ -151,7 +151,9 @@ def _forward_kinematics(
             for r in range(3):
                 for k in range(3):
                     R_local[r, k] = P[i, r, k]
-                p_local[r] = P[i, r, 0] * axis[i, 0] + P[i, r, 1] * axis[i, 1] + P[i, r, 2] * axis[i, 2]
+                p_local[r] = (
+                    P[i, r, 0] * axis[i, 0] + P[i, r, 1] * axis[i, 1] + P[i, r, 2] * axis[i, 2]
+                )
             for r in range(3):
                 p_local[r] = tree.placement_translation[i, r] + q[i] * p_local[r]
         parent = tree.parent[i]
@@ -220,7 +222,9 @@ def _world_inertias(tree: KinematicTree, ws: RigidBodyWorkspace) -> None:
             h_out[i, k] = m * c[k]
         for r in range(3):
             for s in range(3):
-                RI[r, s] = R[i, r, 0] * Ic[i, 0, s] + R[i, r, 1] * Ic[i, 1, s] + R[i, r, 2] * Ic[i, 2, s]
+                RI[r, s] = (
+                    R[i, r, 0] * Ic[i, 0, s] + R[i, r, 1] * Ic[i, 1, s] + R[i, r, 2] * Ic[i, 2, s]
+                )
         cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2]
         for r in range(3):
             for s in range(3):

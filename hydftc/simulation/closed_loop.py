@@ -37,7 +37,6 @@ from hydftc.scenario.reference import SinusoidReference, reference_at
 from hydftc.simulation.trace import Trace
 from hydftc.simulation.truth import lumped_disturbances
 
-
 # The per-sample kernels allocate nothing and are compiled without numba's reference counting
 # (`_nrt=False`, see `hydftc.plant.integrator`).
 _njit_no_refcount = nb.njit(cache=True, _nrt=False)

@@ -8,7 +8,8 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 from hydftc.controllers.base import ControllerContext
-from hydftc.controllers.registry import ControllerRegistry, registry as default_registry
+from hydftc.controllers.registry import ControllerRegistry
+from hydftc.controllers.registry import registry as default_registry
 from hydftc.errors import ConfigError, SimulationError
 from hydftc.plant.checks import STATUS_OK, describe_failure
 from hydftc.plant.parameters import make_workspace
