@@ -6,7 +6,11 @@ from hydftc.config import load_config
 from hydftc.simulation.runner import BACKENDS, simulate
 from hydftc.simulation.setup import build_scenario
 
-DURATION = 0.05  # [s] Pinocchio's Python path is slow (~1000 RK4 steps)
+# [s] Pinocchio's Python path is slow (~1000 RK4 steps). Longer runs cannot agree to 1e-9:
+# round-off differences between Pinocchio and the numba kernels (1e-16) are amplified by the
+# closed loop (Levant's |sigma|^(2/3) is not Lipschitz at 0), measured on the position:
+# 1e-14 at 0.05 s, 4e-13 at 0.1 s, 7e-12 at 0.2 s, 4e-10 at 0.3 s, 1.6e-6 at 0.5 s.
+DURATION = 0.05
 RTOL = 1e-9
 
 
