@@ -21,6 +21,11 @@ from hydftc.scenario.profiles import profile_value
 
 MATCHED_INTERPRETATIONS = ("pressure_rate", "force_rate")
 
+# The time-term kernels below take the whole `Disturbances` tuple; they are inlined (numba IR)
+# into their callers so that the tuple is not passed by value and reference-counted per call
+# (~0.3 us per evaluation of the time terms at n = 2). Costs compile time only.
+_njit_inline = nb.njit(cache=True, inline="always")
+
 
 class Disturbances(NamedTuple):
     """Everything that acts on the true plant besides the valve command.
@@ -91,7 +96,7 @@ def matched_coupling(
     )
 
 
-@nb.njit(cache=True)
+@_njit_inline
 def matched_disturbance(dist: Disturbances, i: int, t: float) -> float:
     """Matched disturbance f_i(t) of actuator i [unit of the amplitudes]."""
     total = 0.0
@@ -102,7 +107,7 @@ def matched_disturbance(dist: Disturbances, i: int, t: float) -> float:
     return total
 
 
-@nb.njit(cache=True)
+@_njit_inline
 def leakage_fault(dist: Disturbances, i: int, t: float) -> float:
     """True leakage fault coefficient C_t,i(t) [m^3/(s sqrt(Pa))]."""
     return profile_value(
@@ -110,7 +115,7 @@ def leakage_fault(dist: Disturbances, i: int, t: float) -> float:
     )
 
 
-@nb.njit(cache=True)
+@_njit_inline
 def external_force(dist: Disturbances, t: float, out: np.ndarray) -> None:
     """World-frame end-effector force F_d(t) (3,) [N] written into out."""
     scale = profile_value(dist.force_kind, dist.force_onset, 1.0, dist.force_rate, t)
