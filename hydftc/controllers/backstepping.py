@@ -106,7 +106,6 @@ class BacksteppingState(NamedTuple):
         leakage: Identified C_t (n,) [m^3/(s sqrt(Pa))].
         detector: Detection flags and times.
         switch: The switching term s actually applied (n,) [0/1].
-        command: The last saturated command u (n,) [V].
         started: 0 before the first sample (differentiators initialised on it), else 1.
     """
 
@@ -118,7 +117,6 @@ class BacksteppingState(NamedTuple):
     leakage: np.ndarray
     detector: DetectorState
     switch: np.ndarray
-    command: np.ndarray
     started: np.ndarray
 
 
@@ -326,6 +324,4 @@ def backstepping_step(
                 state.alpha2_rate[j, i] = 0.0
             state.alpha2_rate[0, i] = work.alpha2[i]
     control_law(params, state, work, u)
-    for i in range(u.shape[0]):
-        state.command[i] = u[i]
     advance_estimators(params, state, work, q, u)

@@ -81,7 +81,6 @@ def law_state(params: BacksteppingParams, n: int) -> BacksteppingState:
         leakage=identifier_state(params.identifier),
         detector=detector_state(n),
         switch=np.zeros(n),
-        command=np.zeros(n),
         started=np.zeros(1),
     )
 
