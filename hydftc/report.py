@@ -351,8 +351,11 @@ def _sensitivity_section(
             parts.append("Overrides: " + ", ".join(
                 f"`{k} = {v!r}`" for k, v in overrides[title].items()))
         checks = check_orderings(results)
-        parts.append(f"{sum(c.passed for c in checks)}/{len(checks)} ordering checks pass.")
+        failed = [c.claim for c in checks if not c.passed]
+        parts.append(f"{sum(c.passed for c in checks)}/{len(checks)} ordering checks pass"
+                     + (": failed " + "; ".join(failed) + "." if failed else "."))
         parts += _metric_sections(results, from_baseline, "baseline")
+        parts.append("Fault tolerance:\n\n" + markdown_table(*fault_rows(results)))
     return parts
 
 
