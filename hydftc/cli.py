@@ -469,24 +469,23 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = 0.0
-    if not value > 0.0:
-        raise argparse.ArgumentTypeError(f"{text!r} must be a positive number")
-    return value
+def _positive(cast: type, what: str):
+    """An argparse type: `cast` the text and require a value > 0, else name what is allowed."""
+
+    def parse(text: str):
+        try:
+            value = cast(text)
+        except ValueError:
+            value = 0
+        if not value > 0:
+            raise argparse.ArgumentTypeError(f"{text!r} must be a positive {what}")
+        return value
+
+    return parse
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} must be a positive integer")
-    return value
+_positive_float = _positive(float, "number")
+_positive_int = _positive(int, "integer")
 
 
 def _common(parser: argparse.ArgumentParser, json_help: str) -> None:

@@ -6,21 +6,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from short_scenarios import PAPER_FIG, SHORT_FIG
 
 from hydftc import RecordError, build_scenario, cli, load_config, load_run, simulate
 from hydftc.plots import all_plots, plot_mismatched, plot_records, plot_tracking
 
 REPO = Path(__file__).parent.parent
-CONFIG = REPO / "configs" / "paper_fig.toml"
-SHORT = {
-    "simulation.duration": 0.4,
-    "metrics.healthy_window": [0.05, 0.15],
-    "metrics.faulty_window": [0.3, 0.4],
-    "metrics.transient_window": 0.05,
-    "controller.detection_ignore_until": 0.05,
-    "faults": [{"actuator": "hip_cylinder", "onset": 0.15, "final": 1.5e-9},
-               {"actuator": "knee_cylinder", "onset": 0.25, "final": 0.7e-9}],
-}
+CONFIG = PAPER_FIG
+SHORT = SHORT_FIG
 STEMS = ["fig06_tracking", "fig07_errors", "fig08_detection", "fig09_leakage",
          "fig10_mismatched", "fig11_matched", "fig12_pressures_hip_cylinder",
          "fig13_pressures_knee_cylinder", "fig14_control"]

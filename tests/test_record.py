@@ -1,11 +1,11 @@
 """Run records: exact round trip, pandas view, atomic writes, clear errors on bad files."""
 
 import json
-from pathlib import Path
 
 import h5py
 import numpy as np
 import pytest
+from short_scenarios import PAPER_FIG, SHORT_FIG
 
 import hydftc
 from hydftc import RecordError, build_scenario, load_config, load_run, simulate
@@ -13,17 +13,8 @@ from hydftc.metrics import run_metrics
 from hydftc.record import FIELDS, FORMAT_NAME, FORMAT_VERSION, save_run
 from hydftc.simulation.trace import Trace
 
-CONFIG = Path(__file__).parent.parent / "configs" / "paper_fig.toml"
-# 0.4 s with both windows and both fault onsets inside.
-SHORT = {
-    "simulation.duration": 0.4,
-    "metrics.healthy_window": [0.05, 0.15],
-    "metrics.faulty_window": [0.3, 0.4],
-    "metrics.transient_window": 0.05,
-    "controller.detection_ignore_until": 0.05,
-    "faults": [{"actuator": "hip_cylinder", "onset": 0.15, "final": 1.5e-9},
-               {"actuator": "knee_cylinder", "onset": 0.25, "final": 0.7e-9}],
-}
+CONFIG = PAPER_FIG
+SHORT = SHORT_FIG
 
 
 @pytest.fixture(scope="module")

@@ -54,7 +54,7 @@ import math
 import os
 import tomllib
 import zlib
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -334,13 +334,18 @@ def _count(where: str, value: Any) -> int:
     return value
 
 
-def _range_values(where: str, table: Any) -> list[float]:
+def _complete_table(where: str, table: Any, keys: Sequence[str]) -> None:
+    """Require `table` to be a table with exactly `keys` (unknown ones get "did you mean")."""
     if not isinstance(table, dict):
-        raise ConfigError(f"{where}.range must be a table {{start, stop, num}}")
-    _check_keys(f"{where}.range", table, _RANGE_KEYS)
-    missing = [k for k in _RANGE_KEYS if k not in table]
+        raise ConfigError(f"{where} must be a table {{{', '.join(keys)}}}")
+    _check_keys(where, table, keys)
+    missing = [k for k in keys if k not in table]
     if missing:
-        raise ConfigError(f"{where}.range is missing {', '.join(missing)}")
+        raise ConfigError(f"{where} is missing {', '.join(missing)}")
+
+
+def _range_values(where: str, table: Any) -> list[float]:
+    _complete_table(f"{where}.range", table, _RANGE_KEYS)
     start = _number(f"{where}.range.start", table["start"])
     stop = _number(f"{where}.range.stop", table["stop"])
     num = _count(f"{where}.range.num", table["num"])
@@ -348,12 +353,7 @@ def _range_values(where: str, table: Any) -> list[float]:
 
 
 def _random_values(where: str, table: Any, seed: int, key: str) -> list[float]:
-    if not isinstance(table, dict):
-        raise ConfigError(f"{where}.random must be a table {{distribution, low, high, count}}")
-    _check_keys(f"{where}.random", table, _RANDOM_KEYS)
-    missing = [k for k in _RANDOM_KEYS if k not in table]
-    if missing:
-        raise ConfigError(f"{where}.random is missing {', '.join(missing)}")
+    _complete_table(f"{where}.random", table, _RANDOM_KEYS)
     dist = table["distribution"]
     if dist not in DISTRIBUTIONS:
         raise ConfigError(f"{where}.random.distribution = {dist!r}; allowed: "
