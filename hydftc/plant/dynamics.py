@@ -16,8 +16,8 @@ from hydftc.actuators.hydraulics import (
     smooth_friction,
     valve_flows,
 )
-from hydftc.actuators.parameters import KIND_ROTARY, ActuatorArrays
-from hydftc.model.tree_dynamics import rigid_body_terms_ws
+from hydftc.actuators.parameters import ActuatorArrays
+from hydftc.plant.kinematics_kernel import data_pointer
 from hydftc.plant.linalg import solve_spd
 from hydftc.plant.parameters import PlantParams, PlantWorkspace
 from hydftc.scenario.disturbances import external_force, leakage_fault, matched_disturbance
@@ -30,48 +30,13 @@ _njit_inline = nb.njit(cache=True, inline="always")
 
 
 @_njit_inline
-def actuator_geometry(
-    params: PlantParams, q: np.ndarray, frame_position: np.ndarray,
-    frame_jacobian: np.ndarray, length: np.ndarray, jacobian: np.ndarray,
-) -> None:
-    """Actuator coordinates c (n,) [m] and J_a = dc/dq (n, n) from the pivot frames.
-
-    For a cylinder c = |p_rod - p_base| and dc/dq = e^T (J_rod - J_base) with e the unit vector
-    from base to rod pivot; a rotary actuator has c = q_i and dc/dq = e_i.
-    """
-    n = q.shape[0]
-    for i in range(n):
-        for j in range(n):
-            jacobian[i, j] = 0.0
-        if params.actuators.kind[i] == KIND_ROTARY:
-            length[i] = q[i]
-            jacobian[i, i] = 1.0
-            continue
-        base = params.base_frame[i]
-        rod = params.rod_frame[i]
-        d0 = frame_position[rod, 0] - frame_position[base, 0]
-        d1 = frame_position[rod, 1] - frame_position[base, 1]
-        d2 = frame_position[rod, 2] - frame_position[base, 2]
-        c = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-        length[i] = c
-        for j in range(n):
-            jacobian[i, j] = (
-                d0 * (frame_jacobian[rod, 0, j] - frame_jacobian[base, 0, j])
-                + d1 * (frame_jacobian[rod, 1, j] - frame_jacobian[base, 1, j])
-                + d2 * (frame_jacobian[rod, 2, j] - frame_jacobian[base, 2, j])
-            ) / c
-
-
-@_njit_inline
 def plant_kinematics(params: PlantParams, work: PlantWorkspace, q: np.ndarray, v: np.ndarray):
-    """Fill the workspace's M, C v + G, frame kinematics, c and J_a at (q, v)."""
-    rigid_body_terms_ws(
-        params.tree, work.rigid_body, q, v, work.mass, work.bias, work.frame_position,
-        work.frame_jacobian,
-    )
-    actuator_geometry(
-        params, q, work.frame_position, work.frame_jacobian, work.length, work.jacobian
-    )
+    """Fill the workspace's M, C v + G, c, J_a and end-effector Jacobian at (q, v) [SI].
+
+    Calls the plant's specialised kernel (`hydftc.plant.kinematics_kernel`); q and v must be
+    C-contiguous.
+    """
+    params.kinematics(data_pointer(q), data_pointer(v), data_pointer(work.kinematics))
 
 
 @_njit_inline
@@ -95,12 +60,11 @@ def update_time_terms(params: PlantParams, work: PlantWorkspace, t: float) -> No
 def external_torque(params: PlantParams, work: PlantWorkspace, t: float, out: np.ndarray):
     """Generalized force J^T F_d(t) of the external end-effector force (n,) [N m]."""
     update_time_terms(params, work, t)
-    ee = params.end_effector_frame
+    jacobian = work.end_effector_jacobian
     for j in range(out.shape[0]):
         out[j] = (
-            work.frame_jacobian[ee, 0, j] * work.force[0]
-            + work.frame_jacobian[ee, 1, j] * work.force[1]
-            + work.frame_jacobian[ee, 2, j] * work.force[2]
+            jacobian[0, j] * work.force[0] + jacobian[1, j] * work.force[1]
+            + jacobian[2, j] * work.force[2]
         )
 
 

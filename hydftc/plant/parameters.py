@@ -9,7 +9,7 @@ import numpy as np
 from hydftc.actuators.parameters import ActuatorArrays
 from hydftc.model.robot import Robot
 from hydftc.model.tree import KinematicTree, export_tree, scaled_masses
-from hydftc.model.tree_dynamics import RigidBodyWorkspace, make_rigid_body_workspace
+from hydftc.plant.kinematics_kernel import kinematics_layout, kinematics_source, load_kernel
 from hydftc.scenario.disturbances import Disturbances
 
 
@@ -18,6 +18,8 @@ class PlantParams(NamedTuple):
 
     Attributes:
         tree: Kinematic tree exported from the robot's Pinocchio model.
+        kinematics: The tree's kinematics kernel, specialised to this plant (see
+            `hydftc.plant.kinematics_kernel`; a numba cfunc of `KERNEL_SIGNATURE`).
         actuators: Hydraulic parameters, actuator i drives joint i.
         base_frame: Tree-frame index of each cylinder's base pivot (n,) (-1 for rotary).
         rod_frame: Tree-frame index of each cylinder's rod pivot (n,) (-1 for rotary).
@@ -28,6 +30,7 @@ class PlantParams(NamedTuple):
     """
 
     tree: KinematicTree
+    kinematics: object
     actuators: ActuatorArrays
     base_frame: np.ndarray
     rod_frame: np.ndarray
@@ -38,14 +41,18 @@ class PlantParams(NamedTuple):
 
 
 class PlantWorkspace(NamedTuple):
-    """Scratch arrays reused by every derivative evaluation (no allocation in the hot path)."""
+    """Scratch arrays reused by every derivative evaluation (no allocation in the hot path).
 
-    mass: np.ndarray  # (n, n)
-    bias: np.ndarray  # (n,)
-    frame_position: np.ndarray  # (nf, 3)
-    frame_jacobian: np.ndarray  # (nf, 3, n)
+    mass, bias, length, jacobian and end_effector_jacobian are views into `kinematics`, the
+    output of the plant's kinematics kernel.
+    """
+
+    kinematics: np.ndarray  # (kinematics_layout(n).size,)
+    mass: np.ndarray  # (n, n) M(q) [kg m^2]
+    bias: np.ndarray  # (n,) C(q, v) v + G(q) [N m]
     length: np.ndarray  # (n,) actuator coordinates c [m]
-    jacobian: np.ndarray  # (n, n) J_a = dc/dq
+    jacobian: np.ndarray  # (n, n) J_a = dc/dq [m/rad]
+    end_effector_jacobian: np.ndarray  # (3, n) [m/rad]
     force: np.ndarray  # (3,) external force [N]
     torque: np.ndarray  # (n,) generalized force [N m]
     cholesky: np.ndarray  # (n, n)
@@ -54,7 +61,6 @@ class PlantWorkspace(NamedTuple):
     k3: np.ndarray
     k4: np.ndarray
     stage: np.ndarray  # (4n,)
-    rigid_body: RigidBodyWorkspace  # scratch of the tree passes (CRBA / RNEA / frames)
     fault: np.ndarray  # (n,) leakage fault C_t(t) [m^3/(s sqrt(Pa))] at time_terms_at
     matched: np.ndarray  # (n,) matched disturbance f(t) at time_terms_at
     time_terms_at: np.ndarray  # (1,) time [s] of force, fault and matched; NaN: not yet
@@ -102,8 +108,10 @@ def build_plant(
     tree = export_tree(robot.model, names)
     if mass_scale is not None:
         tree = scaled_masses(tree, np.asarray(mass_scale, dtype=float))
+    kinematics = load_kernel(kinematics_source(tree, actuators.kind, base, rod, ee))
     return PlantParams(
         tree=tree,
+        kinematics=kinematics,
         actuators=actuators,
         base_frame=base,
         rod_frame=rod,
@@ -117,14 +125,19 @@ def build_plant(
 def make_workspace(params: PlantParams) -> PlantWorkspace:
     """Allocate the scratch arrays for a plant once."""
     n = params.actuators.area_cap.shape[0]
-    nf = params.tree.frame_joint.shape[0]
+    layout = kinematics_layout(n)
+    kinematics = np.zeros(layout.size)
+
+    def view(start: int, *shape: int) -> np.ndarray:
+        return kinematics[start : start + int(np.prod(shape))].reshape(shape)
+
     return PlantWorkspace(
-        mass=np.zeros((n, n)),
-        bias=np.zeros(n),
-        frame_position=np.zeros((nf, 3)),
-        frame_jacobian=np.zeros((nf, 3, n)),
-        length=np.zeros(n),
-        jacobian=np.zeros((n, n)),
+        kinematics=kinematics,
+        mass=view(layout.mass, n, n),
+        bias=view(layout.bias, n),
+        length=view(layout.length, n),
+        jacobian=view(layout.jacobian, n, n),
+        end_effector_jacobian=view(layout.end_effector_jacobian, 3, n),
         force=np.zeros(3),
         torque=np.zeros(n),
         cholesky=np.zeros((n, n)),
@@ -133,9 +146,7 @@ def make_workspace(params: PlantParams) -> PlantWorkspace:
         k3=np.zeros(4 * n),
         k4=np.zeros(4 * n),
         stage=np.zeros(4 * n),
-        rigid_body=make_rigid_body_workspace(params.tree),
         fault=np.zeros(n),
         matched=np.zeros(n),
         time_terms_at=np.full(1, np.nan),
     )
-
