@@ -51,7 +51,7 @@ class Controller(ABC):
 
     Subclasses implement `reset` and `step`. The simulation calls `step` once per controller
     period with the measurements Assumption 2 allows and saturates the result to the valve
-    limits (eq. 39). A controller that also provides `compiled()` runs inside the compiled loop.
+    limits (eq. 39). A controller whose `compiled()` returns a law runs inside the compiled loop.
     """
 
     @abstractmethod
@@ -74,5 +74,9 @@ class Controller(ABC):
         return None
 
     def compiled(self) -> Any | None:
-        """(params, state, work) of a compiled backstepping law, or None (Python path)."""
+        """The law for the compiled loop, or None (the Python loop calls `step`).
+
+        Either a `hydftc.controllers.kernel.ControllerKernel` (your own compiled law, see that
+        module) or the built-in backstepping law's (params, state, work).
+        """
         return None

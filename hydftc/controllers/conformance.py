@@ -10,8 +10,8 @@ and the broken rule if
 - `reset()` does not restore the first output for identical inputs;
 - `estimates()` is neither None nor an `Estimates` of four float arrays of shape (n,);
 - a controller with a compiled law (`compiled()` is not None) gives different outputs when its
-  kernel is driven directly on the `(params, state, work)` it exposes, or when the kernel's
-  top level runs as plain Python, than through `step`.
+  kernel is driven directly (a `ControllerKernel` through `call_kernel`; the built-in law on
+  the `(params, state, work)` it exposes, compiled and as plain Python) than through `step`.
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ import numpy as np
 
 from hydftc.controllers.backstepping import backstepping_step
 from hydftc.controllers.base import Controller, ControllerContext, Estimates
+from hydftc.controllers.kernel import ControllerKernel, call_kernel
 from hydftc.controllers.registry import ControllerRegistry
 from hydftc.controllers.registry import registry as default_registry
 from hydftc.errors import HydftcError
@@ -131,6 +132,12 @@ def _check_compiled(
     name: str, factory, context: ControllerContext, data: Measurements,
     outputs: list[np.ndarray], n: int,
 ) -> None:
+    kernel = factory(context).compiled()
+    if isinstance(kernel, ControllerKernel):
+        results = [call_kernel(kernel.step, kernel.memory, t, q, p1, p2)
+                   for t, q, p1, p2 in data[:COMPILED_SAMPLES]]
+        _compare(name, "ControllerKernel of compiled()", outputs[:COMPILED_SAMPLES], results)
+        return
     for path, kernel in (
         ("compiled kernel on compiled()", backstepping_step),
         ("Python kernel (py_func) on compiled()", backstepping_step.py_func),

@@ -17,9 +17,9 @@ from hydftc.actuators.hydraulics import (
     valve_flows,
 )
 from hydftc.actuators.parameters import ActuatorArrays
-from hydftc.plant.kinematics_kernel import data_pointer
 from hydftc.plant.linalg import solve_spd
 from hydftc.plant.parameters import PlantParams, PlantWorkspace
+from hydftc.plant.pointers import data_pointer
 from hydftc.scenario.disturbances import external_force, leakage_fault, matched_disturbance
 
 # The kernels below are inlined (numba IR) into `plant_derivative` and the controller: a call that

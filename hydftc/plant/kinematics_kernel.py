@@ -31,7 +31,6 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import types
-from numba.extending import intrinsic
 
 from hydftc.atomic import write_atomic
 from hydftc.errors import HydftcError
@@ -65,20 +64,6 @@ def kinematics_layout(n: int) -> KinematicsLayout:
     """Where M, C v + G, c, J_a and the end-effector Jacobian sit in the kernel's output."""
     bias = n * n
     return KinematicsLayout(0, bias, bias + n, bias + 2 * n, 2 * n * n + 2 * n, 2 * n * n + 5 * n)
-
-
-@intrinsic
-def data_pointer(typingctx, array):
-    """Pointer to the first element of a C-contiguous float64 array (for kernel calls)."""
-    if not (isinstance(array, types.Array) and array.layout == "C"
-            and array.dtype == types.float64):
-        return None
-    signature = _POINTER(array)
-
-    def codegen(context, builder, sig, args):
-        return context.make_array(sig.args[0])(context, builder, args[0]).data
-
-    return signature, codegen
 
 
 def kinematics_source(

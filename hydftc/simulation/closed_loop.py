@@ -7,10 +7,12 @@ Per controller sample k at t_k = k T:
 4. the plant advances T = substeps * h with u held (zero-order hold);
 5. the state is checked: a non-finite value or a pressure far outside [Pr, Ps] stops the run.
 
-Three loops share these pieces: `run_compiled` runs everything, the built-in backstepping law
-included, inside one numba function; `run_python` calls any `Controller.step` from Python and the
-compiled plant for the rest; `run_reference` is `run_python` with the plant integrated in Python
-from the Pinocchio-based `reference_derivative` (slow; the oracle for the compiled plant).
+Four loops share these pieces: `run_compiled` runs everything, the built-in backstepping law
+included, inside one numba function; `run_kernel` does the same with a user's compiled law (a
+`ControllerKernel`, called through its function pointer); `run_python` calls any
+`Controller.step` from Python and the compiled plant for the rest; `run_reference` is
+`run_python` with the plant integrated in Python from the Pinocchio-based `reference_derivative`
+(slow; the oracle for the compiled plant).
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ from hydftc.model.robot import Robot
 from hydftc.plant.checks import STATUS_OK, check_state
 from hydftc.plant.integrator import advance
 from hydftc.plant.parameters import PlantParams, PlantWorkspace
+from hydftc.plant.pointers import data_pointer
 from hydftc.plant.reference import reference_derivative
 from hydftc.scenario.disturbances import leakage_fault
 from hydftc.scenario.reference import SinusoidReference, reference_at
@@ -179,6 +182,46 @@ def run_compiled(
         bookkeeping(
             truth, settings, trace, buf, k, t, x, state.mismatched[:, 2], state.matched[:, 1],
             state.leakage, state.switch,
+        )
+        advance(truth.plant, truth.plant_work, t, x, buf.u, settings.plant_step, settings.substeps)
+        status, index = check_state(truth.plant, x)
+        if status != STATUS_OK:
+            return status, index, k + 1
+    return STATUS_OK, -1, settings.samples
+
+
+@_njit_no_refcount
+def run_kernel(
+    truth: Truth, settings: LoopSettings, step, memory: np.ndarray, x: np.ndarray,
+    trace: Trace, buf: Buffers, no_estimate: np.ndarray,
+) -> tuple[int, int, int]:
+    """Run the whole closed loop with a user's compiled law (see `ControllerKernel`).
+
+    Args:
+        truth: Plant, nominal model and reference.
+        settings: Timing and noise.
+        step: The law, a cfunc of `CONTROLLER_SIGNATURE`.
+        memory: The law's memory (m,), updated in place.
+        x: State (4n,), advanced in place.
+        trace: Where the run is recorded.
+        buf: Per-sample scratch.
+        no_estimate: NaN (n,), recorded in the estimate columns.
+
+    Returns:
+        (status, state index, samples done), as `run_compiled`.
+    """
+    seed_noise(settings.seed)
+    n = buf.u.shape[0]
+    q, p1, p2 = data_pointer(buf.q), data_pointer(buf.p1), data_pointer(buf.p2)
+    u = data_pointer(buf.u)
+    for k in range(settings.samples):
+        t = k * settings.period
+        measure(settings, x, buf)
+        step(t, n, q, p1, p2, u, data_pointer(memory))
+        saturate(truth.plant, buf.u)
+        bookkeeping(
+            truth, settings, trace, buf, k, t, x, no_estimate, no_estimate, no_estimate,
+            no_estimate,
         )
         advance(truth.plant, truth.plant_work, t, x, buf.u, settings.plant_step, settings.substeps)
         status, index = check_state(truth.plant, x)

@@ -7,7 +7,10 @@ import time
 from pathlib import Path
 from typing import Any, NamedTuple
 
+import numpy as np
+
 from hydftc.controllers.base import ControllerContext
+from hydftc.controllers.kernel import ControllerKernel
 from hydftc.controllers.registry import ControllerRegistry
 from hydftc.controllers.registry import registry as default_registry
 from hydftc.errors import ConfigError, SimulationError
@@ -18,6 +21,7 @@ from hydftc.simulation.closed_loop import (
     Truth,
     make_buffers,
     run_compiled,
+    run_kernel,
     run_python,
     run_reference,
 )
@@ -124,7 +128,13 @@ def simulate(
     x = scenario.initial_state.copy()
     compiled = law.compiled() if backend == "compiled" else None
     start = time.perf_counter()
-    if compiled is not None:
+    if isinstance(compiled, ControllerKernel):
+        memory = _kernel_memory(controller, compiled)
+        status, index, done = run_kernel(
+            truth, settings, compiled.step, memory, x, trace, buf, np.full(n, np.nan)
+        )
+        used = "compiled"
+    elif compiled is not None:
         status, index, done = run_compiled(truth, settings, *compiled, x, trace, buf)
         used = "compiled"
     elif backend == "reference":
@@ -143,3 +153,15 @@ def simulate(
         raise SimulationError(f"{controller}: {message}")
     return RunResult(controller, config, trace, wall, used)
 
+
+def _kernel_memory(controller: str, kernel: ControllerKernel) -> np.ndarray:
+    """The kernel's memory array, checked: the loop writes through its raw pointer."""
+    memory = kernel.memory
+    if not (isinstance(memory, np.ndarray) and memory.dtype == np.float64 and memory.ndim == 1
+            and memory.flags.c_contiguous and memory.flags.writeable):
+        raise ConfigError(
+            f"controller {controller!r}: ControllerKernel.memory must be a writeable, "
+            f"C-contiguous 1-D float64 array, got {type(memory).__name__} "
+            f"{getattr(memory, 'dtype', '')} {getattr(memory, 'shape', '')}"
+        )
+    return memory

@@ -1,0 +1,125 @@
+"""A user's compiled controller (`ControllerKernel`): same run on the compiled and Python loops."""
+
+import numba
+import numpy as np
+import pytest
+
+from hydftc.config import load_config
+from hydftc.controllers import Controller, ControllerContext
+from hydftc.controllers.conformance import ConformanceError, check_controller
+from hydftc.controllers.kernel import CONTROLLER_SIGNATURE, ControllerKernel, call_kernel
+from hydftc.controllers.registry import ControllerRegistry
+from hydftc.errors import ConfigError
+from hydftc.simulation.runner import simulate
+from hydftc.simulation.setup import build_scenario
+
+GAINS = (40.0, 2.0)  # proportional [V/rad], derivative [V s/rad]
+SET_POINT_STEP = 0.2  # set point minus the start position [rad]
+
+
+@numba.cfunc(CONTROLLER_SIGNATURE, cache=True)
+def pd_step(t, n, q, p1, p2, u, memory):
+    """PD regulation to a set point, velocity by backward difference.
+
+    memory: [kp, kd, period, started, set point (n), sign of dc_i/dq_i (n), previous q (n)].
+    """
+    kp, kd, period = memory[0], memory[1], memory[2]
+    for i in range(n):
+        previous = memory[4 + 2 * n + i] if memory[3] > 0.0 else q[i]
+        rate = (q[i] - previous) / period
+        u[i] = memory[4 + n + i] * (kp * (memory[4 + i] - q[i]) - kd * rate)
+        memory[4 + 2 * n + i] = q[i]
+    memory[3] = 1.0
+
+
+class PD(Controller):
+    """The example of `hydftc.controllers.kernel`: one law, both paths."""
+
+    def __init__(self, context, offset=SET_POINT_STEP):
+        self.n = context.robot.n
+        target = np.asarray(context.reference.offset) + offset
+        direction = np.sign(np.diag(context.robot.actuator_jacobian(target)))
+        self.initial = np.concatenate(
+            [[*GAINS, context.period, 0.0], target, direction, np.zeros(self.n)]
+        )
+        self.reset()
+
+    def reset(self):
+        self.memory = self.initial.copy()
+
+    def step(self, t, q, p1, p2):
+        return call_kernel(pd_step, self.memory, t, q, p1, p2)
+
+    def compiled(self):
+        return ControllerKernel(pd_step, self.memory)
+
+
+class Mislabelled(PD):
+    """Its step() is not its kernel: conformance must catch it."""
+
+    def step(self, t, q, p1, p2):
+        return 1.001 * super().step(t, q, p1, p2)
+
+
+SHORT = {"simulation.duration": 0.2, "simulation.initial_velocity": "rest",
+         "metrics.healthy_window": [0.0, 0.1],
+         "metrics.faulty_window": [0.1, 0.2]}
+
+
+@pytest.fixture(scope="module")
+def short_scenario(paper_config_path):
+    return build_scenario(load_config(paper_config_path, SHORT))
+
+
+@pytest.fixture(scope="module")
+def paper_context(short_scenario):
+    sc = short_scenario
+    settings = sc.config
+    return ControllerContext(sc.robot, sc.model, sc.reference,
+                             settings["simulation"]["controller_period"], settings["controller"])
+
+
+@pytest.fixture
+def registry():
+    reg = ControllerRegistry()
+    reg.register("pd", PD)
+    reg.register("mislabelled", Mislabelled)
+    reg.register("bad_memory", lambda c: _with_memory(PD(c), np.zeros(3, dtype=np.float32)))
+    return reg
+
+
+def _with_memory(controller, memory):
+    controller.compiled = lambda: ControllerKernel(pd_step, memory)
+    return controller
+
+
+def test_compiled_and_python_loops_give_the_same_run(short_scenario, registry):
+    compiled = simulate(short_scenario, "pd", "compiled", registry)
+    python = simulate(short_scenario, "pd", "python", registry)
+    assert (compiled.backend, python.backend) == ("compiled", "python")
+    for field in ("position", "velocity", "pressure_cap", "pressure_rod", "command"):
+        np.testing.assert_array_equal(getattr(compiled.trace, field), getattr(python.trace, field))
+    assert np.all(np.isnan(compiled.trace.mismatched_estimate))
+
+
+def test_pd_kernel_regulates(short_scenario, registry):
+    result = simulate(short_scenario, "pd", "compiled", registry)
+    target = np.asarray(short_scenario.reference.offset) + SET_POINT_STEP
+    start, final = result.trace.position[0], result.trace.position[-1]
+    assert np.all(np.abs(start - target) > 0.99 * SET_POINT_STEP)
+    assert np.all(np.abs(final - target) < 0.25 * SET_POINT_STEP), final - target
+
+
+def test_kernel_controller_passes_conformance(registry, paper_context):
+    check_controller("pd", paper_context, registry)
+
+
+def test_conformance_catches_a_step_that_is_not_its_kernel(registry, paper_context):
+    with pytest.raises(ConformanceError, match="'mislabelled': the ControllerKernel"):
+        check_controller("mislabelled", paper_context, registry)
+
+
+def test_bad_kernel_memory_is_a_clear_error(short_scenario, registry):
+    pattern = "'bad_memory': ControllerKernel.memory must be .*float32"
+    with pytest.raises(ConfigError, match=pattern):
+        simulate(short_scenario, "bad_memory", "compiled", registry)
