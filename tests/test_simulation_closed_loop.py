@@ -3,6 +3,8 @@
 import numpy as np
 
 from hydftc.config import load_config
+from hydftc.controllers import Controller
+from hydftc.controllers.registry import ControllerRegistry
 from hydftc.simulation.runner import BACKENDS, simulate
 from hydftc.simulation.setup import build_scenario
 
@@ -28,3 +30,47 @@ def test_reference_and_compiled_trajectories_agree(paper_config_path):
         a, b = getattr(compiled.trace, field), getattr(reference.trace, field)
         np.testing.assert_allclose(b, a, rtol=RTOL, atol=RTOL * np.max(np.abs(a)), err_msg=field)
     np.testing.assert_allclose(reference.trace.error, compiled.trace.error, rtol=RTOL, atol=1e-12)
+
+
+# [s] The plant paths over one simulated second: the compiled closed loop's commands, played back
+# open loop through the Pinocchio reference plant, give the same trajectory (no controller to
+# amplify round-off). ~20 s of Pinocchio calls from Python. Measured: 5e-16 relative at most.
+PLAYBACK_DURATION = 1.0
+PLAYBACK_RTOL = 1e-12
+
+
+class Playback(Controller):
+    """Replays recorded commands, one per sample (an open-loop 'controller')."""
+
+    def __init__(self, commands):
+        self.commands = commands
+        self.reset()
+
+    def reset(self):
+        self.k = 0
+
+    def step(self, t, q, p1, p2):
+        self.k += 1
+        return self.commands[self.k - 1].copy()
+
+
+def test_reference_plant_follows_the_compiled_run_for_one_second(paper_config_path):
+    config = load_config(paper_config_path, {
+        "simulation.duration": PLAYBACK_DURATION, "simulation.record_period": 2.0e-4,
+        "metrics.healthy_window": [0.0, 0.5], "metrics.faulty_window": [0.5, 1.0],
+    })
+    scenario = build_scenario(config)
+    compiled = simulate(scenario, "proposed", backend="compiled")
+    assert compiled.trace.command.shape[0] == round(PLAYBACK_DURATION / 2.0e-4)
+    registry = ControllerRegistry()
+    registry.register("playback", lambda context: Playback(compiled.trace.command))
+    reference = simulate(scenario, "playback", backend="reference", registry=registry)
+    replayed = simulate(scenario, "playback", backend="python", registry=registry)
+    assert (reference.backend, replayed.backend) == ("reference", "python")
+    np.testing.assert_array_equal(reference.trace.command, compiled.trace.command)
+    for field in ("position", "velocity", "pressure_cap", "pressure_rod"):
+        a, b = getattr(compiled.trace, field), getattr(reference.trace, field)
+        scale = np.max(np.abs(a))
+        np.testing.assert_allclose(b, a, rtol=0, atol=PLAYBACK_RTOL * scale, err_msg=field)
+        # the compiled plant replays its own closed loop exactly
+        np.testing.assert_array_equal(getattr(replayed.trace, field), a, err_msg=field)

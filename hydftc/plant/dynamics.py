@@ -140,17 +140,3 @@ def _chamber_rates(
         c_dot, v1, v2, q1, q2, q_leak, act.area_cap[i], act.area_rod[i], act.bulk_modulus[i]
     )
     return dp1 + to_p1 * matched, dp2 + to_p2 * matched
-
-
-@_njit_inline
-def chamber_pressure_rates(
-    params: PlantParams, work: PlantWorkspace, i: int, t: float, p1: float, p2: float,
-    c_dot: float, u: float,
-) -> tuple[float, float]:
-    """Pressure rates of actuator i including leakage fault and matched disturbance [Pa/s]."""
-    dist = params.disturbances
-    return _chamber_rates(
-        params.actuators, i, work.length[i], p1, p2, c_dot, u, params.orifice_transition,
-        leakage_fault(dist, i, t), dist.matched_to_p1[i], dist.matched_to_p2[i],
-        matched_disturbance(dist, i, t),
-    )

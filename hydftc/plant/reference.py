@@ -7,12 +7,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from hydftc.actuators.hydraulics import smooth_friction
+from hydftc.actuators.hydraulics import (
+    chamber_volumes,
+    leakage_flow,
+    pressure_rates,
+    smooth_friction,
+    valve_flows,
+)
 from hydftc.actuators.parameters import KIND_ROTARY
 from hydftc.model.robot import Robot
-from hydftc.plant.dynamics import chamber_pressure_rates
 from hydftc.plant.parameters import PlantParams, PlantWorkspace
-from hydftc.scenario.disturbances import external_force
+from hydftc.scenario.profiles import profile_value
 
 
 def reference_derivative(
@@ -38,8 +43,7 @@ def reference_derivative(
     act = params.actuators
     work.length[:] = np.where(act.kind == KIND_ROTARY, q, robot.cylinder_lengths(q))
     c_dot = jac @ v
-    force = np.empty(3)
-    external_force(dist, t, force)
+    force = dist.force * profile_value(dist.force_kind, dist.force_onset, 1.0, dist.force_rate, t)
     ee_jacobian = robot.frame_jacobian(robot.end_effector, q)[:3]
     friction_joint = np.array([
         smooth_friction(v[j], dist.joint_viscous[j], dist.joint_coulomb[j],
@@ -53,8 +57,34 @@ def reference_derivative(
     tau = (jac.T @ piston + ee_jacobian.T @ force - friction_joint
            - robot.coriolis(q, v) - robot.gravity(q))
     rates = np.array([
-        chamber_pressure_rates(params, work, i, t, p1[i], p2[i], c_dot[i], u[i])
+        _pressure_rates(params, i, t, work.length[i], p1[i], p2[i], c_dot[i], u[i])
         for i in range(n)
     ])
     qdd = np.linalg.solve(robot.mass_matrix(q), tau)
     return np.concatenate([v, qdd, rates[:, 0], rates[:, 1]])
+
+
+def _pressure_rates(
+    params: PlantParams, i: int, t: float, c: float, p1: float, p2: float, c_dot: float,
+    u: float,
+) -> tuple[float, float]:
+    """Chamber pressure rates of actuator i [Pa/s], eqs. (5)-(9), leakage fault and matched term.
+
+    Composed in Python from the scalar hydraulics kernels (numba calls with NamedTuple arguments
+    cost ~0.4 ms each from Python).
+    """
+    act, dist = params.actuators, params.disturbances
+    transition = params.orifice_transition
+    fault = profile_value(
+        dist.fault_kind[i], dist.fault_onset[i], dist.fault_final[i], dist.fault_rate[i], t
+    )
+    matched = float(np.sum(dist.matched_amplitude[i] * np.sin(
+        dist.matched_omega * t + dist.matched_phase)))
+    v1, v2 = chamber_volumes(c, act.mid_length[i], act.area_cap[i], act.area_rod[i],
+                             act.volume_cap[i], act.volume_rod[i])
+    q1, q2 = valve_flows(u, p1, p2, act.valve_gain[i], act.supply_pressure[i],
+                         act.return_pressure[i], transition)
+    q_leak = leakage_flow(p1, p2, act.leakage_nominal[i], fault, transition)
+    dp1, dp2 = pressure_rates(c_dot, v1, v2, q1, q2, q_leak, act.area_cap[i], act.area_rod[i],
+                              act.bulk_modulus[i])
+    return dp1 + dist.matched_to_p1[i] * matched, dp2 + dist.matched_to_p2[i] * matched
