@@ -1,12 +1,13 @@
 """Closed-loop speed benchmark (a script, not a test): `python benchmarks/bench_closed_loop.py`.
 
 For the HyQ leg (configs/paper_tables.toml, proposed controller) and the 3-DOF test chain
-(benchmarks/planar3.toml) it prints, per backend: real-time factor, microseconds per controller
-step (loop wall time / samples), microseconds per plant-derivative evaluation (a compiled loop of
-`plant_derivative` calls), peak memory of the process and, once per case, the first-run compile
-time (a fresh, empty NUMBA_CACHE_DIR). Every measurement runs in its own subprocess, so peak
-memory (`ru_maxrss`) is that of one run. The python backend runs a short duration and its
-real-time factor is extrapolated (it is linear in the duration).
+(benchmarks/planar3.toml) it prints, side by side per backend (compiled, python, reference):
+real-time factor, microseconds per controller step (loop wall time / samples), microseconds per
+plant-derivative evaluation (a compiled loop of `plant_derivative` calls), peak memory of the
+process and, once per case, the first-run compile time (fresh, empty NUMBA_CACHE_DIR and
+HYDFTC_CACHE_DIR). Every measurement runs in its own subprocess, so peak memory (`ru_maxrss`) is
+that of one run. The python and reference backends run a short duration and their real-time
+factors are extrapolated (they are linear in the duration).
 """
 
 from __future__ import annotations
@@ -22,9 +23,11 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
-CASES = (  # (label, config, compiled duration [s], python duration [s])
-    ("hyq_leg", REPO / "configs" / "paper_tables.toml", 100.0, 0.5),
-    ("planar3", REPO / "benchmarks" / "planar3.toml", 10.0, 0.5),
+CASES = (  # (label, config, {backend: simulated duration [s]})
+    ("hyq_leg", REPO / "configs" / "paper_tables.toml",
+     {"compiled": 100.0, "python": 0.5, "reference": 0.1}),
+    ("planar3", REPO / "benchmarks" / "planar3.toml",
+     {"compiled": 10.0, "python": 0.5, "reference": 0.1}),
 )
 CONTROLLER = "proposed"
 DERIVATIVE_CALLS = 1_000_000  # plant_derivative evaluations timed per case
@@ -86,6 +89,7 @@ def _subprocess(config: Path, backend: str, duration: float, cache_dir: str | No
     env = dict(os.environ)
     if cache_dir is not None:
         env["NUMBA_CACHE_DIR"] = cache_dir
+        env["HYDFTC_CACHE_DIR"] = cache_dir
     cmd = [sys.executable, __file__, "--one", str(config), backend, str(duration)]
     done = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
     return json.loads(done.stdout.strip().splitlines()[-1])
@@ -95,11 +99,11 @@ def main() -> None:
     print(f"{'case':<9} {'backend':<9} {'sim [s]':>8} {'wall [s]':>9} {'RTF':>8} "
           f"{'us/step':>9} {'us/deriv':>9} {'peak MB':>8}")
     compile_times = {}
-    for label, config, compiled_duration, python_duration in CASES:
+    for label, config, durations in CASES:
         with tempfile.TemporaryDirectory() as empty_cache:  # first run: compile everything
             first = _subprocess(config, "compiled", WARM_DURATION, empty_cache)
         compile_times[label] = first["warm_up_s"]
-        for backend, duration in (("compiled", compiled_duration), ("python", python_duration)):
+        for backend, duration in durations.items():
             r = _subprocess(config, backend, duration, None)
             note = "" if backend == "compiled" else "  (RTF extrapolated from the short run)"
             print(f"{label:<9} {r['backend']:<9} {duration:>8.1f} {r['wall_s']:>9.3f} "

@@ -60,8 +60,8 @@ def test_mass_scaled_plant_gets_its_own_bit_identical_kernel(leg, quiet_disturba
     tree = scaled_masses(params.tree, np.array([1.3, 0.8]))
     act = params.actuators
     scaled = params._replace(tree=tree, kinematics=load_kernel(kinematics_source(
-        tree, act.kind, params.base_frame, params.rod_frame, params.end_effector_frame)))
-    assert scaled.kinematics is not params.kinematics
+        tree, act.kind, params.base_frame, params.rod_frame, params.end_effector_frame)).address)
+    assert scaled.kinematics != params.kinematics
     q, v = np.array([-0.3, 1.2]), np.array([2.0, -1.0])
     assert np.array_equal(evaluate_kinematics(scaled.kinematics, q, v),
                           generic_kinematics(scaled, q, v))

@@ -19,7 +19,7 @@ from hydftc.actuators.hydraulics import (
 from hydftc.actuators.parameters import ActuatorArrays
 from hydftc.plant.linalg import solve_spd
 from hydftc.plant.parameters import PlantParams, PlantWorkspace
-from hydftc.plant.pointers import data_pointer
+from hydftc.plant.pointers import call_kernel
 from hydftc.scenario.disturbances import external_force, leakage_fault, matched_disturbance
 
 # The kernels below are inlined (numba IR) into `plant_derivative` and the controller: a call that
@@ -36,7 +36,7 @@ def plant_kinematics(params: PlantParams, work: PlantWorkspace, q: np.ndarray, v
     Calls the plant's specialised kernel (`hydftc.plant.kinematics_kernel`); q and v must be
     C-contiguous.
     """
-    params.kinematics(data_pointer(q), data_pointer(v), data_pointer(work.kinematics))
+    call_kernel(params.kinematics, q, v, work.kinematics)
 
 
 @_njit_inline

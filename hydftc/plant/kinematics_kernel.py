@@ -10,9 +10,10 @@ constants folded in, which computes bit-identical values in ~0.04 us.
 The generated source is written to ``<cache>/kernels/kinematics_<hash>.py`` (the hash is that of
 the source itself, so a changed robot or a changed tracer gives a new file) and compiled as a numba
 ``cfunc`` with numba's disk cache beside it: a robot's kernel compiles once per machine. All such
-kernels share one signature, `KERNEL_SIGNATURE`, so the compiled loop that calls them through a
-first-class function pointer is compiled (and cached) once for every robot. The cache directory is
-``$HYDFTC_CACHE_DIR``, else ``$XDG_CACHE_HOME/hydftc``, else ``~/.cache/hydftc``.
+kernels share one signature, `KERNEL_SIGNATURE`, and the plant holds only the kernel's address,
+which compiled code calls through `hydftc.plant.pointers.call_kernel`; so the closed loop is
+compiled (and cached) once for every robot. The cache directory is ``$HYDFTC_CACHE_DIR``, else
+``$XDG_CACHE_HOME/hydftc``, else ``~/.cache/hydftc``.
 
 Kernel layout: ``kernel(q, v, out)`` reads q (n,) and v (n,) and writes `kinematics_size(n)`
 doubles into out: M (n*n, row-major), C v + G (n), c (n), J_a (n*n, row-major), end-effector
@@ -45,7 +46,6 @@ from hydftc.plant.tracer import Tape, pure_python, scratch_like, store_lines, sy
 
 _POINTER = types.CPointer(types.float64)
 KERNEL_SIGNATURE = types.void(_POINTER, _POINTER, _POINTER)
-KERNEL_TYPE = types.FunctionType(KERNEL_SIGNATURE)
 CACHE_ENV = "HYDFTC_CACHE_DIR"
 
 
@@ -149,11 +149,11 @@ def load_kernel(source: str):
     return sys.modules[name].kernel
 
 
-def evaluate_kinematics(kernel, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+def evaluate_kinematics(address: int, q: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Call a kinematics kernel from Python (tests, notebooks; the hot path calls it compiled).
 
     Args:
-        kernel: A kernel from `load_kernel`.
+        address: The kernel's address (`PlantParams.kinematics`, or ``load_kernel(...).address``).
         q: Joint positions (n,) [rad].
         v: Joint velocities (n,) [rad/s].
 
@@ -164,5 +164,6 @@ def evaluate_kinematics(kernel, q: np.ndarray, v: np.ndarray) -> np.ndarray:
     v = np.ascontiguousarray(v, dtype=float)
     out = np.zeros(kinematics_layout(q.shape[0]).size)
     pointer = ctypes.POINTER(ctypes.c_double)
-    kernel.ctypes(q.ctypes.data_as(pointer), v.ctypes.data_as(pointer), out.ctypes.data_as(pointer))
+    kernel = ctypes.CFUNCTYPE(None, pointer, pointer, pointer)(address)
+    kernel(q.ctypes.data_as(pointer), v.ctypes.data_as(pointer), out.ctypes.data_as(pointer))
     return out

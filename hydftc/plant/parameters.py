@@ -18,8 +18,9 @@ class PlantParams(NamedTuple):
 
     Attributes:
         tree: Kinematic tree exported from the robot's Pinocchio model.
-        kinematics: The tree's kinematics kernel, specialised to this plant (see
-            `hydftc.plant.kinematics_kernel`; a numba cfunc of `KERNEL_SIGNATURE`).
+        kinematics: Address of the tree's kinematics kernel, specialised to this plant (a numba
+            cfunc of `KERNEL_SIGNATURE`, see `hydftc.plant.kinematics_kernel`; its module keeps
+            it alive for the life of the process).
         actuators: Hydraulic parameters, actuator i drives joint i.
         base_frame: Tree-frame index of each cylinder's base pivot (n,) (-1 for rotary).
         rod_frame: Tree-frame index of each cylinder's rod pivot (n,) (-1 for rotary).
@@ -30,7 +31,7 @@ class PlantParams(NamedTuple):
     """
 
     tree: KinematicTree
-    kinematics: object
+    kinematics: int
     actuators: ActuatorArrays
     base_frame: np.ndarray
     rod_frame: np.ndarray
@@ -108,7 +109,7 @@ def build_plant(
     tree = export_tree(robot.model, names)
     if mass_scale is not None:
         tree = scaled_masses(tree, np.asarray(mass_scale, dtype=float))
-    kinematics = load_kernel(kinematics_source(tree, actuators.kind, base, rod, ee))
+    kinematics = load_kernel(kinematics_source(tree, actuators.kind, base, rod, ee)).address
     return PlantParams(
         tree=tree,
         kinematics=kinematics,
