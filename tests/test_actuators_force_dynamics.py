@@ -12,7 +12,7 @@ from hydftc.actuators import (
     stiffness,
     valve_authority,
 )
-from hydftc.plant import build_plant, make_workspace, plant_derivative
+from hydftc.plant import build_plant, make_workspace, plant_derivative, plant_kinematics
 from hydftc.scenario.profiles import PROFILE_STEP
 
 C_T = 1.0e-9  # leakage fault coefficient used for the consistency check [m^3/(s sqrt(Pa))]
@@ -86,6 +86,7 @@ def test_force_rate_consistent_with_plant(request, quiet_disturbances, name):
             continue
         checked += 1
         plant_derivative(params, work, 0.5, x, u, out)
+        plant_kinematics(params, work, x[:n], x[n : 2 * n])  # the derivative keeps its own
         c_dot = work.jacobian @ x[n : 2 * n]
         for i in range(n):
             c = work.length[i]

@@ -4,6 +4,7 @@ import numba as nb
 import numpy as np
 import pytest
 
+from hydftc.branchless import select
 from hydftc.plant.tracer import (
     Tape,
     TracingError,
@@ -91,7 +92,7 @@ def test_branch_on_a_traced_value_is_refused():
         out[0] = x[0] if x[0] > 0.0 else -x[0]
 
     tape = Tape()
-    with pytest.raises(TracingError, match="branched on the traced value t0"):
+    with pytest.raises(TracingError, match="branched on the traced value t1"):  # t1: x[0] > 0
         pure_python(branchy)(symbolic_array(tape, "x", 1), np.zeros(1, dtype=object))
 
 
@@ -100,3 +101,26 @@ def test_non_finite_constant_is_refused():
     x = symbolic_array(tape, "x", 1)
     with pytest.raises(TracingError, match="constant inf"):
         store_lines(tape, "out", [x[0] * np.inf])
+
+
+@nb.njit
+def _valve_like(x, out):
+    forward = x[0] >= 0.0
+    out[0] = select(forward, x[1] - x[2], x[2] - 1.5) * x[0]
+    out[1] = select(True, x[1], x[2])  # known while tracing: no conditional recorded
+
+
+def test_select_is_recorded_as_one_conditional_expression():
+    tape = Tape()
+    out = np.full(2, 0.0, dtype=object)
+    pure_python(_valve_like)(symbolic_array(tape, "x", 3), out)
+    lines = store_lines(tape, "out", out)
+    assert sum(" if " in line for line in lines) == 1 and lines[-1] == "out[1] = t1"
+    namespace = {}
+    exec("def traced(x, out):\n" + "".join(f"    {line}\n" for line in lines), namespace)
+    for x0 in (-2.0, 0.0, 3.0):
+        x = np.array([x0, 0.7, 0.2])
+        expected, actual = np.zeros(2), np.zeros(2)
+        _valve_like(x, expected)
+        namespace["traced"](x, actual)
+        assert np.array_equal(actual, expected)

@@ -19,6 +19,8 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from hydftc.branchless import select
+
 
 @nb.njit(cache=True)
 def signed_root(dp: float, transition: float) -> float:
@@ -55,12 +57,9 @@ def valve_flows(
     Returns:
         (Q1, Q2): flow into chamber 1 and flow out of chamber 2 [m^3/s].
     """
-    if u >= 0.0:
-        r1 = signed_root(supply - p1, transition)
-        r2 = signed_root(p2 - ret, transition)
-    else:
-        r1 = signed_root(p1 - ret, transition)
-        r2 = signed_root(supply - p2, transition)
+    forward = u >= 0.0  # branch-free, so that the plant's derivative can be traced
+    r1 = signed_root(select(forward, supply - p1, p1 - ret), transition)
+    r2 = signed_root(select(forward, p2 - ret, supply - p2), transition)
     gain = valve_gain * u
     return gain * r1, gain * r2
 

@@ -19,7 +19,7 @@ from hydftc.actuators.hydraulics import (
 from hydftc.actuators.parameters import ActuatorArrays
 from hydftc.plant.linalg import solve_spd
 from hydftc.plant.parameters import PlantParams, PlantWorkspace
-from hydftc.plant.pointers import call_kernel
+from hydftc.plant.pointers import call_kernel3, call_kernel5
 from hydftc.scenario.disturbances import external_force, leakage_fault, matched_disturbance
 
 # The kernels below are inlined (numba IR) into `plant_derivative` and the controller: a call that
@@ -36,7 +36,7 @@ def plant_kinematics(params: PlantParams, work: PlantWorkspace, q: np.ndarray, v
     Calls the plant's specialised kernel (`hydftc.plant.kinematics_kernel`); q and v must be
     C-contiguous.
     """
-    call_kernel(params.kinematics, q, v, work.kinematics)
+    call_kernel3(params.kinematics, q, v, work.kinematics)
 
 
 @_njit_inline
@@ -57,9 +57,8 @@ def update_time_terms(params: PlantParams, work: PlantWorkspace, t: float) -> No
 
 
 @_njit_inline
-def external_torque(params: PlantParams, work: PlantWorkspace, t: float, out: np.ndarray):
-    """Generalized force J^T F_d(t) of the external end-effector force (n,) [N m]."""
-    update_time_terms(params, work, t)
+def external_torque(work: PlantWorkspace, out: np.ndarray) -> None:
+    """Generalized force J^T F_d (n,) [N m] of the external end-effector force in work.force."""
     jacobian = work.end_effector_jacobian
     for j in range(out.shape[0]):
         out[j] = (
@@ -75,6 +74,11 @@ def plant_derivative(
 ) -> None:
     """Write dx/dt of the true plant into out (4n,).
 
+    Evaluates the time terms at t, then calls the plant's derivative kernel: the generated,
+    bit-identical straight-line form of `plant_kinematics` followed by
+    `derivative_from_kinematics` (see `hydftc.plant.kernels`). The kernel keeps its
+    kinematics to itself: work's kinematics views are not updated (`plant_kinematics` does).
+
     Args:
         params: Plant parameters.
         work: Scratch arrays.
@@ -83,15 +87,26 @@ def plant_derivative(
         u: Valve voltages (n,) [V], already saturated.
         out: Derivative [v, qdd, dP1, dP2] (4n,).
     """
+    update_time_terms(params, work, t)
+    call_kernel5(params.derivative, x, u, work.time_terms, params.parameters, out)
+
+
+@_njit_inline
+def derivative_from_kinematics(
+    params: PlantParams, work: PlantWorkspace, x: np.ndarray, u: np.ndarray, out: np.ndarray,
+) -> None:
+    """dx/dt (4n,) into out, with the kinematics and the time terms already in `work`.
+
+    Pure arithmetic on the state, the command and the workspace (no branch on them): this is
+    the function the derivative kernel is traced from.
+    """
     n = u.shape[0]
-    q = x[:n]
     v = x[n : 2 * n]
     act = params.actuators
     dist = params.disturbances
     transition = params.orifice_transition
-    plant_kinematics(params, work, q, v)
     tau = work.torque
-    external_torque(params, work, t, tau)  # also evaluates the time terms at t
+    external_torque(work, tau)
     jacobian = work.jacobian
     for j in range(n):
         tau[j] -= work.bias[j] + smooth_friction(

@@ -1,4 +1,4 @@
-"""Plant parameters and preallocated workspace for the compiled derivative."""
+"""Plant parameters and the preallocated workspace of the compiled derivative."""
 
 from __future__ import annotations
 
@@ -8,19 +8,20 @@ import numpy as np
 
 from hydftc.actuators.parameters import ActuatorArrays
 from hydftc.model.robot import Robot
-from hydftc.model.tree import KinematicTree, export_tree, scaled_masses
-from hydftc.plant.kinematics_kernel import kinematics_layout, kinematics_source, load_kernel
+from hydftc.model.tree import KinematicTree
 from hydftc.scenario.disturbances import Disturbances
 
 
 class PlantParams(NamedTuple):
     """The true plant: rigid bodies, actuators, where they attach, and what disturbs them.
 
+    Built by `hydftc.plant.build_plant`, which also generates the plant's compiled kernels.
+
     Attributes:
         tree: Kinematic tree exported from the robot's Pinocchio model.
-        kinematics: Address of the tree's kinematics kernel, specialised to this plant (a numba
-            cfunc of `KERNEL_SIGNATURE`, see `hydftc.plant.kinematics_kernel`; its module keeps
-            it alive for the life of the process).
+        kinematics: Address of the plant's kinematics kernel (see `hydftc.plant.kernels`).
+        derivative: Address of the plant's derivative kernel (see `hydftc.plant.kernels`).
+        parameters: The kernels' runtime parameters (m,) (`hydftc.plant.kernels`).
         actuators: Hydraulic parameters, actuator i drives joint i.
         base_frame: Tree-frame index of each cylinder's base pivot (n,) (-1 for rotary).
         rod_frame: Tree-frame index of each cylinder's rod pivot (n,) (-1 for rotary).
@@ -32,6 +33,8 @@ class PlantParams(NamedTuple):
 
     tree: KinematicTree
     kinematics: int
+    derivative: int
+    parameters: np.ndarray
     actuators: ActuatorArrays
     base_frame: np.ndarray
     rod_frame: np.ndarray
@@ -41,11 +44,33 @@ class PlantParams(NamedTuple):
     pressure_tolerance: float
 
 
+class KinematicsLayout(NamedTuple):
+    """Offsets of M, C v + G, c, J_a and the end-effector Jacobian in the kinematics output."""
+
+    mass: int
+    bias: int
+    length: int
+    jacobian: int
+    end_effector_jacobian: int
+    size: int
+
+
+def kinematics_layout(n: int) -> KinematicsLayout:
+    """Offsets of the kinematics output of an n-joint plant.
+
+    In order: M (n*n, row-major), C v + G (n), c (n), J_a (n*n, row-major), end-effector linear
+    Jacobian (3*n, row-major).
+    """
+    bias = n * n
+    return KinematicsLayout(0, bias, bias + n, bias + 2 * n, 2 * n * n + 2 * n, 2 * n * n + 5 * n)
+
+
 class PlantWorkspace(NamedTuple):
     """Scratch arrays reused by every derivative evaluation (no allocation in the hot path).
 
-    mass, bias, length, jacobian and end_effector_jacobian are views into `kinematics`, the
-    output of the plant's kinematics kernel.
+    mass, bias, length, jacobian and end_effector_jacobian are views into `kinematics` (the
+    kinematics kernel's output); force, fault and matched are views into `time_terms` (an input
+    of the derivative kernel).
     """
 
     kinematics: np.ndarray  # (kinematics_layout(n).size,)
@@ -54,7 +79,11 @@ class PlantWorkspace(NamedTuple):
     length: np.ndarray  # (n,) actuator coordinates c [m]
     jacobian: np.ndarray  # (n, n) J_a = dc/dq [m/rad]
     end_effector_jacobian: np.ndarray  # (3, n) [m/rad]
-    force: np.ndarray  # (3,) external force [N]
+    time_terms: np.ndarray  # (3 + 2n,) force, fault, matched at time_terms_at
+    force: np.ndarray  # (3,) external force F_d(t) [N]
+    fault: np.ndarray  # (n,) leakage fault C_t(t) [m^3/(s sqrt(Pa))]
+    matched: np.ndarray  # (n,) matched disturbance f(t)
+    time_terms_at: np.ndarray  # (1,) time [s] of the time terms; NaN: not yet
     torque: np.ndarray  # (n,) generalized force [N m]
     cholesky: np.ndarray  # (n, n)
     k1: np.ndarray  # (4n,) RK4 stages
@@ -62,9 +91,6 @@ class PlantWorkspace(NamedTuple):
     k3: np.ndarray
     k4: np.ndarray
     stage: np.ndarray  # (4n,)
-    fault: np.ndarray  # (n,) leakage fault C_t(t) [m^3/(s sqrt(Pa))] at time_terms_at
-    matched: np.ndarray  # (n,) matched disturbance f(t) at time_terms_at
-    time_terms_at: np.ndarray  # (1,) time [s] of force, fault and matched; NaN: not yet
 
 
 def pivot_frame_names(robot: Robot) -> tuple[list[str], np.ndarray, np.ndarray, int]:
@@ -87,59 +113,27 @@ def pivot_frame_names(robot: Robot) -> tuple[list[str], np.ndarray, np.ndarray, 
     return names, base, rod, len(names) - 1
 
 
-def build_plant(
-    robot: Robot,
-    actuators: ActuatorArrays,
-    disturbances: Disturbances,
-    mass_scale: np.ndarray | None = None,
-    orifice_transition: float = 1.0e4,
-    pressure_tolerance: float = 4.0e6,
-) -> PlantParams:
-    """Assemble the plant parameters from a loaded robot.
-
-    Args:
-        robot: The loaded robot (Pinocchio model + actuator specs).
-        actuators: Actuator arrays (possibly with true-plant mismatch applied).
-        disturbances: Disturbances and faults acting on the plant.
-        mass_scale: Factor on each body's mass and inertia (n,) [-]; None for 1.
-        orifice_transition: Regularisation pressure of the orifice roots [Pa].
-        pressure_tolerance: Allowed excursion outside [Pr, Ps] before the run stops [Pa].
-    """
-    names, base, rod, ee = pivot_frame_names(robot)
-    tree = export_tree(robot.model, names)
-    if mass_scale is not None:
-        tree = scaled_masses(tree, np.asarray(mass_scale, dtype=float))
-    kinematics = load_kernel(kinematics_source(tree, actuators.kind, base, rod, ee)).address
-    return PlantParams(
-        tree=tree,
-        kinematics=kinematics,
-        actuators=actuators,
-        base_frame=base,
-        rod_frame=rod,
-        end_effector_frame=ee,
-        disturbances=disturbances,
-        orifice_transition=float(orifice_transition),
-        pressure_tolerance=float(pressure_tolerance),
-    )
+def _views(buffer: np.ndarray, *shapes: tuple[int, ...]) -> list[np.ndarray]:
+    """Consecutive views of the given shapes into a flat buffer."""
+    views, start = [], 0
+    for shape in shapes:
+        size = int(np.prod(shape))
+        views.append(buffer[start : start + size].reshape(shape))
+        start += size
+    return views
 
 
 def make_workspace(params: PlantParams) -> PlantWorkspace:
     """Allocate the scratch arrays for a plant once."""
     n = params.actuators.area_cap.shape[0]
-    layout = kinematics_layout(n)
-    kinematics = np.zeros(layout.size)
-
-    def view(start: int, *shape: int) -> np.ndarray:
-        return kinematics[start : start + int(np.prod(shape))].reshape(shape)
-
+    kinematics = np.zeros(kinematics_layout(n).size)
+    time_terms = np.zeros(3 + 2 * n)
     return PlantWorkspace(
-        kinematics=kinematics,
-        mass=view(layout.mass, n, n),
-        bias=view(layout.bias, n),
-        length=view(layout.length, n),
-        jacobian=view(layout.jacobian, n, n),
-        end_effector_jacobian=view(layout.end_effector_jacobian, 3, n),
-        force=np.zeros(3),
+        kinematics,
+        *_views(kinematics, (n, n), (n,), (n,), (n, n), (3, n)),
+        time_terms,
+        *_views(time_terms, (3,), (n,), (n,)),
+        time_terms_at=np.full(1, np.nan),
         torque=np.zeros(n),
         cholesky=np.zeros((n, n)),
         k1=np.zeros(4 * n),
@@ -147,7 +141,4 @@ def make_workspace(params: PlantParams) -> PlantWorkspace:
         k3=np.zeros(4 * n),
         k4=np.zeros(4 * n),
         stage=np.zeros(4 * n),
-        fault=np.zeros(n),
-        matched=np.zeros(n),
-        time_terms_at=np.full(1, np.nan),
     )

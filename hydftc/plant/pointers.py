@@ -10,8 +10,7 @@ from numba.extending import intrinsic
 @intrinsic
 def data_pointer(typingctx, array):
     """Pointer to the first element of a C-contiguous float64 array (for kernel calls)."""
-    if not (isinstance(array, types.Array) and array.layout == "C"
-            and array.dtype == types.float64):
+    if not _is_float_array(array):
         return None
     signature = types.CPointer(types.float64)(array)
 
@@ -21,30 +20,43 @@ def data_pointer(typingctx, array):
     return signature, codegen
 
 
-@intrinsic
-def call_kernel(typingctx, address, q, v, out):
-    """Call the C function ``void kernel(double *q, double *v, double *out)`` at `address`.
+def _is_float_array(value) -> bool:
+    return isinstance(value, types.Array) and value.layout == "C" and value.dtype == types.float64
 
-    `address` is an int64 (a numba cfunc's ``.address``; the cfunc must outlive the call) and q,
-    v, out C-contiguous float64 arrays. An integer, unlike a first-class function object, costs
-    nothing when a NamedTuple holding it is passed from Python to a compiled function.
-    """
-    arrays = (q, v, out)
-    if not isinstance(address, types.Integer) or not all(
-        isinstance(a, types.Array) and a.layout == "C" and a.dtype == types.float64
-        for a in arrays
-    ):
+
+def _call_codegen(context, builder, sig, args):
+    """Call ``void f(double *, ...)`` at the address args[0] with the arrays' data pointers."""
+    pointers = [
+        context.make_array(kind)(context, builder, value).data
+        for kind, value in zip(sig.args[1:], args[1:], strict=True)
+    ]
+    function_type = ir.FunctionType(ir.VoidType(), [p.type for p in pointers])
+    function = builder.inttoptr(args[0], function_type.as_pointer())
+    builder.call(function, pointers)
+    return context.get_dummy_value()
+
+
+def _call_signature(address, arrays):
+    if not isinstance(address, types.Integer) or not all(map(_is_float_array, arrays)):
         return None
-    signature = types.void(address, q, v, out)
+    return types.void(address, *arrays)
 
-    def codegen(context, builder, sig, args):
-        pointers = [
-            context.make_array(kind)(context, builder, value).data
-            for kind, value in zip(sig.args[1:], args[1:], strict=True)
-        ]
-        function_type = ir.FunctionType(ir.VoidType(), [p.type for p in pointers])
-        function = builder.inttoptr(args[0], function_type.as_pointer())
-        builder.call(function, pointers)
-        return context.get_dummy_value()
 
-    return signature, codegen
+# Call the C function ``void kernel(double *, ...)`` at an int64 `address` (a numba cfunc's
+# ``.address``; the cfunc must outlive the call) on C-contiguous float64 arrays. An integer, unlike
+# a first-class function object, costs nothing when a NamedTuple holding it is passed from Python
+# to a compiled function (a cfunc there made each such call ~3 ms: numba's typeof slow path).
+
+
+@intrinsic
+def call_kernel3(typingctx, address, a, b, c):
+    """Call ``void kernel(double *a, double *b, double *c)`` at `address`."""
+    signature = _call_signature(address, (a, b, c))
+    return None if signature is None else (signature, _call_codegen)
+
+
+@intrinsic
+def call_kernel5(typingctx, address, a, b, c, d, e):
+    """Call ``void kernel(double *a, ..., double *e)`` at `address`."""
+    signature = _call_signature(address, (a, b, c, d, e))
+    return None if signature is None else (signature, _call_codegen)

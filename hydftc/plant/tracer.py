@@ -12,7 +12,8 @@ x * 1, x * -1, x / 1). The one liberty is the sign of a zero result (0 + -0 is +
 -0 here), which changes no later value short of a division by that zero.
 
 A traced kernel may branch only on values known while tracing (joint kinds, parent indices); a
-branch on a symbolic value raises `TracingError`.
+branch on a symbolic value raises `TracingError`. A choice that depends on the data is written as
+`hydftc.branchless.select(condition, a, b)`, which the tape records as ``a if condition else b``.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from collections.abc import Callable, Iterable
 import numpy as np
 from numba.core.registry import CPUDispatcher
 
+from hydftc.branchless import select
 from hydftc.errors import HydftcError
 
 
@@ -117,6 +119,31 @@ def divide(a, b):
     return _tape(a, b).symbol(f"{_text(a)} / {_text(b)}")
 
 
+def power(a, b):
+    """Power a ** b (never folded)."""
+    if not isinstance(a, Symbol) and not isinstance(b, Symbol):
+        return a**b
+    return _tape(a, b).symbol(f"{_text(a)} ** {_text(b)}")
+
+
+def compare(a, operator: str, b):
+    """A traced condition ``a <operator> b``, usable only through `traced_select`."""
+    if not isinstance(a, Symbol) and not isinstance(b, Symbol):
+        raise TracingError("compare() needs a traced operand")
+    return _tape(a, b).symbol(f"{_text(a)} {operator} {_text(b)}")
+
+
+def traced_select(condition, if_true, if_false):
+    """`hydftc.branchless.select` on the tape: decided now if the condition is known."""
+    if not isinstance(condition, Symbol):
+        return if_true if condition else if_false
+    if not isinstance(if_true, Symbol) and not isinstance(if_false, Symbol) and (
+            if_true == if_false):
+        return if_true
+    tape = condition.tape
+    return tape.symbol(f"{_text(if_true)} if {condition.name} else {_text(if_false)}")
+
+
 def negate(a):
     """-a."""
     if not isinstance(a, Symbol):
@@ -160,6 +187,24 @@ class Symbol:
     def __neg__(self):
         return negate(self)
 
+    def __pow__(self, other):
+        return power(self, other)
+
+    def __rpow__(self, other):
+        return power(other, self)
+
+    def __lt__(self, other):
+        return compare(self, "<", other)
+
+    def __le__(self, other):
+        return compare(self, "<=", other)
+
+    def __gt__(self, other):
+        return compare(self, ">", other)
+
+    def __ge__(self, other):
+        return compare(self, ">=", other)
+
     def __pos__(self):
         return self
 
@@ -179,10 +224,14 @@ class Symbol:
         """Record np.sin."""
         return self._call("np.sin")
 
+    def tanh(self):
+        """Record np.tanh."""
+        return self._call("np.tanh")
+
     def _branch(self, *_):
         raise TracingError(f"a traced kernel branched on the traced value {self.name}")
 
-    __bool__ = __lt__ = __le__ = __gt__ = __ge__ = __eq__ = __ne__ = _branch
+    __bool__ = __eq__ = __ne__ = _branch
     __hash__ = object.__hash__
 
     def __float__(self):
@@ -195,7 +244,9 @@ def pure_python(kernel: Callable) -> Callable:
     namespace = dict(function.__globals__)
     for name in function.__code__.co_names:
         value = namespace.get(name)
-        if isinstance(value, CPUDispatcher):
+        if value is select:
+            namespace[name] = traced_select
+        elif isinstance(value, CPUDispatcher):
             namespace[name] = pure_python(value)
     return types.FunctionType(
         function.__code__, namespace, function.__name__, function.__defaults__,

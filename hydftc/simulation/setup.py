@@ -10,7 +10,8 @@ from hydftc.actuators.parameters import ActuatorArrays, actuator_arrays
 from hydftc.config import per_joint
 from hydftc.errors import ConfigError
 from hydftc.model.robot import Robot, load_robot
-from hydftc.plant.parameters import PlantParams, build_plant
+from hydftc.plant.build import build_plant
+from hydftc.plant.parameters import PlantParams
 from hydftc.scenario.disturbances import Disturbances, matched_coupling
 from hydftc.scenario.profiles import PROFILE_CODES
 from hydftc.scenario.reference import SinusoidReference, reference_at

@@ -1,0 +1,50 @@
+"""Assemble a plant from a loaded robot: parameters, kinematic tree and compiled kernels."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hydftc.actuators.parameters import ActuatorArrays
+from hydftc.model.robot import Robot
+from hydftc.model.tree import export_tree, scaled_masses
+from hydftc.plant.kernels import plant_kernels
+from hydftc.plant.parameters import PlantParams, pivot_frame_names
+from hydftc.scenario.disturbances import Disturbances
+
+
+def build_plant(
+    robot: Robot,
+    actuators: ActuatorArrays,
+    disturbances: Disturbances,
+    mass_scale: np.ndarray | None = None,
+    orifice_transition: float = 1.0e4,
+    pressure_tolerance: float = 4.0e6,
+) -> PlantParams:
+    """Assemble the plant parameters from a loaded robot, with its kernels (`plant_kernels`).
+
+    Args:
+        robot: The loaded robot (Pinocchio model + actuator specs).
+        actuators: Actuator arrays (possibly with true-plant mismatch applied).
+        disturbances: Disturbances and faults acting on the plant.
+        mass_scale: Factor on each body's mass and inertia (n,) [-]; None for 1.
+        orifice_transition: Regularisation pressure of the orifice roots [Pa].
+        pressure_tolerance: Allowed excursion outside [Pr, Ps] before the run stops [Pa].
+    """
+    names, base, rod, ee = pivot_frame_names(robot)
+    tree = export_tree(robot.model, names)
+    if mass_scale is not None:
+        tree = scaled_masses(tree, np.asarray(mass_scale, dtype=float))
+    params = PlantParams(
+        tree=tree,
+        kinematics=0,
+        derivative=0,
+        parameters=np.zeros(0),
+        actuators=actuators,
+        base_frame=base,
+        rod_frame=rod,
+        end_effector_frame=ee,
+        disturbances=disturbances,
+        orifice_transition=float(orifice_transition),
+        pressure_tolerance=float(pressure_tolerance),
+    )
+    return params._replace(**plant_kernels(params)._asdict())

@@ -1,0 +1,265 @@
+"""The plant's hot path specialised to one robot: generated, compiled, disk-cached kernels.
+
+Every plant-derivative evaluation needs M(q), C(q, v) v + G(q), the actuator coordinates c(q),
+J_a(q) = dc/dq, the end effector's Jacobian, and then the hydraulics. The generic numba kernels
+(`hydftc.model.tree_dynamics`, `hydftc.plant.geometry`, `derivative_from_kinematics`) do this for
+any robot; at n = 2 most of their time goes to loops, array traffic and multiplications by the
+zeros and ones of the robot's axes and placements. This module traces those same kernels once per
+robot (`hydftc.plant.tracer`) into straight-line code with the robot's geometry and inertias
+folded in. The result is bit-identical to the generic kernels (tested) and several times faster.
+
+Two kernels, both numba ``cfunc``s taking float64 pointers:
+
+- ``kinematics(q, v, out)``: the rigid-body terms and actuator geometry, laid out as
+  `kinematics_layout` (for the controller's nominal model and the recorded true disturbances);
+- ``derivative(x, u, time_terms, parameters, out)``: the whole dx/dt (4n,) at state x (4n,),
+  command u (n,), the time terms (force (3), fault (n), matched (n)) and the runtime parameters.
+
+The hydraulic and friction parameters are not folded in but read from `parameters`
+(`parameter_vector`), so the truth and the nominal model of one robot, and every point of a sweep
+over those parameters, share one kernel. Each generated source is written to
+``<cache>/kernels/<name>_<hash>.py`` (the hash is that of the source itself: a changed robot or a
+changed tracer gives a new file) and compiled with numba's disk cache beside it, so a robot's
+kernels compile once per machine. The plant holds only their addresses, which compiled code calls
+through `hydftc.plant.pointers`; the closed loop is compiled (and cached) once for every robot.
+The cache directory is ``$HYDFTC_CACHE_DIR``, else ``$XDG_CACHE_HOME/hydftc``, else
+``~/.cache/hydftc``.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import importlib.util
+import os
+import sys
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from hydftc.atomic import write_atomic
+from hydftc.errors import HydftcError
+from hydftc.model.tree_dynamics import (
+    RigidBodyWorkspace,
+    make_rigid_body_workspace,
+    rigid_body_terms_ws,
+)
+from hydftc.plant.dynamics import derivative_from_kinematics
+from hydftc.plant.geometry import actuator_geometry
+from hydftc.plant.parameters import (
+    PlantParams,
+    PlantWorkspace,
+    kinematics_layout,
+    make_workspace,
+)
+from hydftc.plant.tracer import Tape, pure_python, scratch_like, store_lines, symbolic_array
+
+CACHE_ENV = "HYDFTC_CACHE_DIR"
+
+# Runtime parameters of the derivative kernel: (part of PlantParams, fields). Anything else the
+# traced code reads is folded in as a constant (and so part of the kernel's source and hash).
+PARAMETER_FIELDS = (
+    ("actuators", ("area_cap", "area_rod", "mid_length", "volume_cap", "volume_rod", "valve_gain",
+                   "supply_pressure", "return_pressure", "bulk_modulus", "leakage_nominal")),
+    ("disturbances", ("joint_viscous", "joint_coulomb", "joint_velocity_scale",
+                      "actuator_viscous", "actuator_coulomb", "actuator_velocity_scale",
+                      "matched_to_p1", "matched_to_p2")),
+    ("plant", ("orifice_transition",)),
+)
+
+
+class Kernels(NamedTuple):
+    """Addresses of a plant's two kernels and the parameter vector of its derivative kernel."""
+
+    kinematics: int
+    derivative: int
+    parameters: np.ndarray
+
+
+def plant_kernels(params: PlantParams) -> Kernels:
+    """Generate (or find in the cache), compile (or load) and return the plant's kernels."""
+    kinematics = load_kernel("kinematics", kinematics_source(params))
+    derivative = load_kernel("derivative", derivative_source(params))
+    return Kernels(kinematics.address, derivative.address, parameter_vector(params))
+
+
+# --- tracing ----------------------------------------------------------------------------------
+
+
+class _Kinematics(NamedTuple):
+    """Traced kinematics (object arrays of symbols)."""
+
+    mass: np.ndarray
+    bias: np.ndarray
+    length: np.ndarray
+    jacobian: np.ndarray
+    end_effector_jacobian: np.ndarray
+
+
+def _trace_kinematics(params: PlantParams, q: np.ndarray, v: np.ndarray) -> _Kinematics:
+    """Run the generic tree passes and actuator geometry on symbolic q, v."""
+    tree = params.tree
+    n, nf = q.shape[0], tree.frame_joint.shape[0]
+    workspace = RigidBodyWorkspace(*(scratch_like(a) for a in make_rigid_body_workspace(tree)))
+    mass, bias = scratch_like(np.zeros((n, n))), scratch_like(np.zeros(n))
+    positions, jacobians = scratch_like(np.zeros((nf, 3))), scratch_like(np.zeros((nf, 3, n)))
+    length, jacobian = scratch_like(np.zeros(n)), scratch_like(np.zeros((n, n)))
+    pure_python(rigid_body_terms_ws)(tree, workspace, q, v, mass, bias, positions, jacobians)
+    pure_python(actuator_geometry)(
+        params.actuators.kind, params.base_frame, params.rod_frame, q, positions, jacobians,
+        length, jacobian,
+    )
+    return _Kinematics(mass, bias, length, jacobian, jacobians[params.end_effector_frame])
+
+
+def kinematics_source(params: PlantParams) -> str:
+    """Python source of the plant's kinematics kernel, ``kernel(q, v, out)``."""
+    n = params.actuators.kind.shape[0]
+    tape = Tape()
+    terms = _trace_kinematics(params, symbolic_array(tape, "q", n), symbolic_array(tape, "v", n))
+    outputs = [value for block in terms for value in block.ravel()]
+    return _source("kinematics", n, "q, v, out", store_lines(tape, "out", outputs))
+
+
+def derivative_source(params: PlantParams) -> str:
+    """Python source of the plant's derivative kernel, ``kernel(x, u, tt, p, out)``."""
+    n = params.actuators.kind.shape[0]
+    tape = Tape()
+    x = symbolic_array(tape, "x", 4 * n)
+    u = symbolic_array(tape, "u", n)
+    time_terms = symbolic_array(tape, "tt", 3 + 2 * n)
+    symbolic = _symbolic_parameters(tape, params)
+    terms = _trace_kinematics(params, x[:n], x[n : 2 * n])
+    work = _symbolic_workspace(params, terms, time_terms)
+    out = scratch_like(np.zeros(4 * n))
+    pure_python(derivative_from_kinematics)(symbolic, work, x, u, out)
+    return _source("derivative", n, "x, u, tt, p, out", store_lines(tape, "out", out))
+
+
+def _symbolic_workspace(
+    params: PlantParams, terms: _Kinematics, time_terms: np.ndarray
+) -> PlantWorkspace:
+    """A PlantWorkspace of object arrays: traced kinematics, symbolic time terms, scratch."""
+    n = terms.bias.shape[0]
+    real = make_workspace(params)
+    fields = {field: scratch_like(getattr(real, field)) for field in real._fields}
+    fields.update(terms._asdict())
+    fields.update(time_terms=time_terms, force=time_terms[:3], fault=time_terms[3 : 3 + n],
+                  matched=time_terms[3 + n :])
+    return PlantWorkspace(**fields)
+
+
+def _parameter_values(params: PlantParams):
+    """(part, field, value) of every runtime parameter, in vector order."""
+    for part, fields in PARAMETER_FIELDS:
+        owner = params if part == "plant" else getattr(params, part)
+        for field in fields:
+            yield part, field, getattr(owner, field)
+
+
+def parameter_vector(params: PlantParams) -> np.ndarray:
+    """The derivative kernel's runtime parameters of this plant (m,)."""
+    values = [np.atleast_1d(np.asarray(value, dtype=float)).ravel()
+              for _, _, value in _parameter_values(params)]
+    return np.ascontiguousarray(np.concatenate(values))
+
+
+def _symbolic_parameters(tape: Tape, params: PlantParams) -> PlantParams:
+    """`params` with every runtime parameter replaced by the symbol ``p[k]`` that reads it."""
+    replaced: dict[str, dict] = {part: {} for part, _ in PARAMETER_FIELDS}
+    offset = 0
+    for part, field, value in _parameter_values(params):
+        size = np.size(value)
+        symbols = np.empty(size, dtype=object)
+        for k in range(size):
+            symbols[k] = tape.input(f"p[{offset + k}]")
+        offset += size
+        replaced[part][field] = symbols.reshape(np.shape(value)) if np.ndim(value) else symbols[0]
+    return params._replace(
+        actuators=params.actuators._replace(**replaced["actuators"]),
+        disturbances=params.disturbances._replace(**replaced["disturbances"]),
+        **replaced["plant"],
+    )
+
+
+_HEADER = '''"""Generated by hydftc.plant.kernels ({name}, {n} joints); do not edit."""
+
+import numba as nb
+import numpy as np
+from numba import types
+
+_POINTER = types.CPointer(types.float64)
+
+
+@nb.cfunc(types.void({pointers}), cache=True, error_model="numpy")
+def kernel({arguments}):
+'''
+
+
+def _source(name: str, n: int, arguments: str, lines: list[str]) -> str:
+    pointers = ", ".join("_POINTER" for _ in arguments.split(","))
+    header = _HEADER.format(name=name, n=n, pointers=pointers, arguments=arguments)
+    return header + "".join(f"    {line}\n" for line in lines)
+
+
+# --- cache ------------------------------------------------------------------------------------
+
+
+def cache_directory() -> Path:
+    """Where generated kernels are kept (see the module docstring)."""
+    if os.environ.get(CACHE_ENV):
+        return Path(os.environ[CACHE_ENV])
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "hydftc"
+
+
+def load_kernel(name: str, source: str):
+    """Compile (or load from numba's disk cache) the kernel in `source`; returns the cfunc.
+
+    The cfunc stays alive with its module (kept in ``sys.modules``), so its address stays valid
+    for the life of the process.
+    """
+    digest = hashlib.sha256(source.encode()).hexdigest()[:16]
+    folder = cache_directory() / "kernels"
+    path = folder / f"{name}_{digest}.py"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        if not path.exists():  # never rewrite: a new mtime would invalidate numba's cache
+            write_atomic(path, source)
+    except OSError as error:
+        raise HydftcError(
+            f"cannot write the generated kernel {path}: {error.strerror}; set {CACHE_ENV} to a "
+            f"writable directory"
+        ) from error
+    module_name = f"hydftc_{name}_{digest}"
+    if module_name not in sys.modules:  # numba's disk cache re-imports the module by name
+        spec = importlib.util.spec_from_file_location(module_name, path)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[module_name] = module
+        try:
+            spec.loader.exec_module(module)
+        except BaseException:
+            del sys.modules[module_name]
+            raise
+    return sys.modules[module_name].kernel
+
+
+# --- calls from Python (tests, notebooks) -----------------------------------------------------
+
+
+def call_from_python(address: int, *arrays: np.ndarray) -> None:
+    """Call a kernel at `address` on float64 arrays (C-contiguous; outputs written in place)."""
+    pointer = ctypes.POINTER(ctypes.c_double)
+    kernel = ctypes.CFUNCTYPE(None, *(pointer for _ in arrays))(address)
+    for array in arrays:
+        if array.dtype != np.float64 or not array.flags.c_contiguous:
+            raise TypeError("kernel arguments must be C-contiguous float64 arrays")
+    kernel(*(array.ctypes.data_as(pointer) for array in arrays))
+
+
+def evaluate_kinematics(params: PlantParams, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """The kinematics kernel's output at (q, v), laid out as `kinematics_layout`."""
+    out = np.zeros(kinematics_layout(params.actuators.kind.shape[0]).size)
+    call_from_python(params.kinematics, np.array(q, dtype=float), np.array(v, dtype=float), out)
+    return out

@@ -1,0 +1,147 @@
+"""The generated kernels: bit-identical to the generic kernels they are traced from, and to
+Pinocchio within 1e-10; generated once per robot; shared across parameter values."""
+
+import numba as nb
+import numpy as np
+import pytest
+from test_plant_dynamics import disturbed, random_state
+
+from hydftc.actuators import actuator_arrays
+from hydftc.errors import HydftcError
+from hydftc.model.tree_dynamics import make_rigid_body_workspace, rigid_body_terms_ws
+from hydftc.plant import actuator_geometry, build_plant, make_workspace, plant_derivative
+from hydftc.plant.dynamics import derivative_from_kinematics, update_time_terms
+from hydftc.plant.kernels import CACHE_ENV, evaluate_kinematics, parameter_vector
+from hydftc.plant.parameters import kinematics_layout
+
+RTOL = 1e-10  # against Pinocchio, relative to each block's largest entry
+SAMPLES = 200  # random states per robot
+ROBOTS = ["leg", "planar3", "planar3_rotary"]
+
+
+@nb.njit
+def generic_kinematics(params, rb, positions, jacobians, q, v, work):
+    """What the kinematics kernel was traced from, compiled by numba as the plant used to run."""
+    rigid_body_terms_ws(params.tree, rb, q, v, work.mass, work.bias, positions, jacobians)
+    actuator_geometry(params.actuators.kind, params.base_frame, params.rod_frame, q, positions,
+                      jacobians, work.length, work.jacobian)
+    for k in range(3):
+        for j in range(q.shape[0]):
+            work.end_effector_jacobian[k, j] = jacobians[params.end_effector_frame, k, j]
+
+
+@nb.njit
+def generic_derivative(params, rb, positions, jacobians, work, t, x, u, out):
+    """What the derivative kernel was traced from."""
+    n = u.shape[0]
+    generic_kinematics(params, rb, positions, jacobians, x[:n], x[n : 2 * n], work)
+    update_time_terms(params, work, t)
+    derivative_from_kinematics(params, work, x, u, out)
+
+
+def generic_scratch(params):
+    n, nf = params.actuators.kind.shape[0], params.tree.frame_joint.shape[0]
+    return (make_rigid_body_workspace(params.tree), np.zeros((nf, 3)), np.zeros((nf, 3, n)),
+            make_workspace(params))
+
+
+def quiet_plant(robot, quiet_disturbances):
+    return build_plant(robot, actuator_arrays(robot), quiet_disturbances(robot))
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_kinematics_kernel_is_bit_identical_to_the_generic_passes(
+    name, request, quiet_disturbances
+):
+    robot = request.getfixturevalue(name)
+    params = quiet_plant(robot, quiet_disturbances)
+    rb, positions, jacobians, work = generic_scratch(params)
+    rng = np.random.default_rng(7)
+    for _ in range(SAMPLES):
+        q, v = rng.uniform(robot.q_min, robot.q_max), rng.uniform(-5.0, 5.0, robot.n)
+        generic_kinematics(params, rb, positions, jacobians, q, v, work)
+        actual = evaluate_kinematics(params, q, v)
+        assert np.array_equal(actual, work.kinematics), np.max(np.abs(actual - work.kinematics))
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_derivative_kernel_is_bit_identical_to_the_generic_derivative(
+    name, request, quiet_disturbances
+):
+    robot = request.getfixturevalue(name)
+    params = build_plant(robot, actuator_arrays(robot), disturbed(robot, quiet_disturbances))
+    rb, positions, jacobians, generic_work = generic_scratch(params)
+    work = make_workspace(params)
+    rng = np.random.default_rng(5)
+    expected, actual = np.zeros(4 * robot.n), np.zeros(4 * robot.n)
+    for _ in range(SAMPLES):
+        x = random_state(robot, params.actuators, rng)
+        u = rng.uniform(-12.0, 12.0, robot.n)  # both valve directions
+        t = rng.uniform(0.0, 3.0)
+        generic_derivative(params, rb, positions, jacobians, generic_work, t, x, u, expected)
+        plant_derivative(params, work, t, x, u, actual)
+        assert np.array_equal(actual, expected), np.max(np.abs(actual - expected))
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_kinematics_kernel_matches_pinocchio(name, request, quiet_disturbances):
+    robot = request.getfixturevalue(name)
+    params = quiet_plant(robot, quiet_disturbances)
+    n = robot.n
+    layout = kinematics_layout(n)
+    rng = np.random.default_rng(11)
+    for _ in range(50):
+        q, v = rng.uniform(robot.q_min, robot.q_max), rng.uniform(-5.0, 5.0, n)
+        out = evaluate_kinematics(params, q, v)
+        blocks = {
+            "M": (out[layout.mass : layout.bias].reshape(n, n), robot.mass_matrix(q)),
+            "Cv+G": (out[layout.bias : layout.length], robot.coriolis(q, v) + robot.gravity(q)),
+            "c": (out[layout.length : layout.jacobian], robot.cylinder_lengths(q)),
+            "J_a": (out[layout.jacobian : layout.end_effector_jacobian].reshape(n, n),
+                    robot.actuator_jacobian(q)),
+            "J_ee": (out[layout.end_effector_jacobian :].reshape(3, n),
+                     robot.frame_jacobian(robot.end_effector, q)[:3]),
+        }
+        for what, (actual, reference) in blocks.items():
+            scale = np.max(np.abs(reference))
+            np.testing.assert_allclose(actual, reference, rtol=0, atol=RTOL * scale, err_msg=what)
+
+
+def test_parameters_are_runtime_inputs_and_masses_are_folded_in(leg, quiet_disturbances):
+    quiet = quiet_plant(leg, quiet_disturbances)
+    loaded = build_plant(leg, actuator_arrays(leg, bulk_modulus_scale=0.5),
+                         disturbed(leg, quiet_disturbances))
+    assert (loaded.kinematics, loaded.derivative) == (quiet.kinematics, quiet.derivative)
+    assert not np.array_equal(loaded.parameters, quiet.parameters)
+    assert np.array_equal(parameter_vector(loaded), loaded.parameters)
+    heavier = build_plant(leg, actuator_arrays(leg), quiet_disturbances(leg),
+                          mass_scale=np.array([1.3, 0.8]))
+    assert heavier.kinematics != quiet.kinematics and heavier.derivative != quiet.derivative
+
+
+def test_kernel_sources_are_written_once(leg, quiet_disturbances, tmp_path, monkeypatch):
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path))
+    quiet_plant(leg, quiet_disturbances)
+    files = sorted((tmp_path / "kernels").glob("*.py"))
+    assert [f.name.split("_")[0] for f in files] == ["derivative", "kinematics"]
+    stamps = [f.stat().st_mtime_ns for f in files]
+    quiet_plant(leg, quiet_disturbances)  # same robot: same files, not rewritten
+    assert sorted((tmp_path / "kernels").glob("*.py")) == files
+    assert [f.stat().st_mtime_ns for f in files] == stamps
+    assert all("do not edit" in f.read_text() for f in files)
+
+
+def test_unwritable_cache_is_a_clear_error(leg, quiet_disturbances, tmp_path, monkeypatch):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a directory")
+    monkeypatch.setenv(CACHE_ENV, str(blocker))
+    with pytest.raises(HydftcError, match=f"cannot write the generated kernel .*{CACHE_ENV}"):
+        quiet_plant(leg, quiet_disturbances)
+
+
+def test_layout_covers_the_output_without_overlap():
+    for n in (1, 2, 5):
+        layout = kinematics_layout(n)
+        starts = list(layout[:-1]) + [layout.size]
+        sizes = [n * n, n, n, n * n, 3 * n]
+        assert [b - a for a, b in zip(starts[:-1], starts[1:], strict=True)] == sizes
