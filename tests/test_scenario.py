@@ -12,7 +12,7 @@ from hydftc.scenario import (
     external_force,
     leakage_fault,
     matched_coupling,
-    matched_disturbance,
+    matched_disturbances,
     profile_value,
     reference_at,
 )
@@ -95,7 +95,9 @@ def test_disturbance_signals(leg, quiet_disturbances):
     )
     t = 0.4
     expected_f = 3.75e7 * math.sin(2 * math.pi * t / 3) + 1.25e7 * math.sin(4 * math.pi * t / 3)
-    assert matched_disturbance(dist, 1, t) == pytest.approx(expected_f, rel=1e-12)
+    matched = np.zeros(2)
+    matched_disturbances(dist, t, np.zeros(2), matched)
+    assert matched[1] == pytest.approx(expected_f, rel=1e-12)
     out = np.zeros(3)
     external_force(dist, 2.0, out)
     np.testing.assert_allclose(out, np.array([10.0, 0.0, -20.0]) * (1 - math.exp(-2.0)))

@@ -20,7 +20,7 @@ from hydftc.actuators.parameters import ActuatorArrays
 from hydftc.plant.linalg import solve_spd
 from hydftc.plant.parameters import PlantParams, PlantWorkspace
 from hydftc.plant.pointers import call_kernel3, call_kernel5
-from hydftc.scenario.disturbances import external_force, leakage_fault, matched_disturbance
+from hydftc.scenario.disturbances import external_force, leakage_fault, matched_disturbances
 
 # The kernels below are inlined (numba IR) into `plant_derivative` and the controller: a call that
 # is not inlined passes the whole `PlantParams` / `PlantWorkspace` (~70 arrays) by value and
@@ -52,7 +52,7 @@ def update_time_terms(params: PlantParams, work: PlantWorkspace, t: float) -> No
     external_force(dist, t, work.force)
     for i in range(work.fault.shape[0]):
         work.fault[i] = leakage_fault(dist, i, t)
-        work.matched[i] = matched_disturbance(dist, i, t)
+    matched_disturbances(dist, t, work.sines, work.matched)
     work.time_terms_at[0] = t
 
 

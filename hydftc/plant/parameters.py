@@ -84,6 +84,7 @@ class PlantWorkspace(NamedTuple):
     fault: np.ndarray  # (n,) leakage fault C_t(t) [m^3/(s sqrt(Pa))]
     matched: np.ndarray  # (n,) matched disturbance f(t)
     time_terms_at: np.ndarray  # (1,) time [s] of the time terms; NaN: not yet
+    sines: np.ndarray  # (K,) scratch: the matched disturbance's sinusoids at time_terms_at
     torque: np.ndarray  # (n,) generalized force [N m]
     cholesky: np.ndarray  # (n, n)
     k1: np.ndarray  # (4n,) RK4 stages
@@ -134,6 +135,7 @@ def make_workspace(params: PlantParams) -> PlantWorkspace:
         time_terms,
         *_views(time_terms, (3,), (n,), (n,)),
         time_terms_at=np.full(1, np.nan),
+        sines=np.zeros(params.disturbances.matched_omega.shape[0]),
         torque=np.zeros(n),
         cholesky=np.zeros((n, n)),
         k1=np.zeros(4 * n),

@@ -6,7 +6,7 @@ from hydftc.scenario.disturbances import (
     external_force,
     leakage_fault,
     matched_coupling,
-    matched_disturbance,
+    matched_disturbances,
 )
 from hydftc.scenario.profiles import PROFILE_CODES, profile_value
 from hydftc.scenario.reference import SinusoidReference, reference_at
@@ -19,7 +19,7 @@ __all__ = [
     "external_force",
     "leakage_fault",
     "matched_coupling",
-    "matched_disturbance",
+    "matched_disturbances",
     "profile_value",
     "reference_at",
 ]

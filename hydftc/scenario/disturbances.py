@@ -97,14 +97,20 @@ def matched_coupling(
 
 
 @_njit_inline
-def matched_disturbance(dist: Disturbances, i: int, t: float) -> float:
-    """Matched disturbance f_i(t) of actuator i [unit of the amplitudes]."""
-    total = 0.0
+def matched_disturbances(
+    dist: Disturbances, t: float, sines: np.ndarray, out: np.ndarray
+) -> None:
+    """Matched disturbance f_i(t) of every actuator (n,) [unit of the amplitudes] into out.
+
+    sines (K,) is scratch: each sinusoid is evaluated once and shared by all actuators.
+    """
     for k in range(dist.matched_omega.shape[0]):
-        total += dist.matched_amplitude[i, k] * np.sin(
-            dist.matched_omega[k] * t + dist.matched_phase[k]
-        )
-    return total
+        sines[k] = np.sin(dist.matched_omega[k] * t + dist.matched_phase[k])
+    for i in range(out.shape[0]):
+        total = 0.0
+        for k in range(sines.shape[0]):
+            total += dist.matched_amplitude[i, k] * sines[k]
+        out[i] = total
 
 
 @_njit_inline
