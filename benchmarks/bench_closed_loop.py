@@ -3,7 +3,8 @@
 For the HyQ leg (configs/paper_tables.toml, proposed controller) and the 3-DOF test chain
 (benchmarks/planar3.toml) it prints, side by side per backend (compiled, python, reference):
 real-time factor, microseconds per controller step (loop wall time / samples), microseconds per
-plant-derivative evaluation (a compiled loop of `plant_derivative` calls), peak memory of the
+plant-derivative evaluation (compiled: a compiled loop of `plant_derivative` calls; reference:
+`reference_derivative` called from Python), peak memory of the
 process and, once per case, the first-run compile time (fresh, empty NUMBA_CACHE_DIR and
 HYDFTC_CACHE_DIR). Every measurement runs in its own subprocess, so peak memory (`ru_maxrss`) is
 that of one run. The python and reference backends run a short duration and their real-time
@@ -31,6 +32,8 @@ CASES = (  # (label, config, {backend: simulated duration [s]})
 )
 CONTROLLER = "proposed"
 DERIVATIVE_CALLS = 1_000_000  # plant_derivative evaluations timed per case
+REFERENCE_CALLS = 2_000  # reference_derivative evaluations timed per case
+REPEATS = 3  # compiled runs per case; the fastest is reported (the machine is a shared VM)
 WARM_DURATION = 0.01  # [s] run that compiles (or loads) the kernels before timing
 
 
@@ -45,11 +48,9 @@ def _overrides(duration: float) -> dict:
 
 def _measure(config_path: str, backend: str, duration: float) -> dict:
     """One case in this process: compile / warm-up time, loop timing, derivative timing."""
-    import numba
     import numpy as np
 
     from hydftc.config import load_config
-    from hydftc.plant import make_workspace, plant_derivative
     from hydftc.simulation.runner import loop_settings, simulate
     from hydftc.simulation.setup import build_scenario
 
@@ -59,30 +60,54 @@ def _measure(config_path: str, backend: str, duration: float) -> dict:
     warm = time.perf_counter() - start
     config = load_config(config_path, _overrides(duration))
     scenario = build_scenario(config)
-    result = simulate(scenario, CONTROLLER, backend)
+    repeats = REPEATS if backend == "compiled" else 1
+    walls = [simulate(scenario, CONTROLLER, backend).wall_time for _ in range(repeats)]
     samples = loop_settings(config).samples
+    n = scenario.robot.n
+    x, u = scenario.initial_state.copy(), np.full(n, 0.5)
+    timing = _reference_derivative_time if backend == "reference" else _derivative_time
+    return {
+        "warm_up_s": warm,
+        "wall_s": min(walls),
+        "backend": backend,
+        "rtf": duration / min(walls),
+        "us_per_step": min(walls) / samples * 1e6,
+        "us_per_derivative": timing(scenario, x, u) * 1e6,
+        "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+    }
+
+
+def _derivative_time(scenario, x, u) -> float:
+    """Seconds per compiled plant-derivative evaluation, in a compiled loop (best of 3)."""
+    import numba
+    import numpy as np
+
+    from hydftc.plant import make_workspace, plant_derivative
 
     @numba.njit
     def derivative_loop(params, work, x, u, out, calls):
         for k in range(calls):
             plant_derivative(params, work, k * 1e-7, x, u, out)
 
-    n = scenario.robot.n
-    params, work = scenario.plant, make_workspace(scenario.plant)
-    x, u, out = scenario.initial_state.copy(), np.full(n, 0.5), np.zeros(4 * n)
+    params, work, out = scenario.plant, make_workspace(scenario.plant), np.zeros(x.shape[0])
     derivative_loop(params, work, x, u, out, 10)
+    best = float("inf")
+    for _ in range(3):
+        start = time.perf_counter()
+        derivative_loop(params, work, x, u, out, DERIVATIVE_CALLS)
+        best = min(best, (time.perf_counter() - start) / DERIVATIVE_CALLS)
+    return best
+
+
+def _reference_derivative_time(scenario, x, u) -> float:
+    """Seconds per Pinocchio reference-derivative evaluation, called from Python."""
+    from hydftc.plant import make_workspace, reference_derivative
+
+    work = make_workspace(scenario.plant)
     start = time.perf_counter()
-    derivative_loop(params, work, x, u, out, DERIVATIVE_CALLS)
-    per_derivative = (time.perf_counter() - start) / DERIVATIVE_CALLS
-    return {
-        "warm_up_s": warm,
-        "wall_s": result.wall_time,
-        "backend": result.backend,
-        "rtf": duration / result.wall_time,
-        "us_per_step": result.wall_time / samples * 1e6,
-        "us_per_derivative": per_derivative * 1e6,
-        "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
-    }
+    for k in range(REFERENCE_CALLS):
+        reference_derivative(scenario.robot, scenario.plant, work, k * 1e-7, x, u)
+    return (time.perf_counter() - start) / REFERENCE_CALLS
 
 
 def _subprocess(config: Path, backend: str, duration: float, cache_dir: str | None) -> dict:
@@ -96,6 +121,7 @@ def _subprocess(config: Path, backend: str, duration: float, cache_dir: str | No
 
 
 def main() -> None:
+    """Print the table of every case and backend, then the first-run compile times."""
     print(f"{'case':<9} {'backend':<9} {'sim [s]':>8} {'wall [s]':>9} {'RTF':>8} "
           f"{'us/step':>9} {'us/deriv':>9} {'peak MB':>8}")
     compile_times = {}
