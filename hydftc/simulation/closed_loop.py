@@ -163,6 +163,24 @@ def bookkeeping(
         trace.switch[r, i] = s[i]
 
 
+@nb.njit(cache=True, _nrt=False, inline="always")  # inlined: a call copies the truth's structs
+def close_sample(
+    truth: Truth, settings: LoopSettings, trace: Trace, buf: Buffers, k: int, t: float,
+    x: np.ndarray, x4_hat: np.ndarray, x5_hat: np.ndarray, c_hat: np.ndarray, s: np.ndarray,
+) -> tuple[int, int]:
+    """Steps 2-5 after the law wrote buf.u: saturate, record, advance the plant, check.
+
+    One compiled call per sample, so the Python loop unboxes the truth once, not four times.
+
+    Returns:
+        (status, index) of `check_state`.
+    """
+    saturate(truth.plant, buf.u)
+    bookkeeping(truth, settings, trace, buf, k, t, x, x4_hat, x5_hat, c_hat, s)
+    advance(truth.plant, truth.plant_work, t, x, buf.u, settings.plant_step, settings.substeps)
+    return check_state(truth.plant, x)
+
+
 @_njit_no_refcount
 def run_compiled(
     truth: Truth, settings: LoopSettings, law: BacksteppingParams, state: BacksteppingState,
@@ -178,13 +196,10 @@ def run_compiled(
         t = k * settings.period
         measure(settings, x, buf)
         backstepping_step(law, state, work, t, buf.q, buf.p1, buf.p2, buf.u)
-        saturate(truth.plant, buf.u)
-        bookkeeping(
+        status, index = close_sample(
             truth, settings, trace, buf, k, t, x, state.mismatched[:, 2], state.matched[:, 1],
             state.leakage, state.switch,
         )
-        advance(truth.plant, truth.plant_work, t, x, buf.u, settings.plant_step, settings.substeps)
-        status, index = check_state(truth.plant, x)
         if status != STATUS_OK:
             return status, index, k + 1
     return STATUS_OK, -1, settings.samples
@@ -218,13 +233,10 @@ def run_kernel(
         t = k * settings.period
         measure(settings, x, buf)
         step(t, n, q, p1, p2, u, data_pointer(memory))
-        saturate(truth.plant, buf.u)
-        bookkeeping(
+        status, index = close_sample(
             truth, settings, trace, buf, k, t, x, no_estimate, no_estimate, no_estimate,
             no_estimate,
         )
-        advance(truth.plant, truth.plant_work, t, x, buf.u, settings.plant_step, settings.substeps)
-        status, index = check_state(truth.plant, x)
         if status != STATUS_OK:
             return status, index, k + 1
     return STATUS_OK, -1, settings.samples
@@ -241,12 +253,9 @@ def run_python(
         t = k * settings.period
         measure(settings, x, buf)
         buf.u[:] = controller.step(t, buf.q.copy(), buf.p1.copy(), buf.p2.copy())
-        saturate(truth.plant, buf.u)
         est = controller.estimates()
         x4_hat, x5_hat, c_hat, s = est if est is not None else (nan, nan, nan, nan)
-        bookkeeping(truth, settings, trace, buf, k, t, x, x4_hat, x5_hat, c_hat, s)
-        advance(truth.plant, truth.plant_work, t, x, buf.u, settings.plant_step, settings.substeps)
-        status, index = check_state(truth.plant, x)
+        status, index = close_sample(truth, settings, trace, buf, k, t, x, x4_hat, x5_hat, c_hat, s)
         if status != STATUS_OK:
             return status, index, k + 1
     return STATUS_OK, -1, settings.samples
