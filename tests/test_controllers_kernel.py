@@ -84,12 +84,19 @@ def registry():
     reg = ControllerRegistry()
     reg.register("pd", PD)
     reg.register("mislabelled", Mislabelled)
-    reg.register("bad_memory", lambda c: _with_memory(PD(c), np.zeros(3, dtype=np.float32)))
+    reg.register("bad_memory", lambda c: _with_kernel(PD(c), pd_step, np.zeros(3, np.float32)))
+    reg.register("bad_step", lambda c: _with_kernel(PD(c), lambda *a: None, np.zeros(10)))
+    reg.register("wrong_signature", lambda c: _with_kernel(PD(c), _three_pointers, np.zeros(10)))
     return reg
 
 
-def _with_memory(controller, memory):
-    controller.compiled = lambda: ControllerKernel(pd_step, memory)
+@numba.cfunc(numba.types.void(*[numba.types.CPointer(numba.types.float64)] * 3))
+def _three_pointers(a, b, c):
+    a[0] = 0.0
+
+
+def _with_kernel(controller, step, memory):
+    controller.compiled = lambda: ControllerKernel(step, memory)
     return controller
 
 
@@ -119,7 +126,11 @@ def test_conformance_catches_a_step_that_is_not_its_kernel(registry, paper_conte
         check_controller("mislabelled", paper_context, registry)
 
 
-def test_bad_kernel_memory_is_a_clear_error(short_scenario, registry):
-    pattern = "'bad_memory': ControllerKernel.memory must be .*float32"
+@pytest.mark.parametrize("name, pattern", [
+    ("bad_memory", "'bad_memory': ControllerKernel.memory must be .*float32"),
+    ("bad_step", "'bad_step': ControllerKernel.step must be a numba cfunc .* got function"),
+    ("wrong_signature", r"'wrong_signature': .*CONTROLLER_SIGNATURE .* got \(float64\*, "),
+])
+def test_bad_kernel_is_a_clear_error(short_scenario, registry, name, pattern):
     with pytest.raises(ConfigError, match=pattern):
-        simulate(short_scenario, "bad_memory", "compiled", registry)
+        simulate(short_scenario, name, "compiled", registry)

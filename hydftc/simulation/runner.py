@@ -8,9 +8,10 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
+from numba.core.ccallback import CFunc
 
 from hydftc.controllers.base import ControllerContext
-from hydftc.controllers.kernel import ControllerKernel
+from hydftc.controllers.kernel import CONTROLLER_SIGNATURE, ControllerKernel
 from hydftc.controllers.registry import ControllerRegistry
 from hydftc.controllers.registry import registry as default_registry
 from hydftc.errors import ConfigError, SimulationError
@@ -155,7 +156,14 @@ def simulate(
 
 
 def _kernel_memory(controller: str, kernel: ControllerKernel) -> np.ndarray:
-    """The kernel's memory array, checked: the loop writes through its raw pointer."""
+    """The kernel's memory array, checked with its step: the loop calls both by raw pointer."""
+    step = kernel.step
+    if not isinstance(step, CFunc) or step._sig != CONTROLLER_SIGNATURE:
+        found = getattr(step, "_sig", type(step).__name__)
+        raise ConfigError(
+            f"controller {controller!r}: ControllerKernel.step must be a numba cfunc of "
+            f"CONTROLLER_SIGNATURE {CONTROLLER_SIGNATURE}, got {found}"
+        )
     memory = kernel.memory
     if not (isinstance(memory, np.ndarray) and memory.dtype == np.float64 and memory.ndim == 1
             and memory.flags.c_contiguous and memory.flags.writeable):
