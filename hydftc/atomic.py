@@ -38,3 +38,11 @@ def write_atomic(path: str | Path, text: str) -> Path:
     with atomic_target(path) as tmp:
         tmp.write_text(text, encoding="utf-8")
     return Path(path)
+
+
+def save_figure_atomic(figure, path: str | Path, dpi: int) -> Path:
+    """Save a matplotlib figure to `path` atomically, in the format its suffix names."""
+    path = Path(path)
+    with atomic_target(path) as tmp:
+        figure.savefig(tmp, dpi=dpi, format=path.suffix.lstrip("."))
+    return path

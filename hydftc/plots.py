@@ -27,6 +27,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from hydftc.atomic import save_figure_atomic
 from hydftc.errors import RecordError
 from hydftc.record import LoadedRun
 
@@ -294,6 +295,5 @@ def plot_records(
     for plot in all_plots(records):
         for fmt in formats:
             path = out / f"{plot.stem}.{fmt}"
-            plot.figure.savefig(path, dpi=DPI)
-            written.append(path)
+            written.append(save_figure_atomic(plot.figure, path, DPI))
     return written

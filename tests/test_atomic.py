@@ -2,7 +2,7 @@
 
 import pytest
 
-from hydftc.atomic import atomic_target, write_atomic
+from hydftc.atomic import atomic_target, save_figure_atomic, write_atomic
 
 
 def test_atomic_write_leaves_no_temp_files(tmp_path):
@@ -30,3 +30,23 @@ def test_atomic_target_removes_temp_file_on_error(tmp_path):
         raise RuntimeError("crash mid-write")
     assert target.read_bytes() == b"previous"
     assert [p.name for p in tmp_path.iterdir()] == ["record.bin"]
+
+
+def test_figure_is_saved_whole_or_not_at_all(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [1, 0])
+    target = tmp_path / "fig.png"
+    assert save_figure_atomic(fig, target, 50) == target
+    assert target.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    before = target.read_bytes()
+    ax.set_title("$\\unknowncommand$")  # mathtext fails while drawing, i.e. mid-save
+    with pytest.raises(ValueError):
+        save_figure_atomic(fig, target, 50)
+    plt.close(fig)
+    assert target.read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["fig.png"]  # no temporary file left

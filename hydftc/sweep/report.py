@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from hydftc.atomic import save_figure_atomic
 from hydftc.sweep.results import STATUS_OK, STUDY_FILE, TABLE_CSV, load_table, write_bytes_atomic
 
 #: Faulty-window RMSE above which a run counts as a failure of its controller [deg]: between
@@ -283,8 +284,7 @@ def plot_failures(table: pd.DataFrame, path: Path, rmse_limit: float) -> Path:
 def _save(fig, path: Path) -> Path:
     import matplotlib.pyplot as plt
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=DPI)
+    save_figure_atomic(fig, path, DPI)
     plt.close(fig)
     return path
 
