@@ -1,15 +1,18 @@
 """Straight-line code from a numba kernel by tracing its Python source on symbolic scalars.
 
-`trace(kernel, ...)` runs the pure-Python body of a numba kernel (and of every kernel it calls)
-on arrays whose entries are `Symbol`s instead of numbers; each arithmetic operation appends one
-line to a `Tape`. Values that do not depend on the symbolic inputs (the robot's geometry, its
-inertias) are computed on the spot, so the tape holds only the operations that depend on q and v.
+``pure_python(kernel)(...)`` runs the Python body of a numba kernel (and of every kernel it calls)
+on object arrays whose entries are `Symbol`s (`symbolic_array`) instead of numbers; each
+arithmetic operation on a symbol appends one line to their `Tape`, and `store_lines` turns the
+tape into the assignments that compute the outputs. Values that do not depend on the symbolic
+inputs (the robot's geometry, its inertias) are computed on the spot, so the tape holds only the
+operations that depend on the inputs.
 
 The result is bit-identical to the kernel it was traced from: the tape keeps every operation in
 the kernel's own order and association, computes constant sub-expressions with the same IEEE
 double arithmetic, and drops only operations whose result is exact (x + 0, x - 0, 0 - x, x * 0,
-x * 1, x * -1, x / 1). The one liberty is the sign of a zero result (0 + -0 is +0 in the kernel,
--0 here), which changes no later value short of a division by that zero.
+x * 1, x * -1, x / 1). The liberties are the sign of a zero result (0 + -0 is +0 in the kernel,
+-0 here), which changes no later value short of a division by that zero, and x * 0 = 0 where x
+would be infinite or NaN at run time (a state the plant's divergence check stops anyway).
 
 A traced kernel may branch only on values known while tracing (joint kinds, parent indices); a
 branch on a symbolic value raises `TracingError`. A choice that depends on the data is written as
@@ -137,8 +140,8 @@ def traced_select(condition, if_true, if_false):
     """`hydftc.branchless.select` on the tape: decided now if the condition is known."""
     if not isinstance(condition, Symbol):
         return if_true if condition else if_false
-    if not isinstance(if_true, Symbol) and not isinstance(if_false, Symbol) and (
-            if_true == if_false):
+    if if_true is if_false or (not isinstance(if_true, Symbol)
+                               and not isinstance(if_false, Symbol) and if_true == if_false):
         return if_true
     tape = condition.tape
     return tape.symbol(f"{_text(if_true)} if {condition.name} else {_text(if_false)}")
