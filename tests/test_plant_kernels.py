@@ -11,7 +11,12 @@ from hydftc.errors import HydftcError
 from hydftc.model.tree_dynamics import make_rigid_body_workspace, rigid_body_terms_ws
 from hydftc.plant import actuator_geometry, build_plant, make_workspace, plant_derivative
 from hydftc.plant.dynamics import derivative_from_kinematics, update_time_terms
-from hydftc.plant.kernels import CACHE_ENV, evaluate_kinematics, parameter_vector
+from hydftc.plant.kernels import (
+    CACHE_ENV,
+    evaluate_kinematics,
+    parameter_vector,
+    with_loaded_kernels,
+)
 from hydftc.plant.parameters import kinematics_layout
 
 RTOL = 1e-10  # against Pinocchio, relative to each block's largest entry
@@ -123,7 +128,7 @@ def test_kernel_sources_are_written_once(leg, quiet_disturbances, tmp_path, monk
     monkeypatch.setenv(CACHE_ENV, str(tmp_path))
     quiet_plant(leg, quiet_disturbances)
     files = sorted((tmp_path / "kernels").glob("*.py"))
-    assert [f.name.split("_")[0] for f in files] == ["derivative", "kinematics"]
+    assert [f.name.split("_")[2] for f in files] == ["derivative", "kinematics"]
     stamps = [f.stat().st_mtime_ns for f in files]
     quiet_plant(leg, quiet_disturbances)  # same robot: same files, not rewritten
     assert sorted((tmp_path / "kernels").glob("*.py")) == files
@@ -145,3 +150,36 @@ def test_layout_covers_the_output_without_overlap():
         starts = list(layout[:-1]) + [layout.size]
         sizes = [n * n, n, n, n * n, 3 * n]
         assert [b - a for a, b in zip(starts[:-1], starts[1:], strict=True)] == sizes
+
+
+def test_stale_kernel_addresses_are_renewed(leg, quiet_disturbances):
+    params = quiet_plant(leg, quiet_disturbances)
+    assert with_loaded_kernels(params) is params
+    stale = params._replace(kinematics=12345, derivative=67890)  # as if from another process
+    renewed = with_loaded_kernels(stale)
+    assert (renewed.kinematics, renewed.derivative) == (params.kinematics, params.derivative)
+
+
+def test_pickled_scenario_runs_in_another_process(paper_config_path, tmp_path):
+    """A scenario built here, pickled, and simulated in a fresh interpreter."""
+    import pickle
+    import subprocess
+    import sys
+
+    from hydftc.config import load_config
+    from hydftc.simulation import build_scenario, simulate
+
+    overrides = {"simulation.duration": 0.02, "metrics.healthy_window": [0.0, 0.01],
+                 "metrics.faulty_window": [0.01, 0.02]}
+    scenario = build_scenario(load_config(paper_config_path, overrides))
+    (tmp_path / "scenario.pkl").write_bytes(pickle.dumps(scenario))
+    script = (
+        "import pickle, sys, numpy as np\n"
+        "from hydftc.simulation import simulate\n"
+        "s = pickle.loads(open(sys.argv[1], 'rb').read())\n"
+        "np.save(sys.argv[2], simulate(s, 'proposed').trace.position)\n"
+    )
+    subprocess.run([sys.executable, "-c", script, str(tmp_path / "scenario.pkl"),
+                    str(tmp_path / "position.npy")], check=True, timeout=600)
+    here = simulate(scenario, "proposed").trace.position
+    assert np.array_equal(np.load(tmp_path / "position.npy"), here)

@@ -18,10 +18,12 @@ Two kernels, both numba ``cfunc``s taking float64 pointers:
 The hydraulic and friction parameters are not folded in but read from `parameters`
 (`parameter_vector`), so the truth and the nominal model of one robot, and every point of a sweep
 over those parameters, share one kernel. Each generated source is written to
-``<cache>/kernels/<name>_<hash>.py`` (the hash is that of the source itself: a changed robot or a
-changed tracer gives a new file) and compiled with numba's disk cache beside it, so a robot's
-kernels compile once per machine. The plant holds only their addresses, which compiled code calls
-through `hydftc.plant.pointers`; the closed loop is compiled (and cached) once for every robot.
+``<cache>/kernels/hydftc_kernel_<name>_<hash>.py`` (the hash is that of the source itself: a
+changed robot or a changed tracer gives a new file) and compiled with numba's disk cache beside
+it, so a robot's kernels compile once per machine. The plant holds only their addresses, which
+compiled code calls through `hydftc.plant.pointers`; the closed loop is compiled (and cached)
+once for every robot. An address is valid in one process only: `simulate` renews those of a
+plant unpickled from another (`with_loaded_kernels`).
 The cache directory is ``$HYDFTC_CACHE_DIR``, else ``$XDG_CACHE_HOME/hydftc``, else
 ``~/.cache/hydftc``.
 """
@@ -56,6 +58,7 @@ from hydftc.plant.parameters import (
 from hydftc.plant.tracer import Tape, pure_python, scratch_like, store_lines, symbolic_array
 
 CACHE_ENV = "HYDFTC_CACHE_DIR"
+_MODULE_PREFIX = "hydftc_kernel_"  # names of the generated modules in sys.modules
 
 # Runtime parameters of the derivative kernel: (part of PlantParams, fields). Anything else the
 # traced code reads is folded in as a constant (and so part of the kernel's source and hash).
@@ -82,6 +85,22 @@ def plant_kernels(params: PlantParams) -> Kernels:
     kinematics = load_kernel("kinematics", kinematics_source(params))
     derivative = load_kernel("derivative", derivative_source(params))
     return Kernels(kinematics.address, derivative.address, parameter_vector(params))
+
+
+def with_loaded_kernels(params: PlantParams) -> PlantParams:
+    """`params`, its kernel addresses renewed if they are not kernels loaded in this process.
+
+    An address is only valid in the process that loaded the kernel; a plant that was pickled
+    and sent to another process (multiprocessing, joblib, a Dask task) carries stale ones.
+    Regenerating is cheap (the kernels are found in the disk caches) and gives the same code.
+    """
+    loaded = {
+        module.kernel.address for name, module in list(sys.modules.items())
+        if name.startswith(_MODULE_PREFIX)
+    }
+    if params.kinematics in loaded and params.derivative in loaded:
+        return params
+    return params._replace(**plant_kernels(params)._asdict())
 
 
 # --- tracing ----------------------------------------------------------------------------------
@@ -221,8 +240,11 @@ def load_kernel(name: str, source: str):
     for the life of the process.
     """
     digest = hashlib.sha256(source.encode()).hexdigest()[:16]
+    # numba's disk cache re-imports the module by name: the name is the file's stem, so a file
+    # and its cache always agree on it
+    module_name = f"{_MODULE_PREFIX}{name}_{digest}"
     folder = cache_directory() / "kernels"
-    path = folder / f"{name}_{digest}.py"
+    path = folder / f"{module_name}.py"
     try:
         folder.mkdir(parents=True, exist_ok=True)
         if not path.exists():  # never rewrite: a new mtime would invalidate numba's cache
@@ -232,8 +254,7 @@ def load_kernel(name: str, source: str):
             f"cannot write the generated kernel {path}: {error.strerror}; set {CACHE_ENV} to a "
             f"writable directory"
         ) from error
-    module_name = f"hydftc_{name}_{digest}"
-    if module_name not in sys.modules:  # numba's disk cache re-imports the module by name
+    if module_name not in sys.modules:
         spec = importlib.util.spec_from_file_location(module_name, path)
         module = importlib.util.module_from_spec(spec)
         sys.modules[module_name] = module

@@ -19,8 +19,9 @@ class PlantParams(NamedTuple):
 
     Attributes:
         tree: Kinematic tree exported from the robot's Pinocchio model.
-        kinematics: Address of the plant's kinematics kernel (see `hydftc.plant.kernels`).
-        derivative: Address of the plant's derivative kernel (see `hydftc.plant.kernels`).
+        kinematics: Address of the plant's kinematics kernel (see `hydftc.plant.kernels`);
+            valid in the process that built the plant (`with_loaded_kernels` renews it).
+        derivative: Address of the plant's derivative kernel (likewise).
         parameters: The kernels' runtime parameters (m,) (`hydftc.plant.kernels`).
         actuators: Hydraulic parameters, actuator i drives joint i.
         base_frame: Tree-frame index of each cylinder's base pivot (n,) (-1 for rotary).

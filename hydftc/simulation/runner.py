@@ -16,6 +16,7 @@ from hydftc.controllers.registry import ControllerRegistry
 from hydftc.controllers.registry import registry as default_registry
 from hydftc.errors import ConfigError, SimulationError
 from hydftc.plant.checks import STATUS_OK, describe_failure
+from hydftc.plant.kernels import with_loaded_kernels
 from hydftc.plant.parameters import make_workspace
 from hydftc.simulation.closed_loop import (
     LoopSettings,
@@ -112,6 +113,9 @@ def simulate(
     """
     if backend not in BACKENDS:
         raise ConfigError(f"backend {backend!r} is not one of {', '.join(BACKENDS)}")
+    scenario = scenario._replace(  # e.g. a scenario unpickled from another process
+        plant=with_loaded_kernels(scenario.plant), model=with_loaded_kernels(scenario.model)
+    )
     config = scenario.config
     settings = loop_settings(config)
     context = ControllerContext(
