@@ -80,6 +80,8 @@ BARREL_RADIUS_FACTOR = 1.5
 """Barrel outer radius / bore radius [-] (drawing only: a wall of half the bore radius)."""
 ROD_OVERLAP = 0.01
 """Rod length inside the barrel at full extension [m] (drawing only)."""
+ROTARY_RADIUS = 0.035  # [m] drawn size of a rotary actuator's housing (drawing only)
+ROTARY_WIDTH = 0.03  # [m] its width along the joint axis
 BASE_OPACITY = 0.5
 """Opacity of the fixed base's visuals, so that pivots and cylinders inside it show [-]."""
 ROD_COLOR = 0xd8d8d8
@@ -338,7 +340,7 @@ class CylinderDrawing(NamedTuple):
 
 
 def cylinder_drawings(robot: Robot) -> list[CylinderDrawing]:
-    """Barrel and rod dimensions of every cylinder actuator (rotary actuators are not drawn)."""
+    """Barrel and rod dimensions of every cylinder actuator (see `rotary_drawings`)."""
     out = []
     for spec in robot.actuators:
         if spec.kind != "cylinder":
@@ -352,6 +354,48 @@ def cylinder_drawings(robot: Robot) -> list[CylinderDrawing]:
             BARREL_RADIUS_FACTOR * spec.bore / 2.0, rod, spec.rod / 2.0,
         ))
     return out
+
+
+class RotaryDrawing(NamedTuple):
+    """How one rotary actuator is drawn: a housing disc on its joint's axis.
+
+    Attributes:
+        name: Actuator name.
+        index: Actuator (= joint) index.
+        joint_id: Pinocchio joint id.
+        placement: Pose of the disc in the joint frame (4, 4), its y axis on the joint axis.
+    """
+
+    name: str
+    index: int
+    joint_id: int
+    placement: np.ndarray
+
+
+def rotary_drawings(robot: Robot) -> list[RotaryDrawing]:
+    """The housing disc of every rotary actuator (revolute joints only)."""
+    out = []
+    for spec in robot.actuators:
+        if spec.kind != "rotary":
+            continue
+        joint_id = robot.model.getJointId(robot.joint_names[spec.joint_index])
+        axis = _joint_axis(robot.model.joints[joint_id])
+        placement = np.eye(4)
+        placement[:3, :3] = _align_y(axis)
+        out.append(RotaryDrawing(spec.name, spec.joint_index, joint_id, placement))
+    return out
+
+
+def _joint_axis(joint: pin.JointModel) -> np.ndarray:
+    """Unit axis (3,) of a Pinocchio revolute joint in its own frame."""
+    shortname = joint.shortname()
+    if shortname in ("JointModelRX", "JointModelRY", "JointModelRZ"):
+        return np.eye(3)["XYZ".index(shortname[-1])]
+    if shortname == "JointModelRevoluteUnaligned":
+        axis = np.asarray(joint.extract().axis, dtype=float)
+        return axis / np.linalg.norm(axis)
+    raise ConfigError(f"a rotary actuator's joint of type {shortname} cannot be drawn; "
+                      "supported: revolute joints")
 
 
 def _align_y(direction: np.ndarray) -> np.ndarray:
@@ -493,13 +537,16 @@ def replay_trace(
     else:
         palette = list(FAULT_COLORS)
         colour = data.fault_state  # (F, n)
-    for cyl in cylinders:
-        barrel = root["actuators"][cyl.name]["barrel"]
+    rotaries = rotary_drawings(robot)
+    bodies = [(cyl, mg.Cylinder(cyl.barrel_length, cyl.barrel_radius)) for cyl in cylinders]
+    bodies += [(rot, mg.Cylinder(ROTARY_WIDTH, ROTARY_RADIUS)) for rot in rotaries]
+    for drawing, shape in bodies:  # one variant per colour, the current one visible
+        barrel = root["actuators"][drawing.name]["barrel"]
         for k, hexcolor in enumerate(palette):
             variant = barrel[f"color{k}"]
-            variant.set_object(mg.Cylinder(cyl.barrel_length, cyl.barrel_radius),
-                               mg.MeshPhongMaterial(color=hexcolor))
-            variant.set_property("visible", bool(colour[0, cyl.index] == k))
+            variant.set_object(shape, mg.MeshPhongMaterial(color=hexcolor))
+            variant.set_property("visible", bool(colour[0, drawing.index] == k))
+    for cyl in cylinders:
         root["actuators"][cyl.name]["rod"].set_object(
             mg.Cylinder(cyl.rod_length, cyl.rod_radius), mg.MeshPhongMaterial(color=ROD_COLOR))
 
@@ -522,10 +569,13 @@ def replay_trace(
                 node = f["actuators"][cyl.name]
                 node["barrel"].set_transform(segment_transform(base, e, cyl.barrel_length))
                 node["rod"].set_transform(segment_transform(rod, -e, cyl.rod_length))
+            for rot in rotaries:
+                f["actuators"][rot.name]["barrel"].set_transform(
+                    pdata.oMi[rot.joint_id].homogeneous @ rot.placement)
             pose = np.eye(4)
             pose[:3, 3] = target[k]
             f["reference_marker"].set_transform(pose)
-    _animate_colours(anim, root, cylinders, colour, len(palette))
+    _animate_colours(anim, root, [d for d, _ in bodies], colour, len(palette))
 
     paths = root["paths"]
     paths["actual"].set_object(mg.Line(
@@ -554,18 +604,18 @@ def _scale(data: ReplayData, pressure_scale: float | None) -> float:
 
 
 def _animate_colours(
-    anim: Animation, root: meshcat.Visualizer, cylinders: Sequence[CylinderDrawing],
-    colour: np.ndarray, count: int,
+    anim: Animation, root: meshcat.Visualizer,
+    drawings: Sequence[CylinderDrawing | RotaryDrawing], colour: np.ndarray, count: int,
 ) -> None:
     """Visibility tracks of the colour variants: one key at each change (discrete tracks)."""
     last = len(colour) - 1
-    for cyl in cylinders:
-        c = colour[:, cyl.index]  # (F,)
+    for drawing in drawings:
+        c = colour[:, drawing.index]  # (F,)
         changes = np.concatenate([[0], np.flatnonzero(np.diff(c)) + 1, [last]])
         for k in range(count):
             for frame in np.unique(changes):
                 with anim.at_frame(root, int(frame)) as f:
-                    node = f["actuators"][cyl.name]["barrel"][f"color{k}"]
+                    node = f["actuators"][drawing.name]["barrel"][f"color{k}"]
                     node.set_property("visible", "boolean", bool(c[frame] == k))
 
 

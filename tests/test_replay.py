@@ -8,6 +8,7 @@ import re
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import pytest
 import umsgpack
 
@@ -26,6 +27,7 @@ from hydftc.replay import (
     pressure_bins,
     replay,
     replay_trace,
+    rotary_drawings,
     segment_transform,
     static_visualizer,
 )
@@ -317,3 +319,30 @@ def test_replay_of_a_missing_record_names_the_file(tmp_path):
 
     with pytest.raises(RecordError, match="no such record file"):
         replay(tmp_path / "missing.h5", html=tmp_path / "x.html")
+
+
+def test_rotary_actuator_is_drawn_on_its_joint_axis(planar3_rotary):
+    robot = planar3_rotary
+    rows = 101
+    trace = allocate_trace(robot.n, rows, rows)
+    trace.time[:] = np.linspace(0.0, 1.0, rows)
+    trace.position[:] = np.linspace(-0.3, 0.4, rows)[:, None] * np.array([1.0, -0.5, 2.0])
+    trace.desired[:] = trace.position
+    trace.pressure_cap[:] = 1e7 * np.linspace(0.2, 0.9, rows)[:, None]
+    trace.pressure_rod[:] = 5e6
+    (drawing,) = rotary_drawings(robot)
+    assert drawing.name == "rotary3" and drawing.index == 2
+    html = replay_trace(trace, {}, robot=robot, fps=10).static_html()
+    by_path = clips(html)
+    housing = by_path[f"/meshcat/hydftc/{robot.name}/actuators/rotary3/barrel"]
+    positions, rotations = track(housing, ".position"), track(housing, ".quaternion")
+    data = robot.model.createData()
+    for key, turn in zip(positions, rotations, strict=True):
+        q = trace.position[frame_rows(trace.time, 10)[key["time"]]]
+        pin.forwardKinematics(robot.model, data, q)
+        joint = data.oMi[drawing.joint_id]
+        np.testing.assert_allclose(key["value"], joint.translation, atol=1e-9)
+        np.testing.assert_allclose(rotation(turn["value"])[:, 1], joint.rotation[:, 1], atol=1e-9)
+    variants = [p for p in by_path if p.startswith(
+        f"/meshcat/hydftc/{robot.name}/actuators/rotary3/barrel/color")]
+    assert len(variants) == PRESSURE_BINS  # coloured like the cylinders
