@@ -54,7 +54,7 @@ _njit_inline = numba.njit(cache=True, inline="always")
 class RigidBodyWorkspace(NamedTuple):
     """Scratch arrays of the tree passes, allocated once per tree (`make_rigid_body_workspace`).
 
-    The hot path (`rigid_body_terms_ws`) writes every intermediate here instead of allocating;
+    `rigid_body_terms_ws` writes every intermediate here instead of allocating;
     after a call the per-joint fields hold the kinematics and inertias at the last q.
 
     Attributes:
@@ -407,8 +407,9 @@ def _kinematics_and_inertias(
 
 
 # --- public kernels ---------------------------------------------------------------------------
-# The one-shot kernels allocate a workspace per call (tests, setup); the plant's hot path calls
-# `rigid_body_terms_ws` with a workspace it owns.
+# The one-shot kernels allocate a workspace per call (tests, setup); `rigid_body_terms_ws` uses a
+# workspace it is given, and the plant's generated kernels are traced from it
+# (`hydftc.plant.kernels`).
 
 
 @_njit
@@ -543,7 +544,7 @@ def rigid_body_terms(
 ) -> None:
     """All rigid-body terms the plant needs, from one forward-kinematics pass.
 
-    Allocates a workspace per call; the hot path uses `rigid_body_terms_ws`.
+    Allocates a workspace per call; `rigid_body_terms_ws` does not.
 
     Args:
         tree: Kinematic tree.

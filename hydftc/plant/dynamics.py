@@ -33,7 +33,7 @@ _njit_inline = nb.njit(cache=True, inline="always")
 def plant_kinematics(params: PlantParams, work: PlantWorkspace, q: np.ndarray, v: np.ndarray):
     """Fill the workspace's M, C v + G, c, J_a and end-effector Jacobian at (q, v) [SI].
 
-    Calls the plant's specialised kernel (`hydftc.plant.kinematics_kernel`); q and v must be
+    Calls the plant's generated kinematics kernel (`hydftc.plant.kernels`); q and v must be
     C-contiguous.
     """
     call_kernel3(params.kinematics, q, v, work.kinematics)

@@ -134,9 +134,9 @@ def simulate(
     compiled = law.compiled() if backend == "compiled" else None
     start = time.perf_counter()
     if isinstance(compiled, ControllerKernel):
-        memory = _kernel_memory(controller, compiled)
+        kernel = _checked_kernel(controller, compiled)
         status, index, done = run_kernel(
-            truth, settings, compiled.step, memory, x, trace, buf, np.full(n, np.nan)
+            truth, settings, kernel.step, kernel.memory, x, trace, buf, np.full(n, np.nan)
         )
         used = "compiled"
     elif compiled is not None:
@@ -159,8 +159,8 @@ def simulate(
     return RunResult(controller, config, trace, wall, used)
 
 
-def _kernel_memory(controller: str, kernel: ControllerKernel) -> np.ndarray:
-    """The kernel's memory array, checked with its step: the loop calls both by raw pointer."""
+def _checked_kernel(controller: str, kernel: ControllerKernel) -> ControllerKernel:
+    """`kernel`, checked: the loop calls its step and writes its memory through raw pointers."""
     step = kernel.step
     if not isinstance(step, CFunc) or step._sig != CONTROLLER_SIGNATURE:
         found = getattr(step, "_sig", type(step).__name__)
@@ -176,4 +176,4 @@ def _kernel_memory(controller: str, kernel: ControllerKernel) -> np.ndarray:
             f"C-contiguous 1-D float64 array, got {type(memory).__name__} "
             f"{getattr(memory, 'dtype', '')} {getattr(memory, 'shape', '')}"
         )
-    return memory
+    return kernel
