@@ -30,7 +30,6 @@ The cache directory is ``$HYDFTC_CACHE_DIR``, else ``$XDG_CACHE_HOME/hydftc``, e
 
 from __future__ import annotations
 
-import ctypes
 import hashlib
 import importlib.util
 import os
@@ -55,6 +54,7 @@ from hydftc.plant.parameters import (
     kinematics_layout,
     make_workspace,
 )
+from hydftc.plant.pointers import call_from_python
 from hydftc.plant.tracer import Tape, pure_python, scratch_like, store_lines, symbolic_array
 
 CACHE_ENV = "HYDFTC_CACHE_DIR"
@@ -267,16 +267,6 @@ def load_kernel(name: str, source: str):
 
 
 # --- calls from Python (tests, notebooks) -----------------------------------------------------
-
-
-def call_from_python(address: int, *arrays: np.ndarray) -> None:
-    """Call a kernel at `address` on float64 arrays (C-contiguous; outputs written in place)."""
-    pointer = ctypes.POINTER(ctypes.c_double)
-    kernel = ctypes.CFUNCTYPE(None, *(pointer for _ in arrays))(address)
-    for array in arrays:
-        if array.dtype != np.float64 or not array.flags.c_contiguous:
-            raise TypeError("kernel arguments must be C-contiguous float64 arrays")
-    kernel(*(array.ctypes.data_as(pointer) for array in arrays))
 
 
 def evaluate_kinematics(params: PlantParams, q: np.ndarray, v: np.ndarray) -> np.ndarray:

@@ -1,10 +1,19 @@
-"""Raw data pointers of arrays, for calls to compiled kernels through function pointers."""
+"""Raw data pointers of arrays, for calls to compiled kernels through function pointers.
+
+Under ``NUMBA_DISABLE_JIT=1`` (kernels run as plain Python, for debugging) the same names call
+the kernels through ctypes instead.
+"""
 
 from __future__ import annotations
 
+import ctypes
+
+import numpy as np
 from llvmlite import ir
-from numba import types
+from numba import config, types
 from numba.extending import intrinsic
+
+_C_POINTER = ctypes.POINTER(ctypes.c_double)
 
 
 @intrinsic
@@ -60,3 +69,32 @@ def call_kernel5(typingctx, address, a, b, c, d, e):
     """Call ``void kernel(double *a, ..., double *e)`` at `address`."""
     signature = _call_signature(address, (a, b, c, d, e))
     return None if signature is None else (signature, _call_codegen)
+
+
+def call_from_python(address: int, *arrays: np.ndarray) -> None:
+    """Call ``void kernel(double *, ...)`` at `address` from Python, through ctypes.
+
+    Args:
+        address: The kernel's address.
+        *arrays: C-contiguous float64 arrays (outputs are written in place).
+    """
+    for array in arrays:
+        if array.dtype != np.float64 or not array.flags.c_contiguous:
+            raise TypeError("kernel arguments must be C-contiguous float64 arrays")
+    kernel = ctypes.CFUNCTYPE(None, *(_C_POINTER for _ in arrays))(address)
+    kernel(*(array.ctypes.data_as(_C_POINTER) for array in arrays))
+
+
+if config.DISABLE_JIT:  # plain-Python kernels: the same calls, through ctypes
+
+    def data_pointer(array: np.ndarray):  # noqa: F811
+        """A ctypes pointer to the first element of a C-contiguous float64 array."""
+        return np.ascontiguousarray(array).ctypes.data_as(_C_POINTER)
+
+    def call_kernel3(address: int, a, b, c) -> None:  # noqa: F811
+        """`call_from_python` with three arrays."""
+        call_from_python(address, a, b, c)
+
+    def call_kernel5(address: int, a, b, c, d, e) -> None:  # noqa: F811
+        """`call_from_python` with five arrays."""
+        call_from_python(address, a, b, c, d, e)

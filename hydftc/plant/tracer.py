@@ -249,12 +249,17 @@ def pure_python(kernel: Callable) -> Callable:
         value = namespace.get(name)
         if value is select:
             namespace[name] = traced_select
-        elif isinstance(value, CPUDispatcher):
+        elif isinstance(value, CPUDispatcher) or _is_own_function(value):  # the latter: JIT off
             namespace[name] = pure_python(value)
     return types.FunctionType(
         function.__code__, namespace, function.__name__, function.__defaults__,
         function.__closure__,
     )
+
+
+def _is_own_function(value) -> bool:
+    """A plain Python function of this package (what a kernel is under NUMBA_DISABLE_JIT=1)."""
+    return isinstance(value, types.FunctionType) and value.__module__.startswith("hydftc.")
 
 
 def symbolic_array(tape: Tape, name: str, size: int) -> np.ndarray:
