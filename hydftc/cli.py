@@ -469,6 +469,20 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_cache(args: argparse.Namespace) -> int:
+    from hydftc.plant.kernels import cache_directory, cached_kernel_files, clear_kernel_cache
+
+    if args.clear:
+        print(f"removed {clear_kernel_cache()} files from {cache_directory() / 'kernels'}")
+        return EXIT_OK
+    files = cached_kernel_files()
+    sources = [f for f in files if f.suffix == ".py"]
+    size = sum(f.stat().st_size for f in files) / 1e6
+    print(f"{cache_directory() / 'kernels'}: {len(sources)} generated kernels, "
+          f"{len(files)} files, {size:.1f} MB")
+    return EXIT_OK
+
+
 def _positive(cast: type, what: str):
     """An argparse type: `cast` the text and require a value > 0, else name what is allowed."""
 
@@ -585,6 +599,13 @@ def build_parser() -> argparse.ArgumentParser:
                         help="faulty-window RMSE above which a run counts as failed "
                         "(default: 0.5 deg)")
     report.set_defaults(handler=_cmd_report)
+
+    cache = sub.add_parser("cache", help="show or clear the generated-kernel cache",
+                           description="Show where the per-robot generated kernels are cached "
+                           "($HYDFTC_CACHE_DIR, else ~/.cache/hydftc) and how many there are, "
+                           "or delete them (a later run regenerates what it needs).")
+    cache.add_argument("--clear", action="store_true", help="delete the cached kernels")
+    cache.set_defaults(handler=_cmd_cache)
     add_replay_command(sub)
     return parser
 

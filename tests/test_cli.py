@@ -164,3 +164,21 @@ def test_compare_json_layout(tiny_compare):
     lo, hi = doc["ratio_range"]
     assert 0 < lo <= hi
     assert [p.name for p in path.parent.iterdir()] == ["compare.json"]  # atomic, no temp files
+
+
+def test_cache_shows_and_clears_the_generated_kernels(
+    tmp_path, monkeypatch, leg, quiet_disturbances
+):
+    from hydftc.actuators import actuator_arrays
+    from hydftc.plant import build_plant
+    from hydftc.plant.kernels import CACHE_ENV
+
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path))
+    code, out, _ = run_main(["cache"])
+    assert code == 0 and "0 generated kernels" in out
+    build_plant(leg, actuator_arrays(leg), quiet_disturbances(leg))
+    code, out, _ = run_main(["cache"])
+    assert code == 0 and f"{tmp_path / 'kernels'}: 2 generated kernels" in out
+    code, out, _ = run_main(["cache", "--clear"])
+    assert code == 0 and out.startswith("removed ")
+    assert not list((tmp_path / "kernels").glob("*.py"))

@@ -266,6 +266,26 @@ def load_kernel(name: str, source: str):
     return sys.modules[module_name].kernel
 
 
+def cached_kernel_files() -> list[Path]:
+    """The generated kernel sources and numba's compiled files for them, in the cache."""
+    folder = cache_directory() / "kernels"
+    sources = sorted(folder.glob(f"{_MODULE_PREFIX}*.py"))
+    compiled = sorted((folder / "__pycache__").glob(f"{_MODULE_PREFIX}*"))
+    return sources + compiled
+
+
+def clear_kernel_cache() -> int:
+    """Delete every generated kernel and its compiled files; returns how many files went.
+
+    Safe at any time: a later run regenerates (and recompiles) what it needs. Kernels already
+    loaded by a running process stay valid in it.
+    """
+    files = cached_kernel_files()
+    for path in files:
+        path.unlink(missing_ok=True)
+    return len(files)
+
+
 # --- calls from Python (tests, notebooks) -----------------------------------------------------
 
 
