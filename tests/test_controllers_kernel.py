@@ -87,6 +87,8 @@ def registry():
     reg.register("bad_memory", lambda c: _with_kernel(PD(c), pd_step, np.zeros(3, np.float32)))
     reg.register("bad_step", lambda c: _with_kernel(PD(c), lambda *a: None, np.zeros(10)))
     reg.register("wrong_signature", lambda c: _with_kernel(PD(c), _three_pointers, np.zeros(10)))
+    reg.register("bare_cfunc", lambda c: _returning(PD(c), pd_step))
+    reg.register("pair", lambda c: _returning(PD(c), (pd_step, np.zeros(10))))
     return reg
 
 
@@ -96,7 +98,11 @@ def _three_pointers(a, b, c):
 
 
 def _with_kernel(controller, step, memory):
-    controller.compiled = lambda: ControllerKernel(step, memory)
+    return _returning(controller, ControllerKernel(step, memory))
+
+
+def _returning(controller, compiled):
+    controller.compiled = lambda: compiled
     return controller
 
 
@@ -126,11 +132,35 @@ def test_conformance_catches_a_step_that_is_not_its_kernel(registry, paper_conte
         check_controller("mislabelled", paper_context, registry)
 
 
-@pytest.mark.parametrize("name, pattern", [
+BAD_KERNELS = [
     ("bad_memory", "'bad_memory': ControllerKernel.memory must be .*float32"),
     ("bad_step", "'bad_step': ControllerKernel.step must be a numba cfunc .* got function"),
     ("wrong_signature", r"'wrong_signature': .*CONTROLLER_SIGNATURE .* got \(float64\*, "),
-])
+    ("bare_cfunc", r"'bare_cfunc': compiled\(\) returned CFunc; allowed: None, a ControllerKernel"),
+    ("pair", r"'pair': compiled\(\) returned tuple; allowed"),
+]
+
+
+@pytest.mark.parametrize("name, pattern", BAD_KERNELS)
 def test_bad_kernel_is_a_clear_error(short_scenario, registry, name, pattern):
     with pytest.raises(ConfigError, match=pattern):
         simulate(short_scenario, name, "compiled", registry)
+
+
+@pytest.mark.parametrize("name, pattern", BAD_KERNELS)
+def test_conformance_reports_a_bad_kernel_before_calling_it(
+    registry, paper_context, name, pattern
+):
+    with pytest.raises(ConfigError, match=pattern):
+        check_controller(name, paper_context, registry)
+
+
+@pytest.mark.parametrize("memory, found", [
+    (np.zeros(10, np.float32), "float32"),
+    (np.zeros((10, 2))[:, 0], r"float64 \(10,\)"),
+    (np.zeros(10).tolist(), "list"),
+])
+def test_call_kernel_checks_memory(memory, found):
+    q = np.zeros(2)
+    with pytest.raises(ConfigError, match=f"ControllerKernel.memory must be .*{found}"):
+        call_kernel(pd_step, memory, 0.0, q, q, q)

@@ -11,9 +11,11 @@ from hydftc.controllers.backstepping import (
 from hydftc.controllers.base import Controller, ControllerContext, Estimates
 from hydftc.controllers.builtin import BacksteppingController
 from hydftc.controllers.conformance import ConformanceError, check_controller
+from hydftc.controllers.kernel import CONTROLLER_SIGNATURE, ControllerKernel, call_kernel
 from hydftc.controllers.registry import ControllerRegistry, default_registry, registry
 
 __all__ = [
+    "CONTROLLER_SIGNATURE",
     "SWITCH_ALWAYS",
     "SWITCH_NEVER",
     "SWITCH_ON_DETECTION",
@@ -23,9 +25,11 @@ __all__ = [
     "ConformanceError",
     "Controller",
     "ControllerContext",
+    "ControllerKernel",
     "ControllerRegistry",
     "Estimates",
     "backstepping_step",
+    "call_kernel",
     "check_controller",
     "default_registry",
     "registry",

@@ -20,7 +20,7 @@ import numpy as np
 
 from hydftc.controllers.backstepping import backstepping_step
 from hydftc.controllers.base import Controller, ControllerContext, Estimates
-from hydftc.controllers.kernel import ControllerKernel, call_kernel
+from hydftc.controllers.kernel import ControllerKernel, call_kernel, compiled_law
 from hydftc.controllers.registry import ControllerRegistry
 from hydftc.controllers.registry import registry as default_registry
 from hydftc.errors import HydftcError
@@ -132,7 +132,7 @@ def _check_compiled(
     name: str, factory, context: ControllerContext, data: Measurements,
     outputs: list[np.ndarray], n: int,
 ) -> None:
-    kernel = factory(context).compiled()
+    kernel = compiled_law(name, factory(context))
     if isinstance(kernel, ControllerKernel):
         results = [call_kernel(kernel.step, kernel.memory, t, q, p1, p2)
                    for t, q, p1, p2 in data[:COMPILED_SAMPLES]]
@@ -142,8 +142,7 @@ def _check_compiled(
         ("compiled kernel on compiled()", backstepping_step),
         ("Python kernel (py_func) on compiled()", backstepping_step.py_func),
     ):
-        controller = factory(context)
-        params, state, work = controller.compiled()
+        params, state, work = compiled_law(name, factory(context))
         results = []
         for t, q, p1, p2 in data[:COMPILED_SAMPLES]:
             u = np.zeros(n)
@@ -165,6 +164,8 @@ def check_controller(
     Raises:
         ConformanceError: The first rule broken, naming the controller, the rule and the sample.
         RegistryError: If `name` is not registered or cannot be imported.
+        ConfigError: If `compiled()` returns something the compiled loop cannot run
+            (see `compiled_law`).
     """
     factory = registry.factory(name)
     controller = factory(context)

@@ -8,10 +8,9 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
-from numba.core.ccallback import CFunc
 
 from hydftc.controllers.base import ControllerContext
-from hydftc.controllers.kernel import CONTROLLER_SIGNATURE, ControllerKernel
+from hydftc.controllers.kernel import ControllerKernel, compiled_law
 from hydftc.controllers.registry import ControllerRegistry
 from hydftc.controllers.registry import registry as default_registry
 from hydftc.errors import ConfigError, SimulationError
@@ -131,12 +130,11 @@ def simulate(
     trace = allocate_trace(n, records, settings.samples)
     buf = make_buffers(n)
     x = scenario.initial_state.copy()
-    compiled = law.compiled() if backend == "compiled" else None
+    compiled = compiled_law(controller, law) if backend == "compiled" else None
     start = time.perf_counter()
     if isinstance(compiled, ControllerKernel):
-        kernel = _checked_kernel(controller, compiled)
         status, index, done = run_kernel(
-            truth, settings, kernel.step, kernel.memory, x, trace, buf, np.full(n, np.nan)
+            truth, settings, compiled.step, compiled.memory, x, trace, buf, np.full(n, np.nan)
         )
         used = "compiled"
     elif compiled is not None:
@@ -157,23 +155,3 @@ def simulate(
         )
         raise SimulationError(f"{controller}: {message}")
     return RunResult(controller, config, trace, wall, used)
-
-
-def _checked_kernel(controller: str, kernel: ControllerKernel) -> ControllerKernel:
-    """`kernel`, checked: the loop calls its step and writes its memory through raw pointers."""
-    step = kernel.step
-    if not isinstance(step, CFunc) or step._sig != CONTROLLER_SIGNATURE:
-        found = getattr(step, "_sig", type(step).__name__)
-        raise ConfigError(
-            f"controller {controller!r}: ControllerKernel.step must be a numba cfunc of "
-            f"CONTROLLER_SIGNATURE {CONTROLLER_SIGNATURE}, got {found}"
-        )
-    memory = kernel.memory
-    if not (isinstance(memory, np.ndarray) and memory.dtype == np.float64 and memory.ndim == 1
-            and memory.flags.c_contiguous and memory.flags.writeable):
-        raise ConfigError(
-            f"controller {controller!r}: ControllerKernel.memory must be a writeable, "
-            f"C-contiguous 1-D float64 array, got {type(memory).__name__} "
-            f"{getattr(memory, 'dtype', '')} {getattr(memory, 'shape', '')}"
-        )
-    return kernel
