@@ -1,8 +1,9 @@
 """Your own controller on the compiled path: a numba ``cfunc`` of one fixed signature.
 
 A plain-Python `Controller` runs on the Python loop (`Controller.step` per sample, about 55 us
-of Python overhead each: 59 us per step against 5 us compiled in the README's speed table). To run inside the compiled loop instead, write the law as a numba
-``cfunc`` of `CONTROLLER_SIGNATURE` and return it, with the array it keeps its memory in, from
+of Python overhead each: 59 us per step against 5 us compiled in the README's speed table). To
+run inside the compiled loop instead, write the law as a numba ``cfunc`` of
+`CONTROLLER_SIGNATURE` and return it, with the array it keeps its memory in, from
 `Controller.compiled()` as a `ControllerKernel`::
 
     import numba
