@@ -56,6 +56,7 @@ from meshcat.servers.tree import SceneTree, find_node, walk
 from hydftc.atomic import write_atomic
 from hydftc.errors import ConfigError
 from hydftc.model.robot import Robot, load_robot
+from hydftc.model.tree import joint_kind_and_axis
 from hydftc.simulation.trace import Trace
 
 DEFAULT_FPS = 30
@@ -379,23 +380,11 @@ def rotary_drawings(robot: Robot) -> list[RotaryDrawing]:
         if spec.kind != "rotary":
             continue
         joint_id = robot.model.getJointId(robot.joint_names[spec.joint_index])
-        axis = _joint_axis(robot.model.joints[joint_id])
+        axis = joint_kind_and_axis(robot.model, joint_id)[1]  # revolute (checked at load)
         placement = np.eye(4)
         placement[:3, :3] = _align_y(axis)
         out.append(RotaryDrawing(spec.name, spec.joint_index, joint_id, placement))
     return out
-
-
-def _joint_axis(joint: pin.JointModel) -> np.ndarray:
-    """Unit axis (3,) of a Pinocchio revolute joint in its own frame."""
-    shortname = joint.shortname()
-    if shortname in ("JointModelRX", "JointModelRY", "JointModelRZ"):
-        return np.eye(3)["XYZ".index(shortname[-1])]
-    if shortname == "JointModelRevoluteUnaligned":
-        axis = np.asarray(joint.extract().axis, dtype=float)
-        return axis / np.linalg.norm(axis)
-    raise ConfigError(f"a rotary actuator's joint of type {shortname} cannot be drawn; "
-                      "supported: revolute joints")
 
 
 def _align_y(direction: np.ndarray) -> np.ndarray:

@@ -342,3 +342,13 @@ def test_non_finite_state_rejected(leg: Robot) -> None:
 def test_unknown_frame_rejected(leg: Robot) -> None:
     with pytest.raises(ModelError, match="unknown frame 'toe'.*foot"):
         leg.frame_jacobian("toe", np.zeros(2))
+
+
+def test_rotary_actuator_needs_a_revolute_joint(tmp_path: Path, test_robots_dir: Path) -> None:
+    text = (test_robots_dir / "planar3_rotary.urdf").read_text()
+    path = tmp_path / "planar3_rotary.urdf"
+    joint = '<joint name="j3" type="revolute">'
+    path.write_text(text.replace(joint, joint.replace("revolute", "prismatic")))
+    with pytest.raises(ModelError, match=r"planar3_rotary.urdf: actuator 'rotary3' of type rotary "
+                       r"is on joint 'j3', a JointModelPY; allowed: a revolute joint"):  # fmt: skip
+        load_robot(path)

@@ -12,7 +12,7 @@ import pinocchio as pin
 import pytest
 import umsgpack
 
-from hydftc import ConfigError, build_scenario, load_config, simulate
+from hydftc import ConfigError, build_scenario, load_config, load_robot, simulate
 from hydftc.replay import (
     COLOR_MODES,
     PRESSURE_BINS,
@@ -321,8 +321,18 @@ def test_replay_of_a_missing_record_names_the_file(tmp_path):
         replay(tmp_path / "missing.h5", html=tmp_path / "x.html")
 
 
-def test_rotary_actuator_is_drawn_on_its_joint_axis(planar3_rotary):
-    robot = planar3_rotary
+J3_AXIS = '<joint name="j3" type="revolute">'
+
+
+@pytest.mark.parametrize("axis", ["0 1 0", "0 0 1", "0.6 0 0.8"])  # RY, RZ, RevoluteUnaligned
+def test_rotary_actuator_is_drawn_on_its_joint_axis(tmp_path, test_robots_dir, axis):
+    text = (test_robots_dir / "planar3_rotary.urdf").read_text()
+    head, tail = text.split(J3_AXIS)
+    path = tmp_path / "planar3_rotary.urdf"
+    tail = tail.replace('<axis xyz="0 1 0"/>', f'<axis xyz="{axis}"/>', 1)
+    path.write_text(head + J3_AXIS + tail)
+    robot = load_robot(path)
+    unit = np.array(axis.split(), dtype=float)
     rows = 101
     trace = allocate_trace(robot.n, rows, rows)
     trace.time[:] = np.linspace(0.0, 1.0, rows)
@@ -342,7 +352,7 @@ def test_rotary_actuator_is_drawn_on_its_joint_axis(planar3_rotary):
         pin.forwardKinematics(robot.model, data, q)
         joint = data.oMi[drawing.joint_id]
         np.testing.assert_allclose(key["value"], joint.translation, atol=1e-9)
-        np.testing.assert_allclose(rotation(turn["value"])[:, 1], joint.rotation[:, 1], atol=1e-9)
+        np.testing.assert_allclose(rotation(turn["value"])[:, 1], joint.rotation @ unit, atol=1e-9)
     variants = [p for p in by_path if p.startswith(
         f"/meshcat/hydftc/{robot.name}/actuators/rotary3/barrel/color")]
     assert len(variants) == PRESSURE_BINS  # coloured like the cylinders

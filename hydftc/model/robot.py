@@ -15,6 +15,7 @@ import pinocchio as pin
 
 from hydftc.errors import HydftcError, ModelError
 from hydftc.model.annotations import ActuatorSpec, JointInfo, parse_annotations, read_xml
+from hydftc.model.tree import JOINT_REVOLUTE, joint_kind_and_axis
 
 RANGE_SAMPLES = 2001
 """Joint-range samples used to check each actuator's stroke and chamber volumes."""
@@ -57,6 +58,17 @@ def _joint_infos(model: pin.Model, source: str) -> dict[str, JointInfo]:
             )
         infos[name] = JointInfo(joint.idx_q, float(lo), float(hi))
     return infos
+
+
+def _check_rotary_joint(model: pin.Model, spec: ActuatorSpec, source: str) -> None:
+    """A rotary actuator (displacement in m^3/rad) must drive a revolute joint."""
+    jid = spec.joint_index + 1  # fixed base: joint id = q index + 1 for 1-DOF joints
+    if joint_kind_and_axis(model, jid)[0] != JOINT_REVOLUTE:
+        raise ModelError(
+            f"{source}: actuator '{spec.name}' of type rotary is on joint "
+            f"'{model.names[jid]}', a {model.joints[jid].shortname()}; allowed: a revolute joint "
+            "(use type=\"cylinder\" for a prismatic one)"
+        )
 
 
 def _check_pivot_bodies(model: pin.Model, spec: ActuatorSpec, source: str) -> None:
@@ -269,6 +281,7 @@ class Robot:
         ids = []
         for spec in self.actuators:
             if spec.kind == "rotary":
+                _check_rotary_joint(self.model, spec, source)
                 ids.append(None)
                 continue
             _check_pivot_bodies(self.model, spec, source)

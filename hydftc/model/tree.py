@@ -106,7 +106,7 @@ def _build_tree(**fields: np.ndarray) -> KinematicTree:
     )
 
 
-def _joint_kind_and_axis(model: pin.Model, joint_id: int) -> tuple[int, np.ndarray]:
+def joint_kind_and_axis(model: pin.Model, joint_id: int) -> tuple[int, np.ndarray]:
     """Return the kind and unit axis of Pinocchio joint ``joint_id``, or raise `ModelError`."""
     joint = model.joints[joint_id]
     name = model.names[joint_id]
@@ -163,7 +163,7 @@ def export_tree(model: pin.Model, frame_names: Sequence[str]) -> KinematicTree:
         raise ModelError(
             f"Model '{model.name}' has no joint besides the universe; need at least 1."
         )
-    kinds_axes = [_joint_kind_and_axis(model, joint_id) for joint_id in range(1, n + 1)]
+    kinds_axes = [joint_kind_and_axis(model, joint_id) for joint_id in range(1, n + 1)]
     if model.nq != n or model.nv != n:
         raise ModelError(
             f"Model '{model.name}' has nq={model.nq}, nv={model.nv} for {n} joints; "
