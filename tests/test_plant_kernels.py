@@ -8,6 +8,7 @@ from test_plant_dynamics import disturbed, random_state
 
 from hydftc.actuators import actuator_arrays
 from hydftc.errors import HydftcError
+from hydftc.model.tree import scaled_masses
 from hydftc.model.tree_dynamics import make_rigid_body_workspace, rigid_body_terms_ws
 from hydftc.plant import actuator_geometry, build_plant, make_workspace, plant_derivative
 from hydftc.plant.dynamics import derivative_from_kinematics, update_time_terms
@@ -154,10 +155,34 @@ def test_layout_covers_the_output_without_overlap():
 
 def test_stale_kernel_addresses_are_renewed(leg, quiet_disturbances):
     params = quiet_plant(leg, quiet_disturbances)
-    assert with_loaded_kernels(params) is params
     stale = params._replace(kinematics=12345, derivative=67890)  # as if from another process
     renewed = with_loaded_kernels(stale)
     assert (renewed.kinematics, renewed.derivative) == (params.kinematics, params.derivative)
+
+
+def _changes(params):
+    """A runtime parameter and a folded constant changed with `_replace`."""
+    act, tree = params.actuators, params.tree
+    return {
+        "supply pressure": params._replace(
+            actuators=act._replace(supply_pressure=0.5 * act.supply_pressure)),
+        "masses": params._replace(tree=scaled_masses(tree, np.full(tree.parent.shape[0], 1.3))),
+    }
+
+
+@pytest.mark.parametrize("change", ["supply pressure", "masses"])
+def test_a_plant_changed_with_replace_gets_its_own_kernels(leg, quiet_disturbances, change):
+    params = quiet_plant(leg, quiet_disturbances)
+    changed = _changes(params)[change]
+    renewed = with_loaded_kernels(changed)
+    rb, positions, jacobians, work = generic_scratch(changed)
+    x, u = random_state(leg, changed.actuators, np.random.default_rng(3)), np.array([0.3, -0.2])
+    expected, stale, actual = np.zeros(x.size), np.zeros(x.size), np.zeros(x.size)
+    generic_derivative(changed, rb, positions, jacobians, work, 0.0, x, u, expected)
+    plant_derivative(changed, make_workspace(changed), 0.0, x, u, stale)
+    plant_derivative(renewed, make_workspace(renewed), 0.0, x, u, actual)
+    assert not np.array_equal(stale, expected)  # what _replace alone leaves
+    assert np.array_equal(actual, expected)
 
 
 def test_pickled_scenario_runs_in_another_process(paper_config_path, tmp_path):

@@ -88,18 +88,14 @@ def plant_kernels(params: PlantParams) -> Kernels:
 
 
 def with_loaded_kernels(params: PlantParams) -> PlantParams:
-    """`params`, its kernel addresses renewed if they are not kernels loaded in this process.
+    """`params` with its kernel addresses and parameter vector derived afresh from its fields.
 
-    An address is only valid in the process that loaded the kernel; a plant that was pickled
-    and sent to another process (multiprocessing, joblib, a Dask task) carries stale ones.
-    Regenerating is cheap (the kernels are found in the disk caches) and gives the same code.
+    Both are derived state and go stale: an address is only valid in the process that loaded
+    the kernel (a plant pickled to a worker process carries another process's), and a plant
+    changed with `_replace` keeps the kernels and parameters of the plant it came from.
+    Deriving them again costs about 4 ms (the kernels are found in the disk caches, and in
+    `sys.modules` after the first time) and gives the same code for the same plant.
     """
-    loaded = {
-        module.kernel.address for name, module in list(sys.modules.items())
-        if name.startswith(_MODULE_PREFIX)
-    }
-    if params.kinematics in loaded and params.derivative in loaded:
-        return params
     return params._replace(**plant_kernels(params)._asdict())
 
 
