@@ -470,15 +470,15 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 
 def _cmd_cache(args: argparse.Namespace) -> int:
-    from hydftc.plant.kernels import cache_directory, cached_kernel_files, clear_kernel_cache
+    from hydftc.plant.kernels import cached_kernel_files, clear_kernel_cache, kernel_directory
 
     if args.clear:
-        print(f"removed {clear_kernel_cache()} files from {cache_directory() / 'kernels'}")
+        print(f"removed {clear_kernel_cache()} files from {kernel_directory()}")
         return EXIT_OK
     files = cached_kernel_files()
     sources = [f for f in files if f.suffix == ".py"]
     size = sum(f.stat().st_size for f in files) / 1e6
-    print(f"{cache_directory() / 'kernels'}: {len(sources)} generated kernels, "
+    print(f"{kernel_directory()}: {len(sources)} generated kernels, "
           f"{len(files)} files, {size:.1f} MB")
     return EXIT_OK
 
@@ -602,8 +602,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     cache = sub.add_parser("cache", help="show or clear the generated-kernel cache",
                            description="Show where the per-robot generated kernels are cached "
-                           "($HYDFTC_CACHE_DIR, else ~/.cache/hydftc) and how many there are, "
-                           "or delete them (a later run regenerates what it needs).")
+                           "(the kernels folder of $HYDFTC_CACHE_DIR, else of $XDG_CACHE_HOME/"
+                           "hydftc, else of ~/.cache/hydftc) and how many there are, or delete "
+                           "them (a later run regenerates what it needs).")
     cache.add_argument("--clear", action="store_true", help="delete the cached kernels")
     cache.set_defaults(handler=_cmd_cache)
     add_replay_command(sub)

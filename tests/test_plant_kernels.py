@@ -137,6 +137,16 @@ def test_kernel_sources_are_written_once(leg, quiet_disturbances, tmp_path, monk
     assert all("do not edit" in f.read_text() for f in files)
 
 
+def test_a_damaged_kernel_source_is_rewritten(leg, quiet_disturbances, tmp_path, monkeypatch):
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path))
+    quiet_plant(leg, quiet_disturbances)
+    files = sorted((tmp_path / "kernels").glob("*.py"))
+    texts = [f.read_text() for f in files]
+    files[0].write_text(texts[0][:100])  # e.g. a disk filled up by another program
+    quiet_plant(leg, quiet_disturbances)
+    assert [f.read_text() for f in files] == texts
+
+
 def test_unwritable_cache_is_a_clear_error(leg, quiet_disturbances, tmp_path, monkeypatch):
     blocker = tmp_path / "file"
     blocker.write_text("not a directory")

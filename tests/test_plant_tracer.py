@@ -92,7 +92,9 @@ def test_branch_on_a_traced_value_is_refused():
         out[0] = x[0] if x[0] > 0.0 else -x[0]
 
     tape = Tape()
-    with pytest.raises(TracingError, match="branched on the traced value t1"):  # t1: x[0] > 0
+    line = branchy.py_func.__code__.co_firstlineno + 2
+    where = rf"branchy \(test_plant_tracer.py:{line}\) branches on the traced value t1; write"
+    with pytest.raises(TracingError, match=where):  # t1: x[0] > 0
         pure_python(branchy)(symbolic_array(tape, "x", 1), np.zeros(1, dtype=object))
 
 

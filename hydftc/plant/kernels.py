@@ -25,7 +25,7 @@ compiled code calls through `hydftc.plant.pointers`; the closed loop is compiled
 once for every robot. An address is valid in one process only: `simulate` renews those of a
 plant unpickled from another (`with_loaded_kernels`).
 The cache directory is ``$HYDFTC_CACHE_DIR``, else ``$XDG_CACHE_HOME/hydftc``, else
-``~/.cache/hydftc``.
+``~/.cache/hydftc``; the kernels are in its ``kernels`` folder (`kernel_directory`).
 """
 
 from __future__ import annotations
@@ -221,12 +221,12 @@ def _source(name: str, n: int, arguments: str, lines: list[str]) -> str:
 # --- cache ------------------------------------------------------------------------------------
 
 
-def cache_directory() -> Path:
+def kernel_directory() -> Path:
     """Where generated kernels are kept (see the module docstring)."""
     if os.environ.get(CACHE_ENV):
-        return Path(os.environ[CACHE_ENV])
+        return Path(os.environ[CACHE_ENV]) / "kernels"
     base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-    return Path(base) / "hydftc"
+    return Path(base) / "hydftc" / "kernels"
 
 
 def load_kernel(name: str, source: str):
@@ -239,11 +239,12 @@ def load_kernel(name: str, source: str):
     # numba's disk cache re-imports the module by name: the name is the file's stem, so a file
     # and its cache always agree on it
     module_name = f"{_MODULE_PREFIX}{name}_{digest}"
-    folder = cache_directory() / "kernels"
+    folder = kernel_directory()
     path = folder / f"{module_name}.py"
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        if not path.exists():  # never rewrite: a new mtime would invalidate numba's cache
+        # Rewrite only a missing or damaged file: a new mtime invalidates numba's cache of it.
+        if not path.exists() or path.read_text() != source:
             write_atomic(path, source)
     except OSError as error:
         raise HydftcError(
@@ -264,7 +265,7 @@ def load_kernel(name: str, source: str):
 
 def cached_kernel_files() -> list[Path]:
     """The generated kernel sources and numba's compiled files for them, in the cache."""
-    folder = cache_directory() / "kernels"
+    folder = kernel_directory()
     sources = sorted(folder.glob(f"{_MODULE_PREFIX}*.py"))
     compiled = sorted((folder / "__pycache__").glob(f"{_MODULE_PREFIX}*"))
     return sources + compiled

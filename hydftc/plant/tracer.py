@@ -21,8 +21,10 @@ branch on a symbolic value raises `TracingError`. A choice that depends on the d
 
 from __future__ import annotations
 
+import sys
 import types
 from collections.abc import Callable, Iterable
+from pathlib import Path
 
 import numpy as np
 from numba.core.registry import CPUDispatcher
@@ -232,13 +234,22 @@ class Symbol:
         return self._call("np.tanh")
 
     def _branch(self, *_):
-        raise TracingError(f"a traced kernel branched on the traced value {self.name}")
+        raise TracingError(
+            f"{_kernel_line()} branches on the traced value {self.name}; write the choice "
+            "with hydftc.branchless.select"
+        )
 
     __bool__ = __eq__ = __ne__ = _branch
     __hash__ = object.__hash__
 
     def __float__(self):
-        raise TracingError(f"a traced kernel converted the traced value {self.name} to float")
+        raise TracingError(f"{_kernel_line()} converts the traced value {self.name} to float")
+
+
+def _kernel_line() -> str:
+    """Where the traced kernel that called a refused `Symbol` method is: "name (file:line)"."""
+    frame = sys._getframe(2)  # the kernel <- the Symbol method <- here
+    return f"{frame.f_code.co_name} ({Path(frame.f_code.co_filename).name}:{frame.f_lineno})"
 
 
 def pure_python(kernel: Callable) -> Callable:
