@@ -61,7 +61,8 @@ def _measure(config_path: str, backend: str, duration: float) -> dict:
     config = load_config(config_path, _overrides(duration))
     scenario = build_scenario(config)
     repeats = REPEATS if backend == "compiled" else 1
-    walls = [simulate(scenario, CONTROLLER, backend).wall_time for _ in range(repeats)]
+    results = [simulate(scenario, CONTROLLER, backend) for _ in range(repeats)]
+    walls = [result.wall_time for result in results]
     samples = loop_settings(config).samples
     n = scenario.robot.n
     x, u = scenario.initial_state.copy(), np.full(n, 0.5)
@@ -69,7 +70,7 @@ def _measure(config_path: str, backend: str, duration: float) -> dict:
     return {
         "warm_up_s": warm,
         "wall_s": min(walls),
-        "backend": backend,
+        "backend": results[0].backend,  # what ran: a law without a compiled form runs on python
         "rtf": duration / min(walls),
         "us_per_step": min(walls) / samples * 1e6,
         "us_per_derivative": timing(scenario, x, u) * 1e6,

@@ -78,18 +78,22 @@ def call_from_python(address: int, *arrays: np.ndarray) -> None:
         address: The kernel's address.
         *arrays: C-contiguous float64 arrays (outputs are written in place).
     """
-    for array in arrays:
-        if array.dtype != np.float64 or not array.flags.c_contiguous:
-            raise TypeError("kernel arguments must be C-contiguous float64 arrays")
     kernel = ctypes.CFUNCTYPE(None, *(_C_POINTER for _ in arrays))(address)
-    kernel(*(array.ctypes.data_as(_C_POINTER) for array in arrays))
+    kernel(*(_checked(array).ctypes.data_as(_C_POINTER) for array in arrays))
+
+
+def _checked(array: np.ndarray) -> np.ndarray:
+    """`array` if a kernel may write through its data pointer, else TypeError."""
+    if array.dtype != np.float64 or not array.flags.c_contiguous:
+        raise TypeError("kernel arguments must be C-contiguous float64 arrays")
+    return array
 
 
 if config.DISABLE_JIT:  # plain-Python kernels: the same calls, through ctypes
 
     def data_pointer(array: np.ndarray):  # noqa: F811
         """A ctypes pointer to the first element of a C-contiguous float64 array."""
-        return np.ascontiguousarray(array).ctypes.data_as(_C_POINTER)
+        return _checked(array).ctypes.data_as(_C_POINTER)
 
     def call_kernel3(address: int, a, b, c) -> None:  # noqa: F811
         """`call_from_python` with three arrays."""
