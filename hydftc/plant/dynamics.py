@@ -22,10 +22,11 @@ from hydftc.plant.parameters import PlantParams, PlantWorkspace
 from hydftc.plant.pointers import call_kernel3, call_kernel5
 from hydftc.scenario.disturbances import external_force, leakage_fault, matched_disturbances
 
-# The kernels below are inlined (numba IR) into `plant_derivative` and the controller: a call that
-# is not inlined passes the whole `PlantParams` / `PlantWorkspace` (~70 arrays) by value and
-# reference-counts them, which cost more than the arithmetic (measured ~2 us per call at n = 2).
-# They stay callable from Python. Costs compile time only.
+# The kernels below are inlined (numba IR) where they are compiled into a caller (the controller's
+# nominal model, the bookkeeping): a call that is not inlined passes the whole `PlantParams` /
+# `PlantWorkspace` (~70 arrays) by value and reference-counts them, which cost more than the
+# arithmetic (measured ~2 us per call at n = 2). `derivative_from_kinematics` and what it calls
+# are also traced into the generated derivative kernel. All stay callable from Python.
 _njit_inline = nb.njit(cache=True, inline="always")
 
 
@@ -75,9 +76,10 @@ def plant_derivative(
     """Write dx/dt of the true plant into out (4n,).
 
     Evaluates the time terms at t, then calls the plant's derivative kernel: the generated,
-    bit-identical straight-line form of `plant_kinematics` followed by
-    `derivative_from_kinematics` (see `hydftc.plant.kernels`). The kernel keeps its
-    kinematics to itself: work's kinematics views are not updated (`plant_kinematics` does).
+    bit-identical straight-line form of the generic kernels `rigid_body_terms_ws` and
+    `actuator_geometry` followed by `derivative_from_kinematics` (see `hydftc.plant.kernels`).
+    The kernel keeps its kinematics to itself: work's kinematics views are not updated
+    (`plant_kinematics` does).
 
     Args:
         params: Plant parameters.

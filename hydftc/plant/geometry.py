@@ -26,8 +26,8 @@ def actuator_geometry(
         q: Joint positions (n,) [rad].
         frame_position: Frame origins (nf, 3) [m].
         frame_jacobian: Frame linear Jacobians (nf, 3, n) [m/rad].
-        length: Output c (n,) [m].
-        jacobian: Output J_a (n, n) [m/rad].
+        length: Output c (n,) [m] ([rad] on a rotary actuator's entry).
+        jacobian: Output J_a (n, n) [m/rad] ([-] on a rotary actuator's row).
     """
     n = q.shape[0]
     for i in range(n):

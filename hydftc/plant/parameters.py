@@ -20,9 +20,10 @@ class PlantParams(NamedTuple):
     Attributes:
         tree: Kinematic tree exported from the robot's Pinocchio model.
         kinematics: Address of the plant's kinematics kernel (see `hydftc.plant.kernels`);
-            valid in the process that built the plant (`with_loaded_kernels` renews it).
+            valid in the process that built the plant; `with_loaded_kernels` derives it (and
+            `parameters`) afresh, as `simulate` does, after a pickle or a `_replace`.
         derivative: Address of the plant's derivative kernel (likewise).
-        parameters: The kernels' runtime parameters (m,) (`hydftc.plant.kernels`).
+        parameters: The derivative kernel's runtime parameters (m,) (`hydftc.plant.kernels`).
         actuators: Hydraulic parameters, actuator i drives joint i.
         base_frame: Tree-frame index of each cylinder's base pivot (n,) (-1 for rotary).
         rod_frame: Tree-frame index of each cylinder's rod pivot (n,) (-1 for rotary).
