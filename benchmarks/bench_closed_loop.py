@@ -33,7 +33,7 @@ CASES = (  # (label, config, {backend: simulated duration [s]})
 CONTROLLER = "proposed"
 DERIVATIVE_CALLS = 1_000_000  # plant_derivative evaluations timed per case
 REFERENCE_CALLS = 2_000  # reference_derivative evaluations timed per case
-REPEATS = 3  # compiled runs per case; the fastest is reported (the machine is a shared VM)
+REPEATS = 3  # compiled and python runs per case; the fastest is reported (a shared VM)
 WARM_DURATION = 0.01  # [s] run that compiles (or loads) the kernels before timing
 
 
@@ -60,7 +60,7 @@ def _measure(config_path: str, backend: str, duration: float) -> dict:
     warm = time.perf_counter() - start
     config = load_config(config_path, _overrides(duration))
     scenario = build_scenario(config)
-    repeats = REPEATS if backend == "compiled" else 1
+    repeats = 1 if backend == "reference" else REPEATS
     results = [simulate(scenario, CONTROLLER, backend) for _ in range(repeats)]
     walls = [result.wall_time for result in results]
     samples = loop_settings(config).samples
