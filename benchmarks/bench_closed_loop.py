@@ -61,8 +61,9 @@ def _measure(config_path: str, backend: str, duration: float) -> dict:
     config = load_config(config_path, _overrides(duration))
     scenario = build_scenario(config)
     repeats = 1 if backend == "reference" else REPEATS
-    results = [simulate(scenario, CONTROLLER, backend) for _ in range(repeats)]
-    walls = [result.wall_time for result in results]
+    # one run's record alive at a time, as in a user's run: peak memory is that of one run
+    walls, ran = zip(*(_wall_and_backend(simulate(scenario, CONTROLLER, backend))
+                       for _ in range(repeats)))
     samples = loop_settings(config).samples
     n = scenario.robot.n
     x, u = scenario.initial_state.copy(), np.full(n, 0.5)
@@ -70,12 +71,16 @@ def _measure(config_path: str, backend: str, duration: float) -> dict:
     return {
         "warm_up_s": warm,
         "wall_s": min(walls),
-        "backend": results[0].backend,  # what ran: a law without a compiled form runs on python
+        "backend": ran[0],  # what ran: a law without a compiled form runs on python
         "rtf": duration / min(walls),
         "us_per_step": min(walls) / samples * 1e6,
         "us_per_derivative": timing(scenario, x, u) * 1e6,
         "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
     }
+
+
+def _wall_and_backend(result) -> tuple[float, str]:
+    return result.wall_time, result.backend
 
 
 def _derivative_time(scenario, x, u) -> float:
