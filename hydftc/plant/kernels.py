@@ -52,7 +52,10 @@ from hydftc.plant.parameters import (
     PlantParams,
     PlantWorkspace,
     kinematics_layout,
+    kinematics_shapes,
+    layout_views,
     make_workspace,
+    time_term_shapes,
 )
 from hydftc.plant.pointers import call_from_python
 from hydftc.plant.tracer import Tape, pure_python, scratch_like, store_lines, symbolic_array
@@ -102,18 +105,13 @@ def with_loaded_kernels(params: PlantParams) -> PlantParams:
 # --- tracing ----------------------------------------------------------------------------------
 
 
-class _Kinematics(NamedTuple):
-    """Traced kinematics (object arrays of symbols)."""
+def _trace_kinematics(params: PlantParams, q: np.ndarray, v: np.ndarray) -> dict[str, np.ndarray]:
+    """Run the generic tree passes and actuator geometry on symbolic q, v.
 
-    mass: np.ndarray
-    bias: np.ndarray
-    length: np.ndarray
-    jacobian: np.ndarray
-    end_effector_jacobian: np.ndarray
-
-
-def _trace_kinematics(params: PlantParams, q: np.ndarray, v: np.ndarray) -> _Kinematics:
-    """Run the generic tree passes and actuator geometry on symbolic q, v."""
+    Returns:
+        The traced parts of the kinematics output (object arrays of symbols), named and ordered
+        as `kinematics_shapes`.
+    """
     tree = params.tree
     n, nf = q.shape[0], tree.frame_joint.shape[0]
     workspace = RigidBodyWorkspace(*(scratch_like(a) for a in make_rigid_body_workspace(tree)))
@@ -125,7 +123,9 @@ def _trace_kinematics(params: PlantParams, q: np.ndarray, v: np.ndarray) -> _Kin
         params.actuators.kind, params.base_frame, params.rod_frame, q, positions, jacobians,
         length, jacobian,
     )
-    return _Kinematics(mass, bias, length, jacobian, jacobians[params.end_effector_frame])
+    traced = dict(mass=mass, bias=bias, length=length, jacobian=jacobian,
+                  end_effector_jacobian=jacobians[params.end_effector_frame])
+    return {name: traced[name] for name in kinematics_shapes(n)}
 
 
 def kinematics_source(params: PlantParams) -> str:
@@ -133,7 +133,7 @@ def kinematics_source(params: PlantParams) -> str:
     n = params.actuators.kind.shape[0]
     tape = Tape()
     terms = _trace_kinematics(params, symbolic_array(tape, "q", n), symbolic_array(tape, "v", n))
-    outputs = [value for block in terms for value in block.ravel()]
+    outputs = [value for block in terms.values() for value in block.ravel()]
     return _source("kinematics", n, "q, v, out", store_lines(tape, "out", outputs))
 
 
@@ -143,7 +143,7 @@ def derivative_source(params: PlantParams) -> str:
     tape = Tape()
     x = symbolic_array(tape, "x", 4 * n)
     u = symbolic_array(tape, "u", n)
-    time_terms = symbolic_array(tape, "tt", 3 + 2 * n)
+    time_terms = symbolic_array(tape, "tt", make_workspace(params).time_terms.shape[0])
     symbolic = _symbolic_parameters(tape, params)
     terms = _trace_kinematics(params, x[:n], x[n : 2 * n])
     work = _symbolic_workspace(params, terms, time_terms)
@@ -153,15 +153,14 @@ def derivative_source(params: PlantParams) -> str:
 
 
 def _symbolic_workspace(
-    params: PlantParams, terms: _Kinematics, time_terms: np.ndarray
+    params: PlantParams, terms: dict[str, np.ndarray], time_terms: np.ndarray
 ) -> PlantWorkspace:
     """A PlantWorkspace of object arrays: traced kinematics, symbolic time terms, scratch."""
-    n = terms.bias.shape[0]
     real = make_workspace(params)
     fields = {field: scratch_like(getattr(real, field)) for field in real._fields}
-    fields.update(terms._asdict())
-    fields.update(time_terms=time_terms, force=time_terms[:3], fault=time_terms[3 : 3 + n],
-                  matched=time_terms[3 + n :])
+    fields.update(terms)
+    fields.update(time_terms=time_terms,
+                  **layout_views(time_terms, time_term_shapes(terms["bias"].shape[0])))
     return PlantWorkspace(**fields)
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -57,14 +59,25 @@ class KinematicsLayout(NamedTuple):
     size: int
 
 
-def kinematics_layout(n: int) -> KinematicsLayout:
-    """Offsets of the kinematics output of an n-joint plant.
+def kinematics_shapes(n: int) -> dict[str, tuple[int, ...]]:
+    """Parts of the kinematics kernel's output of an n-joint plant, in order, and their shapes.
 
-    In order: M (n*n, row-major), C v + G (n), c (n), J_a (n*n, row-major), end-effector linear
-    Jacobian (3*n, row-major).
+    M, C v + G, c, J_a and the end-effector linear Jacobian, each row-major; the names are the
+    `PlantWorkspace` views into it.
     """
-    bias = n * n
-    return KinematicsLayout(0, bias, bias + n, bias + 2 * n, 2 * n * n + 2 * n, 2 * n * n + 5 * n)
+    return {"mass": (n, n), "bias": (n,), "length": (n,), "jacobian": (n, n),
+            "end_effector_jacobian": (3, n)}
+
+
+def time_term_shapes(n: int) -> dict[str, tuple[int, ...]]:
+    """Parts of the derivative kernel's time-terms input, in order, and their shapes."""
+    return {"force": (3,), "fault": (n,), "matched": (n,)}
+
+
+def kinematics_layout(n: int) -> KinematicsLayout:
+    """Offsets of the parts of the kinematics output of an n-joint plant (`kinematics_shapes`)."""
+    sizes = [math.prod(shape) for shape in kinematics_shapes(n).values()]
+    return KinematicsLayout(*itertools.accumulate(sizes, initial=0))
 
 
 class PlantWorkspace(NamedTuple):
@@ -116,26 +129,25 @@ def pivot_frame_names(robot: Robot) -> tuple[list[str], np.ndarray, np.ndarray, 
     return names, base, rod, len(names) - 1
 
 
-def _views(buffer: np.ndarray, *shapes: tuple[int, ...]) -> list[np.ndarray]:
-    """Consecutive views of the given shapes into a flat buffer."""
-    views, start = [], 0
-    for shape in shapes:
-        size = int(np.prod(shape))
-        views.append(buffer[start : start + size].reshape(shape))
-        start += size
-    return views
+def layout_views(buffer: np.ndarray, shapes: dict[str, tuple[int, ...]]) -> dict[str, np.ndarray]:
+    """Consecutive views of the given names and shapes into a flat buffer (any dtype)."""
+    ends = itertools.accumulate(math.prod(shape) for shape in shapes.values())
+    return {
+        name: buffer[end - math.prod(shape) : end].reshape(shape)
+        for (name, shape), end in zip(shapes.items(), ends, strict=True)
+    }
 
 
 def make_workspace(params: PlantParams) -> PlantWorkspace:
     """Allocate the scratch arrays for a plant once."""
     n = params.actuators.area_cap.shape[0]
     kinematics = np.zeros(kinematics_layout(n).size)
-    time_terms = np.zeros(3 + 2 * n)
+    time_terms = np.zeros(sum(math.prod(shape) for shape in time_term_shapes(n).values()))
     return PlantWorkspace(
-        kinematics,
-        *_views(kinematics, (n, n), (n,), (n,), (n, n), (3, n)),
-        time_terms,
-        *_views(time_terms, (3,), (n,), (n,)),
+        kinematics=kinematics,
+        **layout_views(kinematics, kinematics_shapes(n)),
+        time_terms=time_terms,
+        **layout_views(time_terms, time_term_shapes(n)),
         time_terms_at=np.full(1, np.nan),
         sines=np.zeros(params.disturbances.matched_omega.shape[0]),
         torque=np.zeros(n),
