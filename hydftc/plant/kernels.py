@@ -187,7 +187,7 @@ def _symbolic_parameters(tape: Tape, params: PlantParams) -> PlantParams:
         size = np.size(value)
         symbols = np.empty(size, dtype=object)
         for k in range(size):
-            symbols[k] = tape.input(f"p[{offset + k}]")
+            symbols[k] = tape.symbol(f"p[{offset + k}]")
         offset += size
         replaced[part][field] = symbols.reshape(np.shape(value)) if np.ndim(value) else symbols[0]
     return params._replace(

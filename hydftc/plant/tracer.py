@@ -13,6 +13,10 @@ double arithmetic, and drops only operations whose result is exact (x + 0, x - 0
 x * 1, x * -1, x / 1). The liberties are the sign of a zero result (0 + -0 is +0 in the kernel,
 -0 here), which changes no later value short of a division by that zero, and x * 0 = 0 where x
 would be infinite or NaN at run time (a state the plant's divergence check stops anyway).
+The "same IEEE arithmetic" holds for + - * / and sqrt, which are correctly rounded everywhere;
+a transcendental function (cos, sin, tanh, pow) of a constant is computed here by numpy, whose
+routines may differ in the last bit from the libm that numba calls, so a traced kernel applies
+those to traced values only (the kernels traced today do: their sin and cos are of q).
 
 A traced kernel may branch only on values known while tracing (joint kinds, parent indices); a
 branch on a symbolic value raises `TracingError`. A choice that depends on the data is written as
@@ -54,10 +58,6 @@ class Tape:
         self._known[expression] = result
         return result
 
-    def input(self, name: str) -> Symbol:
-        """A symbolic input read from the expression `name` (e.g. ``q[0]``)."""
-        return self.symbol(name)
-
 
 def _literal(value: float) -> str:
     """Exact source text of a double (repr round-trips), negative values parenthesised."""
@@ -79,10 +79,11 @@ def _is_constant(value, constant: float) -> bool:
     return not isinstance(value, Symbol) and value == constant
 
 
-def add(a, b):
+# The arithmetic below is what Symbol's operators record: one operand at least is a Symbol.
+
+
+def _add(a, b):
     """Sum a + b, folded where exact."""
-    if not isinstance(a, Symbol) and not isinstance(b, Symbol):
-        return a + b
     if _is_constant(a, 0.0):
         return b
     if _is_constant(b, 0.0):
@@ -90,51 +91,41 @@ def add(a, b):
     return _tape(a, b).symbol(f"{_text(a)} + {_text(b)}")
 
 
-def subtract(a, b):
+def _subtract(a, b):
     """Difference a - b, folded where exact."""
-    if not isinstance(a, Symbol) and not isinstance(b, Symbol):
-        return a - b
     if _is_constant(b, 0.0):
         return a
     if _is_constant(a, 0.0):
-        return negate(b)
+        return _negate(b)
     return _tape(a, b).symbol(f"{_text(a)} - {_text(b)}")
 
 
-def multiply(a, b):
+def _multiply(a, b):
     """Product a * b, folded where exact (a finite factor times 0 is 0)."""
-    if not isinstance(a, Symbol) and not isinstance(b, Symbol):
-        return a * b
     for constant, other in ((a, b), (b, a)):
         if _is_constant(constant, 0.0):
             return 0.0
         if _is_constant(constant, 1.0):
             return other
         if _is_constant(constant, -1.0):
-            return negate(other)
+            return _negate(other)
     return _tape(a, b).symbol(f"{_text(a)} * {_text(b)}")
 
 
-def divide(a, b):
+def _divide(a, b):
     """Quotient a / b, folded where exact."""
-    if not isinstance(a, Symbol) and not isinstance(b, Symbol):
-        return a / b
     if _is_constant(b, 1.0):
         return a
     return _tape(a, b).symbol(f"{_text(a)} / {_text(b)}")
 
 
-def power(a, b):
+def _power(a, b):
     """Power a ** b (never folded)."""
-    if not isinstance(a, Symbol) and not isinstance(b, Symbol):
-        return a**b
     return _tape(a, b).symbol(f"{_text(a)} ** {_text(b)}")
 
 
-def compare(a, operator: str, b):
+def _compare(a, operator: str, b):
     """A traced condition ``a <operator> b``, usable only through `traced_select`."""
-    if not isinstance(a, Symbol) and not isinstance(b, Symbol):
-        raise TracingError("compare() needs a traced operand")
     return _tape(a, b).symbol(f"{_text(a)} {operator} {_text(b)}")
 
 
@@ -149,10 +140,8 @@ def traced_select(condition, if_true, if_false):
     return tape.symbol(f"{_text(if_true)} if {condition.name} else {_text(if_false)}")
 
 
-def negate(a):
+def _negate(a: Symbol) -> Symbol:
     """-a."""
-    if not isinstance(a, Symbol):
-        return -a
     return a.tape.symbol(f"-{a.name}")
 
 
@@ -166,49 +155,49 @@ class Symbol:
         self.name = name
 
     def __add__(self, other):
-        return add(self, other)
+        return _add(self, other)
 
     def __radd__(self, other):
-        return add(other, self)
+        return _add(other, self)
 
     def __sub__(self, other):
-        return subtract(self, other)
+        return _subtract(self, other)
 
     def __rsub__(self, other):
-        return subtract(other, self)
+        return _subtract(other, self)
 
     def __mul__(self, other):
-        return multiply(self, other)
+        return _multiply(self, other)
 
     def __rmul__(self, other):
-        return multiply(other, self)
+        return _multiply(other, self)
 
     def __truediv__(self, other):
-        return divide(self, other)
+        return _divide(self, other)
 
     def __rtruediv__(self, other):
-        return divide(other, self)
+        return _divide(other, self)
 
     def __neg__(self):
-        return negate(self)
+        return _negate(self)
 
     def __pow__(self, other):
-        return power(self, other)
+        return _power(self, other)
 
     def __rpow__(self, other):
-        return power(other, self)
+        return _power(other, self)
 
     def __lt__(self, other):
-        return compare(self, "<", other)
+        return _compare(self, "<", other)
 
     def __le__(self, other):
-        return compare(self, "<=", other)
+        return _compare(self, "<=", other)
 
     def __gt__(self, other):
-        return compare(self, ">", other)
+        return _compare(self, ">", other)
 
     def __ge__(self, other):
-        return compare(self, ">=", other)
+        return _compare(self, ">=", other)
 
     def __pos__(self):
         return self
@@ -277,7 +266,7 @@ def symbolic_array(tape: Tape, name: str, size: int) -> np.ndarray:
     """An object array whose entry i is the input ``name[i]``."""
     out = np.empty(size, dtype=object)
     for i in range(size):
-        out[i] = tape.input(f"{name}[{i}]")
+        out[i] = tape.symbol(f"{name}[{i}]")
     return out
 
 
