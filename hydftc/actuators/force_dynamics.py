@@ -7,18 +7,14 @@ roots by the sign of the command they are evaluated for (eq. 11, R1 and R2).
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
 
 from hydftc.actuators.hydraulics import chamber_volumes
 from hydftc.actuators.parameters import ActuatorArrays
-
-# Inlined (numba IR) into the controller and the truth kernels: a call that is not inlined passes
-# the whole `ActuatorArrays` tuple by value and reference-counts its arrays. Costs compile time.
-_njit_inline = nb.njit(cache=True, inline="always")
+from hydftc.jit import per_sample
 
 
-@_njit_inline
+@per_sample
 def stiffness(act: ActuatorArrays, i: int, c: float) -> tuple[float, float]:
     """Hydraulic stiffness factors (A1 beta / V1, A2 beta / V2) of actuator i at c [N/m^3]."""
     v1, v2 = chamber_volumes(
@@ -28,7 +24,7 @@ def stiffness(act: ActuatorArrays, i: int, c: float) -> tuple[float, float]:
     return act.area_cap[i] * act.bulk_modulus[i] / v1, act.area_rod[i] * act.bulk_modulus[i] / v2
 
 
-@_njit_inline
+@per_sample
 def valve_authority(
     act: ActuatorArrays, i: int, c: float, p1: float, p2: float, positive: bool
 ) -> float:
@@ -44,7 +40,7 @@ def valve_authority(
     return act.valve_gain[i] * (s1 * r1 + s2 * r2)
 
 
-@_njit_inline
+@per_sample
 def motion_and_leakage_rate(
     act: ActuatorArrays, i: int, c: float, c_dot: float, p1: float, p2: float
 ) -> float:
@@ -63,7 +59,7 @@ def motion_and_leakage_rate(
     return s1 * (act.area_cap[i] * c_dot + leak) + s2 * (act.area_rod[i] * c_dot + leak)
 
 
-@_njit_inline
+@per_sample
 def leakage_regressor(act: ActuatorArrays, i: int, c: float, p1: float, p2: float) -> float:
     """f3 of eq. (11): force rate per unit leakage coefficient C_t [N/s per m^3/(s sqrt(Pa))]."""
     s1, s2 = stiffness(act, i, c)

@@ -42,14 +42,11 @@ from hydftc.estimators import (
     identifier_step,
     levant_step,
 )
+from hydftc.jit import per_sample
 from hydftc.plant.dynamics import plant_kinematics
 from hydftc.plant.linalg import solve_general, solve_spd
 from hydftc.plant.parameters import PlantParams, PlantWorkspace
 from hydftc.scenario.reference import SinusoidReference, reference_at
-
-# The law's kernels allocate nothing; they are compiled without numba's reference counting
-# (`_nrt=False`, see `hydftc.plant.integrator`), which otherwise costs more than their arithmetic.
-_njit_no_refcount = nb.njit(cache=True, _nrt=False)
 
 SWITCH_NEVER = 0
 SWITCH_ALWAYS = 1
@@ -140,7 +137,7 @@ class BacksteppingWork(NamedTuple):
     matrix: np.ndarray  # (n, n)
 
 
-@_njit_no_refcount
+@per_sample
 def force_terms(
     params: BacksteppingParams, work: BacksteppingWork, p1: np.ndarray, p2: np.ndarray,
     rate: np.ndarray,
@@ -161,7 +158,7 @@ def force_terms(
         work.regressor[i] = leakage_regressor(act, i, c, p1[i], p2[i])
 
 
-@_njit_no_refcount
+@per_sample
 def nominal_acceleration(work: BacksteppingWork, out: np.ndarray) -> None:
     """M^-1 (J_a^T x3 - C x2_bar - G) of eq. (19) [rad/s^2]."""
     pw = work.plant
@@ -174,7 +171,7 @@ def nominal_acceleration(work: BacksteppingWork, out: np.ndarray) -> None:
     solve_spd(pw.mass, work.vector, pw.cholesky, out)
 
 
-@_njit_no_refcount
+@per_sample
 def detect(params: BacksteppingParams, state: BacksteppingState, t: float) -> None:
     """The switching term s of eq. (26) for the sample at t [s]."""
     if params.switch == SWITCH_ON_DETECTION:
@@ -187,7 +184,7 @@ def detect(params: BacksteppingParams, state: BacksteppingState, t: float) -> No
         state.switch[:] = 0.0
 
 
-@_njit_no_refcount
+@per_sample
 def advance_estimators(
     params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork,
     q: np.ndarray, u: np.ndarray,
@@ -218,7 +215,7 @@ def advance_estimators(
     levant_step(params.alpha2_differentiator, state.alpha2_rate, work.alpha2, period)
 
 
-@_njit_no_refcount
+@per_sample
 def virtual_force(
     params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork, t: float,
     q: np.ndarray,
@@ -247,7 +244,7 @@ def virtual_force(
     solve_general(work.matrix, work.vector, work.alpha2)
 
 
-@_njit_no_refcount
+@per_sample
 def control_law(
     params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork,
     u: np.ndarray,
@@ -300,7 +297,7 @@ def initialise(
     state.started[0] = 1.0
 
 
-@_njit_no_refcount
+@per_sample
 def backstepping_step(
     params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork, t: float,
     q: np.ndarray, p1: np.ndarray, p2: np.ndarray, u: np.ndarray,

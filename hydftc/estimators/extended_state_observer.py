@@ -31,6 +31,7 @@ import scipy.linalg
 
 from hydftc.errors import ConfigError
 from hydftc.estimators.validation import bounded_scalar, positive_vector
+from hydftc.jit import per_sample
 
 
 class EsoParams(NamedTuple):
@@ -166,9 +167,7 @@ def eso_state(params: EsoParams, y0) -> np.ndarray:
     return state
 
 
-# _nrt=True: the general-r branch allocates; callers compiled without reference counting
-# (`_nrt=False`) would otherwise pass that setting down to this kernel.
-@numba.njit(cache=True, _nrt=True)
+@per_sample
 def eso_step(params, state, b_known, y):
     """Advance the observer by one period with held inputs, in place.
 
@@ -215,13 +214,22 @@ def eso_step(params, state, b_known, y):
                     + bd[i, j, 0] * b_known[i]
                     + bd[i, j, 1] * y[i]
                 )
-        else:  # general chain length: one small temporary (not used by the paper's observers)
-            old = state[i].copy()
-            for j in range(r):
-                acc = bd[i, j, 0] * b_known[i] + bd[i, j, 1] * y[i]
-                for c in range(r):
-                    acc += ad[i, j, c] * old[c]
-                state[i, j] = acc
+        else:  # general chain length (not used by the paper's observers)
+            _general_eso_row(ad, bd, state, b_known, y, i)
+
+
+# _nrt=True: allocates one small temporary; callers compiled without reference counting
+# (`_nrt=False`) would otherwise pass that setting down to this kernel.
+@numba.njit(cache=True, _nrt=True)
+def _general_eso_row(ad, bd, state, b_known, y, i):
+    """Row i of `eso_step` for any chain length r."""
+    r = ad.shape[1]
+    old = state[i].copy()
+    for j in range(r):
+        acc = bd[i, j, 0] * b_known[i] + bd[i, j, 1] * y[i]
+        for c in range(r):
+            acc += ad[i, j, c] * old[c]
+        state[i, j] = acc
 
 
 __all__ = [

@@ -17,11 +17,11 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-import numba
 import numpy as np
 
 from hydftc.errors import ConfigError
 from hydftc.estimators.validation import bounded_scalar, positive_vector
+from hydftc.jit import per_sample
 
 # Relative tolerance (fraction of a period) when comparing accumulated time with hold_time.
 _TIME_TOLERANCE = 1e-6
@@ -109,7 +109,7 @@ def detector_state(m: int) -> DetectorState:
     )
 
 
-@numba.njit(cache=True)
+@per_sample
 def detector_step(params, state, x5_hat, t):
     """Update the detection flags with the matched-disturbance estimate at time t, in place.
 

@@ -36,11 +36,11 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-import numba
 import numpy as np
 
 from hydftc.errors import ConfigError
 from hydftc.estimators.validation import bounded_scalar, positive_vector
+from hydftc.jit import per_sample
 
 # Below this a T the series 1 - x/2 + x^2/6 of phi(x) = (1 - e^-x)/x is exact to double precision.
 _PHI_SERIES_LIMIT = 1e-5
@@ -117,7 +117,7 @@ def identifier_state(params: IdentifierParams, c0=0.0) -> np.ndarray:
     return np.clip(c, params.c_min, params.c_max)
 
 
-@numba.njit(cache=True)
+@per_sample
 def identifier_step(params, c_hat, f3, z, b, active):
     """Advance the leakage estimate by one period with held inputs, in place.
 

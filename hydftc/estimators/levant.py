@@ -39,11 +39,11 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-import numba
 import numpy as np
 
 from hydftc.errors import ConfigError
 from hydftc.estimators.validation import positive_vector
+from hydftc.jit import per_sample
 
 # Levant (2003), Sec. 6: recursive-form gains lambda_0 .. lambda_5, valid for orders k <= 5.
 LEVANT_2003_GAINS = (1.1, 1.5, 3.0, 5.0, 8.0, 12.0)
@@ -144,7 +144,7 @@ def levant_state(params: LevantParams, f0) -> np.ndarray:
     return state
 
 
-@numba.njit(cache=True)
+@per_sample
 def levant_step(params, state, f, dt):
     """Advance the differentiator over one sample of length dt, in place.
 

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
 
+from hydftc.jit import per_sample
 from hydftc.plant.parameters import PlantParams
 
 STATUS_OK = 0
@@ -15,7 +15,7 @@ QUANTITIES = ("joint position", "joint velocity", "chamber-1 pressure", "chamber
 UNITS = ("rad", "rad/s", "Pa", "Pa")
 
 
-@nb.njit(cache=True)
+@per_sample
 def check_state(params: PlantParams, x: np.ndarray) -> tuple[int, int]:
     """Return (status, state index) of the first problem found in x, or (STATUS_OK, -1)."""
     n = params.actuators.area_cap.shape[0]

@@ -6,7 +6,6 @@ State layout x = [q (n), v (n), P1 (n), P2 (n)]: joint positions [rad], joint ve
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
 
 from hydftc.actuators.hydraulics import (
@@ -17,20 +16,17 @@ from hydftc.actuators.hydraulics import (
     valve_flows,
 )
 from hydftc.actuators.parameters import ActuatorArrays
+from hydftc.jit import per_sample
 from hydftc.plant.linalg import solve_spd
 from hydftc.plant.parameters import PlantParams, PlantWorkspace
 from hydftc.plant.pointers import call_kernel3, call_kernel5
 from hydftc.scenario.disturbances import external_force, leakage_fault, matched_disturbances
 
-# The kernels below are inlined (numba IR) where they are compiled into a caller (the controller's
-# nominal model, the bookkeeping): a call that is not inlined passes the whole `PlantParams` /
-# `PlantWorkspace` (~70 arrays) by value and reference-counts them, which cost more than the
-# arithmetic (measured ~2 us per call at n = 2). `derivative_from_kinematics` and what it calls
-# are also traced into the generated derivative kernel. All stay callable from Python.
-_njit_inline = nb.njit(cache=True, inline="always")
+# `derivative_from_kinematics` and what it calls are also traced into the generated derivative
+# kernel (`hydftc.plant.kernels`). All stay callable from Python.
 
 
-@_njit_inline
+@per_sample
 def plant_kinematics(params: PlantParams, work: PlantWorkspace, q: np.ndarray, v: np.ndarray):
     """Fill the workspace's M, C v + G, c, J_a and end-effector Jacobian at (q, v) [SI].
 
@@ -40,7 +36,7 @@ def plant_kinematics(params: PlantParams, work: PlantWorkspace, q: np.ndarray, v
     call_kernel3(params.kinematics, q, v, work.kinematics)
 
 
-@_njit_inline
+@per_sample
 def update_time_terms(params: PlantParams, work: PlantWorkspace, t: float) -> None:
     """Evaluate the time-dependent disturbances at t [s] into the workspace, once per t.
 
@@ -57,7 +53,7 @@ def update_time_terms(params: PlantParams, work: PlantWorkspace, t: float) -> No
     work.time_terms_at[0] = t
 
 
-@_njit_inline
+@per_sample
 def external_torque(work: PlantWorkspace, out: np.ndarray) -> None:
     """Generalized force J^T F_d (n,) [N m] of the external end-effector force in work.force."""
     jacobian = work.end_effector_jacobian
@@ -68,7 +64,7 @@ def external_torque(work: PlantWorkspace, out: np.ndarray) -> None:
         )
 
 
-@nb.njit(cache=True, _nrt=False)
+@per_sample
 def plant_derivative(
     params: PlantParams, work: PlantWorkspace, t: float, x: np.ndarray, u: np.ndarray,
     out: np.ndarray,
@@ -93,7 +89,7 @@ def plant_derivative(
     call_kernel5(params.derivative, x, u, work.time_terms, params.parameters, out)
 
 
-@_njit_inline
+@per_sample
 def derivative_from_kinematics(
     params: PlantParams, work: PlantWorkspace, x: np.ndarray, u: np.ndarray, out: np.ndarray,
 ) -> None:
@@ -135,7 +131,7 @@ def derivative_from_kinematics(
     solve_spd(work.mass, tau, work.cholesky, out[n : 2 * n])
 
 
-@_njit_inline
+@per_sample
 def _chamber_rates(
     act: ActuatorArrays, i: int, c: float, p1: float, p2: float, c_dot: float, u: float,
     transition: float, fault: float, to_p1: float, to_p2: float, matched: float,

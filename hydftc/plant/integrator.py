@@ -2,20 +2,14 @@
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
 
+from hydftc.jit import per_sample
 from hydftc.plant.dynamics import plant_derivative
 from hydftc.plant.parameters import PlantParams, PlantWorkspace
 
-# Compiled without numba's reference counting (`_nrt=False`), like `plant_derivative`: these
-# kernels allocate nothing, and the per-array reference-count pairs numba emits for every
-# NamedTuple field and view were ~80% of the derivative's time (4.0 -> 0.7 us at n = 2).
-# Anything that would allocate fails to compile ("NRT required but not enabled") instead.
-_njit_no_refcount = nb.njit(cache=True, _nrt=False)
 
-
-@_njit_no_refcount
+@per_sample
 def rk4_step(
     params: PlantParams, work: PlantWorkspace, t: float, x: np.ndarray, u: np.ndarray, h: float
 ) -> None:
@@ -36,7 +30,7 @@ def rk4_step(
         x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
 
-@_njit_no_refcount
+@per_sample
 def advance(
     params: PlantParams, work: PlantWorkspace, t: float, x: np.ndarray, u: np.ndarray, h: float,
     steps: int,

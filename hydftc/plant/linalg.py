@@ -5,8 +5,10 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from hydftc.jit import per_sample
 
-@nb.njit(cache=True, inline="always")  # inlined: called per derivative with workspace arrays
+
+@per_sample
 def solve_spd(a: np.ndarray, rhs: np.ndarray, work: np.ndarray, out: np.ndarray) -> None:
     """Solve a x = rhs for symmetric positive-definite a by Cholesky.
 

@@ -13,18 +13,14 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-import numba as nb
 import numpy as np
 
 from hydftc.errors import ConfigError
+from hydftc.jit import per_sample
 from hydftc.scenario.profiles import profile_value
 
 MATCHED_INTERPRETATIONS = ("pressure_rate", "force_rate")
 
-# The time-term kernels below take the whole `Disturbances` tuple; they are inlined (numba IR)
-# into their callers so that the tuple is not passed by value and reference-counted per call
-# (~0.3 us per evaluation of the time terms at n = 2). Costs compile time only.
-_njit_inline = nb.njit(cache=True, inline="always")
 
 
 class Disturbances(NamedTuple):
@@ -96,7 +92,7 @@ def matched_coupling(
     )
 
 
-@_njit_inline
+@per_sample
 def matched_disturbances(
     dist: Disturbances, t: float, sines: np.ndarray, out: np.ndarray
 ) -> None:
@@ -113,7 +109,7 @@ def matched_disturbances(
         out[i] = total
 
 
-@_njit_inline
+@per_sample
 def leakage_fault(dist: Disturbances, i: int, t: float) -> float:
     """True leakage fault coefficient C_t,i(t) [m^3/(s sqrt(Pa))]."""
     return profile_value(
@@ -121,7 +117,7 @@ def leakage_fault(dist: Disturbances, i: int, t: float) -> float:
     )
 
 
-@_njit_inline
+@per_sample
 def external_force(dist: Disturbances, t: float, out: np.ndarray) -> None:
     """World-frame end-effector force F_d(t) (3,) [N] written into out."""
     scale = profile_value(dist.force_kind, dist.force_onset, 1.0, dist.force_rate, t)

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-import numba as nb
 import numpy as np
+
+from hydftc.jit import per_sample
 
 
 class SinusoidReference(NamedTuple):
@@ -24,7 +25,7 @@ class SinusoidReference(NamedTuple):
     phase: np.ndarray
 
 
-@nb.njit(cache=True)
+@per_sample
 def reference_at(
     ref: SinusoidReference, t: float, qd: np.ndarray, qd_dot: np.ndarray, qd_ddot: np.ndarray
 ) -> None:

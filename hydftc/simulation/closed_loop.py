@@ -29,6 +29,7 @@ from hydftc.controllers.backstepping import (
     backstepping_step,
 )
 from hydftc.controllers.base import Controller
+from hydftc.jit import loop, per_sample
 from hydftc.model.robot import Robot
 from hydftc.plant.checks import STATUS_OK, check_state
 from hydftc.plant.integrator import advance
@@ -39,10 +40,6 @@ from hydftc.scenario.disturbances import leakage_fault
 from hydftc.scenario.reference import SinusoidReference, reference_at
 from hydftc.simulation.trace import Trace
 from hydftc.simulation.truth import lumped_disturbances
-
-# The per-sample kernels allocate nothing and are compiled without numba's reference counting
-# (`_nrt=False`, see `hydftc.plant.integrator`).
-_njit_no_refcount = nb.njit(cache=True, _nrt=False)
 
 
 class LoopSettings(NamedTuple):
@@ -99,7 +96,7 @@ def make_buffers(n: int) -> Buffers:
     return Buffers(*(np.zeros(n) for _ in range(9)), xdot=np.zeros(4 * n))
 
 
-@_njit_no_refcount
+@per_sample
 def measure(settings: LoopSettings, x: np.ndarray, buf: Buffers) -> None:
     """Sample q, P1, P2 from the state, with noise if configured (numba's generator)."""
     n = buf.q.shape[0]
@@ -120,7 +117,7 @@ def seed_noise(seed: int) -> None:
     np.random.seed(seed)
 
 
-@_njit_no_refcount
+@per_sample
 def saturate(plant: PlantParams, u: np.ndarray) -> None:
     """Clip u to the valve limits in place (eq. 39)."""
     act = plant.actuators
@@ -128,7 +125,7 @@ def saturate(plant: PlantParams, u: np.ndarray) -> None:
         u[i] = min(max(u[i], act.u_min[i]), act.u_max[i])
 
 
-@_njit_no_refcount
+@per_sample
 def bookkeeping(
     truth: Truth, settings: LoopSettings, trace: Trace, buf: Buffers, k: int, t: float,
     x: np.ndarray, x4_hat: np.ndarray, x5_hat: np.ndarray, c_hat: np.ndarray, s: np.ndarray,
@@ -163,7 +160,7 @@ def bookkeeping(
         trace.switch[r, i] = s[i]
 
 
-@nb.njit(cache=True, _nrt=False, inline="always")  # inlined: a call copies the truth's structs
+@per_sample
 def close_sample(
     truth: Truth, settings: LoopSettings, trace: Trace, buf: Buffers, k: int, t: float,
     x: np.ndarray, x4_hat: np.ndarray, x5_hat: np.ndarray, c_hat: np.ndarray, s: np.ndarray,
@@ -181,7 +178,7 @@ def close_sample(
     return check_state(truth.plant, x)
 
 
-@_njit_no_refcount
+@loop
 def run_compiled(
     truth: Truth, settings: LoopSettings, law: BacksteppingParams, state: BacksteppingState,
     work: BacksteppingWork, x: np.ndarray, trace: Trace, buf: Buffers,
@@ -205,7 +202,7 @@ def run_compiled(
     return STATUS_OK, -1, settings.samples
 
 
-@_njit_no_refcount
+@loop
 def run_kernel(
     truth: Truth, settings: LoopSettings, step, memory: np.ndarray, x: np.ndarray,
     trace: Trace, buf: Buffers, no_estimate: np.ndarray,

@@ -2,16 +2,16 @@
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
 
 from hydftc.actuators.force_dynamics import motion_and_leakage_rate, valve_authority
+from hydftc.jit import per_sample
 from hydftc.plant.dynamics import plant_derivative, plant_kinematics
 from hydftc.plant.linalg import solve_spd
 from hydftc.plant.parameters import PlantParams, PlantWorkspace
 
 
-@nb.njit(cache=True)
+@per_sample
 def lumped_disturbances(
     plant: PlantParams, plant_work: PlantWorkspace, model: PlantParams,
     model_work: PlantWorkspace, t: float, x: np.ndarray, u: np.ndarray, xdot: np.ndarray,

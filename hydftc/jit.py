@@ -1,0 +1,25 @@
+"""How the compiled closed loop is compiled: the two numba decorators of its kernels.
+
+`per_sample` is for everything the loop runs once per controller sample or per plant
+derivative (the law and its estimators, the RK4 step, the time terms, the checks and the
+recording). Such a function is inlined (numba IR) into its caller: a call that is not inlined
+passes its NamedTuple arguments (`PlantParams`, `PlantWorkspace`, `BacksteppingParams`: tens of
+arrays) field by field, and the 20-odd call boundaries of a controller step cost 0.9 of its
+4.9 us (measured at n = 2: real-time factor 41 -> 50, results bit-identical). Inlining changes
+no arithmetic; it costs compile time once (the loop is cached on disk).
+
+`loop` is for the loops themselves (`run_compiled`, `run_kernel`).
+
+Both compile without numba's reference counting (`_nrt=False`): these kernels allocate
+nothing, and the reference-count pairs numba emits for every array of a NamedTuple were ~80 %
+of the plant derivative's time before (4.0 -> 0.7 us at n = 2). Anything that would allocate
+fails to compile ("NRT required but not enabled") instead of slowing the loop down.
+
+numba's disk cache keys a function on its own file only: after editing a `per_sample` function,
+clear the cache of the files that inline it (docs/developer-notes.md says how).
+"""
+
+import numba as nb
+
+per_sample = nb.njit(cache=True, _nrt=False, inline="always")
+loop = nb.njit(cache=True, _nrt=False)
