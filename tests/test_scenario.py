@@ -8,6 +8,7 @@ import pytest
 from hydftc.errors import ConfigError
 from hydftc.scenario import (
     PROFILE_CODES,
+    SATURATED_EXPONENT,
     SinusoidReference,
     external_force,
     leakage_fault,
@@ -15,6 +16,7 @@ from hydftc.scenario import (
     matched_disturbances,
     profile_value,
     reference_at,
+    reference_position,
 )
 
 
@@ -41,6 +43,16 @@ def test_profile_values(kind, t, expected):
     )
 
 
+def test_saturated_exponential_profile_is_exactly_final():
+    final, onset, rate = 1.5e-9, 40.0, 0.5
+    exponents = np.linspace(SATURATED_EXPONENT - 3.0, SATURATED_EXPONENT + 20.0, 2001)
+    for x in exponents:
+        t = onset + x / rate
+        formula = final * (1.0 - math.exp(-rate * (t - onset)))
+        assert profile_value(PROFILE_CODES["exponential"], onset, final, rate, t) == formula
+    assert final * (1.0 - math.exp(-SATURATED_EXPONENT)) == final  # where the shortcut starts
+
+
 def test_reference_derivatives_match_finite_differences():
     rng = np.random.default_rng(3)
     n = 3
@@ -61,6 +73,20 @@ def test_reference_derivatives_match_finite_differences():
         np.testing.assert_allclose((plus[1] - minus[1]) / (2 * h), mid[2], rtol=1e-6, atol=1e-6)
         np.testing.assert_allclose(mid[0], ref.offset + ref.amplitude * np.sin(ref.omega * t
                                                                                + ref.phase))
+
+
+def test_reference_position_is_reference_at_to_the_bit():
+    rng = np.random.default_rng(5)
+    n = 3
+    ref = SinusoidReference(
+        offset=rng.normal(size=n), amplitude=rng.uniform(0.1, 1.0, n),
+        omega=rng.uniform(1.0, 10.0, n), phase=rng.uniform(0, 2 * np.pi, n),
+    )
+    full, position = np.zeros((3, n)), np.zeros(n)
+    for t in rng.uniform(0.0, 100.0, 200):
+        reference_at(ref, t, full[0], full[1], full[2])
+        reference_position(ref, t, position)
+        assert np.array_equal(position, full[0])
 
 
 @pytest.mark.parametrize("interpretation", ["pressure_rate", "force_rate"])

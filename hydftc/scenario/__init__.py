@@ -8,12 +8,13 @@ from hydftc.scenario.disturbances import (
     matched_coupling,
     matched_disturbances,
 )
-from hydftc.scenario.profiles import PROFILE_CODES, profile_value
-from hydftc.scenario.reference import SinusoidReference, reference_at
+from hydftc.scenario.profiles import PROFILE_CODES, SATURATED_EXPONENT, profile_value
+from hydftc.scenario.reference import SinusoidReference, reference_at, reference_position
 
 __all__ = [
     "MATCHED_INTERPRETATIONS",
     "PROFILE_CODES",
+    "SATURATED_EXPONENT",
     "Disturbances",
     "SinusoidReference",
     "external_force",
@@ -22,4 +23,5 @@ __all__ = [
     "matched_disturbances",
     "profile_value",
     "reference_at",
+    "reference_position",
 ]

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
+
+from hydftc.jit import per_sample
 
 PROFILE_NONE = 0
 PROFILE_STEP = 1
@@ -18,7 +19,12 @@ PROFILE_CODES = {
 }
 
 
-@nb.njit(cache=True)
+# For x > 40, exp(-x) < 4.3e-18 is below half the spacing of doubles under 1 (2^-54 = 5.6e-17),
+# so 1 - exp(-x) rounds to exactly 1.0 and final * 1.0 is final: the same value, without the exp.
+SATURATED_EXPONENT = 40.0
+
+
+@per_sample
 def profile_value(kind: int, onset: float, final: float, rate: float, t: float) -> float:
     """Value of a profile at time t (in the unit of `final`).
 
@@ -36,4 +42,7 @@ def profile_value(kind: int, onset: float, final: float, rate: float, t: float) 
         return final
     if kind == PROFILE_RAMP:
         return final * min(1.0, rate * elapsed)
-    return final * (1.0 - np.exp(-rate * elapsed))
+    exponent = rate * elapsed
+    if exponent > SATURATED_EXPONENT:  # 1 - exp(-x) rounds to exactly 1.0: skip the exp
+        return final
+    return final * (1.0 - np.exp(-exponent))

@@ -29,7 +29,10 @@ class SinusoidReference(NamedTuple):
 def reference_at(
     ref: SinusoidReference, t: float, qd: np.ndarray, qd_dot: np.ndarray, qd_ddot: np.ndarray
 ) -> None:
-    """Write q_d [rad], its rate [rad/s] and acceleration [rad/s^2] at t [s] into the outputs."""
+    """Write q_d [rad], its rate [rad/s] and acceleration [rad/s^2] at t [s] into the outputs.
+
+    q_d is computed exactly as by `reference_position`.
+    """
     for i in range(ref.offset.shape[0]):
         angle = ref.omega[i] * t + ref.phase[i]
         s = np.sin(angle)
@@ -37,3 +40,10 @@ def reference_at(
         qd[i] = ref.offset[i] + ref.amplitude[i] * s
         qd_dot[i] = ref.amplitude[i] * ref.omega[i] * c
         qd_ddot[i] = -ref.amplitude[i] * ref.omega[i] ** 2 * s
+
+
+@per_sample
+def reference_position(ref: SinusoidReference, t: float, qd: np.ndarray) -> None:
+    """Write q_d at t [s] into qd (n,) [rad]: `reference_at`'s q_d to the bit, one sine each."""
+    for i in range(ref.offset.shape[0]):
+        qd[i] = ref.offset[i] + ref.amplitude[i] * np.sin(ref.omega[i] * t + ref.phase[i])

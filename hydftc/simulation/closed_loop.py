@@ -37,7 +37,7 @@ from hydftc.plant.parameters import PlantParams, PlantWorkspace
 from hydftc.plant.pointers import data_pointer
 from hydftc.plant.reference import reference_derivative
 from hydftc.scenario.disturbances import leakage_fault
-from hydftc.scenario.reference import SinusoidReference, reference_at
+from hydftc.scenario.reference import SinusoidReference, reference_position
 from hydftc.simulation.trace import Trace
 from hydftc.simulation.truth import lumped_disturbances
 
@@ -83,9 +83,7 @@ class Buffers(NamedTuple):
     p1: np.ndarray  # (n,) measured P1 [Pa]
     p2: np.ndarray  # (n,) measured P2 [Pa]
     u: np.ndarray  # (n,) command [V]
-    qd: np.ndarray  # (n,)
-    qd_dot: np.ndarray  # (n,)
-    qd_ddot: np.ndarray  # (n,)
+    qd: np.ndarray  # (n,) reference positions [rad]
     x4: np.ndarray  # (n,)
     x5: np.ndarray  # (n,)
     xdot: np.ndarray  # (4n,)
@@ -93,7 +91,7 @@ class Buffers(NamedTuple):
 
 def make_buffers(n: int) -> Buffers:
     """Allocate the loop's scratch arrays."""
-    return Buffers(*(np.zeros(n) for _ in range(9)), xdot=np.zeros(4 * n))
+    return Buffers(*(np.zeros(n) for _ in range(7)), xdot=np.zeros(4 * n))
 
 
 @per_sample
@@ -132,7 +130,7 @@ def bookkeeping(
 ) -> None:
     """Store the tracking error of sample k and, every record_every samples, a record row."""
     n = buf.u.shape[0]
-    reference_at(truth.reference, t, buf.qd, buf.qd_dot, buf.qd_ddot)
+    reference_position(truth.reference, t, buf.qd)
     trace.error_time[k] = t
     for j in range(n):
         trace.error[k, j] = x[j] - buf.qd[j]
