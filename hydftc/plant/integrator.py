@@ -13,21 +13,23 @@ from hydftc.plant.parameters import PlantParams, PlantWorkspace
 def rk4_step(
     params: PlantParams, work: PlantWorkspace, t: float, x: np.ndarray, u: np.ndarray, h: float
 ) -> None:
-    """Advance x in place by one RK4 step of h [s] with u [V] held (zero-order hold)."""
-    k1, k2, k3, k4, stage = work.k1, work.k2, work.k3, work.k4, work.stage
+    """Advance x in place by one RK4 step of h [s] with u [V] held (zero-order hold).
+
+    The four stages run in one loop, so the derivative is compiled (inlined) once, not four times.
+    """
+    k, stage = work.slopes, work.stage
     m = x.shape[0]
-    plant_derivative(params, work, t, x, u, k1)
     for j in range(m):
-        stage[j] = x[j] + 0.5 * h * k1[j]
-    plant_derivative(params, work, t + 0.5 * h, stage, u, k2)
+        stage[j] = x[j]
+    for s in range(4):
+        offset = 0.0  # stage time and state offset: 0, h/2, h/2, h
+        if s > 0:
+            offset = h if s == 3 else 0.5 * h
+            for j in range(m):
+                stage[j] = x[j] + offset * k[s - 1, j]
+        plant_derivative(params, work, t + offset, stage, u, k[s])  # t + 0.0 is t
     for j in range(m):
-        stage[j] = x[j] + 0.5 * h * k2[j]
-    plant_derivative(params, work, t + 0.5 * h, stage, u, k3)
-    for j in range(m):
-        stage[j] = x[j] + h * k3[j]
-    plant_derivative(params, work, t + h, stage, u, k4)
-    for j in range(m):
-        x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+        x[j] += h / 6.0 * (k[0, j] + 2.0 * k[1, j] + 2.0 * k[2, j] + k[3, j])
 
 
 @per_sample

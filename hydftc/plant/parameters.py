@@ -102,11 +102,8 @@ class PlantWorkspace(NamedTuple):
     sines: np.ndarray  # (K,) scratch: the matched disturbance's sinusoids at time_terms_at
     torque: np.ndarray  # (n,) generalized force [N m]
     cholesky: np.ndarray  # (n, n)
-    k1: np.ndarray  # (4n,) RK4 stages
-    k2: np.ndarray
-    k3: np.ndarray
-    k4: np.ndarray
-    stage: np.ndarray  # (4n,)
+    slopes: np.ndarray  # (4, 4n) RK4 slopes k1..k4
+    stage: np.ndarray  # (4n,) RK4 stage state
 
 
 def pivot_frame_names(robot: Robot) -> tuple[list[str], np.ndarray, np.ndarray, int]:
@@ -152,9 +149,6 @@ def make_workspace(params: PlantParams) -> PlantWorkspace:
         sines=np.zeros(params.disturbances.matched_omega.shape[0]),
         torque=np.zeros(n),
         cholesky=np.zeros((n, n)),
-        k1=np.zeros(4 * n),
-        k2=np.zeros(4 * n),
-        k3=np.zeros(4 * n),
-        k4=np.zeros(4 * n),
+        slopes=np.zeros((4, 4 * n)),
         stage=np.zeros(4 * n),
     )

@@ -66,6 +66,15 @@ class RunResult(NamedTuple):
         return save_run(self, path, **options)
 
 
+def _compiled_loop(compiled, truth: Truth, settings: LoopSettings, x, trace: Trace, buf) -> tuple:
+    """The compiled loop that runs `compiled` (see `compiled_law`) and its arguments."""
+    if isinstance(compiled, ControllerKernel):
+        no_estimate = np.full(buf.u.shape[0], np.nan)
+        return run_kernel, (truth, settings, compiled.step, compiled.memory, x, trace, buf,
+                            no_estimate)
+    return run_compiled, (truth, settings, *compiled, x, trace, buf)
+
+
 def loop_settings(config: dict) -> LoopSettings:
     """Timing and noise settings from the `[simulation]` and `[noise]` sections."""
     sim = config["simulation"]
@@ -131,19 +140,19 @@ def simulate(
     buf = make_buffers(n)
     x = scenario.initial_state.copy()
     compiled = compiled_law(controller, law) if backend == "compiled" else None
-    start = time.perf_counter()
-    if isinstance(compiled, ControllerKernel):
-        status, index, done = run_kernel(
-            truth, settings, compiled.step, compiled.memory, x, trace, buf, np.full(n, np.nan)
-        )
-        used = "compiled"
-    elif compiled is not None:
-        status, index, done = run_compiled(truth, settings, *compiled, x, trace, buf)
+    if compiled is not None:
+        loop, arguments = _compiled_loop(compiled, truth, settings, x, trace, buf)
+        # A run of no sample loads the loop's cached machine code (start-up, not simulation).
+        loop(truth, settings._replace(samples=0), *arguments[2:])
+        start = time.perf_counter()
+        status, index, done = loop(*arguments)
         used = "compiled"
     elif backend == "reference":
+        start = time.perf_counter()
         status, index, done = run_reference(truth, settings, law, scenario.robot, x, trace, buf)
         used = "reference"
     else:
+        start = time.perf_counter()
         status, index, done = run_python(truth, settings, law, x, trace, buf)
         used = "python"
     wall = time.perf_counter() - start
