@@ -4,11 +4,12 @@ For the HyQ leg (configs/paper_tables.toml, proposed controller) and the 3-DOF t
 (benchmarks/planar3.toml) it prints, side by side per backend (compiled, python, reference):
 real-time factor, microseconds per controller step (loop wall time / samples), microseconds per
 plant-derivative evaluation (compiled: a compiled loop of `plant_derivative` calls; reference:
-`reference_derivative` called from Python), peak memory of the
-process and, once per case, the first-run compile time (fresh, empty NUMBA_CACHE_DIR and
-HYDFTC_CACHE_DIR). Every measurement runs in its own subprocess, so peak memory (`ru_maxrss`) is
-that of one run. The python and reference backends run a short duration and their real-time
-factors are extrapolated (they are linear in the duration).
+`reference_derivative` called from Python), peak memory of the process after the runs (before
+the derivative timing compiles its own loop) and, once per case, the first-run compile time
+(fresh, empty NUMBA_CACHE_DIR and HYDFTC_CACHE_DIR). Every measurement runs in its own
+subprocess, so peak memory (`ru_maxrss`) is that of one run with its record. The python and
+reference backends run a short duration and their real-time factors are extrapolated (they are
+linear in the duration).
 """
 
 from __future__ import annotations
@@ -67,6 +68,7 @@ def _measure(config_path: str, backend: str, duration: float) -> dict:
     samples = loop_settings(config).samples
     n = scenario.robot.n
     x, u = scenario.initial_state.copy(), np.full(n, 0.5)
+    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # before the timing
     timing = _reference_derivative_time if backend == "reference" else _derivative_time
     return {
         "warm_up_s": warm,
@@ -75,7 +77,7 @@ def _measure(config_path: str, backend: str, duration: float) -> dict:
         "rtf": duration / min(walls),
         "us_per_step": min(walls) / samples * 1e6,
         "us_per_derivative": timing(scenario, x, u) * 1e6,
-        "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+        "peak_mb": peak_mb,
     }
 
 
@@ -85,12 +87,12 @@ def _wall_and_backend(result) -> tuple[float, str]:
 
 def _derivative_time(scenario, x, u) -> float:
     """Seconds per compiled plant-derivative evaluation, in a compiled loop (best of 3)."""
-    import numba
     import numpy as np
 
+    from hydftc.jit import loop
     from hydftc.plant import make_workspace, plant_derivative
 
-    @numba.njit
+    @loop  # compiled as the closed loop is (no reference counting; plant_derivative inlined)
     def derivative_loop(params, work, x, u, out, calls):
         for k in range(calls):
             plant_derivative(params, work, k * 1e-7, x, u, out)
