@@ -66,13 +66,22 @@ class RunResult(NamedTuple):
         return save_run(self, path, **options)
 
 
-def _compiled_loop(compiled, truth: Truth, settings: LoopSettings, x, trace: Trace, buf) -> tuple:
-    """The compiled loop that runs `compiled` (see `compiled_law`) and its arguments."""
+def _loop(backend: str, compiled, law, robot, truth: Truth, settings: LoopSettings, x,
+          trace: Trace, buf) -> tuple:
+    """The loop that runs the law, its arguments and the backend used.
+
+    `compiled` (see `compiled_law`) runs in its compiled loop; otherwise `law.step` runs on the
+    Python loop, with the Pinocchio reference plant for backend "reference".
+    """
     if isinstance(compiled, ControllerKernel):
         no_estimate = np.full(buf.u.shape[0], np.nan)
         return run_kernel, (truth, settings, compiled.step, compiled.memory, x, trace, buf,
-                            no_estimate)
-    return run_compiled, (truth, settings, *compiled, x, trace, buf)
+                            no_estimate), "compiled"
+    if compiled is not None:
+        return run_compiled, (truth, settings, *compiled, x, trace, buf), "compiled"
+    if backend == "reference":
+        return run_reference, (truth, settings, law, robot, x, trace, buf), "reference"
+    return run_python, (truth, settings, law, x, trace, buf), "python"
 
 
 def loop_settings(config: dict) -> LoopSettings:
@@ -121,7 +130,7 @@ def simulate(
     """
     if backend not in BACKENDS:
         raise ConfigError(f"backend {backend!r} is not one of {', '.join(BACKENDS)}")
-    scenario = scenario._replace(  # e.g. a scenario unpickled from another process
+    scenario = scenario._replace(  # kernels of this process, for these parameters
         plant=with_loaded_kernels(scenario.plant), model=with_loaded_kernels(scenario.model)
     )
     config = scenario.config
@@ -140,21 +149,12 @@ def simulate(
     buf = make_buffers(n)
     x = scenario.initial_state.copy()
     compiled = compiled_law(controller, law) if backend == "compiled" else None
-    if compiled is not None:
-        loop, arguments = _compiled_loop(compiled, truth, settings, x, trace, buf)
-        # A run of no sample loads the loop's cached machine code (start-up, not simulation).
+    loop, arguments, used = _loop(backend, compiled, law, scenario.robot, truth, settings, x,
+                                  trace, buf)
+    if used == "compiled":  # a run of no sample loads its cached machine code: start-up
         loop(truth, settings._replace(samples=0), *arguments[2:])
-        start = time.perf_counter()
-        status, index, done = loop(*arguments)
-        used = "compiled"
-    elif backend == "reference":
-        start = time.perf_counter()
-        status, index, done = run_reference(truth, settings, law, scenario.robot, x, trace, buf)
-        used = "reference"
-    else:
-        start = time.perf_counter()
-        status, index, done = run_python(truth, settings, law, x, trace, buf)
-        used = "python"
+    start = time.perf_counter()
+    status, index, done = loop(*arguments)
     wall = time.perf_counter() - start
     if status != STATUS_OK:
         robot = scenario.robot
