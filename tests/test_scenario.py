@@ -53,13 +53,17 @@ def test_saturated_exponential_profile_is_exactly_final():
     assert final * (1.0 - math.exp(-SATURATED_EXPONENT)) == final  # where the shortcut starts
 
 
-def test_reference_derivatives_match_finite_differences():
-    rng = np.random.default_rng(3)
-    n = 3
-    ref = SinusoidReference(
+def _random_reference(rng, n):
+    return SinusoidReference(
         offset=rng.normal(size=n), amplitude=rng.uniform(0.1, 1.0, n),
         omega=rng.uniform(1.0, 10.0, n), phase=rng.uniform(0, 2 * np.pi, n),
     )
+
+
+def test_reference_derivatives_match_finite_differences():
+    rng = np.random.default_rng(3)
+    n = 3
+    ref = _random_reference(rng, n)
     h = 1e-5
 
     def at(t):
@@ -78,10 +82,7 @@ def test_reference_derivatives_match_finite_differences():
 def test_reference_position_is_reference_at_to_the_bit():
     rng = np.random.default_rng(5)
     n = 3
-    ref = SinusoidReference(
-        offset=rng.normal(size=n), amplitude=rng.uniform(0.1, 1.0, n),
-        omega=rng.uniform(1.0, 10.0, n), phase=rng.uniform(0, 2 * np.pi, n),
-    )
+    ref = _random_reference(rng, n)
     full, position = np.zeros((3, n)), np.zeros(n)
     for t in rng.uniform(0.0, 100.0, 200):
         reference_at(ref, t, full[0], full[1], full[2])
