@@ -8,6 +8,10 @@ arrays) field by field, and the 20-odd call boundaries of a controller step cost
 4.9 us (measured at n = 2: real-time factor 41 -> 50, results bit-identical). Inlining changes
 no arithmetic; it costs compile time once (the loop is cached on disk).
 
+`per_sample_scalar` is `per_sample` for scalar kernels that Python also calls on arrays (the
+hydraulics laws in tests and notebooks: numba broadcasts them, which allocates). Their own
+compilation keeps reference counting; inlined, they compile with their caller's settings.
+
 `loop` is for the loops themselves (`run_compiled`, `run_kernel`).
 
 Both compile without numba's reference counting (`_nrt=False`): these kernels allocate
@@ -22,4 +26,5 @@ clear the cache of the files that inline it (docs/developer-notes.md says how).
 import numba as nb
 
 per_sample = nb.njit(cache=True, _nrt=False, inline="always")
+per_sample_scalar = nb.njit(cache=True, inline="always")
 loop = nb.njit(cache=True, _nrt=False)

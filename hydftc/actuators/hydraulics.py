@@ -19,10 +19,10 @@ from __future__ import annotations
 import numpy as np
 
 from hydftc.branchless import select
-from hydftc.jit import per_sample
+from hydftc.jit import per_sample_scalar
 
 
-@per_sample
+@per_sample_scalar
 def signed_root(dp: float, transition: float) -> float:
     """Regularised sign(dp) sqrt(|dp|) [sqrt(Pa)].
 
@@ -33,7 +33,7 @@ def signed_root(dp: float, transition: float) -> float:
     return dp / (dp * dp + transition * transition) ** 0.25
 
 
-@per_sample
+@per_sample_scalar
 def valve_flows(
     u: float,
     p1: float,
@@ -64,7 +64,7 @@ def valve_flows(
     return gain * r1, gain * r2
 
 
-@per_sample
+@per_sample_scalar
 def leakage_flow(
     p1: float, p2: float, nominal: float, fault: float, transition: float
 ) -> float:
@@ -81,7 +81,7 @@ def leakage_flow(
     return nominal * dp + fault * signed_root(dp, transition)
 
 
-@per_sample
+@per_sample_scalar
 def chamber_volumes(
     c: float, mid_length: float, area_cap: float, area_rod: float, volume_cap: float,
     volume_rod: float,
@@ -100,7 +100,7 @@ def chamber_volumes(
     return volume_cap + area_cap * x, volume_rod - area_rod * x
 
 
-@per_sample
+@per_sample_scalar
 def pressure_rates(
     c_dot: float,
     v1: float,
@@ -130,7 +130,7 @@ def pressure_rates(
     return dp1, dp2
 
 
-@per_sample
+@per_sample_scalar
 def smooth_friction(velocity: float, viscous: float, coulomb: float, scale: float) -> float:
     """Viscous plus tanh-smoothed Coulomb friction (Assumption 1).
 
