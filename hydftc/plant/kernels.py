@@ -53,6 +53,7 @@ from hydftc.plant.parameters import (
     PlantWorkspace,
     kinematics_layout,
     kinematics_shapes,
+    layout_size,
     layout_views,
     make_workspace,
     time_term_shapes,
@@ -143,7 +144,7 @@ def derivative_source(params: PlantParams) -> str:
     tape = Tape()
     x = symbolic_array(tape, "x", 4 * n)
     u = symbolic_array(tape, "u", n)
-    time_terms = symbolic_array(tape, "tt", make_workspace(params).time_terms.shape[0])
+    time_terms = symbolic_array(tape, "tt", layout_size(time_term_shapes(n)))
     symbolic = _symbolic_parameters(tape, params)
     terms = _trace_kinematics(params, x[:n], x[n : 2 * n])
     work = _symbolic_workspace(params, terms, time_terms)

@@ -126,6 +126,11 @@ def pivot_frame_names(robot: Robot) -> tuple[list[str], np.ndarray, np.ndarray, 
     return names, base, rod, len(names) - 1
 
 
+def layout_size(shapes: dict[str, tuple[int, ...]]) -> int:
+    """Number of elements of a flat buffer holding the given parts."""
+    return sum(math.prod(shape) for shape in shapes.values())
+
+
 def layout_views(buffer: np.ndarray, shapes: dict[str, tuple[int, ...]]) -> dict[str, np.ndarray]:
     """Consecutive views of the given names and shapes into a flat buffer (any dtype)."""
     ends = itertools.accumulate(math.prod(shape) for shape in shapes.values())
@@ -139,7 +144,7 @@ def make_workspace(params: PlantParams) -> PlantWorkspace:
     """Allocate the scratch arrays for a plant once."""
     n = params.actuators.area_cap.shape[0]
     kinematics = np.zeros(kinematics_layout(n).size)
-    time_terms = np.zeros(sum(math.prod(shape) for shape in time_term_shapes(n).values()))
+    time_terms = np.zeros(layout_size(time_term_shapes(n)))
     return PlantWorkspace(
         kinematics=kinematics,
         **layout_views(kinematics, kinematics_shapes(n)),
