@@ -1,5 +1,6 @@
 """hydftc: hydraulic manipulators and fault-tolerant controllers."""
 
+import hydftc.jit  # noqa: F401  (first: keys numba's disk cache on the package, see hydftc.jit)
 from hydftc.config import load_config
 from hydftc.controllers import Controller, ControllerContext, registry
 from hydftc.errors import (

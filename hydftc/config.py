@@ -20,66 +20,32 @@ from typing import Any
 
 import numpy as np
 
-from hydftc.errors import ConfigError
+from hydftc.errors import ConfigError, RegistryError
+from hydftc.faults import DEFAULT_TYPE, fault_types, upgraded_entry
+from hydftc.schema import INF, Field, nonnegative, positive
 
-INF = math.inf
 # One part of a dotted key: a name and optional list indices, e.g. "faults[0]".
 _KEY_PART = re.compile(r"(?P<name>[A-Za-z_][A-Za-z0-9_\-]*)(?P<indices>(?:\[\d+\])*)")
 
 
 @dataclass(frozen=True)
-class Field:
-    """One configuration value.
+class Tagged:
+    """A table whose schema depends on the value of one of its keys (a fault's ``type``).
 
     Attributes:
-        kind: "float", "int", "bool", "str", "floats" (a scalar or a list of floats), "path".
-        default: Value used when the key is absent (None: required).
-        unit: Unit shown in messages ("" for none).
-        low: Lower bound (inclusive unless low_open).
-        high: Upper bound (inclusive).
-        low_open: Whether the lower bound is excluded.
-        choices: Allowed strings for kind "str".
-        length: Required list length for "floats" (None: any, scalars allowed).
+        key: The key naming the variant.
+        default: Its value when absent.
+        schemas: The registry answering ``schema(name)`` (raises `RegistryError` on a miss).
+        upgrade: Rewrites an entry of an older form before validation.
     """
 
-    kind: str
-    default: Any = None
-    unit: str = ""
-    low: float = -INF
-    high: float = INF
-    low_open: bool = False
-    choices: tuple[str, ...] = ()
-    length: int | None = None
-
-    def allowed(self) -> str:
-        """Human-readable allowed range."""
-        if self.choices:
-            return "one of " + ", ".join(repr(c) for c in self.choices)
-        if self.kind in ("str", "path", "bool"):
-            return {"str": "a string", "path": "a path string", "bool": "true or false"}[self.kind]
-        left = "(" if self.low_open else "["
-        unit = f" {self.unit}" if self.unit else ""
-        return f"{left}{self.low:g}, {self.high:g}]{unit}"
+    key: str
+    default: str
+    schemas: Any
+    upgrade: Any = None
 
 
-def positive(unit: str, default: Any = None, high: float = INF) -> Field:
-    """A strictly positive float."""
-    return Field("float", default, unit, 0.0, high, low_open=True)
-
-
-def nonnegative(unit: str, default: Any = None, high: float = INF) -> Field:
-    """A non-negative float."""
-    return Field("float", default, unit, 0.0, high)
-
-
-FAULT_SCHEMA: dict[str, Field] = {
-    "actuator": Field("str"),
-    "profile": Field("str", "exponential", choices=("step", "ramp", "exponential")),
-    "onset": nonnegative("s"),
-    "final": nonnegative("m^3/(s sqrt(Pa))", high=1e-6),
-    "rate": positive("1/s", 0.5),
-    "duration": positive("s", 1.0),
-}
+FAULT_SCHEMA = Tagged("type", DEFAULT_TYPE, fault_types, upgraded_entry)
 
 DIFFERENTIATOR_SCHEMA: dict[str, Field] = {
     "order": Field("int", 2, "", 1, 2),
@@ -204,6 +170,8 @@ def _check_value(where: str, field: Field, value: Any, base: Path) -> Any:
 def _resolve(where: str, schema: Any, data: Any, base: Path) -> Any:
     if isinstance(schema, Field):
         return _check_value(where, schema, data, base)
+    if isinstance(schema, Tagged):
+        return _resolve_tagged(where, schema, data, base)
     if isinstance(schema, list):
         if not isinstance(data, list):
             raise ConfigError(f"{where} must be an array of tables ([[{where}]])")
@@ -228,6 +196,20 @@ def _resolve(where: str, schema: Any, data: Any, base: Path) -> Any:
         else:
             resolved[key] = _resolve(path, sub, {}, base)
     return resolved
+
+
+def _resolve_tagged(where: str, schema: Tagged, data: Any, base: Path) -> dict:
+    """A table validated against the schema its ``schema.key`` names."""
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"{where} must be a table")
+    if schema.upgrade is not None:
+        data = schema.upgrade(data)
+    name = data.get(schema.key, schema.default)
+    try:
+        variant = schema.schemas.schema(name)
+    except RegistryError as err:
+        raise ConfigError(f"{where}.{schema.key}: {err}") from None
+    return _resolve(where, variant, {schema.key: name, **data}, base)
 
 
 def resolve_config(data: Mapping[str, Any], base: Path, source: str = "<config>") -> dict:

@@ -13,10 +13,14 @@ Detection (per actuator, from the record rows of ``trace.switch``):
       (it is "always on", e.g. BCA): every detection figure is None, status "not_applicable".
     * Otherwise the detection time is the first record time with switch >= 0.5 (resolution: the
       record period); None if the switch never sets.
-    * A detection is a false alarm if it comes before that actuator's fault onset, or on an
-      actuator without a fault. The delay is ``detection_time - onset`` for a true detection.
-    * Status: "detected", "missed" (fault, no detection), "false_alarm", "quiet" (no fault, no
-      detection) or "not_applicable".
+    * The detector watches leakage: an actuator's fault onset is that of its earliest fault of
+      a type the detector is meant for (`FaultType.leakage`, i.e. internal leakage).
+    * A detection is a false alarm if it comes before that onset, or on an actuator without a
+      fault; after the onset of another type's fault on that actuator (and of no leakage
+      fault), it is a misdiagnosis. The delay is ``detection_time - onset`` for a true
+      detection.
+    * Status: "detected", "missed" (fault, no detection), "false_alarm", "misdiagnosis",
+      "quiet" (no fault, no detection) or "not_applicable".
 
 Identification (per actuator, over the faulty window's record rows):
     absolute = mean |C_hat - C_t|, relative = absolute / mean C_t, mean_relative =
@@ -27,6 +31,13 @@ Identification (per actuator, over the faulty window's record rows):
 Transient peak (per faulty actuator, per joint):
     max |e| [deg] over the controller samples in ``[onset, onset + metrics.transient_window)``;
     None where that interval holds no sample.
+
+Fault outcomes (per ``faults[k]``, any type): the first alarm of each actuator at or after the
+fault's onset (its switch, clear just before the onset, sets), the peak |e| per joint over the
+transient window after it, and a verdict (`fault_outcomes`): "detected" (a leakage fault, alarm on
+its own actuator), "misisolated" (a leakage fault, alarms elsewhere only), "missed" (a leakage
+fault, no alarm), "misdiagnosis" (another type, a leakage alarm), "no_alarm" (another type, no
+alarm) or "not_reached" (onset at or after the end of the run).
 """
 
 from __future__ import annotations
@@ -38,6 +49,7 @@ from typing import Any
 import numpy as np
 
 from hydftc.errors import ConfigError
+from hydftc.faults import Fault, fault_types, parse_faults
 from hydftc.simulation.trace import Trace
 
 #: Windows of ``[metrics]`` evaluated, in the paper's column order.
@@ -86,7 +98,8 @@ class Detection:
         detection_time: First time the switch set [s], None if never (or not applicable).
         delay: detection_time - onset for a true detection [s], else None.
         false_alarm: Whether the detection precedes the onset or there is no fault.
-        status: "detected", "missed", "false_alarm", "quiet" or "not_applicable".
+        status: "detected", "missed", "false_alarm", "misdiagnosis", "quiet" or
+            "not_applicable".
     """
 
     actuator: str
@@ -211,6 +224,7 @@ class RunMetrics:
         wall_time: Wall-clock time of the simulation [s], None if unknown.
         real_time_factor: Simulated seconds per wall-clock second [-], None if unknown.
         observers: Window name -> disturbance and estimation-error RMS per joint.
+        outcomes: What the detector made of each ``faults[k]`` (`fault_outcomes`).
     """
 
     healthy: tuple[WindowStats, ...]
@@ -219,6 +233,7 @@ class RunMetrics:
     wall_time: float | None = None
     real_time_factor: float | None = None
     observers: Mapping[str, tuple[ObserverStats, ...]] = field(default_factory=dict)
+    outcomes: tuple[FaultOutcome, ...] = ()
 
     def window(self, name: str) -> tuple[WindowStats, ...]:
         """The statistics of window `name` ("healthy" or "faulty")."""
@@ -245,6 +260,7 @@ class RunMetrics:
             w: {joint_key(j): s.to_dict() for j, s in enumerate(stats)}
             for w, stats in self.observers.items()
         }
+        out["fault_outcomes"] = [o.to_dict() for o in self.outcomes]
         out["wall_time"] = self.wall_time
         out["real_time_factor"] = self.real_time_factor
         return out
@@ -285,31 +301,41 @@ def window_stats(
     )
 
 
-def fault_onsets(config: Mapping[str, Any], actuator_names: Sequence[str]) -> tuple:
-    """Fault onset per actuator from ``config["faults"]`` [s]; None for a healthy actuator.
+def fault_onsets(
+    config: Mapping[str, Any], actuator_names: Sequence[str], leakage: bool = True
+) -> tuple:
+    """Earliest onset per actuator of its faults of a leakage type (or of the other types) [s].
+
+    None for an actuator without such a fault. A fault names its actuator in its ``actuator``
+    field; other targets (a joint's sensor, a whole supply) concern no single actuator here.
 
     Raises:
         ConfigError: If a fault names an actuator not in `actuator_names`.
     """
     onsets: list[float | None] = [None] * len(actuator_names)
-    for k, fault in enumerate(config["faults"]):
-        if fault["actuator"] not in actuator_names:
-            raise ConfigError(
-                f"faults[{k}].actuator = {fault['actuator']!r} is not one of "
-                f"{', '.join(actuator_names)}"
-            )
-        onsets[list(actuator_names).index(fault["actuator"])] = float(fault["onset"])
+    for fault in parse_faults(config["faults"]):
+        name = fault.parameters.get("actuator")
+        if not name or fault_types.get(fault.type).leakage != leakage:
+            continue
+        if name not in actuator_names:
+            raise fault.fail("actuator", f"one of {', '.join(actuator_names)}")
+        i = list(actuator_names).index(name)
+        onsets[i] = fault.onset if onsets[i] is None else min(onsets[i], fault.onset)
     return tuple(onsets)
 
 
-def detect(actuator: str, time: np.ndarray, switch: np.ndarray, onset: float | None) -> Detection:
+def detect(
+    actuator: str, time: np.ndarray, switch: np.ndarray, onset: float | None,
+    other_onset: float | None = None,
+) -> Detection:
     """Detection figures of one channel (rules in the module docstring).
 
     Args:
         actuator: Actuator name.
         time: Record times (R,) [s].
         switch: Switch signal of this channel (R,) [0/1].
-        onset: Fault onset [s], None without a fault.
+        onset: Onset of its leakage fault [s], None without one.
+        other_onset: Onset of its earliest fault of another type [s], None without one.
     """
     valid = np.isfinite(time) & np.isfinite(switch)
     time, on = time[valid], switch[valid] >= SWITCH_ON
@@ -318,6 +344,8 @@ def detect(actuator: str, time: np.ndarray, switch: np.ndarray, onset: float | N
     if not on.any():
         return Detection(actuator, onset, None, None, False, "quiet" if onset is None else "missed")
     t = float(time[np.argmax(on)])
+    if (onset is None or t < onset) and other_onset is not None and t >= other_onset:
+        return Detection(actuator, onset, t, None, False, "misdiagnosis")
     if onset is None or t < onset:
         return Detection(actuator, onset, t, None, True, "false_alarm")
     return Detection(actuator, onset, t, t - onset, False, "detected")
@@ -378,11 +406,12 @@ def fault_figures(
 ) -> FaultFigures:
     """Detection, identification and transient figures of every actuator."""
     onsets = fault_onsets(config, actuator_names)
+    others = fault_onsets(config, actuator_names, leakage=False)
     metrics = config["metrics"]
     detection, identification, transient = [], [], []
     for i, (name, onset) in enumerate(zip(actuator_names, onsets, strict=True)):
         switch = trace.switch[:, i]
-        detection.append(detect(name, trace.time, switch, onset))
+        detection.append(detect(name, trace.time, switch, onset, others[i]))
         identification.append(identify(
             name, trace.time, trace.leakage_estimate[:, i], trace.leakage_true[:, i], switch,
             metrics["faulty_window"],
@@ -443,6 +472,96 @@ def run_metrics(
         faulty=window_stats(trace.error_time, trace.error, m["faulty_window"], "faulty_window"),
         faults=fault_figures(trace, config, actuator_names),
         observers={w: observer_stats(trace, m[f"{w}_window"]) for w in WINDOWS},
+        outcomes=fault_outcomes(trace, config, actuator_names),
         wall_time=wall_time,
         real_time_factor=real_time_factor,
     )
+
+
+# --- what the detector made of each fault ----------------------------------------------------
+
+#: Verdicts of `fault_outcome`, in the order of the report's confusion table.
+VERDICTS = ("detected", "misisolated", "missed", "misdiagnosis", "no_alarm", "not_reached")
+
+
+@dataclass(frozen=True)
+class FaultOutcome:
+    """What the leakage detector made of one fault, and how much it cost in tracking.
+
+    Attributes:
+        label: "faults[k] type target".
+        type: Fault type name.
+        target: What it acts on.
+        onset: Onset [s].
+        alarms: Actuator name -> its first alarm time at or after the onset [s].
+        peaks: max |e| per joint over [onset, onset + transient window) [deg] (None: no sample).
+        verdict: One of `VERDICTS` (rules in the module docstring).
+    """
+
+    label: str
+    type: str
+    target: str
+    onset: float
+    alarms: Mapping[str, float]
+    peaks: tuple[float | None, ...]
+    verdict: str
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON layout."""
+        return {
+            "label": self.label, "type": self.type, "target": self.target, "onset": self.onset,
+            "alarms": dict(self.alarms), "verdict": self.verdict,
+            "peak": {joint_key(j): p for j, p in enumerate(self.peaks)},
+        }
+
+
+def first_alarms(
+    time: np.ndarray, switch: np.ndarray, onset: float, actuator_names: Sequence[str]
+) -> dict[str, float]:
+    """Actuator -> first record time at or after `onset` when its switch sets, if clear before.
+
+    Args:
+        time: Record times (R,) [s].
+        switch: Switch signals (R, n) [0/1].
+        onset: Onset [s].
+        actuator_names: Column names of `switch`.
+    """
+    alarms = {}
+    before = time < onset
+    for i, name in enumerate(actuator_names):
+        on = switch[:, i] >= SWITCH_ON
+        if before.any() and on[before][-1]:
+            continue  # already set (an earlier fault, a false alarm, an always-on channel)
+        after = on & ~before
+        if after.any():
+            alarms[name] = float(time[np.argmax(after)])
+    return alarms
+
+
+def fault_outcome(
+    fault: Fault, trace: Trace, actuator_names: Sequence[str], span: float
+) -> FaultOutcome:
+    """The outcome of one fault (rules in the module docstring)."""
+    end = float(np.nanmax(trace.error_time)) if trace.error_time.size else -np.inf
+    n = trace.error.shape[1]
+    if fault.onset >= end:
+        return FaultOutcome(fault.label, fault.type, fault.target, fault.onset, {},
+                            (None,) * n, "not_reached")
+    alarms = first_alarms(trace.time, trace.switch, fault.onset, actuator_names)
+    peaks = transient_peak(fault.target, trace.error_time, trace.error, fault.onset, span).peaks
+    if fault_types.get(fault.type).leakage:
+        own = fault.parameters.get("actuator") in alarms
+        verdict = "detected" if own else "misisolated" if alarms else "missed"
+    else:
+        verdict = "misdiagnosis" if alarms else "no_alarm"
+    return FaultOutcome(fault.label, fault.type, fault.target, fault.onset, alarms, peaks,
+                        verdict)
+
+
+def fault_outcomes(
+    trace: Trace, config: Mapping[str, Any], actuator_names: Sequence[str]
+) -> tuple[FaultOutcome, ...]:
+    """The outcome of every ``faults[k]`` of the run, in config order."""
+    span = config["metrics"]["transient_window"]
+    return tuple(fault_outcome(f, trace, actuator_names, span)
+                 for f in parse_faults(config["faults"]))

@@ -105,6 +105,8 @@ FIELDS = (
     Field("leakage_true", "record/leakage_true", "C_t", "m^3/(s sqrt(Pa))",
           "true internal leakage coefficient"),
     Field("switch", "record/switch", "s", "-", "fault detection switch (0/1)"),
+    Field("fault_value", "record/fault_value", "fault", "channel unit",
+          "true value of each faults[k] (columns in config order; hydftc.faults.channels)"),
     Field("error_time", "full_rate/time", "t", "s", "controller sample time"),
     Field("error", "full_rate/error", "e", "rad", "tracking error q - q_d"),
 )
@@ -315,8 +317,9 @@ def _read_trace(handle: h5py.File, path: Path) -> Trace:
     rows, samples = arrays["time"].shape, arrays["error_time"].shape
     n = arrays["position"].shape[1] if arrays["position"].ndim == 2 else -1
     for f in FIELDS:
-        expected = {"time": rows, "error_time": samples, "error": (*samples, n)}.get(
-            f.name, (*rows, n))
+        faults = arrays["fault_value"].shape[1] if arrays["fault_value"].ndim == 2 else -1
+        expected = {"time": rows, "error_time": samples, "error": (*samples, n),
+                    "fault_value": (*rows, faults)}.get(f.name, (*rows, n))
         if arrays[f.name].shape != expected:
             raise RecordError(f"{path}: dataset {f.path} has shape {arrays[f.name].shape}, "
                               f"expected {expected}")

@@ -41,6 +41,19 @@ def planar3_rotary(test_robots_dir: Path) -> Robot:
     return load_robot(test_robots_dir / "planar3_rotary.urdf")
 
 
+def _fault_table(robot: Robot, *entries: dict):
+    """The FaultTable of `robot` for config-like fault entries (defaults filled in)."""
+    from hydftc.faults import fault_table, parse_faults
+
+    return fault_table(parse_faults(entries), robot)
+
+
+@pytest.fixture(scope="session")
+def faults_table():
+    """Factory: `faults_table(robot, {"type": ..., ...}, ...)` -> FaultTable."""
+    return _fault_table
+
+
 def _quiet_disturbances(robot: Robot, **changes):
     """Disturbances of `robot` with everything off; keyword arguments replace fields."""
     from hydftc.scenario import Disturbances
@@ -62,10 +75,7 @@ def _quiet_disturbances(robot: Robot, **changes):
         "matched_phase": np.zeros(1),
         "matched_to_p1": np.zeros(n),
         "matched_to_p2": np.zeros(n),
-        "fault_kind": np.zeros(n, dtype=np.int64),
-        "fault_onset": np.zeros(n),
-        "fault_final": np.zeros(n),
-        "fault_rate": np.ones(n),
+        "faults": _fault_table(robot),
     }
     fields.update(changes)
     return Disturbances(**fields)

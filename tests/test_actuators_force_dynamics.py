@@ -13,7 +13,6 @@ from hydftc.actuators import (
     valve_authority,
 )
 from hydftc.plant import build_plant, make_workspace, plant_derivative, plant_kinematics
-from hydftc.scenario.profiles import PROFILE_STEP
 
 C_T = 1.0e-9  # leakage fault coefficient used for the consistency check [m^3/(s sqrt(Pa))]
 
@@ -65,14 +64,14 @@ def test_roots_clipped_outside_pressure_range(leg):
 
 
 @pytest.mark.parametrize("name", ["leg", "planar3", "planar3_rotary"])
-def test_force_rate_consistent_with_plant(request, quiet_disturbances, name):
+def test_force_rate_consistent_with_plant(request, quiet_disturbances, faults_table, name):
     """A1 dP1/dt - A2 dP2/dt of the plant = f1 u - f2 - f3 C_t (nominal plant, plain roots)."""
     robot = request.getfixturevalue(name)
     act = actuator_arrays(robot)
     n = robot.n
-    dist = quiet_disturbances(
-        robot, fault_kind=np.full(n, PROFILE_STEP, dtype=np.int64), fault_final=np.full(n, C_T)
-    )
+    dist = quiet_disturbances(robot, faults=faults_table(robot, *(
+        {"type": "internal_leakage", "actuator": a.name, "profile": "step", "onset": 0.0,
+         "magnitude": C_T} for a in robot.actuators)))
     params = build_plant(robot, act, dist)
     work = make_workspace(params)
     rng = np.random.default_rng(7)

@@ -35,7 +35,7 @@ def make_trace(duration: float, error, switch, c_hat, c_true) -> Trace:
 
 def config(faults, healthy=(0.0, 1.0), faulty=(1.0, 2.0), transient=0.5) -> dict:
     return {
-        "faults": [{"actuator": a, "onset": t} for a, t in faults],
+        "faults": [{"actuator": a, "onset": t, "magnitude": 1e-9} for a, t in faults],
         "metrics": {"healthy_window": list(healthy), "faulty_window": list(faulty),
                     "transient_window": transient},
     }

@@ -5,6 +5,7 @@ import pytest
 
 from hydftc.actuators import actuator_arrays
 from hydftc.config import load_config
+from hydftc.faults import parse_faults
 from hydftc.model import load_robot
 from hydftc.plant import build_plant, make_workspace, plant_derivative, reference_derivative
 from hydftc.scenario import PROFILE_CODES
@@ -24,8 +25,23 @@ def random_state(robot, act, rng):
     return np.concatenate([q, v, p1, p2])
 
 
-def disturbed(robot, quiet_disturbances):
-    """Every disturbance switched on, with made-up magnitudes."""
+PLANT_FAULTS = (  # one of every plant fault type, on every actuator, from t = 0
+    {"type": "internal_leakage", "magnitude": 1e-9},
+    {"type": "external_leakage", "chamber": "both", "magnitude": 4e-10},
+    {"type": "supply_pressure_drop", "magnitude": 2e6},
+    {"type": "valve_gain_loss", "magnitude": 0.7},
+    {"type": "valve_bias", "magnitude": 0.3},
+)
+
+
+def every_plant_fault(robot, faults_table):
+    return faults_table(robot, *(
+        {"actuator": a.name, "profile": "step", "onset": 0.0, **entry}
+        for a in robot.actuators for entry in PLANT_FAULTS))
+
+
+def disturbed(robot, quiet_disturbances, faults_table):
+    """Every disturbance and every plant fault type switched on, with made-up magnitudes."""
     n = robot.n
     act = actuator_arrays(robot)
     return quiet_disturbances(
@@ -38,8 +54,7 @@ def disturbed(robot, quiet_disturbances):
         matched_amplitude=np.tile([3.75e7, 1.25e7], (n, 1)),
         matched_omega=np.array([2 * np.pi / 3, 4 * np.pi / 3]), matched_phase=np.zeros(2),
         matched_to_p1=0.5 / act.area_cap, matched_to_p2=-0.5 / act.area_rod,
-        fault_kind=np.full(n, PROFILE_CODES["step"], dtype=np.int64),
-        fault_final=np.full(n, 1e-9),
+        faults=every_plant_fault(robot, faults_table),
     )
 
 
@@ -67,22 +82,25 @@ def test_leg_paper_disturbances(leg, paper_config_path):
     config = load_config(paper_config_path, {"faults": [
         {"actuator": "hip_cylinder", "profile": "step", "onset": 0.0, "final": 1.5e-9}]})
     act = actuator_arrays(leg)
-    params = build_plant(leg, act, build_disturbances(config, leg, act))
+    faults = parse_faults(config["faults"])
+    params = build_plant(leg, act, build_disturbances(config, leg, act, faults))
     worst = max_block_error(leg, params, seed=0)
     print(f"leg: max relative error compiled vs reference {worst:.2e}")
     assert worst < RTOL
 
 
 @pytest.mark.parametrize("name", ["leg", "planar3", "planar3_rotary"])
-def test_compiled_matches_reference(request, quiet_disturbances, name):
+def test_compiled_matches_reference(request, quiet_disturbances, faults_table, name):
     robot = request.getfixturevalue(name)
-    params = build_plant(robot, actuator_arrays(robot), disturbed(robot, quiet_disturbances))
+    dist = disturbed(robot, quiet_disturbances, faults_table)
+    params = build_plant(robot, actuator_arrays(robot), dist)
     worst = max_block_error(robot, params, seed=1)
     print(f"{name}: max relative error compiled vs reference {worst:.2e}")
     assert worst < RTOL
 
 
-def test_rotary_with_offset_mid_range(tmp_path, test_robots_dir, quiet_disturbances):
+def test_rotary_with_offset_mid_range(tmp_path, test_robots_dir, quiet_disturbances,
+                                      faults_table):
     """A rotary joint whose range is not centred on 0 (c = q, V1 = V01 + A1 (q - q_mid))."""
     text = (test_robots_dir / "planar3_rotary.urdf").read_text()
     lines = text.splitlines()
@@ -94,7 +112,8 @@ def test_rotary_with_offset_mid_range(tmp_path, test_robots_dir, quiet_disturban
     path.write_text("\n".join(lines))
     robot = load_robot(path)
     assert robot.q_min[2] == -0.5
-    params = build_plant(robot, actuator_arrays(robot), disturbed(robot, quiet_disturbances))
+    dist = disturbed(robot, quiet_disturbances, faults_table)
+    params = build_plant(robot, actuator_arrays(robot), dist)
     assert max_block_error(robot, params, seed=2) < RTOL
 
 
@@ -115,9 +134,10 @@ def test_pressure_rates_depend_on_plant_volumes(planar3_rotary, quiet_disturbanc
     assert out[2 * n + 2] == pytest.approx(expected, rel=1e-9)
 
 
-def test_time_terms_cache_matches_fresh_workspace(leg, quiet_disturbances):
+def test_time_terms_cache_matches_fresh_workspace(leg, quiet_disturbances, faults_table):
     """Per-time caching of F_d, C_t and f: a reused workspace equals a fresh one."""
-    params = build_plant(leg, actuator_arrays(leg), disturbed(leg, quiet_disturbances))
+    dist = disturbed(leg, quiet_disturbances, faults_table)
+    params = build_plant(leg, actuator_arrays(leg), dist)
     reused = make_workspace(params)
     rng = np.random.default_rng(3)
     out, fresh_out = np.zeros(4 * leg.n), np.zeros(4 * leg.n)

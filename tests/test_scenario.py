@@ -11,7 +11,6 @@ from hydftc.scenario import (
     SATURATED_EXPONENT,
     SinusoidReference,
     external_force,
-    leakage_fault,
     matched_coupling,
     matched_disturbances,
     profile_value,
@@ -115,10 +114,6 @@ def test_disturbance_signals(leg, quiet_disturbances):
         matched_amplitude=np.array([[3.75e7, 1.25e7], [3.75e7, 1.25e7]]),
         matched_omega=np.array([2 * np.pi / 3, 4 * np.pi / 3]),
         matched_phase=np.zeros(2),
-        fault_kind=np.array([PROFILE_CODES["exponential"], 0]),
-        fault_onset=np.array([15.0, 0.0]),
-        fault_final=np.array([1.5e-9, 0.0]),
-        fault_rate=np.array([0.5, 1.0]),
     )
     t = 0.4
     expected_f = 3.75e7 * math.sin(2 * math.pi * t / 3) + 1.25e7 * math.sin(4 * math.pi * t / 3)
@@ -128,6 +123,4 @@ def test_disturbance_signals(leg, quiet_disturbances):
     out = np.zeros(3)
     external_force(dist, 2.0, out)
     np.testing.assert_allclose(out, np.array([10.0, 0.0, -20.0]) * (1 - math.exp(-2.0)))
-    assert leakage_fault(dist, 0, 14.9) == 0.0
-    assert leakage_fault(dist, 0, 17.0) == pytest.approx(1.5e-9 * (1 - math.exp(-1.0)))
-    assert leakage_fault(dist, 1, 17.0) == 0.0
+

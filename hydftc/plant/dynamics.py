@@ -12,15 +12,25 @@ from hydftc.actuators.hydraulics import (
     chamber_volumes,
     leakage_flow,
     pressure_rates,
+    signed_root,
     smooth_friction,
     valve_flows,
 )
 from hydftc.actuators.parameters import ActuatorArrays
+from hydftc.faults.channels import (
+    EXTERNAL_LEAKAGE_CAP,
+    EXTERNAL_LEAKAGE_ROD,
+    INTERNAL_LEAKAGE,
+    SUPPLY_DROP,
+    VALVE_BIAS,
+    VALVE_GAIN_LOSS,
+)
+from hydftc.faults.table import plant_fault_terms
 from hydftc.jit import per_sample
 from hydftc.plant.linalg import solve_spd
 from hydftc.plant.parameters import PlantParams, PlantWorkspace
 from hydftc.plant.pointers import call_kernel3, call_kernel5
-from hydftc.scenario.disturbances import external_force, leakage_fault, matched_disturbances
+from hydftc.scenario.disturbances import external_force, matched_disturbances
 
 # `derivative_from_kinematics` and what it calls are also traced into the generated derivative
 # kernel (`hydftc.plant.kernels`). All stay callable from Python.
@@ -40,15 +50,15 @@ def plant_kinematics(params: PlantParams, work: PlantWorkspace, q: np.ndarray, v
 def update_time_terms(params: PlantParams, work: PlantWorkspace, t: float) -> None:
     """Evaluate the time-dependent disturbances at t [s] into the workspace, once per t.
 
-    Fills work.force (3,) F_d(t) [N], work.fault (n,) C_t(t) [m^3/(s sqrt(Pa))] and
-    work.matched (n,) f(t); RK4's two mid-point stages share t, so they are evaluated there once.
+    Fills work.force (3,) F_d(t) [N], work.plant_faults (C, n), the plant fault channels
+    (`hydftc.faults.channels`), and work.matched (n,) f(t); RK4's two mid-point stages share t,
+    so they are evaluated there once.
     """
     if work.time_terms_at[0] == t:
         return
     dist = params.disturbances
     external_force(dist, t, work.force)
-    for i in range(work.fault.shape[0]):
-        work.fault[i] = leakage_fault(dist, i, t)
+    plant_fault_terms(dist.faults, t, work.plant_faults)
     matched_disturbances(dist, t, work.sines, work.matched)
     work.time_terms_at[0] = t
 
@@ -123,7 +133,7 @@ def derivative_from_kinematics(
         for j in range(n):
             tau[j] += jacobian[i, j] * force
         out[2 * n + i], out[3 * n + i] = _chamber_rates(
-            act, i, work.length[i], p1, p2, c_dot, u[i], transition, work.fault[i],
+            act, i, work.length[i], p1, p2, c_dot, u[i], transition, work.plant_faults,
             dist.matched_to_p1[i], dist.matched_to_p2[i], work.matched[i],
         )
     for j in range(n):
@@ -134,21 +144,29 @@ def derivative_from_kinematics(
 @per_sample
 def _chamber_rates(
     act: ActuatorArrays, i: int, c: float, p1: float, p2: float, c_dot: float, u: float,
-    transition: float, fault: float, to_p1: float, to_p2: float, matched: float,
+    transition: float, faults: np.ndarray, to_p1: float, to_p2: float, matched: float,
 ) -> tuple[float, float]:
     """Pressure rates of actuator i [Pa/s] at coordinate c [m] with the time terms given.
 
-    fault is C_t [m^3/(s sqrt(Pa))], matched the disturbance f and to_p1, to_p2 its couplings.
+    faults (C, n) are the plant fault channels (`hydftc.faults.channels`): internal leakage
+    C_t and external leakage C_e of each chamber [m^3/(s sqrt(Pa))], supply drop [Pa], the
+    remaining factor on the valve gain [-] and the spool null bias [V]. matched is the
+    disturbance f and to_p1, to_p2 its couplings. A channel no fault acts on holds its identity
+    (0, or 1 for the gain factor) and is folded out of the generated kernel.
     """
+    ret = act.return_pressure[i]
     v1, v2 = chamber_volumes(
         c, act.mid_length[i], act.area_cap[i], act.area_rod[i], act.volume_cap[i],
         act.volume_rod[i],
     )
     q1, q2 = valve_flows(
-        u, p1, p2, act.valve_gain[i], act.supply_pressure[i], act.return_pressure[i],
-        transition,
+        u + faults[VALVE_BIAS, i], p1, p2, act.valve_gain[i] * faults[VALVE_GAIN_LOSS, i],
+        act.supply_pressure[i] - faults[SUPPLY_DROP, i], ret, transition,
     )
-    q_leak = leakage_flow(p1, p2, act.leakage_nominal[i], fault, transition)
+    q_leak = leakage_flow(p1, p2, act.leakage_nominal[i], faults[INTERNAL_LEAKAGE, i], transition)
+    # external leakage: out of a chamber into the tank (return line), C_e root(P_i - P_r)
+    q1 -= faults[EXTERNAL_LEAKAGE_CAP, i] * signed_root(p1 - ret, transition)
+    q2 += faults[EXTERNAL_LEAKAGE_ROD, i] * signed_root(p2 - ret, transition)
     dp1, dp2 = pressure_rates(
         c_dot, v1, v2, q1, q2, q_leak, act.area_cap[i], act.area_rod[i], act.bulk_modulus[i]
     )

@@ -13,7 +13,9 @@ Two kernels, both numba ``cfunc``s taking float64 pointers:
 - ``kinematics(q, v, out)``: the rigid-body terms and actuator geometry, laid out as
   `kinematics_layout` (for the controller's nominal model and the recorded true disturbances);
 - ``derivative(x, u, time_terms, parameters, out)``: the whole dx/dt (4n,) at state x (4n,),
-  command u (n,), the time terms (force (3), fault (n), matched (n)) and the runtime parameters.
+  command u (n,), the time terms (force (3), plant fault channels (C, n), matched (n)) and the
+  runtime parameters. A fault channel no fault of the plant acts on is traced as its constant
+  identity, so it is folded out: the kernel holds the arithmetic of the faults it has.
 
 The hydraulic and friction parameters are not folded in but read from `parameters`
 (`parameter_vector`), so the truth and the nominal model of one robot, and every point of a sweep
@@ -41,6 +43,7 @@ import numpy as np
 
 from hydftc.atomic import write_atomic
 from hydftc.errors import HydftcError
+from hydftc.faults.table import active_plant_channels
 from hydftc.model.tree_dynamics import (
     RigidBodyWorkspace,
     make_rigid_body_workspace,
@@ -160,8 +163,13 @@ def _symbolic_workspace(
     real = make_workspace(params)
     fields = {field: scratch_like(getattr(real, field)) for field in real._fields}
     fields.update(terms)
-    fields.update(time_terms=time_terms,
-                  **layout_views(time_terms, time_term_shapes(terms["bias"].shape[0])))
+    views = layout_views(time_terms, time_term_shapes(terms["bias"].shape[0]))
+    # A plant fault channel no fault acts on is the constant identity, folded out of the kernel.
+    faults = params.disturbances.faults
+    for code, active in enumerate(active_plant_channels(faults)):
+        if not active:
+            views["plant_faults"][code, :] = faults.identity[code]
+    fields.update(time_terms=time_terms, **views)
     return PlantWorkspace(**fields)
 
 

@@ -9,6 +9,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hydftc.actuators.parameters import ActuatorArrays
+from hydftc.faults.channels import N_PLANT_CHANNELS
 from hydftc.model.robot import Robot
 from hydftc.model.tree import KinematicTree
 from hydftc.scenario.disturbances import Disturbances
@@ -70,8 +71,12 @@ def kinematics_shapes(n: int) -> dict[str, tuple[int, ...]]:
 
 
 def time_term_shapes(n: int) -> dict[str, tuple[int, ...]]:
-    """Parts of the derivative kernel's time-terms input, in order, and their shapes."""
-    return {"force": (3,), "fault": (n,), "matched": (n,)}
+    """Parts of the derivative kernel's time-terms input, in order, and their shapes.
+
+    plant_faults holds the plant fault channels (`hydftc.faults.channels`), one row each; its
+    first row, internal leakage, sits where the leakage fault always was.
+    """
+    return {"force": (3,), "plant_faults": (N_PLANT_CHANNELS, n), "matched": (n,)}
 
 
 def kinematics_layout(n: int) -> KinematicsLayout:
@@ -84,8 +89,8 @@ class PlantWorkspace(NamedTuple):
     """Scratch arrays reused by every derivative evaluation (no allocation in the hot path).
 
     mass, bias, length, jacobian and end_effector_jacobian are views into `kinematics` (the
-    kinematics kernel's output); force, fault and matched are views into `time_terms` (an input
-    of the derivative kernel).
+    kinematics kernel's output); force, plant_faults and matched are views into `time_terms` (an
+    input of the derivative kernel).
     """
 
     kinematics: np.ndarray  # (kinematics_layout(n).size,)
@@ -94,9 +99,9 @@ class PlantWorkspace(NamedTuple):
     length: np.ndarray  # (n,) actuator coordinates c [m]
     jacobian: np.ndarray  # (n, n) J_a = dc/dq [m/rad]
     end_effector_jacobian: np.ndarray  # (3, n) [m/rad]
-    time_terms: np.ndarray  # (3 + 2n,) force, fault, matched at time_terms_at
+    time_terms: np.ndarray  # (3 + (C + 1) n,) force, plant_faults, matched at time_terms_at
     force: np.ndarray  # (3,) external force F_d(t) [N]
-    fault: np.ndarray  # (n,) leakage fault C_t(t) [m^3/(s sqrt(Pa))]
+    plant_faults: np.ndarray  # (C, n) plant fault channels at t [channel units]
     matched: np.ndarray  # (n,) matched disturbance f(t)
     time_terms_at: np.ndarray  # (1,) time [s] of the time terms; NaN: not yet
     sines: np.ndarray  # (K,) scratch: the matched disturbance's sinusoids at time_terms_at

@@ -11,10 +11,13 @@ from hydftc.actuators.hydraulics import (
     chamber_volumes,
     leakage_flow,
     pressure_rates,
+    signed_root,
     smooth_friction,
     valve_flows,
 )
 from hydftc.actuators.parameters import KIND_ROTARY
+from hydftc.faults.channels import N_PLANT_CHANNELS
+from hydftc.faults.table import channel_value
 from hydftc.model.robot import Robot
 from hydftc.plant.parameters import PlantParams, PlantWorkspace
 from hydftc.scenario.profiles import profile_value
@@ -68,23 +71,27 @@ def _pressure_rates(
     params: PlantParams, i: int, t: float, c: float, p1: float, p2: float, c_dot: float,
     u: float,
 ) -> tuple[float, float]:
-    """Chamber pressure rates of actuator i [Pa/s], eqs. (5)-(9), leakage fault and matched term.
+    """Chamber pressure rates of actuator i [Pa/s], eqs. (5)-(9), faults and matched term.
 
     Composed in Python from the scalar hydraulics kernels (numba calls with NamedTuple arguments
-    cost ~0.4 ms each from Python).
+    cost ~0.4 ms each from Python). The plant fault channels (`hydftc.faults.channels`, in
+    CHANNELS order) are evaluated one by one.
     """
     act, dist = params.actuators, params.disturbances
     transition = params.orifice_transition
-    fault = profile_value(
-        dist.fault_kind[i], dist.fault_onset[i], dist.fault_final[i], dist.fault_rate[i], t
+    leak, leak_cap, leak_rod, drop, gain_factor, bias = (
+        channel_value(dist.faults, code, i, t) for code in range(N_PLANT_CHANNELS)
     )
+    ret = act.return_pressure[i]
     matched = float(np.sum(dist.matched_amplitude[i] * np.sin(
         dist.matched_omega * t + dist.matched_phase)))
     v1, v2 = chamber_volumes(c, act.mid_length[i], act.area_cap[i], act.area_rod[i],
                              act.volume_cap[i], act.volume_rod[i])
-    q1, q2 = valve_flows(u, p1, p2, act.valve_gain[i], act.supply_pressure[i],
-                         act.return_pressure[i], transition)
-    q_leak = leakage_flow(p1, p2, act.leakage_nominal[i], fault, transition)
+    q1, q2 = valve_flows(u + bias, p1, p2, act.valve_gain[i] * gain_factor,
+                         act.supply_pressure[i] - drop, ret, transition)
+    q_leak = leakage_flow(p1, p2, act.leakage_nominal[i], leak, transition)
+    q1 -= leak_cap * signed_root(p1 - ret, transition)
+    q2 += leak_rod * signed_root(p2 - ret, transition)
     dp1, dp2 = pressure_rates(c_dot, v1, v2, q1, q2, q_leak, act.area_cap[i], act.area_rod[i],
                               act.bulk_modulus[i])
     return dp1 + dist.matched_to_p1[i] * matched, dp2 + dist.matched_to_p2[i] * matched

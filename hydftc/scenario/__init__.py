@@ -4,7 +4,6 @@ from hydftc.scenario.disturbances import (
     MATCHED_INTERPRETATIONS,
     Disturbances,
     external_force,
-    leakage_fault,
     matched_coupling,
     matched_disturbances,
 )
@@ -18,7 +17,6 @@ __all__ = [
     "Disturbances",
     "SinusoidReference",
     "external_force",
-    "leakage_fault",
     "matched_coupling",
     "matched_disturbances",
     "profile_value",

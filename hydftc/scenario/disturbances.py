@@ -6,12 +6,14 @@
 - Matched disturbance: f_i(t) = sum_k a_ik sin(2 pi t / T_k + phi_k); it enters the chamber
   pressure rates as w1_i = to_p1_i f_i(t), w2_i = to_p2_i f_i(t) (eq. 6). The two coefficients
   encode the interpretation chosen in the config (see `matched_coupling`).
-- Internal-leakage faults: C_t,i(t) = profile_i(t) [m^3/(s sqrt(Pa))] per actuator.
+- Faults: the parsed `[[faults]]` as a `hydftc.faults.FaultTable`, evaluated by
+  `hydftc.faults.table` (plant channels in the derivative's time terms, sensor channels in the
+  measurement).
 """
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -19,8 +21,10 @@ from hydftc.errors import ConfigError
 from hydftc.jit import per_sample
 from hydftc.scenario.profiles import profile_value
 
-MATCHED_INTERPRETATIONS = ("pressure_rate", "force_rate")
+if TYPE_CHECKING:  # hydftc.faults builds on the scenario's profiles
+    from hydftc.faults.table import FaultTable
 
+MATCHED_INTERPRETATIONS = ("pressure_rate", "force_rate")
 
 
 class Disturbances(NamedTuple):
@@ -42,10 +46,7 @@ class Disturbances(NamedTuple):
         matched_phase: Sinusoid phases (K,) [rad].
         matched_to_p1: Coefficient from f_i to w1_i (n,).
         matched_to_p2: Coefficient from f_i to w2_i (n,).
-        fault_kind: Leakage-fault profile kind per actuator (n,).
-        fault_onset: Fault onset per actuator (n,) [s].
-        fault_final: Final C_t per actuator (n,) [m^3/(s sqrt(Pa))].
-        fault_rate: Fault profile rate per actuator (n,) [1/s].
+        faults: The scenario's faults, one row per effect (`hydftc.faults.FaultTable`).
     """
 
     joint_viscous: np.ndarray
@@ -63,10 +64,7 @@ class Disturbances(NamedTuple):
     matched_phase: np.ndarray
     matched_to_p1: np.ndarray
     matched_to_p2: np.ndarray
-    fault_kind: np.ndarray
-    fault_onset: np.ndarray
-    fault_final: np.ndarray
-    fault_rate: np.ndarray
+    faults: FaultTable
 
 
 def matched_coupling(
@@ -107,14 +105,6 @@ def matched_disturbances(
         for k in range(sines.shape[0]):
             total += dist.matched_amplitude[i, k] * sines[k]
         out[i] = total
-
-
-@per_sample
-def leakage_fault(dist: Disturbances, i: int, t: float) -> float:
-    """True leakage fault coefficient C_t,i(t) [m^3/(s sqrt(Pa))]."""
-    return profile_value(
-        dist.fault_kind[i], dist.fault_onset[i], dist.fault_final[i], dist.fault_rate[i], t
-    )
 
 
 @per_sample

@@ -1,4 +1,7 @@
-"""Time profiles of scenario elements (faults, loads): none, step, ramp, exponential."""
+"""Time profiles of scenario elements (faults, loads): none, step, ramp, exponential.
+
+Intermittent and drift profiles of faults are evaluated by `hydftc.faults.table`.
+"""
 
 from __future__ import annotations
 
@@ -10,12 +13,16 @@ PROFILE_NONE = 0
 PROFILE_STEP = 1
 PROFILE_RAMP = 2
 PROFILE_EXPONENTIAL = 3
+PROFILE_INTERMITTENT = 4  # evaluated by hydftc.faults.table (on/off, seeded)
+PROFILE_DRIFT = 5  # magnitude * (t - onset): a sensor drift (hydftc.faults.table)
 
 PROFILE_CODES = {
     "none": PROFILE_NONE,
     "step": PROFILE_STEP,
     "ramp": PROFILE_RAMP,
     "exponential": PROFILE_EXPONENTIAL,
+    "intermittent": PROFILE_INTERMITTENT,
+    "drift": PROFILE_DRIFT,
 }
 
 

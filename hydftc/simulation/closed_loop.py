@@ -1,7 +1,8 @@
 """The sampled-data closed loop: controller every period, plant by RK4 with the command held.
 
 Per controller sample k at t_k = k T:
-1. measure q, P1, P2 (plus optional Gaussian noise) — all the controller may see (Assumption 2);
+1. measure q, P1, P2 (plus optional Gaussian noise, then the sensor faults) — all the controller
+   may see (Assumption 2);
 2. the controller computes u, saturated to the valve limits (eq. 39);
 3. the tracking error is stored, and every `record_every` samples a record row;
 4. the plant advances T = substeps * h with u held (zero-order hold);
@@ -29,6 +30,8 @@ from hydftc.controllers.backstepping import (
     backstepping_step,
 )
 from hydftc.controllers.base import Controller
+from hydftc.faults.channels import INTERNAL_LEAKAGE
+from hydftc.faults.table import apply_sensor_faults, channel_value, record_fault_values
 from hydftc.jit import loop, per_sample
 from hydftc.model.robot import Robot
 from hydftc.plant.checks import STATUS_OK, check_state
@@ -36,7 +39,6 @@ from hydftc.plant.integrator import advance
 from hydftc.plant.parameters import PlantParams, PlantWorkspace
 from hydftc.plant.pointers import data_pointer
 from hydftc.plant.reference import reference_derivative
-from hydftc.scenario.disturbances import leakage_fault
 from hydftc.scenario.reference import SinusoidReference, reference_position
 from hydftc.simulation.trace import Trace
 from hydftc.simulation.truth import lumped_disturbances
@@ -79,6 +81,8 @@ class Truth(NamedTuple):
 class Buffers(NamedTuple):
     """Per-sample scratch of the loop."""
 
+    measured: np.ndarray  # (3n,) y = [q, P1, P2] as measured; q, p1, p2 are views of it
+    held: np.ndarray  # (3n,) last y before a stuck-at sensor fault (NaN: none yet)
     q: np.ndarray  # (n,) measured positions [rad]
     p1: np.ndarray  # (n,) measured P1 [Pa]
     p2: np.ndarray  # (n,) measured P2 [Pa]
@@ -91,12 +95,20 @@ class Buffers(NamedTuple):
 
 def make_buffers(n: int) -> Buffers:
     """Allocate the loop's scratch arrays."""
-    return Buffers(*(np.zeros(n) for _ in range(7)), xdot=np.zeros(4 * n))
+    measured = np.zeros(3 * n)
+    return Buffers(
+        measured, np.full(3 * n, np.nan), measured[:n], measured[n : 2 * n], measured[2 * n :],
+        *(np.zeros(n) for _ in range(4)), xdot=np.zeros(4 * n),
+    )
 
 
 @per_sample
-def measure(settings: LoopSettings, x: np.ndarray, buf: Buffers) -> None:
-    """Sample q, P1, P2 from the state, with noise if configured (numba's generator)."""
+def measure(truth: Truth, settings: LoopSettings, t: float, x: np.ndarray, buf: Buffers) -> None:
+    """Sample q, P1, P2 from the state at t [s], with noise and sensor faults.
+
+    Noise if configured (numba's generator), then the sensor faults
+    (`hydftc.faults.table.apply_sensor_faults`).
+    """
     n = buf.q.shape[0]
     for i in range(n):
         buf.q[i] = x[i]
@@ -107,6 +119,7 @@ def measure(settings: LoopSettings, x: np.ndarray, buf: Buffers) -> None:
         if settings.pressure_std > 0.0:
             buf.p1[i] += np.random.normal(0.0, settings.pressure_std)
             buf.p2[i] += np.random.normal(0.0, settings.pressure_std)
+    apply_sensor_faults(truth.plant.disturbances.faults, t, buf.held, buf.measured)
 
 
 @nb.njit(cache=True)
@@ -154,8 +167,11 @@ def bookkeeping(
         trace.matched_estimate[r, i] = x5_hat[i]
         trace.matched_true[r, i] = buf.x5[i]
         trace.leakage_estimate[r, i] = c_hat[i]
-        trace.leakage_true[r, i] = leakage_fault(truth.plant.disturbances, i, t)
+        trace.leakage_true[r, i] = channel_value(
+            truth.plant.disturbances.faults, INTERNAL_LEAKAGE, i, t
+        )
         trace.switch[r, i] = s[i]
+    record_fault_values(truth.plant.disturbances.faults, t, trace.fault_value[r])
 
 
 @per_sample
@@ -189,7 +205,7 @@ def run_compiled(
     seed_noise(settings.seed)
     for k in range(settings.samples):
         t = k * settings.period
-        measure(settings, x, buf)
+        measure(truth, settings, t, x, buf)
         backstepping_step(law, state, work, t, buf.q, buf.p1, buf.p2, buf.u)
         status, index = close_sample(
             truth, settings, trace, buf, k, t, x, state.mismatched[:, 2], state.matched[:, 1],
@@ -226,7 +242,7 @@ def run_kernel(
     u = data_pointer(buf.u)
     for k in range(settings.samples):
         t = k * settings.period
-        measure(settings, x, buf)
+        measure(truth, settings, t, x, buf)
         step(t, n, q, p1, p2, u, data_pointer(memory))
         status, index = close_sample(
             truth, settings, trace, buf, k, t, x, no_estimate, no_estimate, no_estimate,
@@ -246,7 +262,7 @@ def run_python(
     nan = np.full(buf.u.shape[0], np.nan)
     for k in range(settings.samples):
         t = k * settings.period
-        measure(settings, x, buf)
+        measure(truth, settings, t, x, buf)
         buf.u[:] = controller.step(t, buf.q.copy(), buf.p1.copy(), buf.p2.copy())
         est = controller.estimates()
         x4_hat, x5_hat, c_hat, s = est if est is not None else (nan, nan, nan, nan)
@@ -278,7 +294,7 @@ def run_reference(
     h = settings.plant_step
     for k in range(settings.samples):
         t = k * settings.period
-        measure(settings, x, buf)
+        measure(truth, settings, t, x, buf)
         buf.u[:] = controller.step(t, buf.q.copy(), buf.p1.copy(), buf.p2.copy())
         saturate(truth.plant, buf.u)
         est = controller.estimates()

@@ -145,7 +145,7 @@ def simulate(
         make_workspace(scenario.model), scenario.reference,
     )
     records = (settings.samples - 1) // settings.record_every + 1
-    trace = allocate_trace(n, records, settings.samples)
+    trace = allocate_trace(n, records, settings.samples, len(scenario.faults))
     buf = make_buffers(n)
     x = scenario.initial_state.copy()
     compiled = compiled_law(controller, law) if backend == "compiled" else None

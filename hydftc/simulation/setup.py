@@ -9,6 +9,7 @@ import numpy as np
 from hydftc.actuators.parameters import ActuatorArrays, actuator_arrays
 from hydftc.config import per_joint
 from hydftc.errors import ConfigError
+from hydftc.faults import Fault, fault_table, parse_faults, quiet_table
 from hydftc.model.robot import Robot, load_robot
 from hydftc.plant.build import build_plant
 from hydftc.plant.parameters import PlantParams
@@ -24,9 +25,10 @@ class Scenario(NamedTuple):
         config: The resolved configuration it was built from.
         robot: The loaded robot (nominal parameters).
         plant: The true plant (mismatch, disturbances and faults applied).
-        model: The controller's nominal plant (no disturbances).
+        model: The controller's nominal plant (no disturbances, no faults).
         reference: Desired joint trajectory.
         initial_state: x0 = [q, v, P1, P2] (4n,).
+        faults: The parsed `[[faults]]` (what the plant and the sensors carry).
     """
 
     config: dict
@@ -35,6 +37,7 @@ class Scenario(NamedTuple):
     model: PlantParams
     reference: SinusoidReference
     initial_state: np.ndarray
+    faults: tuple[Fault, ...] = ()
 
 
 def build_reference(config: dict, n: int) -> SinusoidReference:
@@ -48,29 +51,10 @@ def build_reference(config: dict, n: int) -> SinusoidReference:
     )
 
 
-def fault_arrays(config: dict, robot: Robot) -> dict[str, np.ndarray]:
-    """The `[[faults]]` entries as per-actuator profile arrays."""
-    n = robot.n
-    names = [a.name for a in robot.actuators]
-    kind = np.zeros(n, dtype=np.int64)
-    onset, final, rate = np.zeros(n), np.zeros(n), np.ones(n)
-    for k, fault in enumerate(config["faults"]):
-        if fault["actuator"] not in names:
-            raise ConfigError(
-                f"faults[{k}].actuator = {fault['actuator']!r} is not an actuator of "
-                f"{robot.name}; allowed: {', '.join(names)}"
-            )
-        i = names.index(fault["actuator"])
-        if kind[i] != 0:
-            raise ConfigError(f"faults[{k}]: actuator {fault['actuator']!r} has two faults")
-        kind[i] = PROFILE_CODES[fault["profile"]]
-        onset[i], final[i] = fault["onset"], fault["final"]
-        rate[i] = 1.0 / fault["duration"] if fault["profile"] == "ramp" else fault["rate"]
-    return {"fault_kind": kind, "fault_onset": onset, "fault_final": final, "fault_rate": rate}
-
-
-def build_disturbances(config: dict, robot: Robot, actuators: ActuatorArrays) -> Disturbances:
-    """The `[disturbances]` and `[[faults]]` sections as compiled arrays."""
+def build_disturbances(
+    config: dict, robot: Robot, actuators: ActuatorArrays, faults: tuple[Fault, ...]
+) -> Disturbances:
+    """The `[disturbances]` section and the parsed faults as compiled arrays."""
     d = config["disturbances"]
     n = robot.n
     matched = d["matched"]
@@ -102,17 +86,22 @@ def build_disturbances(config: dict, robot: Robot, actuators: ActuatorArrays) ->
         matched_phase=np.zeros(periods.size),
         matched_to_p1=to_p1,
         matched_to_p2=to_p2,
-        **fault_arrays(config, robot),
+        faults=fault_table(faults, robot),
     )
 
 
 def quiet(dist: Disturbances) -> Disturbances:
-    """The same disturbance layout with every element switched off (the nominal model's)."""
+    """The same disturbance layout with every element switched off (the nominal model's).
+
+    The faults keep their layout with zero magnitudes, so the nominal model shares the true
+    plant's generated kernels.
+    """
     zero = {
         name: np.zeros_like(value) if isinstance(value, np.ndarray) else value
         for name, value in dist._asdict().items()
     }
     zero["force_kind"] = PROFILE_CODES["none"]
+    zero["faults"] = quiet_table(dist.faults)
     return Disturbances(**zero)
 
 
@@ -142,7 +131,8 @@ def build_scenario(config: dict) -> Scenario:
     true_act = actuator_arrays(
         robot, mismatch["bulk_modulus_scale"], mismatch["valve_gain_scale"]
     )
-    dist = build_disturbances(config, robot, true_act)
+    faults = parse_faults(config["faults"])
+    dist = build_disturbances(config, robot, true_act, faults)
     common = {
         "orifice_transition": sim["orifice_transition"],
         "pressure_tolerance": sim["pressure_tolerance"],
@@ -153,4 +143,5 @@ def build_scenario(config: dict) -> Scenario:
     )
     model = build_plant(robot, actuator_arrays(robot), quiet(dist), None, **common)
     reference = build_reference(config, robot.n)
-    return Scenario(config, robot, plant, model, reference, initial_state(config, robot, reference))
+    return Scenario(config, robot, plant, model, reference,
+                    initial_state(config, robot, reference), faults)

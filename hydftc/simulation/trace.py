@@ -28,6 +28,8 @@ class Trace(NamedTuple):
         leakage_estimate: C_t_hat (R, n) [m^3/(s sqrt(Pa))].
         leakage_true: C_t (R, n) [m^3/(s sqrt(Pa))].
         switch: Switching term s (R, n) [0/1].
+        fault_value: Each fault's true value (R, F): faults[k]'s value on its first channel
+            [that channel's unit, `hydftc.faults.channels`].
         error_time: Controller sample times (N,) [s].
         error: Tracking error q - q_d at every controller sample (N, n) [rad].
     """
@@ -46,16 +48,18 @@ class Trace(NamedTuple):
     leakage_estimate: np.ndarray
     leakage_true: np.ndarray
     switch: np.ndarray
+    fault_value: np.ndarray
     error_time: np.ndarray
     error: np.ndarray
 
 
-def allocate_trace(n: int, records: int, samples: int) -> Trace:
+def allocate_trace(n: int, records: int, samples: int, faults: int = 0) -> Trace:
     """Arrays for `records` recorded rows and `samples` controller samples, NaN-filled."""
     row = {name: np.full((records, n), np.nan) for name in Trace._fields[1:14]}
     return Trace(
         time=np.full(records, np.nan),
         **row,
+        fault_value=np.full((records, faults), np.nan),
         error_time=np.full(samples, np.nan),
         error=np.full((samples, n), np.nan),
     )
@@ -63,5 +67,5 @@ def allocate_trace(n: int, records: int, samples: int) -> Trace:
 
 def truncate(trace: Trace, records: int, samples: int) -> Trace:
     """The first `records` rows and `samples` error samples (after an early stop)."""
-    parts = [a[:records] for a in trace[:14]]
+    parts = [a[:records] for a in trace[:15]]
     return Trace(*parts, trace.error_time[:samples], trace.error[:samples])

@@ -13,7 +13,8 @@ A run file holds ``{"id", "index", "controller", "values", "status": "ok" | "fai
 
 Table columns (`results_table`), one row per run: ``run_id``, ``index``, ``status``, ``error``,
 ``controller``, one column per swept key (named by the key, e.g. ``faults[0].final``), the
-scenario columns ``fault_final_<actuator>`` [m^3/(s sqrt(Pa))] (0 without a fault),
+scenario columns ``fault_final_<actuator>`` [m^3/(s sqrt(Pa))] (the magnitude of its
+internal-leakage fault, 0 without one),
 ``fault_profile_<actuator>``, ``fault_onset_<actuator>`` [s], the single-fault summary
 ``fault_size`` (largest final value), ``fault_actuator`` and ``fault_profile`` ("none" when no
 actuator has a fault of non-zero size), ``detection_threshold`` [N/s], ``position_std`` [rad];
@@ -22,7 +23,10 @@ std | rmse), ``detection_status_<a>``, ``detection_time_<a>`` [s], ``detection_d
 ``false_alarm_<a>``, ``false_alarms`` (count over actuators), ``identification_relative_<a>``,
 ``identification_mean_relative_<a>`` [-], ``transient_peak_<a>_<joint>`` [deg],
 ``transient_peak`` (largest of them) [deg], ``wall_time`` (whole task) [s], ``sim_wall_time``
-[s] and ``real_time_factor`` [-].
+[s] and ``real_time_factor`` [-]; the first fault of any type: ``fault_type`` ("none"),
+``fault_target``, ``fault_magnitude`` [its type's unit], ``fault_onset`` [s], ``fault_verdict``
+and ``fault_alarms`` (`hydftc.metrics.fault_outcomes`), ``fault_alarm_delay`` [s] (first alarm
+after the onset) and ``fault_peak_<joint>`` [deg] (peak |e| in the transient window after it).
 
 A fault of size 0 is a healthy actuator in the table: a detection on it is a false alarm
 (``false_alarm_<a>``, ``detection_status_<a>`` "false_alarm") and no detection is "quiet",
@@ -41,6 +45,7 @@ from typing import Any
 
 import pandas as pd
 
+from hydftc.faults import fault_types, upgraded_entry
 from hydftc.metrics import METRICS, WINDOWS
 
 RUNS_DIR = "runs"
@@ -137,16 +142,39 @@ def _actuators(records: Iterable[Mapping[str, Any]]) -> list[str]:
         for name in (record.get("metrics") or {}).get("detection", {}):
             names[name] = None
         for fault in (record.get("config") or {}).get("faults", []):
-            names[fault["actuator"]] = None
+            if fault.get("actuator"):
+                names[fault["actuator"]] = None
     return list(names)
+
+
+def _fault_columns(config: Mapping[str, Any] | None, metrics: Mapping[str, Any] | None) -> dict:
+    """The first fault of the run, any type, and what the detector made of it."""
+    faults = [upgraded_entry(f) for f in (config or {}).get("faults", [])]
+    outcomes = (metrics or {}).get("fault_outcomes") or [{}]
+    if not faults:
+        return {"fault_type": "none", "fault_target": None, "fault_magnitude": math.nan,
+                "fault_onset": math.nan, "fault_verdict": None, "fault_alarms": None,
+                "fault_alarm_delay": math.nan}
+    first, outcome = faults[0], outcomes[0]
+    alarms = outcome.get("alarms") or {}
+    delay = min(alarms.values()) - float(first["onset"]) if alarms else math.nan
+    return {
+        "fault_type": first["type"], "fault_target": outcome.get("target"),
+        "fault_magnitude": _number(first.get("magnitude")), "fault_onset": float(first["onset"]),
+        "fault_verdict": outcome.get("verdict"),
+        "fault_alarms": ", ".join(sorted(alarms)) if alarms else "none",
+        "fault_alarm_delay": delay,
+        **{f"fault_peak_{j}": _number(p) for j, p in (outcome.get("peak") or {}).items()},
+    }
 
 
 def _scenario_columns(config: Mapping[str, Any] | None, actuators: list[str]) -> dict[str, Any]:
     row: dict[str, Any] = {}
-    faults = {f["actuator"]: f for f in (config or {}).get("faults", [])}
+    faults = {f["actuator"]: f for f in map(upgraded_entry, (config or {}).get("faults", []))
+              if fault_types.get(f["type"]).leakage}
     for name in actuators:
         fault = faults.get(name)
-        row[f"fault_final_{name}"] = float(fault["final"]) if fault else 0.0
+        row[f"fault_final_{name}"] = float(fault["magnitude"]) if fault else 0.0
         row[f"fault_profile_{name}"] = fault["profile"] if fault else None
         row[f"fault_onset_{name}"] = float(fault["onset"]) if fault else math.nan
     sizes = {name: row[f"fault_final_{name}"] for name in actuators}
@@ -232,6 +260,7 @@ def results_table(records: Sequence[Mapping[str, Any]]) -> pd.DataFrame:
             row[key] = json.dumps(value) if isinstance(value, dict | list) else value
         scenario = _scenario_columns(record.get("config"), actuators)
         row.update(scenario)
+        row.update(_fault_columns(record.get("config"), record.get("metrics")))
         sizes = {a: scenario[f"fault_final_{a}"] for a in actuators}
         row.update(_metric_columns(record.get("metrics"), actuators, list(joints), sizes))
         row["wall_time"] = _number(record.get("wall_time"))

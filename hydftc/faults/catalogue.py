@@ -1,0 +1,162 @@
+"""The built-in fault types: what hydraulic engineers see on real machines.
+
+Each declaration gives the type's own fields and the few lines saying where it acts
+(`hydftc.faults.base.FaultType`). Magnitudes, units and sources: docs/assumptions.md (A-faults).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from hydftc.faults.base import Effect, Fault, FaultType
+from hydftc.model.robot import Robot
+from hydftc.schema import INF, Field, nonnegative
+
+CHAMBERS = ("cap", "rod")
+DEFAULT_SUPPLY = "main"  # the supply of every actuator whose annotation names none
+
+
+def actuator_index(fault: Fault, robot: Robot, key: str = "actuator") -> int:
+    """Index of the actuator named by the entry's field `key`."""
+    names = [spec.name for spec in robot.actuators]
+    name = fault.parameters.get(key)
+    if name not in names:
+        raise fault.fail(key, f"actuators of {robot.name}: {', '.join(names)}")
+    return names.index(name)
+
+
+def supplies(robot: Robot) -> dict[str, list[int]]:
+    """Supply name -> indices of the actuators it feeds (`supply` of the annotation)."""
+    groups: dict[str, list[int]] = {}
+    for i, spec in enumerate(robot.actuators):
+        groups.setdefault(getattr(spec, "supply", None) or DEFAULT_SUPPLY, []).append(i)
+    return groups
+
+
+def _actuator_target(entry: Mapping[str, Any]) -> str:
+    return str(entry["actuator"])
+
+
+def _on_actuator(channel: str, leakage: bool = False):
+    """Effects of a fault acting on one channel of its actuator with its own magnitude."""
+
+    def effects(fault: Fault, robot: Robot) -> tuple[Effect, ...]:
+        return (Effect(channel, actuator_index(fault, robot), fault.magnitude),)
+
+    return effects
+
+
+def _external_leakage(fault: Fault, robot: Robot) -> tuple[Effect, ...]:
+    i = actuator_index(fault, robot)
+    chamber = fault.parameters["chamber"]
+    chambers = CHAMBERS if chamber == "both" else (chamber,)
+    return tuple(Effect(f"external_leakage_{c}", i, fault.magnitude) for c in chambers)
+
+
+def _supply_drop(fault: Fault, robot: Robot) -> tuple[Effect, ...]:
+    supply, actuator = fault.parameters["supply"], fault.parameters["actuator"]
+    if bool(supply) == bool(actuator):
+        raise fault.fail("supply", "give exactly one of supply (a supply name) and actuator")
+    groups = supplies(robot)
+    if actuator:
+        rows = [actuator_index(fault, robot)]
+    elif supply in groups:
+        rows = groups[supply]
+    else:
+        raise fault.fail("supply", f"supplies of {robot.name}: {', '.join(groups)}")
+    for i in rows:
+        spec = robot.actuators[i]
+        margin = spec.supply_pressure - spec.return_pressure
+        if fault.magnitude >= margin:
+            raise fault.fail(
+                "magnitude", f"a drop below Ps - Pr = {margin:g} Pa of actuator {spec.name!r}"
+            )
+    return tuple(Effect("supply_drop", i, fault.magnitude) for i in rows)
+
+
+def _valve_gain_loss(fault: Fault, robot: Robot) -> tuple[Effect, ...]:
+    # magnitude is the remaining factor on k_q; the channel holds the loss 1 - factor
+    return (Effect("valve_gain_loss", actuator_index(fault, robot), 1.0 - fault.magnitude),)
+
+
+def _valve_bias(fault: Fault, robot: Robot) -> tuple[Effect, ...]:
+    i = actuator_index(fault, robot)
+    spec = robot.actuators[i]
+    span = spec.u_max - spec.u_min
+    if abs(fault.magnitude) > span:
+        raise fault.fail("magnitude", f"|bias| <= the valve's range u_max - u_min = {span:g} V")
+    return (Effect("valve_bias", i, fault.magnitude),)
+
+
+def _sensor_effect(fault: Fault, row: int) -> tuple[Effect, ...]:
+    """The effect of a sensor fault of the entry's mode on measurement row `row`."""
+    mode, magnitude = fault.parameters["mode"], fault.magnitude
+    if mode == "stuck":
+        return (Effect("sensor_stuck", row, 1.0),)
+    if mode == "noise" and magnitude < 0.0:
+        raise fault.fail("magnitude", "a noise standard deviation >= 0")
+    if mode == "gain" and magnitude <= -1.0:
+        raise fault.fail("magnitude", "a gain error > -1 (the sensor's gain 1 + error > 0)")
+    channel = {"bias": "sensor_offset", "drift": "sensor_offset", "noise": "sensor_noise",
+               "gain": "sensor_gain_error"}[mode]
+    return (Effect(channel, row, magnitude, drift=mode == "drift"),)
+
+
+def _position_sensor(fault: Fault, robot: Robot) -> tuple[Effect, ...]:
+    joint = fault.parameters["joint"]
+    if joint not in robot.joint_names:
+        raise fault.fail("joint", f"joints of {robot.name}: {', '.join(robot.joint_names)}")
+    return _sensor_effect(fault, robot.joint_names.index(joint))
+
+
+def _pressure_sensor(fault: Fault, robot: Robot) -> tuple[Effect, ...]:
+    i = actuator_index(fault, robot)
+    offset = (1 + CHAMBERS.index(fault.parameters["chamber"])) * robot.n
+    return _sensor_effect(fault, offset + i)
+
+
+_ACTUATOR = {"actuator": Field("str")}
+
+BUILTIN_TYPES = (
+    FaultType(
+        "internal_leakage", "cross-piston leakage C_t sqrt(P1 - P2), eq. (7) of the paper",
+        nonnegative("m^3/(s sqrt(Pa))", high=1e-6), _ACTUATOR,
+        _on_actuator("internal_leakage"), _actuator_target, leakage=True,
+    ),
+    FaultType(
+        "external_leakage", "leakage of a chamber to tank, C_e sqrt(P_i - P_r)",
+        nonnegative("m^3/(s sqrt(Pa))", high=1e-6),
+        {**_ACTUATOR, "chamber": Field("str", "cap", choices=(*CHAMBERS, "both"))},
+        _external_leakage, lambda e: f"{e['actuator']} {e['chamber']}",
+    ),
+    FaultType(
+        "supply_pressure_drop", "supply pressure P_s falls (pump wear, relief valve fault)",
+        nonnegative("Pa"),
+        {"supply": Field("str", ""), "actuator": Field("str", "")},
+        _supply_drop, lambda e: f"supply {e['supply']}" if e["supply"] else e["actuator"],
+    ),
+    FaultType(
+        "valve_gain_loss", "valve flow gain k_q scaled by a factor (spool wear, contamination)",
+        Field("float", None, "- (remaining factor on k_q)", 0.0, 1.0, low_open=True),
+        _ACTUATOR, _valve_gain_loss, _actuator_target,
+    ),
+    FaultType(
+        "valve_bias", "spool null shift: an offset voltage on the command",
+        Field("float", None, "V", -INF, INF), _ACTUATOR, _valve_bias, _actuator_target,
+    ),
+    FaultType(
+        "position_sensor", "joint position sensor: bias, drift, stuck-at or noise burst",
+        Field("float", 0.0, "rad or m (bias, noise std), rad/s or m/s (drift)", -INF, INF),
+        {"joint": Field("str"),
+         "mode": Field("str", "bias", choices=("bias", "drift", "stuck", "noise"))},
+        _position_sensor, lambda e: f"{e['joint']} position sensor",
+    ),
+    FaultType(
+        "pressure_sensor", "chamber pressure sensor: bias, stuck-at or gain error",
+        Field("float", 0.0, "Pa (bias), - (gain error)", -INF, INF),
+        {**_ACTUATOR, "chamber": Field("str", "cap", choices=CHAMBERS),
+         "mode": Field("str", "bias", choices=("bias", "stuck", "gain"))},
+        _pressure_sensor, lambda e: f"{e['actuator']} {e['chamber']} pressure sensor",
+    ),
+)

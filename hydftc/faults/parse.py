@@ -1,0 +1,48 @@
+"""The `[[faults]]` list of a resolved configuration as typed `Fault`s."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from hydftc.errors import ConfigError
+from hydftc.faults.base import Fault
+from hydftc.faults.registry import MAGNITUDE_ALIAS, FaultTypeRegistry
+
+DEFAULT_TYPE = "internal_leakage"  # the paper's fault: the type of an entry that names none
+
+
+def upgraded_entry(entry: Mapping[str, Any]) -> dict[str, Any]:
+    """An entry in today's form: `type` given, `magnitude` for the older `final`."""
+    out = dict(entry)
+    out.setdefault("type", DEFAULT_TYPE)
+    if MAGNITUDE_ALIAS in out and "magnitude" not in out:
+        out["magnitude"] = out.pop(MAGNITUDE_ALIAS)
+    return out
+
+
+def parse_fault(index: int, entry: Mapping[str, Any], types: FaultTypeRegistry) -> Fault:
+    """One resolved `[[faults]]` entry as a `Fault` (a missing optional field takes its default).
+
+    Raises:
+        ConfigError: If the entry lacks a required field.
+    """
+    entry = upgraded_entry(entry)
+    fault_type = types.get(entry["type"])
+    schema = types.schema(fault_type.name)
+    missing = [key for key, f in schema.items() if f.default is None and key not in entry]
+    if missing:
+        raise ConfigError(f"faults[{index}] ({fault_type.name}) lacks {', '.join(missing)}")
+    entry = {**{key: f.default for key, f in schema.items() if f.default is not None}, **entry}
+    return Fault(
+        index=index, type=fault_type.name, target=fault_type.target(entry),
+        profile=entry["profile"], onset=float(entry["onset"]),
+        magnitude=float(entry["magnitude"]), rate=float(entry["rate"]),
+        duration=float(entry["duration"]), period=float(entry["period"]),
+        duty=float(entry["duty"]), seed=int(entry["seed"]), parameters=entry,
+    )
+
+
+def parse_faults(entries: Sequence[Mapping[str, Any]], types: FaultTypeRegistry) -> tuple:
+    """The resolved config's ``faults`` list as a tuple of `Fault`s, in config order."""
+    return tuple(parse_fault(k, entry, types) for k, entry in enumerate(entries))

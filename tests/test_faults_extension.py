@@ -1,0 +1,72 @@
+"""A fault type declared here, outside hydftc, runs in the compiled loop like a built-in one."""
+
+import numpy as np
+import pytest
+
+from hydftc.config import load_config
+from hydftc.faults import Effect, FaultType, fault_types, supplies
+from hydftc.schema import Field
+from hydftc.simulation import build_scenario, simulate
+
+ONSET = 0.3  # [s]
+SHORT = {"simulation.duration": 0.6, "metrics.healthy_window": [0.1, 0.3],
+         "metrics.faulty_window": [0.3, 0.6], "controller.detection_ignore_until": 0.05}
+
+
+def _pump_wear(fault, robot):
+    """The supply falls by a fraction of its nominal pressure, on every actuator it feeds."""
+    rows = supplies(robot)[fault.parameters["supply"]]
+    return tuple(Effect("supply_drop", i, fault.magnitude * robot.actuators[i].supply_pressure)
+                 for i in rows)
+
+
+PUMP_WEAR = FaultType(
+    "pump_wear", "worn pump: the supply falls by a fraction of its nominal pressure",
+    Field("float", None, "- (fraction of P_s)", 0.0, 0.5), {"supply": Field("str", "main")},
+    _pump_wear, lambda entry: f"supply {entry['supply']}",
+)
+
+
+@pytest.fixture
+def pump_wear():
+    fault_types.register(PUMP_WEAR)
+    yield PUMP_WEAR
+    fault_types.unregister("pump_wear")
+
+
+def _run(paper_config_path, faults):
+    config = load_config(paper_config_path, {**SHORT, "faults": faults})
+    return simulate(build_scenario(config), "proposed")
+
+
+def test_toy_fault_type_runs_in_the_compiled_loop(paper_config_path, pump_wear):
+    worn = _run(paper_config_path, [{"type": "pump_wear", "onset": ONSET, "magnitude": 0.25,
+                                     "profile": "step"}])
+    healthy = _run(paper_config_path, [])
+    assert worn.backend == "compiled"
+    t = worn.trace.time
+    before, after = t < ONSET, t > ONSET + 0.01
+    # the fault's true value is recorded, in its channel's unit [Pa]
+    np.testing.assert_array_equal(worn.trace.fault_value[before, 0], 0.0)
+    np.testing.assert_allclose(worn.trace.fault_value[after, 0], 0.25 * 16e6, rtol=1e-15)
+    # nothing changes before the onset (to the bit), the pressures do after it
+    np.testing.assert_array_equal(worn.trace.pressure_cap[before], healthy.trace.pressure_cap[before])
+    assert np.max(np.abs(worn.trace.pressure_cap[after] - healthy.trace.pressure_cap[after])) > 1e4
+
+
+def test_toy_type_is_validated_like_a_builtin(paper_config_path, pump_wear):
+    with pytest.raises(ValueError, match=r"faults\[0\]\.magnitude = 0\.9 - \(fraction of P_s\) "
+                       r"is out of range; allowed \[0, 0\.5\]"):
+        _run(paper_config_path, [{"type": "pump_wear", "onset": ONSET, "magnitude": 0.9}])
+
+
+def test_position_sensor_bias_moves_the_true_position(paper_config_path):
+    """The controller tracks the biased measurement, so the true knee error tends to -bias."""
+    bias = 0.01  # [rad]
+    run = _run(paper_config_path, [{"type": "position_sensor", "joint": "knee_fe",
+                                    "magnitude": bias, "profile": "step", "onset": ONSET}])
+    late = run.trace.error_time > ONSET + 0.15
+    healthy = _run(paper_config_path, [])
+    shift = run.trace.error[late, 1] - healthy.trace.error[late, 1]
+    assert np.mean(shift) == pytest.approx(-bias, abs=0.1 * bias)
+    np.testing.assert_allclose(run.trace.error[late, 0], healthy.trace.error[late, 0], atol=2e-4)
