@@ -1,14 +1,15 @@
 """Closed-loop speed benchmark (a script, not a test): `python benchmarks/bench_closed_loop.py`.
 
-For the HyQ leg (configs/paper_tables.toml, proposed controller) and the 3-DOF test chain
-(benchmarks/planar3.toml) it prints, side by side per backend (compiled, python, reference):
-real-time factor, microseconds per controller step (loop wall time / samples), microseconds per
-plant-derivative evaluation (compiled: a compiled loop of `plant_derivative` calls; reference:
-`reference_derivative` called from Python), peak memory of the process after the runs (before
-the derivative timing compiles its own loop) and, once per case, the first-run compile time
-(fresh, empty NUMBA_CACHE_DIR and HYDFTC_CACHE_DIR). Every measurement runs in its own
-subprocess, so peak memory (`ru_maxrss`) is that of one run with its record. The python and
-reference backends run a short duration and their real-time factors are extrapolated (they are
+For the HyQ leg (configs/paper_tables.toml, proposed controller), the same leg with one fault of
+every built-in type active at once (``hyq_faults``: the paper's two leakage faults replaced by
+`ALL_FAULTS`) and the 3-DOF test chain (benchmarks/planar3.toml) it prints, side by side per
+backend (compiled, python, reference): real-time factor, microseconds per controller step (loop
+wall time / samples), microseconds per plant-derivative evaluation (compiled: a compiled loop of
+`plant_derivative` calls; reference: `reference_derivative` called from Python), peak memory of the
+process after the runs (before the derivative timing compiles its own loop) and, once per case, the
+first-run compile time (fresh, empty NUMBA_CACHE_DIR and HYDFTC_CACHE_DIR). Every measurement runs
+in its own subprocess, so peak memory (`ru_maxrss`) is that of one run with its record. The python
+and reference backends run a short duration and their real-time factors are extrapolated (they are
 linear in the duration).
 """
 
@@ -25,11 +26,25 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
-CASES = (  # (label, config, {backend: simulated duration [s]})
-    ("hyq_leg", REPO / "configs" / "paper_tables.toml",
-     {"compiled": 100.0, "python": 0.5, "reference": 0.1}),
+# One fault of every built-in type, all active in the second half of a 100 s run.
+ALL_FAULTS = {"faults": [
+    {"type": "internal_leakage", "actuator": "hip_cylinder", "onset": 40.0, "magnitude": 1.5e-9},
+    {"type": "external_leakage", "actuator": "knee_cylinder", "onset": 50.0,
+     "magnitude": 0.7e-9},
+    {"type": "supply_pressure_drop", "supply": "main", "onset": 30.0, "magnitude": 1.84e6},
+    {"type": "valve_gain_loss", "actuator": "knee_cylinder", "onset": 20.0, "magnitude": 0.9},
+    {"type": "valve_bias", "actuator": "hip_cylinder", "onset": 25.0, "magnitude": 0.23},
+    {"type": "position_sensor", "joint": "hip_fe", "profile": "step", "onset": 35.0,
+     "magnitude": 0.005},
+    {"type": "pressure_sensor", "actuator": "knee_cylinder", "chamber": "rod", "mode": "gain",
+     "profile": "step", "onset": 45.0, "magnitude": -0.05},
+]}
+PAPER = REPO / "configs" / "paper_tables.toml"
+CASES = (  # (label, config, {backend: simulated duration [s]}, overrides)
+    ("hyq_leg", PAPER, {"compiled": 100.0, "python": 0.5, "reference": 0.1}, {}),
+    ("hyq_faults", PAPER, {"compiled": 100.0}, ALL_FAULTS),
     ("planar3", REPO / "benchmarks" / "planar3.toml",
-     {"compiled": 10.0, "python": 0.5, "reference": 0.1}),
+     {"compiled": 10.0, "python": 0.5, "reference": 0.1}, {}),
 )
 CONTROLLER = "proposed"
 DERIVATIVE_CALLS = 1_000_000  # plant_derivative evaluations timed per case
@@ -38,16 +53,17 @@ REPEATS = 3  # compiled and python runs per case; the fastest is reported (a sha
 WARM_DURATION = 0.01  # [s] run that compiles (or loads) the kernels before timing
 
 
-def _overrides(duration: float) -> dict:
-    """Shorten a scenario: duration and metric windows inside it."""
+def _overrides(duration: float, extra: dict) -> dict:
+    """Shorten a scenario (duration and metric windows inside it), plus a case's overrides."""
     return {
         "simulation.duration": duration,
         "metrics.healthy_window": [0.0, duration / 2],
         "metrics.faulty_window": [duration / 2, duration],
+        **extra,
     }
 
 
-def _measure(config_path: str, backend: str, duration: float) -> dict:
+def _measure(config_path: str, backend: str, duration: float, extra: dict) -> dict:
     """One case in this process: compile / warm-up time, loop timing, derivative timing."""
     import numpy as np
 
@@ -56,10 +72,10 @@ def _measure(config_path: str, backend: str, duration: float) -> dict:
     from hydftc.simulation.setup import build_scenario
 
     start = time.perf_counter()
-    simulate(build_scenario(load_config(config_path, _overrides(WARM_DURATION))), CONTROLLER,
-             backend)
+    simulate(build_scenario(load_config(config_path, _overrides(WARM_DURATION, extra))),
+             CONTROLLER, backend)
     warm = time.perf_counter() - start
-    config = load_config(config_path, _overrides(duration))
+    config = load_config(config_path, _overrides(duration, extra))
     scenario = build_scenario(config)
     repeats = 1 if backend == "reference" else REPEATS
     # one run's record alive at a time, as in a user's run: peak memory is that of one run
@@ -118,29 +134,31 @@ def _reference_derivative_time(scenario, x, u) -> float:
     return (time.perf_counter() - start) / REFERENCE_CALLS
 
 
-def _subprocess(config: Path, backend: str, duration: float, cache_dir: str | None) -> dict:
+def _subprocess(config: Path, backend: str, duration: float, cache_dir: str | None,
+                extra: dict) -> dict:
     env = dict(os.environ)
     if cache_dir is not None:
         env["NUMBA_CACHE_DIR"] = cache_dir
         env["HYDFTC_CACHE_DIR"] = cache_dir
-    cmd = [sys.executable, __file__, "--one", str(config), backend, str(duration)]
+    cmd = [sys.executable, __file__, "--one", str(config), backend, str(duration),
+           json.dumps(extra)]
     done = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
 def main() -> None:
     """Print the table of every case and backend, then the first-run compile times."""
-    print(f"{'case':<9} {'backend':<9} {'sim [s]':>8} {'wall [s]':>9} {'RTF':>8} "
+    print(f"{'case':<10} {'backend':<9} {'sim [s]':>8} {'wall [s]':>9} {'RTF':>8} "
           f"{'us/step':>9} {'us/deriv':>9} {'peak MB':>8}")
     compile_times = {}
-    for label, config, durations in CASES:
+    for label, config, durations, extra in CASES:
         with tempfile.TemporaryDirectory() as empty_cache:  # first run: compile everything
-            first = _subprocess(config, "compiled", WARM_DURATION, empty_cache)
+            first = _subprocess(config, "compiled", WARM_DURATION, empty_cache, extra)
         compile_times[label] = first["warm_up_s"]
         for backend, duration in durations.items():
-            r = _subprocess(config, backend, duration, None)
+            r = _subprocess(config, backend, duration, None, extra)
             note = "" if backend == "compiled" else "  (RTF extrapolated from the short run)"
-            print(f"{label:<9} {r['backend']:<9} {duration:>8.1f} {r['wall_s']:>9.3f} "
+            print(f"{label:<10} {r['backend']:<9} {duration:>8.1f} {r['wall_s']:>9.3f} "
                   f"{r['rtf']:>8.2f} {r['us_per_step']:>9.2f} {r['us_per_derivative']:>9.3f} "
                   f"{r['peak_mb']:>8.0f}{note}")
     for label, seconds in compile_times.items():
@@ -149,10 +167,11 @@ def main() -> None:
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--one", nargs=3, metavar=("CONFIG", "BACKEND", "DURATION"),
+    parser.add_argument("--one", nargs=4, metavar=("CONFIG", "BACKEND", "DURATION", "OVERRIDES"),
                         help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.one:
-        print(json.dumps(_measure(args.one[0], args.one[1], float(args.one[2]))))
+        config, backend, duration, extra = args.one
+        print(json.dumps(_measure(config, backend, float(duration), json.loads(extra))))
     else:
         main()

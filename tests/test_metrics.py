@@ -10,6 +10,7 @@ from hydftc.metrics import (
     RunMetrics,
     detect,
     fault_onsets,
+    fault_outcomes,
     identify,
     run_metrics,
     transient_peak,
@@ -30,7 +31,8 @@ def make_trace(duration: float, error, switch, c_hat, c_true) -> Trace:
     rec["switch"] = switch(t_rec)
     rec["leakage_estimate"] = c_hat(t_rec)
     rec["leakage_true"] = c_true(t_rec)
-    return Trace(time=t_rec, **rec, error_time=t_err, error=error(t_err))
+    return Trace(time=t_rec, **rec, fault_value=np.zeros((t_rec.size, 0)), error_time=t_err,
+                 error=error(t_err))
 
 
 def config(faults, healthy=(0.0, 1.0), faulty=(1.0, 2.0), transient=0.5) -> dict:
@@ -156,7 +158,9 @@ def synthetic_run() -> RunMetrics:
 def test_run_metrics_layout():
     d = synthetic_run().to_dict()
     assert set(d) == {"healthy", "faulty", "detection", "identification", "transient_peak",
-                      "observers", "wall_time", "real_time_factor"}
+                      "observers", "fault_outcomes", "wall_time", "real_time_factor"}
+    (outcome,) = d["fault_outcomes"]
+    assert outcome["verdict"] == "detected" and outcome["alarms"] == {"hip_cylinder": 1.2}
     assert set(d["healthy"]) == {"joint1", "joint2"}
     assert set(d["healthy"]["joint1"]) == {"max", "mean", "std", "rmse"}
     assert d["faulty"]["joint2"]["mean"] == pytest.approx(math.degrees(0.002))
@@ -174,3 +178,35 @@ def test_run_metrics_checks_actuator_count():
                        lambda t: np.zeros((t.size, 2)), lambda t: np.zeros((t.size, 2)))
     with pytest.raises(ConfigError, match="1 actuator names given for a trace of 2 joints"):
         run_metrics(trace, config([]), NAMES[:1])
+
+
+def _outcome(faults, switch):
+    trace = make_trace(
+        3.0, error=lambda t: 0.001 * np.column_stack([np.ones_like(t), np.ones_like(t)]),
+        switch=switch, c_hat=lambda t: np.zeros((t.size, 2)),
+        c_true=lambda t: np.zeros((t.size, 2)),
+    )
+    cfg = config([], faulty=(2.0, 3.0))
+    cfg["faults"] = faults
+    return [o.verdict for o in fault_outcomes(trace, cfg, NAMES)]
+
+
+def test_fault_outcomes_name_misdiagnoses_and_unreached_faults():
+    bias = {"type": "valve_bias", "actuator": "knee_cylinder", "onset": 1.0, "magnitude": 0.2}
+    leak = {"type": "internal_leakage", "actuator": "hip_cylinder", "onset": 1.0,
+            "magnitude": 1e-9}
+    late = {**leak, "onset": 5.0}
+    knee_alarm = lambda t: np.column_stack([np.zeros_like(t), t >= 1.5]).astype(float)  # noqa
+    quiet = lambda t: np.zeros((t.size, 2))  # noqa
+    assert _outcome([bias], knee_alarm) == ["misdiagnosis"]
+    assert _outcome([bias], quiet) == ["no_alarm"]
+    assert _outcome([leak], knee_alarm) == ["misisolated"]
+    assert _outcome([leak], quiet) == ["missed"]
+    assert _outcome([late], knee_alarm) == ["not_reached"]
+
+
+def test_alarm_after_another_fault_type_is_a_misdiagnosis():
+    t = np.arange(0.0, 3.0, RECORD)
+    det = detect("knee_cylinder", t, (t >= 1.5).astype(float), None, other_onset=1.0)
+    assert det.status == "misdiagnosis" and not det.false_alarm
+    assert detect("knee_cylinder", t, (t >= 0.5).astype(float), None, 1.0).status == "false_alarm"

@@ -19,6 +19,7 @@ from hydftc.plant.kernels import (
     with_loaded_kernels,
 )
 from hydftc.plant.parameters import kinematics_layout
+from hydftc.simulation.setup import quiet as quiet_layout
 
 RTOL = 1e-10  # against Pinocchio, relative to each block's largest entry
 SAMPLES = 200  # random states per robot
@@ -72,10 +73,12 @@ def test_kinematics_kernel_is_bit_identical_to_the_generic_passes(
 
 @pytest.mark.parametrize("name", ROBOTS)
 def test_derivative_kernel_is_bit_identical_to_the_generic_derivative(
-    name, request, quiet_disturbances
+    name, request, quiet_disturbances, faults_table
 ):
+    """Every plant fault channel active: the traced arithmetic of each is the generic one."""
     robot = request.getfixturevalue(name)
-    params = build_plant(robot, actuator_arrays(robot), disturbed(robot, quiet_disturbances))
+    dist = disturbed(robot, quiet_disturbances, faults_table)
+    params = build_plant(robot, actuator_arrays(robot), dist)
     rb, positions, jacobians, generic_work = generic_scratch(params)
     work = make_workspace(params)
     rng = np.random.default_rng(5)
@@ -113,12 +116,20 @@ def test_kinematics_kernel_matches_pinocchio(name, request, quiet_disturbances):
             np.testing.assert_allclose(actual, reference, rtol=0, atol=RTOL * scale, err_msg=what)
 
 
-def test_parameters_are_runtime_inputs_and_masses_are_folded_in(leg, quiet_disturbances):
+def test_parameters_are_runtime_inputs_and_masses_are_folded_in(
+    leg, quiet_disturbances, faults_table
+):
     quiet = quiet_plant(leg, quiet_disturbances)
-    loaded = build_plant(leg, actuator_arrays(leg, bulk_modulus_scale=0.5),
-                         disturbed(leg, quiet_disturbances))
-    assert (loaded.kinematics, loaded.derivative) == (quiet.kinematics, quiet.derivative)
-    assert not np.array_equal(loaded.parameters, quiet.parameters)
+    dist = disturbed(leg, quiet_disturbances, faults_table)
+    nominal = build_plant(leg, actuator_arrays(leg), dist)
+    loaded = build_plant(leg, actuator_arrays(leg, bulk_modulus_scale=0.5), dist)
+    assert (loaded.kinematics, loaded.derivative) == (nominal.kinematics, nominal.derivative)
+    assert not np.array_equal(loaded.parameters, nominal.parameters)
+    # the fault channels a plant uses are part of its derivative kernel, not its kinematics
+    assert loaded.kinematics == quiet.kinematics and loaded.derivative != quiet.derivative
+    # the nominal model (faults of zero size, same layout) shares the true plant's kernels
+    model = build_plant(leg, actuator_arrays(leg), quiet_layout(dist))
+    assert model.derivative == nominal.derivative
     assert np.array_equal(parameter_vector(loaded), loaded.parameters)
     heavier = build_plant(leg, actuator_arrays(leg), quiet_disturbances(leg),
                           mass_scale=np.array([1.3, 0.8]))

@@ -65,6 +65,13 @@ class FaultTypeRegistry:
         hint = f"; did you mean {close[0]!r}?" if close else ""
         raise RegistryError(f"unknown fault type {name!r}; known: {', '.join(names)}{hint}")
 
+    def all_fields(self) -> dict[str, Field]:
+        """Every field any registered type has (to check a dotted key such as faults[0].mode)."""
+        fields: dict[str, Field] = {**COMMON_FIELDS}
+        for name in self._types:
+            fields.update({k: v for k, v in self.schema(name).items() if k not in fields})
+        return fields
+
     def schema(self, name: Any) -> Mapping[str, Field]:
         """The config schema of one `[[faults]]` entry of type `name`."""
         fault_type = self.get(name)

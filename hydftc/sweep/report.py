@@ -29,6 +29,7 @@ import numpy as np
 import pandas as pd
 
 from hydftc.atomic import save_figure_atomic
+from hydftc.sweep.catalogue import catalogue_markdown, is_catalogue
 from hydftc.sweep.results import STATUS_OK, STUDY_FILE, TABLE_CSV, load_table, write_bytes_atomic
 
 #: Faulty-window RMSE above which a run counts as a failure of its controller [deg]: between
@@ -349,6 +350,8 @@ def write_report(
     ]
     written.append(write_bytes_atomic(out / TABLE_CSV, df.to_csv(index=False).encode()))
     text = report_markdown(df, study, failures, rmse_limit, command)
+    if is_catalogue(df):
+        text += "\n" + catalogue_markdown(df, _joints(df), _markdown_table)
     written.append(write_bytes_atomic(out / README, text.encode()))
     return written
 

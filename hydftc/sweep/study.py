@@ -61,7 +61,15 @@ from typing import Any
 
 import numpy as np
 
-from hydftc.config import SCHEMA, Field, _suggest, apply_override, resolve_config, split_key
+from hydftc.config import (
+    SCHEMA,
+    Field,
+    Tagged,
+    _suggest,
+    apply_override,
+    resolve_config,
+    split_key,
+)
 from hydftc.controllers.registry import registry
 from hydftc.errors import ConfigError, HydftcError
 
@@ -270,6 +278,8 @@ def check_key(dotted: str, where: str | None = None) -> Field | None:
     where = where or repr(dotted)
     node: Any = SCHEMA
     for part in split_key(dotted):
+        if isinstance(node, Tagged):  # a fault entry: any field of any registered type
+            node = node.schemas.all_fields()
         if isinstance(part, int):
             if not isinstance(node, list):
                 raise ConfigError(f"{where}: [{part}] indexes something that is not a list")
