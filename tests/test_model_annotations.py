@@ -4,6 +4,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from urdf_edits import write_edited
 
 from hydftc.errors import HydftcError, ModelError
 from hydftc.model import ActuatorSpec, Robot, load_robot
@@ -71,15 +72,6 @@ def test_any_namespace_prefix_works(tmp_path: Path, robots_dir: Path) -> None:
 
 
 # --------------------------------------------------------------------------- bad input
-def write_edited(tmp_path: Path, robots_dir: Path, old: str, new: str) -> Path:
-    """The leg URDF with the first occurrence of ``old`` replaced by ``new``."""
-    text = (robots_dir / "hyq_leg.urdf").read_text()
-    assert old in text, old
-    path = tmp_path / "hyq_leg.urdf"
-    path.write_text(text.replace(old, new, 1))
-    return path
-
-
 def without_knee_actuator(text: str) -> str:
     start = text.index('<hydftc:actuator name="knee_cylinder"')
     end = text.index(HIP_END, start) + len(HIP_END)
@@ -96,7 +88,7 @@ BAD_EDITS = {
     "pinocchio_rejects": (
         '<parent link="upper_leg"/>',
         '<parent link="nolink"/>',
-        r"hyq_leg\.urdf: Pinocchio could not build the URDF",
+        r"^hyq_leg\.urdf: joint 'knee_fe': <parent link='nolink'> names no <link> of the file",
     ),
     "missing_attribute": (
         ' stroke="0.080"',
@@ -107,7 +99,7 @@ BAD_EDITS = {
     "non_numeric": (
         'bore="0.016"',
         'bore="abc"',
-        r"attribute 'bore' = 'abc' must be a number \[m\]",
+        r"attribute 'bore' = 'abc' must be a decimal number \(xsd:double\) \[m\]",
     ),
     "negative_volume": (
         'volume_cap="9.65e-6"',
@@ -121,7 +113,16 @@ BAD_EDITS = {
         r"<hydftc:fluid> of actuator 'hip_cylinder': attribute 'bulk_modulus' "
         r"= 0.0 Pa must be > 0",
     ),
-    "nan_value": ('flow_gain="4.65e-4"', 'flow_gain="nan"', r"attribute 'flow_gain' = nan"),
+    "nan_value": ('flow_gain="4.65e-4"', 'flow_gain="NaN"', r"attribute 'flow_gain' = nan"),
+    "python_nan": (
+        'flow_gain="4.65e-4"', 'flow_gain="nan"',
+        r"attribute 'flow_gain' = 'nan' must be a decimal number \(xsd:double\)",
+    ),
+    "digit_grouping": (
+        'flow_gain="4.65e-4"', 'flow_gain="4_65e-4"',
+        r"attribute 'flow_gain' = '4_65e-4' must be a decimal number \(xsd:double\)",
+    ),
+    "overflow": ('bore="0.016"', 'bore="1e400"', r"attribute 'bore' = inf m must be > 0"),
     "rod_ge_bore": (
         'rod="0.010"',
         'rod="0.02"',

@@ -55,6 +55,9 @@ A rotary actuator has A1 = A2 = displacement; its c is the joint angle relative 
 mid-range, c = q - (q_min + q_max) / 2, so c_mid = 0, retracted_length = -(q_max - q_min) / 2 and
 stroke = q_max - q_min.
 
+Numbers are ``xsd:double`` literals (see :mod:`hydftc.model.xsd`): ``4_65e-4``, ``nan`` or
+``inf`` are errors, not 0.0465 or a non-finite value.
+
 Unknown elements in the namespace, unknown attributes and missing ones are errors; the message
 suggests the nearest valid name. Geometric checks (stroke range, chamber volumes over the joint
 range) need the kinematics and are done by :func:`hydftc.model.load_robot`.
@@ -71,6 +74,7 @@ from pathlib import Path
 from typing import NamedTuple
 
 from hydftc.errors import ModelError
+from hydftc.model.xsd import xsd_double
 
 NAMESPACE = "https://github.com/hydftc/hydftc/urdf"
 """XML namespace URI of the hydftc annotation."""
@@ -272,10 +276,9 @@ class _Element:
         """A numeric attribute, checked against its schema constraint."""
         unit, constraint = _SCHEMA[self.tag][attr]
         raw = self.elem.attrib[attr]
-        try:
-            value = float(raw)
-        except ValueError:
-            raise self.fail(attr, raw, "", f"a number [{unit}]") from None
+        value = xsd_double(raw)
+        if value is None:
+            raise self.fail(attr, raw, "", f"a decimal number (xsd:double) [{unit}]")
         ok = math.isfinite(value) and (
             constraint == "real"
             or (constraint == "positive" and value > 0.0)

@@ -15,7 +15,10 @@ import pinocchio as pin
 
 from hydftc.errors import HydftcError, ModelError
 from hydftc.model.annotations import ActuatorSpec, JointInfo, parse_annotations, read_xml
+from hydftc.model.inertials import check_inertials
+from hydftc.model.structure import check_structure
 from hydftc.model.tree import JOINT_REVOLUTE, joint_kind_and_axis
+from hydftc.model.urdfdom import build_model
 
 RANGE_SAMPLES = 2001
 """Joint-range samples used to check each actuator's stroke and chamber volumes."""
@@ -26,18 +29,6 @@ MIN_LEVER_ARM = 1e-4
 
 class StateShapeError(HydftcError, ValueError):
     """A joint-space input (q, v) has the wrong shape or is not finite."""
-
-
-def _build_model(path: Path) -> pin.Model:
-    """Build the Pinocchio model, wrapping the parser's exceptions."""
-    try:
-        return pin.buildModelFromUrdf(str(path))
-    except Exception as exc:  # urdfdom / Pinocchio raise ValueError, RuntimeError, ...
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise ModelError(
-            f"{path.name}: Pinocchio could not build the URDF: {first} (urdfdom prints the reason "
-            "on stderr)"
-        ) from exc
 
 
 def _joint_infos(model: pin.Model, source: str) -> dict[str, JointInfo]:
@@ -111,7 +102,9 @@ class Robot:
         self.path = Path(path)
         source = self.path.name
         root = read_xml(self.path)
-        self.model = _build_model(self.path)
+        check_structure(root, source)
+        check_inertials(root, source)
+        self.model = build_model(self.path)
         self.name = root.get("name", self.model.name)
         infos = _joint_infos(self.model, source)
         frames = [f.name for f in self.model.frames]
@@ -131,6 +124,7 @@ class Robot:
         self._q_mid = _readonly(0.5 * (self.q_min + self.q_max))  # (n,)
         self._pivot_ids = self._resolve_pivots(source)
         self._check_ranges(source)
+        self._check_mass_matrix(source)
 
     def __repr__(self) -> str:
         return f"Robot(name={self.name!r}, n={self.n}, path={str(self.path)!r})"
@@ -289,6 +283,19 @@ class Robot:
                 (self.model.getFrameId(spec.base_frame), self.model.getFrameId(spec.rod_frame))
             )
         return tuple(ids)
+
+    def _check_mass_matrix(self, source: str) -> None:
+        """M(q) at mid-range must be positive definite: every joint moves some inertia."""
+        mass = self.mass_matrix(self._q_mid)  # (n, n)
+        for i, name in enumerate(self.joint_names):
+            if not mass[i, i] > 0.0:
+                raise ModelError(
+                    f"{source}: joint '{name}' moves no inertia (M[{i},{i}] = {mass[i, i]:.3g}); "
+                    "a link after it needs an <inertial>"
+                )
+        if np.linalg.eigvalsh(mass)[0] <= 0.0:
+            raise ModelError(f"{source}: the mass matrix at mid-range is not positive definite "
+                             f"(eigenvalues {np.linalg.eigvalsh(mass)})")
 
     def _check_ranges(self, source: str) -> None:
         """Sample each joint's range: stroke, chamber volumes and lever arm must stay valid."""

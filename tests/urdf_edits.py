@@ -1,0 +1,12 @@
+"""Edited copies of the leg URDF for error-path tests (importable: tests/ is on sys.path)."""
+
+from pathlib import Path
+
+
+def write_edited(tmp_path: Path, robots_dir: Path, old: str, new: str) -> Path:
+    """The leg URDF with the first occurrence of ``old`` replaced by ``new``."""
+    text = (robots_dir / "hyq_leg.urdf").read_text()
+    assert old in text, old
+    path = tmp_path / "hyq_leg.urdf"
+    path.write_text(text.replace(old, new, 1))
+    return path
