@@ -65,7 +65,7 @@ from typing import Any, NamedTuple
 
 from hydftc import __version__
 from hydftc.atomic import write_atomic
-from hydftc.config import load_config
+from hydftc.config import load_config, read_toml
 from hydftc.controllers.registry import registry
 from hydftc.errors import ConfigError, HydftcError, SimulationError
 from hydftc.metrics import RunMetrics, run_metrics
@@ -136,7 +136,7 @@ def parse_override(text: str) -> tuple[str, Any]:
         raise UsageError(f"--set {text!r} must look like KEY=VALUE, e.g. simulation.duration=2.0")
     try:
         return key, tomllib.loads(f"value = {raw.strip()}")["value"]
-    except tomllib.TOMLDecodeError as err:
+    except (tomllib.TOMLDecodeError, RecursionError) as err:
         if _BARE_WORD.fullmatch(raw.strip()):
             return key, raw.strip()
         raise UsageError(f"--set {text!r}: VALUE is not valid TOML ({err})") from None
@@ -156,10 +156,7 @@ def load_experiments(path: str) -> dict[str, dict[str, Any]]:
     Raises:
         ConfigError: If the file is unreadable or an entry is malformed.
     """
-    try:
-        data = tomllib.loads(Path(path).read_text())
-    except (OSError, tomllib.TOMLDecodeError) as err:
-        raise ConfigError(f"{path}: cannot read sensitivity experiments ({err})") from None
+    data = read_toml(path, "sensitivity experiments")
     experiments: dict[str, dict[str, Any]] = {}
     for k, entry in enumerate(data.get("experiment", [])):
         if set(entry) != {"title", "set"} or not isinstance(entry.get("set"), dict):

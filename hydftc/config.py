@@ -13,16 +13,21 @@ import difflib
 import math
 import re
 import tomllib
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from hydftc.errors import ConfigError
+from hydftc.errors import ConfigError, HydftcError
 
 INF = math.inf
+#: Deepest nesting of tables and arrays accepted in a TOML file (the schema needs 4; the margin
+#: keeps every recursive step far below Python's recursion limit of 1000).
+MAX_DEPTH = 32
+#: Most reference samples checked per joint against the joint limits (8 MB of float64).
+REFERENCE_CHECK_POINTS = 1_000_000
 # One part of a dotted key: a name and optional list indices, e.g. "faults[0]".
 _KEY_PART = re.compile(r"(?P<name>[A-Za-z_][A-Za-z0-9_\-]*)(?P<indices>(?:\[\d+\])*)")
 
@@ -264,6 +269,25 @@ def _check_windows(resolved: dict) -> None:
                 f"metrics.{name} = [{start}, {end}] s must satisfy start < end <= "
                 f"simulation.duration = {sim['duration']} s"
             )
+    _check_healthy_window(resolved)
+
+
+def _check_healthy_window(resolved: dict) -> None:
+    """The healthy window [start, end) must end at or before every fault's onset.
+
+    A fault of final size 0 is no fault (sweeps use it as the healthy case) and is ignored.
+    """
+    start, end = resolved["metrics"]["healthy_window"]
+    for k, fault in enumerate(resolved.get("faults", [])):
+        onset = fault.get("onset")
+        if onset is None or fault.get("final", 1.0) == 0.0:
+            continue
+        if onset < end:
+            raise ConfigError(
+                f"metrics.healthy_window = [{start}, {end}] s includes samples after the onset "
+                f"of faults[{k}] ({fault.get('actuator')!r} at {onset} s); a healthy window "
+                f"must end at or before the first fault onset"
+            )
 
 
 def load_config(path: str | Path, overrides: Mapping[str, Any] | None = None) -> dict:
@@ -275,17 +299,147 @@ def load_config(path: str | Path, overrides: Mapping[str, Any] | None = None) ->
             {"simulation.duration": 5.0}.
     """
     path = Path(path)
+    data = read_toml(path, "configuration")
     try:
-        text = path.read_text()
+        for dotted, value in (overrides or {}).items():
+            apply_override(data, dotted, value)
+        check_depth(data, "with the overrides")
+    except ConfigError as err:
+        raise ConfigError(f"{path}: {err}") from None
+    resolved = resolve_config(data, path.parent, str(path))
+    check_reference_against_urdf(resolved, str(path))
+    return resolved
+
+
+def read_toml(path: str | Path, what: str) -> dict:
+    """Read a TOML file: UTF-8 text, valid TOML, tables nested at most `MAX_DEPTH` deep.
+
+    Args:
+        path: The file.
+        what: What the file holds, for messages ("configuration", "study", ...).
+
+    Raises:
+        ConfigError: One line naming the file: unreadable, not UTF-8 (with the byte offset),
+            invalid TOML or nested too deep.
+    """
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
     except OSError as err:
-        raise ConfigError(f"{path}: cannot read configuration ({err.strerror})") from None
+        raise ConfigError(f"{path}: cannot read {what} ({err.strerror})") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise ConfigError(
+            f"{path}: {what} is not UTF-8 text (byte 0x{raw[err.start]:02x} at offset "
+            f"{err.start}); TOML files must be UTF-8"
+        ) from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise ConfigError(f"{path}: invalid TOML: {err}") from None
-    for dotted, value in (overrides or {}).items():
-        apply_override(data, dotted, value)
-    return resolve_config(data, path.parent, str(path))
+    except RecursionError:
+        raise ConfigError(
+            f"{path}: invalid TOML: values nested too deep for the parser; hydftc {what} files "
+            f"nest at most {MAX_DEPTH} levels"
+        ) from None
+    check_depth(data, str(path))
+    return data
+
+
+def check_depth(data: Any, source: str) -> None:
+    """Tables and arrays nested at most `MAX_DEPTH` levels (iterative: any depth is safe).
+
+    Raises:
+        ConfigError: Naming the first key path that is nested deeper.
+    """
+    stack: list[tuple[Any, str, int]] = [(data, "", 0)]
+    while stack:
+        node, where, depth = stack.pop()
+        if depth > MAX_DEPTH:
+            shown = where if len(where) <= 60 else where[:60] + "..."
+            raise ConfigError(
+                f"{source}: {shown} is nested {depth} levels deep; hydftc files nest at most "
+                f"{MAX_DEPTH} levels"
+            )
+        items = node.items() if isinstance(node, dict) else (
+            enumerate(node) if isinstance(node, list) else ())
+        for key, child in items:
+            name = f"{where}[{key}]" if isinstance(key, int) else (
+                f"{where}.{key}" if where else str(key))
+            stack.append((child, name, depth + 1))
+
+
+def check_reference_range(
+    config: Mapping[str, Any],
+    joint_names: Sequence[str],
+    q_min: np.ndarray,
+    q_max: np.ndarray,
+    robot_file: str,
+) -> None:
+    """The reference q_d(t) must stay within the joint limits over the whole run.
+
+    q_d = offset + amplitude sin(2 pi t / period + phase) is evaluated at the controller samples
+    of one reference period (it repeats) or of the run if shorter, at most
+    `REFERENCE_CHECK_POINTS` times per joint (evenly spaced beyond that).
+
+    Args:
+        config: The resolved configuration (``[reference]``, ``[simulation]``).
+        joint_names: Joint names in q order, (n,).
+        q_min: Lower joint limits (n,) [rad] (prismatic: [m]).
+        q_max: Upper joint limits (n,) [rad].
+        robot_file: Name of the robot file, for the message.
+
+    Raises:
+        ConfigError: Naming the joint, the first time out of range, q_d there and the range.
+    """
+    n = len(joint_names)
+    ref, sim = config["reference"], config["simulation"]
+    offset, amplitude, period, phase = (
+        per_joint(f"reference.{key}", ref[key], n)
+        for key in ("offset", "amplitude", "period", "phase")
+    )
+    step = sim["controller_period"]  # [s]
+    samples = max(1, round(sim["duration"] / step))
+    for i, name in enumerate(joint_names):
+        count = min(samples, math.ceil(period[i] / step) + 1)
+        t = (np.arange(count) * step if count <= REFERENCE_CHECK_POINTS
+             else np.linspace(0.0, (count - 1) * step, REFERENCE_CHECK_POINTS))  # (k,) [s]
+        qd = offset[i] + amplitude[i] * np.sin(2.0 * np.pi / period[i] * t + phase[i])  # (k,)
+        out = (qd < q_min[i]) | (qd > q_max[i])
+        if out.any():
+            k = int(np.argmax(out))
+            raise ConfigError(
+                f"reference of joint '{name}' leaves its range at t = {t[k]:.6g} s: q_d = "
+                f"{qd[k]:.6g} rad, allowed [{q_min[i]:.6g}, {q_max[i]:.6g}] rad ({robot_file} "
+                f"<limit>); change reference.offset[{i}] = {offset[i]:g} or "
+                f"reference.amplitude[{i}] = {amplitude[i]:g}"
+            )
+
+
+def check_reference_against_urdf(config: Mapping[str, Any], source: str) -> None:
+    """`check_reference_range` against the limits of ``robot.urdf``, when the config is loaded.
+
+    Only urdfdom's parse is needed for the limits (milliseconds). A robot file that does not
+    load is left to `build_scenario`, which loads it fully and reports why.
+
+    Raises:
+        ConfigError: ``source: reference of joint ...`` (see `check_reference_range`).
+    """
+    from hydftc.model.urdfdom import build_model  # lazy: pinocchio only once a robot is read
+
+    urdf = Path(config["robot"]["urdf"])
+    try:
+        model = build_model(urdf)
+    except HydftcError:
+        return
+    if model.nq != model.njoints - 1:  # a joint with nq != 1: refused by load_robot
+        return
+    try:
+        check_reference_range(config, list(model.names)[1:], model.lowerPositionLimit,
+                              model.upperPositionLimit, urdf.name)
+    except ConfigError as err:
+        raise ConfigError(f"{source}: {err}") from None
 
 
 def per_joint(key: str, value: Any, n: int) -> np.ndarray:

@@ -16,7 +16,9 @@ Detection (per actuator, from the record rows of ``trace.switch``):
     * A detection is a false alarm if it comes before that actuator's fault onset, or on an
       actuator without a fault. The delay is ``detection_time - onset`` for a true detection.
     * Status: "detected", "missed" (fault, no detection), "false_alarm", "quiet" (no fault, no
-      detection) or "not_applicable".
+      detection), "not_reached" (the fault's onset is at or after the end of the run,
+      ``simulation.duration``, and nothing was detected: the fault never acted) or
+      "not_applicable".
 
 Identification (per actuator, over the faulty window's record rows):
     absolute = mean |C_hat - C_t|, relative = absolute / mean C_t, mean_relative =
@@ -31,6 +33,7 @@ Transient peak (per faulty actuator, per joint):
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -86,7 +89,8 @@ class Detection:
         detection_time: First time the switch set [s], None if never (or not applicable).
         delay: detection_time - onset for a true detection [s], else None.
         false_alarm: Whether the detection precedes the onset or there is no fault.
-        status: "detected", "missed", "false_alarm", "quiet" or "not_applicable".
+        status: "detected", "missed", "false_alarm", "quiet", "not_reached" or
+            "not_applicable".
     """
 
     actuator: str
@@ -302,7 +306,13 @@ def fault_onsets(config: Mapping[str, Any], actuator_names: Sequence[str]) -> tu
     return tuple(onsets)
 
 
-def detect(actuator: str, time: np.ndarray, switch: np.ndarray, onset: float | None) -> Detection:
+def detect(
+    actuator: str,
+    time: np.ndarray,
+    switch: np.ndarray,
+    onset: float | None,
+    end: float = math.inf,
+) -> Detection:
     """Detection figures of one channel (rules in the module docstring).
 
     Args:
@@ -310,13 +320,15 @@ def detect(actuator: str, time: np.ndarray, switch: np.ndarray, onset: float | N
         time: Record times (R,) [s].
         switch: Switch signal of this channel (R,) [0/1].
         onset: Fault onset [s], None without a fault.
+        end: End of the run [s] (``simulation.duration``): a fault from `end` on is not reached.
     """
     valid = np.isfinite(time) & np.isfinite(switch)
     time, on = time[valid], switch[valid] >= SWITCH_ON
     if on.size == 0 or on[0]:
         return Detection(actuator, onset, None, None, False, "not_applicable")
     if not on.any():
-        return Detection(actuator, onset, None, None, False, "quiet" if onset is None else "missed")
+        status = "quiet" if onset is None else ("not_reached" if onset >= end else "missed")
+        return Detection(actuator, onset, None, None, False, status)
     t = float(time[np.argmax(on)])
     if onset is None or t < onset:
         return Detection(actuator, onset, t, None, True, "false_alarm")
@@ -379,10 +391,11 @@ def fault_figures(
     """Detection, identification and transient figures of every actuator."""
     onsets = fault_onsets(config, actuator_names)
     metrics = config["metrics"]
+    end = config.get("simulation", {}).get("duration", math.inf)  # [s] end of the run
     detection, identification, transient = [], [], []
     for i, (name, onset) in enumerate(zip(actuator_names, onsets, strict=True)):
         switch = trace.switch[:, i]
-        detection.append(detect(name, trace.time, switch, onset))
+        detection.append(detect(name, trace.time, switch, onset, end))
         identification.append(identify(
             name, trace.time, trace.leakage_estimate[:, i], trace.leakage_true[:, i], switch,
             metrics["faulty_window"],

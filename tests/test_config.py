@@ -165,3 +165,74 @@ def test_override_appends_at_list_end():
 def test_override_errors(paper_config_path, key, pattern):
     with pytest.raises(ConfigError, match=pattern):
         load_config(paper_config_path, {key: 1.0})
+
+
+# --------------------------------------------------------------------------- robustness (issue 13)
+def test_reference_outside_joint_range_refused_at_load(paper_config_path):
+    with pytest.raises(ConfigError, match=r"^\S*paper_tables\.toml: reference of joint 'hip_fe' "
+                       r"leaves its range at t = 0 s: q_d = 3 rad, allowed \[-1\.22173, "
+                       r"0\.872665\] rad \(hyq_leg\.urdf <limit>\); change reference\.offset\[0\]"):
+        load_config(paper_config_path, {"reference.offset": [3.0, 1.4]})
+    with pytest.raises(ConfigError, match=r"joint 'knee_fe' leaves its range at t = 0\.013 s: "
+                       r"q_d = 2\.44356 rad"):
+        load_config(paper_config_path, {"reference.amplitude": [0.5, 1.2], "reference.phase": 1.0})
+
+
+def test_reference_range_checked_when_the_scenario_is_built(paper_config_path):
+    from hydftc.simulation.setup import build_scenario
+
+    config = load_config(paper_config_path)
+    config["reference"]["amplitude"] = [0.5, 1.1]  # edited after validation, as from Python
+    with pytest.raises(ConfigError, match=r"^reference of joint 'knee_fe' leaves its range at "
+                       r"t = 0\.\d+ s: q_d = 2\.44\d+ rad"):
+        build_scenario(config)
+
+
+def test_reference_at_its_limit_is_accepted(paper_config_path):
+    # knee range [0.349066, 2.443461] rad: offset +- amplitude touching the upper limit
+    upper = 2.443460952792061
+    load_config(paper_config_path, {"reference.offset": [-0.2, upper - 0.5]})
+
+
+@pytest.mark.parametrize(("window", "onset", "ok"), [
+    ([10.0, 40.0], 40.0, True), ([10.0, 40.5], 40.0, False), ([45.0, 50.0], 40.0, False),
+])
+def test_healthy_window_must_end_before_the_onsets(paper_config_path, window, onset, ok):
+    overrides = {"metrics.healthy_window": window, "faults[0].onset": onset}
+    if ok:
+        load_config(paper_config_path, overrides)
+        return
+    with pytest.raises(ConfigError, match=r"metrics\.healthy_window = \[\S+, \S+\] s includes "
+                       r"samples after the onset of faults\[0\] \('hip_cylinder' at 40\.0 s\)"):
+        load_config(paper_config_path, overrides)
+
+
+def test_fault_of_size_zero_may_sit_in_the_healthy_window(paper_config_path):
+    load_config(paper_config_path, {"faults[0].final": 0.0, "faults[0].onset": 20.0})
+
+
+def test_non_utf8_config_is_one_line(tmp_path):
+    path = tmp_path / "latin1.toml"
+    path.write_bytes("# caf\xe9\n[simulation]\nduration = 1.0\n".encode("latin-1"))
+    with pytest.raises(ConfigError, match=r"latin1\.toml: configuration is not UTF-8 text "
+                       r"\(byte 0xe9 at offset 5\); TOML files must be UTF-8$"):
+        load_config(path)
+
+
+@pytest.mark.parametrize("text", [
+    "a = " + "{b = " * 3000 + "1" + "}" * 3000,
+    "a = " + "[" * 3000 + "1" + "]" * 3000,
+])
+def test_deeply_nested_toml_is_one_line(tmp_path, text):
+    path = tmp_path / "deep.toml"
+    path.write_text(text)
+    with pytest.raises(ConfigError, match=r"deep\.toml: invalid TOML: values nested too deep"):
+        load_config(path)
+
+
+def test_deep_table_headers_are_one_line(tmp_path):
+    path = tmp_path / "deep.toml"
+    path.write_text("[" + ".".join(["a"] * 3000) + "]\nx = 1\n")
+    with pytest.raises(ConfigError, match=r"deep\.toml: a\.a\.a.*\.\.\. is nested 33 levels "
+                       r"deep; hydftc files nest at most 32 levels$"):
+        load_config(path)

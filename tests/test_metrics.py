@@ -174,3 +174,23 @@ def test_run_metrics_checks_actuator_count():
                        lambda t: np.zeros((t.size, 2)), lambda t: np.zeros((t.size, 2)))
     with pytest.raises(ConfigError, match="1 actuator names given for a trace of 2 joints"):
         run_metrics(trace, config([]), NAMES[:1])
+
+
+def test_fault_after_the_end_is_not_reached_never_missed():
+    t = np.arange(0.0, 10.0, 0.5)
+    zeros = np.zeros(t.size)
+    assert detect("a", t, zeros, 10.0, end=10.0).status == "not_reached"
+    assert detect("a", t, zeros, 12.0, end=10.0).status == "not_reached"
+    assert detect("a", t, zeros, 9.99, end=10.0).status == "missed"
+    early = np.where(t >= 3.0, 1.0, 0.0)  # set before an onset that never comes
+    assert detect("a", t, early, 12.0, end=10.0).status == "false_alarm"
+
+
+def test_run_metrics_reports_unreached_onset_from_the_duration():
+    trace = make_trace(2.0, lambda t: np.zeros((t.size, 2)), lambda t: np.zeros((t.size, 2)),
+                       lambda t: np.zeros((t.size, 2)), lambda t: np.zeros((t.size, 2)))
+    cfg = {**config([("hip_cylinder", 1.5), ("knee_cylinder", 2.0)]),
+           "simulation": {"duration": 2.0}}
+    detection = run_metrics(trace, cfg, NAMES).to_dict()["detection"]
+    assert detection["hip_cylinder"]["status"] == "missed"
+    assert detection["knee_cylinder"]["status"] == "not_reached"

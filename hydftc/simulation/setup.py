@@ -7,7 +7,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hydftc.actuators.parameters import ActuatorArrays, actuator_arrays
-from hydftc.config import per_joint
+from hydftc.config import check_reference_range, per_joint
 from hydftc.errors import ConfigError
 from hydftc.model.robot import Robot, load_robot
 from hydftc.plant.build import build_plant
@@ -153,4 +153,5 @@ def build_scenario(config: dict) -> Scenario:
     )
     model = build_plant(robot, actuator_arrays(robot), quiet(dist), None, **common)
     reference = build_reference(config, robot.n)
+    check_reference_range(config, robot.joint_names, robot.q_min, robot.q_max, robot.path.name)
     return Scenario(config, robot, plant, model, reference, initial_state(config, robot, reference))

@@ -52,7 +52,6 @@ import itertools
 import json
 import math
 import os
-import tomllib
 import zlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -61,7 +60,15 @@ from typing import Any
 
 import numpy as np
 
-from hydftc.config import SCHEMA, Field, _suggest, apply_override, resolve_config, split_key
+from hydftc.config import (
+    SCHEMA,
+    Field,
+    _suggest,
+    apply_override,
+    read_toml,
+    resolve_config,
+    split_key,
+)
 from hydftc.controllers.registry import registry
 from hydftc.errors import ConfigError, HydftcError
 
@@ -161,12 +168,7 @@ def load_study(path: str | Path) -> Study:
             invalid with the overrides; the message starts with the file name.
     """
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except OSError as err:
-        raise ConfigError(f"{path}: cannot read study ({err.strerror})") from None
-    except tomllib.TOMLDecodeError as err:
-        raise ConfigError(f"{path}: invalid TOML: {err}") from None
+    data = read_toml(path, "study")
     try:
         return _parse_study(path, data)
     except (ConfigError, HydftcError) as err:
@@ -211,12 +213,9 @@ def _parse_study(path: Path, data: dict) -> Study:
 
     base = (path.parent / head["base"]).resolve()
     try:
-        base_data = tomllib.loads(base.read_text())
-    except OSError as err:
-        raise ConfigError(f"study.base = {head['base']!r}: cannot read {base} "
-                          f"({err.strerror})") from None
-    except tomllib.TOMLDecodeError as err:
-        raise ConfigError(f"study.base = {head['base']!r}: invalid TOML: {err}") from None
+        base_data = read_toml(base, "configuration")
+    except ConfigError as err:
+        raise ConfigError(f"study.base = {head['base']!r}: {err}") from None
     merged = copy.deepcopy(base_data)
     for key, value in overrides.items():
         apply_override(merged, key, value)
