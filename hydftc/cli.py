@@ -452,12 +452,12 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
-    from hydftc.sweep.report import RMSE_LIMIT, write_report  # lazy: matplotlib
+    from hydftc.sweep.report import RMSE_LIMIT, read_study, write_report  # lazy: matplotlib
 
     command = args.command_line
-    study_file = Path(args.dir) / "study.json"
-    if study_file.exists():
-        source = Path(json.loads(study_file.read_text()).get("study_file", ""))
+    study = read_study(Path(args.dir))
+    if study:
+        source = Path(str(study.get("study_file", "")))
         with_cwd = source.relative_to(Path.cwd()) if source.is_relative_to(Path.cwd()) else source
         command = f"hydftc sweep {with_cwd} --out {args.dir} && {command}"
     limit = RMSE_LIMIT if args.rmse_limit is None else args.rmse_limit

@@ -273,20 +273,22 @@ def _check_windows(resolved: dict) -> None:
 
 
 def _check_healthy_window(resolved: dict) -> None:
-    """The healthy window [start, end) must end at or before every fault's onset.
+    """The healthy window [start, end) must not contain a fault onset (start <= onset < end).
 
-    A fault of final size 0 is no fault (sweeps use it as the healthy case) and is ignored.
+    Its statistics would mix healthy and faulty samples. A fault of final size 0 is no fault
+    (sweeps use it as the healthy case) and is ignored; a fault before the window (e.g. from
+    t = 0, where no healthy interval exists) is allowed (docs/assumptions.md).
     """
     start, end = resolved["metrics"]["healthy_window"]
     for k, fault in enumerate(resolved.get("faults", [])):
         onset = fault.get("onset")
         if onset is None or fault.get("final", 1.0) == 0.0:
             continue
-        if onset < end:
+        if start <= onset < end:
             raise ConfigError(
-                f"metrics.healthy_window = [{start}, {end}] s includes samples after the onset "
-                f"of faults[{k}] ({fault.get('actuator')!r} at {onset} s); a healthy window "
-                f"must end at or before the first fault onset"
+                f"metrics.healthy_window = [{start}, {end}] s contains the onset of faults[{k}] "
+                f"({fault.get('actuator')!r} at {onset} s); a healthy window must end at or "
+                "before the fault onsets"
             )
 
 

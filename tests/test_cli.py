@@ -16,7 +16,7 @@ CONFIG = str(Path(__file__).parent.parent / "configs" / "paper_tables.toml")
 # A 0.3 s scenario with both windows, both fault onsets and their detection inside it.
 TINY = [
     "--set", "simulation.duration=0.3",
-    "--set", "metrics.healthy_window=[0.05, 0.15]",
+    "--set", "metrics.healthy_window=[0.05, 0.1]",
     "--set", "metrics.faulty_window=[0.2, 0.3]",
     "--set", "metrics.transient_window=0.05",
     "--set", "controller.detection_ignore_until=0.05",
@@ -89,7 +89,7 @@ def test_bad_input(argv, match):
 
 def test_worker_errors_are_transmitted():
     # The fault's actuator is only checked when a worker builds the scenario.
-    bad = ["--set", 'faults=[{actuator="elbow", onset=0.1, final=1e-9}]']
+    bad = ["--set", 'faults=[{actuator="elbow", onset=0.15, final=1e-9}]']
     code, _, err = run_main(["compare", CONFIG, "--jobs", "2", *TINY[:6], *bad])
     assert code == 2
     last = err.splitlines()[-1]
@@ -182,3 +182,10 @@ def test_cache_shows_and_clears_the_generated_kernels(
     code, out, _ = run_main(["cache", "--clear"])
     assert code == 0 and out.startswith("removed ")
     assert not list((tmp_path / "kernels").glob("*.py"))
+
+
+def test_non_utf8_sensitivity_file_is_one_line(tmp_path, capsys):
+    path = tmp_path / "sens.toml"
+    path.write_bytes(b"[[experiment]]\ntitle = \"\xe9\"\n")
+    with pytest.raises(ConfigError, match=r"sens\.toml: sensitivity experiments is not UTF-8 text"):
+        cli.load_experiments(str(path))

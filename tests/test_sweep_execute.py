@@ -98,7 +98,7 @@ FAILING = """
 base = "{base}"
 [overrides]
 "simulation.duration" = 0.3
-"metrics.healthy_window" = [0.05, 0.15]
+"metrics.healthy_window" = [0.05, 0.1]
 "metrics.faulty_window" = [0.15, 0.3]
 faults = [{{ actuator = "hip_cylinder", profile = "step", onset = 0.1, final = 1e-9 }}]
 [[axis]]

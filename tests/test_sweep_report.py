@@ -1,6 +1,7 @@
 """Sweep reports: rates, failure table, figures and the Markdown summary."""
 
 import io
+import re
 from pathlib import Path
 
 import pandas as pd
@@ -69,3 +70,27 @@ def test_report_command_writes_figures_and_readme(smoke_dir, tmp_path, capsys):
 def test_report_without_table_is_an_error(tmp_path, capsys):
     assert cli.main(["report", str(tmp_path)]) == 1
     assert "run `hydftc sweep` with --out" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(("name", "data", "pattern"), [
+    ("results.parquet", b"PAR1 this is not parquet PAR1",
+     r"results\.parquet: damaged results table \(.+\); rerun the same `hydftc sweep` command"),
+    ("results.csv", b"controller,status\n\"unterminated\n",
+     r"results\.csv: damaged results table"),
+    ("results.csv", b"a,b\n1,2\n",
+     r"results\.csv: not a hydftc results table \(no column controller, status\)"),
+])
+def test_damaged_table_is_one_line(tmp_path, capsys, name, data, pattern):
+    (tmp_path / name).write_bytes(data)
+    assert cli.main(["report", str(tmp_path), "--out", str(tmp_path / "rep")]) == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and re.search(pattern, err), err
+
+
+@pytest.mark.parametrize("data", [b"{not json", b"[1, 2]", b"\xff\xfe{}"])
+def test_damaged_study_file_is_one_line(tmp_path, capsys, data):
+    frame().to_csv(tmp_path / "results.csv", index=False)
+    (tmp_path / "study.json").write_bytes(data)
+    assert cli.main(["report", str(tmp_path), "--out", str(tmp_path / "rep")]) == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and "study.json: damaged study file" in err, err

@@ -164,3 +164,24 @@ def test_dry_run_lists_runs(capsys):
 def test_sweep_without_out_is_a_usage_error(capsys):
     assert cli.main(["sweep", str(SMOKE)]) == 2
     assert "--out DIR is required" in capsys.readouterr().err
+
+
+def test_non_utf8_and_deep_study_files_are_one_line(tmp_path):
+    path = tmp_path / "latin1.toml"
+    path.write_bytes(f'[study]\nbase = "{BASE}"\ndescription = "\xe9"\n'.encode("latin-1"))
+    with pytest.raises(ConfigError, match=r"latin1\.toml: study is not UTF-8 text \(byte 0xe9"):
+        load_study(path)
+    deep = study_file(tmp_path, "[overrides." + ".".join(["a"] * 3000) + "]\nx = 1\n")
+    with pytest.raises(ConfigError, match=r"study_3\.toml: overrides\.a\.a.* is nested 33 levels "
+                       r"deep; hydftc files nest at most 32 levels"):
+        load_study(deep)
+
+
+def test_non_utf8_base_names_the_study_field(tmp_path):
+    base = tmp_path / "base.toml"
+    base.write_bytes(b"# \xff\n")
+    path = tmp_path / "study.toml"
+    path.write_text('[study]\nbase = "base.toml"\n')
+    with pytest.raises(ConfigError, match=r"study\.toml: study\.base = 'base\.toml': "
+                       r"\S*base\.toml: configuration is not UTF-8 text \(byte 0xff at offset 2\)"):
+        load_study(path)

@@ -27,7 +27,12 @@ from hydftc.simulation.closed_loop import (
     run_reference,
 )
 from hydftc.simulation.setup import Scenario
-from hydftc.simulation.trace import Trace, allocate_trace
+from hydftc.simulation.trace import (
+    Trace,
+    allocate_trace,
+    available_memory,
+    check_trace_memory,
+)
 
 BACKENDS = ("compiled", "python", "reference")
 
@@ -145,6 +150,7 @@ def simulate(
         make_workspace(scenario.model), scenario.reference,
     )
     records = (settings.samples - 1) // settings.record_every + 1
+    check_trace_memory(n, records, settings.samples, available_memory())
     trace = allocate_trace(n, records, settings.samples)
     buf = make_buffers(n)
     x = scenario.initial_state.copy()

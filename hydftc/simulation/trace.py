@@ -2,9 +2,19 @@
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
+
+from hydftc.errors import ConfigError
+
+#: Share of the available memory one run's trace may take [-]: the metrics copy the error
+#: samples once more (|e| in degrees over a window) and a record is written from the arrays.
+TRACE_MEMORY_SHARE = 0.5
+#: Bytes per recorded value (float64).
+VALUE_BYTES = 8
 
 
 class Trace(NamedTuple):
@@ -65,3 +75,47 @@ def truncate(trace: Trace, records: int, samples: int) -> Trace:
     """The first `records` rows and `samples` error samples (after an early stop)."""
     parts = [a[:records] for a in trace[:14]]
     return Trace(*parts, trace.error_time[:samples], trace.error[:samples])
+
+
+def trace_bytes(n: int, records: int, samples: int) -> tuple[int, int]:
+    """Memory of `allocate_trace`'s arrays [bytes]: (record rows, controller samples)."""
+    per_row = 1 + n * len(Trace._fields[1:14])  # time + the (R, n) signals
+    per_sample = 1 + n  # error_time + error
+    return VALUE_BYTES * records * per_row, VALUE_BYTES * samples * per_sample
+
+
+def available_memory() -> int | None:
+    """MemAvailable of /proc/meminfo [bytes] (Linux), else free physical pages, else None."""
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (OSError, ValueError, AttributeError):
+        return None
+
+
+def check_trace_memory(n: int, records: int, samples: int, available: int | None) -> None:
+    """Refuse a trace larger than `TRACE_MEMORY_SHARE` of the available memory.
+
+    Args:
+        n: Number of joints.
+        records: Record rows.
+        samples: Controller samples.
+        available: Available memory [bytes] (None: unknown, no check).
+
+    Raises:
+        ConfigError: With the estimate, the memory available and the settings to change.
+    """
+    rows, errors = trace_bytes(n, records, samples)
+    if available is None or rows + errors <= TRACE_MEMORY_SHARE * available:
+        return
+    raise ConfigError(
+        f"simulation.duration: the trace would take {(rows + errors) / 1e9:.3g} GB ({records} "
+        f"record rows: {rows / 1e9:.3g} GB, {samples} controller samples: {errors / 1e9:.3g} GB), "
+        f"more than {TRACE_MEMORY_SHARE:g} of the available memory ({available / 1e9:.3g} GB); "
+        "shorten simulation.duration or raise simulation.record_period"
+    )

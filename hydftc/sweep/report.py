@@ -29,8 +29,18 @@ import numpy as np
 import pandas as pd
 
 from hydftc.atomic import save_figure_atomic
-from hydftc.sweep.results import STATUS_OK, STUDY_FILE, TABLE_CSV, load_table, write_bytes_atomic
+from hydftc.errors import RecordError
+from hydftc.sweep.results import (
+    STATUS_OK,
+    STUDY_FILE,
+    TABLE_CSV,
+    TABLE_PARQUET,
+    load_table,
+    write_bytes_atomic,
+)
 
+#: Columns of the results table the report cannot do without.
+REQUIRED_COLUMNS = ("controller", "status")
 #: Faulty-window RMSE above which a run counts as a failure of its controller [deg]: between
 #: the paper's faulty-window RMSE of joint 2 for the proposed controller (0.3066 deg) and for
 #: BC2 (0.7338 deg), Table 6.
@@ -336,10 +346,8 @@ def write_report(
     matplotlib.use("Agg")
     sweep_dir = Path(sweep_dir)
     out = Path(out) if out is not None else sweep_dir / "report"
-    df = load_table(sweep_dir)
-    study = {}
-    if (sweep_dir / STUDY_FILE).exists():
-        study = json.loads((sweep_dir / STUDY_FILE).read_text())
+    df = read_table(sweep_dir)
+    study = read_study(sweep_dir)
     failures = failure_table(df, rmse_limit)
     written = [
         plot_fault_size(df, out / FIGURES["fault_size"]),
@@ -351,6 +359,48 @@ def write_report(
     text = report_markdown(df, study, failures, rmse_limit, command)
     written.append(write_bytes_atomic(out / README, text.encode()))
     return written
+
+
+def read_table(sweep_dir: Path) -> pd.DataFrame:
+    """The sweep's results table (see `load_table`), checked to be one.
+
+    Raises:
+        RecordError: The table is damaged (unreadable parquet or CSV) or lacks the columns a
+            report needs; one line naming the file.
+        FileNotFoundError: Neither table exists.
+    """
+    path = sweep_dir / (TABLE_PARQUET if (sweep_dir / TABLE_PARQUET).exists() else TABLE_CSV)
+    try:
+        df = load_table(sweep_dir)
+    except FileNotFoundError:
+        raise
+    except (OSError, ValueError) as err:  # pyarrow's ArrowInvalid / IOError, pandas' ParserError
+        reason = (str(err).strip().splitlines() or [type(err).__name__])[0]
+        raise RecordError(f"{path}: damaged results table ({reason}); rerun the same `hydftc "
+                          "sweep` command to rewrite it from runs/") from None
+    missing = [c for c in REQUIRED_COLUMNS if c not in df.columns]
+    if missing:
+        raise RecordError(f"{path}: not a hydftc results table (no column {', '.join(missing)})")
+    return df
+
+
+def read_study(sweep_dir: Path) -> dict:
+    """The sweep's ``study.json`` ({} if absent).
+
+    Raises:
+        RecordError: The file is not a JSON object (one line naming it).
+    """
+    path = sweep_dir / STUDY_FILE
+    if not path.exists():
+        return {}
+    try:
+        study = json.loads(path.read_bytes().decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as err:
+        raise RecordError(f"{path}: damaged study file ({err})") from None
+    if not isinstance(study, dict):
+        raise RecordError(f"{path}: damaged study file (a JSON {type(study).__name__}, "
+                          "not an object)")
+    return study
 
 
 def report_markdown(
