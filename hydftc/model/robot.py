@@ -299,17 +299,37 @@ class Robot:
 
     def _check_ranges(self, source: str) -> None:
         """Sample each joint's range: stroke, chamber volumes and lever arm must stay valid."""
-        for spec in self.actuators:
+        for spec, ids in zip(self.actuators, self._pivot_ids, strict=True):
             i = spec.joint_index
             qs = np.tile(self._q_mid, (RANGE_SAMPLES, 1))  # (N, n)
             qs[:, i] = np.linspace(self.q_min[i], self.q_max[i], RANGE_SAMPLES)
-            c = np.array([self.cylinder_lengths(q)[i] for q in qs])  # (N,)
-            ja = np.array([self.actuator_jacobian(q)[i, i] for q in qs])  # (N,)
+            c, ja = self._length_and_lever(i, ids, qs)  # (N,), (N,)
             where = f"{source}: actuator '{spec.name}' on joint '{spec.joint}'"
             if spec.kind == "cylinder":
                 _check_stroke(spec, c, qs[:, i], where)
             _check_volumes(spec, c, qs[:, i], where)
             _check_lever(ja, qs[:, i], where)
+
+
+    def _length_and_lever(
+        self, i: int, ids: tuple[int, int] | None, qs: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Actuator i's c_i [m] and dc_i/dq_i [m/rad] at each row of qs (N, n), (N,) each.
+
+        The values of `cylinder_lengths` and `actuator_jacobian`, for one actuator, with one
+        kinematics pass per row.
+        """
+        if ids is None:  # rotary: c = q - mid-range, dc/dq = 1
+            return qs[:, i] - self._q_mid[i], np.ones(len(qs))
+        c, ja = np.empty(len(qs)), np.empty(len(qs))  # (N,), (N,)
+        for k, q in enumerate(qs):
+            pin.computeJointJacobians(self.model, self._data, q)
+            pin.updateFramePlacements(self.model, self._data)
+            delta = self._pivot_delta(ids)  # (3,)
+            c[k] = np.linalg.norm(delta)
+            j_base, j_rod = (self._linear_jacobian(fid)[:, i] for fid in ids)
+            ja[k] = (delta / c[k]) @ (j_rod - j_base)
+        return c, ja
 
 
 def _check_stroke(spec: ActuatorSpec, c: np.ndarray, q: np.ndarray, where: str) -> None:
