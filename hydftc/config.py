@@ -262,6 +262,14 @@ def _check_windows(resolved: dict) -> None:
             f"simulation.plant_step = {sim['plant_step']} s must not exceed "
             f"simulation.controller_period = {sim['controller_period']} s"
         )
+    for ratio, num, den in (("plant steps per controller period", "controller_period",
+                             "plant_step"),
+                            ("controller samples", "duration", "controller_period")):
+        if not math.isfinite(sim[num] / sim[den]):
+            raise ConfigError(
+                f"simulation.{den} = {sim[den]} s gives simulation.{num} / simulation.{den} = "
+                f"inf {ratio}; use a step of a physical size"
+            )
     for name in ("healthy_window", "faulty_window"):
         start, end = resolved["metrics"][name]
         if not start < end <= sim["duration"]:
@@ -407,8 +415,9 @@ def check_reference_range(
         count = min(samples, math.ceil(period[i] / step) + 1)
         t = (np.arange(count) * step if count <= REFERENCE_CHECK_POINTS
              else np.linspace(0.0, (count - 1) * step, REFERENCE_CHECK_POINTS))  # (k,) [s]
-        qd = offset[i] + amplitude[i] * np.sin(2.0 * np.pi / period[i] * t + phase[i])  # (k,)
-        out = (qd < q_min[i]) | (qd > q_max[i])
+        with np.errstate(over="ignore", invalid="ignore"):  # a NaN q_d is out of range below
+            qd = offset[i] + amplitude[i] * np.sin(2.0 * np.pi / period[i] * t + phase[i])
+        out = ~((qd >= q_min[i]) & (qd <= q_max[i]))  # (k,), NaN included
         if out.any():
             k = int(np.argmax(out))
             raise ConfigError(

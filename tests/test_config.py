@@ -237,3 +237,10 @@ def test_deep_table_headers_are_one_line(tmp_path):
     with pytest.raises(ConfigError, match=r"deep\.toml: a\.a\.a.*\.\.\. is nested 33 levels "
                        r"deep; hydftc files nest at most 32 levels$"):
         load_config(path)
+
+
+@pytest.mark.parametrize("key", ["simulation.plant_step", "simulation.controller_period"])
+def test_denormal_steps_are_refused(paper_config_path, key):
+    """Found by tests/test_fuzz_config.py: 5e-324 s gave an OverflowError in the runner."""
+    with pytest.raises(ConfigError, match=rf"{key} = 5e-324 s gives .* = inf "):
+        load_config(paper_config_path, {"simulation.plant_step": 5e-324, key: 5e-324})
