@@ -244,3 +244,10 @@ def test_denormal_steps_are_refused(paper_config_path, key):
     """Found by tests/test_fuzz_config.py: 5e-324 s gave an OverflowError in the runner."""
     with pytest.raises(ConfigError, match=rf"{key} = 5e-324 s gives .* = inf "):
         load_config(paper_config_path, {"simulation.plant_step": 5e-324, key: 5e-324})
+
+
+def test_reference_with_an_overflowing_frequency_is_refused(paper_config_path):
+    """Found by tests/test_fuzz_config.py: period 1e-310 s gave omega = inf, a NaN q_d."""
+    with pytest.raises(ConfigError, match=r"reference of joint 'hip_fe' leaves its range at "
+                       r"t = 0 s: q_d = nan rad"):
+        load_config(paper_config_path, {"reference.period": [1e-310, 1.5]})
