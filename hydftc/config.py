@@ -313,7 +313,7 @@ def load_config(path: str | Path, overrides: Mapping[str, Any] | None = None) ->
     try:
         for dotted, value in (overrides or {}).items():
             apply_override(data, dotted, value)
-        check_depth(data, "with the overrides")
+        check_depth(data, "after the overrides")
     except ConfigError as err:
         raise ConfigError(f"{path}: {err}") from None
     resolved = resolve_config(data, path.parent, str(path))
@@ -431,8 +431,9 @@ def check_reference_range(
 def check_reference_against_urdf(config: Mapping[str, Any], source: str) -> None:
     """`check_reference_range` against the limits of ``robot.urdf``, when the config is loaded.
 
-    Only urdfdom's parse is needed for the limits (milliseconds). A robot file that does not
-    load is left to `build_scenario`, which loads it fully and reports why.
+    Only urdfdom's parse is needed for the limits (milliseconds). A robot file that is not a
+    regular file or does not load is left to `build_scenario`, which loads it fully and reports
+    why.
 
     Raises:
         ConfigError: ``source: reference of joint ...`` (see `check_reference_range`).
@@ -440,6 +441,8 @@ def check_reference_against_urdf(config: Mapping[str, Any], source: str) -> None
     from hydftc.model.urdfdom import build_model  # lazy: pinocchio only once a robot is read
 
     urdf = Path(config["robot"]["urdf"])
+    if not urdf.is_file():  # missing, a directory, a FIFO or a device: load_robot says so
+        return
     try:
         model = build_model(urdf)
     except HydftcError:
