@@ -52,7 +52,8 @@ def capture_stderr(call: Callable[[], T]) -> tuple[T | None, BaseException | Non
         (None if none) and what was written to descriptor 2 meanwhile. Without a usable
         descriptor 2 (closed), `call` runs uncaptured and text is "".
     """
-    sys.stderr.flush()
+    if sys.stderr is not None:  # None under pythonw
+        sys.stderr.flush()  # Python's buffered text goes out before the redirect
     try:
         saved = os.dup(2)
     except OSError:
