@@ -185,3 +185,10 @@ def test_non_utf8_base_names_the_study_field(tmp_path):
     with pytest.raises(ConfigError, match=r"study\.toml: study\.base = 'base\.toml': "
                        r"\S*base\.toml: configuration is not UTF-8 text \(byte 0xff at offset 2\)"):
         load_study(path)
+
+
+def test_invalid_run_names_the_study_file_and_run(tmp_path):
+    body = "[[axis]]\nkey = \"simulation.plant_step\"\nvalues = [5e-5, 5e-4]\n"
+    runs = load_study(study_file(tmp_path, body)).expand()
+    assert runs[1].error.startswith("study_3.toml: run 1 (paper_tables.toml with the overrides "
+                                    "and this run's values): simulation.plant_step = 0.0005 s")

@@ -434,7 +434,9 @@ def expand_study(study: Study) -> tuple[Run, ...]:
             for key, value in {**study.overrides, **values}.items():
                 if key != CONTROLLER_KEY:
                     apply_override(data, key, copy.deepcopy(value))
-            config = resolve_config(data, study.base.parent, "run")
+            config = resolve_config(data, study.base.parent,
+                                    f"{study.path.name}: run {len(runs)} ({study.base.name} "
+                                    "with the overrides and this run's values)")
         except ConfigError as err:
             error = str(err)
         run_id = run_hash(controller, config if config is not None else data, study.path.parent)
