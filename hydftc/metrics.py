@@ -20,7 +20,9 @@ Detection (per actuator, from the record rows of ``trace.switch``):
       fault), it is a misdiagnosis. The delay is ``detection_time - onset`` for a true
       detection.
     * Status: "detected", "missed" (fault, no detection), "false_alarm", "misdiagnosis",
-      "quiet" (no fault, no detection) or "not_applicable".
+      "quiet" (no fault, no detection), "not_reached" (the fault's onset is at or after the end
+      of the run, ``simulation.duration``, and nothing was detected: the fault never acted) or
+      "not_applicable".
 
 Identification (per actuator, over the faulty window's record rows):
     absolute = mean |C_hat - C_t|, relative = absolute / mean C_t, mean_relative =
@@ -42,6 +44,7 @@ alarm) or "not_reached" (onset at or after the end of the run).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -98,8 +101,8 @@ class Detection:
         detection_time: First time the switch set [s], None if never (or not applicable).
         delay: detection_time - onset for a true detection [s], else None.
         false_alarm: Whether the detection precedes the onset or there is no fault.
-        status: "detected", "missed", "false_alarm", "misdiagnosis", "quiet" or
-            "not_applicable".
+        status: "detected", "missed", "false_alarm", "misdiagnosis", "quiet", "not_reached"
+            or "not_applicable".
     """
 
     actuator: str
@@ -326,7 +329,7 @@ def fault_onsets(
 
 def detect(
     actuator: str, time: np.ndarray, switch: np.ndarray, onset: float | None,
-    other_onset: float | None = None,
+    other_onset: float | None = None, end: float = math.inf,
 ) -> Detection:
     """Detection figures of one channel (rules in the module docstring).
 
@@ -336,13 +339,15 @@ def detect(
         switch: Switch signal of this channel (R,) [0/1].
         onset: Onset of its leakage fault [s], None without one.
         other_onset: Onset of its earliest fault of another type [s], None without one.
+        end: End of the run [s] (``simulation.duration``): a fault from `end` on is not reached.
     """
     valid = np.isfinite(time) & np.isfinite(switch)
     time, on = time[valid], switch[valid] >= SWITCH_ON
     if on.size == 0 or on[0]:
         return Detection(actuator, onset, None, None, False, "not_applicable")
     if not on.any():
-        return Detection(actuator, onset, None, None, False, "quiet" if onset is None else "missed")
+        status = "quiet" if onset is None else ("not_reached" if onset >= end else "missed")
+        return Detection(actuator, onset, None, None, False, status)
     t = float(time[np.argmax(on)])
     if (onset is None or t < onset) and other_onset is not None and t >= other_onset:
         return Detection(actuator, onset, t, None, False, "misdiagnosis")
@@ -408,10 +413,11 @@ def fault_figures(
     onsets = fault_onsets(config, actuator_names)
     others = fault_onsets(config, actuator_names, leakage=False)
     metrics = config["metrics"]
+    end = config.get("simulation", {}).get("duration", math.inf)  # [s] end of the run
     detection, identification, transient = [], [], []
     for i, (name, onset) in enumerate(zip(actuator_names, onsets, strict=True)):
         switch = trace.switch[:, i]
-        detection.append(detect(name, trace.time, switch, onset, others[i]))
+        detection.append(detect(name, trace.time, switch, onset, others[i], end))
         identification.append(identify(
             name, trace.time, trace.leakage_estimate[:, i], trace.leakage_true[:, i], switch,
             metrics["faulty_window"],
@@ -539,10 +545,9 @@ def first_alarms(
 
 
 def fault_outcome(
-    fault: Fault, trace: Trace, actuator_names: Sequence[str], span: float
+    fault: Fault, trace: Trace, actuator_names: Sequence[str], span: float, end: float
 ) -> FaultOutcome:
-    """The outcome of one fault (rules in the module docstring)."""
-    end = float(np.nanmax(trace.error_time)) if trace.error_time.size else -np.inf
+    """The outcome of one fault (rules in the module docstring); `end`: end of the run [s]."""
     n = trace.error.shape[1]
     if fault.onset >= end:
         return FaultOutcome(fault.label, fault.type, fault.target, fault.onset, {},
@@ -563,5 +568,8 @@ def fault_outcomes(
 ) -> tuple[FaultOutcome, ...]:
     """The outcome of every ``faults[k]`` of the run, in config order."""
     span = config["metrics"]["transient_window"]
-    return tuple(fault_outcome(f, trace, actuator_names, span)
+    end = config.get("simulation", {}).get("duration")
+    if end is None:  # a config without [simulation]: the last controller sample
+        end = float(np.nanmax(trace.error_time)) if trace.error_time.size else -math.inf
+    return tuple(fault_outcome(f, trace, actuator_names, span, end)
                  for f in parse_faults(config["faults"]))

@@ -70,6 +70,8 @@ class FaultTypeRegistry:
         fields: dict[str, Field] = {**COMMON_FIELDS}
         for name in self._types:
             fields.update({k: v for k, v in self.schema(name).items() if k not in fields})
+        if "internal_leakage" in self._types:  # the older name of a leakage magnitude
+            fields[MAGNITUDE_ALIAS] = self.get("internal_leakage").magnitude
         return fields
 
     def schema(self, name: Any) -> Mapping[str, Field]:

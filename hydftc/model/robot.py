@@ -15,7 +15,10 @@ import pinocchio as pin
 
 from hydftc.errors import HydftcError, ModelError
 from hydftc.model.annotations import ActuatorSpec, JointInfo, parse_annotations, read_xml
+from hydftc.model.inertials import check_inertials
+from hydftc.model.structure import check_structure
 from hydftc.model.tree import JOINT_REVOLUTE, joint_kind_and_axis
+from hydftc.model.urdfdom import build_model
 
 RANGE_SAMPLES = 2001
 """Joint-range samples used to check each actuator's stroke and chamber volumes."""
@@ -26,18 +29,6 @@ MIN_LEVER_ARM = 1e-4
 
 class StateShapeError(HydftcError, ValueError):
     """A joint-space input (q, v) has the wrong shape or is not finite."""
-
-
-def _build_model(path: Path) -> pin.Model:
-    """Build the Pinocchio model, wrapping the parser's exceptions."""
-    try:
-        return pin.buildModelFromUrdf(str(path))
-    except Exception as exc:  # urdfdom / Pinocchio raise ValueError, RuntimeError, ...
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise ModelError(
-            f"{path.name}: Pinocchio could not build the URDF: {first} (urdfdom prints the reason "
-            "on stderr)"
-        ) from exc
 
 
 def _joint_infos(model: pin.Model, source: str) -> dict[str, JointInfo]:
@@ -111,7 +102,9 @@ class Robot:
         self.path = Path(path)
         source = self.path.name
         root = read_xml(self.path)
-        self.model = _build_model(self.path)
+        check_structure(root, source)
+        check_inertials(root, source)
+        self.model = build_model(self.path)
         self.name = root.get("name", self.model.name)
         infos = _joint_infos(self.model, source)
         frames = [f.name for f in self.model.frames]
@@ -131,6 +124,7 @@ class Robot:
         self._q_mid = _readonly(0.5 * (self.q_min + self.q_max))  # (n,)
         self._pivot_ids = self._resolve_pivots(source)
         self._check_ranges(source)
+        self._check_mass_matrix(source)
 
     def __repr__(self) -> str:
         return f"Robot(name={self.name!r}, n={self.n}, path={str(self.path)!r})"
@@ -290,19 +284,52 @@ class Robot:
             )
         return tuple(ids)
 
+    def _check_mass_matrix(self, source: str) -> None:
+        """M(q) at mid-range must be positive definite: every joint moves some inertia."""
+        mass = self.mass_matrix(self._q_mid)  # (n, n)
+        for i, name in enumerate(self.joint_names):
+            if not mass[i, i] > 0.0:
+                raise ModelError(
+                    f"{source}: joint '{name}' moves no inertia (M[{i},{i}] = {mass[i, i]:.3g}); "
+                    "a link after it needs an <inertial>"
+                )
+        if np.linalg.eigvalsh(mass)[0] <= 0.0:
+            raise ModelError(f"{source}: the mass matrix at mid-range is not positive definite "
+                             f"(eigenvalues {np.linalg.eigvalsh(mass)})")
+
     def _check_ranges(self, source: str) -> None:
         """Sample each joint's range: stroke, chamber volumes and lever arm must stay valid."""
-        for spec in self.actuators:
+        for spec, ids in zip(self.actuators, self._pivot_ids, strict=True):
             i = spec.joint_index
             qs = np.tile(self._q_mid, (RANGE_SAMPLES, 1))  # (N, n)
             qs[:, i] = np.linspace(self.q_min[i], self.q_max[i], RANGE_SAMPLES)
-            c = np.array([self.cylinder_lengths(q)[i] for q in qs])  # (N,)
-            ja = np.array([self.actuator_jacobian(q)[i, i] for q in qs])  # (N,)
+            c, ja = self._length_and_lever(i, ids, qs)  # (N,), (N,)
             where = f"{source}: actuator '{spec.name}' on joint '{spec.joint}'"
             if spec.kind == "cylinder":
                 _check_stroke(spec, c, qs[:, i], where)
             _check_volumes(spec, c, qs[:, i], where)
             _check_lever(ja, qs[:, i], where)
+
+
+    def _length_and_lever(
+        self, i: int, ids: tuple[int, int] | None, qs: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Actuator i's c_i [m] and dc_i/dq_i [m/rad] at each row of qs (N, n), (N,) each.
+
+        The values of `cylinder_lengths` and `actuator_jacobian`, for one actuator, with one
+        kinematics pass per row.
+        """
+        if ids is None:  # rotary: c = q - mid-range, dc/dq = 1
+            return qs[:, i] - self._q_mid[i], np.ones(len(qs))
+        c, ja = np.empty(len(qs)), np.empty(len(qs))  # (N,), (N,)
+        for k, q in enumerate(qs):
+            pin.computeJointJacobians(self.model, self._data, q)
+            pin.updateFramePlacements(self.model, self._data)
+            delta = self._pivot_delta(ids)  # (3,)
+            c[k] = np.linalg.norm(delta)
+            j_base, j_rod = (self._linear_jacobian(fid)[:, i] for fid in ids)
+            ja[k] = (delta / c[k]) @ (j_rod - j_base)
+        return c, ja
 
 
 def _check_stroke(spec: ActuatorSpec, c: np.ndarray, q: np.ndarray, where: str) -> None:

@@ -52,7 +52,6 @@ import itertools
 import json
 import math
 import os
-import tomllib
 import zlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -67,6 +66,7 @@ from hydftc.config import (
     Tagged,
     _suggest,
     apply_override,
+    read_toml,
     resolve_config,
     split_key,
 )
@@ -169,12 +169,7 @@ def load_study(path: str | Path) -> Study:
             invalid with the overrides; the message starts with the file name.
     """
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except OSError as err:
-        raise ConfigError(f"{path}: cannot read study ({err.strerror})") from None
-    except tomllib.TOMLDecodeError as err:
-        raise ConfigError(f"{path}: invalid TOML: {err}") from None
+    data = read_toml(path, "study")
     try:
         return _parse_study(path, data)
     except (ConfigError, HydftcError) as err:
@@ -219,12 +214,9 @@ def _parse_study(path: Path, data: dict) -> Study:
 
     base = (path.parent / head["base"]).resolve()
     try:
-        base_data = tomllib.loads(base.read_text())
-    except OSError as err:
-        raise ConfigError(f"study.base = {head['base']!r}: cannot read {base} "
-                          f"({err.strerror})") from None
-    except tomllib.TOMLDecodeError as err:
-        raise ConfigError(f"study.base = {head['base']!r}: invalid TOML: {err}") from None
+        base_data = read_toml(base, "configuration")
+    except ConfigError as err:
+        raise ConfigError(f"study.base = {head['base']!r}: {err}") from None
     merged = copy.deepcopy(base_data)
     for key, value in overrides.items():
         apply_override(merged, key, value)
@@ -445,7 +437,9 @@ def expand_study(study: Study) -> tuple[Run, ...]:
             for key, value in {**study.overrides, **values}.items():
                 if key != CONTROLLER_KEY:
                     apply_override(data, key, copy.deepcopy(value))
-            config = resolve_config(data, study.base.parent, "run")
+            config = resolve_config(data, study.base.parent,
+                                    f"{study.path.name}: run {len(runs)} ({study.base.name} "
+                                    "with the overrides and this run's values)")
         except ConfigError as err:
             error = str(err)
         run_id = run_hash(controller, config if config is not None else data, study.path.parent)
