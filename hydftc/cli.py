@@ -64,6 +64,7 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 from hydftc import __version__
+from hydftc.actuators.end_stop import EndStopEvent
 from hydftc.atomic import write_atomic
 from hydftc.config import load_config
 from hydftc.controllers.registry import registry
@@ -198,10 +199,23 @@ def run_controller(
     result = simulate(scenario, controller, backend)
     names = [a.name for a in scenario.robot.actuators]
     metrics = run_metrics(result.trace, config, names, result.wall_time, result.real_time_factor)
+    warn_end_stops(controller, result.end_stops)
     if out is not None:
         result.save(record_path(out, controller), joint_names=scenario.robot.joint_names,
                     actuator_names=tuple(names), metrics=metrics.to_dict())
     return metrics
+
+
+def warn_end_stops(controller: str, events: Sequence[EndStopEvent]) -> None:
+    """One stderr line summing up a run's end-stop contacts (simulation.on_limit = "continue")."""
+    if not events:
+        return
+    first, deepest = events[0], max(events, key=lambda e: e.penetration)
+    print(f"hydftc: warning: {controller}: {len(events)} end-stop contact(s): first "
+          f"'{first.actuator}' {first.end} at t = {first.time:.6f} s, deepest "
+          f"'{deepest.actuator}' {deepest.end} {deepest.penetration:.3g} beyond the stroke "
+          f"end at t = {deepest.time:.6f} s [m; rad for a rotary actuator]", file=sys.stderr,
+          flush=True)
 
 
 def record_path(out: str | Path, controller: str) -> Path:

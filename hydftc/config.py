@@ -96,6 +96,7 @@ SCHEMA: dict[str, Any] = {
         "orifice_transition": positive("Pa", 1e4, high=1e6),
         "pressure_tolerance": positive("Pa", 4e6),
         "initial_velocity": Field("str", "reference", choices=("reference", "rest")),
+        "on_limit": Field("str", "stop", choices=("stop", "continue")),
     },
     "reference": {
         "offset": Field("floats", None, "rad"),

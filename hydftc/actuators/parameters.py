@@ -6,6 +6,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from hydftc.actuators.end_stop import end_stop_parameters
 from hydftc.model.robot import Robot
 
 KIND_CYLINDER = 0
@@ -31,6 +32,11 @@ class ActuatorArrays(NamedTuple):
         leakage_nominal: Known laminar leakage coefficient C0 [m^3/(s Pa)].
         viscous_friction: Actuator viscous friction D_v [N s/m].
         coulomb_friction: Actuator Coulomb friction D_C [N].
+        stroke_min: Retracted end of the stroke, in the plant's coordinate [m] (rotary: q_min
+            [rad]).
+        stroke_max: Extended end of the stroke [m] (rotary: q_max [rad]).
+        end_stop_stiffness: End-stop contact stiffness [N/m] (rotary: [N m/rad]).
+        end_stop_damping: End-stop contact damping [N s/m] (rotary: [N m s/rad]).
     """
 
     kind: np.ndarray
@@ -48,6 +54,10 @@ class ActuatorArrays(NamedTuple):
     leakage_nominal: np.ndarray
     viscous_friction: np.ndarray
     coulomb_friction: np.ndarray
+    stroke_min: np.ndarray
+    stroke_max: np.ndarray
+    end_stop_stiffness: np.ndarray
+    end_stop_damping: np.ndarray
 
 
 def actuator_arrays(
@@ -73,6 +83,8 @@ def actuator_arrays(
     rotary = np.array([spec.kind == "rotary" for spec in specs])
     # A rotary actuator's coordinate is c = q itself in the plant; its mid-stroke is mid-range.
     mid_range = 0.5 * (np.asarray(robot.q_min) + np.asarray(robot.q_max))
+    retracted = column("retracted_length")  # (n,)
+    stiffness, damping = np.array([end_stop_parameters(spec) for spec in specs]).reshape(-1, 2).T
     return ActuatorArrays(
         kind=np.where(rotary, KIND_ROTARY, KIND_CYLINDER).astype(np.int64),
         area_cap=column("area_cap"),
@@ -89,4 +101,8 @@ def actuator_arrays(
         leakage_nominal=column("leakage_nominal"),
         viscous_friction=column("viscous_friction"),
         coulomb_friction=column("coulomb_friction"),
+        stroke_min=np.where(rotary, robot.q_min, retracted),
+        stroke_max=np.where(rotary, robot.q_max, retracted + column("stroke")),
+        end_stop_stiffness=stiffness,
+        end_stop_damping=damping,
     )

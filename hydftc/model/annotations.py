@@ -20,6 +20,7 @@ The namespace URI is ``https://github.com/hydftc/hydftc/urdf``; the prefix used 
         <hydftc:fluid bulk_modulus="1.25e9"/>
         <hydftc:leakage nominal="1e-15"/>
         <hydftc:friction viscous="50" coulomb="5"/>
+        <hydftc:end_stop stiffness="4.0e6" damping="1.1e3"/>  <!-- optional -->
       </hydftc:actuator>
     </robot>
 
@@ -27,7 +28,7 @@ The namespace URI is ``https://github.com/hydftc/hydftc/urdf``; the prefix used 
 
 ``<hydftc:actuator name joint type>`` (one per non-fixed joint, none twice): ``name`` unique,
 ``joint`` the URDF joint it drives, ``type`` = ``cylinder`` or ``rotary``. Children, each exactly
-once, all attributes required, all values SI:
+once (``end_stop`` at most once), all attributes required, all values SI:
 
 =================  ==========================================================================
 element            attributes
@@ -47,6 +48,10 @@ element            attributes
 ``leakage``        ``nominal`` internal leakage coefficient C0 [m^3/(s Pa)] >= 0.
 ``friction``       actuator friction: ``viscous`` [N s/m] (rotary: [N m s/rad]) >= 0,
                    ``coulomb`` [N] (rotary: [N m]) >= 0.
+``end_stop``       (optional) contact at both ends of the stroke (rotary: of the joint range):
+                   ``stiffness`` [N/m] (rotary: [N m/rad]) >= 0, ``damping`` [N s/m]
+                   (rotary: [N m s/rad]) >= 0; 0 and 0 switch the end stops off. Without it,
+                   defaults from the stroke and the piston mass (`hydftc.actuators.end_stop`).
 =================  ==========================================================================
 
 Chamber volumes follow V1 = V01 + A1 (c - c_mid), V2 = V02 - A2 (c - c_mid), with
@@ -77,7 +82,9 @@ NAMESPACE = "https://github.com/hydftc/hydftc/urdf"
 
 _KINDS = ("cylinder", "rotary")
 _COMMON = ("valve", "supply", "fluid", "leakage", "friction")
-_CHILDREN = {"cylinder": ("pivots", "cylinder", *_COMMON), "rotary": ("rotary", *_COMMON)}
+_OPTIONAL = ("end_stop",)
+_CHILDREN = {"cylinder": ("pivots", "cylinder", *_COMMON, *_OPTIONAL),
+             "rotary": ("rotary", *_COMMON, *_OPTIONAL)}
 
 # attribute -> (unit, constraint) with constraint in {"name", "positive", "nonnegative", "real"}
 _SCHEMA: dict[str, dict[str, tuple[str, str]]] = {
@@ -107,6 +114,7 @@ _SCHEMA: dict[str, dict[str, tuple[str, str]]] = {
     "fluid": {"bulk_modulus": ("Pa", "positive")},
     "leakage": {"nominal": ("m^3/(s Pa)", "nonnegative")},
     "friction": {"viscous": ("N s/m", "nonnegative"), "coulomb": ("N", "nonnegative")},
+    "end_stop": {"stiffness": ("N/m", "nonnegative"), "damping": ("N s/m", "nonnegative")},
 }
 _ALLOWED = {"positive": "> 0", "nonnegative": ">= 0", "real": "a finite number"}
 
@@ -141,6 +149,9 @@ class ActuatorSpec:
         leakage_nominal: Nominal internal leakage coefficient C0 [m^3/(s Pa)].
         viscous_friction: Actuator viscous friction [N s/m] (rotary: [N m s/rad]).
         coulomb_friction: Actuator Coulomb friction [N] (rotary: [N m]).
+        end_stop_stiffness: End-stop stiffness [N/m] (rotary: [N m/rad]); None: the default of
+            `hydftc.actuators.end_stop`.
+        end_stop_damping: End-stop damping [N s/m] (rotary: [N m s/rad]); None: the default.
     """
 
     name: str
@@ -168,6 +179,8 @@ class ActuatorSpec:
     leakage_nominal: float
     viscous_friction: float
     coulomb_friction: float
+    end_stop_stiffness: float | None = None
+    end_stop_damping: float | None = None
 
     def chamber_volumes(self, c: float) -> tuple[float, float]:
         """Chamber volumes at actuator position c.
@@ -308,7 +321,7 @@ def _children(actuator: _Element, kind: str, source: str, name: str) -> dict[str
             raise ModelError(f"{actuator.where}: <hydftc:{tag}> given twice")
         found[tag] = _Element(child, source, owner)
     for tag in allowed:
-        if tag not in found:
+        if tag not in found and tag not in _OPTIONAL:
             raise ModelError(f"{actuator.where}: missing child <hydftc:{tag}>")
     return found
 
@@ -396,8 +409,16 @@ def _actuator(
     return ActuatorSpec(
         name=name, joint=joint, joint_index=joints[joint].index, kind=kind,
         base_frame=base, rod_frame=rod,
-        **_geometry(ch, kind, joints[joint]), **_hydraulics(ch),
+        **_geometry(ch, kind, joints[joint]), **_hydraulics(ch), **_end_stop(ch),
     )  # fmt: skip
+
+
+def _end_stop(ch: dict[str, _Element]) -> dict[str, float]:
+    """End-stop fields of ActuatorSpec: those of ``<hydftc:end_stop>``, if given."""
+    if "end_stop" not in ch:
+        return {}
+    p = ch["end_stop"].numbers()
+    return dict(end_stop_stiffness=p["stiffness"], end_stop_damping=p["damping"])
 
 
 def _end_effector(root: ET.Element, source: str, frames: Collection[str]) -> str:

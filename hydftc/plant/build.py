@@ -19,6 +19,7 @@ def build_plant(
     mass_scale: np.ndarray | None = None,
     orifice_transition: float = 1.0e4,
     pressure_tolerance: float = 4.0e6,
+    stop_at_limit: bool = False,
 ) -> PlantParams:
     """Assemble the plant parameters from a loaded robot, with its kernels (`plant_kernels`).
 
@@ -29,6 +30,7 @@ def build_plant(
         mass_scale: Factor on each body's mass and inertia (n,) [-]; None for 1.
         orifice_transition: Regularisation pressure of the orifice roots [Pa].
         pressure_tolerance: Allowed excursion outside [Pr, Ps] before the run stops [Pa].
+        stop_at_limit: Stop the run when an actuator passes an end of its stroke.
     """
     names, base, rod, ee = pivot_frame_names(robot)
     tree = export_tree(robot.model, names)
@@ -46,5 +48,6 @@ def build_plant(
         disturbances=disturbances,
         orifice_transition=float(orifice_transition),
         pressure_tolerance=float(pressure_tolerance),
+        stop_at_limit=bool(stop_at_limit),
     )
     return params._replace(**plant_kernels(params)._asdict())

@@ -1,23 +1,46 @@
-"""Divergence checks: a non-finite state or a pressure far outside [Pr, Ps] stops the run."""
+"""State checks: a non-finite state, a pressure far outside [Pr, Ps] or a stroke end stops the run.
+
+The stroke ends stop it only with `simulation.on_limit = "stop"` (PlantParams.stop_at_limit).
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
-from hydftc.jit import per_sample
-from hydftc.plant.parameters import PlantParams
+from hydftc.actuators.end_stop import (
+    EXTENDED,
+    RETRACTED,
+    EndStopEvent,
+    end_stop_events,
+    penetration,
+)
+from hydftc.actuators.parameters import KIND_ROTARY
+from hydftc.jit import loop, per_sample
+from hydftc.plant.dynamics import plant_kinematics
+from hydftc.plant.kernels import evaluate_kinematics
+from hydftc.plant.parameters import (
+    PlantParams,
+    PlantWorkspace,
+    kinematics_layout,
+    make_workspace,
+)
 
 STATUS_OK = 0
 STATUS_NON_FINITE = 1
 STATUS_PRESSURE = 2
+STATUS_END_STOP = 3  # index: the actuator
 
 QUANTITIES = ("joint position", "joint velocity", "chamber-1 pressure", "chamber-2 pressure")
 UNITS = ("rad", "rad/s", "Pa", "Pa")
 
 
 @per_sample
-def check_state(params: PlantParams, x: np.ndarray) -> tuple[int, int]:
-    """Return (status, state index) of the first problem found in x, or (STATUS_OK, -1)."""
+def check_state(params: PlantParams, work: PlantWorkspace, x: np.ndarray) -> tuple[int, int]:
+    """Return (status, index) of the first problem found in x, or (STATUS_OK, -1).
+
+    The index is that of the state entry, or of the actuator for STATUS_END_STOP (checked only
+    if params.stop_at_limit; it overwrites work's kinematics with those at x).
+    """
     n = params.actuators.area_cap.shape[0]
     for j in range(x.shape[0]):
         if not np.isfinite(x[j]):
@@ -29,6 +52,11 @@ def check_state(params: PlantParams, x: np.ndarray) -> tuple[int, int]:
         high = act.supply_pressure[i] + params.pressure_tolerance
         if x[j] < low or x[j] > high:
             return STATUS_PRESSURE, j
+    if params.stop_at_limit:
+        plant_kinematics(params, work, x[:n], x[n : 2 * n])
+        for i in range(n):
+            if penetration(work.length[i], act.stroke_min[i], act.stroke_max[i]) > 0.0:
+                return STATUS_END_STOP, i
     return STATUS_OK, -1
 
 
@@ -38,6 +66,8 @@ def describe_failure(
 ) -> str:
     """One-line diagnosis of a failed state check."""
     n = len(joint_names)
+    if status == STATUS_END_STOP:
+        return _describe_end_stop(params, index, t, x, actuator_names[index])
     block, i = divmod(index, n)
     owner = f"joint '{joint_names[i]}'" if block < 2 else f"actuator '{actuator_names[i]}'"
     value = x[index]
@@ -50,3 +80,50 @@ def describe_failure(
         f"simulation diverged at t = {t:.6f} s: {what} is outside the allowed "
         f"[Pr - tol, Ps + tol] = [{low:.6g}, {high:.6g}] Pa"
     )
+
+
+def _describe_end_stop(params: PlantParams, i: int, t: float, x: np.ndarray, name: str) -> str:
+    """One-line diagnosis of actuator i beyond an end of its stroke."""
+    n = params.actuators.area_cap.shape[0]
+    offset = kinematics_layout(n).length
+    c = evaluate_kinematics(params, x[:n], x[n : 2 * n])[offset + i]
+    low, high = params.actuators.stroke_min[i], params.actuators.stroke_max[i]
+    end, limit = (EXTENDED, high) if c > high else (RETRACTED, low)
+    unit = "rad" if params.actuators.kind[i] == KIND_ROTARY else "m"
+    return (
+        f"simulation stopped at t = {t:.6f} s: actuator '{name}' hit its {end} end stop: "
+        f"position {c:.6g} {unit} is {abs(c - limit):.3g} {unit} beyond the stroke end "
+        f"{limit:.6g} {unit} (stroke [{low:.6g}, {high:.6g}] {unit}); set "
+        f'simulation.on_limit = "continue" to run on the end stop'
+    )
+
+
+@loop
+def _actuator_positions(
+    params: PlantParams, work: PlantWorkspace, position: np.ndarray, still: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """Actuator coordinates c (R, n) into out at the joint positions (R, n) [rad]."""
+    for r in range(position.shape[0]):
+        plant_kinematics(params, work, position[r], still)
+        for i in range(out.shape[1]):
+            out[r, i] = work.length[i]
+
+
+def recorded_end_stop_events(
+    params: PlantParams, names: tuple[str, ...], time: np.ndarray, position: np.ndarray
+) -> tuple[EndStopEvent, ...]:
+    """The end-stop contacts of a run, from its recorded joint positions.
+
+    Args:
+        params: The plant that ran.
+        names: Actuator names (n,).
+        time: Record times (R,) [s].
+        position: Recorded joint positions (R, n) [rad].
+    """
+    position = np.ascontiguousarray(position, dtype=float)  # (R, n)
+    lengths = np.zeros_like(position)  # (R, n) [m] (rotary: [rad])
+    n = position.shape[1]
+    _actuator_positions(params, make_workspace(params), position, np.zeros(n), lengths)
+    act = params.actuators
+    return end_stop_events(names, time, lengths, act.stroke_min, act.stroke_max)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from hydftc.actuators.end_stop import end_stop_force
 from hydftc.actuators.hydraulics import (
     chamber_volumes,
     leakage_flow,
@@ -119,6 +120,9 @@ def derivative_from_kinematics(
         force = act.area_cap[i] * p1 - act.area_rod[i] * p2 - smooth_friction(
             c_dot, dist.actuator_viscous[i], dist.actuator_coulomb[i],
             dist.actuator_velocity_scale,
+        ) + end_stop_force(  # exactly 0.0 inside the stroke
+            work.length[i], c_dot, act.stroke_min[i], act.stroke_max[i],
+            act.end_stop_stiffness[i], act.end_stop_damping[i],
         )
         for j in range(n):
             tau[j] += jacobian[i, j] * force

@@ -68,7 +68,8 @@ _MODULE_PREFIX = "hydftc_kernel_"  # names of the generated modules in sys.modul
 # traced code reads is folded in as a constant (and so part of the kernel's source and hash).
 PARAMETER_FIELDS = (
     ("actuators", ("area_cap", "area_rod", "mid_length", "volume_cap", "volume_rod", "valve_gain",
-                   "supply_pressure", "return_pressure", "bulk_modulus", "leakage_nominal")),
+                   "supply_pressure", "return_pressure", "bulk_modulus", "leakage_nominal",
+                   "stroke_min", "stroke_max", "end_stop_stiffness", "end_stop_damping")),
     ("disturbances", ("joint_viscous", "joint_coulomb", "joint_velocity_scale",
                       "actuator_viscous", "actuator_coulomb", "actuator_velocity_scale",
                       "matched_to_p1", "matched_to_p2")),

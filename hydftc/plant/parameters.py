@@ -33,6 +33,8 @@ class PlantParams(NamedTuple):
         disturbances: Friction, external force, matched disturbance, leakage faults.
         orifice_transition: Laminar transition pressure of the regularised orifice roots [Pa].
         pressure_tolerance: How far outside [Pr, Ps] a pressure may go before the run stops [Pa].
+        stop_at_limit: Whether an actuator beyond an end of its stroke stops the run
+            (`simulation.on_limit = "stop"`) rather than running on its end stop.
     """
 
     tree: KinematicTree
@@ -46,6 +48,7 @@ class PlantParams(NamedTuple):
     disturbances: Disturbances
     orifice_transition: float
     pressure_tolerance: float
+    stop_at_limit: bool = False
 
 
 class KinematicsLayout(NamedTuple):

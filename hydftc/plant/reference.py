@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from hydftc.actuators.end_stop import end_stop_force
 from hydftc.actuators.hydraulics import (
     chamber_volumes,
     leakage_flow,
@@ -53,7 +54,11 @@ def reference_derivative(
         smooth_friction(c_dot[i], dist.actuator_viscous[i], dist.actuator_coulomb[i],
                         dist.actuator_velocity_scale) for i in range(n)
     ])
-    piston = act.area_cap * p1 - act.area_rod * p2 - friction_act
+    stops = np.array([
+        end_stop_force(work.length[i], c_dot[i], act.stroke_min[i], act.stroke_max[i],
+                       act.end_stop_stiffness[i], act.end_stop_damping[i]) for i in range(n)
+    ])
+    piston = act.area_cap * p1 - act.area_rod * p2 - friction_act + stops
     tau = (jac.T @ piston + ee_jacobian.T @ force - friction_joint
            - robot.coriolis(q, v) - robot.gravity(q))
     rates = np.array([

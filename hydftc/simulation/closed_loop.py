@@ -173,7 +173,7 @@ def close_sample(
     saturate(truth.plant, buf.u)
     bookkeeping(truth, settings, trace, buf, k, t, x, x4_hat, x5_hat, c_hat, s)
     advance(truth.plant, truth.plant_work, t, x, buf.u, settings.plant_step, settings.substeps)
-    return check_state(truth.plant, x)
+    return check_state(truth.plant, truth.plant_work, x)
 
 
 @loop
@@ -286,7 +286,7 @@ def run_reference(
         bookkeeping(truth, settings, trace, buf, k, t, x, x4_hat, x5_hat, c_hat, s)
         for j in range(settings.substeps):
             reference_rk4_step(robot, truth.plant, truth.plant_work, t + j * h, x, buf.u, h)
-        status, index = check_state(truth.plant, x)
+        status, index = check_state(truth.plant, truth.plant_work, x)
         if status != STATUS_OK:
             return status, index, k + 1
     return STATUS_OK, -1, settings.samples

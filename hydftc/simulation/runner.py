@@ -9,12 +9,13 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from hydftc.actuators.end_stop import EndStopEvent
 from hydftc.controllers.base import ControllerContext
 from hydftc.controllers.kernel import ControllerKernel, compiled_law
 from hydftc.controllers.registry import ControllerRegistry
 from hydftc.controllers.registry import registry as default_registry
 from hydftc.errors import ConfigError, SimulationError
-from hydftc.plant.checks import STATUS_OK, describe_failure
+from hydftc.plant.checks import STATUS_OK, describe_failure, recorded_end_stop_events
 from hydftc.plant.kernels import with_loaded_kernels
 from hydftc.plant.parameters import make_workspace
 from hydftc.simulation.closed_loop import (
@@ -41,6 +42,8 @@ class RunResult(NamedTuple):
         trace: Recorded signals.
         wall_time: Wall-clock time of the simulation itself [s].
         backend: "compiled", "python" or "reference".
+        end_stops: Contacts with the stroke ends, from the recorded positions (empty with
+            simulation.on_limit = "stop": a contact stops the run).
     """
 
     controller: str
@@ -48,6 +51,7 @@ class RunResult(NamedTuple):
     trace: Trace
     wall_time: float
     backend: str
+    end_stops: tuple[EndStopEvent, ...] = ()
 
     @property
     def real_time_factor(self) -> float:
@@ -163,4 +167,7 @@ def simulate(
             tuple(a.name for a in robot.actuators), robot.joint_names,
         )
         raise SimulationError(f"{controller}: {message}")
-    return RunResult(controller, config, trace, wall, used)
+    names = tuple(a.name for a in scenario.robot.actuators)
+    end_stops = () if scenario.plant.stop_at_limit else recorded_end_stop_events(
+        scenario.plant, names, trace.time, trace.position)
+    return RunResult(controller, config, trace, wall, used, end_stops)

@@ -146,6 +146,7 @@ def build_scenario(config: dict) -> Scenario:
     common = {
         "orifice_transition": sim["orifice_transition"],
         "pressure_tolerance": sim["pressure_tolerance"],
+        "stop_at_limit": sim["on_limit"] == "stop",
     }
     plant = build_plant(
         robot, true_act, dist, per_joint("mismatch.mass_scale", mismatch["mass_scale"], robot.n),
