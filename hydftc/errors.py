@@ -28,3 +28,7 @@ class SimulationError(HydftcError, RuntimeError):
 
 class RecordError(HydftcError, ValueError):
     """A run record file is missing, damaged, truncated or not a hydftc record."""
+
+
+class OutputError(HydftcError, ValueError):
+    """An output path cannot be written (not a regular file or a stream, not writable)."""
