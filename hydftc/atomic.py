@@ -31,6 +31,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from hydftc.errors import OutputError
+from hydftc.workers import process_alive
 
 FILE_MODE = 0o644  # rw-r--r--: mkstemp's 0600 would hide results from other users
 STALE_AGE = 24 * 3600.0  # [s] a temporary of ours this old is stale even if its writer lives
@@ -49,17 +50,6 @@ def _temporary_prefix(path: Path) -> str:
     return f".{path.name}.{_TAG}-{_host()}-{os.getpid()}-"
 
 
-def _alive(pid: int) -> bool:
-    """Whether a process with this id exists on this machine."""
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # exists, owned by someone else
-        return True
-    return True
-
-
 def remove_stale_temporaries(directory: str | Path, now: float | None = None) -> list[Path]:
     """Delete our temporary files in `directory` whose writer is gone; returns those deleted.
 
@@ -75,7 +65,7 @@ def remove_stale_temporaries(directory: str | Path, now: float | None = None) ->
                 continue
             with contextlib.suppress(OSError):
                 ours = match["host"] == _host()
-                if (ours and not _alive(int(match["pid"]))) or (
+                if (ours and not process_alive(int(match["pid"]))) or (
                         now - entry.stat(follow_symlinks=False).st_mtime > STALE_AGE):
                     os.unlink(entry.path)
                     removed.append(Path(entry.path))

@@ -59,13 +59,13 @@ import tempfile
 import time
 import tomllib
 from collections.abc import Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from pathlib import Path
 from typing import Any, NamedTuple
 
 from hydftc import __version__
 from hydftc.actuators.end_stop import EndStopEvent
-from hydftc.atomic import write_atomic
+from hydftc.atomic import check_writable, write_atomic
 from hydftc.config import load_config
 from hydftc.controllers.registry import registry
 from hydftc.errors import ConfigError, HydftcError, SimulationError
@@ -83,6 +83,7 @@ from hydftc.report import (
     tables_text,
 )
 from hydftc.simulation import BACKENDS, build_scenario, simulate
+from hydftc.workers import worker_pool
 
 EXIT_OK = 0
 EXIT_FAILURE = 1
@@ -276,7 +277,7 @@ def run_all(
             outcomes[name] = _worker(config, name, backend, out)
             _progress(progress, outcomes[name], len(outcomes), len(controllers), start)
     else:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
+        with worker_pool(jobs) as pool:  # workers end if this process is killed
             futures = [pool.submit(_worker, config, name, backend, out) for name in controllers]
             for future in as_completed(futures):
                 outcome = future.result()
@@ -358,9 +359,20 @@ def reproduce(
 
 
 # --------------------------------------------------------------------------- commands
+def check_outputs(directories: Sequence[str | None] = (), files: Sequence[str | None] = ()) -> None:
+    """Fail before any simulation if an output could not be written (`check_writable`)."""
+    for directory in directories:
+        if directory:
+            check_writable(directory, directory=True)
+    for path in files:
+        if path:
+            check_writable(path)
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     config = load_config(args.config, parse_overrides(args.set))
     registry.factory(args.controller)
+    check_outputs([args.out], [args.json])
     metrics = run_controller(config, args.controller, args.backend, out=args.out)
     results = {args.controller: metrics}
     print(tables_text(results, with_paper=is_paper_scenario(config)))
@@ -378,6 +390,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 def _cmd_compare(args: argparse.Namespace) -> int:
     config = load_config(args.config, parse_overrides(args.set))
     controllers = parse_controllers(args.controllers)
+    check_outputs([args.out], [args.json])
     results = run_all(config, controllers, args.backend, args.jobs, out=args.out)
     if not is_paper_scenario(config):
         print("note: duration, windows or fault onsets differ from the paper's Tables 3-6 "
@@ -396,6 +409,7 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     from hydftc.plots import plot_records  # lazy: matplotlib only for plotting commands
 
     formats = parse_formats(args.formats)
+    check_outputs([args.out])
     records = [load_run(path) for path in args.records]
     written = plot_records(records, args.out, formats=formats)
     print(f"wrote {len(written)} files to {args.out}")
@@ -408,6 +422,7 @@ def _cmd_figures(args: argparse.Namespace) -> int:
     config = load_config(args.config, parse_overrides(args.set))
     controllers = parse_controllers(args.controllers)
     formats = parse_formats(args.formats)
+    check_outputs([args.out])
     with tempfile.TemporaryDirectory(prefix="hydftc-figures-") as records_dir:
         run_all(config, controllers, args.backend, args.jobs, out=records_dir)
         records = [load_run(record_path(records_dir, name)) for name in controllers]
@@ -431,6 +446,7 @@ def parse_formats(text: str) -> tuple[str, ...]:
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     extra = load_experiments(args.sensitivity) if args.sensitivity else None
+    check_outputs(files=[args.out, args.json])
     reproduce(args.config, args.out, extra, overrides=parse_overrides(args.set),
               json_path=args.json,
               jobs=args.jobs, backend=args.backend, command=args.command_line)
@@ -454,6 +470,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         return EXIT_OK
     if not args.out:
         raise UsageError("sweep: --out DIR is required (or use --dry-run)")
+    check_outputs([args.out])
     try:
         summary = run_sweep(study, args.out, runs=runs, scheduler=args.scheduler,
                             jobs=args.jobs, backend=args.backend)

@@ -25,7 +25,7 @@ import socket
 import sys
 import time
 from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Future, wait
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import IO, Any, NamedTuple
@@ -43,6 +43,7 @@ from hydftc.sweep.results import (
     write_table,
 )
 from hydftc.sweep.study import Run, Study
+from hydftc.workers import worker_pool
 
 #: Runs kept in flight per worker: enough to keep each busy while results are written.
 IN_FLIGHT_PER_WORKER = 2
@@ -119,20 +120,6 @@ def _record(run: Run, metrics: dict | None, error: str | None, error_type: str |
 
 
 # --------------------------------------------------------------------------- engines
-#: Linux prctl option: deliver a signal to this process when its parent dies.
-_PR_SET_PDEATHSIG = 1
-
-
-def _worker_init() -> None:
-    # Ctrl-C reaches the whole process group: the parent handles it and stops the workers.
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    if sys.platform.startswith("linux"):  # a parent killed with -9 takes its workers along
-        with contextlib.suppress(Exception):
-            import ctypes
-
-            ctypes.CDLL(None).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
-
-
 def _raise_interrupt(signum: int, frame: Any) -> None:
     raise KeyboardInterrupt(f"signal {signum}")
 
@@ -156,10 +143,11 @@ class _Serial:
 
 
 class _LocalPool:
-    """A ProcessPoolExecutor of `jobs` worker processes."""
+    """A ProcessPoolExecutor of `jobs` worker processes, which end if this process is killed."""
 
     def __init__(self, jobs: int) -> None:
-        self.pool = ProcessPoolExecutor(max_workers=jobs, initializer=_worker_init)
+        # Ctrl-C reaches the whole process group: the parent handles it and stops the workers.
+        self.pool = worker_pool(jobs, ignore_interrupt=True)
         self.slots = IN_FLIGHT_PER_WORKER * jobs
         self.description = f"on {jobs} local process{'es' if jobs > 1 else ''}"
 
