@@ -139,3 +139,10 @@ def test_run_continues_on_the_end_stop_and_records_it():
     # held by the stop: well short of the 5.8 mm the knee went past its end without one, and
     # of the 0.8 mm at which the stop balances the whole force Ps A1
     assert 0.0 < event.penetration < 0.8e-3
+
+
+def test_on_limit_choices_are_checked(paper_config_path):
+    from hydftc.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=r"simulation\.on_limit.*'halt'.*stop.*continue"):
+        load_config(paper_config_path, {"simulation.on_limit": "halt"})
