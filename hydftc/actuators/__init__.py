@@ -1,5 +1,11 @@
-"""Hydraulic actuator layer: servo valve, chambers and internal leakage (eqs. 5-9)."""
+"""Hydraulic actuator layer: servo valve, chambers and internal leakage (eqs. 5-9), end stops."""
 
+from hydftc.actuators.end_stop import (
+    EndStopEvent,
+    end_stop_events,
+    end_stop_force,
+    end_stop_parameters,
+)
 from hydftc.actuators.force_dynamics import (
     leakage_regressor,
     motion_and_leakage_rate,
@@ -20,8 +26,12 @@ __all__ = [
     "KIND_CYLINDER",
     "KIND_ROTARY",
     "ActuatorArrays",
+    "EndStopEvent",
     "actuator_arrays",
     "chamber_volumes",
+    "end_stop_events",
+    "end_stop_force",
+    "end_stop_parameters",
     "leakage_flow",
     "leakage_regressor",
     "motion_and_leakage_rate",
