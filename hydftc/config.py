@@ -67,6 +67,7 @@ SCHEMA: dict[str, Any] = {
         "orifice_transition": positive("Pa", 1e4, high=1e6),
         "pressure_tolerance": positive("Pa", 4e6),
         "initial_velocity": Field("str", "reference", choices=("reference", "rest")),
+        "on_limit": Field("str", "stop", choices=("stop", "continue")),
     },
     "reference": {
         "offset": Field("floats", None, "rad"),
@@ -266,8 +267,9 @@ def _check_healthy_window(resolved: dict) -> None:
     """The healthy window [start, end) must not contain a fault onset (start <= onset < end).
 
     Its statistics would mix healthy and faulty samples. A fault of magnitude 0 (other than a
-    stuck-at sensor) is no fault (sweeps use it as the healthy case) and is ignored; a fault before the window (e.g. from
-    t = 0, where no healthy interval exists) is allowed (docs/assumptions.md).
+    stuck-at sensor) is no fault (sweeps use it as the healthy case) and is ignored; a fault
+    before the window (e.g. from t = 0, where no healthy interval exists) is allowed
+    (docs/assumptions.md).
     """
     start, end = resolved["metrics"]["healthy_window"]
     for k, fault in enumerate(resolved.get("faults", [])):
