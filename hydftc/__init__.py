@@ -11,8 +11,8 @@ from hydftc.errors import (
     SimulationError,
 )
 from hydftc.model import ActuatorSpec, Robot, load_robot
-from hydftc.record import LoadedRun, load_run
-from hydftc.simulation import RunResult, build_scenario, simulate
+from hydftc.result import LoadedRun, RunResult, load_run, simulate
+from hydftc.simulation import build_scenario
 
 __version__ = "0.1.0"
 

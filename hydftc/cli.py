@@ -64,13 +64,13 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 from hydftc import __version__
+from hydftc import progress as progress_
 from hydftc.atomic import write_atomic
 from hydftc.config import load_config
 from hydftc.controllers.registry import registry
 from hydftc.errors import ConfigError, HydftcError, SimulationError
-from hydftc.metrics import RunMetrics, run_metrics
+from hydftc.metrics import RunMetrics
 from hydftc.paper import CONTROLLERS, is_paper_scenario
-from hydftc.record import load_run
 from hydftc.replay import add_replay_command
 from hydftc.report import (
     cells,
@@ -81,12 +81,17 @@ from hydftc.report import (
     reproduction_markdown,
     tables_text,
 )
-from hydftc.simulation import BACKENDS, build_scenario, simulate
+from hydftc.result import compile_once, load_run, simulate
+from hydftc.simulation import BACKENDS, build_scenario
+from hydftc.simulation.runner import loop_compilations
 
 EXIT_OK = 0
 EXIT_FAILURE = 1
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
+#: Exit code of a command whose output pipe was closed by its reader (128 + SIGPIPE, as a
+#: shell reports a process killed by SIGPIPE).
+EXIT_BROKEN_PIPE = 141
 DEFAULT_OUT = "docs/reproduction.md"
 #: Figure file formats of ``plot`` / ``figures`` (matplotlib savefig formats).
 PLOT_FORMATS = ("png", "pdf", "svg")
@@ -115,12 +120,14 @@ class RunOutcome(NamedTuple):
         metrics: The run's metrics (None on error).
         error: The error (None on success).
         elapsed: Wall-clock time of the whole task (build + simulate + metrics) [s].
+        compiled: Whether the task compiled the closed loop instead of loading it from cache.
     """
 
     controller: str
     metrics: RunMetrics | None
     error: HydftcError | None
     elapsed: float
+    compiled: bool = False
 
 
 # --------------------------------------------------------------------------- overrides
@@ -171,6 +178,23 @@ def load_experiments(path: str) -> dict[str, dict[str, Any]]:
     return experiments
 
 
+def parse_names(text: str) -> list[str]:
+    """"proposed,bc2" -> ["proposed", "bc2"] (names of runs to show; not checked here).
+
+    Raises:
+        UsageError: If the list is empty.
+    """
+    names = list(dict.fromkeys(n.strip() for n in text.split(",") if n.strip()))
+    if not names:
+        raise UsageError(f"--controllers {text!r} names no controller")
+    return names
+
+
+def _shown(args: argparse.Namespace) -> bool | None:
+    """Progress of a command: never with ``--quiet``, else only on a terminal (None)."""
+    return False if getattr(args, "quiet", False) else None
+
+
 def parse_controllers(text: str) -> list[str]:
     """"proposed,bc2" -> ["proposed", "bc2"], checked against the registry.
 
@@ -178,9 +202,7 @@ def parse_controllers(text: str) -> list[str]:
         UsageError: If the list is empty.
         RegistryError: On an unknown name (the message lists the registered ones).
     """
-    names = list(dict.fromkeys(n.strip() for n in text.split(",") if n.strip()))
-    if not names:
-        raise UsageError(f"--controllers {text!r} names no controller")
+    names = parse_names(text)
     for name in names:
         registry.factory(name)
     return names
@@ -188,19 +210,18 @@ def parse_controllers(text: str) -> list[str]:
 
 # --------------------------------------------------------------------------- running
 def run_controller(
-    config: dict, controller: str, backend: str = "compiled", out: str | Path | None = None
+    config: dict, controller: str, backend: str = "compiled", out: str | Path | None = None,
+    progress: bool | None = False,
 ) -> RunMetrics:
     """Build the scenario of `config`, simulate `controller` and compute its metrics.
 
-    With `out`, the run is also saved as the record ``out/<controller>.h5``.
+    With `out`, the run is also saved as the record ``out/<controller>.h5``; `progress` is
+    `hydftc.simulate`'s.
     """
-    scenario = build_scenario(config)
-    result = simulate(scenario, controller, backend)
-    names = [a.name for a in scenario.robot.actuators]
-    metrics = run_metrics(result.trace, config, names, result.wall_time, result.real_time_factor)
+    result = simulate(build_scenario(config), controller, backend, progress=progress)
+    metrics = result.metrics
     if out is not None:
-        result.save(record_path(out, controller), joint_names=scenario.robot.joint_names,
-                    actuator_names=tuple(names), metrics=metrics.to_dict())
+        result.replace(stored_metrics=metrics.to_dict()).save(record_path(out, controller))
     return metrics
 
 
@@ -212,21 +233,40 @@ def record_path(out: str | Path, controller: str) -> Path:
 def _worker(config: dict, controller: str, backend: str, out: str | None = None) -> RunOutcome:
     # The record is written here, in the worker: only the small metrics cross the process
     # boundary (a 100 s trace is ~30 MB to pickle), and the file is on disk before we return.
-    start = time.perf_counter()
+    start, before = time.perf_counter(), loop_compilations()
     try:
         extra = {} if out is None else {"out": out}
         metrics = run_controller(config, controller, backend, **extra)
     except HydftcError as err:  # sent back as data: the parent re-raises it
-        return RunOutcome(controller, None, err, time.perf_counter() - start)
-    return RunOutcome(controller, metrics, None, time.perf_counter() - start)
+        return RunOutcome(controller, None, err, time.perf_counter() - start,
+                          loop_compilations() > before)
+    return RunOutcome(controller, metrics, None, time.perf_counter() - start,
+                      loop_compilations() > before)
 
 
-def _progress(show: bool, outcome: RunOutcome, done: int, total: int, start: float) -> None:
-    if not show:
-        return
-    result = "failed" if outcome.error else "done"
-    print(f"hydftc: [{done}/{total}] {outcome.controller} {result} in {outcome.elapsed:.1f} s "
-          f"(elapsed {time.perf_counter() - start:.1f} s)", file=sys.stderr, flush=True)
+def _outcomes(config: dict, controllers: Sequence[str], backend: str, jobs: int,
+              out: str | None, shown: Any) -> dict[str, RunOutcome]:
+    """Every controller's outcome, in-process (jobs 1) or on `jobs` worker processes."""
+    outcomes: dict[str, RunOutcome] = {}
+
+    def finished(outcome: RunOutcome) -> None:
+        outcomes[outcome.controller] = outcome
+        shown.set_postfix_str(f"{outcome.controller} {'failed' if outcome.error else 'done'} "
+                              f"in {outcome.elapsed:.1f} s")
+        shown.update(1)
+
+    if jobs == 1:
+        for name in controllers:
+            finished(_worker(config, name, backend, out))
+        return outcomes
+    # Compile (or load) the kernels here once: the workers then load them from the disk cache
+    # instead of compiling the same kernels side by side.
+    compile_once([build_scenario(config)], controllers, backend, not shown.disable)
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        futures = [pool.submit(_worker, config, name, backend, out) for name in controllers]
+        for future in as_completed(futures):
+            finished(future.result())
+    return outcomes
 
 
 def run_all(
@@ -234,8 +274,9 @@ def run_all(
     controllers: Sequence[str],
     backend: str = "compiled",
     jobs: int | None = None,
-    progress: bool = True,
+    progress: bool | None = None,
     out: str | Path | None = None,
+    label: str = "",
 ) -> dict[str, RunMetrics]:
     """Run every controller on `config`, in parallel processes when jobs > 1.
 
@@ -244,30 +285,21 @@ def run_all(
         controllers: Registered controller names.
         backend: "compiled" or "python".
         jobs: Worker processes; default min(len(controllers), os.cpu_count()). 1 runs in-process.
-        progress: Whether to print one line per finished controller on stderr.
+        progress: Whether to show a progress bar (and the compile notice) on stderr; None:
+            only when stderr is a terminal.
         out: Also save each run as the record ``out/<controller>.h5`` (written by the worker).
+        label: What the bar is of, e.g. a sensitivity variant's name and its "k/N".
 
     Raises:
         HydftcError: The first error (in `controllers` order) of any run.
     """
     out = None if out is None else str(out)
     jobs = jobs or min(len(controllers), os.cpu_count() or 1)
-    if progress:
-        print(f"hydftc: running {', '.join(controllers)} ({config['simulation']['duration']:g} s "
-              f"simulated, {jobs} process{'es' if jobs > 1 else ''})", file=sys.stderr, flush=True)
-    start = time.perf_counter()
-    outcomes: dict[str, RunOutcome] = {}
-    if jobs == 1:
-        for name in controllers:
-            outcomes[name] = _worker(config, name, backend, out)
-            _progress(progress, outcomes[name], len(outcomes), len(controllers), start)
-    else:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            futures = [pool.submit(_worker, config, name, backend, out) for name in controllers]
-            for future in as_completed(futures):
-                outcome = future.result()
-                outcomes[outcome.controller] = outcome
-                _progress(progress, outcome, len(outcomes), len(controllers), start)
+    what = (f"{label}: " if label else "") + (
+        f"{', '.join(controllers)} ({config['simulation']['duration']:g} s simulated, "
+        f"{jobs} process{'es' if jobs > 1 else ''})")
+    with progress_.bar(len(controllers), what, progress) as shown:
+        outcomes = _outcomes(config, controllers, backend, jobs, out, shown)
     for name in controllers:
         if outcomes[name].error is not None:
             raise outcomes[name].error
@@ -301,7 +333,7 @@ def reproduce(
     jobs: int | None = None,
     backend: str = "compiled",
     command: str | None = None,
-    progress: bool = True,
+    progress: bool | None = None,
 ) -> dict[str, RunMetrics]:
     """Run the comparison (and sensitivity experiments) and write the reproduction document.
 
@@ -315,18 +347,22 @@ def reproduce(
         jobs: Worker processes per comparison.
         backend: "compiled" or "python".
         command: Command line shown in the document's header.
-        progress: Whether to print progress lines on stderr.
+        progress: Whether to show progress bars on stderr (None: on a terminal only).
 
     Returns:
         The main comparison's metrics.
     """
     overrides = dict(overrides or {})
     config = load_config(config_path, overrides)
-    results = run_all(config, CONTROLLERS, backend, jobs, progress)
+    variants = extra_configs or {}
+    count = len(variants) + 1
+    results = run_all(config, CONTROLLERS, backend, jobs, progress,
+                      label=f"[1/{count}] main comparison")
     sensitivity, documents = {}, {}
-    for title, extra in (extra_configs or {}).items():
+    for k, (title, extra) in enumerate(variants.items(), start=2):
         variant = load_config(config_path, {**overrides, **extra})
-        sensitivity[title] = run_all(variant, CONTROLLERS, backend, jobs, progress)
+        sensitivity[title] = run_all(variant, CONTROLLERS, backend, jobs, progress,
+                                     label=f"[{k}/{count}] {title}")
         documents[title] = {"overrides": dict(extra),
                             **comparison_json(variant, sensitivity[title])}
     text = reproduction_markdown(
@@ -347,7 +383,8 @@ def reproduce(
 def _cmd_run(args: argparse.Namespace) -> int:
     config = load_config(args.config, parse_overrides(args.set))
     registry.factory(args.controller)
-    metrics = run_controller(config, args.controller, args.backend, out=args.out)
+    metrics = run_controller(config, args.controller, args.backend, out=args.out,
+                             progress=_shown(args))
     results = {args.controller: metrics}
     print(tables_text(results, with_paper=is_paper_scenario(config)))
     print()
@@ -364,7 +401,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 def _cmd_compare(args: argparse.Namespace) -> int:
     config = load_config(args.config, parse_overrides(args.set))
     controllers = parse_controllers(args.controllers)
-    results = run_all(config, controllers, args.backend, args.jobs, out=args.out)
+    results = run_all(config, controllers, args.backend, args.jobs, _shown(args), out=args.out)
     if not is_paper_scenario(config):
         print("note: duration, windows or fault onsets differ from the paper's Tables 3-6 "
               "scenario; ratios to the paper are indicative only\n")
@@ -382,8 +419,9 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     from hydftc.plots import plot_records  # lazy: matplotlib only for plotting commands
 
     formats = parse_formats(args.formats)
+    chosen = parse_names(args.controllers) if args.controllers else None
     records = [load_run(path) for path in args.records]
-    written = plot_records(records, args.out, formats=formats)
+    written = plot_records(records, args.out, formats=formats, controllers=chosen)
     print(f"wrote {len(written)} files to {args.out}")
     return EXIT_OK
 
@@ -392,12 +430,14 @@ def _cmd_figures(args: argparse.Namespace) -> int:
     from hydftc.plots import plot_records
 
     config = load_config(args.config, parse_overrides(args.set))
-    controllers = parse_controllers(args.controllers)
+    explicit = args.controllers is not None
+    controllers = parse_controllers(args.controllers or ",".join(CONTROLLERS))
     formats = parse_formats(args.formats)
     with tempfile.TemporaryDirectory(prefix="hydftc-figures-") as records_dir:
-        run_all(config, controllers, args.backend, args.jobs, out=records_dir)
+        run_all(config, controllers, args.backend, args.jobs, _shown(args), out=records_dir)
         records = [load_run(record_path(records_dir, name)) for name in controllers]
-        written = plot_records(records, args.out, formats=formats)
+        written = plot_records(records, args.out, formats=formats,
+                               controllers=controllers if explicit else None)
     print(f"wrote {len(written)} files to {args.out}")
     return EXIT_OK
 
@@ -419,7 +459,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     extra = load_experiments(args.sensitivity) if args.sensitivity else None
     reproduce(args.config, args.out, extra, overrides=parse_overrides(args.set),
               json_path=args.json,
-              jobs=args.jobs, backend=args.backend, command=args.command_line)
+              jobs=args.jobs, backend=args.backend, command=args.command_line,
+              progress=_shown(args))
     print(f"wrote {args.out}" + (f" and {args.json}" if args.json else ""))
     return EXIT_OK
 
@@ -442,7 +483,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         raise UsageError("sweep: --out DIR is required (or use --dry-run)")
     try:
         summary = run_sweep(study, args.out, runs=runs, scheduler=args.scheduler,
-                            jobs=args.jobs, backend=args.backend)
+                            jobs=args.jobs, backend=args.backend, progress=_shown(args))
     except WorkerError as err:
         return _fail(str(err), EXIT_FAILURE)
     except KeyboardInterrupt:
@@ -509,6 +550,13 @@ def _common(parser: argparse.ArgumentParser, json_help: str) -> None:
     parser.add_argument("--json", metavar="PATH", help=json_help)
     parser.add_argument("--set", metavar="KEY=VALUE", action="append", default=[],
                         help="override a config value; VALUE is TOML (repeatable)")
+    _quiet(parser)
+
+
+def _quiet(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--quiet", action="store_true",
+                        help="no progress bar or compile notice (they are shown only on a "
+                        "terminal anyway)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -542,6 +590,9 @@ def build_parser() -> argparse.ArgumentParser:
     plot.add_argument("--out", required=True, metavar="DIR", help="directory for the figures")
     plot.add_argument("--formats", default="png,pdf", metavar="F,...",
                       help=f"comma-separated, of {','.join(PLOT_FORMATS)} (default: png,pdf)")
+    plot.add_argument("--controllers", metavar="A,B,...",
+                      help="show only these controllers' runs, in every figure (default: all "
+                      "runs in Figures 6, 7 and 14, the proposed controller's in Figures 8-13)")
     plot.set_defaults(handler=_cmd_plot)
 
     figures = sub.add_parser("figures", help="run the controllers and draw Figures 6-14",
@@ -550,8 +601,9 @@ def build_parser() -> argparse.ArgumentParser:
                              "hydftc figures configs/paper_fig.toml --out docs/figures")
     figures.add_argument("config", metavar="CONFIG", help="scenario TOML file")
     figures.add_argument("--out", required=True, metavar="DIR", help="directory for the figures")
-    figures.add_argument("--controllers", default=",".join(CONTROLLERS), metavar="A,B,...",
-                         help=f"comma-separated names (default: {','.join(CONTROLLERS)})")
+    figures.add_argument("--controllers", metavar="A,B,...",
+                         help=f"controllers to run and show in every figure (default: "
+                         f"{','.join(CONTROLLERS)}, the proposed one alone in Figures 8-13)")
     figures.add_argument("--formats", default="png", metavar="F,...",
                          help=f"comma-separated, of {','.join(PLOT_FORMATS)} (default: png)")
     figures.add_argument("--jobs", type=_positive_int, metavar="N", help=jobs_help)
@@ -559,6 +611,7 @@ def build_parser() -> argparse.ArgumentParser:
                          help="closed-loop implementation (default: compiled)")
     figures.add_argument("--set", metavar="KEY=VALUE", action="append", default=[],
                          help="override a config value; VALUE is TOML (repeatable)")
+    _quiet(figures)
     figures.set_defaults(handler=_cmd_figures)
 
     repro = sub.add_parser("reproduce", help="write docs/reproduction.md",
@@ -586,6 +639,7 @@ def build_parser() -> argparse.ArgumentParser:
                        "the most runs in flight (default: twice the cluster's threads)")
     sweep.add_argument("--backend", choices=BACKENDS, default="compiled",
                        help="closed-loop implementation (default: compiled)")
+    _quiet(sweep)
     sweep.add_argument("--dry-run", action="store_true",
                        help="list the runs (id and swept values) and run nothing")
     sweep.set_defaults(handler=_cmd_sweep)
@@ -630,11 +684,35 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _fail(str(err), EXIT_FAILURE)
     except HydftcError as err:
         return _fail(str(err), EXIT_USAGE)
+    except BrokenPipeError:
+        return _closed_pipe()
     except OSError as err:
         return _fail(f"{err.filename or ''}: {err.strerror or err}", EXIT_FAILURE)
     except KeyboardInterrupt:
         return _fail("interrupted", EXIT_INTERRUPTED)
 
 
+def _closed_pipe() -> int:
+    """The reader of stdout went away (``hydftc ... | head``): end quietly.
+
+    stdout is pointed at /dev/null so that the interpreter's final flush of what is still
+    buffered does not fail again (Python's documented recipe for SIGPIPE).
+    """
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+    os.close(devnull)
+    return EXIT_BROKEN_PIPE
+
+
+def entry_point() -> None:
+    """The console script: `main`, and a quiet end if stdout's reader left meanwhile."""
+    code = main()
+    try:
+        sys.stdout.flush()
+    except BrokenPipeError:
+        code = _closed_pipe()
+    raise SystemExit(code)
+
+
 if __name__ == "__main__":
-    raise SystemExit(main())
+    entry_point()

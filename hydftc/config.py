@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from hydftc.errors import ConfigError
+from hydftc.resources import CONFIGS, resolve
 
 INF = math.inf
 # One part of a dotted key: a name and optional list indices, e.g. "faults[0]".
@@ -270,11 +271,13 @@ def load_config(path: str | Path, overrides: Mapping[str, Any] | None = None) ->
     """Read, validate and resolve a TOML scenario file.
 
     Args:
-        path: The TOML file.
+        path: The TOML file, or the name of a shipped config.
         overrides: Dotted keys replacing values before validation, e.g.
             {"simulation.duration": 5.0}.
+
+    A bare name (``"paper_tables"``) is a config shipped with hydftc (`hydftc.resources`).
     """
-    path = Path(path)
+    path = resolve(CONFIGS, path, ConfigError)
     try:
         text = path.read_text()
     except OSError as err:

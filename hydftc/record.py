@@ -1,21 +1,25 @@
-"""Run records: one self-describing HDF5 file per run, written atomically, loaded back exactly.
+"""Run records: one self-describing HDF5 file per run, written atomically, checked when read.
+
+This module is the file format only: it writes and reads `RecordContents` (plain data) and
+knows nothing of the result type built on it (`hydftc.result.RunResult`, whose ``save`` and
+``hydftc.load_run`` call `write_record` / `read_record`), so the two form no import cycle.
 
 Why HDF5 (through h5py): it is the field's usual container for simulation and experiment
 time series; arrays are stored chunked and compressed (gzip with the shuffle filter: lossless,
 so a record loads back bit for bit); metadata lives in attributes next to the data it
 describes; and the files are read natively by MATLAB (``h5read``), Julia (HDF5.jl), C/C++ and
-Python without hydftc installed.
+Python without hydftc installed (``h5py.File(path)["record/position"][()]``).
 
 Layout (format ``hydftc-run``, version `FORMAT_VERSION`)::
 
     /                      attributes:
         format             "hydftc-run"
-        format_version     1
+        format_version     2
         controller         registered controller name
-        backend            "compiled" | "python"
+        backend            "compiled" | "python" | "reference"
         wall_time          wall-clock time of the simulation [s]
         noise_seed         config["noise"]["seed"]
-        config             the resolved configuration (JSON)
+        config             the resolved configuration (JSON object)
         metrics            run_metrics(...).to_dict() (JSON), "null" if the config's windows
                            hold no sample (then ``metrics_error`` says why)
         joint_names        JSON list, q order
@@ -29,40 +33,52 @@ Layout (format ``hydftc-run``, version `FORMAT_VERSION`)::
         leakage_estimate [m^3/(s sqrt(Pa))], leakage_true [m^3/(s sqrt(Pa))], switch [-]
     /full_rate/            one row per controller sample (what the metrics use)
         time (N,) [s], error (N, n) [rad]
+    /signals/              (version 2) extra named signals, any number, e.g. a fault's true
+        <name> (R, k) or (N, k)   value; attributes unit, description, rate ("record" |
+                                  "full_rate", the time axis it shares), columns (JSON list)
 
-Every dataset has the attributes ``unit``, ``symbol`` (the paper's name, also the
-`LoadedRun.to_pandas` column stem) and ``description``. Dataset names are the `Trace` field
-names (``full_rate/time`` is ``error_time``).
+Every dataset of ``record`` and ``full_rate`` has the attributes ``unit``, ``symbol`` (the
+paper's name) and ``description``, and (version 2) ``columns``: the JSON list of joint or
+actuator names of its columns. Dataset names are the `Trace` field names (``full_rate/time`` is
+``error_time``).
+
+Versions: 1 had no ``signals`` group and no ``columns`` attributes; `read_record` migrates it
+in memory (no extra signal; column names from ``joint_names`` / ``actuator_names``).
+
+`read_record` checks what it reads, so that a damaged but valid HDF5 file is refused with the
+dataset or attribute at fault named: the JSON attributes have their types (``config`` an object
+with the sections the rest of hydftc reads, name lists of n strings), the time axes are finite
+and increasing, and each dataset has the shape the config implies (rows from the duration and
+periods, columns from the joint names).
 """
 
 from __future__ import annotations
 
 import datetime
 import json
+import math
 import platform
 from collections.abc import Mapping
-from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, NamedTuple
+from typing import Any, NamedTuple
 
 import h5py
 import numpy as np
 
 from hydftc.atomic import atomic_target
-from hydftc.errors import ConfigError, RecordError
+from hydftc.errors import HydftcError, RecordError
+from hydftc.simulation.runner import loop_settings
 from hydftc.simulation.trace import Trace
 
-if TYPE_CHECKING:
-    import pandas as pd
-
-    from hydftc.simulation.runner import RunResult
-
 FORMAT_NAME = "hydftc-run"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 #: gzip level of every dataset (1-9): 4 is within a few % of 9's size at a fraction of its time.
 GZIP_LEVEL = 4
 #: Rows per chunk along time [-] (about 32-64 kB per chunk for n = 2..4).
 CHUNK_ROWS = 4096
+#: Time axes a named signal can share: the record rows or the controller samples.
+RATES = ("record", "full_rate")
+SIGNALS_GROUP = "signals"
 
 
 class Field(NamedTuple):
@@ -71,9 +87,10 @@ class Field(NamedTuple):
     Attributes:
         name: `Trace` field name.
         path: Dataset path in the file.
-        symbol: The paper's symbol; `to_pandas` column stem.
+        symbol: The paper's symbol; the `to_pandas` column stem.
         unit: SI unit.
         description: What the signal is.
+        columns: "joint" or "actuator": what its columns are ("" for a time axis).
     """
 
     name: str
@@ -81,96 +98,90 @@ class Field(NamedTuple):
     symbol: str
     unit: str
     description: str
+    columns: str = "joint"
 
 
 #: Every Trace array, in Trace order.
 FIELDS = (
-    Field("time", "record/time", "t", "s", "record time"),
+    Field("time", "record/time", "t", "s", "record time", ""),
     Field("position", "record/position", "q", "rad", "joint position"),
     Field("desired", "record/desired", "q_d", "rad", "desired joint position"),
     Field("velocity", "record/velocity", "v", "rad/s", "joint velocity"),
-    Field("pressure_cap", "record/pressure_cap", "P1", "Pa", "chamber-1 (cap side) pressure"),
-    Field("pressure_rod", "record/pressure_rod", "P2", "Pa", "chamber-2 (rod side) pressure"),
-    Field("command", "record/command", "u", "V", "saturated valve voltage"),
+    Field("pressure_cap", "record/pressure_cap", "P1", "Pa", "chamber-1 (cap side) pressure",
+          "actuator"),
+    Field("pressure_rod", "record/pressure_rod", "P2", "Pa", "chamber-2 (rod side) pressure",
+          "actuator"),
+    Field("command", "record/command", "u", "V", "saturated valve voltage", "actuator"),
     Field("mismatched_estimate", "record/mismatched_estimate", "x4_hat", "rad/s^2",
           "mismatched lumped disturbance estimate (NaN if the controller has none)"),
     Field("mismatched_true", "record/mismatched_true", "x4", "rad/s^2",
           "mismatched lumped disturbance, true (nominal model)"),
     Field("matched_estimate", "record/matched_estimate", "x5_hat", "N/s",
-          "matched lumped disturbance estimate (NaN if the controller has none)"),
+          "matched lumped disturbance estimate (NaN if the controller has none)", "actuator"),
     Field("matched_true", "record/matched_true", "x5", "N/s",
-          "matched lumped disturbance, true (nominal model)"),
+          "matched lumped disturbance, true (nominal model)", "actuator"),
     Field("leakage_estimate", "record/leakage_estimate", "C_t_hat", "m^3/(s sqrt(Pa))",
-          "identified internal leakage coefficient"),
+          "identified internal leakage coefficient", "actuator"),
     Field("leakage_true", "record/leakage_true", "C_t", "m^3/(s sqrt(Pa))",
-          "true internal leakage coefficient"),
-    Field("switch", "record/switch", "s", "-", "fault detection switch (0/1)"),
-    Field("error_time", "full_rate/time", "t", "s", "controller sample time"),
+          "true internal leakage coefficient", "actuator"),
+    Field("switch", "record/switch", "s", "-", "fault detection switch (0/1)", "actuator"),
+    Field("error_time", "full_rate/time", "t", "s", "controller sample time", ""),
     Field("error", "full_rate/error", "e", "rad", "tracking error q - q_d"),
 )
-#: Fields with one row per record period, except time (the `to_pandas` columns).
+#: Fields with one row per record period, except time (the record-rate signals).
 SIGNALS = FIELDS[1:14]
 _ROOT_ATTRS = ("format", "format_version", "controller", "backend", "wall_time", "noise_seed",
                "config", "metrics", "joint_names", "actuator_names", "versions")
 
 
-@dataclass(frozen=True)
-class LoadedRun:
-    """A run record read back from disk.
+class Signal(NamedTuple):
+    """An extra named per-sample signal of a run (the ``signals`` group).
 
     Attributes:
-        path: The file it was read from.
-        controller: Registered controller name.
-        config: The resolved configuration of the run.
-        trace: The recorded signals, bit for bit as simulated.
-        metrics: `RunMetrics.to_dict()` computed when saved (None if the windows held no sample).
-        backend: "compiled" or "python".
-        wall_time: Wall-clock time of the simulation [s].
-        joint_names: Joint names in q order.
-        actuator_names: Actuator names in column order.
-        versions: Package versions that produced the record.
-        format_version: Record format version.
+        values: One row per sample of its rate, one column per name: (R, k) or (N, k).
+        unit: SI unit.
+        description: What it is.
+        rate: "record" (rows of ``record/time``) or "full_rate" (of ``full_rate/time``).
+        columns: A name per column, e.g. actuator names.
     """
 
-    path: Path
+    values: np.ndarray
+    unit: str
+    description: str
+    rate: str
+    columns: tuple[str, ...]
+
+
+class RecordContents(NamedTuple):
+    """Everything a record file holds, as plain data.
+
+    Attributes:
+        controller: Registered controller name.
+        config: The resolved configuration of the run.
+        trace: The recorded signals.
+        wall_time: Wall-clock time of the simulation [s].
+        backend: "compiled", "python" or "reference".
+        joint_names: Joint names in q order.
+        actuator_names: Actuator names in column order.
+        versions: Package versions that produced the run.
+        metrics: ``RunMetrics.to_dict()`` (None if the config's windows held no sample).
+        metrics_error: Why metrics is None (else None).
+        signals: Extra named signals, name -> `Signal`.
+        format_version: Version of the file it was read from (`FORMAT_VERSION` when writing).
+    """
+
     controller: str
     config: dict
     trace: Trace
-    metrics: dict | None
-    backend: str
     wall_time: float
+    backend: str
     joint_names: tuple[str, ...]
     actuator_names: tuple[str, ...]
-    versions: dict = field(default_factory=dict)
+    versions: dict
+    metrics: dict | None
+    metrics_error: str | None = None
+    signals: Mapping[str, Signal] = {}
     format_version: int = FORMAT_VERSION
-
-    @property
-    def n(self) -> int:
-        """Number of joints (= actuators)."""
-        return self.trace.position.shape[1]
-
-    @property
-    def units(self) -> dict[str, str]:
-        """`to_pandas` column -> unit."""
-        return {f"{f.symbol}_{j + 1}": f.unit for f in SIGNALS for j in range(self.n)}
-
-    def to_pandas(self) -> pd.DataFrame:
-        """The record-rate signals as a DataFrame.
-
-        Index ``time`` [s]; one column per signal and joint/actuator (1-based), signal by
-        signal in `Trace` order: ``q_1 .. q_n, q_d_1 .., v_, P1_, P2_, u_, x4_hat_, x4_,
-        x5_hat_, x5_, C_t_hat_, C_t_, s_``. Units (SI, as recorded: rad, rad/s, Pa, V,
-        rad/s^2, N/s, m^3/(s sqrt(Pa)), -) are in ``df.attrs["units"]``. The full-rate error
-        is not included (another rate): it is ``trace.error`` at ``trace.error_time``.
-        """
-        import pandas as pd
-
-        columns = {f"{f.symbol}_{j + 1}": getattr(self.trace, f.name)[:, j]
-                   for f in SIGNALS for j in range(self.n)}
-        frame = pd.DataFrame(columns, index=pd.Index(self.trace.time, name="time"))
-        frame.attrs["units"] = self.units
-        frame.attrs["controller"] = self.controller
-        return frame
 
 
 # --------------------------------------------------------------------------- writing
@@ -186,112 +197,95 @@ def versions() -> dict[str, str]:
             "python": platform.python_version()}
 
 
-def _metrics_json(
-    result: RunResult, actuator_names: tuple[str, ...], metrics: Mapping[str, Any] | None
-) -> tuple[str, str | None]:
-    if metrics is None:
-        # Lazy: metrics sits beside record in the data flow (both read a Trace); importing it
-        # only here keeps record importable without it and free of any import cycle.
-        from hydftc.metrics import run_metrics
-
-        try:
-            metrics = run_metrics(result.trace, result.config, actuator_names,
-                                  result.wall_time, result.real_time_factor).to_dict()
-        except ConfigError as err:  # e.g. a short run whose windows hold no sample
-            return "null", str(err)
-    return json.dumps(metrics), None
-
-
-def _write_dataset(group: h5py.Group, name: str, data: np.ndarray, spec: Field) -> None:
+def _write_dataset(group: h5py.Group, name: str, data: np.ndarray,
+                   attrs: Mapping[str, str]) -> None:
     chunks = (min(len(data), CHUNK_ROWS),) + data.shape[1:] if len(data) else None
     dataset = group.create_dataset(
         name, data=data, chunks=chunks, compression="gzip" if chunks else None,
         compression_opts=GZIP_LEVEL if chunks else None, shuffle=bool(chunks),
     )
-    dataset.attrs["unit"] = spec.unit
-    dataset.attrs["symbol"] = spec.symbol
-    dataset.attrs["description"] = spec.description
+    for key, value in attrs.items():
+        dataset.attrs[key] = value
 
 
-def _write(handle: h5py.File, result: RunResult, joint_names: tuple[str, ...],
-           actuator_names: tuple[str, ...], metrics: Mapping[str, Any] | None) -> None:
-    metrics, metrics_error = _metrics_json(result, actuator_names, metrics)
+def _column_names(spec: Field, contents: RecordContents) -> list[str]:
+    if spec.columns == "joint":
+        return list(contents.joint_names)
+    return list(contents.actuator_names) if spec.columns == "actuator" else []
+
+
+def _write(handle: h5py.File, contents: RecordContents) -> None:
     attrs = handle.attrs
     attrs["format"] = FORMAT_NAME
     attrs["format_version"] = FORMAT_VERSION
-    attrs["controller"] = result.controller
-    attrs["backend"] = result.backend
-    attrs["wall_time"] = float(result.wall_time)
-    attrs["noise_seed"] = int(result.config["noise"]["seed"])
-    attrs["config"] = json.dumps(result.config)
-    attrs["metrics"] = metrics
-    if metrics_error is not None:
-        attrs["metrics_error"] = metrics_error
-    attrs["joint_names"] = json.dumps(list(joint_names))
-    attrs["actuator_names"] = json.dumps(list(actuator_names))
-    attrs["versions"] = json.dumps(versions())
+    attrs["controller"] = contents.controller
+    attrs["backend"] = contents.backend
+    attrs["wall_time"] = float(contents.wall_time)
+    attrs["noise_seed"] = int(contents.config["noise"]["seed"])
+    attrs["config"] = json.dumps(contents.config)
+    attrs["metrics"] = json.dumps(contents.metrics)
+    if contents.metrics_error is not None:
+        attrs["metrics_error"] = contents.metrics_error
+    attrs["joint_names"] = json.dumps(list(contents.joint_names))
+    attrs["actuator_names"] = json.dumps(list(contents.actuator_names))
+    attrs["versions"] = json.dumps(contents.versions)
     attrs["created"] = datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")
     for spec in FIELDS:
         group_name, name = spec.path.split("/")
-        group = handle.require_group(group_name)
-        _write_dataset(group, name, np.ascontiguousarray(getattr(result.trace, spec.name)), spec)
+        _write_dataset(handle.require_group(group_name), name,
+                       np.ascontiguousarray(getattr(contents.trace, spec.name)),
+                       {"unit": spec.unit, "symbol": spec.symbol,
+                        "description": spec.description,
+                        "columns": json.dumps(_column_names(spec, contents))})
+    group = handle.require_group(SIGNALS_GROUP)
+    for name, signal in contents.signals.items():
+        _write_dataset(group, name, np.ascontiguousarray(signal.values, dtype=float),
+                       {"unit": signal.unit, "description": signal.description,
+                        "rate": signal.rate, "columns": json.dumps(list(signal.columns))})
 
 
-def _names(result: RunResult, joint_names, actuator_names) -> tuple[tuple, tuple]:
-    if joint_names is None or actuator_names is None:
-        from hydftc.model.robot import load_robot
-
-        robot = load_robot(result.config["robot"]["urdf"])
-        joint_names = joint_names or robot.joint_names
-        actuator_names = actuator_names or tuple(a.name for a in robot.actuators)
-    return tuple(joint_names), tuple(actuator_names)
-
-
-def save_run(
-    result: RunResult,
-    path: str | Path,
-    joint_names: tuple[str, ...] | None = None,
-    actuator_names: tuple[str, ...] | None = None,
-    metrics: Mapping[str, Any] | None = None,
-) -> Path:
-    """Write `result` as a record at `path`, atomically.
+def write_record(path: str | Path, contents: RecordContents) -> Path:
+    """Write `contents` as a record at `path`, atomically.
 
     The file is written to a temporary file in the same directory, flushed and fsynced, then
     moved over `path` with `os.replace`: a failure at any point leaves no partial file and an
     existing file at `path` untouched.
 
-    Args:
-        result: A finished run.
-        path: Target file (``.h5``); its directory is created if needed.
-        joint_names: Joint names in q order; read from the config's robot if None.
-        actuator_names: Actuator names in column order; read from the config's robot if None.
-        metrics: ``run_metrics(...).to_dict()`` if already computed; else computed here from
-            the full-rate error (stored as null if the config's windows hold no sample).
-
     Returns:
         The path written.
     """
     path = Path(path)
-    joint_names, actuator_names = _names(result, joint_names, actuator_names)
     with atomic_target(path) as tmp, h5py.File(tmp, "w") as handle:
-        _write(handle, result, joint_names, actuator_names, metrics)
+        _write(handle, contents)
     return path
 
 
 # --------------------------------------------------------------------------- reading
-def _attr(handle: h5py.File, path: Path, name: str) -> Any:
+def _attr(handle: h5py.File, name: str) -> Any:
     value = handle.attrs[name]
     return value.decode() if isinstance(value, bytes) else value
 
 
-def _json_attr(handle: h5py.File, path: Path, name: str) -> Any:
+def _json_attr(handle: h5py.File, path: Path, name: str, kind: type | tuple[type, ...],
+               what: str) -> Any:
     try:
-        return json.loads(_attr(handle, path, name))
+        value = json.loads(_attr(handle, name))
     except (TypeError, ValueError) as err:
         raise RecordError(f"{path}: attribute {name!r} is not valid JSON ({err})") from None
+    if not isinstance(value, kind):
+        raise RecordError(f"{path}: attribute {name!r} is a JSON {type(value).__name__}, "
+                          f"expected {what}")
+    return value
 
 
-def _check_format(handle: h5py.File, path: Path) -> None:
+def _names(handle: h5py.File, path: Path, name: str) -> tuple[str, ...]:
+    names = _json_attr(handle, path, name, list, "a list of names")
+    if not all(isinstance(n, str) and n for n in names):
+        raise RecordError(f"{path}: attribute {name!r} = {names!r} must list non-empty strings")
+    return tuple(names)
+
+
+def _check_format(handle: h5py.File, path: Path) -> int:
     found = handle.attrs.get("format")
     found = found.decode() if isinstance(found, bytes) else found
     if found != FORMAT_NAME:
@@ -308,48 +302,121 @@ def _check_format(handle: h5py.File, path: Path) -> None:
     missing += [f.path for f in FIELDS if f.path not in handle]
     if missing:
         raise RecordError(f"{path}: incomplete hydftc run record; missing {', '.join(missing)}")
+    return version
 
 
-def _read_trace(handle: h5py.File, path: Path) -> Trace:
-    arrays = {f.name: handle[f.path][()] for f in FIELDS}
-    rows, samples = arrays["time"].shape, arrays["error_time"].shape
-    n = arrays["position"].shape[1] if arrays["position"].ndim == 2 else -1
+def _check_config(config: dict, path: Path) -> tuple[int, int]:
+    """(record rows, controller samples) the config implies; RecordError if it cannot say."""
+    try:
+        settings = loop_settings(config)
+        urdf = config["robot"]["urdf"]
+        faults = config.get("faults", [])
+        onsets = [float(f["onset"]) for f in faults]
+    except HydftcError as err:
+        raise RecordError(f"{path}: attribute 'config' is inconsistent ({err})") from None
+    except (KeyError, TypeError, ValueError, AttributeError) as err:
+        raise RecordError(f"{path}: attribute 'config' is not a hydftc configuration (lacks "
+                          f"or mistypes {err}); expected the resolved config of the run") from None
+    if not isinstance(urdf, str) or not all(math.isfinite(t) for t in onsets):
+        raise RecordError(f"{path}: attribute 'config' has robot.urdf = {urdf!r} and fault "
+                          f"onsets {onsets}; expected a path string and finite times [s]")
+    records = (settings.samples - 1) // settings.record_every + 1
+    return records, settings.samples
+
+
+def _check_time(values: np.ndarray, path: Path, dataset: str) -> None:
+    if not np.isfinite(values).all():
+        bad = int(np.flatnonzero(~np.isfinite(values))[0])
+        raise RecordError(f"{path}: dataset {dataset} has a non-finite time "
+                          f"({values[bad]} at row {bad}); expected finite times [s]")
+    if values.size > 1 and not (np.diff(values) > 0).all():
+        bad = int(np.flatnonzero(np.diff(values) <= 0)[0]) + 1
+        raise RecordError(f"{path}: dataset {dataset} is not increasing at row {bad} "
+                          f"({values[bad - 1]} then {values[bad]} s)")
+
+
+def _read_trace(handle: h5py.File, path: Path, rows: int, samples: int, n: int) -> Trace:
+    """The Trace datasets, each checked against the shape the config and names imply."""
+    arrays = {}
     for f in FIELDS:
-        expected = {"time": rows, "error_time": samples, "error": (*samples, n)}.get(
-            f.name, (*rows, n))
-        if arrays[f.name].shape != expected:
-            raise RecordError(f"{path}: dataset {f.path} has shape {arrays[f.name].shape}, "
-                              f"expected {expected}")
+        count = samples if f.path.startswith("full_rate/") else rows
+        expected = (count,) if not f.columns else (count, n)
+        dataset = handle[f.path]
+        if not isinstance(dataset, h5py.Dataset) or dataset.shape != expected:
+            found = getattr(dataset, "shape", "a group")
+            raise RecordError(f"{path}: dataset {f.path} has shape {found}, expected "
+                              f"{expected} (from the config's duration and periods and the "
+                              f"{n} joint names)")
+        arrays[f.name] = np.asarray(dataset[()], dtype=float)
+    _check_time(arrays["time"], path, "record/time")
+    _check_time(arrays["error_time"], path, "full_rate/time")
     return Trace(**arrays)
 
 
-def load_run(path: str | Path) -> LoadedRun:
-    """Read a record written by `save_run` / `RunResult.save`.
+def _read_signals(handle: h5py.File, path: Path, rows: int, samples: int) -> dict[str, Signal]:
+    group = handle.get(SIGNALS_GROUP)
+    signals = {}
+    for name, dataset in (group or {}).items():
+        where = f"{SIGNALS_GROUP}/{name}"
+        attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in dataset.attrs.items()}
+        rate = attrs.get("rate")
+        if rate not in RATES:
+            raise RecordError(f"{path}: dataset {where} has rate {rate!r}; expected one of "
+                              f"{', '.join(RATES)}")
+        try:
+            columns = tuple(json.loads(attrs.get("columns", "[]")))
+        except (TypeError, ValueError):
+            columns = ()
+        expected = (rows if rate == "record" else samples, len(columns))
+        if dataset.shape != expected:
+            raise RecordError(f"{path}: dataset {where} has shape {dataset.shape}, expected "
+                              f"{expected} (rate {rate}, columns {list(columns)})")
+        signals[name] = Signal(np.asarray(dataset[()], dtype=float), str(attrs.get("unit", "")),
+                               str(attrs.get("description", "")), rate, columns)
+    return signals
+
+
+def _contents(handle: h5py.File, path: Path) -> RecordContents:
+    version = _check_format(handle, path)
+    config = _json_attr(handle, path, "config", dict, "an object (the run's configuration)")
+    joints, actuators = _names(handle, path, "joint_names"), _names(handle, path, "actuator_names")
+    if len(actuators) != len(joints):
+        raise RecordError(f"{path}: attribute 'actuator_names' lists {len(actuators)} names for "
+                          f"{len(joints)} joints {list(joints)}; expected one per joint")
+    rows, samples = _check_config(config, path)
+    trace = _read_trace(handle, path, rows, samples, len(joints))
+    metrics_error = handle.attrs.get("metrics_error")
+    return RecordContents(
+        controller=str(_attr(handle, "controller")),
+        config=config,
+        trace=trace,
+        wall_time=float(handle.attrs["wall_time"]),
+        backend=str(_attr(handle, "backend")),
+        joint_names=joints,
+        actuator_names=actuators,
+        versions=_json_attr(handle, path, "versions", dict, "an object"),
+        metrics=_json_attr(handle, path, "metrics", (dict, type(None)), "an object or null"),
+        metrics_error=None if metrics_error is None else str(metrics_error),
+        # Version 1 had no signals group: migrated as a run with no extra signal.
+        signals=_read_signals(handle, path, rows, samples) if version >= 2 else {},
+        format_version=version,
+    )
+
+
+def read_record(path: str | Path) -> RecordContents:
+    """Read and check a record written by `write_record` (any supported format version).
 
     Raises:
-        RecordError: If the file is missing, not HDF5, damaged or truncated, or not a hydftc
-            run record; the message names the file and what is wrong.
+        RecordError: If the file is missing, not HDF5, damaged or truncated, not a hydftc
+            run record, or holds inconsistent data; the message names the file and the
+            attribute or dataset at fault.
     """
     path = Path(path)
     if not path.is_file():
         raise RecordError(f"{path}: no such record file")
     try:
         with h5py.File(path, "r") as handle:
-            _check_format(handle, path)
-            trace = _read_trace(handle, path)
-            return LoadedRun(
-                path=path,
-                controller=str(_attr(handle, path, "controller")),
-                config=_json_attr(handle, path, "config"),
-                trace=trace,
-                metrics=_json_attr(handle, path, "metrics"),
-                backend=str(_attr(handle, path, "backend")),
-                wall_time=float(handle.attrs["wall_time"]),
-                joint_names=tuple(_json_attr(handle, path, "joint_names")),
-                actuator_names=tuple(_json_attr(handle, path, "actuator_names")),
-                versions=_json_attr(handle, path, "versions"),
-                format_version=int(handle.attrs["format_version"]),
-            )
+            return _contents(handle, path)
     except RecordError:
         raise
     except (OSError, KeyError, ValueError, TypeError) as err:

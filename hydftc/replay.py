@@ -647,7 +647,7 @@ def notebook_replay(
 def _unpack(source: Any, config: Mapping[str, Any] | None) -> tuple[Trace, Mapping[str, Any]]:
     """(trace, config) of a record path, a RunResult / loaded record, or a Trace + config."""
     if isinstance(source, str | os.PathLike):
-        from hydftc.record import load_run
+        from hydftc.result import load_run
 
         source = load_run(source)
     if isinstance(source, Trace):

@@ -1,5 +1,7 @@
 """Run records: exact round trip, pandas view, atomic writes, clear errors on bad files."""
 
+import contextlib
+import io
 import json
 
 import h5py
@@ -8,9 +10,10 @@ import pytest
 from short_scenarios import PAPER_FIG, SHORT_FIG
 
 import hydftc
+import hydftc.cli
 from hydftc import RecordError, build_scenario, load_config, load_run, simulate
 from hydftc.metrics import run_metrics
-from hydftc.record import FIELDS, FORMAT_NAME, FORMAT_VERSION, save_run
+from hydftc.record import FIELDS, FORMAT_NAME, FORMAT_VERSION, Signal
 from hydftc.simulation.trace import Trace
 
 CONFIG = PAPER_FIG
@@ -45,7 +48,9 @@ def test_round_trip_is_exact(run, saved):
     names = [a.name for a in scenario.robot.actuators]
     expected = run_metrics(result.trace, result.config, names, result.wall_time,
                            result.real_time_factor).to_dict()
-    assert loaded.metrics == json.loads(json.dumps(expected))
+    assert loaded.stored_metrics == json.loads(json.dumps(expected))
+    assert loaded.metrics.to_dict() == expected == result.metrics.to_dict()
+    assert loaded.format_version == FORMAT_VERSION and loaded.signals == {}
     assert loaded.joint_names == scenario.robot.joint_names
     assert loaded.actuator_names == tuple(names)
     assert set(loaded.versions) >= {"hydftc", "pinocchio", "numpy", "numba"}
@@ -67,9 +72,10 @@ def test_file_layout_is_self_describing(saved):
 
 def test_precomputed_metrics_and_names_are_stored(run, tmp_path):
     _, result = run
-    path = save_run(result, tmp_path / "r.h5", ("a", "b"), ("c1", "c2"), {"custom": 1.0})
+    path = result.replace(joint_names=("a", "b"), actuator_names=("c1", "c2"),
+                          stored_metrics={"custom": 1.0}).save(tmp_path / "r.h5")
     loaded = load_run(path)
-    assert loaded.metrics == {"custom": 1.0}
+    assert loaded.stored_metrics == {"custom": 1.0}
     assert loaded.joint_names == ("a", "b") and loaded.actuator_names == ("c1", "c2")
 
 
@@ -77,25 +83,38 @@ def test_metrics_null_when_windows_hold_no_sample(run, tmp_path):
     _, result = run
     config = {**result.config, "metrics": {**result.config["metrics"],
                                            "healthy_window": [5.0, 15.0]}}
-    path = result._replace(config=config).save(tmp_path / "r.h5")
-    assert load_run(path).metrics is None
+    path = result.replace(config=config).save(tmp_path / "r.h5")
+    assert load_run(path).stored_metrics is None
     with h5py.File(path, "r") as f:
         assert "holds no controller sample" in f.attrs["metrics_error"]
 
 
-def test_to_pandas(saved):
+def test_to_pandas_names_columns_after_joints_and_actuators(saved):
     _, loaded = saved
     frame = loaded.to_pandas()
     rows, n = loaded.trace.position.shape
-    assert frame.shape == (rows, 13 * n)
+    assert frame.shape == (rows, 14 * n)  # 13 record signals and the tracking error
     assert frame.index.name == "time"
     np.testing.assert_array_equal(frame.index.to_numpy(), loaded.trace.time)
-    assert list(frame.columns[:6]) == ["q_1", "q_2", "q_d_1", "q_d_2", "v_1", "v_2"]
-    for column in ("P1_1", "P2_2", "u_1", "x4_hat_2", "x5_1", "C_t_hat_1", "C_t_2", "s_2"):
-        assert column in frame.columns
-    np.testing.assert_array_equal(frame["P2_2"].to_numpy(), loaded.trace.pressure_rod[:, 1])
-    assert frame.attrs["units"]["P1_1"] == "Pa" and frame.attrs["units"]["q_1"] == "rad"
-    assert set(frame.attrs["units"]) == set(frame.columns)
+    assert list(frame.columns[:4]) == ["q[hip_fe] [rad]", "q[knee_fe] [rad]",
+                                       "q_d[hip_fe] [rad]", "q_d[knee_fe] [rad]"]
+    for column in ("P1[hip_cylinder] [Pa]", "P2[knee_cylinder] [Pa]", "u[hip_cylinder] [V]",
+                   "x4_hat[knee_fe] [rad/s^2]", "x5[hip_cylinder] [N/s]",
+                   "s[knee_cylinder] [-]", "e[hip_fe] [rad]"):
+        assert column in frame.columns, column
+    np.testing.assert_array_equal(frame["P2[knee_cylinder] [Pa]"].to_numpy(),
+                                  loaded.trace.pressure_rod[:, 1])
+    # the error at the record rows is the full-rate error at the same times
+    every = len(loaded.trace.error_time) // rows
+    np.testing.assert_array_equal(frame["e[knee_fe] [rad]"].to_numpy(),
+                                  loaded.trace.error[::every, 1])
+    assert frame.attrs["units"]["P1[hip_cylinder] [Pa]"] == "Pa"
+    assert set(frame.attrs["units"]) == {"time", *frame.columns}
+    full = loaded.to_pandas("full")
+    assert list(full.columns) == ["e[hip_fe] [rad]", "e[knee_fe] [rad]"]
+    assert len(full) == len(loaded.trace.error_time)
+    with pytest.raises(hydftc.ConfigError, match="rate 'fast' is not one of record, full"):
+        loaded.to_pandas("fast")
 
 
 def test_crash_mid_write_keeps_previous_file_and_leaves_no_temp(run, saved, tmp_path,
@@ -115,7 +134,7 @@ def test_crash_mid_write_keeps_previous_file_and_leaves_no_temp(run, saved, tmp_
 
     monkeypatch.setattr(h5py.Group, "create_dataset", failing)
     with pytest.raises(OSError, match="simulated"):
-        result.save(target, joint_names=("a", "b"), actuator_names=("c", "d"))
+        result.save(target)
     assert target.read_bytes() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["proposed.h5"]
     monkeypatch.undo()
@@ -130,7 +149,7 @@ def test_crash_on_a_new_path_leaves_nothing(run, tmp_path, monkeypatch):
 
     monkeypatch.setattr(h5py.Group, "create_dataset", failing)
     with pytest.raises(RuntimeError):
-        result.save(tmp_path / "new.h5", joint_names=("a", "b"), actuator_names=("c", "d"))
+        result.save(tmp_path / "new.h5")
     assert list(tmp_path.iterdir()) == []
 
 
@@ -174,7 +193,7 @@ def test_newer_format_version(saved, tmp_path):
     path.write_bytes(saved[0].read_bytes())
     with h5py.File(path, "a") as f:
         f.attrs["format_version"] = FORMAT_VERSION + 1
-    with pytest.raises(RecordError, match=r"future\.h5: record format version 2 is not"):
+    with pytest.raises(RecordError, match=r"future\.h5: record format version 3 is not"):
         load_run(path)
 
 
@@ -186,3 +205,117 @@ def test_text_file_and_missing_file(tmp_path):
     with pytest.raises(RecordError, match=r"missing\.h5: no such record file"):
         load_run(tmp_path / "missing.h5")
     assert issubclass(RecordError, ValueError) and issubclass(RecordError, hydftc.HydftcError)
+
+
+# --------------------------------------------------------------------------- damaged records
+def _copy(saved, tmp_path, name="damaged.h5"):
+    path = tmp_path / name
+    path.write_bytes(saved[0].read_bytes())
+    return path
+
+
+def test_nan_time_axis_is_refused(saved, tmp_path):
+    path = _copy(saved, tmp_path)
+    with h5py.File(path, "a") as f:
+        f["record/time"][3] = np.nan
+    with pytest.raises(RecordError, match=r"damaged\.h5: dataset record/time has a non-finite "
+                       r"time \(nan at row 3\)"):
+        load_run(path)
+
+
+def test_time_axis_that_goes_back_is_refused(saved, tmp_path):
+    path = _copy(saved, tmp_path)
+    with h5py.File(path, "a") as f:
+        f["full_rate/time"][10] = 0.0
+    with pytest.raises(RecordError, match=r"full_rate/time is not increasing at row 10"):
+        load_run(path)
+
+
+def test_joint_names_of_the_wrong_length_are_refused(saved, tmp_path):
+    path = _copy(saved, tmp_path)
+    with h5py.File(path, "a") as f:
+        f.attrs["joint_names"] = json.dumps(["hip_fe"])
+    with pytest.raises(RecordError, match=r"'actuator_names' lists 2 names for 1 joints"):
+        load_run(path)
+    with h5py.File(path, "a") as f:
+        f.attrs["joint_names"] = json.dumps(["a", "b", "c"])
+        f.attrs["actuator_names"] = json.dumps(["x", "y", "z"])
+    with pytest.raises(RecordError, match=r"dataset record/position has shape \(\d+, 2\), "
+                       r"expected \(\d+, 3\)"):
+        load_run(path)
+
+
+@pytest.mark.parametrize("value, kind", [("[1, 2]", "list"), ('"text"', "str"), ("3", "int")])
+def test_config_of_the_wrong_json_type_is_refused(saved, tmp_path, value, kind):
+    path = _copy(saved, tmp_path)
+    with h5py.File(path, "a") as f:
+        f.attrs["config"] = value
+    with pytest.raises(RecordError, match=rf"attribute 'config' is a JSON {kind}, expected an "
+                       r"object"):
+        load_run(path)
+
+
+def test_config_without_its_sections_is_refused(saved, tmp_path):
+    path = _copy(saved, tmp_path)
+    with h5py.File(path, "a") as f:
+        f.attrs["config"] = json.dumps({"robot": {"urdf": "x.urdf"}})
+    with pytest.raises(RecordError, match=r"'config' is not a hydftc configuration .*simulation"):
+        load_run(path)
+
+
+def test_damaged_config_gives_one_line_in_plot_and_replay(saved, tmp_path):
+    path = _copy(saved, tmp_path)
+    with h5py.File(path, "a") as f:
+        f.attrs["config"] = json.dumps([])
+    for argv in (["plot", str(path), "--out", str(tmp_path / "fig")],
+                 ["replay", str(path), "--html", str(tmp_path / "r.html")]):
+        out, err = io.StringIO(), io.StringIO()
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            code = hydftc.cli.main(argv)
+        assert code == 2, argv
+        lines = err.getvalue().splitlines()
+        assert len(lines) == 1 and "attribute 'config' is a JSON list" in lines[0], argv
+
+
+@pytest.mark.parametrize("dataset", ["record/position", "record/switch", "record/time",
+                                     "full_rate/error", "full_rate/time"])
+def test_reshaped_dataset_is_blamed_itself(saved, tmp_path, dataset):
+    path = _copy(saved, tmp_path)
+    with h5py.File(path, "a") as f:
+        data = f[dataset][()]
+        del f[dataset]
+        f[dataset] = data.reshape(-1) if data.ndim == 2 else data.reshape(-1, 1)
+    with pytest.raises(RecordError, match=rf"dataset {dataset} has shape"):
+        load_run(path)
+
+
+def test_version_1_record_is_migrated(saved, tmp_path):
+    path = _copy(saved, tmp_path, "old.h5")
+    with h5py.File(path, "a") as f:  # a version-1 file: no signals group, no column names
+        f.attrs["format_version"] = 1
+        del f["signals"]
+        for field in FIELDS:
+            del f[field.path].attrs["columns"]
+    old, new = load_run(path), saved[1]
+    assert old.format_version == 1 and old.signals == {}
+    assert old.joint_names == new.joint_names and old.config == new.config
+    for name in Trace._fields:
+        np.testing.assert_array_equal(getattr(old.trace, name), getattr(new.trace, name))
+    resaved = load_run(old.save(tmp_path / "resaved.h5"))
+    assert resaved.format_version == FORMAT_VERSION
+
+
+def test_named_signals_round_trip(run, tmp_path):
+    _, result = run
+    rows = len(result.trace.time)
+    values = np.arange(rows * 2.0).reshape(rows, 2)
+    signal = Signal(values, "m^3/(s sqrt(Pa))", "a test signal", "record",
+                    ("hip_cylinder", "knee_cylinder"))
+    loaded = load_run(result.replace(signals={"leak": signal}).save(tmp_path / "s.h5"))
+    np.testing.assert_array_equal(loaded.signals["leak"].values, values)
+    assert loaded.signals["leak"]._replace(values=None) == signal._replace(values=None)
+    assert "leak[knee_cylinder] [m^3/(s sqrt(Pa))]" in loaded.to_pandas().columns
+    with h5py.File(tmp_path / "s.h5", "a") as f:
+        f["signals/leak"].attrs["rate"] = "hourly"
+    with pytest.raises(RecordError, match=r"signals/leak has rate 'hourly'"):
+        load_run(tmp_path / "s.h5")

@@ -16,6 +16,7 @@ import pinocchio as pin
 from hydftc.errors import HydftcError, ModelError
 from hydftc.model.annotations import ActuatorSpec, JointInfo, parse_annotations, read_xml
 from hydftc.model.tree import JOINT_REVOLUTE, joint_kind_and_axis
+from hydftc.resources import ROBOTS, resolve
 
 RANGE_SAMPLES = 2001
 """Joint-range samples used to check each actuator's stroke and chamber volumes."""
@@ -356,7 +357,8 @@ def load_robot(path: str | Path) -> Robot:
     """Load a hydftc-annotated URDF.
 
     Args:
-        path: Path of the URDF file.
+        path: Path of the URDF file, or the name of a robot shipped with hydftc
+            (``"hyq_leg"``, see `hydftc.resources`).
 
     Returns:
         The Robot.
@@ -365,4 +367,4 @@ def load_robot(path: str | Path) -> Robot:
         ModelError: The file is missing or invalid (one-line message naming file, element,
             attribute, value and what is allowed).
     """
-    return Robot(Path(path))
+    return Robot(resolve(ROBOTS, path, ModelError))

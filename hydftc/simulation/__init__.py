@@ -1,17 +1,26 @@
 """The sampled-data closed loop and what it records."""
 
 from hydftc.simulation.closed_loop import LoopSettings
-from hydftc.simulation.runner import BACKENDS, RunResult, loop_settings, simulate
+from hydftc.simulation.runner import (
+    BACKENDS,
+    PreparedRun,
+    SimulationOutput,
+    loop_settings,
+    prepare,
+    simulate,
+)
 from hydftc.simulation.setup import Scenario, build_scenario
 from hydftc.simulation.trace import Trace
 
 __all__ = [
     "BACKENDS",
     "LoopSettings",
-    "RunResult",
+    "PreparedRun",
+    "SimulationOutput",
     "Scenario",
     "Trace",
     "build_scenario",
     "loop_settings",
+    "prepare",
     "simulate",
 ]

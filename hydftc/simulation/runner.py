@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import time
-from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -17,6 +16,7 @@ from hydftc.errors import ConfigError, SimulationError
 from hydftc.plant.checks import STATUS_OK, describe_failure
 from hydftc.plant.kernels import with_loaded_kernels
 from hydftc.plant.parameters import make_workspace
+from hydftc.simulation import closed_loop
 from hydftc.simulation.closed_loop import (
     LoopSettings,
     Truth,
@@ -32,8 +32,8 @@ from hydftc.simulation.trace import Trace, allocate_trace
 BACKENDS = ("compiled", "python", "reference")
 
 
-class RunResult(NamedTuple):
-    """One finished run.
+class SimulationOutput(NamedTuple):
+    """What the closed loop produced for one run (wrapped by `hydftc.result.RunResult`).
 
     Attributes:
         controller: Registered name of the controller.
@@ -41,6 +41,8 @@ class RunResult(NamedTuple):
         trace: Recorded signals.
         wall_time: Wall-clock time of the simulation itself [s].
         backend: "compiled", "python" or "reference".
+        joint_names: The robot's joint names, q order.
+        actuator_names: The robot's actuator names, column order of the actuator signals.
     """
 
     controller: str
@@ -48,22 +50,25 @@ class RunResult(NamedTuple):
     trace: Trace
     wall_time: float
     backend: str
+    joint_names: tuple[str, ...] = ()
+    actuator_names: tuple[str, ...] = ()
 
     @property
     def real_time_factor(self) -> float:
         """Simulated seconds per wall-clock second [-]."""
         return self.config["simulation"]["duration"] / self.wall_time
 
-    def save(self, path: str | Path, **options: Any) -> Path:
-        """Write this run as an HDF5 record (see `hydftc.record.save_run`), atomically.
 
-        Args:
-            path: Target ``.h5`` file.
-            **options: Optional ``joint_names``, ``actuator_names``, ``metrics`` (see save_run).
-        """
-        from hydftc.record import save_run  # lazy: record sits above simulation
+class PreparedRun(NamedTuple):
+    """A run ready to start: the loop, its arguments and what it needs afterwards."""
 
-        return save_run(self, path, **options)
+    loop: Any
+    arguments: tuple
+    backend: str
+    settings: LoopSettings
+    scenario: Scenario
+    x: np.ndarray
+    trace: Trace
 
 
 def _loop(backend: str, compiled, law, robot, truth: Truth, settings: LoopSettings, x,
@@ -82,6 +87,12 @@ def _loop(backend: str, compiled, law, robot, truth: Truth, settings: LoopSettin
     if backend == "reference":
         return run_reference, (truth, settings, law, robot, x, trace, buf), "reference"
     return run_python, (truth, settings, law, x, trace, buf), "python"
+
+
+def loop_compilations() -> int:
+    """How many times this process compiled a closed loop instead of loading it from cache."""
+    return sum(sum(loop.stats.cache_misses.values())
+               for loop in (closed_loop.run_compiled, closed_loop.run_kernel))
 
 
 def loop_settings(config: dict) -> LoopSettings:
@@ -108,25 +119,18 @@ def loop_settings(config: dict) -> LoopSettings:
     )
 
 
-def simulate(
+def prepare(
     scenario: Scenario,
     controller: str,
     backend: str = "compiled",
     registry: ControllerRegistry = default_registry,
-) -> RunResult:
-    """Run `controller` on `scenario`.
+) -> PreparedRun:
+    """Everything `simulate` does before its timed loop, the loop's compilation included.
 
-    Args:
-        scenario: Built scenario (see `build_scenario`).
-        controller: Registered controller name.
-        backend: "compiled" runs a compiled law inside the compiled loop (falls back to
-            "python" for a controller without one); "python" calls `Controller.step` per sample;
-            "reference" does too and integrates the Pinocchio reference plant in Python (slow).
-        registry: Where controller names are looked up.
-
-    Raises:
-        SimulationError: If the state diverges; the message names the quantity, the actuator
-            or joint and the time.
+    The compiled loop is called once with no sample: that loads its machine code from numba's
+    disk cache, or compiles it (and caches it) on the first run on a machine. Calling this once
+    in a parent process before handing runs to worker processes makes the workers load the
+    cached code instead of compiling the same kernels side by side.
     """
     if backend not in BACKENDS:
         raise ConfigError(f"backend {backend!r} is not one of {', '.join(BACKENDS)}")
@@ -153,14 +157,40 @@ def simulate(
                                   trace, buf)
     if used == "compiled":  # a run of no sample loads its cached machine code: start-up
         loop(truth, settings._replace(samples=0), *arguments[2:])
+    return PreparedRun(loop, arguments, used, settings, scenario, x, trace)
+
+
+def simulate(
+    scenario: Scenario,
+    controller: str,
+    backend: str = "compiled",
+    registry: ControllerRegistry = default_registry,
+) -> SimulationOutput:
+    """Run `controller` on `scenario` (`hydftc.simulate` wraps this in a `RunResult`).
+
+    Args:
+        scenario: Built scenario (see `build_scenario`).
+        controller: Registered controller name.
+        backend: "compiled" runs a compiled law inside the compiled loop (falls back to
+            "python" for a controller without one); "python" calls `Controller.step` per sample;
+            "reference" does too and integrates the Pinocchio reference plant in Python (slow).
+        registry: Where controller names are looked up.
+
+    Raises:
+        SimulationError: If the state diverges; the message names the quantity, the actuator
+            or joint and the time.
+    """
+    run = prepare(scenario, controller, backend, registry)
     start = time.perf_counter()
-    status, index, done = loop(*arguments)
+    status, index, done = run.loop(*run.arguments)
     wall = time.perf_counter() - start
+    robot = run.scenario.robot
+    actuators = tuple(a.name for a in robot.actuators)
     if status != STATUS_OK:
-        robot = scenario.robot
         message = describe_failure(
-            scenario.plant, status, index, done * settings.period, x,
-            tuple(a.name for a in robot.actuators), robot.joint_names,
+            run.scenario.plant, status, index, done * run.settings.period, run.x, actuators,
+            robot.joint_names,
         )
         raise SimulationError(f"{controller}: {message}")
-    return RunResult(controller, config, trace, wall, used)
+    return SimulationOutput(controller, run.scenario.config, run.trace, wall, run.backend,
+                            tuple(robot.joint_names), actuators)

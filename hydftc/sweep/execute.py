@@ -32,6 +32,7 @@ from typing import IO, Any, NamedTuple
 
 from hydftc import __version__
 from hydftc.errors import HydftcError
+from hydftc.progress import bar, resolve
 from hydftc.sweep.results import (
     STATUS_FAILED,
     STATUS_OK,
@@ -96,15 +97,29 @@ def execute_run(run: Run, backend: str = "compiled") -> dict[str, Any]:
 
 
 def _simulate_metrics(run: Run, backend: str) -> dict[str, Any]:
-    from hydftc.metrics import run_metrics
-    from hydftc.simulation import build_scenario, simulate
+    from hydftc.result import simulate
+    from hydftc.simulation import build_scenario
 
-    scenario = build_scenario(run.config)
-    result = simulate(scenario, run.controller, backend)
-    names = [a.name for a in scenario.robot.actuators]
-    metrics = run_metrics(result.trace, run.config, names, result.wall_time,
-                          result.real_time_factor)
-    return metrics.to_dict()
+    return simulate(build_scenario(run.config), run.controller, backend).metrics.to_dict()
+
+
+def compile_before_workers(runs: Sequence[Run], backend: str, enabled: bool | None) -> None:
+    """Compile the loop and each robot's kernels here once, before local workers start.
+
+    The workers then load the machine code from numba's disk cache instead of compiling the
+    same kernels side by side (see `hydftc.result.compile_once`). A run whose scenario cannot
+    be built is left to its worker, which records the error as that run's result.
+    """
+    from hydftc.result import compile_once
+    from hydftc.simulation import build_scenario
+
+    robots = {}
+    for run in runs:
+        robots.setdefault(run.config["robot"]["urdf"], run)
+    controllers = list(dict.fromkeys(r.controller for r in runs))
+    for run in robots.values():
+        with contextlib.suppress(HydftcError):
+            compile_once([build_scenario(run.config)], controllers, backend, enabled)
 
 
 def _record(run: Run, metrics: dict | None, error: str | None, error_type: str | None,
@@ -232,7 +247,7 @@ def _engine(scheduler: str | None, jobs: int | None, todo: int) -> Any:
 class Progress:
     """Done / failed / remaining and the estimated time left, on a stream (stderr).
 
-    On a terminal one line is rewritten in place; otherwise a line is printed at most every
+    On a terminal a tqdm bar (`hydftc.progress`); otherwise a line is printed at most every
     `PROGRESS_INTERVAL` seconds, and always for the last run.
     """
 
@@ -242,29 +257,31 @@ class Progress:
         self.enabled = enabled and todo > 0
         self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
         self.start = self.last = time.perf_counter()
+        self.bar = bar(todo, "sweep", True) if self.enabled and self.tty else None
 
     def update(self, record: dict) -> None:
         """Count one finished run and redraw."""
         self.done += 1
         self.failed += record["status"] == STATUS_FAILED
         now = time.perf_counter()
-        if not self.enabled or (not self.tty and self.done < self.todo
-                                and now - self.last < PROGRESS_INTERVAL):
+        if self.bar is not None:
+            self.bar.set_postfix_str(f"{self.failed} failed")
+            self.bar.update(1)
+            return
+        if not self.enabled or (self.done < self.todo and now - self.last < PROGRESS_INTERVAL):
             return
         self.last = now
         elapsed = now - self.start
         remaining = self.todo - self.done
         eta = elapsed / self.done * remaining
-        line = (f"hydftc: sweep {self.done}/{self.todo} done ({self.failed} failed), "
-                f"{remaining} remaining, elapsed {_clock(elapsed)}, left ~{_clock(eta)}")
-        end = "" if self.tty and remaining else "\n"
-        print(("\r" + line.ljust(100)) if self.tty else line, end=end, file=self.stream,
-              flush=True)
+        print(f"hydftc: sweep {self.done}/{self.todo} done ({self.failed} failed), "
+              f"{remaining} remaining, elapsed {_clock(elapsed)}, left ~{_clock(eta)}",
+              file=self.stream, flush=True)
 
     def close(self) -> None:
-        """End the in-place line."""
-        if self.enabled and self.tty and self.done < self.todo:
-            print(file=self.stream, flush=True)
+        """End the bar."""
+        if self.bar is not None:
+            self.bar.close()
 
 
 def _clock(seconds: float) -> str:
@@ -293,7 +310,7 @@ def run_sweep(
     scheduler: str | None = None,
     jobs: int | None = None,
     backend: str = "compiled",
-    progress: bool = True,
+    progress: bool | None = True,
     stream: IO[str] | None = None,
     on_result: Callable[[dict], None] | None = None,
 ) -> SweepSummary:
@@ -307,7 +324,8 @@ def run_sweep(
         jobs: Local worker processes (default: the CPU count; 1 runs in this process), or with
             `scheduler` the most runs in flight (default: twice the cluster's threads).
         backend: "compiled" or "python".
-        progress: Whether to print the start line and progress on `stream`.
+        progress: Whether to print the start line and progress on `stream` (None: only if it
+            is a terminal).
         stream: Where progress goes (default: stderr).
         on_result: Called with each record after its file is written.
 
@@ -318,6 +336,7 @@ def run_sweep(
     start = time.perf_counter()
     out = Path(out)
     stream = stream or sys.stderr
+    progress = resolve(progress, stream)
     runs = tuple(study.expand() if runs is None else runs)
     out.mkdir(parents=True, exist_ok=True)
     write_json_atomic(out / STUDY_FILE, study_document(study, runs))
@@ -326,6 +345,8 @@ def run_sweep(
     invalid = [r for r in todo if r.error is not None]
     valid = [r for r in todo if r.error is None]
     engine = _engine(scheduler, jobs, len(valid)) if valid else _Serial()
+    if isinstance(engine, _LocalPool):
+        compile_before_workers(valid, backend, progress)
     if progress:
         print(f"hydftc: sweep {study.name}: {len(runs)} runs, {len(runs) - len(todo)} already "
               f"done, {len(todo)} to run ({len(invalid)} invalid) {engine.description}",
