@@ -30,15 +30,18 @@ Two ways to show it:
 
 Command line (registered by :func:`add_replay_command`)::
 
-    hydftc replay RECORD [--html OUT.html] [--speed X] [--fps N] [--color-by pressure|fault]
+    hydftc replay RECORD... [--html OUT.html] [--speed X] [--fps N] [--color-by pressure|fault]
+                  [--layout side|overlay] [--host ADDRESS] [--open]
 """
 
 from __future__ import annotations
 
 import argparse
 import base64
+import json
 import math
 import os
+import signal
 import sys
 import time
 from collections.abc import Mapping, Sequence
@@ -55,9 +58,11 @@ from meshcat.servers.tree import SceneTree, find_node, walk
 
 from hydftc.atomic import write_atomic
 from hydftc.errors import ConfigError
+from hydftc.meshcat_server import LOOPBACK, start_server
 from hydftc.model.robot import Robot, load_robot
 from hydftc.model.tree import joint_kind_and_axis
-from hydftc.simulation.trace import Trace
+from hydftc.replay_meshes import MESH_COLOR, mesh_directory, skins
+from hydftc.simulation.trace import Trace, allocate_trace
 
 DEFAULT_FPS = 30
 """Animation frames per simulated second [1/s]."""
@@ -97,6 +102,18 @@ CAMERA_DIRECTION = (0.25, -1.0, 0.25)
 """Direction from the robot's centre to the camera (world frame; -y looks at the x-z plane)."""
 NOTEBOOK_HEIGHT = 400
 """Height of the inline notebook view [px]."""
+LAYOUTS = ("side", "overlay")
+"""How several runs are placed: side by side along x, or in one place."""
+SIDE_SPACING = 1.0
+"""Distance between runs side by side [m] (drawing only: the leg reaches about 0.8 m in x)."""
+GROUND_CLEARANCE = 0.05
+"""Height of the lowest point a run reaches above meshcat's ground grid (z = 0) [m]."""
+FAULT_LABELS = ("healthy", "leaking", "detected, no leak")
+"""Overlay text of the fault states 0, 1, 2 (colours `FAULT_COLORS`)."""
+HOST_ENV_WARNING = (
+    "the replay server listens on {host}: anyone who can reach this machine on that address "
+    "can open it; use the default 127.0.0.1 unless you need otherwise"
+)
 
 _MESH_LOADERS = {
     ".stl": mg.StlMeshGeometry,
@@ -119,6 +136,7 @@ _HTML = """<!DOCTYPE html>
             var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
             {commands}
         </script>
+        {overlay}
          <style>
             body {{margin: 0; }}
             #meshcat-pane {{
@@ -158,6 +176,7 @@ class StaticWindow:
     def __init__(self, title: str = "hydftc replay") -> None:
         self.title = title
         self.tree = SceneTree()
+        self.overlay = ""  # HTML shown over the scene (see `overlay_html`)
 
     def send(self, command: Any) -> None:
         """Record one meshcat command (``SetObject``, ``SetTransform``, ...)."""
@@ -199,7 +218,8 @@ class StaticWindow:
         viewer_js = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
         commands = "".join(_create_command(c) for c in self.commands())
         return _HTML.format(
-            title=self.title, mainminjs=viewer_js.read_text(encoding="utf-8"), commands=commands
+            title=self.title, mainminjs=viewer_js.read_text(encoding="utf-8"), commands=commands,
+            overlay=self.overlay,
         )
 
 
@@ -435,10 +455,13 @@ def _material(rgba: Sequence[float], opacity: float = 1.0) -> mg.MeshPhongMateri
     return mg.MeshPhongMaterial(color=_hex(rgba), opacity=opacity * float(rgba[3]))
 
 
-def set_side_camera(vis: meshcat.Visualizer, target: Sequence[float]) -> None:
-    """Point meshcat's default camera at `target` (3,) [m] from `CAMERA_DIRECTION`."""
+def set_side_camera(vis: meshcat.Visualizer, target: Sequence[float], zoom: float = 1.0) -> None:
+    """Point meshcat's default camera at `target` (3,) [m] from `CAMERA_DIRECTION`.
+
+    `zoom` scales `CAMERA_DISTANCE` (more runs side by side need a wider view) [-].
+    """
     direction = np.asarray(CAMERA_DIRECTION, dtype=float)
-    offset = CAMERA_DISTANCE * direction / np.linalg.norm(direction)  # world frame (3,)
+    offset = zoom * CAMERA_DISTANCE * direction / np.linalg.norm(direction)  # world frame (3,)
     pose = np.eye(4)
     pose[:3, 3] = target
     vis["/Cameras/default"].set_transform(pose)
@@ -464,68 +487,69 @@ def _robot_of(config: Mapping[str, Any], robot: Robot | None) -> Robot:
     return robot if robot is not None else load_robot(config["robot"]["urdf"])
 
 
-def replay_trace(
-    trace: Trace,
-    config: Mapping[str, Any],
-    vis: meshcat.Visualizer | None = None,
-    *,
-    fps: int = DEFAULT_FPS,
-    speed: float = DEFAULT_SPEED,
-    color_by: str = "pressure",
-    robot: Robot | None = None,
-    play: bool = True,
-    pressure_scale: float | None = None,
-) -> meshcat.Visualizer:
-    """Draw the robot of `config` and animate it along `trace`.
+class Shown(NamedTuple):
+    """One run in a replay.
 
-    Args:
-        trace: Recorded signals of the run.
-        config: The resolved configuration the run used (``robot.urdf``).
-        vis: Where to draw (a live or static Visualizer); None: a new static one.
-        fps: Animation frames per simulated second [1/s].
-        speed: Playback speed, simulated seconds per real second [-].
-        color_by: "pressure" (P1 - P2 on a diverging map) or "fault" (fault state).
-        robot: The loaded robot, if already at hand (else loaded from ``config``).
-        play: Start playing when the page loads.
-        pressure_scale: |P1 - P2| at either end of the colour map [Pa]; None: the largest
-            |P1 - P2| of the shown frames over all actuators (so the cylinders compare).
-
-    Returns:
-        The Visualizer drawn into.
-
-    Raises:
-        ConfigError: An invalid setting, or a trace whose joint count is not the robot's.
+    Attributes:
+        label: Its name on screen (the controller, or the record file).
+        trace: Its recorded signals.
+        config: Its resolved configuration (``robot.urdf``), or {} with `robot` given.
+        robot: The loaded robot, if at hand (else loaded from ``config``).
     """
-    _check_settings(fps, speed, color_by)
-    robot = _robot_of(config, robot)
-    if trace.position.ndim != 2 or trace.position.shape[1] != robot.n:
-        raise ConfigError(
-            f"trace has joint arrays of shape {trace.position.shape}; robot '{robot.name}' "
-            f"has {robot.n} joints"
-        )
-    vis = static_visualizer() if vis is None else vis
-    data = replay_data(trace, fps)
-    model = robot.model
-    pdata = model.createData()
-    root = vis["hydftc"][robot.name]
-    root.delete()
 
+    label: str
+    trace: Trace
+    config: Mapping[str, Any]
+    robot: Robot | None = None
+
+
+class Drawn(NamedTuple):
+    """What `_draw_run` put in the scene, for the overlay and the camera."""
+
+    label: str
+    data: ReplayData
+    actuators: tuple[str, ...]
+    reach: np.ndarray  # (P, 3) points the run reaches, run frame [m]
+
+
+def _draw_links(root: meshcat.Visualizer, robot: Robot) -> None:
+    """Every link's visual: example-robot-data's meshes where known, else the URDF's."""
+    model = robot.model
+    skinned = skins(robot.name)
+    skinned_links = {s.link for s in skinned}
     geometry = pin.buildGeomFromUrdf(model, str(robot.path), pin.GeometryType.VISUAL)
     for obj in geometry.geometryObjects:
+        if model.frames[obj.parentFrame].name in skinned_links:
+            continue
         shape, offset = _visual_geometry(obj)
         joint = obj.parentJoint
         parent = root["base"] if joint == 0 else root["joints"][model.names[joint]]
         node = parent[obj.name]
         node.set_object(shape, _material(obj.meshColor, BASE_OPACITY if joint == 0 else 1.0))
         node.set_transform(obj.placement.homogeneous @ offset)
+    folder = mesh_directory()
+    for skin in skinned:
+        frame = model.frames[model.getFrameId(skin.link)]
+        joint = frame.parentJoint
+        parent = root["base"] if joint == 0 else root["joints"][model.names[joint]]
+        node = parent[f"mesh_{skin.link}"]
+        node.set_object(mg.DaeMeshGeometry.from_file(str(folder / skin.mesh)),
+                        mg.MeshPhongMaterial(color=MESH_COLOR,
+                                             opacity=BASE_OPACITY if joint == 0 else 1.0))
+        node.set_transform(frame.placement.homogeneous @ skin.transform)
 
+
+def _draw_run(
+    vis: meshcat.Visualizer, anim: Animation, shown: Shown, node: str, palette: list[int],
+    colour: np.ndarray, data: ReplayData, robot: Robot,
+) -> Drawn:
+    """Draw one run under ``hydftc/<node>`` and add its frames to `anim`."""
+    model = robot.model
+    pdata = model.createData()
+    root = vis["hydftc"][node]
+    root.delete()
+    _draw_links(root, robot)
     cylinders = cylinder_drawings(robot)
-    if color_by == "pressure":
-        palette = pressure_colors()
-        colour = pressure_bins(data.pressure_difference, _scale(data, pressure_scale))  # (F, n)
-    else:
-        palette = list(FAULT_COLORS)
-        colour = data.fault_state  # (F, n)
     rotaries = rotary_drawings(robot)
     bodies = [(cyl, mg.Cylinder(cyl.barrel_length, cyl.barrel_radius)) for cyl in cylinders]
     bodies += [(rot, mg.Cylinder(ROTARY_WIDTH, ROTARY_RADIUS)) for rot in rotaries]
@@ -542,12 +566,13 @@ def replay_trace(
     frame = model.getFrameId(robot.end_effector)
     foot = np.empty((len(data.time), 3))  # (F, 3) [m]
     target = np.empty((len(data.time), 3))  # (F, 3) [m]
-    anim = Animation(default_framerate=fps * speed)
+    lowest = np.zeros(len(data.time))  # (F,) lowest joint origin [m]
     for k in range(len(data.time)):
         pin.framesForwardKinematics(model, pdata, data.desired[k])
         target[k] = pdata.oMf[frame].translation
         pin.framesForwardKinematics(model, pdata, data.position[k])
         foot[k] = pdata.oMf[frame].translation
+        lowest[k] = min(pdata.oMi[j].translation[2] for j in range(model.njoints))
         with anim.at_frame(root, k) as f:
             for jid in range(1, model.njoints):
                 f["joints"][model.names[jid]].set_transform(pdata.oMi[jid].homogeneous)
@@ -555,9 +580,9 @@ def replay_trace(
                 base = pdata.oMf[cyl.base_frame].translation
                 rod = pdata.oMf[cyl.rod_frame].translation
                 e = (rod - base) / np.linalg.norm(rod - base)  # (3,)
-                node = f["actuators"][cyl.name]
-                node["barrel"].set_transform(segment_transform(base, e, cyl.barrel_length))
-                node["rod"].set_transform(segment_transform(rod, -e, cyl.rod_length))
+                node_k = f["actuators"][cyl.name]
+                node_k["barrel"].set_transform(segment_transform(base, e, cyl.barrel_length))
+                node_k["rod"].set_transform(segment_transform(rod, -e, cyl.rod_length))
             for rot in rotaries:
                 f["actuators"][rot.name]["barrel"].set_transform(
                     pdata.oMi[rot.joint_id].homogeneous @ rot.placement)
@@ -576,10 +601,158 @@ def replay_trace(
     root["reference_marker"].set_object(
         mg.Sphere(TARGET_RADIUS),
         mg.MeshPhongMaterial(color=REFERENCE_PATH_COLOR, opacity=TARGET_OPACITY))
-    reach = np.vstack([foot, target, np.zeros((1, 3))])  # the path and the base origin
-    set_side_camera(vis, 0.5 * (reach.min(axis=0) + reach.max(axis=0)))
+    lows = np.zeros((len(lowest), 3))
+    lows[:, 2] = lowest
+    reach = np.vstack([foot, target, lows, np.zeros((1, 3))])  # paths, joints, base origin
+    actuators = tuple(a.name for a in robot.actuators)
+    return Drawn(shown.label, data, actuators, reach)
+
+
+def _colours(datas: Sequence[ReplayData], color_by: str, pressure_scale: float | None
+             ) -> tuple[list[int], list[np.ndarray], float]:
+    """Palette, colour index per run (F, n) and the pressure half-range [Pa] (shared)."""
+    if color_by == "fault":
+        return list(FAULT_COLORS), [d.fault_state for d in datas], 0.0
+    scale = max(_scale(d, pressure_scale) for d in datas)
+    return pressure_colors(), [pressure_bins(d.pressure_difference, scale) for d in datas], scale
+
+
+def replay_runs(
+    runs: Sequence[Shown],
+    vis: meshcat.Visualizer | None = None,
+    *,
+    layout: str = "side",
+    fps: int = DEFAULT_FPS,
+    speed: float = DEFAULT_SPEED,
+    color_by: str = "pressure",
+    play: bool = True,
+    pressure_scale: float | None = None,
+) -> meshcat.Visualizer:
+    """Draw several runs side by side (or overlaid) and animate them together.
+
+    The scene is lifted so that the lowest point any run reaches sits `GROUND_CLEARANCE`
+    above meshcat's ground grid. A static Visualizer also gets the on-screen overlay
+    (`overlay_html`: time, each actuator's fault state, the colour legend) and opens the
+    player's controls.
+
+    Args:
+        runs: The runs, left to right.
+        vis: Where to draw (a live or static Visualizer); None: a new static one.
+        layout: "side" (`SIDE_SPACING` apart along x) or "overlay" (one place).
+        fps: Animation frames per simulated second [1/s].
+        speed: Playback speed, simulated seconds per real second [-].
+        color_by: "pressure" (P1 - P2 on a diverging map) or "fault" (fault state).
+        play: Start playing when the page loads.
+        pressure_scale: |P1 - P2| at either end of the colour map [Pa]; None: the largest
+            |P1 - P2| of the shown frames over all runs and actuators (so cylinders compare).
+
+    Returns:
+        The Visualizer drawn into.
+
+    Raises:
+        ConfigError: An invalid setting, no run, or a trace whose joint count is not its
+            robot's.
+    """
+    _check_settings(fps, speed, color_by)
+    if layout not in LAYOUTS:
+        raise ConfigError(f"replay layout = {layout!r} is not one of {', '.join(LAYOUTS)}")
+    if not runs:
+        raise ConfigError("replay needs at least one run")
+    robots = [_robot_of(r.config, r.robot) for r in runs]
+    for shown, robot in zip(runs, robots, strict=True):
+        if shown.trace.position.ndim != 2 or shown.trace.position.shape[1] != robot.n:
+            raise ConfigError(
+                f"{shown.label}: trace has joint arrays of shape {shown.trace.position.shape}; "
+                f"robot '{robot.name}' has {robot.n} joints")
+    vis = static_visualizer() if vis is None else vis
+    datas = [replay_data(r.trace, fps) for r in runs]
+    palette, colours, scale = _colours(datas, color_by, pressure_scale)
+    anim = Animation(default_framerate=fps * speed)
+    vis["hydftc"].delete()
+    drawn = []
+    for k, (shown, robot) in enumerate(zip(runs, robots, strict=True)):
+        node = robot.name if len(runs) == 1 else f"run{k + 1}"
+        drawn.append(_draw_run(vis, anim, shown, node, palette, colours[k], datas[k], robot))
+        offset = np.eye(4)
+        offset[0, 3] = SIDE_SPACING * k if layout == "side" else 0.0
+        vis["hydftc"][node].set_transform(offset)
+    reach = np.vstack([d.reach + [SIDE_SPACING * k if layout == "side" else 0.0, 0.0, 0.0]
+                       for k, d in enumerate(drawn)])
+    lift = np.eye(4)
+    lift[2, 3] = GROUND_CLEARANCE - min(0.0, float(reach[:, 2].min()))
+    vis["hydftc"].set_transform(lift)
+    centre = 0.5 * (reach.min(axis=0) + reach.max(axis=0)) + lift[:3, 3]
+    set_side_camera(vis, centre, 1.0 + 0.5 * (len(runs) - 1) * (layout == "side"))
     vis.set_animation(anim, play=play)
+    if isinstance(vis.window, StaticWindow):
+        vis.window.overlay = overlay_html(drawn, fps * speed, fps, color_by, palette, scale)
     return vis
+
+
+def replay_trace(
+    trace: Trace,
+    config: Mapping[str, Any],
+    vis: meshcat.Visualizer | None = None,
+    *,
+    robot: Robot | None = None,
+    label: str = "run",
+    **options: Any,
+) -> meshcat.Visualizer:
+    """Draw the robot of `config` and animate it along `trace` (one run of `replay_runs`).
+
+    Args:
+        trace: Recorded signals of the run.
+        config: The resolved configuration the run used (``robot.urdf``).
+        vis: Where to draw (a live or static Visualizer); None: a new static one.
+        robot: The loaded robot, if already at hand (else loaded from ``config``).
+        label: The run's name on screen.
+        **options: fps, speed, color_by, play, pressure_scale (see `replay_runs`).
+    """
+    return replay_runs([Shown(label, trace, config, robot)], vis, **options)
+
+
+def positions_trace(time: np.ndarray, q: np.ndarray) -> Trace:
+    """A Trace of positions only (the rest NaN: grey barrels, no fault), for a q(t) replay.
+
+    Args:
+        time: Sample times (R,) [s], increasing.
+        q: Joint positions (R, n) [rad].
+
+    Raises:
+        ConfigError: If the shapes disagree or a value is not finite.
+    """
+    time, q = np.asarray(time, dtype=float), np.asarray(q, dtype=float)
+    if time.ndim != 1 or q.ndim != 2 or len(q) != len(time):
+        raise ConfigError(f"replay of q(t): time has shape {time.shape} and q {q.shape}; "
+                          "expected (R,) and (R, n)")
+    if not (np.isfinite(time).all() and np.isfinite(q).all()):
+        raise ConfigError("replay of q(t): time and q must be finite")
+    trace = allocate_trace(q.shape[1], len(time), 0)
+    trace.time[:] = time
+    trace.position[:] = q
+    trace.desired[:] = q
+    return trace
+
+
+def replay_positions(
+    robot: Robot | str, time: np.ndarray, q: np.ndarray, html: str | Path | None = None,
+    **options: Any,
+) -> meshcat.Visualizer | Path:
+    """Replay a plain q(t) array of `robot` (a Robot, a URDF path or a shipped robot's name).
+
+    Args:
+        robot: The robot the positions are of.
+        time: Sample times (R,) [s].
+        q: Joint positions (R, n) [rad].
+        html: Write this standalone HTML file; None: return the static Visualizer (in
+            Jupyter, ``.render_static()`` shows it inline).
+        **options: See `replay_runs`.
+    """
+    robot = robot if isinstance(robot, Robot) else load_robot(robot)
+    shown = Shown("q(t)", positions_trace(time, q), {}, robot)
+    if html is not None:
+        return export_runs_html([shown], html, **options)
+    return replay_runs([shown], **options)
 
 
 def _scale(data: ReplayData, pressure_scale: float | None) -> float:
@@ -611,23 +784,108 @@ def _animate_colours(
 # --------------------------------------------------------------------------- outputs
 
 
+def _hex_css(color: int) -> str:
+    return f"#{color:06x}"
+
+
+def overlay_html(drawn: Sequence[Drawn], clip_rate: float, fps: int, color_by: str,
+                 palette: Sequence[int], scale: float) -> str:
+    """The on-screen overlay of a static replay: time, fault states, colour legend.
+
+    A script reads the player's clip time (``viewer.animator.time``) every animation frame and
+    shows the simulated time and, per run and actuator, its fault state at that frame (from
+    `ReplayData.fault_state`, sent as one digit per frame); it also opens meshcat's control
+    panel and its Animations folder (play / pause, time scale) so the player is visible.
+
+    Args:
+        drawn: The runs drawn, in screen order.
+        clip_rate: Animation frames per second of clip time (fps * speed) [1/s].
+        fps: Frames per simulated second [1/s].
+        color_by: What the barrel colours show ("pressure" or "fault").
+        palette: The barrel colours, 0xRRGGBB.
+        scale: Half-range of the pressure map [Pa] (pressure colours only).
+    """
+    runs = [{"label": d.label, "t0": float(d.data.time[0]), "actuators": list(d.actuators),
+             "states": ["".join(map(str, d.data.fault_state[:, i])) for i in
+                        range(len(d.actuators))]} for d in drawn]
+    swatches = "".join(f'<span style="background:{_hex_css(c)}">&nbsp;&nbsp;&nbsp;</span>'
+                       for c in palette)
+    if color_by == "pressure":
+        bar = scale * 1e-5  # [bar]
+        legend = (f"barrel colour: P1 &minus; P2 from &minus;{bar:.0f} bar {swatches} "
+                  f"+{bar:.0f} bar")
+    else:
+        legend = "barrel colour: " + ", ".join(
+            f'<span style="background:{_hex_css(c)}">&nbsp;&nbsp;&nbsp;</span> {label}'
+            for c, label in zip(palette, FAULT_LABELS, strict=True))
+    data = json.dumps({"runs": runs, "rate": clip_rate, "fps": fps, "labels": FAULT_LABELS})
+    return f"""<div id="hydftc-overlay" style="position:absolute;left:10px;top:10px;
+ background:rgba(255,255,255,0.88);color:#111;font:14px sans-serif;padding:8px 12px;
+ border-radius:4px;pointer-events:none">
+ <div id="hydftc-time" style="font-weight:bold">t = 0.00 s</div>
+ <div id="hydftc-faults"></div>
+ <div id="hydftc-legend" style="margin-top:4px">{legend}</div>
+</div>
+<script>
+(function () {{
+  const data = {data};
+  const faults = document.getElementById("hydftc-faults");
+  const time = document.getElementById("hydftc-time");
+  const lines = data.runs.map(function (run) {{
+    const line = document.createElement("div");
+    faults.appendChild(line);
+    return line;
+  }});
+  function show() {{
+    const clip = viewer.animator ? viewer.animator.time : 0;
+    const frame = Math.max(0, Math.round(clip * data.rate));
+    time.textContent = "t = " + (frame / data.fps).toFixed(2) + " s";
+    data.runs.forEach(function (run, r) {{
+      const k = Math.min(frame, run.states[0].length - 1);
+      lines[r].textContent = run.label + ": " + run.actuators.map(function (name, i) {{
+        return name + " " + data.labels[Number(run.states[i][k])];
+      }}).join(", ");
+    }});
+    requestAnimationFrame(show);
+  }}
+  if (viewer.gui) {{ viewer.gui.open(); }}
+  if (viewer.animator && viewer.animator.folder) {{ viewer.animator.folder.open(); }}
+  show();
+}})();
+</script>"""
+
+
+def export_runs_html(runs: Sequence[Shown], path: str | Path, **options: Any) -> Path:
+    """Write several runs' replay as ONE standalone HTML file that plays offline (atomic).
+
+    Args:
+        runs: The runs (see `replay_runs`).
+        path: The HTML file to write.
+        **options: Passed to `replay_runs` (layout, fps, speed, color_by, play, ...).
+
+    Returns:
+        The path written.
+    """
+    vis = replay_runs(runs, static_visualizer(f"hydftc replay: {Path(path).stem}"), **options)
+    return write_atomic(path, vis.static_html())
+
+
 def export_html(
     trace: Trace, config: Mapping[str, Any], path: str | Path, **options: Any
 ) -> Path:
-    """Write the replay as ONE standalone HTML file that plays offline (atomic write).
+    """Write one run's replay as ONE standalone HTML file that plays offline (atomic write).
 
     Args:
         trace: Recorded signals of the run.
         config: The resolved configuration the run used.
         path: The HTML file to write.
-        **options: Passed to :func:`replay_trace` (fps, speed, color_by, robot, play).
+        **options: Passed to `replay_runs` (fps, speed, color_by, play), ``robot``, ``label``.
 
     Returns:
         The path written.
     """
-    vis = replay_trace(trace, config, static_visualizer(f"hydftc replay: {Path(path).stem}"),
-                       **options)
-    return write_atomic(path, vis.static_html())
+    robot, label = options.pop("robot", None), options.pop("label", "run")
+    return export_runs_html([Shown(label, trace, config, robot)], path, **options)
 
 
 def notebook_replay(
@@ -644,8 +902,8 @@ def notebook_replay(
     return replay_trace(trace, config, **options).render_static(height=height)
 
 
-def _unpack(source: Any, config: Mapping[str, Any] | None) -> tuple[Trace, Mapping[str, Any]]:
-    """(trace, config) of a record path, a RunResult / loaded record, or a Trace + config."""
+def _unpack(source: Any, config: Mapping[str, Any] | None) -> Shown:
+    """The run of a record path, a RunResult, or a Trace + config."""
     if isinstance(source, str | os.PathLike):
         from hydftc.result import load_run
 
@@ -653,14 +911,34 @@ def _unpack(source: Any, config: Mapping[str, Any] | None) -> tuple[Trace, Mappi
     if isinstance(source, Trace):
         if config is None:
             raise ConfigError("replay of a bare Trace needs the run's config (config=...)")
-        return source, config
+        return Shown("run", source, config)
     trace = getattr(source, "trace", None)
     if not isinstance(trace, Trace):
         raise ConfigError(
             f"cannot replay a {type(source).__name__}; give a record path, a RunResult "
-            "(or loaded record) or a Trace with config=..."
+            "or a Trace with config=..."
         )
-    return trace, source.config if config is None else config
+    return Shown(str(getattr(source, "controller", "run")), trace,
+                 source.config if config is None else config)
+
+
+def _labels(runs: list[Shown]) -> list[Shown]:
+    """Runs whose labels repeat get a number (two records of one controller)."""
+    names = [r.label for r in runs]
+    return [r._replace(label=f"{r.label} [{k + 1}]") if names.count(r.label) > 1 else r
+            for k, r in enumerate(runs)]
+
+
+def serve(host: str = LOOPBACK) -> meshcat.Visualizer:
+    """A live Visualizer on a new meshcat server listening on `host` only (stop: `close`)."""
+    server = start_server(host)
+    try:
+        vis = meshcat.Visualizer(zmq_url=server.zmq_url)
+    except BaseException:
+        server.process.kill()
+        raise
+    vis.window.server_proc = server.process
+    return vis
 
 
 def replay(
@@ -672,32 +950,37 @@ def replay(
     speed: float = DEFAULT_SPEED,
     color_by: str = "pressure",
     open_browser: bool = False,
+    layout: str = "side",
+    host: str = LOOPBACK,
 ) -> meshcat.Visualizer | Path:
-    """Replay a run live in meshcat, or export it as standalone HTML.
+    """Replay one or several runs live in meshcat, or export them as standalone HTML.
 
     Args:
-        source: A record file path (``hydftc.load_run``), a RunResult or loaded record (with
-            ``.trace`` and ``.config``), or a Trace (then `config` is required).
+        source: A record file path (``hydftc.load_run``), a RunResult (with ``.trace`` and
+            ``.config``), a Trace (then `config` is required), or a list of those.
         config: The run's resolved configuration (overrides the source's).
         html: Write this standalone HTML file instead of starting a server.
         fps: Animation frames per simulated second [1/s].
         speed: Playback speed, simulated seconds per real second [-].
         color_by: "pressure" or "fault".
         open_browser: Open the live viewer in the default web browser.
+        layout: Several runs "side" by side or "overlay"-ed.
+        host: Address the live server listens on (default: this machine only).
 
     Returns:
         The HTML path when `html` is given, else the live Visualizer (its URL is printed; stop
         its server with :func:`close`).
     """
-    trace, config = _unpack(source, config)
-    options = {"fps": fps, "speed": speed, "color_by": color_by}
+    sources = source if isinstance(source, list) else [source]
+    runs = _labels([_unpack(s, config) for s in sources])
+    options = {"fps": fps, "speed": speed, "color_by": color_by, "layout": layout}
     if html is not None:
-        return export_html(trace, config, html, **options)
+        return export_runs_html(runs, html, **options)
     _check_settings(fps, speed, color_by)
-    robot = _robot_of(config, None)
-    vis = meshcat.Visualizer()  # starts the local server and prints its URL
+    runs = [r._replace(robot=_robot_of(r.config, r.robot)) for r in runs]
+    vis = serve(host)  # prints its URL
     try:
-        replay_trace(trace, config, vis, robot=robot, **options)
+        replay_runs(runs, vis, **options)
     except BaseException:
         close(vis)
         raise
@@ -727,23 +1010,35 @@ def _speed(text: str) -> float:
     return value
 
 
+def _stop(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
 def _cmd_replay(args: argparse.Namespace) -> int:
-    options = {"fps": args.fps, "speed": args.speed, "color_by": args.color_by}
+    options = {"fps": args.fps, "speed": args.speed, "color_by": args.color_by,
+               "layout": args.layout}
     if args.html:
         start = time.perf_counter()
-        path = replay(args.record, html=args.html, **options)
+        path = replay(list(args.records), html=args.html, **options)
         size = Path(path).stat().st_size / 1e6
         print(f"wrote {path} ({size:.1f} MB, {time.perf_counter() - start:.1f} s)")
         return 0
-    vis = replay(args.record, open_browser=args.open, **options)
+    if args.host != LOOPBACK:
+        print(f"hydftc: warning: {HOST_ENV_WARNING.format(host=args.host)}", file=sys.stderr)
+    # SIGTERM (kill, a service manager) stops the server child as Ctrl-C does.
+    previous = signal.signal(signal.SIGTERM, _stop)
+    vis = None
     try:
-        print("serving the replay; press Ctrl+C to stop", file=sys.stderr)
+        vis = replay(list(args.records), open_browser=args.open, host=args.host, **options)
+        print("serving the replay; press Ctrl+C to stop", file=sys.stderr, flush=True)
         while True:
             time.sleep(1.0)
     except KeyboardInterrupt:
         return 0
     finally:
-        close(vis)
+        if vis is not None:
+            close(vis)
+        signal.signal(signal.SIGTERM, previous)
 
 
 def add_replay_command(subparsers: Any) -> argparse.ArgumentParser:
@@ -759,7 +1054,13 @@ def add_replay_command(subparsers: Any) -> argparse.ArgumentParser:
         "replay", help="replay a run record in meshcat",
         description="Animate a run record in meshcat: live in the browser (a local server), "
         "or as one standalone HTML file with --html.")
-    parser.add_argument("record", metavar="RECORD", help="run record file (HDF5)")
+    parser.add_argument("records", nargs="+", metavar="RECORD",
+                        help="run record file (HDF5); several are shown together")
+    parser.add_argument("--layout", choices=LAYOUTS, default="side",
+                        help="several records side by side or overlaid (default: side)")
+    parser.add_argument("--host", default=LOOPBACK, metavar="ADDRESS",
+                        help=f"address the live server listens on (default: {LOOPBACK}, this "
+                        "machine only; anything else is reachable from the network)")
     parser.add_argument("--html", metavar="OUT.html",
                         help="write a standalone HTML file instead of serving")
     parser.add_argument("--speed", type=_speed, default=DEFAULT_SPEED, metavar="X",

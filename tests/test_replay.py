@@ -4,18 +4,29 @@ from __future__ import annotations
 
 import argparse
 import base64
+import contextlib
+import json
+import os
 import re
+import subprocess
+import sys
+import time
 from pathlib import Path
+from signal import SIGTERM
 
 import numpy as np
 import pinocchio as pin
 import pytest
 import umsgpack
 
+import hydftc
 from hydftc import ConfigError, build_scenario, load_config, load_robot, simulate
 from hydftc.replay import (
     COLOR_MODES,
+    GROUND_CLEARANCE,
     PRESSURE_BINS,
+    SIDE_SPACING,
+    Shown,
     StaticWindow,
     add_replay_command,
     close,
@@ -26,11 +37,14 @@ from hydftc.replay import (
     notebook_replay,
     pressure_bins,
     replay,
+    replay_positions,
+    replay_runs,
     replay_trace,
     rotary_drawings,
     segment_transform,
     static_visualizer,
 )
+from hydftc.replay_meshes import BASE_FROM_HYQ_HIP, LINK_FROM_HYQ_LEG, SKINS, mesh_directory
 from hydftc.simulation.trace import allocate_trace
 
 REPO = Path(__file__).resolve().parent.parent
@@ -278,11 +292,12 @@ def _parser() -> argparse.ArgumentParser:
 def test_replay_command_arguments():
     args = _parser().parse_args(["replay", "run.h5", "--html", "o.html", "--speed", "0.5",
                                  "--fps", "24", "--color-by", "fault"])
-    assert (args.record, args.html, args.speed, args.fps, args.color_by) == (
-        "run.h5", "o.html", 0.5, 24, "fault")
-    defaults = _parser().parse_args(["replay", "run.h5"])
-    assert (defaults.html, defaults.speed, defaults.fps, defaults.color_by) == (
-        None, 1.0, 30, "pressure")
+    assert (args.records, args.html, args.speed, args.fps, args.color_by) == (
+        ["run.h5"], "o.html", 0.5, 24, "fault")
+    defaults = _parser().parse_args(["replay", "run.h5", "b.h5"])
+    assert (defaults.records, defaults.html, defaults.speed, defaults.fps, defaults.color_by,
+            defaults.layout, defaults.host) == (["run.h5", "b.h5"], None, 1.0, 30, "pressure",
+                                                "side", "127.0.0.1")
     assert callable(defaults.handler)
 
 
@@ -302,9 +317,7 @@ def test_export_html_of_an_empty_trace_is_refused(run, tmp_path):
 
 
 def test_replay_command_exports_a_record(run, tmp_path, capsys):
-    from hydftc.record import save_run
-
-    record = save_run(run, tmp_path / "run.h5")
+    record = run.save(tmp_path / "run.h5")
     out = tmp_path / "run.html"
     args = _parser().parse_args(["replay", str(record), "--html", str(out), "--fps", "10",
                                  "--color-by", "fault"])
@@ -356,3 +369,177 @@ def test_rotary_actuator_is_drawn_on_its_joint_axis(tmp_path, test_robots_dir, a
     variants = [p for p in by_path if p.startswith(
         f"/meshcat/hydftc/{robot.name}/actuators/rotary3/barrel/color")]
     assert len(variants) == PRESSURE_BINS  # coloured like the cylinders
+
+
+# ------------------------------------------------------------------- meshes, layout, overlay
+def objects(html: str) -> dict[str, dict]:
+    """set_object commands by path."""
+    return {c["path"]: c["object"] for c in commands(html) if c["type"] == "set_object"}
+
+
+def transforms(html: str) -> dict[str, np.ndarray]:
+    """Static set_transform matrices (4, 4) by path."""
+    return {c["path"]: np.array(c["matrix"]).reshape(4, 4).T for c in commands(html)
+            if c["type"] == "set_transform"}
+
+
+def test_mesh_transforms_follow_the_two_legs_geometry(leg):
+    model = leg.model
+    knee = model.jointPlacements[model.getJointId("knee_fe")].translation
+    hip = model.jointPlacements[model.getJointId("hip_fe")].translation
+    # example-robot-data: knee 0.35 m along the thigh's +x, HFE 0.08 m along the hip's +x
+    np.testing.assert_allclose((LINK_FROM_HYQ_LEG @ [0.35, 0, 0, 1])[:3], knee, atol=1e-12)
+    np.testing.assert_allclose((BASE_FROM_HYQ_HIP @ [0.08, 0, 0, 1])[:3], hip, atol=1e-12)
+    # its hind legs turn about +z with our sign convention: +z is our joint axis (+y)
+    np.testing.assert_allclose(LINK_FROM_HYQ_LEG[:3, 2], [0, 1, 0])
+    # the hip-cylinder housing (its +z) points at our hip cylinder's base pivot (+x)
+    base = leg.actuators[0]
+    pivot = model.frames[model.getFrameId(base.base_frame)].placement.translation
+    direction = BASE_FROM_HYQ_HIP[:3, 2]
+    assert direction @ pivot / np.linalg.norm(pivot) > 0.99
+    for pose in (LINK_FROM_HYQ_LEG, BASE_FROM_HYQ_HIP):
+        np.testing.assert_allclose(pose[:3, :3] @ pose[:3, :3].T, np.eye(3), atol=1e-15)
+        assert np.linalg.det(pose[:3, :3]) == pytest.approx(1.0)
+
+
+def test_hyq_leg_is_drawn_with_the_example_robot_data_meshes(run, leg):
+    if mesh_directory() is None:
+        pytest.skip("example-robot-data's HyQ meshes are not installed")
+    html = replay_trace(run.trace, run.config, robot=leg, fps=5).static_html()
+    drawn = objects(html)
+    meshes = {path: obj for path, obj in drawn.items() if "/mesh_" in path}
+    assert {p.rsplit("/", 1)[1] for p in meshes} == {f"mesh_{s.link}" for s in SKINS["hyq_leg"]}
+    for obj in meshes.values():
+        (geometry,) = obj["geometries"]
+        assert geometry["format"] == "dae" and "<COLLADA" in geometry["data"]
+    # the primitives of the meshed links are not drawn; the foot and the pivots still are
+    names = {p.rsplit("/", 1)[1] for p in drawn}
+    assert not any(n.startswith(("upper_leg_", "lower_leg_", "hip_assembly_")) for n in names)
+    assert any(n.startswith("foot") for n in names)
+
+
+def test_the_leg_stands_above_the_ground_grid(run, leg):
+    html = replay_trace(run.trace, run.config, robot=leg, fps=5).static_html()
+    lift = transforms(html)["/meshcat/hydftc"][2, 3]
+    marker = clips(html)["/meshcat/hydftc/hyq_leg/reference_marker"]
+    lowest = min(k["value"][2] for k in track(marker, ".position"))
+    assert lift + lowest >= GROUND_CLEARANCE - 1e-9
+    foot = next(c for c in commands(html) if c["type"] == "set_object"
+                and c["path"].endswith("paths/actual"))
+    data = foot["object"]["geometries"][0]["data"]["attributes"]["position"]["array"].data
+    z = np.frombuffer(data, dtype=np.float32).reshape(-1, 3)[:, 2]
+    assert lift + z.min() >= GROUND_CLEARANCE - 1e-6
+
+
+def test_several_runs_side_by_side_share_one_animation(run, leg):
+    other = run.replace(controller="bc2")
+    runs = [Shown("proposed", run.trace, run.config, leg), Shown("bc2", other.trace,
+                                                                 other.config, leg)]
+    html = replay_runs(runs, fps=5).static_html()
+    poses = transforms(html)
+    assert poses["/meshcat/hydftc/run1"][0, 3] == 0.0
+    assert poses["/meshcat/hydftc/run2"][0, 3] == SIDE_SPACING
+    paths = clips(html)
+    assert "/meshcat/hydftc/run1/reference_marker" in paths
+    assert "/meshcat/hydftc/run2/reference_marker" in paths
+    assert '"label": "proposed"' in html and '"label": "bc2"' in html
+    overlaid = transforms(replay_runs(runs, fps=5, layout="overlay").static_html())
+    assert overlaid["/meshcat/hydftc/run2"][0, 3] == 0.0
+    with pytest.raises(ConfigError, match="layout = 'grid' is not one of side, overlay"):
+        replay_runs(runs, layout="grid")
+
+
+def test_overlay_shows_time_fault_states_and_the_colour_legend(run, leg):
+    html = replay_trace(run.trace, run.config, robot=leg, fps=10, label="proposed").static_html()
+    assert 'id="hydftc-time"' in html and 'id="hydftc-legend"' in html
+    assert "P1 &minus; P2" in html and "viewer.animator.folder.open()" in html
+    (blob,) = re.findall(r"const data = (\{.*?\});\n", html)
+    data = json.loads(blob)
+    (shown,) = data["runs"]
+    assert shown["actuators"] == ["hip_cylinder", "knee_cylinder"]
+    hip = shown["states"][0]
+    assert len(hip) == round(DURATION * 10)
+    # the hip leaks from 0.5 s (step fault): healthy before, leaking from then on
+    assert set(hip[:5]) == {"0"} and set(hip[5:]) == {"1"}
+    fault = replay_trace(run.trace, run.config, robot=leg, fps=10, color_by="fault")
+    assert "healthy" in fault.window.overlay and "leaking" in fault.window.overlay
+
+
+def test_replay_of_a_plain_position_array(tmp_path):
+    time = np.linspace(0.0, 1.0, 101)
+    q = np.column_stack([-0.2 + 0.3 * np.sin(2 * np.pi * time), 1.4 + 0.0 * time])
+    path = replay_positions("hyq_leg", time, q, html=tmp_path / "q.html", fps=10)
+    html = path.read_text(encoding="utf-8")
+    hip = clips(html)["/meshcat/hydftc/hyq_leg/joints/hip_fe"]
+    assert len(track(hip, ".quaternion")) == 11
+    with pytest.raises(ConfigError, match=r"time has shape \(101,\) and q \(100, 2\)"):
+        replay_positions("hyq_leg", time, q[:-1])
+    with pytest.raises(hydftc.ModelError, match="'hyq_arm' is neither a file nor a shipped robot"):
+        replay_positions("hyq_arm", time, q)
+
+
+# --------------------------------------------------------------------------- live server
+def _listening(pid: int) -> list[str]:
+    """Local addresses of the TCP sockets process `pid` listens on (from /proc)."""
+    inodes = set()
+    for fd in Path(f"/proc/{pid}/fd").iterdir():
+        with contextlib.suppress(OSError):
+            target = os.readlink(fd)
+            if target.startswith("socket:["):
+                inodes.add(target[8:-1])
+    found = []
+    for table in ("tcp", "tcp6"):
+        for line in Path(f"/proc/{pid}/net/{table}").read_text().splitlines()[1:]:
+            fields = line.split()
+            if fields[3] == "0A" and fields[9] in inodes:  # LISTEN
+                found.append(fields[1])
+    return found
+
+
+def _children(pid: int) -> list[int]:
+    return [int(c) for c in Path(f"/proc/{pid}/task/{pid}/children").read_text().split()]
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_live_server_listens_on_loopback_only_and_stops_on_sigterm(run, tmp_path):
+    record = run.save(tmp_path / "run.h5")
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    proc = subprocess.Popen([sys.executable, "-m", "hydftc.cli", "replay", str(record),
+                             "--fps", "5"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            env=env, text=True)
+    try:
+        for _ in range(200):
+            line = proc.stderr.readline()
+            if "serving the replay" in line or not line:
+                break
+        assert "serving the replay" in line, proc.stderr.read()
+        (server,) = _children(proc.pid)
+        addresses = _listening(server)
+        assert len(addresses) == 2  # the web server and the ZeroMQ socket
+        assert all(a.split(":")[0] == "0100007F" for a in addresses), addresses  # 127.0.0.1
+        proc.send_signal(SIGTERM)
+        assert proc.wait(timeout=30) == 0
+        for _ in range(100):
+            if not Path(f"/proc/{server}").exists() or \
+                    Path(f"/proc/{server}/stat").read_text().split()[2] == "Z":
+                break
+            time.sleep(0.1)
+        else:
+            pytest.fail(f"the meshcat server {server} outlived SIGTERM of its parent")
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+
+
+def test_another_host_is_warned_about(run, tmp_path, capsys, monkeypatch):
+    import hydftc.replay as module
+
+    def interrupted(*args, **kwargs):
+        assert kwargs["host"] == "0.0.0.0"
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(module, "replay", interrupted)
+    args = _parser().parse_args(["replay", "run.h5", "--host", "0.0.0.0"])
+    assert args.handler(args) == 0
+    assert "warning: the replay server listens on 0.0.0.0: anyone" in capsys.readouterr().err
