@@ -96,8 +96,9 @@ REFERENCE_PATH_COLOR = 0x2ca02c
 TARGET_RADIUS = 0.015
 """Radius of the reference-position marker [m]."""
 TARGET_OPACITY = 0.5
-CAMERA_DISTANCE = 1.1
-"""Camera distance from the robot's centre [m] for the default side view."""
+CAMERA_DISTANCE = 1.5
+"""Camera distance from the robot's centre [m] for the default side view (the HyQ leg, its
+hip housing included, fills about two thirds of an 800 x 600 view)."""
 CAMERA_DIRECTION = (0.25, -1.0, 0.25)
 """Direction from the robot's centre to the camera (world frame; -y looks at the x-z plane)."""
 NOTEBOOK_HEIGHT = 400
@@ -566,13 +567,14 @@ def _draw_run(
     frame = model.getFrameId(robot.end_effector)
     foot = np.empty((len(data.time), 3))  # (F, 3) [m]
     target = np.empty((len(data.time), 3))  # (F, 3) [m]
-    lowest = np.zeros(len(data.time))  # (F,) lowest joint origin [m]
+    lowest = np.zeros(len(data.time))  # (F,) lowest frame origin [m]
+    frames = np.array([f.placement.translation for f in model.frames])  # (K, 3) at q = 0
     for k in range(len(data.time)):
         pin.framesForwardKinematics(model, pdata, data.desired[k])
         target[k] = pdata.oMf[frame].translation
         pin.framesForwardKinematics(model, pdata, data.position[k])
         foot[k] = pdata.oMf[frame].translation
-        lowest[k] = min(pdata.oMi[j].translation[2] for j in range(model.njoints))
+        lowest[k] = min(placement.translation[2] for placement in pdata.oMf)
         with anim.at_frame(root, k) as f:
             for jid in range(1, model.njoints):
                 f["joints"][model.names[jid]].set_transform(pdata.oMi[jid].homogeneous)
@@ -603,7 +605,9 @@ def _draw_run(
         mg.MeshPhongMaterial(color=REFERENCE_PATH_COLOR, opacity=TARGET_OPACITY))
     lows = np.zeros((len(lowest), 3))
     lows[:, 2] = lowest
-    reach = np.vstack([foot, target, lows, np.zeros((1, 3))])  # paths, joints, base origin
+    # paths, lowest frames, and the base's frames (the hip and its cylinder's base pivot)
+    fixed = [frames[k] for k, f in enumerate(model.frames) if f.parentJoint == 0]
+    reach = np.vstack([foot, target, lows, np.zeros((1, 3)), *fixed])
     actuators = tuple(a.name for a in robot.actuators)
     return Drawn(shown.label, data, actuators, reach)
 

@@ -543,3 +543,14 @@ def test_another_host_is_warned_about(run, tmp_path, capsys, monkeypatch):
     args = _parser().parse_args(["replay", "run.h5", "--host", "0.0.0.0"])
     assert args.handler(args) == 0
     assert "warning: the replay server listens on 0.0.0.0: anyone" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_html_of_the_30_s_figure_run_is_one_offline_file_under_5_mb(tmp_path):
+    run = simulate(build_scenario(load_config(PAPER_FIG)), "proposed")
+    path = export_html(run.trace, run.config, tmp_path / "fig.html", label="proposed")
+    size = path.stat().st_size
+    assert size < 5e6, f"{size / 1e6:.1f} MB"
+    html = path.read_text(encoding="utf-8")
+    assert "http://" not in html.split("<script>")[0]  # nothing fetched from a server
+    assert not re.search(r'<script[^>]+src=|<link[^>]+href="http', html)
