@@ -3,15 +3,18 @@
 import contextlib
 import io
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
-from hydftc import cli
+import hydftc
+from hydftc import cli, load_config
 from hydftc.errors import ConfigError, SimulationError
 
+REPO = Path(__file__).parent.parent
 CONFIG = str(Path(__file__).parent.parent / "configs" / "paper_tables.toml")
 # A 0.3 s scenario with both windows, both fault onsets and their detection inside it.
 TINY = [
@@ -135,8 +138,46 @@ def test_compare_output(tiny_compare):
     assert "Table 6. RMSE of the tracking errors [deg]" in out
     assert "Orderings claimed by the paper" in out and "ordering checks pass" in out
     assert "ours/paper over 48 cells" in out
-    progress = [line for line in err.splitlines() if "] " in line]
-    assert len(progress) == 3 and all(" in " in line for line in progress)
+    assert err == ""  # no progress when stderr is not a terminal
+
+
+def test_progress_bars_name_the_runs_and_the_variant(capsys):
+    config = load_config(CONFIG, cli.parse_overrides(TINY[1::2]))
+    cli.run_all(config, ["proposed", "bc2"], jobs=1, progress=True, label="[2/5] period 1 ms")
+    err = capsys.readouterr().err
+    assert "[2/5] period 1 ms: proposed, bc2 (0.3 s simulated, 1 process)" in err
+    assert "2/2" in err and "bc2 done in" in err
+    cli.run_all(config, ["proposed"], jobs=1, progress=False)
+    assert capsys.readouterr().err == ""
+
+
+def test_quiet_option_silences_progress(capsys):
+    args = cli.build_parser().parse_args(["compare", CONFIG, "--quiet"])
+    assert cli._shown(args) is False
+    assert cli._shown(cli.build_parser().parse_args(["compare", CONFIG])) is None
+
+
+@pytest.mark.parametrize(("argv", "code"), [
+    (["--help"], 0),  # argparse itself ignores a failed write of its help
+    (["run", "paper_tables", "--controller", "bc2", *TINY], cli.EXIT_BROKEN_PIPE),
+])
+def test_closed_pipe_ends_quietly(argv, code):
+    """``hydftc ... | head``: the reader is gone before we write; no error line, no trace."""
+    proc = subprocess.Popen([sys.executable, "-m", "hydftc.cli", *argv], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, env={**os.environ, "PYTHONPATH": str(REPO)})
+    proc.stdout.close()  # the reader goes away at once
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=300) == code
+    assert err == "", err
+
+
+def test_configs_and_robots_are_found_by_name(tmp_path):
+    code, out, err = run_main(["run", "paper_tables", "--controller", "bc2", *TINY])
+    assert code == 0, err
+    code, _, err = run_main(["run", "paper_table", "--controller", "bc2"])
+    assert code == 2 and "'paper_table' is neither a file nor a shipped config; shipped: " \
+        "paper_fig, paper_sensitivity, paper_tables" in err
+    assert hydftc.load_robot("hyq_leg").joint_names == ("hip_fe", "knee_fe")
 
 
 def test_compare_json_layout(tiny_compare):
