@@ -143,8 +143,7 @@ def test_cli_sweep_prints_count_and_progress(tmp_path, capsys):
     assert code == 0
     assert captured.out.startswith("smoke: 4 runs\n")
     assert "ran 4 runs (0 failed), skipped 0" in captured.out
-    assert "4 runs, 0 already done, 4 to run" in captured.err
-    assert "4/4 done (0 failed), 0 remaining" in captured.err
+    assert captured.err == ""  # no progress when stderr is not a terminal
     assert cli.main(["sweep", str(SMOKE), "--out", str(tmp_path)]) == 0
     assert "ran 0 runs (0 failed), skipped 4" in capsys.readouterr().out
 
@@ -164,3 +163,10 @@ def test_dask_cluster_gives_the_same_table(local_sweep, tmp_path):
     assert len(columns) > 20
     np.testing.assert_allclose(dask[columns].to_numpy(float), local[columns].to_numpy(float),
                                rtol=1e-12, atol=1e-12, equal_nan=True)
+
+
+def test_progress_lines_when_asked(tmp_path):
+    stream = io.StringIO()
+    execute.run_sweep(load_study(SMOKE), tmp_path, jobs=1, progress=True, stream=stream)
+    assert "4 runs, 0 already done, 4 to run" in stream.getvalue()
+    assert "4/4 done (0 failed), 0 remaining" in stream.getvalue()
