@@ -13,8 +13,7 @@ from hydftc.errors import (
 from hydftc.model import ActuatorSpec, Robot, load_robot
 from hydftc.result import LoadedRun, RunResult, load_run, simulate
 from hydftc.simulation import build_scenario
-
-__version__ = "0.1.0"
+from hydftc.version import __version__
 
 __all__ = [
     "ActuatorSpec",

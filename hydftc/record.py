@@ -69,6 +69,7 @@ from hydftc.atomic import atomic_target
 from hydftc.errors import HydftcError, RecordError
 from hydftc.simulation.runner import loop_settings
 from hydftc.simulation.trace import Trace
+from hydftc.version import __version__
 
 FORMAT_NAME = "hydftc-run"
 FORMAT_VERSION = 2
@@ -190,9 +191,7 @@ def versions() -> dict[str, str]:
     import numba
     import pinocchio
 
-    import hydftc
-
-    return {"hydftc": hydftc.__version__, "pinocchio": pinocchio.__version__,
+    return {"hydftc": __version__, "pinocchio": pinocchio.__version__,
             "numpy": np.__version__, "numba": numba.__version__, "h5py": h5py.__version__,
             "python": platform.python_version()}
 

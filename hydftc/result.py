@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from hydftc import progress as _progress
+import hydftc.progress as _progress
 from hydftc.controllers.registry import ControllerRegistry
 from hydftc.controllers.registry import registry as default_registry
 from hydftc.errors import ConfigError, RecordError

@@ -16,7 +16,6 @@ from hydftc.errors import ConfigError, SimulationError
 from hydftc.plant.checks import STATUS_OK, describe_failure
 from hydftc.plant.kernels import with_loaded_kernels
 from hydftc.plant.parameters import make_workspace
-from hydftc.simulation import closed_loop
 from hydftc.simulation.closed_loop import (
     LoopSettings,
     Truth,
@@ -91,8 +90,7 @@ def _loop(backend: str, compiled, law, robot, truth: Truth, settings: LoopSettin
 
 def loop_compilations() -> int:
     """How many times this process compiled a closed loop instead of loading it from cache."""
-    return sum(sum(loop.stats.cache_misses.values())
-               for loop in (closed_loop.run_compiled, closed_loop.run_kernel))
+    return sum(sum(loop.stats.cache_misses.values()) for loop in (run_compiled, run_kernel))
 
 
 def loop_settings(config: dict) -> LoopSettings:
