@@ -3,7 +3,6 @@
 import os
 import subprocess
 import sys
-import sysconfig
 import tomllib
 from pathlib import Path
 
@@ -46,7 +45,9 @@ def test_paper_case_runs_from_a_wheel_in_a_clean_venv(tmp_path):
     purelib = subprocess.run([str(python), "-c", "import sysconfig; print(sysconfig.get_paths()"
                               "['purelib'])"], capture_output=True, text=True, check=True)
     site = Path(purelib.stdout.strip())
-    (site / "outer.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
+    # this environment's site directories as processed here (cmeel's prefix included)
+    outer = [p for p in sys.path if "site-packages" in p and Path(p).is_dir()]
+    (site / "outer.pth").write_text("\n".join(outer) + "\n")
     installed = subprocess.run(
         [str(python), "-m", "pip", "install", "--no-index", "--no-deps", "-q", "--target",
          str(site), *map(str, wheels.glob("*.whl"))], capture_output=True, text=True,

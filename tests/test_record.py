@@ -214,20 +214,15 @@ def _copy(saved, tmp_path, name="damaged.h5"):
     return path
 
 
-def test_nan_time_axis_is_refused(saved, tmp_path):
+@pytest.mark.parametrize(("dataset", "row", "value", "match"), [
+    ("record/time", 3, np.nan, r"dataset record/time has a non-finite time \(nan at row 3\)"),
+    ("full_rate/time", 10, 0.0, r"dataset full_rate/time is not increasing at row 10"),
+])
+def test_damaged_time_axis_is_refused(saved, tmp_path, dataset, row, value, match):
     path = _copy(saved, tmp_path)
     with h5py.File(path, "a") as f:
-        f["record/time"][3] = np.nan
-    with pytest.raises(RecordError, match=r"damaged\.h5: dataset record/time has a non-finite "
-                       r"time \(nan at row 3\)"):
-        load_run(path)
-
-
-def test_time_axis_that_goes_back_is_refused(saved, tmp_path):
-    path = _copy(saved, tmp_path)
-    with h5py.File(path, "a") as f:
-        f["full_rate/time"][10] = 0.0
-    with pytest.raises(RecordError, match=r"full_rate/time is not increasing at row 10"):
+        f[dataset][row] = value
+    with pytest.raises(RecordError, match=r"damaged\.h5: " + match):
         load_run(path)
 
 
