@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 import subprocess
 import sys
-from typing import NamedTuple
+from typing import IO, NamedTuple, cast
 
 from hydftc.errors import HydftcError
 
@@ -72,8 +72,9 @@ def start_server(host: str = LOOPBACK) -> Server:
         [sys.executable, "-u", "-m", "hydftc.meshcat_server", "--host", host],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
     urls: dict[str, str] = {}
+    stdout = cast(IO[bytes], process.stdout)  # stdout=PIPE above
     for _ in range(STARTUP_LINES):
-        line = process.stdout.readline().decode("utf-8", "replace").strip()
+        line = stdout.readline().decode("utf-8", "replace").strip()
         key, _, value = line.partition("=")
         if key in ("zmq_url", "web_url"):
             urls[key] = value

@@ -69,11 +69,20 @@ DETAIL_CONTROLLER = "proposed"
 class RunLike(Protocol):
     """What a figure reads of a run (a `hydftc.result.RunResult` has all of it)."""
 
-    controller: str
-    config: dict
-    trace: Trace
-    joint_names: tuple[str, ...]
-    actuator_names: tuple[str, ...]
+    @property
+    def controller(self) -> str: ...  # noqa: D102
+
+    @property
+    def config(self) -> dict: ...  # noqa: D102
+
+    @property
+    def trace(self) -> Trace: ...  # noqa: D102
+
+    @property
+    def joint_names(self) -> tuple[str, ...]: ...  # noqa: D102
+
+    @property
+    def actuator_names(self) -> tuple[str, ...]: ...  # noqa: D102
 
 
 class Line(NamedTuple):
@@ -163,7 +172,7 @@ def select_runs(records: Sequence[RunLike], controllers: Sequence[str] | None) -
     missing = [c for c in controllers if c not in have]
     if missing:
         raise RecordError(f"no run of controller {', '.join(map(repr, missing))} among the "
-                          f"runs given (controllers: {', '.join(controller_order(have))})")
+                          f"runs given (controllers: {', '.join(controller_order(sorted(have)))})")
     return sort_runs([r for r in records if r.controller in controllers])
 
 
@@ -272,7 +281,7 @@ def _figure(rows: int) -> tuple[Figure, np.ndarray]:
     return figure, figure.subplots(rows, 1, sharex=True, squeeze=False)[:, 0]
 
 
-def _legend(figure: Figure, axes: Sequence[Any]) -> None:
+def _legend(figure: Figure, axes: Any) -> None:
     """One legend under the figure: runs in controller order, then references and onsets."""
     handles: dict[str, Any] = {}
     for ax in axes:

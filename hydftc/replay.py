@@ -516,7 +516,8 @@ class Drawn(NamedTuple):
 def _draw_links(root: meshcat.Visualizer, robot: Robot) -> None:
     """Every link's visual: example-robot-data's meshes where known, else the URDF's."""
     model = robot.model
-    skinned = skins(robot.name)
+    folder = mesh_directory()
+    skinned = skins(robot.name) if folder is not None else ()
     skinned_links = {s.link for s in skinned}
     geometry = pin.buildGeomFromUrdf(model, str(robot.path), pin.GeometryType.VISUAL)
     for obj in geometry.geometryObjects:
@@ -528,7 +529,6 @@ def _draw_links(root: meshcat.Visualizer, robot: Robot) -> None:
         node = parent[obj.name]
         node.set_object(shape, _material(obj.meshColor, BASE_OPACITY if joint == 0 else 1.0))
         node.set_transform(obj.placement.homogeneous @ offset)
-    folder = mesh_directory()
     for skin in skinned:
         frame = model.frames[model.getFrameId(skin.link)]
         joint = frame.parentJoint
@@ -552,7 +552,8 @@ def _draw_run(
     _draw_links(root, robot)
     cylinders = cylinder_drawings(robot)
     rotaries = rotary_drawings(robot)
-    bodies = [(cyl, mg.Cylinder(cyl.barrel_length, cyl.barrel_radius)) for cyl in cylinders]
+    bodies: list[tuple[Any, Any]] = [
+        (cyl, mg.Cylinder(cyl.barrel_length, cyl.barrel_radius)) for cyl in cylinders]
     bodies += [(rot, mg.Cylinder(ROTARY_WIDTH, ROTARY_RADIUS)) for rot in rotaries]
     for drawing, shape in bodies:  # one variant per colour, the current one visible
         barrel = root["actuators"][drawing.name]["barrel"]
@@ -911,7 +912,7 @@ def _unpack(source: Any, config: Mapping[str, Any] | None) -> Shown:
     if isinstance(source, str | os.PathLike):
         from hydftc.result import load_run
 
-        source = load_run(source)
+        source = load_run(Path(source))
     if isinstance(source, Trace):
         if config is None:
             raise ConfigError("replay of a bare Trace needs the run's config (config=...)")
@@ -977,7 +978,8 @@ def replay(
     """
     sources = source if isinstance(source, list) else [source]
     runs = _labels([_unpack(s, config) for s in sources])
-    options = {"fps": fps, "speed": speed, "color_by": color_by, "layout": layout}
+    options: dict[str, Any] = {"fps": fps, "speed": speed, "color_by": color_by,
+                               "layout": layout}
     if html is not None:
         return export_runs_html(runs, html, **options)
     _check_settings(fps, speed, color_by)

@@ -74,8 +74,8 @@ SKINS = {
 def mesh_directory() -> Path | None:
     """The HyQ mesh folder of the installed example-robot-data, or None if absent."""
     try:
-        folder = Path(importlib.metadata.distribution("example-robot-data").locate_file(
-            HYQ_MESHES))
+        folder = Path(str(importlib.metadata.distribution("example-robot-data").locate_file(
+            HYQ_MESHES)))
     except importlib.metadata.PackageNotFoundError:
         return None
     return folder if folder.is_dir() else None
