@@ -116,14 +116,14 @@ values = ["proposed", "bc2"]
 def test_failing_runs_are_recorded_and_the_rest_complete(tmp_path, monkeypatch):
     path = tmp_path / "failing.toml"
     path.write_text(FAILING.format(base=(REPO / "configs" / "paper_tables.toml").as_posix()))
-    real = hydftc.simulation.simulate
+    real = hydftc.result.simulate
 
     def diverging_bc2(scenario, controller, backend="compiled"):
         if controller == "bc2":
             raise SimulationError("bc2: pressure P1 of hip_cylinder diverged at t = 0.2 s")
         return real(scenario, controller, backend)
 
-    monkeypatch.setattr(hydftc.simulation, "simulate", diverging_bc2)
+    monkeypatch.setattr(hydftc.result, "simulate", diverging_bc2)
     summary = execute.run_sweep(load_study(path), tmp_path / "out", jobs=1,
                                 stream=io.StringIO())
     table = load_table(tmp_path / "out").set_index("run_id")
