@@ -12,10 +12,9 @@ from hydftc.errors import (
     SimulationError,
 )
 from hydftc.model import ActuatorSpec, Robot, load_robot
-from hydftc.record import LoadedRun, load_run
-from hydftc.simulation import RunResult, build_scenario, simulate
-
-__version__ = "0.1.0"
+from hydftc.result import LoadedRun, RunResult, load_run, simulate
+from hydftc.simulation import build_scenario
+from hydftc.version import __version__
 
 __all__ = [
     "ActuatorSpec",

@@ -22,6 +22,7 @@ import numpy as np
 
 from hydftc.errors import ConfigError, HydftcError, RegistryError
 from hydftc.faults import DEFAULT_TYPE, fault_types, upgraded_entry
+from hydftc.resources import CONFIGS, resolve
 from hydftc.schema import INF, Field, nonnegative, positive
 
 #: Deepest nesting of tables and arrays accepted in a TOML file (the schema needs 4; the margin
@@ -288,11 +289,13 @@ def load_config(path: str | Path, overrides: Mapping[str, Any] | None = None) ->
     """Read, validate and resolve a TOML scenario file.
 
     Args:
-        path: The TOML file.
+        path: The TOML file, or the name of a shipped config.
         overrides: Dotted keys replacing values before validation, e.g.
             {"simulation.duration": 5.0}.
+
+    A bare name (``"paper_tables"``) is a config shipped with hydftc (`hydftc.resources`).
     """
-    path = Path(path)
+    path = resolve(CONFIGS, path, ConfigError)
     data = read_toml(path, "configuration")
     try:
         for dotted, value in (overrides or {}).items():

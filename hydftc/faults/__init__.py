@@ -11,6 +11,7 @@ from hydftc.faults.base import Effect, Fault, FaultType
 from hydftc.faults.catalogue import BUILTIN_TYPES, supplies
 from hydftc.faults.channels import CHANNELS, Channel
 from hydftc.faults.parse import DEFAULT_TYPE, parse_fault, upgraded_entry
+from hydftc.faults.parse import fault_labels as _fault_labels
 from hydftc.faults.parse import parse_faults as _parse_faults
 from hydftc.faults.registry import COMMON_FIELDS, FaultTypeRegistry
 from hydftc.faults.table import FaultTable, quiet_table
@@ -33,6 +34,11 @@ def parse_faults(entries, types: FaultTypeRegistry = fault_types) -> tuple[Fault
     return _parse_faults(entries, types)
 
 
+def fault_labels(entries, types: FaultTypeRegistry = fault_types) -> list[str]:
+    """"faults[k] type target" of each resolved ``faults`` entry."""
+    return _fault_labels(entries, types)
+
+
 def fault_table(faults, robot, types: FaultTypeRegistry = fault_types) -> FaultTable:
     """The compiled arrays of parsed faults on a robot (types from `fault_types`)."""
     return _fault_table(faults, robot, types)
@@ -49,6 +55,7 @@ __all__ = [
     "FaultType",
     "FaultTypeRegistry",
     "default_fault_types",
+    "fault_labels",
     "fault_table",
     "fault_types",
     "parse_fault",

@@ -46,3 +46,8 @@ def parse_fault(index: int, entry: Mapping[str, Any], types: FaultTypeRegistry) 
 def parse_faults(entries: Sequence[Mapping[str, Any]], types: FaultTypeRegistry) -> tuple:
     """The resolved config's ``faults`` list as a tuple of `Fault`s, in config order."""
     return tuple(parse_fault(k, entry, types) for k, entry in enumerate(entries))
+
+
+def fault_labels(entries: Sequence[Mapping[str, Any]], types: FaultTypeRegistry) -> list[str]:
+    """"faults[k] type target" of each entry (the record's fault columns)."""
+    return [fault.label for fault in parse_faults(entries, types)]
