@@ -2,6 +2,7 @@
 
 from hydftc.controllers.backstepping import (
     SWITCH_ALWAYS,
+    SWITCH_COMPOSITE,
     SWITCH_NEVER,
     SWITCH_ON_DETECTION,
     BacksteppingParams,
@@ -17,6 +18,7 @@ from hydftc.controllers.registry import ControllerRegistry, default_registry, re
 __all__ = [
     "CONTROLLER_SIGNATURE",
     "SWITCH_ALWAYS",
+    "SWITCH_COMPOSITE",
     "SWITCH_NEVER",
     "SWITCH_ON_DETECTION",
     "BacksteppingController",

@@ -8,6 +8,11 @@ of eq. (26):
 - ``SWITCH_ALWAYS`` (BCA): s = 1, the matched observer is unused and the identifier always adapts;
 - ``SWITCH_ON_DETECTION`` (proposed): s_i latches to 1 when |x5_hat_i| >= rho_i (after the
   start-up window); from then on actuator i's identifier adapts and its term replaces x5_hat_i.
+- ``SWITCH_COMPOSITE`` (composite, beyond the paper): s_i is set as in ``SWITCH_ON_DETECTION``,
+  but the matched observer (21) keeps running in the loop on the residual that the identified
+  leakage leaves: its model becomes dx3/dt = f1 u - f2 - s f3 C_t_hat + r, and the law cancels
+  r_hat - s f3 C_t_hat. At detection C_t_hat is still 0 (the identifier was off), so the applied
+  compensation is continuous: no reconfiguration jump (docs/reconfiguration.md).
 
 Per sample t_k the kernel sees only what Assumption 2 allows (q, P1, P2), then:
 1. reads the estimates for t_k: x2_bar, z = x3_bar (Levant differentiators), x4_hat (19),
@@ -51,6 +56,7 @@ from hydftc.scenario.reference import SinusoidReference, reference_at
 SWITCH_NEVER = 0
 SWITCH_ALWAYS = 1
 SWITCH_ON_DETECTION = 2
+SWITCH_COMPOSITE = 3
 
 
 class BacksteppingParams(NamedTuple):
@@ -62,7 +68,7 @@ class BacksteppingParams(NamedTuple):
         k1: Position gain (n,) [1/s].
         k2: Velocity gain (n,) [1/s].
         k3: Force gain (n,) [1/s].
-        switch: SWITCH_NEVER, SWITCH_ALWAYS or SWITCH_ON_DETECTION.
+        switch: SWITCH_NEVER, SWITCH_ALWAYS, SWITCH_ON_DETECTION or SWITCH_COMPOSITE.
         period: Controller sample period T [s].
         min_authority: Floor on f1 that keeps u = (...)/f1 finite [N/(s V)].
         rate_differentiator: Levant differentiator q -> x2_bar.
@@ -99,7 +105,8 @@ class BacksteppingState(NamedTuple):
         force_rate: Levant state of x3 (order+1, n).
         alpha2_rate: Levant state of alpha2 (order+1, n).
         mismatched: Observer (19) state (n, 3): x1_hat, x2_hat, x4_hat [rad, rad/s, rad/s^2].
-        matched: Observer (21) state (n, 2): x3_hat, x5_hat [N, N/s].
+        matched: Observer (21) state (n, 2): x3_hat, x5_hat [N, N/s] (SWITCH_COMPOSITE: once
+            s_i = 1, x5_hat_i is the residual r_hat_i = x5_i + f3_i C_t_hat_i [N/s]).
         leakage: Identified C_t (n,) [m^3/(s sqrt(Pa))].
         detector: Detection flags and times.
         switch: The switching term s actually applied (n,) [0/1].
@@ -127,6 +134,7 @@ class BacksteppingWork(NamedTuple):
     motion: np.ndarray  # (n,) f2 [N/s]
     regressor: np.ndarray  # (n,) f3
     nominal_rate: np.ndarray  # (n,) f1 u - f2 [N/s]
+    matched_input: np.ndarray  # (n,) the matched observer's known rate [N/s]
     acceleration: np.ndarray  # (n,) nominal acceleration / scratch [rad/s^2]
     qd: np.ndarray  # (n,)
     qd_dot: np.ndarray  # (n,)
@@ -174,7 +182,7 @@ def nominal_acceleration(work: BacksteppingWork, out: np.ndarray) -> None:
 @per_sample
 def detect(params: BacksteppingParams, state: BacksteppingState, t: float) -> None:
     """The switching term s of eq. (26) for the sample at t [s]."""
-    if params.switch == SWITCH_ON_DETECTION:
+    if params.switch == SWITCH_ON_DETECTION or params.switch == SWITCH_COMPOSITE:
         detector_step(params.detector, state.detector, state.matched[:, 1], t)
         for i in range(state.switch.shape[0]):
             state.switch[i] = state.detector.flags[i]
@@ -192,9 +200,12 @@ def advance_estimators(
     """Advance differentiators, observers (19), (21) and identifier (24) to the next sample.
 
     Uses this sample's measurements and the command u that is held until the next sample, so
-    the exact zero-order-hold discretizations see exactly the input the plant receives.
+    the exact zero-order-hold discretizations see exactly the input the plant receives. The
+    matched observer's known rate is f1 u - f2, minus s f3 C_t_hat (this sample's estimate, the
+    one the law used) for SWITCH_COMPOSITE.
     """
     period = params.period
+    composite = params.switch == SWITCH_COMPOSITE
     for i in range(u.shape[0]):
         work.nominal_rate[i] = (
             valve_authority(
@@ -202,6 +213,9 @@ def advance_estimators(
                 u[i] >= 0.0,
             ) * u[i] - work.motion[i]
         )
+        work.matched_input[i] = work.nominal_rate[i]
+        if composite:
+            work.matched_input[i] -= state.switch[i] * work.regressor[i] * state.leakage[i]
     if params.switch != SWITCH_NEVER:
         identifier_step(
             params.identifier, state.leakage, work.regressor, state.force_rate[1],
@@ -209,7 +223,7 @@ def advance_estimators(
         )
     nominal_acceleration(work, work.acceleration)
     eso_step(params.mismatched, state.mismatched, work.acceleration, q)
-    eso_step(params.matched, state.matched, work.nominal_rate, work.force)
+    eso_step(params.matched, state.matched, work.matched_input, work.force)
     levant_step(params.rate_differentiator, state.rate, q, period)
     levant_step(params.force_differentiator, state.force_rate, work.force, period)
     levant_step(params.alpha2_differentiator, state.alpha2_rate, work.alpha2, period)
@@ -249,10 +263,15 @@ def control_law(
     params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork,
     u: np.ndarray,
 ) -> None:
-    """Eq. (32) with the saturation (39): valve voltages u (n,) [V]."""
+    """Eq. (32) with the saturation (39): valve voltages u (n,) [V].
+
+    SWITCH_COMPOSITE keeps the observer's estimate (then the residual r_hat) at full weight
+    beside the identified leakage; the paper's three weight it by 1 - s.
+    """
     pw = work.plant
     act = params.model.actuators
     n = u.shape[0]
+    composite = params.switch == SWITCH_COMPOSITE
     alpha2_dot = state.alpha2_rate[1]
     solve_spd(pw.mass, work.z2, pw.cholesky, work.vector)  # M^-1 z2 (M symmetric)
     for i in range(n):
@@ -260,10 +279,11 @@ def control_law(
         for j in range(n):
             coupling += pw.jacobian[i, j] * work.vector[j]
         s = state.switch[i]
+        kept = 1.0 if composite else 1.0 - s  # weight of x5_hat (or r_hat)
         z3 = work.force[i] - work.alpha2[i]
         numerator = (
             work.motion[i]
-            - (1.0 - s) * state.matched[i, 1]
+            - kept * state.matched[i, 1]
             + s * work.regressor[i] * state.leakage[i]
             + alpha2_dot[i]
             - coupling

@@ -1,4 +1,9 @@
-"""The paper's three controllers: proposed, BC2 and BCA (Section V.B), built from a config."""
+"""The built-in controllers, built from a config.
+
+The paper's three (Section V.B): proposed, BC2 and BCA; beyond the paper: composite, the
+proposed scheme with the matched observer kept on the residual of the identified leakage
+(docs/reconfiguration.md).
+"""
 
 from __future__ import annotations
 
@@ -7,6 +12,7 @@ import numpy as np
 from hydftc.config import per_joint
 from hydftc.controllers.backstepping import (
     SWITCH_ALWAYS,
+    SWITCH_COMPOSITE,
     SWITCH_NEVER,
     SWITCH_ON_DETECTION,
     BacksteppingParams,
@@ -147,3 +153,13 @@ def bc2(context: ControllerContext) -> Controller:
 def bca(context: ControllerContext) -> Controller:
     """Backstepping with the mismatched observer and always-on identification (s = 1)."""
     return BacksteppingController(context, SWITCH_ALWAYS)
+
+
+def composite(context: ControllerContext) -> Controller:
+    """Proposed FTC without the reconfiguration jump: the matched observer stays in the loop.
+
+    s from the fault detector (26) as in `proposed`; after detection the identifier's
+    s f3 C_t_hat enters the matched observer's model and the law, and the observer estimates and
+    rejects only the residual the identified leakage leaves (docs/reconfiguration.md).
+    """
+    return BacksteppingController(context, SWITCH_COMPOSITE)

@@ -99,11 +99,12 @@ def _import(name: str, target: str) -> Factory:
 
 
 def default_registry() -> ControllerRegistry:
-    """A registry holding the paper's controllers."""
+    """A registry holding the paper's controllers and `composite` (beyond the paper)."""
     reg = ControllerRegistry()
     reg.register("proposed", "hydftc.controllers.builtin:proposed")
     reg.register("bc2", "hydftc.controllers.builtin:bc2")
     reg.register("bca", "hydftc.controllers.builtin:bca")
+    reg.register("composite", "hydftc.controllers.builtin:composite")
     return reg
 
 
