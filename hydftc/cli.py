@@ -65,6 +65,7 @@ from typing import Any, NamedTuple
 
 from hydftc import __version__
 from hydftc.atomic import write_atomic
+from hydftc.beyond import beyond_json, beyond_the_paper, load_beyond
 from hydftc.config import load_config
 from hydftc.controllers.registry import registry
 from hydftc.errors import ConfigError, HydftcError, SimulationError
@@ -302,6 +303,7 @@ def reproduce(
     backend: str = "compiled",
     command: str | None = None,
     progress: bool = True,
+    beyond: Sequence[tuple[str, Path]] = (),
 ) -> dict[str, RunMetrics]:
     """Run the comparison (and sensitivity experiments) and write the reproduction document.
 
@@ -316,6 +318,8 @@ def reproduce(
         backend: "compiled" or "python".
         command: Command line shown in the document's header.
         progress: Whether to print progress lines on stderr.
+        beyond: Further scenarios (title, file) of the section "beyond the paper"
+            (`hydftc.beyond`), which always covers the main scenario.
 
     Returns:
         The main comparison's metrics.
@@ -329,16 +333,19 @@ def reproduce(
         sensitivity[title] = run_all(variant, CONTROLLERS, backend, jobs, progress)
         documents[title] = {"overrides": dict(extra),
                             **comparison_json(variant, sensitivity[title])}
+    section = beyond_the_paper(config, results, str(config_path), beyond,
+                               lambda c, names: run_all(c, names, backend, jobs, progress))
     text = reproduction_markdown(
         results, config, command=command or f"hydftc reproduce {config_path} --out {out}",
         config_path=str(config_path), version=__version__, sensitivity=sensitivity,
-        sensitivity_overrides=extra_configs,
+        sensitivity_overrides=extra_configs, beyond=section,
     )
     write_atomic(out, text)
     if json_path:
         document = comparison_json(config, results)
         if documents:
             document["sensitivity"] = documents
+        document["beyond"] = beyond_json(section)
         write_json(json_path, document)
     return results
 
@@ -419,7 +426,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     extra = load_experiments(args.sensitivity) if args.sensitivity else None
     reproduce(args.config, args.out, extra, overrides=parse_overrides(args.set),
               json_path=args.json,
-              jobs=args.jobs, backend=args.backend, command=args.command_line)
+              jobs=args.jobs, backend=args.backend, command=args.command_line,
+              beyond=load_beyond(args.sensitivity) if args.sensitivity else ())
     print(f"wrote {args.out}" + (f" and {args.json}" if args.json else ""))
     return EXIT_OK
 

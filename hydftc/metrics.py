@@ -27,6 +27,9 @@ Identification (per actuator, over the faulty window's record rows):
 Transient peak (per faulty actuator, per joint):
     max |e| [deg] over the controller samples in ``[onset, onset + metrics.transient_window)``;
     None where that interval holds no sample.
+
+Transient response (per faulty actuator, per joint; `hydftc.transient`): peak, integral of |e|
+over the transient window and settling time back within 1.5 times the healthy maximum.
 """
 
 from __future__ import annotations
@@ -39,6 +42,7 @@ import numpy as np
 
 from hydftc.errors import ConfigError
 from hydftc.simulation.trace import Trace
+from hydftc.transient import TransientResponse, transient_responses
 
 #: Windows of ``[metrics]`` evaluated, in the paper's column order.
 WINDOWS = ("healthy", "faulty")
@@ -211,6 +215,7 @@ class RunMetrics:
         wall_time: Wall-clock time of the simulation [s], None if unknown.
         real_time_factor: Simulated seconds per wall-clock second [-], None if unknown.
         observers: Window name -> disturbance and estimation-error RMS per joint.
+        transients: Peak, integral and settling time per faulty actuator (`hydftc.transient`).
     """
 
     healthy: tuple[WindowStats, ...]
@@ -219,6 +224,7 @@ class RunMetrics:
     wall_time: float | None = None
     real_time_factor: float | None = None
     observers: Mapping[str, tuple[ObserverStats, ...]] = field(default_factory=dict)
+    transients: tuple[TransientResponse, ...] = ()
 
     def window(self, name: str) -> tuple[WindowStats, ...]:
         """The statistics of window `name` ("healthy" or "faulty")."""
@@ -235,7 +241,8 @@ class RunMetrics:
 
         {"healthy" | "faulty": {"joint1" | ...: {"max", "mean", "std", "rmse"}} [deg],
         "detection", "identification", "transient_peak" (see `FaultFigures.to_dict`),
-        "wall_time" [s], "real_time_factor" [-]}.
+        "transient": {ACTUATOR: {"onset", "joint1": {"peak" [deg], "integral" [deg s],
+        "settling_time" [s], "bound" [deg]}, ...}}, "wall_time" [s], "real_time_factor" [-]}.
         """
         out: dict[str, Any] = {
             w: {joint_key(j): s.to_dict() for j, s in enumerate(self.window(w))} for w in WINDOWS
@@ -245,6 +252,7 @@ class RunMetrics:
             w: {joint_key(j): s.to_dict() for j, s in enumerate(stats)}
             for w, stats in self.observers.items()
         }
+        out["transient"] = {t.actuator: t.to_dict() for t in self.transients}
         out["wall_time"] = self.wall_time
         out["real_time_factor"] = self.real_time_factor
         return out
@@ -438,11 +446,16 @@ def run_metrics(
             f"{trace.error.shape[1]} joints"
         )
     m = config["metrics"]
+    healthy = window_stats(trace.error_time, trace.error, m["healthy_window"], "healthy_window")
     return RunMetrics(
-        healthy=window_stats(trace.error_time, trace.error, m["healthy_window"], "healthy_window"),
+        healthy=healthy,
         faulty=window_stats(trace.error_time, trace.error, m["faulty_window"], "faulty_window"),
         faults=fault_figures(trace, config, actuator_names),
         observers={w: observer_stats(trace, m[f"{w}_window"]) for w in WINDOWS},
         wall_time=wall_time,
         real_time_factor=real_time_factor,
+        transients=transient_responses(
+            trace.error_time, trace.error, fault_onsets(config, actuator_names), actuator_names,
+            m["transient_window"], [s.max for s in healthy],
+        ),
     )

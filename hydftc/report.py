@@ -191,6 +191,28 @@ def fault_rows(results: Results) -> tuple[list[str], list[list[str]]]:
     return header, rows
 
 
+def transient_rows(results: Results) -> tuple[list[str], list[list[str]]]:
+    """Header and rows of the transient response: one row per controller x onset x joint."""
+    header = ["controller", "actuator", "onset [s]", "joint", "peak [deg]", "integral [deg s]",
+              "settling [s]", "bound [deg]"]
+    rows = []
+    for name, m in results.items():
+        for t in m.transients:
+            for j, jt in enumerate(t.joints):
+                settle = "not settled" if jt.settling_time is None and jt.peak is not None \
+                    else _fmt(jt.settling_time, ".3f")
+                rows.append([name, t.actuator, _fmt(t.onset, "g"), str(j + 1), _fmt(jt.peak),
+                             _fmt(jt.integral), settle, _fmt(jt.bound)])
+    return header, rows
+
+
+def checks_rows(checks: Sequence[OrderingCheck]) -> tuple[list[str], list[list[str]]]:
+    """Header and rows of ordering or target checks, for a Markdown table."""
+    return ["claim", "measured [deg]", "result"], [
+        [c.claim, ", ".join(f"{k} {v:.4f}" for k, v in c.measured.items()),
+         "pass" if c.passed else "**FAIL**"] for c in checks]
+
+
 def text_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
     """Columns padded to their widest entry."""
     widths = [max(len(r[i]) for r in [header, *rows]) for i in range(len(header))]
@@ -225,8 +247,13 @@ def tables_text(results: Results, with_paper: bool = True) -> str:
 
 
 def faults_text(results: Results) -> str:
-    """The fault-tolerance figures as a text table."""
-    return "Fault tolerance\n" + text_table(*fault_rows(results))
+    """The fault-tolerance figures and the transient response as text tables."""
+    text = "Fault tolerance\n" + text_table(*fault_rows(results))
+    header, rows = transient_rows(results)
+    if rows:
+        text += ("\n\nTransient response after each onset (settling: back within the bound, "
+                 "1.5 x the healthy max)\n" + text_table(header, rows))
+    return text
 
 
 def orderings_text(checks: Sequence[OrderingCheck]) -> str:
@@ -369,6 +396,7 @@ def reproduction_markdown(
     date: str | None = None,
     sensitivity: Mapping[str, Results] | None = None,
     sensitivity_overrides: Mapping[str, Mapping[str, Any]] | None = None,
+    beyond: Beyond | None = None,
 ) -> str:
     """The text of docs/reproduction.md.
 
@@ -381,6 +409,7 @@ def reproduction_markdown(
         date: ISO date; today if None.
         sensitivity: Experiment title -> {controller: metrics}, each a variation of `config`.
         sensitivity_overrides: Experiment title -> the overrides it applied (shown if given).
+        beyond: The section "beyond the paper", or None.
     """
     date = date or datetime.date.today().isoformat()
     compared, checks = cells(results), check_orderings(results)
@@ -396,10 +425,11 @@ def reproduction_markdown(
         *_metric_sections(results, paper_value, "paper"),
         "## Ratio range\n\n" + _ratio_markdown(compared),
         "## Fault tolerance\n\n" + markdown_table(*fault_rows(results)),
-        "## Orderings claimed by the paper\n\n" + markdown_table(
-            ["claim", "measured [deg]", "result"],
-            [[c.claim, ", ".join(f"{k} {v:.4f}" for k, v in c.measured.items()),
-              "pass" if c.passed else "**FAIL**"] for c in checks]),
+        "## Transient response\n\nPer onset and joint: peak |e| and integral of |e| over the "
+        f"{config['metrics']['transient_window']:g} s after the onset, settling time back within "
+        "the bound (1.5 times the joint's healthy maximum) before the next onset or the end.\n\n"
+        + markdown_table(*transient_rows(results)),
+        "## Orderings claimed by the paper\n\n" + markdown_table(*checks_rows(checks)),
         "## Deviations\n\n" + "\n".join(_deviation_lines(compared, checks))
         + "\n\nThe next section measures what sets each joint's error; docs/assumptions.md "
         "(A3) explains the cells outside a factor 2 with it.",
@@ -412,4 +442,53 @@ def reproduction_markdown(
     ]
     if sensitivity:
         parts += _sensitivity_section(sensitivity, results, sensitivity_overrides or {})
+    if beyond:
+        parts += beyond_section(beyond)
     return "\n\n".join(parts) + "\n"
+
+
+class BeyondScenario(NamedTuple):
+    """One scenario of the section "beyond the paper".
+
+    Attributes:
+        title: Heading, naming the config file.
+        results: Controller name -> metrics (the paper's three and the candidate).
+        checks: The candidate's three-phase target checks (`hydftc.targets`).
+    """
+
+    title: str
+    results: Results
+    checks: Sequence[OrderingCheck]
+
+
+class Beyond(NamedTuple):
+    """The section "beyond the paper".
+
+    Attributes:
+        intro: Opening paragraph (what the candidate is, where its design is documented).
+        scenarios: One entry per scenario.
+        figure: Path of the tracking-error figure relative to the document, or None.
+    """
+
+    intro: str
+    scenarios: Sequence[BeyondScenario]
+    figure: str | None = None
+
+
+def beyond_section(beyond: Beyond) -> list[str]:
+    """Markdown parts of the section "beyond the paper": per scenario, tables and targets."""
+    parts = ["## Beyond the paper: reconfiguration without the transient", beyond.intro]
+    for scenario in beyond.scenarios:
+        passed = sum(c.passed for c in scenario.checks)
+        parts += [
+            f"### {scenario.title}",
+            f"{passed}/{len(scenario.checks)} target checks pass.",
+            *[f"#### {table_title(metric)}\n\n"
+              + markdown_table(*metric_rows(metric, scenario.results, None))
+              for metric in METRICS],
+            "#### Transient response\n\n" + markdown_table(*transient_rows(scenario.results)),
+            "#### Targets\n\n" + markdown_table(*checks_rows(scenario.checks)),
+        ]
+    if beyond.figure:
+        parts.append(f"![Tracking errors of the four controllers]({beyond.figure})")
+    return parts
