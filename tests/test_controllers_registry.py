@@ -18,17 +18,17 @@ registry_module = importlib.import_module("hydftc.controllers.registry")
 
 
 def test_builtin_names():
-    assert default_registry().names() == ["bc2", "bca", "proposed"]
+    assert default_registry().names() == ["bc2", "bca", "composite", "proposed"]
 
 
 def test_unknown_name_suggests():
     reg = default_registry()
     with pytest.raises(
         RegistryError,
-        match=r"^Unknown controller 'bc3'; registered: bc2, bca, proposed\. Did you mean 'bc2'\?$",
+        match=r"^Unknown controller 'bc3'; registered: bc2, bca, composite, proposed\. Did you mean 'bc2'\?$",
     ):
         reg.factory("bc3")
-    with pytest.raises(RegistryError, match=r"registered: bc2, bca, proposed\.$"):
+    with pytest.raises(RegistryError, match=r"registered: bc2, bca, composite, proposed\.$"):
         reg.factory("zzzzzz")
     with pytest.raises(KeyError):  # RegistryError is also a KeyError
         reg.factory("bc3")
@@ -77,7 +77,7 @@ def test_entry_point_plugins(monkeypatch):
 
     monkeypatch.setattr(registry_module, "entry_points", fake_entry_points)
     reg = default_registry()
-    assert reg.names() == ["bc2", "bca", "plugin_law", "proposed"]
+    assert reg.names() == ["bc2", "bca", "composite", "plugin_law", "proposed"]
     assert calls == ["hydftc.controllers"]
     from hydftc.controllers.builtin import bca
 

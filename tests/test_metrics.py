@@ -156,7 +156,7 @@ def synthetic_run() -> RunMetrics:
 def test_run_metrics_layout():
     d = synthetic_run().to_dict()
     assert set(d) == {"healthy", "faulty", "detection", "identification", "transient_peak",
-                      "observers", "wall_time", "real_time_factor"}
+                      "observers", "transient", "wall_time", "real_time_factor"}
     assert set(d["healthy"]) == {"joint1", "joint2"}
     assert set(d["healthy"]["joint1"]) == {"max", "mean", "std", "rmse"}
     assert d["faulty"]["joint2"]["mean"] == pytest.approx(math.degrees(0.002))
