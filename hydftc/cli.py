@@ -66,6 +66,7 @@ from typing import Any, NamedTuple
 from hydftc import __version__
 from hydftc.atomic import write_atomic
 from hydftc.beyond import beyond_json, beyond_the_paper, load_beyond
+from hydftc.calibrate import add_calibrate_command
 from hydftc.config import load_config
 from hydftc.controllers.registry import registry
 from hydftc.errors import ConfigError, HydftcError, SimulationError
@@ -616,6 +617,7 @@ def build_parser() -> argparse.ArgumentParser:
     cache.add_argument("--clear", action="store_true", help="delete the cached kernels")
     cache.set_defaults(handler=_cmd_cache)
     add_replay_command(sub)
+    add_calibrate_command(sub)
     return parser
 
 

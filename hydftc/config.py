@@ -136,7 +136,9 @@ SCHEMA: dict[str, Any] = {
         "matched_bandwidth": positive("1/s", 100.0),
         "identifier_gain": Field("floats", 1e-28, "m^6/(N^2 Pa s)", 0.0, INF, low_open=True),
         "leakage_max": positive("m^3/(s sqrt(Pa))", 1e-6),
-        "detection_threshold": Field("floats", 2e4, "N/s", 0.0, INF, low_open=True),
+        "detection_threshold": Field(  # per actuator: N/s (cylinder), N m/s (rotary)
+            "floats", 2e4, "N/s or N m/s", 0.0, INF, low_open=True
+        ),
         "detection_ignore_until": nonnegative("s", 5.0),
         "detection_hold_time": nonnegative("s", 0.0),
         "min_authority": positive("N/(s V)", 1e3),
@@ -283,9 +285,42 @@ def load_config(path: str | Path, overrides: Mapping[str, Any] | None = None) ->
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise ConfigError(f"{path}: invalid TOML: {err}") from None
+    data = with_includes(data, path)
     for dotted, value in (overrides or {}).items():
         apply_override(data, dotted, value)
     return resolve_config(data, path.parent, str(path))
+
+
+def with_includes(data: dict, path: Path) -> dict:
+    """Apply the top-level ``include = ["fragment.toml", ...]`` (relative to `path`), in order.
+
+    A fragment's values override the including file's (e.g. the ``[controller]`` thresholds
+    written by ``hydftc calibrate``); fragments cannot include further files.
+
+    Raises:
+        ConfigError: If ``include`` is not a list of strings or a fragment is unreadable.
+    """
+    includes = data.pop("include", [])
+    if not isinstance(includes, list) or not all(isinstance(i, str) for i in includes):
+        raise ConfigError(f"{path}: include = {includes!r} must be a list of TOML file paths")
+    for name in includes:
+        fragment = path.parent / name
+        try:
+            tables = tomllib.loads(fragment.read_text())
+        except (OSError, tomllib.TOMLDecodeError) as err:
+            raise ConfigError(f"{path}: include {name!r}: cannot read {fragment} ({err})") from None
+        for dotted, value in _flatten(tables):
+            apply_override(data, dotted, value)
+    return data
+
+
+def _flatten(tables: Mapping[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
+    """{"a": {"b": 1}} -> [("a.b", 1)] (lists of tables are values)."""
+    out = []
+    for key, value in tables.items():
+        dotted = f"{prefix}.{key}" if prefix else key
+        out += _flatten(value, dotted) if isinstance(value, Mapping) else [(dotted, value)]
+    return out
 
 
 def per_joint(key: str, value: Any, n: int) -> np.ndarray:

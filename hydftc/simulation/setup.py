@@ -134,9 +134,12 @@ def initial_state(config: dict, robot: Robot, reference: SinusoidReference) -> n
     return np.concatenate([qd, v0, p1, p2])
 
 
-def build_scenario(config: dict) -> Scenario:
-    """Load the robot and assemble plant, nominal model, reference and x0 from a config."""
-    robot = load_robot(config["robot"]["urdf"])
+def build_scenario(config: dict, robot: Robot | None = None) -> Scenario:
+    """Assemble plant, nominal model, reference and x0 from a config.
+
+    `robot` is the config's robot if already loaded (loading checks take seconds), else None.
+    """
+    robot = robot if robot is not None else load_robot(config["robot"]["urdf"])
     sim = config["simulation"]
     mismatch = config["mismatch"]
     true_act = actuator_arrays(
