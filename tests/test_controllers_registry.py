@@ -25,7 +25,8 @@ def test_unknown_name_suggests():
     reg = default_registry()
     with pytest.raises(
         RegistryError,
-        match=r"^Unknown controller 'bc3'; registered: bc2, bca, composite, proposed\. Did you mean 'bc2'\?$",
+        match=(r"^Unknown controller 'bc3'; registered: bc2, bca, composite, proposed\. "
+               r"Did you mean 'bc2'\?$"),
     ):
         reg.factory("bc3")
     with pytest.raises(RegistryError, match=r"registered: bc2, bca, composite, proposed\.$"):

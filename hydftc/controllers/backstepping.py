@@ -78,6 +78,13 @@ class BacksteppingParams(NamedTuple):
         matched: Observer (21), states (x3, x5).
         identifier: Leakage identification (24).
         detector: Fault detection (26).
+        blend: Per-sample weight of a first-order transfer of s, 1 - exp(-T / tau_s) [-];
+            0 (all built-in controllers): s jumps to the detector's flag, as in the paper.
+        warm_start: Whether C_t_hat starts, at detection, from -x5_hat / f3 (what the matched
+            observer has learnt) instead of 0; False for all built-in controllers.
+
+    ``blend`` and ``warm_start`` are the reconfiguration candidates that docs/reconfiguration.md
+    evaluates beside ``SWITCH_COMPOSITE`` (experiments/reconfiguration_candidates.py).
     """
 
     model: PlantParams
@@ -95,6 +102,8 @@ class BacksteppingParams(NamedTuple):
     matched: EsoParams
     identifier: IdentifierParams
     detector: DetectorParams
+    blend: float = 0.0
+    warm_start: bool = False
 
 
 class BacksteppingState(NamedTuple):
@@ -180,12 +189,35 @@ def nominal_acceleration(work: BacksteppingWork, out: np.ndarray) -> None:
 
 
 @per_sample
-def detect(params: BacksteppingParams, state: BacksteppingState, t: float) -> None:
+def warm_start(
+    params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork, i: int
+) -> None:
+    """At detection: C_t_hat_i = -x5_hat_i / f3_i, projected; keeps r_hat - f3 C_t_hat."""
+    f3 = work.regressor[i]
+    if f3 == 0.0:
+        return
+    c = min(max(-state.matched[i, 1] / f3, params.identifier.c_min[i]),
+            params.identifier.c_max[i])
+    state.leakage[i] = c
+    if params.switch == SWITCH_COMPOSITE:
+        state.matched[i, 1] += f3 * c
+
+
+@per_sample
+def detect(
+    params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork, t: float
+) -> None:
     """The switching term s of eq. (26) for the sample at t [s]."""
     if params.switch == SWITCH_ON_DETECTION or params.switch == SWITCH_COMPOSITE:
         detector_step(params.detector, state.detector, state.matched[:, 1], t)
         for i in range(state.switch.shape[0]):
-            state.switch[i] = state.detector.flags[i]
+            flag = state.detector.flags[i]
+            if params.warm_start and flag != 0.0 and state.switch[i] == 0.0:
+                warm_start(params, state, work, i)
+            if params.blend > 0.0:
+                state.switch[i] += params.blend * (flag - state.switch[i])
+            else:
+                state.switch[i] = flag
     elif params.switch == SWITCH_ALWAYS:
         state.switch[:] = 1.0
     else:
@@ -333,7 +365,7 @@ def backstepping_step(
     rate = state.rate[1]
     plant_kinematics(params.model, work.plant, q, rate)
     force_terms(params, work, p1, p2, rate)
-    detect(params, state, t)
+    detect(params, state, work, t)
     virtual_force(params, state, work, t, q)
     if first:
         for i in range(work.alpha2.shape[0]):
