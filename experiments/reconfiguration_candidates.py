@@ -12,9 +12,10 @@ Candidates (all with the paper's gains, detector and identifier; none tuned):
 - ``blend``: first-order transfer ds/dt = (flag - s) / tau_s with tau_s = 1 / (Gamma f3^2) = 1 s,
   the identifier's own time constant (the notes' lower bound on tau_s);
 - ``warm_blend``: both (the notes' rank 2);
-- ``composite``: the matched observer kept on the residual of the identified leakage (rank 1);
-- ``composite_warm``: composite with the warm start (r_hat reset so that r_hat - f3 C_t_hat is
-  continuous).
+- ``composite_cold``: the matched observer kept on the residual of the identified leakage, C_t_hat
+  starting from 0 at detection (the notes' rank 1);
+- ``composite``: the registered controller, composite_cold with the warm start (r_hat reset so
+  that r_hat - f3 C_t_hat is continuous): both incoming states conditioned at the transfer.
 
 For each, the three-phase targets of `hydftc.targets` (T1, T2, T3) against the paper's three.
 """
@@ -42,8 +43,8 @@ CANDIDATES = {  # name: (switch mode, blend time tau_s [s] or 0, warm start)
     "warm_start": (SWITCH_ON_DETECTION, 0.0, True),
     "blend": (SWITCH_ON_DETECTION, BLEND_TIME, False),
     "warm_blend": (SWITCH_ON_DETECTION, BLEND_TIME, True),
-    "composite": (SWITCH_COMPOSITE, 0.0, False),
-    "composite_warm": (SWITCH_COMPOSITE, 0.0, True),
+    "composite_cold": (SWITCH_COMPOSITE, 0.0, False),
+    "composite": (SWITCH_COMPOSITE, 0.0, True),
 }
 
 

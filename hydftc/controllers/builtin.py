@@ -106,11 +106,13 @@ class BacksteppingController(Controller):
     Args:
         context: What the factory was given.
         switch: How the switching term s is set (see `hydftc.controllers.backstepping`).
+        warm_start: Whether C_t_hat starts at detection from -x5_hat / f3 (default False, as
+            in the paper).
     """
 
-    def __init__(self, context: ControllerContext, switch: int) -> None:
+    def __init__(self, context: ControllerContext, switch: int, warm_start: bool = False) -> None:
         self.n = context.robot.n
-        self.params = law_params(context, switch)
+        self.params = law_params(context, switch)._replace(warm_start=warm_start)
         self.work = law_work(self.params, self.n)
         self.reset()
 
@@ -160,6 +162,9 @@ def composite(context: ControllerContext) -> Controller:
 
     s from the fault detector (26) as in `proposed`; after detection the identifier's
     s f3 C_t_hat enters the matched observer's model and the law, and the observer estimates and
-    rejects only the residual the identified leakage leaves (docs/reconfiguration.md).
+    rejects only the residual the identified leakage leaves. The transfer is conditioned: at
+    detection C_t_hat starts from -x5_hat / f3 and r_hat from x5_hat + f3 C_t_hat, so the applied
+    compensation is continuous and the identifier starts near the leakage
+    (docs/reconfiguration.md).
     """
-    return BacksteppingController(context, SWITCH_COMPOSITE)
+    return BacksteppingController(context, SWITCH_COMPOSITE, warm_start=True)

@@ -1,0 +1,83 @@
+"""The composite controller (beyond the paper) and the paper's three, unchanged to the bit.
+
+* Three-phase targets (`hydftc.targets`) met on a short scenario with two abrupt faults.
+* Without a detection, composite is BC2 to the bit (s = 0: same law, same observer input).
+* The paper's three give the same trajectories, to the bit, as before composite was added
+  (SHA-256 of the recorded error and command arrays; regenerate only for an intended change of
+  the paper's controllers or of the plant).
+"""
+
+import hashlib
+
+import numpy as np
+import pytest
+from short_scenarios import PAPER_FIG, SHORT_FIG
+
+from hydftc.config import load_config
+from hydftc.metrics import run_metrics
+from hydftc.simulation import build_scenario, simulate
+from hydftc.targets import check_targets
+
+# 4 s: observers settled by 1 s, step faults at 2 s (hip) and 3 s (knee), 0.5 s transient windows.
+SHORT_STEP = {
+    "simulation.duration": 4.0,
+    "controller.detection_ignore_until": 1.0,
+    "metrics.healthy_window": [1.0, 2.0],
+    "metrics.faulty_window": [3.5, 4.0],
+    "metrics.transient_window": 0.5,
+    "faults": [{"actuator": "hip_cylinder", "profile": "step", "onset": 2.0, "final": 1.5e-9},
+               {"actuator": "knee_cylinder", "profile": "step", "onset": 3.0, "final": 0.7e-9}],
+}
+# SHA-256 (first 16 hex digits) of error + command bytes on SHORT_FIG, measured before the
+# composite controller existed (the same code gave identical 30 s runs of configs/paper_fig.toml).
+PAPER_BITS = {
+    "proposed": "31a4e956c41fe6b3",
+    "bc2": "74f6fd83b9f32338",
+    "bca": "42ef5f533af7bad8",
+}
+
+
+def digest(run) -> str:
+    """First 16 hex digits of the SHA-256 of a run's error and command arrays."""
+    data = run.trace.error.tobytes() + run.trace.command.tobytes()
+    return hashlib.sha256(data).hexdigest()[:16]
+
+
+@pytest.fixture(scope="module")
+def step_runs():
+    config = load_config(PAPER_FIG, SHORT_STEP)
+    scenario = build_scenario(config)
+    names = tuple(a.name for a in scenario.robot.actuators)
+    return {c: run_metrics(simulate(scenario, c).trace, config, names)
+            for c in ("proposed", "bc2", "bca", "composite")}
+
+
+def test_three_phase_targets_on_step_faults(step_runs):
+    checks = check_targets(step_runs, "composite")
+    assert len(checks) == 8 + 8 + 4
+    failed = [f"{c.claim} {c.measured}" for c in checks if not c.passed]
+    assert failed == []
+
+
+def test_composite_detects_both_faults(step_runs):
+    detections = step_runs["composite"].faults.detection
+    assert [d.status for d in detections] == ["detected", "detected"]
+    assert all(d.delay < 0.1 for d in detections)  # [s] a step of f3 C_t ~ 1e5 N/s >> rho
+
+
+@pytest.fixture(scope="module")
+def healthy_scenario():
+    return build_scenario(load_config(PAPER_FIG, {**SHORT_FIG, "faults": []}))
+
+
+def test_composite_is_bc2_without_detection(healthy_scenario):
+    composite, bc2 = (simulate(healthy_scenario, c) for c in ("composite", "bc2"))
+    assert np.all(composite.trace.switch == 0.0)
+    np.testing.assert_array_equal(composite.trace.error, bc2.trace.error)
+    np.testing.assert_array_equal(composite.trace.command, bc2.trace.command)
+
+
+@pytest.mark.parametrize("name", sorted(PAPER_BITS))
+def test_paper_controllers_unchanged_to_the_bit(name):
+    run = simulate(build_scenario(load_config(PAPER_FIG, SHORT_FIG)), name)
+    assert digest(run) == PAPER_BITS[name]
