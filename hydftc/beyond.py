@@ -33,10 +33,12 @@ CANDIDATE = "composite"
 FIGURE = "figures/beyond/fig07_errors.png"
 INTRO = (
     f"`{CANDIDATE}` is the proposed scheme with the matched observer kept in the loop on the "
-    "residual that the identified leakage leaves (design, stability argument and the candidates "
-    "evaluated: docs/reconfiguration.md). Its targets, per joint: T1 healthy window within 5 % "
-    "of bc2 on every metric; T2 faulty window no worse than the better of proposed and bca on "
-    "every metric; T3 peak |e| in the transient window after each onset no larger than bc2's."
+    "residual that the identified leakage leaves, and a conditioned transfer at detection (the "
+    "leakage estimate starts from what the observer has learnt); design, stability argument and "
+    "the candidates evaluated: docs/reconfiguration.md. Its targets, per joint: T1 healthy "
+    "window within 5 % of bc2 on every metric; T2 faulty window no worse than the better of "
+    "proposed and bca on every metric; T3 peak |e| in the transient window after each onset no "
+    "larger than bc2's."
 )
 
 Run = Callable[[dict, Sequence[str]], Mapping[str, RunMetrics]]
