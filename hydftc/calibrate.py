@@ -185,13 +185,13 @@ def watchable(path: str, names: Sequence[str], residual: np.ndarray,
     for i, name in enumerate(names):
         if not (math.isfinite(residual[i]) and residual[i] > 0.0):
             raise ConfigError(
-                f"{path}: actuator {name}: largest healthy |x5_hat| is {residual[i]!r}; the "
+                f"{path}: actuator {name}: largest healthy |x5_hat| is {float(residual[i])!r}; the "
                 "detector cannot watch it (need a positive finite residual after "
                 "controller.detection_ignore_until)"
             )
         if not (math.isfinite(regressor_ms[i]) and regressor_ms[i] > 0.0):
             raise ConfigError(
-                f"{path}: actuator {name}: mean f3^2 is {regressor_ms[i]!r} on the healthy runs; "
+                f"{path}: actuator {name}: mean f3^2 is {float(regressor_ms[i])!r} on the healthy runs; "
                 "no pressure difference to identify a leakage from (need a positive value)"
             )
 

@@ -165,3 +165,40 @@ def test_override_appends_at_list_end():
 def test_override_errors(paper_config_path, key, pattern):
     with pytest.raises(ConfigError, match=pattern):
         load_config(paper_config_path, {key: 1.0})
+
+
+def included_config(tmp_path: Path, paper_config_path: Path, fragment: str) -> Path:
+    """A copy of the paper's scenario (absolute robot path) that includes `fragment`."""
+    urdf = (paper_config_path.parent.parent / "robots" / "hyq_leg.urdf").resolve()
+    text = paper_config_path.read_text().replace('"../robots/hyq_leg.urdf"', f'"{urdf}"')
+    (tmp_path / "fragment.toml").write_text(fragment)
+    return write(tmp_path, 'include = ["fragment.toml"]\n' + text)
+
+
+def test_include_fragment_overrides_the_file(tmp_path, paper_config_path):
+    path = included_config(tmp_path, paper_config_path, (
+        "[controller]\ndetection_threshold = [1.1e4, 1.2e4]\nidentifier_gain = [9e-29, 5e-29]\n"
+    ))
+    ctl = load_config(path)["controller"]
+    assert ctl["detection_threshold"] == [1.1e4, 1.2e4]  # the file says 2e4
+    assert ctl["identifier_gain"] == [9e-29, 5e-29]
+    assert ctl["k1"] == 70.0  # untouched keys keep the file's values
+    # --set still wins over both
+    assert load_config(path, {"controller.k1": 50.0})["controller"]["k1"] == 50.0
+
+
+def test_include_errors(tmp_path, paper_config_path):
+    path = included_config(tmp_path, paper_config_path, "[controller]\nk9 = 1.0\n")
+    with pytest.raises(ConfigError, match=r"unknown key controller\.k9"):
+        load_config(path)
+    bad = write(tmp_path, 'include = "fragment.toml"\n')
+    with pytest.raises(ConfigError, match=r"include = 'fragment.toml' must be a list"):
+        load_config(bad)
+    missing = write(tmp_path, 'include = ["nowhere.toml"]\n')
+    with pytest.raises(ConfigError, match=r"include 'nowhere.toml': cannot read"):
+        load_config(missing)
+
+
+def test_per_actuator_threshold_names_its_units(paper_config_path):
+    with pytest.raises(ConfigError, match=r"detection_threshold\[1\] = -1.*N/s or N m/s"):
+        load_config(paper_config_path, {"controller.detection_threshold": [2e4, -1.0]})
