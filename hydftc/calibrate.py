@@ -191,8 +191,8 @@ def watchable(path: str, names: Sequence[str], residual: np.ndarray,
             )
         if not (math.isfinite(regressor_ms[i]) and regressor_ms[i] > 0.0):
             raise ConfigError(
-                f"{path}: actuator {name}: mean f3^2 is {float(regressor_ms[i])!r} on the healthy runs; "
-                "no pressure difference to identify a leakage from (need a positive value)"
+                f"{path}: actuator {name}: mean f3^2 is {float(regressor_ms[i])!r} on the healthy "
+                "runs; no pressure difference to identify a leakage from (need a positive value)"
             )
 
 
