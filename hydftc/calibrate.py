@@ -224,6 +224,23 @@ def detection_delay(path: str, base: dict, robot: Robot, k: int, extra: dict[str
     return fault["actuator"], float(result.trace.time[np.argmax(on)] - fault["onset"])
 
 
+def healthy_statistics(path: str, base: dict, robot: Robot, runs: int,
+                       seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """Largest watched |x5_hat| (n,) and mean f3^2 (n,) per actuator over `runs` BC2 runs.
+
+    An actuator whose residual is never finite gets NaN (see `watchable`).
+    """
+    residual = np.full(robot.n, np.nan)  # (n,)
+    squares = []
+    for k in range(runs):
+        scenario, result = healthy_run(path, base, robot, k, seed, "bc2", {})
+        watched = np.abs(result.trace.matched_estimate[watched_rows(result)])  # (R, n)
+        if watched.size:
+            residual = np.fmax(residual, np.nanmax(watched, axis=0))
+        squares.append(regressor_squares(scenario, result))
+    return residual, np.concatenate(squares).mean(axis=0)
+
+
 def calibrate(path: str | Path, runs: int = DEFAULT_RUNS, margin: float = DEFAULT_MARGIN,
               seed: int = 0, validation_runs: int = VALIDATION_RUNS) -> Calibration:
     """Calibrate the detector thresholds and identifier gains of a scenario file.
@@ -244,17 +261,10 @@ def calibrate(path: str | Path, runs: int = DEFAULT_RUNS, margin: float = DEFAUL
     start = time.perf_counter()
     base = load_config(path)
     robot = load_robot(base["robot"]["urdf"])
-    residual, squares, scenario = None, [], None
-    for k in range(runs):
-        scenario, result = healthy_run(path, base, robot, k, seed, "bc2", {})
-        watched = np.abs(result.trace.matched_estimate[watched_rows(result)])  # (R, n)
-        peak = np.nanmax(watched, axis=0) if watched.size else np.full(scenario.robot.n, np.nan)
-        residual = peak if residual is None else np.fmax(residual, peak)
-        squares.append(regressor_squares(scenario, result))
-    names = tuple(a.name for a in scenario.robot.actuators)
-    regressor_ms = np.concatenate(squares).mean(axis=0) if squares else np.zeros(len(names))
+    names = tuple(a.name for a in robot.actuators)
+    residual, regressor_ms = healthy_statistics(path, base, robot, runs, seed)
     watchable(path, names, residual, regressor_ms)
-    thresholds, gains = margin * residual, IDENTIFIER_RATE / regressor_ms
+    thresholds, gains = margin * residual, IDENTIFIER_RATE / regressor_ms  # (n,), (n,)
     extra = calibrated_overrides(thresholds, gains)
     alarms = np.zeros(len(names))
     for k in range(runs, runs + validation_runs):
@@ -263,7 +273,7 @@ def calibrate(path: str | Path, runs: int = DEFAULT_RUNS, margin: float = DEFAUL
     delays = dict(detection_delay(path, base, robot, k, extra, names)
                   for k in range(len(base["faults"])))
     return Calibration(
-        path, names, tuple(a.kind for a in scenario.robot.actuators), residual, thresholds,
+        path, names, tuple(a.kind for a in robot.actuators), residual, thresholds,
         regressor_ms, gains, alarms, validation_runs, delays, runs, margin,
         base["controller"]["detection_ignore_until"] + WATCH_TIME, time.perf_counter() - start,
     )
