@@ -34,6 +34,7 @@ from hydftc import __version__
 from hydftc.actuators.force_dynamics import leakage_regressor
 from hydftc.atomic import write_atomic
 from hydftc.config import load_config, per_joint
+from hydftc.controllers.builtin import RATE_UNITS
 from hydftc.errors import ConfigError, SimulationError
 from hydftc.metrics import SWITCH_ON
 from hydftc.model import Robot, load_robot
@@ -60,8 +61,6 @@ AMPLITUDE_SCALE = (0.5, 1.0)
 PERIOD_SCALE = (1.0, 2.0)
 #: Time between the f3 samples of the gain rule [s] (150 per reference period of 1.5 s).
 REGRESSOR_SAMPLE_PERIOD = 0.01
-#: Unit of a force rate (threshold) per actuator kind.
-RATE_UNITS = {"cylinder": "N/s", "rotary": "N m/s"}
 
 
 class Calibration(NamedTuple):

@@ -21,6 +21,7 @@ from hydftc.controllers.backstepping import (
     backstepping_step,
 )
 from hydftc.controllers.base import Controller, ControllerContext, Estimates
+from hydftc.errors import ConfigError
 from hydftc.estimators import (
     detector_state,
     eso_state,
@@ -33,6 +34,29 @@ from hydftc.estimators import (
     make_mismatched_observer,
 )
 from hydftc.plant.parameters import make_workspace
+
+#: Unit of a force rate (the detector's threshold) per actuator kind: x3 is a force or a torque.
+RATE_UNITS = {"cylinder": "N/s", "rotary": "N m/s"}
+
+
+def detection_thresholds(context: ControllerContext) -> np.ndarray:
+    """The detection threshold rho per actuator (n,) [N/s cylinder, N m/s rotary actuator].
+
+    ``controller.detection_threshold`` is one value for all actuators or one per actuator.
+
+    Raises:
+        ConfigError: If a list does not have one value per actuator (the message lists them with
+            their units).
+    """
+    actuators = context.robot.actuators
+    values = np.atleast_1d(np.asarray(context.settings["detection_threshold"], dtype=float))
+    if values.size not in (1, len(actuators)):
+        units = ", ".join(f"{a.name} [{RATE_UNITS[a.kind]}]" for a in actuators)
+        raise ConfigError(
+            f"controller.detection_threshold has {values.size} values; allowed one, or one per "
+            f"actuator: {units}"
+        )
+    return np.broadcast_to(values, (len(actuators),)).copy()
 
 
 def law_params(context: ControllerContext, switch: int) -> BacksteppingParams:
@@ -68,7 +92,7 @@ def law_params(context: ControllerContext, switch: int) -> BacksteppingParams:
             c_max=float(s["leakage_max"]),
         ),
         detector=make_detector(
-            per_joint("controller.detection_threshold", s["detection_threshold"], n), period,
+            detection_thresholds(context), period,
             ignore_until=float(s["detection_ignore_until"]),
             hold_time=float(s["detection_hold_time"]),
         ),
