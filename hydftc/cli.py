@@ -67,6 +67,8 @@ from hydftc import __version__
 from hydftc import progress as progress_
 from hydftc.actuators.end_stop import EndStopEvent
 from hydftc.atomic import check_writable, write_atomic
+from hydftc.beyond import beyond_json, beyond_the_paper, load_beyond
+from hydftc.calibrate import add_calibrate_command
 from hydftc.config import load_config, read_toml
 from hydftc.controllers.registry import registry
 from hydftc.errors import ConfigError, HydftcError, SimulationError
@@ -346,6 +348,7 @@ def reproduce(
     backend: str = "compiled",
     command: str | None = None,
     progress: bool | None = None,
+    beyond: Sequence[tuple[str, Path]] = (),
 ) -> dict[str, RunMetrics]:
     """Run the comparison (and sensitivity experiments) and write the reproduction document.
 
@@ -360,6 +363,8 @@ def reproduce(
         backend: "compiled" or "python".
         command: Command line shown in the document's header.
         progress: Whether to show progress bars on stderr (None: on a terminal only).
+        beyond: Further scenarios (title, file) of the section "beyond the paper"
+            (`hydftc.beyond`), which always covers the main scenario.
 
     Returns:
         The main comparison's metrics.
@@ -377,16 +382,19 @@ def reproduce(
                                      label=f"[{k}/{count}] {title}")
         documents[title] = {"overrides": dict(extra),
                             **comparison_json(variant, sensitivity[title])}
+    section = beyond_the_paper(config, results, str(config_path), beyond,
+                               lambda c, names: run_all(c, names, backend, jobs, progress))
     text = reproduction_markdown(
         results, config, command=command or f"hydftc reproduce {config_path} --out {out}",
         config_path=str(config_path), version=__version__, sensitivity=sensitivity,
-        sensitivity_overrides=extra_configs,
+        sensitivity_overrides=extra_configs, beyond=section,
     )
     write_atomic(out, text)
     if json_path:
         document = comparison_json(config, results)
         if documents:
             document["sensitivity"] = documents
+        document["beyond"] = beyond_json(section)
         write_json(json_path, document)
     return results
 
@@ -487,7 +495,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     reproduce(args.config, args.out, extra, overrides=parse_overrides(args.set),
               json_path=args.json,
               jobs=args.jobs, backend=args.backend, command=args.command_line,
-              progress=_shown(args))
+              progress=_shown(args),
+              beyond=load_beyond(args.sensitivity) if args.sensitivity else ())
     print(f"wrote {args.out}" + (f" and {args.json}" if args.json else ""))
     return EXIT_OK
 
@@ -690,6 +699,7 @@ def build_parser() -> argparse.ArgumentParser:
     cache.add_argument("--clear", action="store_true", help="delete the cached kernels")
     cache.set_defaults(handler=_cmd_cache)
     add_replay_command(sub)
+    add_calibrate_command(sub)
     return parser
 
 

@@ -19,7 +19,7 @@ from fuzzing import simulate_briefly as simulate_config
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hydftc.config import SCHEMA, Field, load_config, split_key
+from hydftc.config import SCHEMA, Field, Tagged, load_config, split_key
 from hydftc.errors import HydftcError
 
 TALLY = Tally()
@@ -45,7 +45,9 @@ def schema_fields(schema: Any = SCHEMA, prefix: str = "") -> list[tuple[str, Fie
         if isinstance(sub, Field):
             fields.append((dotted, sub))
         elif isinstance(sub, list):
-            fields.extend(schema_fields(sub[0], f"{dotted}[0]"))
+            entry = sub[0]  # a fault entry: every field of every registered fault type
+            entry = entry.schemas.all_fields() if isinstance(entry, Tagged) else entry
+            fields.extend(schema_fields(entry, f"{dotted}[0]"))
         else:
             fields.extend(schema_fields(sub, dotted))
     return fields

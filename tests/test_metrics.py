@@ -158,7 +158,8 @@ def synthetic_run() -> RunMetrics:
 def test_run_metrics_layout():
     d = synthetic_run().to_dict()
     assert set(d) == {"healthy", "faulty", "detection", "identification", "transient_peak",
-                      "observers", "fault_outcomes", "wall_time", "real_time_factor"}
+                      "observers", "fault_outcomes", "transient", "wall_time",
+                      "real_time_factor"}
     (outcome,) = d["fault_outcomes"]
     assert outcome["verdict"] == "detected" and outcome["alarms"] == {"hip_cylinder": 1.2}
     assert set(d["healthy"]) == {"joint1", "joint2"}

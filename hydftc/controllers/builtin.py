@@ -1,4 +1,9 @@
-"""The paper's three controllers: proposed, BC2 and BCA (Section V.B), built from a config."""
+"""The built-in controllers, built from a config.
+
+The paper's three (Section V.B): proposed, BC2 and BCA; beyond the paper: composite, the
+proposed scheme with the matched observer kept on the residual of the identified leakage
+(docs/reconfiguration.md).
+"""
 
 from __future__ import annotations
 
@@ -7,6 +12,7 @@ import numpy as np
 from hydftc.config import per_joint
 from hydftc.controllers.backstepping import (
     SWITCH_ALWAYS,
+    SWITCH_COMPOSITE,
     SWITCH_NEVER,
     SWITCH_ON_DETECTION,
     BacksteppingParams,
@@ -15,6 +21,7 @@ from hydftc.controllers.backstepping import (
     backstepping_step,
 )
 from hydftc.controllers.base import Controller, ControllerContext, Estimates
+from hydftc.errors import ConfigError
 from hydftc.estimators import (
     detector_state,
     eso_state,
@@ -27,6 +34,29 @@ from hydftc.estimators import (
     make_mismatched_observer,
 )
 from hydftc.plant.parameters import make_workspace
+
+#: Unit of a force rate (the detector's threshold) per actuator kind: x3 is a force or a torque.
+RATE_UNITS = {"cylinder": "N/s", "rotary": "N m/s"}
+
+
+def detection_thresholds(context: ControllerContext) -> np.ndarray:
+    """The detection threshold rho per actuator (n,) [N/s cylinder, N m/s rotary actuator].
+
+    ``controller.detection_threshold`` is one value for all actuators or one per actuator.
+
+    Raises:
+        ConfigError: If a list does not have one value per actuator (the message lists them with
+            their units).
+    """
+    actuators = context.robot.actuators
+    values = np.atleast_1d(np.asarray(context.settings["detection_threshold"], dtype=float))
+    if values.size not in (1, len(actuators)):
+        units = ", ".join(f"{a.name} [{RATE_UNITS[a.kind]}]" for a in actuators)
+        raise ConfigError(
+            f"controller.detection_threshold has {values.size} values; allowed one, or one per "
+            f"actuator: {units}"
+        )
+    return np.broadcast_to(values, (len(actuators),)).copy()
 
 
 def law_params(context: ControllerContext, switch: int) -> BacksteppingParams:
@@ -62,7 +92,7 @@ def law_params(context: ControllerContext, switch: int) -> BacksteppingParams:
             c_max=float(s["leakage_max"]),
         ),
         detector=make_detector(
-            per_joint("controller.detection_threshold", s["detection_threshold"], n), period,
+            detection_thresholds(context), period,
             ignore_until=float(s["detection_ignore_until"]),
             hold_time=float(s["detection_hold_time"]),
         ),
@@ -100,11 +130,13 @@ class BacksteppingController(Controller):
     Args:
         context: What the factory was given.
         switch: How the switching term s is set (see `hydftc.controllers.backstepping`).
+        warm_start: Whether C_t_hat starts at detection from -x5_hat / f3 (default False, as
+            in the paper).
     """
 
-    def __init__(self, context: ControllerContext, switch: int) -> None:
+    def __init__(self, context: ControllerContext, switch: int, warm_start: bool = False) -> None:
         self.n = context.robot.n
-        self.params = law_params(context, switch)
+        self.params = law_params(context, switch)._replace(warm_start=warm_start)
         self.work = law_work(self.params, self.n)
         self.reset()
 
@@ -147,3 +179,16 @@ def bc2(context: ControllerContext) -> Controller:
 def bca(context: ControllerContext) -> Controller:
     """Backstepping with the mismatched observer and always-on identification (s = 1)."""
     return BacksteppingController(context, SWITCH_ALWAYS)
+
+
+def composite(context: ControllerContext) -> Controller:
+    """Proposed FTC without the reconfiguration jump: the matched observer stays in the loop.
+
+    s from the fault detector (26) as in `proposed`; after detection the identifier's
+    s f3 C_t_hat enters the matched observer's model and the law, and the observer estimates and
+    rejects only the residual the identified leakage leaves. The transfer is conditioned: at
+    detection C_t_hat starts from -x5_hat / f3 and r_hat from x5_hat + f3 C_t_hat, so the applied
+    compensation is continuous and the identifier starts near the leakage
+    (docs/reconfiguration.md).
+    """
+    return BacksteppingController(context, SWITCH_COMPOSITE, warm_start=True)
