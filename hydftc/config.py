@@ -311,8 +311,8 @@ def load_config(path: str | Path, overrides: Mapping[str, Any] | None = None) ->
     path = Path(path)
     data = read_toml(path, "configuration")
     try:
-        for dotted, value in (overrides or {}).items():
-            apply_override(data, dotted, value)
+        for dotted, value in (overrides or {}).items():  # copies: the caller's values stay
+            apply_override(data, dotted, copy.deepcopy(value))
         check_depth(data, "after the overrides")
     except ConfigError as err:
         raise ConfigError(f"{path}: {err}") from None

@@ -251,3 +251,10 @@ def test_reference_with_an_overflowing_frequency_is_refused(paper_config_path):
     with pytest.raises(ConfigError, match=r"reference of joint 'hip_fe' leaves its range at "
                        r"t = 0 s: q_d = nan rad"):
         load_config(paper_config_path, {"reference.period": [1e-310, 1.5]})
+
+
+def test_overrides_are_not_modified(paper_config_path):
+    """Found by the fuzz tests: a later dotted key edited the caller's list of faults."""
+    faults = [{"actuator": "hip_cylinder", "onset": 40.0, "final": 1e-9}]
+    load_config(paper_config_path, {"faults": faults, "faults[0].onset": 45.0})
+    assert faults == [{"actuator": "hip_cylinder", "onset": 40.0, "final": 1e-9}]

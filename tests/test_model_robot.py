@@ -7,6 +7,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import yourdfpy
+from notebook_arm import ARM_URDF
 
 from hydftc.errors import ModelError
 from hydftc.model import Robot, StateShapeError, load_robot
@@ -352,3 +353,11 @@ def test_rotary_actuator_needs_a_revolute_joint(tmp_path: Path, test_robots_dir:
     with pytest.raises(ModelError, match=r"planar3_rotary.urdf: actuator 'rotary3' of type rotary "
                        r"is on joint 'j3', a JointModelPY; allowed: a revolute joint"):  # fmt: skip
         load_robot(path)
+
+
+def test_one_joint_robot_loads(tmp_path: Path) -> None:
+    """n = 1: Pinocchio gives 1-D Jacobians (the range check once failed on them)."""
+    path = tmp_path / "arm1.urdf"
+    path.write_text(ARM_URDF)
+    arm = load_robot(path)
+    assert arm.n == 1 and arm.mass_matrix([0.0])[0, 0] == pytest.approx(0.0417 + 2 * 0.25**2)

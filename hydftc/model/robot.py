@@ -327,7 +327,8 @@ class Robot:
             pin.updateFramePlacements(self.model, self._data)
             delta = self._pivot_delta(ids)  # (3,)
             c[k] = np.linalg.norm(delta)
-            j_base, j_rod = (self._linear_jacobian(fid)[:, i] for fid in ids)
+            # (3, n) Jacobians; Pinocchio returns a 1-D array for n = 1
+            j_base, j_rod = (self._linear_jacobian(fid).reshape(3, self.n)[:, i] for fid in ids)
             ja[k] = (delta / c[k]) @ (j_rod - j_base)
         return c, ja
 
