@@ -286,3 +286,10 @@ def test_include_errors(tmp_path, paper_config_path):
 def test_per_actuator_threshold_names_its_units(paper_config_path):
     with pytest.raises(ConfigError, match=r"detection_threshold\[1\] = -1.*N/s or N m/s"):
         load_config(paper_config_path, {"controller.detection_threshold": [2e4, -1.0]})
+
+
+def test_overrides_are_not_modified(paper_config_path):
+    """Found by the fuzz tests: a later dotted key edited the caller's list of faults."""
+    faults = [{"actuator": "hip_cylinder", "onset": 40.0, "final": 1e-9}]
+    load_config(paper_config_path, {"faults": faults, "faults[0].onset": 45.0})
+    assert faults == [{"actuator": "hip_cylinder", "onset": 40.0, "final": 1e-9}]
