@@ -38,7 +38,8 @@ from hydftc.controllers.builtin import RATE_UNITS
 from hydftc.errors import ConfigError, SimulationError
 from hydftc.metrics import SWITCH_ON
 from hydftc.model import Robot, load_robot
-from hydftc.simulation import RunResult, Scenario, build_scenario, simulate
+from hydftc.simulation import Scenario, build_scenario, simulate
+from hydftc.simulation.runner import SimulationOutput
 
 #: Default number of healthy calibration runs [-].
 DEFAULT_RUNS = 8
@@ -135,7 +136,7 @@ def short_run_overrides(config: dict) -> dict[str, Any]:
 
 
 def healthy_run(path: str, base: dict, robot: Robot, k: int, seed: int, controller: str,
-                extra: dict[str, Any]) -> tuple[Scenario, RunResult]:
+                extra: dict[str, Any]) -> tuple[Scenario, SimulationOutput]:
     """Healthy run number k (seeded noise and reference) of `controller`.
 
     Raises:
@@ -155,12 +156,12 @@ def healthy_run(path: str, base: dict, robot: Robot, k: int, seed: int, controll
         ) from None
 
 
-def watched_rows(result: RunResult) -> np.ndarray:
+def watched_rows(result: SimulationOutput) -> np.ndarray:
     """Record rows at or after the detector's start-up window (R,) [bool]."""
     return result.trace.time >= result.config["controller"]["detection_ignore_until"]
 
 
-def regressor_squares(scenario: Scenario, result: RunResult) -> np.ndarray:
+def regressor_squares(scenario: Scenario, result: SimulationOutput) -> np.ndarray:
     """f3^2 per actuator every REGRESSOR_SAMPLE_PERIOD over the watched record rows (m, n)."""
     trace, act = result.trace, scenario.model.actuators
     stride = max(1, round(REGRESSOR_SAMPLE_PERIOD / result.config["simulation"]["record_period"]))

@@ -19,9 +19,10 @@ paper's three first (proposed, bc2, bca), then the others by name (`controller_o
 show one controller's internals (the paper shows the proposed one): by default the proposed
 controller if it is among the runs, else the first in that order; ``controllers=`` chooses.
 
-Fault onsets (``[[faults]]`` of each run's config) are vertical grey dashed lines. Series that
-are all NaN are skipped; Figures 10 and 11 draw only runs that have the estimate. Matplotlib is
-used through its object API with the Agg canvas: no pyplot state, no display.
+Fault onsets (``[[faults]]`` of each run's config) are vertical grey lines, one line style and
+legend entry per fault type. Series that are all NaN are skipped; Figures 10 and 11 draw only runs
+that have the estimate. Matplotlib is used through its object API with the Agg canvas: no pyplot
+state, no display.
 
 A run is anything with ``controller``, ``config``, ``trace``, ``joint_names`` and
 ``actuator_names`` (a `hydftc.result.RunResult`); this module does not import that type.
@@ -40,6 +41,7 @@ from matplotlib.figure import Figure
 
 from hydftc.atomic import save_figure_atomic
 from hydftc.errors import RecordError
+from hydftc.faults import parse_faults
 from hydftc.paper import CONTROLLERS
 from hydftc.simulation.trace import Trace
 
@@ -211,8 +213,14 @@ def _labels(records: Sequence[RunLike]) -> list[str]:
     return [f"{n} [{i + 1}]" if names.count(n) > 1 else n for i, n in enumerate(names)]
 
 
-def _onsets(records: Sequence[RunLike]) -> list[float]:
-    return sorted({float(f["onset"]) for r in records for f in r.config.get("faults", ())})
+#: Line styles of the fault onsets, one per fault type in order of first appearance.
+ONSET_LINESTYLES = ("--", ":", "-.", (0, (5, 1, 1, 1)), (0, (1, 3)))
+
+
+def _onsets(records: Sequence[RunLike]) -> list[tuple[float, str]]:
+    """(onset [s], fault type) of every fault of the runs, by time."""
+    return sorted({(fault.onset, fault.type) for r in records
+                   for fault in parse_faults(r.config.get("faults", ()))})
 
 
 def _series(record: RunLike, line: Line, column: int) -> tuple[np.ndarray, np.ndarray]:
@@ -305,8 +313,11 @@ def _draw(records: Sequence[RunLike], spec: FigureSpec) -> Plot:
     onsets = _onsets(records)
     for ax, panel in zip(axes, spec.panels, strict=True):
         _draw_panel(ax, records, labels, spec, panel)
-        for k, onset in enumerate(onsets):
-            ax.axvline(onset, label="fault onset" if k == 0 else None, **ONSET_STYLE)
+        types = list(dict.fromkeys(kind for _, kind in onsets))
+        for onset, kind in onsets:
+            style = {**ONSET_STYLE,
+                     "linestyle": ONSET_LINESTYLES[types.index(kind) % len(ONSET_LINESTYLES)]}
+            ax.axvline(onset, label=f"onset: {kind}", **style)
     if not records:
         axes[0].text(0.5, 0.5, "no run has this estimate", transform=axes[0].transAxes,
                      ha="center", va="center")

@@ -58,6 +58,7 @@ from meshcat.servers.tree import SceneTree, find_node, walk
 
 from hydftc.atomic import write_atomic
 from hydftc.errors import ConfigError
+from hydftc.faults import fault_actuators
 from hydftc.meshcat_server import LOOPBACK, start_server
 from hydftc.model.robot import Robot, load_robot
 from hydftc.model.tree import joint_kind_and_axis
@@ -256,7 +257,7 @@ class ReplayData(NamedTuple):
         position: Joint positions q (F, n) [rad].
         desired: Desired positions q_d (F, n) [rad].
         pressure_difference: P1 - P2 per actuator (F, n) [Pa].
-        fault_state: 0 healthy, 1 leaking (true leakage > 0), 2 switch set without leakage (F, n).
+        fault_state: 0 healthy, 1 under fault, 2 switch set without a fault (F, n).
     """
 
     time: np.ndarray
@@ -287,22 +288,35 @@ def frame_rows(time: np.ndarray, fps: int) -> np.ndarray:
     return np.clip(nearest, 0, valid - 1)
 
 
-def fault_state(trace: Trace, rows: np.ndarray) -> np.ndarray:
-    """Fault state per frame and actuator (F, n): 0 healthy, 1 leaking, 2 switch only."""
-    leaking = np.nan_to_num(trace.leakage_true[rows]) > 0.0
+def fault_state(
+    trace: Trace, rows: np.ndarray, concerns: np.ndarray | None = None
+) -> np.ndarray:
+    """Fault state per frame and actuator (F, n): 0 healthy, 1 under fault, 2 switch only.
+
+    "Under fault": a fault concerning the actuator (`concerns` (faults, n), see
+    `hydftc.faults.fault_actuators`: its cylinder, its supply or its sensors) has a non-zero
+    true value; without `concerns`, the true internal leakage is > 0.
+    """
+    if concerns is None or trace.fault_value.shape[1] != concerns.shape[0]:
+        faulty = np.nan_to_num(trace.leakage_true[rows]) > 0.0
+    else:
+        active = np.nan_to_num(trace.fault_value[rows]) != 0.0  # (F, faults)
+        faulty = (active.astype(int) @ concerns.astype(int)) > 0
     switch = np.nan_to_num(trace.switch[rows]) >= SWITCH_ON
-    return np.where(leaking, 1, np.where(switch, 2, 0))
+    return np.where(faulty, 1, np.where(switch, 2, 0))
 
 
-def replay_data(trace: Trace, fps: int = DEFAULT_FPS) -> ReplayData:
-    """Subsample a trace to animation frames (see :func:`frame_rows`)."""
+def replay_data(
+    trace: Trace, fps: int = DEFAULT_FPS, concerns: np.ndarray | None = None
+) -> ReplayData:
+    """Subsample a trace to animation frames (see :func:`frame_rows`); `concerns`: `fault_state`."""
     rows = frame_rows(trace.time, fps)
     return ReplayData(
         time=trace.time[rows] - trace.time[rows[0]],
         position=trace.position[rows],
         desired=trace.desired[rows],
         pressure_difference=trace.pressure_cap[rows] - trace.pressure_rod[rows],
-        fault_state=fault_state(trace, rows),
+        fault_state=fault_state(trace, rows, concerns),
     )
 
 
@@ -670,7 +684,9 @@ def replay_runs(
                 f"{shown.label}: trace has joint arrays of shape {shown.trace.position.shape}; "
                 f"robot '{robot.name}' has {robot.n} joints")
     vis = static_visualizer() if vis is None else vis
-    datas = [replay_data(r.trace, fps) for r in runs]
+    datas = [replay_data(r.trace, fps, fault_actuators(
+        r.config.get("faults", []), [a.name for a in robot.actuators], robot.joint_names))
+        for r, robot in zip(runs, robots, strict=True)]
     palette, colours, scale = _colours(datas, color_by, pressure_scale)
     anim = Animation(default_framerate=fps * speed)
     vis["hydftc"].delete()

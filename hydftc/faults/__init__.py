@@ -11,6 +11,7 @@ from hydftc.faults.base import Effect, Fault, FaultType
 from hydftc.faults.catalogue import BUILTIN_TYPES, supplies
 from hydftc.faults.channels import CHANNELS, Channel
 from hydftc.faults.parse import DEFAULT_TYPE, parse_fault, upgraded_entry
+from hydftc.faults.parse import fault_actuators as _fault_actuators
 from hydftc.faults.parse import fault_labels as _fault_labels
 from hydftc.faults.parse import parse_faults as _parse_faults
 from hydftc.faults.registry import COMMON_FIELDS, FaultTypeRegistry
@@ -39,6 +40,12 @@ def fault_labels(entries, types: FaultTypeRegistry = fault_types) -> list[str]:
     return _fault_labels(entries, types)
 
 
+def fault_actuators(entries, actuator_names, joint_names,
+                    types: FaultTypeRegistry = fault_types):
+    """Which actuators each resolved ``faults`` entry concerns (F, n) [bool]."""
+    return _fault_actuators(entries, actuator_names, joint_names, types)
+
+
 def fault_table(faults, robot, types: FaultTypeRegistry = fault_types) -> FaultTable:
     """The compiled arrays of parsed faults on a robot (types from `fault_types`)."""
     return _fault_table(faults, robot, types)
@@ -55,6 +62,7 @@ __all__ = [
     "FaultType",
     "FaultTypeRegistry",
     "default_fault_types",
+    "fault_actuators",
     "fault_labels",
     "fault_table",
     "fault_types",

@@ -5,6 +5,8 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+import numpy as np
+
 from hydftc.errors import ConfigError
 from hydftc.faults.base import Fault
 from hydftc.faults.registry import MAGNITUDE_ALIAS, FaultTypeRegistry
@@ -51,3 +53,25 @@ def parse_faults(entries: Sequence[Mapping[str, Any]], types: FaultTypeRegistry)
 def fault_labels(entries: Sequence[Mapping[str, Any]], types: FaultTypeRegistry) -> list[str]:
     """"faults[k] type target" of each entry (the record's fault columns)."""
     return [fault.label for fault in parse_faults(entries, types)]
+
+
+def fault_actuators(
+    entries: Sequence[Mapping[str, Any]], actuator_names: Sequence[str],
+    joint_names: Sequence[str], types: FaultTypeRegistry,
+) -> np.ndarray:
+    """Which actuators each fault concerns (F, n) [bool], from its target fields.
+
+    ``actuator`` names one; ``joint`` the actuator driving that joint (actuator i drives joint
+    i); ``supply`` every actuator (the figures and the replay do not resolve supplies).
+    """
+    faults = parse_faults(entries, types)
+    concerns = np.zeros((len(faults), len(actuator_names)), dtype=bool)
+    for k, fault in enumerate(faults):
+        target = fault.parameters
+        if target.get("actuator") in actuator_names:
+            concerns[k, list(actuator_names).index(target["actuator"])] = True
+        elif target.get("joint") in joint_names:
+            concerns[k, list(joint_names).index(target["joint"])] = True
+        elif target.get("supply"):
+            concerns[k, :] = True
+    return concerns
