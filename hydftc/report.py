@@ -23,6 +23,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from hydftc.faults import parse_faults
 from hydftc.metrics import METRICS, WINDOWS, RunMetrics
 from hydftc.paper import TABLE_NUMBERS, TABLE_TITLES, paper_value
 
@@ -246,6 +247,18 @@ def tables_text(results: Results, with_paper: bool = True) -> str:
     return "\n\n".join(parts)
 
 
+def outcome_rows(results: Results) -> tuple[list[str], list[list[str]]]:
+    """Header and rows of what the detector made of each fault: one row per controller x fault."""
+    header = ["controller", "fault", "onset [s]", "verdict", "alarms [s]", "peak |e| [deg]"]
+    rows = []
+    for name, m in results.items():
+        for o in m.outcomes:
+            alarms = ", ".join(f"{a} {t:g}" for a, t in o.alarms.items()) or "-"
+            peaks = " / ".join("-" if p is None else f"{p:.3f}" for p in o.peaks)
+            rows.append([name, f"{o.type} {o.target}", f"{o.onset:g}", o.verdict, alarms, peaks])
+    return header, rows
+
+
 def faults_text(results: Results) -> str:
     """The fault-tolerance figures and the transient response as text tables."""
     text = "Fault tolerance\n" + text_table(*fault_rows(results))
@@ -283,6 +296,8 @@ def ratio_text(compared: Sequence[Cell], factor: float = DEVIATION_FACTOR) -> st
 def comparison_text(results: Results, with_paper: bool = True) -> str:
     """Everything for the terminal: tables, fault figures, orderings, ratio range."""
     parts = [tables_text(results, with_paper), faults_text(results)]
+    if any(o.type != "internal_leakage" for m in results.values() for o in m.outcomes):
+        parts.append("Fault outcomes (leakage detector)\n" + text_table(*outcome_rows(results)))
     checks = check_orderings(results)
     if checks:
         parts.append(orderings_text(checks))
@@ -295,8 +310,8 @@ def comparison_text(results: Results, with_paper: bool = True) -> str:
 def settings_lines(config: Mapping[str, Any]) -> list[str]:
     """The resolved config's key settings as Markdown list items."""
     sim, ctl, m = config["simulation"], config["controller"], config["metrics"]
-    faults = "; ".join(f"{f['actuator']} {f['profile']} from {f['onset']:g} s to "
-                       f"{f['final']:g}" for f in config["faults"]) or "none"
+    faults = "; ".join(f"{f.type} {f.target} {f.profile} from {f.onset:g} s to {f.magnitude:g}"
+                       for f in parse_faults(config["faults"])) or "none"
     return [
         f"- duration: {sim['duration']:g} s; controller period: {sim['controller_period']:g} s; "
         f"plant step (RK4): {sim['plant_step']:g} s; record period: {sim['record_period']:g} s",
