@@ -151,11 +151,12 @@ def _create_temporary(target: Path, shown: str | Path) -> Path:
 
 
 def check_writable(path: str | Path, directory: bool = False) -> None:
-    """Fail now, before any work, if `path` could not be written (created if missing).
+    """Fail now, before any work, if `path` could not be written.
 
     Args:
         path: A file to be written (`write_atomic`), or with `directory` a directory to be
-            written into (created, with its parents, if missing).
+            written into (if missing, its nearest existing ancestor must be writable; nothing
+            is created).
         directory: Whether `path` is a directory.
 
     Raises:
@@ -165,12 +166,28 @@ def check_writable(path: str | Path, directory: bool = False) -> None:
     if directory:
         if path.exists() and not path.is_dir():
             raise OutputError(f"{path}: is not a directory")
-        _create_temporary(path / "probe", path).unlink()
+        existing = path  # the directory, or its nearest existing ancestor (nothing is created)
+        while not existing.exists() and existing != existing.parent:
+            existing = existing.parent
+        if not existing.is_dir():
+            raise OutputError(f"{path}: cannot write in {existing}: not a directory")
+        _probe(existing, path)
         return
     target, stream = destination(path)
-    if stream:
-        return
-    _create_temporary(target, path).unlink()
+    if not stream:
+        check_writable(target.parent, directory=True)
+
+
+def _probe(directory: Path, shown: Path) -> None:
+    """Create and remove a temporary file of ours in `directory` (stale ones removed first)."""
+    try:
+        remove_stale_temporaries(directory)
+        fd, tmp = tempfile.mkstemp(dir=directory, prefix=_temporary_prefix(directory / "probe"),
+                                   suffix=".tmp")
+    except OSError as error:
+        raise OutputError(f"{shown}: cannot write in {directory}: {error.strerror}") from None
+    os.close(fd)
+    os.unlink(tmp)
 
 
 def write_atomic(path: str | Path, text: str) -> Path:

@@ -130,14 +130,13 @@ def test_a_killed_writer_leaves_a_temporary_the_next_write_removes(tmp_path):
 
 
 def test_writability_is_checked_before_any_work(tmp_path):
-    check_writable(tmp_path / "new" / "dir", directory=True)  # created
-    assert (tmp_path / "new" / "dir").is_dir() and names(tmp_path / "new" / "dir") == []
+    check_writable(tmp_path / "new" / "dir", directory=True)
     check_writable(tmp_path / "new" / "file.json")
-    assert not (tmp_path / "new" / "file.json").exists()
+    assert names(tmp_path) == []  # nothing created, no probe left
     (tmp_path / "plain").write_text("")
     with pytest.raises(OutputError, match=r"plain: is not a directory"):
         check_writable(tmp_path / "plain", directory=True)
-    with pytest.raises(OutputError, match=r"plain/sub: cannot write in .*plain/sub: Not a dir"):
+    with pytest.raises(OutputError, match=r"plain/sub: cannot write in .*plain: not a directory$"):
         check_writable(tmp_path / "plain" / "sub", directory=True)  # its parent is a file
     with pytest.raises(OutputError, match=r"plain/x\.json: cannot write: Not a directory$"):
         check_writable(tmp_path / "plain" / "x.json")

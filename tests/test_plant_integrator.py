@@ -17,8 +17,10 @@ def passive_energy_drift(robot, quiet_disturbances, h):
     """Max |E(t) - E(0)| / max KE along a frictionless swing with zero actuator force."""
     n = robot.n
     act = actuator_arrays(robot)
-    # Zero piston areas: the actuators exert no force; all disturbances off.
-    act = act._replace(area_cap=np.zeros(n), area_rod=np.zeros(n))
+    # Zero piston areas and no end stops (the swing passes the stroke ends): the actuators
+    # exert no force; all disturbances off.
+    act = act._replace(area_cap=np.zeros(n), area_rod=np.zeros(n),
+                       end_stop_stiffness=np.zeros(n), end_stop_damping=np.zeros(n))
     params = build_plant(robot, act, quiet_disturbances(robot))
     work = make_workspace(params)
     data = robot.model.createData()
