@@ -36,6 +36,7 @@ from hydftc.atomic import write_atomic
 from hydftc.config import load_config, per_joint
 from hydftc.controllers.builtin import RATE_UNITS
 from hydftc.errors import ConfigError, SimulationError
+from hydftc.faults import fault_types
 from hydftc.metrics import SWITCH_ON
 from hydftc.model import Robot, load_robot
 from hydftc.simulation import Scenario, build_scenario, simulate
@@ -211,7 +212,10 @@ def detection_delay(path: str, base: dict, robot: Robot, k: int, extra: dict[str
     """
     fault = dict(base["faults"][k])
     overrides = short_run_overrides(base)
-    fault["onset"] = overrides["metrics.healthy_window"][0] + FAULT_AFTER_START
+    start, end = overrides["metrics.healthy_window"]
+    fault["onset"] = start + FAULT_AFTER_START
+    overrides.update({"metrics.healthy_window": [start, fault["onset"]],
+                      "metrics.faulty_window": [fault["onset"], end]})
     config = load_config(path, {**overrides, "faults": [fault], **extra})
     try:
         result = simulate(build_scenario(config, robot), "proposed")
@@ -271,7 +275,8 @@ def calibrate(path: str | Path, runs: int = DEFAULT_RUNS, margin: float = DEFAUL
         _, result = healthy_run(path, base, robot, k, seed, "proposed", extra)
         alarms += (result.trace.switch >= SWITCH_ON).any(axis=0)
     delays = dict(detection_delay(path, base, robot, k, extra, names)
-                  for k in range(len(base["faults"])))
+                  for k, fault in enumerate(base["faults"])
+                  if fault_types.get(fault["type"]).leakage)  # what the detector watches
     return Calibration(
         path, names, tuple(a.kind for a in robot.actuators), residual, thresholds,
         regressor_ms, gains, alarms, validation_runs, delays, runs, margin,

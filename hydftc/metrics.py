@@ -39,7 +39,8 @@ fault's onset (its switch, clear just before the onset, sets), the peak |e| per 
 transient window after it, and a verdict (`fault_outcomes`): "detected" (a leakage fault, alarm on
 its own actuator), "misisolated" (a leakage fault, alarms elsewhere only), "missed" (a leakage
 fault, no alarm), "misdiagnosis" (another type, a leakage alarm), "no_alarm" (another type, no
-alarm) or "not_reached" (onset at or after the end of the run).
+alarm) or "not_reached" (onset at or after the end of the run); a fault of magnitude 0 (other than
+a stuck-at sensor: a sweep's healthy case) is "false_alarm" with an alarm, else "quiet".
 Transient response (per faulty actuator, per joint; `hydftc.transient`): peak, integral of |e|
 over the transient window and settling time back within 1.5 times the healthy maximum.
 """
@@ -499,7 +500,8 @@ def run_metrics(
 # --- what the detector made of each fault ----------------------------------------------------
 
 #: Verdicts of `fault_outcome`, in the order of the report's confusion table.
-VERDICTS = ("detected", "misisolated", "missed", "misdiagnosis", "no_alarm", "not_reached")
+VERDICTS = ("detected", "misisolated", "missed", "misdiagnosis", "no_alarm", "not_reached",
+            "false_alarm", "quiet")
 
 
 @dataclass(frozen=True)
@@ -566,7 +568,9 @@ def fault_outcome(
                             (None,) * n, "not_reached")
     alarms = first_alarms(trace.time, trace.switch, fault.onset, actuator_names)
     peaks = transient_peak(fault.target, trace.error_time, trace.error, fault.onset, span).peaks
-    if fault_types.get(fault.type).leakage:
+    if fault.magnitude == 0.0 and fault.parameters.get("mode") != "stuck":  # no fault at all
+        verdict = "false_alarm" if alarms else "quiet"
+    elif fault_types.get(fault.type).leakage:
         own = fault.parameters.get("actuator") in alarms
         verdict = "detected" if own else "misisolated" if alarms else "missed"
     else:

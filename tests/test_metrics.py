@@ -204,6 +204,8 @@ def test_fault_outcomes_name_misdiagnoses_and_unreached_faults():
     assert _outcome([leak], knee_alarm) == ["misisolated"]
     assert _outcome([leak], quiet) == ["missed"]
     assert _outcome([late], knee_alarm) == ["not_reached"]
+    assert _outcome([{**leak, "magnitude": 0.0}], knee_alarm) == ["false_alarm"]
+    assert _outcome([{**leak, "magnitude": 0.0}], quiet) == ["quiet"]
 
 
 def test_alarm_after_another_fault_type_is_a_misdiagnosis():

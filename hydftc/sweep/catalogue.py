@@ -23,9 +23,13 @@ def is_catalogue(df: pd.DataFrame) -> bool:
 
 
 def _case(row: pd.Series) -> str:
-    if row["fault_type"] == "none":
+    if row["fault_type"] == "none" or (row["fault_magnitude"] == 0.0
+                                       and row.get("fault_mode") != "stuck"):
         return "no fault"
-    return f"{row['fault_type']} {row['fault_target']} {row['fault_magnitude']:.4g}"
+    mode = row.get("fault_mode")
+    mode = f" {mode}" if isinstance(mode, str) else ""
+    size = "" if mode == " stuck" else f" {row['fault_magnitude']:.4g}"
+    return f"{row['fault_type']}{mode}, {row['fault_target']}{size}"
 
 
 def _ordered_controllers(df: pd.DataFrame) -> list[str]:
@@ -90,6 +94,7 @@ def confusion_table(df: pd.DataFrame, controller: str) -> pd.DataFrame:
     """
     ok = df[(df["status"] == "ok") & (df["controller"] == controller)
             & (df["fault_type"] != "none") & (df["fault_verdict"] != "not_reached")].copy()
+    ok = ok[ok.apply(_case, axis=1) != "no fault"]
     ok["alarm"] = ok.apply(_alarm_column, axis=1)
     table = pd.crosstab(ok["fault_type"], ok["alarm"]).reindex(columns=ALARM_COLUMNS,
                                                                fill_value=0)
@@ -119,7 +124,8 @@ def catalogue_markdown(df: pd.DataFrame, joints: list[str], markdown_table) -> s
         "onset. An alarm's delay is counted from the onset.", "",
         "### Detector verdicts per controller", "", markdown_table(verdict_counts(df)), "",
     ]
-    for ctrl in ("proposed", "bc2"):
+    # only controllers whose detector switches: bc2 never reconfigures, bca always has
+    for ctrl in ("proposed", "composite"):
         if ctrl in set(df["controller"]):
             lines += [f"### Confusion table, `{ctrl}` (runs)", "",
                       markdown_table(confusion_table(df, ctrl)), ""]

@@ -12,21 +12,21 @@ A run file holds ``{"id", "index", "controller", "values", "status": "ok" | "fai
 "wall_time" [s], "config" (resolved) | null, "host", "hydftc_version"}``.
 
 Table columns (`results_table`), one row per run: ``run_id``, ``index``, ``status``, ``error``,
-``controller``, one column per swept key (named by the key, e.g. ``faults[0].final``), the
-scenario columns ``fault_final_<actuator>`` [m^3/(s sqrt(Pa))] (the magnitude of its
-internal-leakage fault, 0 without one),
-``fault_profile_<actuator>``, ``fault_onset_<actuator>`` [s], the single-fault summary
-``fault_size`` (largest final value), ``fault_actuator`` and ``fault_profile`` ("none" when no
-actuator has a fault of non-zero size), ``detection_threshold`` [N/s], ``position_std`` [rad];
-the metrics ``<window>_<joint>_<metric>`` [deg] (window healthy | faulty, metric max | mean |
-std | rmse), ``detection_status_<a>``, ``detection_time_<a>`` [s], ``detection_delay_<a>`` [s],
+``controller``, one column per swept key (named by the key, e.g. ``faults[0].final``), the scenario
+columns ``fault_final_<actuator>`` [m^3/(s sqrt(Pa))] (the magnitude of its internal-leakage fault,
+0 without one), ``fault_profile_<actuator>``, ``fault_onset_<actuator>`` [s], the single-fault
+summary ``fault_size`` (largest final value), ``fault_actuator`` and ``fault_profile`` ("none" when
+no actuator has a fault of non-zero size), ``detection_threshold`` [N/s], ``position_std`` [rad];
+the metrics ``<window>_<joint>_<metric>`` [deg] (window healthy | faulty, metric max | mean | std |
+rmse), ``detection_status_<a>``, ``detection_time_<a>`` [s], ``detection_delay_<a>`` [s],
 ``false_alarm_<a>``, ``false_alarms`` (count over actuators), ``identification_relative_<a>``,
-``identification_mean_relative_<a>`` [-], ``transient_peak_<a>_<joint>`` [deg],
-``transient_peak`` (largest of them) [deg], ``wall_time`` (whole task) [s], ``sim_wall_time``
-[s] and ``real_time_factor`` [-]; the first fault of any type: ``fault_type`` ("none"),
-``fault_target``, ``fault_magnitude`` [its type's unit], ``fault_onset`` [s], ``fault_verdict``
-and ``fault_alarms`` (`hydftc.metrics.fault_outcomes`), ``fault_alarm_delay`` [s] (first alarm
-after the onset) and ``fault_peak_<joint>`` [deg] (peak |e| in the transient window after it).
+``identification_mean_relative_<a>`` [-], ``transient_peak_<a>_<joint>`` [deg], ``transient_peak``
+(largest of them) [deg], ``wall_time`` (whole task) [s], ``sim_wall_time`` [s] and
+``real_time_factor`` [-]; the first fault of any type: ``fault_type`` ("none"), ``fault_mode``
+(sensor faults), ``fault_target``, ``fault_magnitude`` [its type's unit], ``fault_onset`` [s],
+``fault_verdict`` and ``fault_alarms`` (`hydftc.metrics.fault_outcomes`), ``fault_alarm_delay`` [s]
+(first alarm after the onset) and ``fault_peak_<joint>`` [deg] (peak |e| in the transient window
+after it).
 
 A fault of size 0 is a healthy actuator in the table: a detection on it is a false alarm
 (``false_alarm_<a>``, ``detection_status_<a>`` "false_alarm") and no detection is "quiet",
@@ -152,14 +152,16 @@ def _fault_columns(config: Mapping[str, Any] | None, metrics: Mapping[str, Any] 
     faults = [upgraded_entry(f) for f in (config or {}).get("faults", [])]
     outcomes = (metrics or {}).get("fault_outcomes") or [{}]
     if not faults:
-        return {"fault_type": "none", "fault_target": None, "fault_magnitude": math.nan,
+        return {"fault_type": "none", "fault_mode": None, "fault_target": None,
+                "fault_magnitude": math.nan,
                 "fault_onset": math.nan, "fault_verdict": None, "fault_alarms": None,
                 "fault_alarm_delay": math.nan}
     first, outcome = faults[0], outcomes[0]
     alarms = outcome.get("alarms") or {}
     delay = min(alarms.values()) - float(first["onset"]) if alarms else math.nan
     return {
-        "fault_type": first["type"], "fault_target": outcome.get("target"),
+        "fault_type": first["type"], "fault_mode": first.get("mode"),
+        "fault_target": outcome.get("target"),
         "fault_magnitude": _number(first.get("magnitude")), "fault_onset": float(first["onset"]),
         "fault_verdict": outcome.get("verdict"),
         "fault_alarms": ", ".join(sorted(alarms)) if alarms else "none",
