@@ -12,7 +12,8 @@ import pandas as pd
 from hydftc.metrics import VERDICTS
 
 #: Confusion-table columns: where the leakage detector raised its alarm after the onset.
-ALARM_COLUMNS = ("alarm on the faulty actuator", "alarm elsewhere only", "no alarm")
+ALARM_COLUMNS = ("alarm on the faulty actuator", "alarm on another actuator only",
+                 "alarm (joint sensor or supply fault)", "no alarm")
 
 
 def is_catalogue(df: pd.DataFrame) -> bool:
@@ -78,11 +79,13 @@ def tracking_table(df: pd.DataFrame, joints: list[str]) -> pd.DataFrame:
     return table
 
 
-def _alarm_column(row: pd.Series) -> str:
+def _alarm_column(row: pd.Series, actuators: set[str]) -> str:
     alarms = row["fault_alarms"]
     if not isinstance(alarms, str) or alarms == "none":
-        return ALARM_COLUMNS[2]
+        return ALARM_COLUMNS[3]
     own = str(row["fault_target"]).split(" ")[0]
+    if own not in actuators:  # a joint's position sensor, a supply: no single actuator
+        return ALARM_COLUMNS[2]
     return ALARM_COLUMNS[0] if own in alarms.split(", ") else ALARM_COLUMNS[1]
 
 
@@ -95,7 +98,9 @@ def confusion_table(df: pd.DataFrame, controller: str) -> pd.DataFrame:
     ok = df[(df["status"] == "ok") & (df["controller"] == controller)
             & (df["fault_type"] != "none") & (df["fault_verdict"] != "not_reached")].copy()
     ok = ok[ok.apply(_case, axis=1) != "no fault"]
-    ok["alarm"] = ok.apply(_alarm_column, axis=1)
+    actuators = {c.removeprefix("detection_status_") for c in df.columns
+                 if c.startswith("detection_status_")}
+    ok["alarm"] = ok.apply(_alarm_column, axis=1, actuators=actuators)
     table = pd.crosstab(ok["fault_type"], ok["alarm"]).reindex(columns=ALARM_COLUMNS,
                                                                fill_value=0)
     table.index.name = "fault type"
