@@ -47,36 +47,40 @@ def _cell(row: pd.Series) -> str:
     return f"{verdict}{alarm}"
 
 
-def outcome_table(df: pd.DataFrame, joints: list[str]) -> pd.DataFrame:
-    """Rows: fault case; columns: per controller, the verdict and the peak |e| per joint [deg]."""
+def _case_table(df: pd.DataFrame, columns_of) -> pd.DataFrame:
+    """Rows: fault case of the finished runs; columns: `columns_of(controller, runs)` per
+    controller, each a dict of column name -> Series indexed by case."""
     ok = df[df["status"] == "ok"].copy()
     ok["case"] = ok.apply(_case, axis=1)
     columns = {}
     for ctrl in _ordered_controllers(ok):
-        part = ok[ok["controller"] == ctrl].set_index("case")
-        columns[f"{ctrl}: detector"] = part.apply(_cell, axis=1)
-        for joint in joints:
-            columns[f"{ctrl}: peak {joint} [deg]"] = part[f"fault_peak_{joint}"].map(
-                lambda v: "-" if pd.isna(v) else f"{v:.3f}")
+        columns.update(columns_of(ctrl, ok[ok["controller"] == ctrl].set_index("case")))
     table = pd.DataFrame(columns)
     table.index.name = "fault case"
     return table
+
+
+def outcome_table(df: pd.DataFrame, joints: list[str]) -> pd.DataFrame:
+    """Rows: fault case; columns: per controller, the verdict and the peak |e| per joint [deg]."""
+
+    def columns_of(ctrl: str, part: pd.DataFrame) -> dict:
+        out = {f"{ctrl}: detector": part.apply(_cell, axis=1)}
+        for joint in joints:
+            out[f"{ctrl}: peak {joint} [deg]"] = part[f"fault_peak_{joint}"].map(
+                lambda v: "-" if pd.isna(v) else f"{v:.3f}")
+        return out
+
+    return _case_table(df, columns_of)
 
 
 def tracking_table(df: pd.DataFrame, joints: list[str]) -> pd.DataFrame:
     """Rows: fault case; columns: per controller and joint, RMSE before -> after onset [deg]."""
-    ok = df[df["status"] == "ok"].copy()
-    ok["case"] = ok.apply(_case, axis=1)
-    columns = {}
-    for ctrl in _ordered_controllers(ok):
-        part = ok[ok["controller"] == ctrl].set_index("case")
-        for joint in joints:
-            before, after = part[f"healthy_{joint}_rmse"], part[f"faulty_{joint}_rmse"]
-            columns[f"{ctrl} {joint}"] = before.map("{:.3f}".format) + " -> " + after.map(
-                "{:.3f}".format)
-    table = pd.DataFrame(columns)
-    table.index.name = "fault case"
-    return table
+
+    def columns_of(ctrl: str, part: pd.DataFrame) -> dict:
+        return {f"{ctrl} {joint}": part[f"healthy_{joint}_rmse"].map("{:.3f}".format) + " -> "
+                + part[f"faulty_{joint}_rmse"].map("{:.3f}".format) for joint in joints}
+
+    return _case_table(df, columns_of)
 
 
 def _alarm_column(row: pd.Series, actuators: set[str]) -> str:
