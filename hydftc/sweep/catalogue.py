@@ -48,8 +48,10 @@ def _cell(row: pd.Series) -> str:
 
 
 def _case_table(df: pd.DataFrame, columns_of) -> pd.DataFrame:
-    """Rows: fault case of the finished runs; columns: `columns_of(controller, runs)` per
-    controller, each a dict of column name -> Series indexed by case."""
+    """A table with one row per fault case of the finished runs.
+
+    `columns_of(controller, runs)` gives a controller's columns: name -> Series by case.
+    """
     ok = df[df["status"] == "ok"].copy()
     ok["case"] = ok.apply(_case, axis=1)
     columns = {}
