@@ -175,8 +175,8 @@ def test_configs_and_robots_are_found_by_name(tmp_path):
     code, out, err = run_main(["run", "paper_tables", "--controller", "bc2", *TINY])
     assert code == 0, err
     code, _, err = run_main(["run", "paper_table", "--controller", "bc2"])
-    assert code == 2 and "'paper_table' is neither a file nor a shipped config; shipped: " \
-        "paper_fig, paper_sensitivity, paper_tables" in err
+    assert code == 2 and "'paper_table' is neither a file nor a shipped config; shipped: " in err
+    assert "paper_fig, paper_sensitivity, paper_step, paper_tables" in err
     assert hydftc.load_robot("hyq_leg").joint_names == ("hip_fe", "knee_fe")
 
 

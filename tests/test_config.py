@@ -71,7 +71,8 @@ def test_overrides(paper_config_path):
          r"simulation\.controller_period = -0\.001 s is out of range; allowed \(0, 0\.1\] s"),
         ({"controller.k1": 0.0}, r"controller\.k1 = 0\.0 1/s is out of range; allowed \(0, inf\]"),
         ({"faults": [{"actuator": "hip_cylinder", "onset": 1.0, "final": 1.0}]},
-         r"faults\[0\]\.final = 1\.0 m\^3/\(s sqrt\(Pa\)\) is out of range; allowed \[0, 1e-06\]"),
+         r"faults\[0\]\.magnitude = 1\.0 m\^3/\(s sqrt\(Pa\)\) is out of range; "
+         r"allowed \[0, 1e-06\]"),
         ({"simulation.initial_velocity": "fast"},
          r"simulation\.initial_velocity = 'fast' is not allowed; one of 'reference', 'rest'"),
         ({"simulation.plant_step": 5e-4, "simulation.controller_period": 2e-4},
@@ -139,10 +140,12 @@ def test_override_list_indices(paper_config_path):
         "faults[0].final": 0.5e-9, "faults[1]": {"actuator": "knee_cylinder", "onset": 70.0,
                                                   "final": 1e-9, "profile": "step"},
     })
-    assert config["faults"][0]["final"] == 0.5e-9
+    assert config["faults"][0]["magnitude"] == 0.5e-9  # "final": the older name of it
     assert config["faults"][0]["onset"] == 40.0  # untouched
-    assert config["faults"][1] == {"actuator": "knee_cylinder", "profile": "step", "onset": 70.0,
-                                   "final": 1e-9, "rate": 0.5, "duration": 1.0}
+    assert config["faults"][1] == {"type": "internal_leakage", "actuator": "knee_cylinder",
+                                   "profile": "step", "onset": 70.0, "magnitude": 1e-9,
+                                   "rate": 0.5, "duration": 1.0, "period": 1.0, "duty": 0.5,
+                                   "seed": 0}
 
 
 def test_override_appends_at_list_end():
@@ -204,7 +207,7 @@ def test_healthy_window_must_end_before_the_onsets(paper_config_path, window, on
         load_config(paper_config_path, overrides)
         return
     with pytest.raises(ConfigError, match=r"metrics\.healthy_window = \[\S+, \S+\] s contains "
-                       r"the onset of faults\[0\] \('hip_cylinder' at 40\.0 s\)"):
+                       r"the onset of faults\[0\] \(internal_leakage at 40\.0 s\)"):
         load_config(paper_config_path, overrides)
 
 
