@@ -47,6 +47,7 @@ CASES = (  # (label, config, {backend: simulated duration [s]}, overrides)
      {"compiled": 10.0, "python": 0.5, "reference": 0.1}, {}),
 )
 CONTROLLER = "proposed"
+HEALTHY_END = 10.0  # [s] latest end of the healthy metrics window
 DERIVATIVE_CALLS = 1_000_000  # plant_derivative evaluations timed per case
 REFERENCE_CALLS = 2_000  # reference_derivative evaluations timed per case
 REPEATS = 3  # compiled and python runs per case; the fastest is reported (a shared VM)
@@ -57,7 +58,8 @@ def _overrides(duration: float, extra: dict) -> dict:
     """Shorten a scenario (duration and metric windows inside it), plus a case's overrides."""
     return {
         "simulation.duration": duration,
-        "metrics.healthy_window": [0.0, duration / 2],
+        # before every fault onset of the cases (>= 20 s): a healthy window may not hold one
+        "metrics.healthy_window": [0.0, min(duration / 2, HEALTHY_END)],
         "metrics.faulty_window": [duration / 2, duration],
         **extra,
     }
