@@ -93,7 +93,9 @@ def test_to_pandas_names_columns_after_joints_and_actuators(saved):
     _, loaded = saved
     frame = loaded.to_pandas()
     rows, n = loaded.trace.position.shape
-    assert frame.shape == (rows, 14 * n)  # 13 record signals and the tracking error
+    faults = len(loaded.config["faults"])  # one column per faults[k]: its true value
+    assert frame.shape == (rows, 14 * n + faults)  # 13 record signals, the error, the faults
+    assert "fault[faults[0] internal_leakage hip_cylinder] [channel unit]" in frame.columns
     assert frame.index.name == "time"
     np.testing.assert_array_equal(frame.index.to_numpy(), loaded.trace.time)
     assert list(frame.columns[:4]) == ["q[hip_fe] [rad]", "q[knee_fe] [rad]",
