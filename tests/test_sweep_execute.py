@@ -133,7 +133,8 @@ def test_failing_runs_are_recorded_and_the_rest_complete(tmp_path, monkeypatch):
     assert np.isfinite(ok["faulty_joint1_rmse"]).all()
     errors = table.loc[table["status"] == "failed", "error"]
     assert errors.str.contains("diverged at t = 0.2 s").sum() == 1  # SimulationError
-    assert errors.str.contains("'elbow_cylinder' is not an actuator").sum() == 2  # at build
+    unknown = "faults[0].actuator = 'elbow_cylinder' (type 'internal_leakage') is not allowed"
+    assert errors.str.contains(unknown, regex=False).sum() == 2  # at build
     assert errors.str.contains("must not exceed").sum() == 4  # invalid at expansion
 
 

@@ -26,6 +26,7 @@ PARENTS = {
 from hydftc import cli
 fake_run.__module__, fake_run.__qualname__ = "hydftc.cli", "_worker"
 cli._worker = fake_run
+cli.build_scenario = cli.compile_once = lambda *args: None  # nothing to compile for fake runs
 cli.run_all({"simulation": {"duration": 1.0}}, ["a", "b"], jobs=2, progress=False)
 ''',
     # `sweep`: its local engine, with the SIGTERM handler run_sweep installs (inherited by the
