@@ -147,3 +147,34 @@ def test_measurement_noise_is_seeded(paper_config_path):
     assert np.max(np.abs(first.command - quiet.command)) > 1e-3
     # noise enters the measurements only: the true plant's error stays of the same size
     assert np.max(np.abs(first.error)) < 2 * np.max(np.abs(quiet.error)) + 1e-3
+
+
+def test_the_compiled_loop_has_one_signature_for_every_robot(paper_config_path, tmp_path,
+                                                              monkeypatch):
+    """The loop's argument types do not depend on the robot: one compilation serves them all.
+
+    A strided array in one robot's parameters and a contiguous one in another's (numba types
+    layout) would compile the whole loop again, minutes on a new machine.
+    """
+    import numba
+
+    import hydftc.simulation.runner as runner
+    from notebook_arm import ARM_URDF
+
+    (tmp_path / "arm1.urdf").write_text(ARM_URDF)
+    one_joint = {"robot.urdf": str(tmp_path / "arm1.urdf"), "simulation.duration": 0.01,
+                 "reference.offset": [0.0], "reference.amplitude": [0.3],
+                 "reference.period": [2.0], "disturbances.matched.amplitudes": [0.0],
+                 "disturbances.matched.periods": [1.0], "faults": [],
+                 "metrics.healthy_window": [0.0, 0.005], "metrics.faulty_window": [0.005, 0.01],
+                 "metrics.transient_window": 0.002}
+    signatures = []
+
+    def record_types(*arguments):
+        signatures.append(tuple(numba.typeof(a) for a in arguments))
+        return 0, 0, 0
+
+    monkeypatch.setattr(runner, "run_compiled", record_types)
+    for changes in (SHORT, one_joint):
+        runner.prepare(build_scenario(load_config(paper_config_path, changes)), "proposed")
+    assert len(signatures) == 2 and signatures[0] == signatures[1]

@@ -84,7 +84,10 @@ def actuator_arrays(
     # A rotary actuator's coordinate is c = q itself in the plant; its mid-stroke is mid-range.
     mid_range = 0.5 * (np.asarray(robot.q_min) + np.asarray(robot.q_max))
     retracted = column("retracted_length")  # (n,)
-    stiffness, damping = np.array([end_stop_parameters(spec) for spec in specs]).reshape(-1, 2).T
+    # Contiguous columns: a strided view (a row of the transpose) has another numba type than
+    # an array of length 1, so the loop would compile twice (once for one-joint robots).
+    stops = np.array([end_stop_parameters(spec) for spec in specs]).reshape(-1, 2)  # (n, 2)
+    stiffness, damping = np.ascontiguousarray(stops[:, 0]), np.ascontiguousarray(stops[:, 1])
     return ActuatorArrays(
         kind=np.where(rotary, KIND_ROTARY, KIND_CYLINDER).astype(np.int64),
         area_cap=column("area_cap"),
