@@ -9,6 +9,22 @@ from hydftc.model import Robot, load_robot
 
 TESTS_DIR = Path(__file__).parent
 REPO_DIR = TESTS_DIR.parent
+WARM_UP = {"simulation.duration": 0.01, "metrics.healthy_window": [0.0, 0.005],
+           "metrics.faulty_window": [0.005, 0.01], "metrics.transient_window": 0.002}
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """With pytest-xdist workers, compile the closed loop once here, before they start.
+
+    Otherwise every worker would compile the same loop side by side on a new machine (minutes
+    each); done once in the controlling process, the workers load it from numba's disk cache.
+    """
+    if getattr(config.option, "numprocesses", None) and not hasattr(config, "workerinput"):
+        from hydftc import build_scenario, load_config
+        from hydftc.result import compile_once
+
+        scenario = build_scenario(load_config(REPO_DIR / "configs" / "paper_fig.toml", WARM_UP))
+        compile_once([scenario], ["proposed"], enabled=False)
 
 
 @pytest.fixture(scope="session")
