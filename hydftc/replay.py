@@ -379,7 +379,7 @@ def cylinder_drawings(robot: Robot) -> list[CylinderDrawing]:
     """Barrel and rod dimensions of every cylinder actuator (see `rotary_drawings`)."""
     out = []
     for spec in robot.actuators:
-        if spec.kind != "cylinder":
+        if spec.kind != "cylinder" or spec.linkage is not None:  # a linkage's pin is no frame
             continue
         barrel = BARREL_FRACTION * spec.retracted_length
         extended = spec.retracted_length + spec.stroke

@@ -41,6 +41,18 @@ def planar3_rotary(test_robots_dir: Path) -> Robot:
     return load_robot(test_robots_dir / "planar3_rotary.urdf")
 
 
+@pytest.fixture(scope="session")
+def planar3_across(test_robots_dir: Path) -> Robot:
+    """The planar 3-DOF chain whose third cylinder spans joints j2 and j3."""
+    return load_robot(test_robots_dir / "planar3_across.urdf")
+
+
+@pytest.fixture(scope="session")
+def planar3_linkage(test_robots_dir: Path) -> Robot:
+    """The planar 3-DOF chain whose third joint is driven through a four-bar linkage."""
+    return load_robot(test_robots_dir / "planar3_linkage.urdf")
+
+
 def _fault_table(robot: Robot, *entries: dict):
     """The FaultTable of `robot` for config-like fault entries (defaults filled in)."""
     from hydftc.faults import fault_table, parse_faults

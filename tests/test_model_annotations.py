@@ -206,10 +206,10 @@ BAD_EDITS = {
         'type="cylindre"',
         r"attribute 'type' = 'cylindre' must be one of cylinder, rotary",
     ),
-    "pivots_wrong_bodies": (
-        'rod="hip_cylinder_rod"',
-        'rod="knee_cylinder_rod"',
-        r"one must be on the parent body and one on the child body of joint",
+    "pivots_wrong_bodies": (  # both pins on the upper leg: no joint between them
+        'base="hip_cylinder_base"',
+        'base="knee_cylinder_base"',
+        r"joint 'hip_fe' must lie on the chain between them \(joints there: none\)",
     ),
 }
 

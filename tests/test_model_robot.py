@@ -229,7 +229,7 @@ def test_leg_frame_jacobian_against_fd(leg: Robot, seed: int) -> None:
 
 
 # --------------------------------------------------------------------------- every robot
-ROBOTS = ["leg", "planar3", "planar3_rotary"]
+ROBOTS = ["leg", "planar3", "planar3_rotary", "planar3_across", "planar3_linkage"]
 
 
 @pytest.fixture(params=ROBOTS)
@@ -309,7 +309,9 @@ def test_rotary_actuator_is_joint_angle_about_mid_range(planar3_rotary: Robot) -
 
 
 @pytest.mark.parametrize("name", ["robots/hyq_leg.urdf", "tests/robots/planar3.urdf",
-                                  "tests/robots/planar3_rotary.urdf"])  # fmt: skip
+                                  "tests/robots/planar3_rotary.urdf",
+                                  "tests/robots/planar3_across.urdf",
+                                  "tests/robots/planar3_linkage.urdf"])  # fmt: skip
 def test_annotated_files_are_plain_urdf(name: str) -> None:
     """urdfdom / Pinocchio and yourdfpy both accept (and ignore) the hydftc annotation."""
     path = Path(__file__).parents[1] / name
@@ -361,3 +363,66 @@ def test_one_joint_robot_loads(tmp_path: Path) -> None:
     path.write_text(ARM_URDF)
     arm = load_robot(path)
     assert arm.n == 1 and arm.mass_matrix([0.0])[0, 0] == pytest.approx(0.0417 + 2 * 0.25**2)
+
+
+# --------------------------------------------------------------------------- across joints
+def _across_length(q: np.ndarray) -> float:
+    """Cylinder 3 of planar3_across in the plane of link1 (x, z): pins from its URDF [m]."""
+
+    def rotate(angle: float, p: tuple[float, float]) -> np.ndarray:  # about +y, (x, z)
+        c, s = np.cos(angle), np.sin(angle)
+        return np.array([c * p[0] + s * p[1], -s * p[0] + c * p[1]])
+
+    j3 = np.array([0.0, -0.4]) + rotate(q[1], (0.0, -0.3))
+    return float(np.linalg.norm(j3 + rotate(q[1] + q[2], (0.05, 0.02)) - (0.06, -0.25)))
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_cylinder_across_two_joints(planar3_across: Robot, seed: int) -> None:
+    """c3 is the planar closed form of q2 and q3; its J_a row has two non-zeros."""
+    q, _, _ = random_state(planar3_across, seed)
+    assert planar3_across.cylinder_lengths(q)[2] == pytest.approx(_across_length(q), abs=1e-12)
+    row = planar3_across.actuator_jacobian(q)[2]
+    assert row[0] == pytest.approx(0.0, abs=1e-15) and abs(row[1]) > 1e-3 and row[2] > 7e-3
+
+
+def test_cylinder_pins_must_span_its_joint(tmp_path: Path, test_robots_dir: Path) -> None:
+    """Pins on link1 and link2 span j2 only: they cannot drive j3."""
+    text = (test_robots_dir / "planar3_across.urdf").read_text()
+    path = tmp_path / "planar3_across.urdf"
+    old = '<parent link="link3"/>\n    <child link="cyl3_rod"/>'
+    path.write_text(text.replace(old, old.replace("link3", "link2")))
+    with pytest.raises(ModelError, match=r"planar3_across.urdf: <hydftc:pivots> of actuator "
+                       r"'cylinder3': frames 'cyl3_base', 'cyl3_rod' move with joints j1, j2; "
+                       r"joint 'j3' must lie on the chain between them \(joints there: j2\)"):
+        load_robot(path)
+
+
+def test_singular_actuator_jacobian_is_rejected_with_its_pose(
+    tmp_path: Path, test_robots_dir: Path
+) -> None:
+    """Cylinders 2 and 3 both span j2-j3; their rows of J_a become parallel inside the ranges.
+
+    Each one alone is valid (stroke, volumes, one-signed lever on its own joint): only the
+    J_a^T check finds the pose.
+    """
+    text = (test_robots_dir / "planar3_across.urdf").read_text()
+    edits = {
+        'xyz="-0.0249583542 0.03 -0.1512489587"': 'xyz="-0.0755 0 -0.3576"',  # on link1
+        '<parent link="link2"/>\n    <child link="cyl2_rod"/>':
+            '<parent link="link3"/>\n    <child link="cyl2_rod"/>',
+        'xyz="-0.0226443143 0.03 -0.0445784144"': 'xyz="0.0273 0 0.0147"',
+        'stroke="0.085" retracted_length="0.21"\n                     volume_cap="1.6e-5" '
+        'volume_rod="1.1e-5"': 'stroke="0.185" retracted_length="0.18"\n                     '
+        'volume_cap="3.5e-5" volume_rod="2.5e-5"',
+    }
+    for old, new in edits.items():
+        assert old in text, old
+        text = text.replace(old, new)
+    path = tmp_path / "planar3_across.urdf"
+    path.write_text(text)
+    with pytest.raises(ModelError, match=r"planar3_across.urdf: the actuator Jacobian J_a\^T is "
+                       r"singular at q\[j1, j2, j3\] = \(-?\d\.\d{4}, \d\.\d{4}, -?\d\.\d{4}\) "
+                       r"rad: inverse condition number .* allowed >= 0.001 over the joint ranges; "
+                       r"move the pins of cylinder2, cylinder3"):
+        load_robot(path)

@@ -89,7 +89,9 @@ def test_leg_paper_disturbances(leg, paper_config_path):
     assert worst < RTOL
 
 
-@pytest.mark.parametrize("name", ["leg", "planar3", "planar3_rotary"])
+@pytest.mark.parametrize(
+    "name", ["leg", "planar3", "planar3_rotary", "planar3_across", "planar3_linkage"]
+)
 def test_compiled_matches_reference(request, quiet_disturbances, faults_table, name):
     robot = request.getfixturevalue(name)
     dist = disturbed(robot, quiet_disturbances, faults_table)

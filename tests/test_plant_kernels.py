@@ -23,14 +23,15 @@ from hydftc.simulation.setup import quiet as quiet_layout
 
 RTOL = 1e-10  # against Pinocchio, relative to each block's largest entry
 SAMPLES = 200  # random states per robot
-ROBOTS = ["leg", "planar3", "planar3_rotary"]
+ROBOTS = ["leg", "planar3", "planar3_rotary", "planar3_across", "planar3_linkage"]
 
 
 @nb.njit
 def generic_kinematics(params, rb, positions, jacobians, q, v, work):
     """What the kinematics kernel was traced from, compiled by numba as the plant used to run."""
     rigid_body_terms_ws(params.tree, rb, q, v, work.mass, work.bias, positions, jacobians)
-    actuator_geometry(params.actuators.kind, params.base_frame, params.rod_frame, q, positions,
+    actuator_geometry(params.actuators.kind, params.base_frame, params.rod_frame,
+                      params.actuators.linkage, q, positions,
                       jacobians, work.length, work.jacobian)
     for k in range(3):
         for j in range(q.shape[0]):

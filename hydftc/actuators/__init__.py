@@ -20,10 +20,17 @@ from hydftc.actuators.hydraulics import (
     smooth_friction,
     valve_flows,
 )
-from hydftc.actuators.parameters import KIND_CYLINDER, KIND_ROTARY, ActuatorArrays, actuator_arrays
+from hydftc.actuators.parameters import (
+    KIND_CYLINDER,
+    KIND_LINKAGE,
+    KIND_ROTARY,
+    ActuatorArrays,
+    actuator_arrays,
+)
 
 __all__ = [
     "KIND_CYLINDER",
+    "KIND_LINKAGE",
     "KIND_ROTARY",
     "ActuatorArrays",
     "EndStopEvent",

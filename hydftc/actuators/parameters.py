@@ -7,17 +7,20 @@ from typing import NamedTuple
 import numpy as np
 
 from hydftc.actuators.end_stop import end_stop_parameters
+from hydftc.model.linkage import LINKAGE_SIZE
 from hydftc.model.robot import Robot
 
 KIND_CYLINDER = 0
 KIND_ROTARY = 1
+KIND_LINKAGE = 2
 
 
 class ActuatorArrays(NamedTuple):
     """Per-actuator hydraulic parameters, one entry per actuator (shape (n,) each).
 
     Attributes:
-        kind: 0 cylinder (c = pin-to-pin length), 1 rotary (c = joint coordinate).
+        kind: 0 cylinder (c = pin-to-pin length), 1 rotary (c = joint coordinate), 2 cylinder
+            through a four-bar (c = base-to-linkage-pin length, `hydftc.model.linkage`).
         area_cap: Cap-side piston area A1 [m^2] (rotary: displacement [m^3/rad]).
         area_rod: Rod-side annulus area A2 [m^2] (rotary: displacement [m^3/rad]).
         mid_length: Actuator coordinate at mid-stroke [m] (rotary: mid-range angle [rad]).
@@ -37,6 +40,8 @@ class ActuatorArrays(NamedTuple):
         stroke_max: Extended end of the stroke [m] (rotary: q_max [rad]).
         end_stop_stiffness: End-stop contact stiffness [N/m] (rotary: [N m/rad]).
         end_stop_damping: End-stop contact damping [N s/m] (rotary: [N m s/rad]).
+        linkage: Four-bar constants of each KIND_LINKAGE actuator (`FourBar.vector`), zeros
+            for the others (n, LINKAGE_SIZE) [m, -].
     """
 
     kind: np.ndarray
@@ -58,6 +63,24 @@ class ActuatorArrays(NamedTuple):
     stroke_max: np.ndarray
     end_stop_stiffness: np.ndarray
     end_stop_damping: np.ndarray
+    linkage: np.ndarray
+
+
+def _kinds(robot: Robot) -> np.ndarray:
+    """KIND_* of each actuator (n,) int64."""
+    return np.array([
+        KIND_ROTARY if spec.kind == "rotary" else KIND_LINKAGE if bar is not None
+        else KIND_CYLINDER for spec, bar in zip(robot.actuators, robot.four_bars, strict=True)
+    ], dtype=np.int64)  # fmt: skip
+
+
+def _linkage_constants(robot: Robot) -> np.ndarray:
+    """The four-bar constants of every actuator (n, LINKAGE_SIZE); zeros without a linkage."""
+    out = np.zeros((robot.n, LINKAGE_SIZE))
+    for i, bar in enumerate(robot.four_bars):
+        if bar is not None:
+            out[i] = bar.vector()
+    return out
 
 
 def actuator_arrays(
@@ -86,7 +109,7 @@ def actuator_arrays(
     retracted = column("retracted_length")  # (n,)
     stiffness, damping = np.array([end_stop_parameters(spec) for spec in specs]).reshape(-1, 2).T
     return ActuatorArrays(
-        kind=np.where(rotary, KIND_ROTARY, KIND_CYLINDER).astype(np.int64),
+        kind=_kinds(robot),
         area_cap=column("area_cap"),
         area_rod=column("area_rod"),
         mid_length=np.where(rotary, mid_range, column("mid_length")),
@@ -105,4 +128,5 @@ def actuator_arrays(
         stroke_max=np.where(rotary, robot.q_max, retracted + column("stroke")),
         end_stop_stiffness=stiffness,
         end_stop_damping=damping,
+        linkage=_linkage_constants(robot),
     )

@@ -33,9 +33,19 @@ once (``end_stop`` at most once), all attributes required, all values SI:
 =================  ==========================================================================
 element            attributes
 =================  ==========================================================================
-``pivots``         (cylinder only) ``base``, ``rod``: frame names of the two pins. One must be
-                   rigidly attached to the joint's parent body, the other to its child body.
+``pivots``         (cylinder only) ``base``, ``rod``: frame names of the two pins, on any two
+                   bodies whose chain contains the joint (usually its parent and child; a
+                   cylinder across several joints makes c depend on all of them, and J_a^T
+                   must then stay invertible over the joint ranges, checked at load).
                    The cylinder length c is the pin-to-pin distance [m].
+``linkage``        (cylinder only, instead of ``pivots``) the cylinder drives a revolute joint
+                   through a four-bar (`hydftc.model.linkage`): ``base`` cylinder base pin and
+                   ``ground`` rocker pivot (frames on the joint's parent body), ``output``
+                   coupler pivot (a frame on its child body), ``rocker`` |ground-pin| [m],
+                   ``coupler`` |output-pin| [m], ``branch`` = ``left`` or ``right``: the side
+                   of the line ground -> output on which the pin lies, seen with the joint
+                   axis pointing at the viewer. c is the length from ``base`` to that pin
+                   [m]; the rocker's and the coupler's masses are neglected.
 ``cylinder``       (cylinder only) ``bore``, ``rod`` diameters [m] (rod < bore), ``stroke`` [m],
                    ``retracted_length`` pin-to-pin length when fully retracted [m],
                    ``volume_cap``, ``volume_rod`` chamber volumes at mid-stroke [m^3].
@@ -79,6 +89,7 @@ from pathlib import Path
 from typing import NamedTuple
 
 from hydftc.errors import ModelError
+from hydftc.model.linkage import BRANCHES, LinkageSpec
 from hydftc.model.xsd import xsd_double
 
 NAMESPACE = "https://github.com/hydftc/hydftc/urdf"
@@ -87,7 +98,8 @@ NAMESPACE = "https://github.com/hydftc/hydftc/urdf"
 _KINDS = ("cylinder", "rotary")
 _COMMON = ("valve", "supply", "fluid", "leakage", "friction")
 _OPTIONAL = ("end_stop",)
-_CHILDREN = {"cylinder": ("pivots", "cylinder", *_COMMON, *_OPTIONAL),
+_TRANSMISSIONS = ("pivots", "linkage")  # a cylinder has exactly one of them
+_CHILDREN = {"cylinder": (*_TRANSMISSIONS, "cylinder", *_COMMON, *_OPTIONAL),
              "rotary": ("rotary", *_COMMON, *_OPTIONAL)}
 
 # attribute -> (unit, constraint) with constraint in {"name", "positive", "nonnegative", "real"}
@@ -95,6 +107,10 @@ _SCHEMA: dict[str, dict[str, tuple[str, str]]] = {
     "end_effector": {"frame": ("", "name")},
     "actuator": {"name": ("", "name"), "joint": ("", "name"), "type": ("", "name")},
     "pivots": {"base": ("", "name"), "rod": ("", "name")},
+    "linkage": {
+        "base": ("", "name"), "ground": ("", "name"), "output": ("", "name"),
+        "rocker": ("m", "positive"), "coupler": ("m", "positive"), "branch": ("", "name"),
+    },
     "cylinder": {
         "bore": ("m", "positive"),
         "rod": ("m", "positive"),
@@ -156,6 +172,8 @@ class ActuatorSpec:
         end_stop_stiffness: End-stop stiffness [N/m] (rotary: [N m/rad]); None: the default of
             `hydftc.actuators.end_stop`.
         end_stop_damping: End-stop damping [N s/m] (rotary: [N m s/rad]); None: the default.
+        linkage: The four-bar through which the cylinder drives its joint
+            (`hydftc.model.linkage`), or None (pins on the bodies themselves).
     """
 
     name: str
@@ -185,6 +203,7 @@ class ActuatorSpec:
     coulomb_friction: float
     end_stop_stiffness: float | None = None
     end_stop_damping: float | None = None
+    linkage: LinkageSpec | None = None
 
     def chamber_volumes(self, c: float) -> tuple[float, float]:
         """Chamber volumes at actuator position c.
@@ -324,8 +343,15 @@ def _children(actuator: _Element, kind: str, source: str, name: str) -> dict[str
             raise ModelError(f"{actuator.where}: <hydftc:{tag}> given twice")
         found[tag] = _Element(child, source, owner)
     for tag in allowed:
-        if tag not in found and tag not in _OPTIONAL:
+        if tag not in found and tag not in (*_OPTIONAL, *_TRANSMISSIONS):
             raise ModelError(f"{actuator.where}: missing child <hydftc:{tag}>")
+    given = [tag for tag in _TRANSMISSIONS if tag in found]
+    if kind == "cylinder" and len(given) != 1:
+        raise ModelError(
+            f"{actuator.where}: a cylinder needs exactly one of <hydftc:pivots> (pins on the "
+            f"bodies) or <hydftc:linkage> (a four-bar), found "
+            f"{' and '.join(f'<hydftc:{tag}>' for tag in given) or 'none'}"
+        )
     return found
 
 
@@ -403,17 +429,35 @@ def _actuator(
             f"{_nearest(joint, joints)}"
         )  # fmt: skip
     ch = _children(act, kind, source, name)
-    base = rod = None
-    if kind == "cylinder":
+    base = rod = linkage = None
+    if "pivots" in ch:
         base = _check_frame(ch["pivots"], "base", frames)
         rod = _check_frame(ch["pivots"], "rod", frames)
         if base == rod:
             raise ch["pivots"].fail("rod", rod, "", "a frame other than base")
+    if "linkage" in ch:
+        linkage = _linkage(ch["linkage"], frames)
+        base = linkage.base
     return ActuatorSpec(
         name=name, joint=joint, joint_index=joints[joint].index, kind=kind,
         base_frame=base, rod_frame=rod,
         **_geometry(ch, kind, joints[joint]), **_hydraulics(ch), **_end_stop(ch),
+        linkage=linkage,
     )  # fmt: skip
+
+
+def _linkage(el: _Element, frames: Collection[str]) -> LinkageSpec:
+    """A ``<hydftc:linkage>``: its three pin frames, bar lengths and branch."""
+    pins = {attr: _check_frame(el, attr, frames) for attr in ("ground", "base", "output")}
+    if len(set(pins.values())) < len(pins):
+        raise el.fail("output", pins["output"], "", "three different frames for ground, base "
+                      "and output")  # fmt: skip
+    branch = el.text("branch")
+    if branch not in BRANCHES:
+        raise el.fail("branch", branch, "", f"one of {', '.join(BRANCHES)}."
+                      f"{_nearest(branch, BRANCHES)}")  # fmt: skip
+    return LinkageSpec(**pins, rocker=el.number("rocker"), coupler=el.number("coupler"),
+                       branch=BRANCHES[branch])  # fmt: skip
 
 
 def _end_stop(ch: dict[str, _Element]) -> dict[str, float]:

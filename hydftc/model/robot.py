@@ -16,6 +16,7 @@ import pinocchio as pin
 from hydftc.errors import HydftcError, ModelError
 from hydftc.model.annotations import ActuatorSpec, JointInfo, parse_annotations, read_xml
 from hydftc.model.inertials import check_inertials
+from hydftc.model.linkage import FourBar, check_four_bar, four_bar_from_frames, four_bar_length
 from hydftc.model.structure import check_structure
 from hydftc.model.tree import JOINT_REVOLUTE, joint_kind_and_axis
 from hydftc.model.urdfdom import build_model
@@ -26,6 +27,16 @@ RANGE_SAMPLES = 2001
 
 MIN_LEVER_ARM = 1e-4
 """Smallest |dc/dq| [m] (rotary: dimensionless) accepted over the joint range (dead centre)."""
+
+RANGE_GRID_POSES = 4000
+"""Poses of the grid that checks an actuator spanning several joints (about 63 per joint for 2)."""
+
+JACOBIAN_GRID_POSES = 2000
+"""Poses of the grid over all joint ranges on which J_a^T must be invertible (robots with a
+cylinder across joints only: otherwise J_a is diagonal and the lever check suffices)."""
+
+MIN_JACOBIAN_RCOND = 1e-3
+"""Smallest inverse condition number of the row-normalised J_a accepted (assumptions A70)."""
 
 
 class StateShapeError(HydftcError, ValueError):
@@ -53,29 +64,43 @@ def _joint_infos(model: pin.Model, source: str) -> dict[str, JointInfo]:
 
 
 def _check_rotary_joint(model: pin.Model, spec: ActuatorSpec, source: str) -> None:
-    """A rotary actuator (displacement in m^3/rad) must drive a revolute joint."""
+    """A rotary actuator (displacement in m^3/rad) or a linkage must drive a revolute joint."""
     jid = spec.joint_index + 1  # fixed base: joint id = q index + 1 for 1-DOF joints
     if joint_kind_and_axis(model, jid)[0] != JOINT_REVOLUTE:
+        what, hint = "of type rotary", "use type=\"cylinder\" for a prismatic one"
+        if spec.linkage is not None:
+            what, hint = "with a <hydftc:linkage>", "use <hydftc:pivots> for a prismatic one"
         raise ModelError(
-            f"{source}: actuator '{spec.name}' of type rotary is on joint "
+            f"{source}: actuator '{spec.name}' {what} is on joint "
             f"'{model.names[jid]}', a {model.joints[jid].shortname()}; allowed: a revolute joint "
-            "(use type=\"cylinder\" for a prismatic one)"
+            f"({hint})"
         )
 
 
-def _check_pivot_bodies(model: pin.Model, spec: ActuatorSpec, source: str) -> None:
-    """A cylinder's pins must sit one on its joint's parent body and one on its child body."""
+def chain_joints(model: pin.Model, body_a: int, body_b: int) -> tuple[int, ...]:
+    """Joint ids on the tree path between two bodies (joint ids; 0 is the universe), sorted."""
+    return tuple(sorted((set(model.supports[body_a]) ^ set(model.supports[body_b])) - {0}))
+
+
+def _check_pivot_bodies(model: pin.Model, spec: ActuatorSpec, source: str) -> tuple[int, ...]:
+    """A cylinder's joint must lie on the chain between its two pins' bodies.
+
+    Returns:
+        The q indices of the joints on that chain (those c depends on), sorted.
+    """
     jid = spec.joint_index + 1  # fixed base: joint id = q index + 1 for 1-DOF joints
-    expected = {model.parents[jid], jid}
     frames = (spec.base_frame, spec.rod_frame)
-    bodies = {model.frames[model.getFrameId(f)].parentJoint for f in frames}
-    if bodies != expected:
-        names = [model.names[model.frames[model.getFrameId(f)].parentJoint] for f in frames]
+    bodies = [model.frames[model.getFrameId(f)].parentJoint for f in frames]
+    chain = chain_joints(model, *bodies)
+    if jid not in chain:
+        names = [model.names[body] for body in bodies]
+        between = ", ".join(model.names[j] for j in chain) or "none"
         raise ModelError(
             f"{source}: <hydftc:pivots> of actuator '{spec.name}': frames "
-            f"'{frames[0]}', '{frames[1]}' move with joints {names[0]}, {names[1]}; one must be "
-            f"on the parent body and one on the child body of joint '{spec.joint}'"
+            f"'{frames[0]}', '{frames[1]}' move with joints {names[0]}, {names[1]}; joint "
+            f"'{spec.joint}' must lie on the chain between them (joints there: {between})"
         )
+    return tuple(j - 1 for j in chain)
 
 
 class Robot:
@@ -95,6 +120,7 @@ class Robot:
         joint_damping: Joint viscous friction from ``<dynamics damping>`` (n,) [N m s/rad].
         joint_coulomb: Joint Coulomb friction from ``<dynamics friction>`` (n,) [N m].
         actuators: One ActuatorSpec per joint, ordered by joint index.
+        four_bars: Per actuator, the `FourBar` of a linkage-driven cylinder, else None.
         end_effector: Name of the end-effector frame.
     """
 
@@ -198,9 +224,11 @@ class Robot:
         q = self._vector(q, "q")
         pin.framesForwardKinematics(self.model, self._data, q)
         c = np.empty(self.n)  # (n,)
-        for spec, ids in zip(self.actuators, self._pivot_ids, strict=True):
+        for spec, ids, bar in zip(self.actuators, self._pivot_ids, self.four_bars, strict=True):
             i = spec.joint_index
-            if ids is None:
+            if bar is not None:
+                c[i] = four_bar_length(q[i], bar.vector())[0]
+            elif ids is None:
                 c[i] = q[i] - self._q_mid[i]
             else:
                 c[i] = np.linalg.norm(self._pivot_delta(ids))
@@ -221,10 +249,10 @@ class Robot:
         pin.computeJointJacobians(self.model, self._data, q)
         pin.updateFramePlacements(self.model, self._data)
         jac = np.zeros((self.n, self.n))  # (n, n)
-        for spec, ids in zip(self.actuators, self._pivot_ids, strict=True):
+        for spec, ids, bar in zip(self.actuators, self._pivot_ids, self.four_bars, strict=True):
             i = spec.joint_index
             if ids is None:
-                jac[i, i] = 1.0
+                jac[i, i] = 1.0 if bar is None else four_bar_length(q[i], bar.vector())[1]
                 continue
             delta = self._pivot_delta(ids)
             e = delta / np.linalg.norm(delta)  # (3,)
@@ -273,17 +301,35 @@ class Robot:
 
     # ----------------------------------------------------------------- load-time checks
     def _resolve_pivots(self, source: str) -> tuple[tuple[int, int] | None, ...]:
-        ids = []
+        """Pivot frame ids per actuator (None: c from q alone).
+
+        Also sets self._chains (per actuator, the q indices of the joints its c depends on) and
+        self.four_bars.
+        """
+        ids, chains, bars = [], [], []
         for spec in self.actuators:
-            if spec.kind == "rotary":
+            bars.append(None)
+            if spec.kind == "rotary" or spec.linkage is not None:
                 _check_rotary_joint(self.model, spec, source)
                 ids.append(None)
+                chains.append((spec.joint_index,))
+                if spec.linkage is not None:
+                    bars[-1] = self._four_bar(spec, source)
                 continue
-            _check_pivot_bodies(self.model, spec, source)
+            chains.append(_check_pivot_bodies(self.model, spec, source))
             ids.append(
                 (self.model.getFrameId(spec.base_frame), self.model.getFrameId(spec.rod_frame))
             )
+        self._chains: tuple[tuple[int, ...], ...] = tuple(chains)
+        self.four_bars: tuple[FourBar | None, ...] = tuple(bars)
         return tuple(ids)
+
+    def _four_bar(self, spec: ActuatorSpec, source: str) -> FourBar:
+        """The four-bar of a linkage-driven cylinder, from its pin frames."""
+        jid = spec.joint_index + 1  # fixed base: joint id = q index + 1 for 1-DOF joints
+        axis = joint_kind_and_axis(self.model, jid)[1]
+        where = f"{source}: <hydftc:linkage> of actuator '{spec.name}'"
+        return four_bar_from_frames(self.model, jid, axis, spec.linkage, where)
 
     def _check_mass_matrix(self, source: str) -> None:
         """M(q) at mid-range must be positive definite: every joint moves some inertia."""
@@ -299,18 +345,75 @@ class Robot:
                              f"(eigenvalues {np.linalg.eigvalsh(mass)})")
 
     def _check_ranges(self, source: str) -> None:
-        """Sample each joint's range: stroke, chamber volumes and lever arm must stay valid."""
-        for spec, ids in zip(self.actuators, self._pivot_ids, strict=True):
-            i = spec.joint_index
-            qs = np.tile(self._q_mid, (RANGE_SAMPLES, 1))  # (N, n)
-            qs[:, i] = np.linspace(self.q_min[i], self.q_max[i], RANGE_SAMPLES)
-            c, ja = self._length_and_lever(i, ids, qs)  # (N,), (N,)
-            where = f"{source}: actuator '{spec.name}' on joint '{spec.joint}'"
-            if spec.kind == "cylinder":
-                _check_stroke(spec, c, qs[:, i], where)
-            _check_volumes(spec, c, qs[:, i], where)
-            _check_lever(ja, qs[:, i], where)
+        """Sample each actuator's joints: stroke, chamber volumes and lever arm must stay valid.
 
+        An actuator whose c depends on its joint only is sampled along that joint's range (the
+        others at mid-range); one spanning several joints on a grid over their ranges.
+        """
+        for spec, ids, chain in zip(self.actuators, self._pivot_ids, self._chains, strict=True):
+            i = spec.joint_index
+            if len(chain) == 1:
+                qs = np.tile(self._q_mid, (RANGE_SAMPLES, 1))  # (N, n)
+                qs[:, i] = np.linspace(self.q_min[i], self.q_max[i], RANGE_SAMPLES)
+            else:
+                qs = self._grid(chain, RANGE_GRID_POSES)  # (N, n)
+            where = f"{source}: actuator '{spec.name}' on joint '{spec.joint}'"
+            pose = self._pose_label(qs, chain)
+            bar = self.four_bars[i]
+            if bar is not None:
+                check_four_bar(bar, qs[:, i], pose, where)
+            c, ja = self._length_and_lever(i, ids, qs)  # (N,), (N,)
+            if spec.kind == "cylinder":
+                _check_stroke(spec, c, pose, where)
+            _check_volumes(spec, c, pose, where)
+            _check_lever(ja, pose, where)
+        if any(len(chain) > 1 for chain in self._chains):
+            self._check_jacobian(source)
+
+    def _grid(self, joints: tuple[int, ...], poses: int) -> np.ndarray:
+        """A grid over the ranges of `joints` (the others at mid-range), about `poses` rows.
+
+        Returns:
+            Poses (N, n) [rad]; at least 2 samples per joint, both ends of every range included.
+        """
+        per_joint = max(2, int(poses ** (1.0 / len(joints))))
+        axes = [np.linspace(self.q_min[j], self.q_max[j], per_joint) for j in joints]
+        qs = np.tile(self._q_mid, (per_joint ** len(joints), 1))  # (N, n)
+        qs[:, list(joints)] = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(
+            -1, len(joints)
+        )
+        return qs
+
+    def _pose_label(self, qs: np.ndarray, joints: tuple[int, ...]):
+        """A function k -> text naming the k-th pose of qs (N, n) by its values on `joints`."""
+        if len(joints) == 1:
+            return lambda k: f"q = {qs[k, joints[0]]:.4f} rad"
+        names = ", ".join(self.joint_names[j] for j in joints)
+        return lambda k: (f"q[{names}] = ({', '.join(f'{qs[k, j]:.4f}' for j in joints)}) rad")
+
+    def _check_jacobian(self, source: str) -> None:
+        """J_a^T must stay invertible on a grid over all joint ranges (cylinders across joints).
+
+        The measure is the inverse condition number of J_a with each row scaled to unit norm,
+        which is independent of the actuators' units and sizes.
+        """
+        qs = self._grid(tuple(range(self.n)), JACOBIAN_GRID_POSES)  # (N, n)
+        pose = self._pose_label(qs, tuple(range(self.n)))
+        jac = np.array([self.actuator_jacobian(q) for q in qs])  # (N, n, n)
+        rows = jac / np.linalg.norm(jac, axis=2, keepdims=True)
+        singular = np.linalg.svd(rows, compute_uv=False)  # (N, n), descending
+        rcond = singular[:, -1] / singular[:, 0]  # (N,)
+        k = int(np.argmin(rcond))
+        if not rcond[k] >= MIN_JACOBIAN_RCOND:
+            spanning = ", ".join(
+                s.name for s, chain in zip(self.actuators, self._chains, strict=True)
+                if len(chain) > 1
+            )  # fmt: skip
+            raise ModelError(
+                f"{source}: the actuator Jacobian J_a^T is singular at {pose(k)}: inverse "
+                f"condition number {rcond[k]:.3g} of the row-normalised J_a, allowed >= "
+                f"{MIN_JACOBIAN_RCOND} over the joint ranges; move the pins of {spanning}"
+            )
 
     def _length_and_lever(
         self, i: int, ids: tuple[int, int] | None, qs: np.ndarray
@@ -320,6 +423,10 @@ class Robot:
         The values of `cylinder_lengths` and `actuator_jacobian`, for one actuator, with one
         kinematics pass per row.
         """
+        bar = self.four_bars[i]
+        if bar is not None:
+            c, ja = np.array([four_bar_length(q, bar.vector()) for q in qs[:, i]]).T
+            return c, ja
         if ids is None:  # rotary: c = q - mid-range, dc/dq = 1
             return qs[:, i] - self._q_mid[i], np.ones(len(qs))
         c, ja = np.empty(len(qs)), np.empty(len(qs))  # (N,), (N,)
@@ -334,42 +441,42 @@ class Robot:
         return c, ja
 
 
-def _check_stroke(spec: ActuatorSpec, c: np.ndarray, q: np.ndarray, where: str) -> None:
+def _check_stroke(spec: ActuatorSpec, c: np.ndarray, pose, where: str) -> None:
     """The cylinder length must stay within [retracted, retracted + stroke]."""
     lo, hi = spec.retracted_length, spec.retracted_length + spec.stroke
     k_lo, k_hi = int(np.argmin(c)), int(np.argmax(c))
     if c[k_lo] < lo:
         raise ModelError(
-            f"{where}: cylinder length reaches {c[k_lo]:.5f} m at q = {q[k_lo]:.4f} rad, "
+            f"{where}: cylinder length reaches {c[k_lo]:.5f} m at {pose(k_lo)}, "
             f"{1e3 * (lo - c[k_lo]):.2f} mm below retracted_length = {lo} m; allowed "
             f"[{lo}, {hi:.6g}] m over the joint range"
         )
     if c[k_hi] > hi:
         raise ModelError(
-            f"{where}: cylinder length reaches {c[k_hi]:.5f} m at q = {q[k_hi]:.4f} rad, "
+            f"{where}: cylinder length reaches {c[k_hi]:.5f} m at {pose(k_hi)}, "
             f"{1e3 * (c[k_hi] - hi):.2f} mm beyond retracted_length + stroke = {hi:.6g} m; "
             f"allowed [{lo}, {hi:.6g}] m over the joint range"
         )
 
 
-def _check_volumes(spec: ActuatorSpec, c: np.ndarray, q: np.ndarray, where: str) -> None:
+def _check_volumes(spec: ActuatorSpec, c: np.ndarray, pose, where: str) -> None:
     """Both chamber volumes must stay positive over the joint range."""
     v1, v2 = spec.chamber_volumes(c)  # (N,), (N,)
     for vol, label, attr in ((v1, "V1 (cap)", "volume_cap"), (v2, "V2 (rod)", "volume_rod")):
         k = int(np.argmin(vol))
         if vol[k] <= 0.0:
             raise ModelError(
-                f"{where}: chamber volume {label} = {vol[k]:.4g} m^3 at q = {q[k]:.4f} rad "
+                f"{where}: chamber volume {label} = {vol[k]:.4g} m^3 at {pose(k)} "
                 f"must be > 0; increase {attr} = {getattr(spec, attr)} m^3"
             )
 
 
-def _check_lever(ja: np.ndarray, q: np.ndarray, where: str) -> None:
+def _check_lever(ja: np.ndarray, pose, where: str) -> None:
     """dc/dq must not vanish or change sign within the joint range (dead centre)."""
     k = int(np.argmin(np.abs(ja)))
     if abs(ja[k]) < MIN_LEVER_ARM or not (np.all(ja > 0.0) or np.all(ja < 0.0)):
         raise ModelError(
-            f"{where}: lever arm dc/dq = {ja[k]:.3g} at q = {q[k]:.4f} rad; |dc/dq| must stay "
+            f"{where}: lever arm dc/dq = {ja[k]:.3g} at {pose(k)}; |dc/dq| must stay "
             f">= {MIN_LEVER_ARM} with one sign over the joint range (cylinder passes dead centre)"
         )
 

@@ -5,24 +5,28 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from hydftc.actuators.parameters import KIND_ROTARY
+from hydftc.actuators.parameters import KIND_LINKAGE, KIND_ROTARY
+from hydftc.model.linkage import four_bar_length
 
 
 @nb.njit(cache=True)
 def actuator_geometry(
-    kind: np.ndarray, base_frame: np.ndarray, rod_frame: np.ndarray, q: np.ndarray,
-    frame_position: np.ndarray, frame_jacobian: np.ndarray, length: np.ndarray,
+    kind: np.ndarray, base_frame: np.ndarray, rod_frame: np.ndarray, linkage: np.ndarray,
+    q: np.ndarray, frame_position: np.ndarray, frame_jacobian: np.ndarray, length: np.ndarray,
     jacobian: np.ndarray,
 ) -> None:
     """Actuator coordinates c (n,) [m] and J_a = dc/dq (n, n) from the pivot frames.
 
     For a cylinder c = |p_rod - p_base| and dc/dq = e^T (J_rod - J_base) with e the unit vector
-    from base to rod pivot; a rotary actuator has c = q_i and dc/dq = e_i.
+    from base to rod pivot (pins on any bodies: a row may have several non-zeros); a rotary
+    actuator has c = q_i and dc/dq = e_i; a cylinder through a four-bar has the closed form of
+    `hydftc.model.linkage.four_bar_length` of q_i in entry i.
 
     Args:
         kind: Actuator kind per joint (n,) (`hydftc.actuators.parameters.KIND_*`).
         base_frame: Frame index of each cylinder's base pivot (n,).
         rod_frame: Frame index of each cylinder's rod pivot (n,).
+        linkage: Four-bar constants per actuator (n, LINKAGE_SIZE) (KIND_LINKAGE rows only).
         q: Joint positions (n,) [rad].
         frame_position: Frame origins (nf, 3) [m].
         frame_jacobian: Frame linear Jacobians (nf, 3, n) [m/rad].
@@ -36,6 +40,9 @@ def actuator_geometry(
         if kind[i] == KIND_ROTARY:
             length[i] = q[i]
             jacobian[i, i] = 1.0
+            continue
+        if kind[i] == KIND_LINKAGE:
+            length[i], jacobian[i, i] = four_bar_length(q[i], linkage[i])
             continue
         base = base_frame[i]
         rod = rod_frame[i]

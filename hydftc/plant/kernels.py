@@ -125,8 +125,8 @@ def _trace_kinematics(params: PlantParams, q: np.ndarray, v: np.ndarray) -> dict
     length, jacobian = scratch_like(np.zeros(n)), scratch_like(np.zeros((n, n)))
     pure_python(rigid_body_terms_ws)(tree, workspace, q, v, mass, bias, positions, jacobians)
     pure_python(actuator_geometry)(
-        params.actuators.kind, params.base_frame, params.rod_frame, q, positions, jacobians,
-        length, jacobian,
+        params.actuators.kind, params.base_frame, params.rod_frame, params.actuators.linkage, q,
+        positions, jacobians, length, jacobian,
     )
     traced = dict(mass=mass, bias=bias, length=length, jacobian=jacobian,
                   end_effector_jacobian=jacobians[params.end_effector_frame])

@@ -28,8 +28,9 @@ class PlantParams(NamedTuple):
         derivative: Address of the plant's derivative kernel (likewise).
         parameters: The derivative kernel's runtime parameters (m,) (`hydftc.plant.kernels`).
         actuators: Hydraulic parameters, actuator i drives joint i.
-        base_frame: Tree-frame index of each cylinder's base pivot (n,) (-1 for rotary).
-        rod_frame: Tree-frame index of each cylinder's rod pivot (n,) (-1 for rotary).
+        base_frame: Tree-frame index of each cylinder's base pivot (n,) (-1 for rotary and
+            linkage-driven actuators).
+        rod_frame: Tree-frame index of each cylinder's rod pivot (n,) (-1 likewise).
         end_effector_frame: Tree-frame index of the end effector (external force point).
         disturbances: Friction, external force, matched disturbance, leakage faults.
         orifice_transition: Laminar transition pressure of the regularised orifice roots [Pa].
@@ -124,7 +125,7 @@ def pivot_frame_names(robot: Robot) -> tuple[list[str], np.ndarray, np.ndarray, 
     base = np.full(robot.n, -1, dtype=np.int64)
     rod = np.full(robot.n, -1, dtype=np.int64)
     for i, spec in enumerate(robot.actuators):
-        if spec.kind == "rotary":
+        if spec.kind == "rotary" or spec.linkage is not None:  # c from q alone
             continue
         base[i] = len(names)
         names.append(spec.base_frame)
