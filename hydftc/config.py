@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from hydftc.actuators.valve import DEFAULT_DAMPING_RATIO, DEFAULT_NATURAL_FREQUENCY, VALVE_MODELS
 from hydftc.errors import ConfigError, HydftcError, RegistryError
 from hydftc.faults import DEFAULT_TYPE, fault_types, upgraded_entry
 from hydftc.resources import CONFIGS, resolve
@@ -96,6 +97,13 @@ SCHEMA: dict[str, Any] = {
         },
     },
     "faults": [FAULT_SCHEMA],
+    "valve": {  # the true plant's valves (hydftc.actuators.valve); the controller's stay static
+        "model": Field("str", "ideal", choices=VALVE_MODELS),
+        "natural_frequency": Field("floats", DEFAULT_NATURAL_FREQUENCY, "rad/s", 0.0, 1e5,
+                                   low_open=True),
+        "damping_ratio": Field("floats", DEFAULT_DAMPING_RATIO, "", 0.0, 10.0, low_open=True),
+        "deadband": Field("floats", 0.0, "V", 0.0, 1e3),
+    },
     "mismatch": {
         "mass_scale": Field("floats", 1.0, "", 0.0, 10.0, low_open=True),
         "bulk_modulus_scale": positive("", 1.0, high=10.0),

@@ -412,7 +412,7 @@ def rotary_drawings(robot: Robot) -> list[RotaryDrawing]:
     """The housing disc of every rotary actuator (revolute joints only)."""
     out = []
     for spec in robot.actuators:
-        if spec.kind != "rotary":
+        if spec.kind not in ("rotary", "motor"):
             continue
         joint_id = robot.model.getJointId(robot.joint_names[spec.joint_index])
         axis = joint_kind_and_axis(robot.model, joint_id)[1]  # revolute (checked at load)

@@ -48,9 +48,9 @@ def planar3_across(test_robots_dir: Path) -> Robot:
 
 
 @pytest.fixture(scope="session")
-def planar3_linkage(test_robots_dir: Path) -> Robot:
-    """The planar 3-DOF chain whose third joint is driven through a four-bar linkage."""
-    return load_robot(test_robots_dir / "planar3_linkage.urdf")
+def planar3_machine(test_robots_dir: Path) -> Robot:
+    """The planar 3-DOF chain with a motor on j1 and a four-bar linkage on j3."""
+    return load_robot(test_robots_dir / "planar3_machine.urdf")
 
 
 def _fault_table(robot: Robot, *entries: dict):

@@ -15,14 +15,14 @@ FD_STEP = 1e-6  # central-difference step [rad]
 FD_TOL = 1e-8  # absolute tolerance of the central difference of c [m/rad]
 CLOSURE_TOL = 1e-10  # agreement of the closed form with the numerical closure [m]
 AXIS = np.array([0.0, 1.0, 0.0])  # every joint axis of the planar3 robots (world +y)
-# planar3_linkage's four-bar: rocker 0.06 m, coupler 0.075 m, pin on the right branch
+# planar3_machine's four-bar: rocker 0.06 m, coupler 0.075 m, pin on the right branch
 ROCKER, COUPLER = 0.06, 0.075
 BAR = FourBar((0.07, 0.0), (0.27, 0.05), (0.0, 0.05), ROCKER, COUPLER, -1.0)
 
 
 @pytest.fixture(scope="module")
 def linkage_robot(test_robots_dir: Path) -> Robot:
-    return load_robot(test_robots_dir / "planar3_linkage.urdf")
+    return load_robot(test_robots_dir / "planar3_machine.urdf")
 
 
 def numerical_pin(a: np.ndarray, c: np.ndarray, branch: float) -> np.ndarray:
@@ -87,11 +87,11 @@ def test_robot_reads_the_four_bar_from_its_frames(linkage_robot: Robot) -> None:
 
 
 def _edited(tmp_path: Path, test_robots_dir: Path, *edits: tuple[str, str]) -> Path:
-    text = (test_robots_dir / "planar3_linkage.urdf").read_text()
+    text = (test_robots_dir / "planar3_machine.urdf").read_text()
     for old, new in edits:
         assert old in text, old
         text = text.replace(old, new, 1)
-    path = tmp_path / "planar3_linkage.urdf"
+    path = tmp_path / "planar3_machine.urdf"
     path.write_text(text)
     return path
 
@@ -105,7 +105,7 @@ J3_LIMIT = '<limit lower="-1.0" upper="1.0" effort="500" velocity="10"/>\n    <d
     [
         # |A C| = sqrt(0.0074 - 0.007 sin 1) = 0.0388 m at q3 = -1, below rocker - coupler
         ([(LINKAGE, LINKAGE.replace("0.075", "0.01"))],
-         r"planar3_linkage.urdf: actuator 'cylinder3' on joint 'j3': the bars cannot close at "
+         r"planar3_machine.urdf: actuator 'cylinder3' on joint 'j3': the bars cannot close at "
          r"q = -1.0000 rad: ground-output distance \|A C\| = 0.03885 m, allowed between "
          r"\|rocker - coupler\| = 0.05 m and rocker \+ coupler = 0.07 m"),
         # |A C| peaks at 0.12 m at q3 = pi / 2: rocker + coupler just above, the bars align there
@@ -122,7 +122,7 @@ J3_LIMIT = '<limit lower="-1.0" upper="1.0" effort="500" velocity="10"/>\n    <d
          r"three different frames"),
         ([('<origin xyz="0.05 0 0" rpy="0 0 0"/>\n  </joint>\n  <link name="coupler_pin"/>',
            '<origin xyz="0.05 0.002 0" rpy="0 0 0"/>\n  </joint>\n  <link name="coupler_pin"/>')],
-         r"planar3_linkage.urdf: <hydftc:linkage> of actuator 'cylinder3': attribute 'output' = "
+         r"planar3_machine.urdf: <hydftc:linkage> of actuator 'cylinder3': attribute 'output' = "
          r"'coupler_pin' lies 2.000 mm off the linkage plane along the joint axis; allowed: "
          r"within 0.001 mm \(a planar four-bar\)"),
         ([('<parent link="link3"/>\n    <child link="coupler_pin"/>',

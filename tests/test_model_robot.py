@@ -229,7 +229,7 @@ def test_leg_frame_jacobian_against_fd(leg: Robot, seed: int) -> None:
 
 
 # --------------------------------------------------------------------------- every robot
-ROBOTS = ["leg", "planar3", "planar3_rotary", "planar3_across", "planar3_linkage"]
+ROBOTS = ["leg", "planar3", "planar3_rotary", "planar3_across", "planar3_machine"]
 
 
 @pytest.fixture(params=ROBOTS)
@@ -311,7 +311,7 @@ def test_rotary_actuator_is_joint_angle_about_mid_range(planar3_rotary: Robot) -
 @pytest.mark.parametrize("name", ["robots/hyq_leg.urdf", "tests/robots/planar3.urdf",
                                   "tests/robots/planar3_rotary.urdf",
                                   "tests/robots/planar3_across.urdf",
-                                  "tests/robots/planar3_linkage.urdf"])  # fmt: skip
+                                  "tests/robots/planar3_machine.urdf"])  # fmt: skip
 def test_annotated_files_are_plain_urdf(name: str) -> None:
     """urdfdom / Pinocchio and yourdfpy both accept (and ignore) the hydftc annotation."""
     path = Path(__file__).parents[1] / name
@@ -347,14 +347,39 @@ def test_unknown_frame_rejected(leg: Robot) -> None:
         leg.frame_jacobian("toe", np.zeros(2))
 
 
-def test_rotary_actuator_needs_a_revolute_joint(tmp_path: Path, test_robots_dir: Path) -> None:
-    text = (test_robots_dir / "planar3_rotary.urdf").read_text()
-    path = tmp_path / "planar3_rotary.urdf"
-    joint = '<joint name="j3" type="revolute">'
-    path.write_text(text.replace(joint, joint.replace("revolute", "prismatic")))
-    with pytest.raises(ModelError, match=r"planar3_rotary.urdf: actuator 'rotary3' of type rotary "
-                       r"is on joint 'j3', a JointModelPY; allowed: a revolute joint"):  # fmt: skip
+def edited_copy(tmp_path: Path, source: Path, edits: dict[str, str]) -> Path:
+    """A copy of the URDF `source` in tmp_path with each key replaced by its value (once)."""
+    text = source.read_text()
+    for old, new in edits.items():
+        assert old in text, old
+        text = text.replace(old, new, 1)
+    path = tmp_path / source.name
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize(("name", "joint", "message"), [
+    ("planar3_rotary", "j3", r"actuator 'rotary3' of type rotary is on joint 'j3'"),
+    ("planar3_machine", "j1", r"actuator 'motor1' of type motor is on joint 'j1'"),
+])  # fmt: skip
+def test_rotating_actuators_need_a_revolute_joint(
+    tmp_path: Path, test_robots_dir: Path, name: str, joint: str, message: str
+) -> None:
+    old = f'<joint name="{joint}" type="revolute">'
+    path = edited_copy(tmp_path, test_robots_dir / f"{name}.urdf",
+                       {old: old.replace("revolute", "prismatic")})  # fmt: skip
+    with pytest.raises(ModelError, match=rf"{name}.urdf: {message}, a JointModelPY; allowed: a "
+                       r"revolute joint \(use type=\"cylinder\" for a prismatic one\)"):
         load_robot(path)
+
+
+def test_motor_is_joint_angle_with_constant_volumes(planar3_machine: Robot) -> None:
+    motor = planar3_machine.actuators[0]
+    q = np.array([0.3, 1.1, 0.2])
+    assert (motor.kind, motor.area_cap, motor.area_rod) == ("motor", 2.5e-5, 2.5e-5)
+    assert planar3_machine.cylinder_lengths(q)[0] == q[0]  # mid-range 0
+    np.testing.assert_array_equal(planar3_machine.actuator_jacobian(q)[0], [1.0, 0.0, 0.0])
+    assert motor.chamber_volumes(-1.0) == motor.chamber_volumes(1.0) == (2e-5, 2e-5)
 
 
 def test_one_joint_robot_loads(tmp_path: Path) -> None:
@@ -388,10 +413,9 @@ def test_cylinder_across_two_joints(planar3_across: Robot, seed: int) -> None:
 
 def test_cylinder_pins_must_span_its_joint(tmp_path: Path, test_robots_dir: Path) -> None:
     """Pins on link1 and link2 span j2 only: they cannot drive j3."""
-    text = (test_robots_dir / "planar3_across.urdf").read_text()
-    path = tmp_path / "planar3_across.urdf"
     old = '<parent link="link3"/>\n    <child link="cyl3_rod"/>'
-    path.write_text(text.replace(old, old.replace("link3", "link2")))
+    path = edited_copy(tmp_path, test_robots_dir / "planar3_across.urdf",
+                       {old: old.replace("link3", "link2")})  # fmt: skip
     with pytest.raises(ModelError, match=r"planar3_across.urdf: <hydftc:pivots> of actuator "
                        r"'cylinder3': frames 'cyl3_base', 'cyl3_rod' move with joints j1, j2; "
                        r"joint 'j3' must lie on the chain between them \(joints there: j2\)"):
@@ -406,7 +430,6 @@ def test_singular_actuator_jacobian_is_rejected_with_its_pose(
     Each one alone is valid (stroke, volumes, one-signed lever on its own joint): only the
     J_a^T check finds the pose.
     """
-    text = (test_robots_dir / "planar3_across.urdf").read_text()
     edits = {
         'xyz="-0.0249583542 0.03 -0.1512489587"': 'xyz="-0.0755 0 -0.3576"',  # on link1
         '<parent link="link2"/>\n    <child link="cyl2_rod"/>':
@@ -416,11 +439,7 @@ def test_singular_actuator_jacobian_is_rejected_with_its_pose(
         'volume_rod="1.1e-5"': 'stroke="0.185" retracted_length="0.18"\n                     '
         'volume_cap="3.5e-5" volume_rod="2.5e-5"',
     }
-    for old, new in edits.items():
-        assert old in text, old
-        text = text.replace(old, new)
-    path = tmp_path / "planar3_across.urdf"
-    path.write_text(text)
+    path = edited_copy(tmp_path, test_robots_dir / "planar3_across.urdf", edits)
     with pytest.raises(ModelError, match=r"planar3_across.urdf: the actuator Jacobian J_a\^T is "
                        r"singular at q\[j1, j2, j3\] = \(-?\d\.\d{4}, \d\.\d{4}, -?\d\.\d{4}\) "
                        r"rad: inverse condition number .* allowed >= 0.001 over the joint ranges; "

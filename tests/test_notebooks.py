@@ -14,9 +14,10 @@ CELL_TIMEOUT = 300  # [s] per cell
 NOTEBOOK_BUDGET = 180  # [s] a notebook must run in a couple of minutes
 
 
-def test_the_four_notebooks_are_there():
+def test_the_five_notebooks_are_there():
     assert [p.stem for p in NOTEBOOKS] == [
-        "01_quickstart", "02_model_exploration", "03_custom_controller", "04_custom_urdf"]
+        "01_quickstart", "02_model_exploration", "03_custom_controller", "04_custom_urdf",
+        "05_excavator"]
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)

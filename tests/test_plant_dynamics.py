@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from hydftc.actuators import actuator_arrays
+from hydftc.actuators.valve import ValveDynamics
 from hydftc.config import load_config
 from hydftc.faults import parse_faults
 from hydftc.model import load_robot
@@ -90,7 +91,7 @@ def test_leg_paper_disturbances(leg, paper_config_path):
 
 
 @pytest.mark.parametrize(
-    "name", ["leg", "planar3", "planar3_rotary", "planar3_across", "planar3_linkage"]
+    "name", ["leg", "planar3", "planar3_rotary", "planar3_across", "planar3_machine"]
 )
 def test_compiled_matches_reference(request, quiet_disturbances, faults_table, name):
     robot = request.getfixturevalue(name)
@@ -119,21 +120,26 @@ def test_rotary_with_offset_mid_range(tmp_path, test_robots_dir, quiet_disturban
     assert max_block_error(robot, params, seed=2) < RTOL
 
 
+def pressure_rates_at(robot, act, q, rates, u, quiet_disturbances):
+    """dP1/dt (n,) [Pa/s] of the quiet compiled plant at q, v = rates, P1 = 8, P2 = 6 MPa, u."""
+    params = build_plant(robot, act, quiet_disturbances(robot))
+    n = robot.n
+    x = np.concatenate([q, rates, np.full(n, 8e6), np.full(n, 6e6)])
+    out = np.zeros(4 * n)
+    plant_derivative(params, make_workspace(params), 0.0, x, u, out)
+    return out[2 * n : 3 * n]
+
+
 def test_pressure_rates_depend_on_plant_volumes(planar3_rotary, quiet_disturbances):
     """The rotary chamber volumes are V01, V02 at mid-range (c - mid_length = 0)."""
     robot = planar3_rotary
     act = actuator_arrays(robot)
-    params = build_plant(robot, act, quiet_disturbances(robot))
-    work = make_workspace(params)
-    n = robot.n
     q = 0.5 * (np.asarray(robot.q_min) + np.asarray(robot.q_max))
-    x = np.concatenate([q, np.zeros(n), np.full(n, 8e6), np.full(n, 6e6)])
-    x[n + 2] = 0.5  # rotary rate [rad/s]
-    out = np.zeros(4 * n)
-    plant_derivative(params, work, 0.0, x, np.zeros(n), out)
+    rate = pressure_rates_at(robot, act, q, np.array([0.0, 0.0, 0.5]), np.zeros(3),
+                             quiet_disturbances)[2]  # rotary rate 0.5 rad/s  # fmt: skip
     leak = act.leakage_nominal[2] * 2e6
     expected = act.bulk_modulus[2] / act.volume_cap[2] * (-act.area_cap[2] * 0.5 - leak)
-    assert out[2 * n + 2] == pytest.approx(expected, rel=1e-9)
+    assert rate == pytest.approx(expected, rel=1e-9)
 
 
 def test_time_terms_cache_matches_fresh_workspace(leg, quiet_disturbances, faults_table):
@@ -149,3 +155,60 @@ def test_time_terms_cache_matches_fresh_workspace(leg, quiet_disturbances, fault
         plant_derivative(params, reused, t, x, u, out)
         plant_derivative(params, make_workspace(params), t, x, u, fresh_out)
         np.testing.assert_array_equal(out, fresh_out)
+
+
+def test_motor_chamber_volumes_do_not_follow_the_angle(planar3_machine, quiet_disturbances):
+    """A hydraulic motor's pressure rates are the same at any angle (constant volumes)."""
+    robot = planar3_machine
+    act = actuator_arrays(robot)
+    q = 0.5 * (np.asarray(robot.q_min) + np.asarray(robot.q_max))
+    rates = []
+    for angle in (robot.q_min[0], q[0], robot.q_max[0]):  # motor at 0.5 rad/s, u = 1 V
+        q[0] = angle
+        rates.append(pressure_rates_at(robot, act, q, np.array([0.5, 0.0, 0.0]), np.ones(3),
+                                       quiet_disturbances)[0])  # fmt: skip
+    assert rates[0] == rates[1] == rates[2]
+    leak = act.leakage_nominal[0] * 2e6
+    flow = act.valve_gain[0] * 1.0 * np.sqrt(20e6 - 8e6)  # meter-in orifice [m^3/s]
+    expected = act.bulk_modulus[0] / 2e-5 * (flow - 2.5e-5 * 0.5 - leak)
+    assert rates[0] == pytest.approx(expected, rel=1e-4)  # regularised root: 2.5e-5 rel.
+
+
+def test_spool_states_match_the_reference(leg, quiet_disturbances, faults_table):
+    """With the second-order spool and a deadband, the kernel matches the reference in all six
+    blocks; the spool rows are the closed form of the spool's ODE."""
+    dist = disturbed(leg, quiet_disturbances, faults_table)
+    valves = ValveDynamics(True, np.array([1600.0, 1200.0]), np.array([0.5, 0.7]),
+                           np.array([0.2, 0.0]))  # fmt: skip
+    params = build_plant(leg, actuator_arrays(leg), dist, valves=valves)
+    work, ref_work = make_workspace(params), make_workspace(params)
+    rng = np.random.default_rng(3)
+    n = leg.n
+    for _ in range(20):
+        spool = rng.uniform(-12.0, 12.0, n)
+        rate = rng.uniform(-2e4, 2e4, n)
+        x = np.concatenate([random_state(leg, params.actuators, rng), spool, rate])
+        u = rng.uniform(-12.0, 12.0, n)
+        out = np.zeros(6 * n)
+        plant_derivative(params, work, 0.5, x, u, out)
+        expected = reference_derivative(leg, params, ref_work, 0.5, x, u)
+        for block in range(6):
+            part = slice(block * n, (block + 1) * n)
+            scale = np.max(np.abs(expected[part])) + 1e-12
+            assert np.max(np.abs(out[part] - expected[part])) / scale < RTOL
+        np.testing.assert_array_equal(out[4 * n : 5 * n], rate)
+        np.testing.assert_allclose(out[5 * n :], valves.natural_frequency**2 * (u - spool)
+                                   - 2 * valves.damping_ratio * valves.natural_frequency * rate,
+                                   rtol=1e-12)  # fmt: skip
+
+
+def test_ideal_valve_keeps_the_four_block_kernel(leg, quiet_disturbances):
+    """The paper's ideal valve: no spool state, and the same kernel source as before the valve
+    model existed (valve arrays are structure, not runtime parameters)."""
+    from hydftc.plant.kernels import derivative_source
+
+    params = build_plant(leg, actuator_arrays(leg), quiet_disturbances(leg))
+    assert params.valve.second_order is False and make_workspace(params).stage.shape == (8,)
+    spooled = params._replace(valve=params.valve._replace(second_order=True))
+    assert derivative_source(params) != derivative_source(spooled)
+    assert "out[11]" not in derivative_source(params) and "out[11]" in derivative_source(spooled)

@@ -23,7 +23,7 @@ from hydftc.simulation.setup import quiet as quiet_layout
 
 RTOL = 1e-10  # against Pinocchio, relative to each block's largest entry
 SAMPLES = 200  # random states per robot
-ROBOTS = ["leg", "planar3", "planar3_rotary", "planar3_across", "planar3_linkage"]
+ROBOTS = ["leg", "planar3", "planar3_rotary", "planar3_across", "planar3_machine"]
 
 
 @nb.njit

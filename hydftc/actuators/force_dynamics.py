@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hydftc.actuators.hydraulics import chamber_volumes
+from hydftc.actuators.hydraulics import actuator_volumes
 from hydftc.actuators.parameters import ActuatorArrays
 from hydftc.jit import per_sample
 
@@ -17,10 +17,7 @@ from hydftc.jit import per_sample
 @per_sample
 def stiffness(act: ActuatorArrays, i: int, c: float) -> tuple[float, float]:
     """Hydraulic stiffness factors (A1 beta / V1, A2 beta / V2) of actuator i at c [N/m^3]."""
-    v1, v2 = chamber_volumes(
-        c, act.mid_length[i], act.area_cap[i], act.area_rod[i], act.volume_cap[i],
-        act.volume_rod[i],
-    )
+    v1, v2 = actuator_volumes(act, i, c)
     return act.area_cap[i] * act.bulk_modulus[i] / v1, act.area_rod[i] * act.bulk_modulus[i] / v2
 
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from hydftc.branchless import select
-from hydftc.jit import per_sample_scalar
+from hydftc.jit import per_sample, per_sample_scalar
 
 
 @per_sample_scalar
@@ -98,6 +98,19 @@ def chamber_volumes(
     """
     x = c - mid_length
     return volume_cap + area_cap * x, volume_rod - area_rod * x
+
+
+@per_sample
+def actuator_volumes(act, i: int, c: float) -> tuple[float, float]:
+    """Chamber volumes (V1, V2) [m^3] of actuator i of `act` (ActuatorArrays) at coordinate c.
+
+    A hydraulic motor (volume_gain 0) has constant volumes; the product volume_gain * area is
+    exact for the others (volume_gain 1), so their volumes are those of `chamber_volumes`.
+    """
+    return chamber_volumes(
+        c, act.mid_length[i], act.volume_gain[i] * act.area_cap[i],
+        act.volume_gain[i] * act.area_rod[i], act.volume_cap[i], act.volume_rod[i],
+    )
 
 
 @per_sample_scalar

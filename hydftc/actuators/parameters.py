@@ -7,6 +7,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hydftc.actuators.end_stop import end_stop_parameters
+from hydftc.model.annotations import ROTATING_KINDS
 from hydftc.model.linkage import LINKAGE_SIZE
 from hydftc.model.robot import Robot
 
@@ -16,11 +17,12 @@ KIND_LINKAGE = 2
 
 
 class ActuatorArrays(NamedTuple):
-    """Per-actuator hydraulic parameters, one entry per actuator (shape (n,) each).
+    """Per-actuator hydraulic parameters, one entry per actuator (shape (n,) unless stated).
 
     Attributes:
-        kind: 0 cylinder (c = pin-to-pin length), 1 rotary (c = joint coordinate), 2 cylinder
-            through a four-bar (c = base-to-linkage-pin length, `hydftc.model.linkage`).
+        kind: 0 cylinder (c = pin-to-pin length), 1 rotary or motor (c = joint coordinate),
+            2 cylinder through a four-bar (c = base-to-linkage-pin length,
+            `hydftc.model.linkage`).
         area_cap: Cap-side piston area A1 [m^2] (rotary: displacement [m^3/rad]).
         area_rod: Rod-side annulus area A2 [m^2] (rotary: displacement [m^3/rad]).
         mid_length: Actuator coordinate at mid-stroke [m] (rotary: mid-range angle [rad]).
@@ -42,6 +44,8 @@ class ActuatorArrays(NamedTuple):
         end_stop_damping: End-stop contact damping [N s/m] (rotary: [N m s/rad]).
         linkage: Four-bar constants of each KIND_LINKAGE actuator (`FourBar.vector`), zeros
             for the others (n, LINKAGE_SIZE) [m, -].
+        volume_gain: 1 where the chamber volumes follow c (cylinders, rotary vane actuators), 0
+            for a hydraulic motor (constant volumes) [-].
     """
 
     kind: np.ndarray
@@ -64,12 +68,13 @@ class ActuatorArrays(NamedTuple):
     end_stop_stiffness: np.ndarray
     end_stop_damping: np.ndarray
     linkage: np.ndarray
+    volume_gain: np.ndarray
 
 
 def _kinds(robot: Robot) -> np.ndarray:
     """KIND_* of each actuator (n,) int64."""
     return np.array([
-        KIND_ROTARY if spec.kind == "rotary" else KIND_LINKAGE if bar is not None
+        KIND_ROTARY if spec.kind in ROTATING_KINDS else KIND_LINKAGE if bar is not None
         else KIND_CYLINDER for spec, bar in zip(robot.actuators, robot.four_bars, strict=True)
     ], dtype=np.int64)  # fmt: skip
 
@@ -103,7 +108,7 @@ def actuator_arrays(
     def column(name: str) -> np.ndarray:
         return np.array([float(getattr(spec, name)) for spec in specs])
 
-    rotary = np.array([spec.kind == "rotary" for spec in specs])
+    rotary = np.array([spec.kind in ROTATING_KINDS for spec in specs])
     # A rotary actuator's coordinate is c = q itself in the plant; its mid-stroke is mid-range.
     mid_range = 0.5 * (np.asarray(robot.q_min) + np.asarray(robot.q_max))
     retracted = column("retracted_length")  # (n,)
@@ -129,4 +134,5 @@ def actuator_arrays(
         end_stop_stiffness=stiffness,
         end_stop_damping=damping,
         linkage=_linkage_constants(robot),
+        volume_gain=np.array([0.0 if spec.kind == "motor" else 1.0 for spec in specs]),
     )

@@ -36,7 +36,7 @@ from hydftc.estimators import (
 from hydftc.plant.parameters import make_workspace
 
 #: Unit of a force rate (the detector's threshold) per actuator kind: x3 is a force or a torque.
-RATE_UNITS = {"cylinder": "N/s", "rotary": "N m/s"}
+RATE_UNITS = {"cylinder": "N/s", "rotary": "N m/s", "motor": "N m/s"}
 
 
 def detection_thresholds(context: ControllerContext) -> np.ndarray:

@@ -27,7 +27,8 @@ The namespace URI is ``https://github.com/hydftc/hydftc/urdf``; the prefix used 
 ``<hydftc:end_effector frame>`` (exactly one): name of the frame (link) that is the end effector.
 
 ``<hydftc:actuator name joint type>`` (one per non-fixed joint, none twice): ``name`` unique,
-``joint`` the URDF joint it drives, ``type`` = ``cylinder`` or ``rotary``. Children, each exactly
+``joint`` the URDF joint it drives, ``type`` = ``cylinder``, ``rotary`` (a vane actuator whose
+chambers change with the angle) or ``motor``. Children, each exactly
 once (``end_stop`` at most once), all attributes required, all values SI:
 
 =================  ==========================================================================
@@ -51,6 +52,9 @@ element            attributes
                    ``volume_cap``, ``volume_rod`` chamber volumes at mid-stroke [m^3].
 ``rotary``         (rotary only) ``displacement`` [m^3/rad], ``volume_cap``, ``volume_rod``
                    chamber volumes at the joint's mid-range [m^3].
+``motor``          (motor only) a hydraulic motor on a revolute joint: ``displacement``
+                   [m^3/rad], ``volume_a``, ``volume_b`` the constant volumes of oil between
+                   the valve and each motor port [m^3] (they do not change with the angle).
 ``valve``          ``flow_gain`` k_q [m^2/(s sqrt(Pa))], ``spool_gain`` k_u [m/V],
                    ``u_min`` < ``u_max`` command limits [V].
 ``supply``         ``pressure`` Ps [Pa] > ``return_pressure`` Pr [Pa] >= 0.
@@ -95,12 +99,15 @@ from hydftc.model.xsd import xsd_double
 NAMESPACE = "https://github.com/hydftc/hydftc/urdf"
 """XML namespace URI of the hydftc annotation."""
 
-_KINDS = ("cylinder", "rotary")
+_KINDS = ("cylinder", "rotary", "motor")
+ROTATING_KINDS = ("rotary", "motor")
+"""Actuator types whose coordinate is the joint angle (c = q - mid-range)."""
 _COMMON = ("valve", "supply", "fluid", "leakage", "friction")
 _OPTIONAL = ("end_stop",)
 _TRANSMISSIONS = ("pivots", "linkage")  # a cylinder has exactly one of them
 _CHILDREN = {"cylinder": (*_TRANSMISSIONS, "cylinder", *_COMMON, *_OPTIONAL),
-             "rotary": ("rotary", *_COMMON, *_OPTIONAL)}
+             "rotary": ("rotary", *_COMMON, *_OPTIONAL),
+             "motor": ("motor", *_COMMON, *_OPTIONAL)}
 
 # attribute -> (unit, constraint) with constraint in {"name", "positive", "nonnegative", "real"}
 _SCHEMA: dict[str, dict[str, tuple[str, str]]] = {
@@ -123,6 +130,11 @@ _SCHEMA: dict[str, dict[str, tuple[str, str]]] = {
         "displacement": ("m^3/rad", "positive"),
         "volume_cap": ("m^3", "positive"),
         "volume_rod": ("m^3", "positive"),
+    },
+    "motor": {
+        "displacement": ("m^3/rad", "positive"),
+        "volume_a": ("m^3", "positive"),
+        "volume_b": ("m^3", "positive"),
     },
     "valve": {
         "flow_gain": ("m^2/(s sqrt(Pa))", "positive"),
@@ -147,7 +159,7 @@ class ActuatorSpec:
         name: Actuator name.
         joint: Name of the joint it drives.
         joint_index: 0-based index of that joint in q and v.
-        kind: ``"cylinder"`` or ``"rotary"``.
+        kind: ``"cylinder"``, ``"rotary"`` or ``"motor"``.
         base_frame: Frame of the cylinder's base pin (None for a rotary actuator).
         rod_frame: Frame of the cylinder's rod-end pin (None for a rotary actuator).
         bore: Bore diameter [m] (None for a rotary actuator).
@@ -214,6 +226,8 @@ class ActuatorSpec:
         Returns:
             (V1, V2): cap and rod chamber volumes [m^3].
         """
+        if self.kind == "motor":  # constant line and port volumes
+            return self.volume_cap + 0.0 * c, self.volume_rod + 0.0 * c
         dc = c - self.mid_length
         return self.volume_cap + self.area_cap * dc, self.volume_rod - self.area_rod * dc
 
@@ -368,13 +382,14 @@ def _check_frame(el: _Element, attr: str, frames: Collection[str]) -> str:
 
 def _geometry(ch: dict[str, _Element], kind: str, joint: JointInfo) -> dict[str, object]:
     """Kind-specific fields of ActuatorSpec (areas, stroke, volumes)."""
-    if kind == "rotary":
-        p = ch["rotary"].numbers()
+    if kind in ROTATING_KINDS:
+        p = ch[kind].numbers()
         span = joint.upper - joint.lower  # [rad]
         return dict(
             bore=None, rod=None, area_cap=p["displacement"], area_rod=p["displacement"],
             stroke=span, retracted_length=-span / 2.0, mid_length=0.0,
-            volume_cap=p["volume_cap"], volume_rod=p["volume_rod"],
+            volume_cap=p.get("volume_cap", p.get("volume_a")),
+            volume_rod=p.get("volume_rod", p.get("volume_b")),
         )  # fmt: skip
     cyl = ch["cylinder"]
     p = cyl.numbers()

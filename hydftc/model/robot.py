@@ -14,7 +14,13 @@ import numpy as np
 import pinocchio as pin
 
 from hydftc.errors import HydftcError, ModelError
-from hydftc.model.annotations import ActuatorSpec, JointInfo, parse_annotations, read_xml
+from hydftc.model.annotations import (
+    ROTATING_KINDS,
+    ActuatorSpec,
+    JointInfo,
+    parse_annotations,
+    read_xml,
+)
 from hydftc.model.inertials import check_inertials
 from hydftc.model.linkage import FourBar, check_four_bar, four_bar_from_frames, four_bar_length
 from hydftc.model.structure import check_structure
@@ -67,7 +73,7 @@ def _check_rotary_joint(model: pin.Model, spec: ActuatorSpec, source: str) -> No
     """A rotary actuator (displacement in m^3/rad) or a linkage must drive a revolute joint."""
     jid = spec.joint_index + 1  # fixed base: joint id = q index + 1 for 1-DOF joints
     if joint_kind_and_axis(model, jid)[0] != JOINT_REVOLUTE:
-        what, hint = "of type rotary", "use type=\"cylinder\" for a prismatic one"
+        what, hint = f"of type {spec.kind}", "use type=\"cylinder\" for a prismatic one"
         if spec.linkage is not None:
             what, hint = "with a <hydftc:linkage>", "use <hydftc:pivots> for a prismatic one"
         raise ModelError(
@@ -309,7 +315,7 @@ class Robot:
         ids, chains, bars = [], [], []
         for spec in self.actuators:
             bars.append(None)
-            if spec.kind == "rotary" or spec.linkage is not None:
+            if spec.kind in ROTATING_KINDS or spec.linkage is not None:
                 _check_rotary_joint(self.model, spec, source)
                 ids.append(None)
                 chains.append((spec.joint_index,))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from hydftc.actuators.parameters import ActuatorArrays
+from hydftc.actuators.valve import ValveDynamics, ideal_valves
 from hydftc.model.robot import Robot
 from hydftc.model.tree import export_tree, scaled_masses
 from hydftc.plant.kernels import plant_kernels
@@ -20,6 +21,7 @@ def build_plant(
     orifice_transition: float = 1.0e4,
     pressure_tolerance: float = 4.0e6,
     stop_at_limit: bool = False,
+    valves: ValveDynamics | None = None,
 ) -> PlantParams:
     """Assemble the plant parameters from a loaded robot, with its kernels (`plant_kernels`).
 
@@ -31,6 +33,7 @@ def build_plant(
         orifice_transition: Regularisation pressure of the orifice roots [Pa].
         pressure_tolerance: Allowed excursion outside [Pr, Ps] before the run stops [Pa].
         stop_at_limit: Stop the run when an actuator passes an end of its stroke.
+        valves: Valve dynamics (`hydftc.actuators.valve`); None for the paper's ideal valves.
     """
     names, base, rod, ee = pivot_frame_names(robot)
     tree = export_tree(robot.model, names)
@@ -48,6 +51,7 @@ def build_plant(
         disturbances=disturbances,
         orifice_transition=float(orifice_transition),
         pressure_tolerance=float(pressure_tolerance),
+        valve=valves if valves is not None else ideal_valves(robot.n),
         stop_at_limit=bool(stop_at_limit),
     )
     return params._replace(**plant_kernels(params)._asdict())

@@ -10,7 +10,7 @@ import numpy as np
 
 from hydftc.actuators.end_stop import end_stop_force
 from hydftc.actuators.hydraulics import (
-    chamber_volumes,
+    actuator_volumes,
     leakage_flow,
     pressure_rates,
     signed_root,
@@ -18,6 +18,7 @@ from hydftc.actuators.hydraulics import (
     valve_flows,
 )
 from hydftc.actuators.parameters import ActuatorArrays
+from hydftc.actuators.valve import deadband_command, spool_acceleration
 from hydftc.faults.channels import (
     EXTERNAL_LEAKAGE_CAP,
     EXTERNAL_LEAKAGE_ROD,
@@ -104,10 +105,11 @@ def plant_derivative(
 def derivative_from_kinematics(
     params: PlantParams, work: PlantWorkspace, x: np.ndarray, u: np.ndarray, out: np.ndarray,
 ) -> None:
-    """dx/dt (4n,) into out, with the kinematics and the time terms already in `work`.
+    """dx/dt (4n, or 6n with spool states) into out, kinematics and time terms in `work`.
 
     Pure arithmetic on the state, the command and the workspace (no branch on them): this is
-    the function the derivative kernel is traced from.
+    the function the derivative kernel is traced from. The valve model (`params.valve`) is
+    structure, decided while tracing: the ideal valve without deadband adds nothing.
     """
     n = u.shape[0]
     v = x[n : 2 * n]
@@ -137,12 +139,37 @@ def derivative_from_kinematics(
         for j in range(n):
             tau[j] += jacobian[i, j] * force
         out[2 * n + i], out[3 * n + i] = _chamber_rates(
-            act, i, work.length[i], p1, p2, c_dot, u[i], transition, work.plant_faults,
+            act, i, work.length[i], p1, p2, c_dot, _valve_command(params, x, u, i, out),
+            transition, work.plant_faults,
             dist.matched_to_p1[i], dist.matched_to_p2[i], work.matched[i],
         )
     for j in range(n):
         out[j] = v[j]
     solve_spd(work.mass, tau, work.cholesky, out[n : 2 * n])
+
+
+@per_sample
+def _valve_command(
+    params: PlantParams, x: np.ndarray, u: np.ndarray, i: int, out: np.ndarray
+) -> float:
+    """The command valve i's orifices see [V]; writes its spool rates into out if it has any.
+
+    The ideal valve passes u[i]; the second-order spool passes its position x_s (state entry
+    4n + i, rate 5n + i); a deadband then removes its half-width (`hydftc.actuators.valve`).
+    """
+    n = u.shape[0]
+    valve = params.valve
+    command = u[i]
+    if valve.second_order:
+        command = x[4 * n + i]
+        rate = x[5 * n + i]
+        out[4 * n + i] = rate
+        out[5 * n + i] = spool_acceleration(
+            u[i], command, rate, valve.natural_frequency[i], valve.damping_ratio[i]
+        )
+    if valve.deadband[i] > 0.0:
+        command = deadband_command(command, valve.deadband[i])
+    return command
 
 
 @per_sample
@@ -159,10 +186,7 @@ def _chamber_rates(
     (0, or 1 for the gain factor) and is folded out of the generated kernel.
     """
     ret = act.return_pressure[i]
-    v1, v2 = chamber_volumes(
-        c, act.mid_length[i], act.area_cap[i], act.area_rod[i], act.volume_cap[i],
-        act.volume_rod[i],
-    )
+    v1, v2 = actuator_volumes(act, i, c)
     q1, q2 = valve_flows(
         u + faults[VALVE_BIAS, i], p1, p2, act.valve_gain[i] * faults[VALVE_GAIN_LOSS, i],
         act.supply_pressure[i] - faults[SUPPLY_DROP, i], ret, transition,

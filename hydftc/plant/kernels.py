@@ -41,6 +41,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from hydftc.actuators.valve import state_size
 from hydftc.atomic import write_atomic
 from hydftc.errors import HydftcError
 from hydftc.faults.table import active_plant_channels
@@ -146,13 +147,13 @@ def derivative_source(params: PlantParams) -> str:
     """Python source of the plant's derivative kernel, ``kernel(x, u, tt, p, out)``."""
     n = params.actuators.kind.shape[0]
     tape = Tape()
-    x = symbolic_array(tape, "x", 4 * n)
+    x = symbolic_array(tape, "x", state_size(params.valve))
     u = symbolic_array(tape, "u", n)
     time_terms = symbolic_array(tape, "tt", layout_size(time_term_shapes(n)))
     symbolic = _symbolic_parameters(tape, params)
     terms = _trace_kinematics(params, x[:n], x[n : 2 * n])
     work = _symbolic_workspace(params, terms, time_terms)
-    out = scratch_like(np.zeros(4 * n))
+    out = scratch_like(np.zeros(state_size(params.valve)))
     pure_python(derivative_from_kinematics)(symbolic, work, x, u, out)
     return _source("derivative", n, "x, u, tt, p, out", store_lines(tape, "out", out))
 

@@ -9,6 +9,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hydftc.actuators.parameters import ActuatorArrays
+from hydftc.actuators.valve import ValveDynamics, state_size
 from hydftc.faults.channels import N_PLANT_CHANNELS
 from hydftc.model.robot import Robot
 from hydftc.model.tree import KinematicTree
@@ -35,6 +36,8 @@ class PlantParams(NamedTuple):
         disturbances: Friction, external force, matched disturbance, leakage faults.
         orifice_transition: Laminar transition pressure of the regularised orifice roots [Pa].
         pressure_tolerance: How far outside [Pr, Ps] a pressure may go before the run stops [Pa].
+        valve: Valve dynamics of the true plant (`hydftc.actuators.valve`); with the second-order
+            spool the state is [q, v, P1, P2, x_s, x_s'] (6n,).
         stop_at_limit: Whether an actuator beyond an end of its stroke stops the run
             (`simulation.on_limit = "stop"`) rather than running on its end stop.
     """
@@ -50,6 +53,7 @@ class PlantParams(NamedTuple):
     disturbances: Disturbances
     orifice_transition: float
     pressure_tolerance: float
+    valve: ValveDynamics
     stop_at_limit: bool = False
 
 
@@ -111,8 +115,8 @@ class PlantWorkspace(NamedTuple):
     sines: np.ndarray  # (K,) scratch: the matched disturbance's sinusoids at time_terms_at
     torque: np.ndarray  # (n,) generalized force [N m]
     cholesky: np.ndarray  # (n, n)
-    slopes: np.ndarray  # (4, 4n) RK4 slopes k1..k4
-    stage: np.ndarray  # (4n,) RK4 stage state
+    slopes: np.ndarray  # (4, m) RK4 slopes k1..k4, m = 4n (6n with spool states)
+    stage: np.ndarray  # (m,) RK4 stage state
 
 
 def pivot_frame_names(robot: Robot) -> tuple[list[str], np.ndarray, np.ndarray, int]:
@@ -125,7 +129,7 @@ def pivot_frame_names(robot: Robot) -> tuple[list[str], np.ndarray, np.ndarray, 
     base = np.full(robot.n, -1, dtype=np.int64)
     rod = np.full(robot.n, -1, dtype=np.int64)
     for i, spec in enumerate(robot.actuators):
-        if spec.kind == "rotary" or spec.linkage is not None:  # c from q alone
+        if spec.kind in ("rotary", "motor") or spec.linkage is not None:  # c from q alone
             continue
         base[i] = len(names)
         names.append(spec.base_frame)
@@ -163,6 +167,6 @@ def make_workspace(params: PlantParams) -> PlantWorkspace:
         sines=np.zeros(params.disturbances.matched_omega.shape[0]),
         torque=np.zeros(n),
         cholesky=np.zeros((n, n)),
-        slopes=np.zeros((4, 4 * n)),
-        stage=np.zeros(4 * n),
+        slopes=np.zeros((4, state_size(params.valve))),
+        stage=np.zeros(state_size(params.valve)),
     )

@@ -17,6 +17,7 @@ from hydftc.actuators.hydraulics import (
     valve_flows,
 )
 from hydftc.actuators.parameters import KIND_ROTARY
+from hydftc.actuators.valve import deadband_command, spool_acceleration
 from hydftc.faults.channels import N_PLANT_CHANNELS
 from hydftc.faults.table import channel_value
 from hydftc.model.robot import Robot
@@ -24,11 +25,25 @@ from hydftc.plant.parameters import PlantParams, PlantWorkspace
 from hydftc.scenario.profiles import profile_value
 
 
+def _valve_commands(valves, x: np.ndarray, u: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """The commands the orifices see (n,) [V]; the spool rates into out[4n:] if any."""
+    n = u.shape[0]
+    command = np.array(u, dtype=float)
+    if valves.second_order:
+        command = x[4 * n : 5 * n].copy()
+        out[4 * n : 5 * n] = x[5 * n :]
+        out[5 * n :] = [spool_acceleration(u[i], x[4 * n + i], x[5 * n + i],
+                                           valves.natural_frequency[i], valves.damping_ratio[i])
+                        for i in range(n)]  # fmt: skip
+    return np.array([deadband_command(command[i], valves.deadband[i])
+                     if valves.deadband[i] > 0.0 else command[i] for i in range(n)])  # fmt: skip
+
+
 def reference_derivative(
     robot: Robot, params: PlantParams, work: PlantWorkspace, t: float, x: np.ndarray,
     u: np.ndarray,
 ) -> np.ndarray:
-    """dx/dt (4n,) of the plant computed with Pinocchio through the Robot API.
+    """dx/dt (4n, or 6n with spool states) of the plant computed with Pinocchio (Robot API).
 
     Args:
         robot: The loaded robot (its Pinocchio model must match params.tree).
@@ -39,7 +54,9 @@ def reference_derivative(
         u: Valve voltages (n,) [V].
     """
     n = robot.n
-    q, v, p1, p2 = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
+    q, v, p1, p2 = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n : 4 * n]
+    out = np.zeros(x.shape[0])
+    u = _valve_commands(params.valve, x, u, out)
     dist = params.disturbances
     jac = robot.actuator_jacobian(q)  # (n, n)
     # The plant's actuator coordinate is the joint angle itself for a rotary actuator (its
@@ -69,7 +86,8 @@ def reference_derivative(
         for i in range(n)
     ])
     qdd = np.linalg.solve(robot.mass_matrix(q), tau)
-    return np.concatenate([v, qdd, rates[:, 0], rates[:, 1]])
+    out[: 4 * n] = np.concatenate([v, qdd, rates[:, 0], rates[:, 1]])
+    return out
 
 
 def _pressure_rates(
@@ -90,8 +108,9 @@ def _pressure_rates(
     ret = act.return_pressure[i]
     matched = float(np.sum(dist.matched_amplitude[i] * np.sin(
         dist.matched_omega * t + dist.matched_phase)))
-    v1, v2 = chamber_volumes(c, act.mid_length[i], act.area_cap[i], act.area_rod[i],
-                             act.volume_cap[i], act.volume_rod[i])
+    gain = act.volume_gain[i]  # 0 for a motor: constant volumes
+    v1, v2 = chamber_volumes(c, act.mid_length[i], gain * act.area_cap[i],
+                             gain * act.area_rod[i], act.volume_cap[i], act.volume_rod[i])
     q1, q2 = valve_flows(u + bias, p1, p2, act.valve_gain[i] * gain_factor,
                          act.supply_pressure[i] - drop, ret, transition)
     q_leak = leakage_flow(p1, p2, act.leakage_nominal[i], leak, transition)

@@ -90,15 +90,15 @@ class Buffers(NamedTuple):
     qd: np.ndarray  # (n,) reference positions [rad]
     x4: np.ndarray  # (n,)
     x5: np.ndarray  # (n,)
-    xdot: np.ndarray  # (4n,)
+    xdot: np.ndarray  # (m,) m = the plant state's size, 4n (6n with spool states)
 
 
-def make_buffers(n: int) -> Buffers:
-    """Allocate the loop's scratch arrays."""
+def make_buffers(n: int, size: int | None = None) -> Buffers:
+    """Allocate the loop's scratch arrays for n joints and a plant state of `size` (4n)."""
     measured = np.zeros(3 * n)
     return Buffers(
         measured, np.full(3 * n, np.nan), measured[:n], measured[n : 2 * n], measured[2 * n :],
-        *(np.zeros(n) for _ in range(4)), xdot=np.zeros(4 * n),
+        *(np.zeros(n) for _ in range(4)), xdot=np.zeros(4 * n if size is None else size),
     )
 
 

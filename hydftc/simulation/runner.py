@@ -158,7 +158,7 @@ def prepare(
     records = (settings.samples - 1) // settings.record_every + 1
     check_trace_memory(n, records, settings.samples, available_memory())
     trace = allocate_trace(n, records, settings.samples, len(scenario.faults))
-    buf = make_buffers(n)
+    buf = make_buffers(n, scenario.initial_state.shape[0])
     x = scenario.initial_state.copy()
     compiled = compiled_law(controller, law) if backend == "compiled" else None
     loop, arguments, used = _loop(backend, compiled, law, scenario.robot, truth, settings, x,

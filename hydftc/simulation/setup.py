@@ -7,6 +7,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hydftc.actuators.parameters import ActuatorArrays, actuator_arrays
+from hydftc.actuators.valve import ValveDynamics, ideal_valves
 from hydftc.config import check_reference_range, per_joint
 from hydftc.errors import ConfigError
 from hydftc.faults import Fault, fault_table, parse_faults, quiet_table
@@ -27,7 +28,8 @@ class Scenario(NamedTuple):
         plant: The true plant (mismatch, disturbances and faults applied).
         model: The controller's nominal plant (no disturbances, no faults).
         reference: Desired joint trajectory.
-        initial_state: x0 = [q, v, P1, P2] (4n,).
+        initial_state: x0 = [q, v, P1, P2] (4n,), then x_s = x_s' = 0 (2n) with the
+            second-order spool (`hydftc.actuators.valve`).
         faults: The parsed `[[faults]]` (what the plant and the sensors carry).
     """
 
@@ -123,6 +125,17 @@ def initial_state(config: dict, robot: Robot, reference: SinusoidReference) -> n
     return np.concatenate([qd, v0, p1, p2])
 
 
+def build_valves(config: dict, n: int) -> ValveDynamics:
+    """The `[valve]` section: the true plant's valve dynamics."""
+    valve = config["valve"]
+    return ValveDynamics(
+        second_order=valve["model"] == "second_order",
+        natural_frequency=per_joint("valve.natural_frequency", valve["natural_frequency"], n),
+        damping_ratio=per_joint("valve.damping_ratio", valve["damping_ratio"], n),
+        deadband=per_joint("valve.deadband", valve["deadband"], n),
+    )
+
+
 def build_scenario(config: dict, robot: Robot | None = None) -> Scenario:
     """Assemble plant, nominal model, reference and x0 from a config.
 
@@ -141,12 +154,16 @@ def build_scenario(config: dict, robot: Robot | None = None) -> Scenario:
         "pressure_tolerance": sim["pressure_tolerance"],
         "stop_at_limit": sim["on_limit"] == "stop",
     }
+    valves = build_valves(config, robot.n)
     plant = build_plant(
         robot, true_act, dist, per_joint("mismatch.mass_scale", mismatch["mass_scale"], robot.n),
-        **common,
+        **common, valves=valves,
     )
-    model = build_plant(robot, actuator_arrays(robot), quiet(dist), None, **common)
+    model = build_plant(robot, actuator_arrays(robot), quiet(dist), None, **common,
+                        valves=ideal_valves(robot.n))  # the controller's static valve
     reference = build_reference(config, robot.n)
+    x0 = initial_state(config, robot, reference)
+    if valves.second_order:  # spool at rest at its null
+        x0 = np.concatenate([x0, np.zeros(2 * robot.n)])
     check_reference_range(config, robot.joint_names, robot.q_min, robot.q_max, robot.path.name)
-    return Scenario(config, robot, plant, model, reference,
-                    initial_state(config, robot, reference), faults)
+    return Scenario(config, robot, plant, model, reference, x0, faults)

@@ -2,13 +2,14 @@
 <!--
   Test robot for hydftc: a planar 3-DOF chain (three revolute joints about +y, links hanging
   along -z at q = 0; link lengths 0.4, 0.3, 0.2 m; COMs slightly off the link axis on purpose).
-  Variant of planar3.urdf whose third joint is driven through a four-bar linkage (the excavator
-  bucket's): rocker pivot A on link2 0.07 m above j3, cylinder base E on link2 (0.05, 0.27 above
+  Variant of planar3.urdf with the new transmissions of real machines: j1 is driven by a
+  hydraulic motor (constant chamber volumes), j2 by a cylinder as in planar3, and j3 through a
+  four-bar linkage (the excavator bucket's): rocker pivot A on link2 0.07 m above j3, cylinder base E on link2 (0.05, 0.27 above
   j3), coupler pivot C on link3 0.05 m from j3, rocker 0.06 m, coupler 0.075 m, pin on the right
   branch. Sampled over q3 in [-1, 1]: c in [0.154, 0.239] m, dc/dq3 in [0.023, 0.051] m/rad,
   the bars close everywhere (h / |AC| >= 0.30).
 -->
-<robot name="planar3_linkage" xmlns:hydftc="https://github.com/hydftc/hydftc/urdf">
+<robot name="planar3_machine" xmlns:hydftc="https://github.com/hydftc/hydftc/urdf">
   <link name="base">
     <visual><geometry><box size="0.1 0.1 0.1"/></geometry></visual>
   </link>
@@ -75,18 +76,6 @@
     <origin xyz="0 0 -0.2" rpy="0 0 0"/>
   </joint>
   <link name="tool"/>
-  <joint name="cyl1_base_joint" type="fixed">
-    <parent link="base"/>
-    <child link="cyl1_base"/>
-    <origin xyz="0.3 0 -0.05" rpy="0 0 0"/>
-  </joint>
-  <link name="cyl1_base"/>
-  <joint name="cyl1_rod_joint" type="fixed">
-    <parent link="link1"/>
-    <child link="cyl1_rod"/>
-    <origin xyz="0 0 -0.06" rpy="0 0 0"/>
-  </joint>
-  <link name="cyl1_rod"/>
   <joint name="cyl2_base_joint" type="fixed">
     <parent link="link1"/>
     <child link="cyl2_base"/>
@@ -118,15 +107,13 @@
   </joint>
   <link name="coupler_pin"/>
   <hydftc:end_effector frame="tool"/>
-  <hydftc:actuator name="cylinder1" joint="j1" type="cylinder">
-    <hydftc:pivots base="cyl1_base" rod="cyl1_rod"/>
-    <hydftc:cylinder bore="0.025" rod="0.014" stroke="0.115" retracted_length="0.245"
-                     volume_cap="3.2e-5" volume_rod="2.3e-5"/>
+  <hydftc:actuator name="motor1" joint="j1" type="motor">
+    <hydftc:motor displacement="2.5e-5" volume_a="2e-5" volume_b="2e-5"/>
     <hydftc:valve flow_gain="4.65e-4" spool_gain="3e-6" u_min="-10" u_max="10"/>
     <hydftc:supply pressure="20e6" return_pressure="5e5"/>
     <hydftc:fluid bulk_modulus="1.4e9"/>
     <hydftc:leakage nominal="2e-15"/>
-    <hydftc:friction viscous="40" coulomb="3"/>
+    <hydftc:friction viscous="2" coulomb="0.5"/>
   </hydftc:actuator>
   <hydftc:actuator name="cylinder2" joint="j2" type="cylinder">
     <hydftc:pivots base="cyl2_base" rod="cyl2_rod"/>
