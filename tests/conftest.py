@@ -53,6 +53,12 @@ def planar3_machine(test_robots_dir: Path) -> Robot:
     return load_robot(test_robots_dir / "planar3_machine.urdf")
 
 
+@pytest.fixture(scope="session")
+def excavator(robots_dir: Path) -> Robot:
+    """The 20 t excavator: slew motor, boom and stick cylinders, bucket through a four-bar."""
+    return load_robot(robots_dir / "excavator.urdf")
+
+
 def _fault_table(robot: Robot, *entries: dict):
     """The FaultTable of `robot` for config-like fault entries (defaults filled in)."""
     from hydftc.faults import fault_table, parse_faults

@@ -245,6 +245,21 @@ def test_actuator_jacobian_against_fd(robot: Robot, seed: int) -> None:
 
 
 @pytest.mark.parametrize("seed", SEEDS)
+def test_excavator_jacobians_against_fd(excavator: Robot, seed: int) -> None:
+    """The excavator's J_a (motor, two cylinders, a four-bar) and its bucket tip's Jacobian."""
+    robot = excavator
+    q, _, _ = random_state(robot, seed)
+    q = np.clip(q, robot.q_min + 2 * FD_STEP, robot.q_max - 2 * FD_STEP)
+    np.testing.assert_allclose(robot.actuator_jacobian(q), fd_lengths(robot, q), atol=FD_TOL)
+    tip = np.column_stack([
+        (robot.frame_position("bucket_tip", q + FD_STEP * e)
+         - robot.frame_position("bucket_tip", q - FD_STEP * e)) / (2 * FD_STEP)
+        for e in np.eye(robot.n)
+    ])  # (3, n) [m/rad]
+    np.testing.assert_allclose(robot.frame_jacobian("bucket_tip", q)[:3], tip, atol=1e-7)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
 def test_mass_matrix_symmetric_positive_definite(robot: Robot, seed: int) -> None:
     q, _, _ = random_state(robot, seed)
     mass = robot.mass_matrix(q)

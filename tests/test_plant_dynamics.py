@@ -91,7 +91,7 @@ def test_leg_paper_disturbances(leg, paper_config_path):
 
 
 @pytest.mark.parametrize(
-    "name", ["leg", "planar3", "planar3_rotary", "planar3_across", "planar3_machine"]
+    "name", ["leg", "planar3", "planar3_rotary", "planar3_across", "planar3_machine", "excavator"]
 )
 def test_compiled_matches_reference(request, quiet_disturbances, faults_table, name):
     robot = request.getfixturevalue(name)
