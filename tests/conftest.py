@@ -41,22 +41,28 @@ def planar3_rotary(test_robots_dir: Path) -> Robot:
     return load_robot(test_robots_dir / "planar3_rotary.urdf")
 
 
-@pytest.fixture(scope="session")
-def planar3_across(test_robots_dir: Path) -> Robot:
-    """The planar 3-DOF chain whose third cylinder spans joints j2 and j3."""
-    return load_robot(test_robots_dir / "planar3_across.urdf")
+def _robot_fixture(folder: str, name: str, doc: str):
+    """A session fixture `name` loading `name`.urdf from the folder fixture `folder`."""
+
+    @pytest.fixture(scope="session", name=name)
+    def fixture(request: pytest.FixtureRequest) -> Robot:
+        return load_robot(request.getfixturevalue(folder) / f"{name}.urdf")
+
+    fixture.__doc__ = doc
+    return fixture
 
 
-@pytest.fixture(scope="session")
-def planar3_machine(test_robots_dir: Path) -> Robot:
-    """The planar 3-DOF chain with a motor on j1 and a four-bar linkage on j3."""
-    return load_robot(test_robots_dir / "planar3_machine.urdf")
-
-
-@pytest.fixture(scope="session")
-def excavator(robots_dir: Path) -> Robot:
-    """The 20 t excavator: slew motor, boom and stick cylinders, bucket through a four-bar."""
-    return load_robot(robots_dir / "excavator.urdf")
+planar3_across = _robot_fixture(
+    "test_robots_dir", "planar3_across", "The planar 3-DOF chain whose third cylinder spans j2, j3."
+)
+planar3_machine = _robot_fixture(
+    "test_robots_dir", "planar3_machine", "The planar 3-DOF chain with a motor on j1 and a "
+    "four-bar linkage on j3."
+)
+excavator = _robot_fixture(
+    "robots_dir", "excavator", "The 20 t excavator: slew motor, boom and stick cylinders, bucket "
+    "through a four-bar."
+)
 
 
 def _fault_table(robot: Robot, *entries: dict):
