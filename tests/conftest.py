@@ -57,6 +57,30 @@ def planar3_rotary(test_robots_dir: Path) -> Robot:
     return load_robot(test_robots_dir / "planar3_rotary.urdf")
 
 
+def _robot_fixture(folder: str, name: str, doc: str):
+    """A session fixture `name` loading `name`.urdf from the folder fixture `folder`."""
+
+    @pytest.fixture(scope="session", name=name)
+    def fixture(request: pytest.FixtureRequest) -> Robot:
+        return load_robot(request.getfixturevalue(folder) / f"{name}.urdf")
+
+    fixture.__doc__ = doc
+    return fixture
+
+
+planar3_across = _robot_fixture(
+    "test_robots_dir", "planar3_across", "The planar 3-DOF chain whose third cylinder spans j2, j3."
+)
+planar3_machine = _robot_fixture(
+    "test_robots_dir", "planar3_machine", "The planar 3-DOF chain with a motor on j1 and a "
+    "four-bar linkage on j3."
+)
+excavator = _robot_fixture(
+    "robots_dir", "excavator", "The 20 t excavator: slew motor, boom and stick cylinders, bucket "
+    "through a four-bar."
+)
+
+
 def _fault_table(robot: Robot, *entries: dict):
     """The FaultTable of `robot` for config-like fault entries (defaults filled in)."""
     from hydftc.faults import fault_table, parse_faults

@@ -27,20 +27,34 @@ The namespace URI is ``https://github.com/hydftc/hydftc/urdf``; the prefix used 
 ``<hydftc:end_effector frame>`` (exactly one): name of the frame (link) that is the end effector.
 
 ``<hydftc:actuator name joint type>`` (one per non-fixed joint, none twice): ``name`` unique,
-``joint`` the URDF joint it drives, ``type`` = ``cylinder`` or ``rotary``. Children, each exactly
+``joint`` the URDF joint it drives, ``type`` = ``cylinder``, ``rotary`` (a vane actuator whose
+chambers change with the angle) or ``motor``. Children, each exactly
 once (``end_stop`` at most once), all attributes required, all values SI:
 
 =================  ==========================================================================
 element            attributes
 =================  ==========================================================================
-``pivots``         (cylinder only) ``base``, ``rod``: frame names of the two pins. One must be
-                   rigidly attached to the joint's parent body, the other to its child body.
+``pivots``         (cylinder only) ``base``, ``rod``: frame names of the two pins, on any two
+                   bodies whose chain contains the joint (usually its parent and child; a
+                   cylinder across several joints makes c depend on all of them, and J_a^T
+                   must then stay invertible over the joint ranges, checked at load).
                    The cylinder length c is the pin-to-pin distance [m].
+``linkage``        (cylinder only, instead of ``pivots``) the cylinder drives a revolute joint
+                   through a four-bar (`hydftc.model.linkage`): ``base`` cylinder base pin and
+                   ``ground`` rocker pivot (frames on the joint's parent body), ``output``
+                   coupler pivot (a frame on its child body), ``rocker`` |ground-pin| [m],
+                   ``coupler`` |output-pin| [m], ``branch`` = ``left`` or ``right``: the side
+                   of the line ground -> output on which the pin lies, seen with the joint
+                   axis pointing at the viewer. c is the length from ``base`` to that pin
+                   [m]; the rocker's and the coupler's masses are neglected.
 ``cylinder``       (cylinder only) ``bore``, ``rod`` diameters [m] (rod < bore), ``stroke`` [m],
                    ``retracted_length`` pin-to-pin length when fully retracted [m],
                    ``volume_cap``, ``volume_rod`` chamber volumes at mid-stroke [m^3].
 ``rotary``         (rotary only) ``displacement`` [m^3/rad], ``volume_cap``, ``volume_rod``
                    chamber volumes at the joint's mid-range [m^3].
+``motor``          (motor only) a hydraulic motor on a revolute joint: ``displacement``
+                   [m^3/rad], ``volume_a``, ``volume_b`` the constant volumes of oil between
+                   the valve and each motor port [m^3] (they do not change with the angle).
 ``valve``          ``flow_gain`` k_q [m^2/(s sqrt(Pa))], ``spool_gain`` k_u [m/V],
                    ``u_min`` < ``u_max`` command limits [V].
 ``supply``         ``pressure`` Ps [Pa] > ``return_pressure`` Pr [Pa] >= 0.
@@ -79,22 +93,31 @@ from pathlib import Path
 from typing import NamedTuple
 
 from hydftc.errors import ModelError
+from hydftc.model.linkage import BRANCHES, LinkageSpec
 from hydftc.model.xsd import xsd_double
 
 NAMESPACE = "https://github.com/hydftc/hydftc/urdf"
 """XML namespace URI of the hydftc annotation."""
 
-_KINDS = ("cylinder", "rotary")
+_KINDS = ("cylinder", "rotary", "motor")
+ROTATING_KINDS = ("rotary", "motor")
+"""Actuator types whose coordinate is the joint angle (c = q - mid-range)."""
 _COMMON = ("valve", "supply", "fluid", "leakage", "friction")
 _OPTIONAL = ("end_stop",)
-_CHILDREN = {"cylinder": ("pivots", "cylinder", *_COMMON, *_OPTIONAL),
-             "rotary": ("rotary", *_COMMON, *_OPTIONAL)}
+_TRANSMISSIONS = ("pivots", "linkage")  # a cylinder has exactly one of them
+_CHILDREN = {"cylinder": (*_TRANSMISSIONS, "cylinder", *_COMMON, *_OPTIONAL),
+             "rotary": ("rotary", *_COMMON, *_OPTIONAL),
+             "motor": ("motor", *_COMMON, *_OPTIONAL)}
 
 # attribute -> (unit, constraint) with constraint in {"name", "positive", "nonnegative", "real"}
 _SCHEMA: dict[str, dict[str, tuple[str, str]]] = {
     "end_effector": {"frame": ("", "name")},
     "actuator": {"name": ("", "name"), "joint": ("", "name"), "type": ("", "name")},
     "pivots": {"base": ("", "name"), "rod": ("", "name")},
+    "linkage": {
+        "base": ("", "name"), "ground": ("", "name"), "output": ("", "name"),
+        "rocker": ("m", "positive"), "coupler": ("m", "positive"), "branch": ("", "name"),
+    },
     "cylinder": {
         "bore": ("m", "positive"),
         "rod": ("m", "positive"),
@@ -107,6 +130,11 @@ _SCHEMA: dict[str, dict[str, tuple[str, str]]] = {
         "displacement": ("m^3/rad", "positive"),
         "volume_cap": ("m^3", "positive"),
         "volume_rod": ("m^3", "positive"),
+    },
+    "motor": {
+        "displacement": ("m^3/rad", "positive"),
+        "volume_a": ("m^3", "positive"),
+        "volume_b": ("m^3", "positive"),
     },
     "valve": {
         "flow_gain": ("m^2/(s sqrt(Pa))", "positive"),
@@ -131,7 +159,7 @@ class ActuatorSpec:
         name: Actuator name.
         joint: Name of the joint it drives.
         joint_index: 0-based index of that joint in q and v.
-        kind: ``"cylinder"`` or ``"rotary"``.
+        kind: ``"cylinder"``, ``"rotary"`` or ``"motor"``.
         base_frame: Frame of the cylinder's base pin (None for a rotary actuator).
         rod_frame: Frame of the cylinder's rod-end pin (None for a rotary actuator).
         bore: Bore diameter [m] (None for a rotary actuator).
@@ -156,6 +184,8 @@ class ActuatorSpec:
         end_stop_stiffness: End-stop stiffness [N/m] (rotary: [N m/rad]); None: the default of
             `hydftc.actuators.end_stop`.
         end_stop_damping: End-stop damping [N s/m] (rotary: [N m s/rad]); None: the default.
+        linkage: The four-bar through which the cylinder drives its joint
+            (`hydftc.model.linkage`), or None (pins on the bodies themselves).
     """
 
     name: str
@@ -185,6 +215,7 @@ class ActuatorSpec:
     coulomb_friction: float
     end_stop_stiffness: float | None = None
     end_stop_damping: float | None = None
+    linkage: LinkageSpec | None = None
 
     def chamber_volumes(self, c: float) -> tuple[float, float]:
         """Chamber volumes at actuator position c.
@@ -195,6 +226,8 @@ class ActuatorSpec:
         Returns:
             (V1, V2): cap and rod chamber volumes [m^3].
         """
+        if self.kind == "motor":  # constant line and port volumes
+            return self.volume_cap + 0.0 * c, self.volume_rod + 0.0 * c
         dc = c - self.mid_length
         return self.volume_cap + self.area_cap * dc, self.volume_rod - self.area_rod * dc
 
@@ -324,8 +357,15 @@ def _children(actuator: _Element, kind: str, source: str, name: str) -> dict[str
             raise ModelError(f"{actuator.where}: <hydftc:{tag}> given twice")
         found[tag] = _Element(child, source, owner)
     for tag in allowed:
-        if tag not in found and tag not in _OPTIONAL:
+        if tag not in found and tag not in (*_OPTIONAL, *_TRANSMISSIONS):
             raise ModelError(f"{actuator.where}: missing child <hydftc:{tag}>")
+    given = [tag for tag in _TRANSMISSIONS if tag in found]
+    if kind == "cylinder" and len(given) != 1:
+        raise ModelError(
+            f"{actuator.where}: a cylinder needs exactly one of <hydftc:pivots> (pins on the "
+            f"bodies) or <hydftc:linkage> (a four-bar), found "
+            f"{' and '.join(f'<hydftc:{tag}>' for tag in given) or 'none'}"
+        )
     return found
 
 
@@ -342,13 +382,14 @@ def _check_frame(el: _Element, attr: str, frames: Collection[str]) -> str:
 
 def _geometry(ch: dict[str, _Element], kind: str, joint: JointInfo) -> dict[str, object]:
     """Kind-specific fields of ActuatorSpec (areas, stroke, volumes)."""
-    if kind == "rotary":
-        p = ch["rotary"].numbers()
+    if kind in ROTATING_KINDS:
+        p = ch[kind].numbers()
         span = joint.upper - joint.lower  # [rad]
         return dict(
             bore=None, rod=None, area_cap=p["displacement"], area_rod=p["displacement"],
             stroke=span, retracted_length=-span / 2.0, mid_length=0.0,
-            volume_cap=p["volume_cap"], volume_rod=p["volume_rod"],
+            volume_cap=p.get("volume_cap", p.get("volume_a")),
+            volume_rod=p.get("volume_rod", p.get("volume_b")),
         )  # fmt: skip
     cyl = ch["cylinder"]
     p = cyl.numbers()
@@ -403,17 +444,35 @@ def _actuator(
             f"{_nearest(joint, joints)}"
         )  # fmt: skip
     ch = _children(act, kind, source, name)
-    base = rod = None
-    if kind == "cylinder":
+    base = rod = linkage = None
+    if "pivots" in ch:
         base = _check_frame(ch["pivots"], "base", frames)
         rod = _check_frame(ch["pivots"], "rod", frames)
         if base == rod:
             raise ch["pivots"].fail("rod", rod, "", "a frame other than base")
+    if "linkage" in ch:
+        linkage = _linkage(ch["linkage"], frames)
+        base = linkage.base
     return ActuatorSpec(
         name=name, joint=joint, joint_index=joints[joint].index, kind=kind,
         base_frame=base, rod_frame=rod,
         **_geometry(ch, kind, joints[joint]), **_hydraulics(ch), **_end_stop(ch),
+        linkage=linkage,
     )  # fmt: skip
+
+
+def _linkage(el: _Element, frames: Collection[str]) -> LinkageSpec:
+    """A ``<hydftc:linkage>``: its three pin frames, bar lengths and branch."""
+    pins = {attr: _check_frame(el, attr, frames) for attr in ("ground", "base", "output")}
+    if len(set(pins.values())) < len(pins):
+        raise el.fail("output", pins["output"], "", "three different frames for ground, base "
+                      "and output")  # fmt: skip
+    branch = el.text("branch")
+    if branch not in BRANCHES:
+        raise el.fail("branch", branch, "", f"one of {', '.join(BRANCHES)}."
+                      f"{_nearest(branch, BRANCHES)}")  # fmt: skip
+    return LinkageSpec(**pins, rocker=el.number("rocker"), coupler=el.number("coupler"),
+                       branch=BRANCHES[branch])  # fmt: skip
 
 
 def _end_stop(ch: dict[str, _Element]) -> dict[str, float]:
