@@ -174,7 +174,13 @@ def test_the_compiled_loop_has_one_signature_for_every_robot(paper_config_path, 
         signatures.append(tuple(numba.typeof(a) for a in arguments))
         return 0, 0, 0
 
+    excavator = {"robot.urdf": str(paper_config_path.parent.parent / "robots" / "excavator.urdf"),
+                 "reference.offset": [0.0, 0.2, -1.7, -0.7], "reference.amplitude": [0.1] * 4,
+                 "reference.period": [12.0] * 4, "reference.phase": [0.0] * 4,
+                 "valve.model": "second_order",
+                 **{key: value for key, value in one_joint.items()
+                    if not key.startswith(("robot", "reference"))}}
     monkeypatch.setattr(runner, "run_compiled", record_types)
-    for changes in (SHORT, one_joint):
+    for changes in (SHORT, one_joint, excavator):
         runner.prepare(build_scenario(load_config(paper_config_path, changes)), "proposed")
-    assert len(signatures) == 2 and signatures[0] == signatures[1]
+    assert len(signatures) == 3 and signatures[0] == signatures[1] == signatures[2]
