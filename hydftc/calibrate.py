@@ -6,7 +6,7 @@ can include (``include = ["fragment.toml"]``, see `hydftc.config.load_config`):
 1. ``runs`` healthy runs (no fault; the config's disturbances; measurement noise seeded per run;
    a reference drawn per run within the joint ranges, see `random_reference`) of BC2, whose
    matched observer gives the detector's input x5_hat without ever switching. Each lasts
-   ``controller.detection_ignore_until`` plus `WATCH_TIME`, recorded at every controller sample.
+   ``controller.detection_ignore_until`` plus `watch_time`, recorded at every controller sample.
 2. Threshold of actuator i: ``margin`` times the largest |x5_hat_i| over every run after the
    detector's start-up window [N/s for a cylinder, N m/s for a rotary actuator].
 3. Identifier gain of actuator i (docs/assumptions.md, rule of the identifier's rate):
@@ -48,9 +48,10 @@ DEFAULT_RUNS = 8
 DEFAULT_MARGIN = 3.0
 #: Fresh healthy runs on which the false-alarm rate is measured [-].
 VALIDATION_RUNS = 4
-#: Time watched after the detector's start-up window in every run [s]: two periods of the
-#: paper's 1.5 s reference.
-WATCH_TIME = 3.0
+#: Reference periods watched after the detector's start-up window in every run [-]: two of
+#: the config's slowest, so at least one full period of every drawn reference (PERIOD_SCALE);
+#: never less than the slowest matched disturbance's period (the paper's leg: 3.0 s both).
+WATCH_PERIODS = 2.0
 #: Identifier rate Gamma f3^2 the gain is scaled to [1/s] (the paper's leg: about 1 1/s).
 IDENTIFIER_RATE = 1.0
 #: Reference faults start this long after the start-up window [s].
@@ -127,10 +128,17 @@ def random_reference(config: dict, lower: np.ndarray, upper: np.ndarray,
             "reference.period": period.tolist(), "reference.phase": 0.0}
 
 
+def watch_time(config: dict) -> float:
+    """Time watched after the start-up window [s]: WATCH_PERIODS slowest reference periods."""
+    reference = np.max(config["reference"]["period"])
+    disturbance = np.max(config["disturbances"]["matched"]["periods"], initial=0.0)
+    return float(max(WATCH_PERIODS * reference, disturbance))
+
+
 def short_run_overrides(config: dict) -> dict[str, Any]:
-    """Overrides of a short run: start-up window plus WATCH_TIME, every sample recorded."""
+    """Overrides of a short run: start-up window plus `watch_time`, every sample recorded."""
     start = float(config["controller"]["detection_ignore_until"])
-    end = start + WATCH_TIME
+    end = start + watch_time(config)
     period = config["simulation"]["controller_period"]
     return {"simulation.duration": end, "simulation.record_period": period,
             "metrics.healthy_window": [start, end], "metrics.faulty_window": [start, end]}
@@ -280,7 +288,8 @@ def calibrate(path: str | Path, runs: int = DEFAULT_RUNS, margin: float = DEFAUL
     return Calibration(
         path, names, tuple(a.kind for a in robot.actuators), residual, thresholds,
         regressor_ms, gains, alarms, validation_runs, delays, runs, margin,
-        base["controller"]["detection_ignore_until"] + WATCH_TIME, time.perf_counter() - start,
+        base["controller"]["detection_ignore_until"] + watch_time(base),
+        time.perf_counter() - start,
     )
 
 
