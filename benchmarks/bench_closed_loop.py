@@ -107,15 +107,16 @@ def _derivative_time(scenario, x, u) -> float:
     """Seconds per compiled plant-derivative evaluation, in a compiled loop (best of 3)."""
     import numpy as np
 
-    from hydftc.jit import loop
-    from hydftc.plant import make_workspace, plant_derivative
+    from hydftc.compiler.jit import loop
+    from hydftc.plant import compile_plant, make_workspace, plant_derivative
 
     @loop  # compiled as the closed loop is (no reference counting; plant_derivative inlined)
     def derivative_loop(params, work, x, u, out, calls):
         for k in range(calls):
             plant_derivative(params, work, k * 1e-7, x, u, out)
 
-    params, work, out = scenario.plant, make_workspace(scenario.plant), np.zeros(x.shape[0])
+    params = compile_plant(scenario.plant)
+    work, out = make_workspace(params), np.zeros(x.shape[0])
     derivative_loop(params, work, x, u, out, 10)
     best = float("inf")
     for _ in range(3):

@@ -1,6 +1,6 @@
 """hydftc: hydraulic manipulators and fault-tolerant controllers."""
 
-import hydftc.jit  # noqa: F401  (first: keys numba's disk cache on the package, see hydftc.jit)
+import hydftc.compiler  # noqa: F401  (first: keys numba's disk cache on the package)
 from hydftc.config import load_config
 from hydftc.controllers import Controller, ControllerContext, registry
 from hydftc.errors import (

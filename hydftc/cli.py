@@ -548,7 +548,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 
 def _cmd_cache(args: argparse.Namespace) -> int:
-    from hydftc.plant.kernels import cached_kernel_files, clear_kernel_cache, kernel_directory
+    from hydftc.compiler.cfuncs import cached_kernel_files, clear_kernel_cache, kernel_directory
 
     if args.clear:
         print(f"removed {clear_kernel_cache()} files from {kernel_directory()}")

@@ -32,3 +32,7 @@ class RecordError(HydftcError, ValueError):
 
 class OutputError(HydftcError, ValueError):
     """An output path cannot be written (not a regular file or a stream, not writable)."""
+
+
+class CompiledCodeError(HydftcError, TypeError):
+    """An object holding process-local compiled code (kernel addresses) was pickled or changed."""

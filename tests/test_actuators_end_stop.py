@@ -18,7 +18,13 @@ from hydftc.actuators.end_stop import (
 )
 from hydftc.errors import ModelError
 from hydftc.model import load_robot
-from hydftc.plant import build_plant, make_workspace, plant_derivative, reference_derivative
+from hydftc.plant import (
+    build_plant,
+    compile_plant,
+    make_workspace,
+    plant_derivative,
+    reference_derivative,
+)
 
 LOW, HIGH = 0.281, 0.361  # [m] the leg's stroke
 K, D = 4.0e6, 1.0e3  # [N/m], [N s/m]
@@ -130,7 +136,7 @@ def knee_beyond_extended_end(leg, depth):
 
 
 def test_derivative_kernel_is_bit_identical_on_the_end_stop(leg, quiet_disturbances):
-    params = build_plant(leg, actuator_arrays(leg), quiet_disturbances(leg))
+    params = compile_plant(build_plant(leg, actuator_arrays(leg), quiet_disturbances(leg)))
     rb, positions, jacobians, generic_work = generic_scratch(params)
     work = make_workspace(params)
     rng = np.random.default_rng(17)
@@ -148,11 +154,11 @@ def test_derivative_kernel_is_bit_identical_on_the_end_stop(leg, quiet_disturban
 
 
 def test_end_stop_adds_exactly_its_force_through_the_jacobian(leg, quiet_disturbances):
-    with_stops = build_plant(leg, actuator_arrays(leg), quiet_disturbances(leg))
+    with_stops = compile_plant(build_plant(leg, actuator_arrays(leg), quiet_disturbances(leg)))
     act = actuator_arrays(leg)
-    without = build_plant(leg, act._replace(end_stop_stiffness=np.zeros(2),
+    without = compile_plant(build_plant(leg, act._replace(end_stop_stiffness=np.zeros(2),
                                             end_stop_damping=np.zeros(2)),
-                          quiet_disturbances(leg))
+                          quiet_disturbances(leg)))
     depth = 5e-4  # [m]
     q = knee_beyond_extended_end(leg, depth)
     x = np.concatenate([q, [0.0, 0.0], [8e6, 7e6, 6e6, 5e6]])  # at rest: spring only
@@ -170,10 +176,10 @@ def test_end_stop_adds_exactly_its_force_through_the_jacobian(leg, quiet_disturb
 
 def test_inside_the_stroke_the_end_stops_change_no_bit(leg, quiet_disturbances):
     act = actuator_arrays(leg)
-    with_stops = build_plant(leg, act, quiet_disturbances(leg))
-    without = build_plant(leg, act._replace(end_stop_stiffness=np.zeros(2),
+    with_stops = compile_plant(build_plant(leg, act, quiet_disturbances(leg)))
+    without = compile_plant(build_plant(leg, act._replace(end_stop_stiffness=np.zeros(2),
                                             end_stop_damping=np.zeros(2)),
-                          quiet_disturbances(leg))
+                          quiet_disturbances(leg)))
     rng = np.random.default_rng(23)
     a, b = np.zeros(8), np.zeros(8)
     for _ in range(200):

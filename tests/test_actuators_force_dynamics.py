@@ -12,7 +12,13 @@ from hydftc.actuators import (
     stiffness,
     valve_authority,
 )
-from hydftc.plant import build_plant, make_workspace, plant_derivative, plant_kinematics
+from hydftc.plant import (
+    build_plant,
+    compile_plant,
+    make_workspace,
+    plant_derivative,
+    plant_kinematics,
+)
 
 C_T = 1.0e-9  # leakage fault coefficient used for the consistency check [m^3/(s sqrt(Pa))]
 
@@ -72,7 +78,7 @@ def test_force_rate_consistent_with_plant(request, quiet_disturbances, faults_ta
     dist = quiet_disturbances(robot, faults=faults_table(robot, *(
         {"type": "internal_leakage", "actuator": a.name, "profile": "step", "onset": 0.0,
          "magnitude": C_T} for a in robot.actuators)))
-    params = build_plant(robot, act, dist)
+    params = compile_plant(build_plant(robot, act, dist))
     work = make_workspace(params)
     rng = np.random.default_rng(7)
     out = np.zeros(4 * n)

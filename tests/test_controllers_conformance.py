@@ -15,6 +15,7 @@ from hydftc.controllers import (
 )
 from hydftc.controllers.builtin import bc2
 from hydftc.errors import HydftcError
+from hydftc.plant import compile_plant
 from hydftc.simulation import build_scenario
 
 
@@ -22,7 +23,7 @@ from hydftc.simulation import build_scenario
 def context(paper_config_path):
     config = load_config(paper_config_path)
     sc = build_scenario(config)
-    return ControllerContext(sc.robot, sc.model, sc.reference,
+    return ControllerContext(sc.robot, compile_plant(sc.model), sc.reference,
                              config["simulation"]["controller_period"], config["controller"])
 
 

@@ -10,6 +10,7 @@ from hydftc.controllers.conformance import ConformanceError, check_controller
 from hydftc.controllers.kernel import CONTROLLER_SIGNATURE, ControllerKernel, call_kernel
 from hydftc.controllers.registry import ControllerRegistry
 from hydftc.errors import ConfigError
+from hydftc.plant import compile_plant
 from hydftc.simulation.runner import simulate
 from hydftc.simulation.setup import build_scenario
 
@@ -75,7 +76,7 @@ def short_scenario(paper_config_path):
 def paper_context(short_scenario):
     sc = short_scenario
     settings = sc.config
-    return ControllerContext(sc.robot, sc.model, sc.reference,
+    return ControllerContext(sc.robot, compile_plant(sc.model), sc.reference,
                              settings["simulation"]["controller_period"], settings["controller"])
 
 

@@ -7,7 +7,7 @@ import pytest
 
 from hydftc.actuators import actuator_arrays
 from hydftc.actuators.hydraulics import signed_root
-from hydftc.plant import build_plant, make_workspace, plant_derivative
+from hydftc.plant import build_plant, compile_plant, make_workspace, plant_derivative
 
 P1, P2 = 9e6, 6e6  # chamber pressures of the test state [Pa]
 
@@ -15,7 +15,8 @@ P1, P2 = 9e6, 6e6  # chamber pressures of the test state [Pa]
 def rates(robot, quiet_disturbances, faults_table, u, *entries, t=2.0):
     """dP1/dt, dP2/dt (n,) at mid-range, at rest, with the given faults (onset 1 s, step)."""
     faults = faults_table(robot, *({"profile": "step", "onset": 1.0, **e} for e in entries))
-    params = build_plant(robot, actuator_arrays(robot), quiet_disturbances(robot, faults=faults))
+    dist = quiet_disturbances(robot, faults=faults)
+    params = compile_plant(build_plant(robot, actuator_arrays(robot), dist))
     n = robot.n
     q = 0.5 * (np.asarray(robot.q_min) + np.asarray(robot.q_max))
     x = np.concatenate([q, np.zeros(n), np.full(n, P1), np.full(n, P2)])

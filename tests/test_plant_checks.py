@@ -11,6 +11,7 @@ from hydftc.plant import (
     STATUS_OK,
     build_plant,
     check_state,
+    compile_plant,
     describe_failure,
     make_workspace,
 )
@@ -22,7 +23,8 @@ TOL = 4e6  # pressure tolerance [Pa] (build_plant default)
 
 @pytest.fixture(scope="module")
 def leg_plant(leg, quiet_disturbances):
-    return build_plant(leg, actuator_arrays(leg), quiet_disturbances(leg), pressure_tolerance=TOL)
+    return compile_plant(build_plant(leg, actuator_arrays(leg), quiet_disturbances(leg),
+                                     pressure_tolerance=TOL))
 
 
 def healthy_state(leg):
@@ -90,8 +92,8 @@ def test_diverging_run_raises(paper_config_path):
 def test_stroke_end_stops_the_run_only_when_asked(leg, leg_plant, quiet_disturbances):
     from test_actuators_end_stop import knee_beyond_extended_end
 
-    stopping = build_plant(leg, actuator_arrays(leg), quiet_disturbances(leg),
-                           pressure_tolerance=TOL, stop_at_limit=True)
+    stopping = compile_plant(build_plant(leg, actuator_arrays(leg), quiet_disturbances(leg),
+                                         pressure_tolerance=TOL, stop_at_limit=True))
     x = healthy_state(leg)
     assert check_state(stopping, make_workspace(stopping), x) == (STATUS_OK, -1)
     x[:2] = knee_beyond_extended_end(leg, 2e-4)

@@ -7,7 +7,13 @@ from hydftc.actuators import actuator_arrays
 from hydftc.config import load_config
 from hydftc.faults import parse_faults
 from hydftc.model import load_robot
-from hydftc.plant import build_plant, make_workspace, plant_derivative, reference_derivative
+from hydftc.plant import (
+    build_plant,
+    compile_plant,
+    make_workspace,
+    plant_derivative,
+    reference_derivative,
+)
 from hydftc.scenario import PROFILE_CODES
 from hydftc.simulation.setup import build_disturbances
 
@@ -83,7 +89,7 @@ def test_leg_paper_disturbances(leg, paper_config_path):
         {"actuator": "hip_cylinder", "profile": "step", "onset": 0.0, "final": 1.5e-9}]})
     act = actuator_arrays(leg)
     faults = parse_faults(config["faults"])
-    params = build_plant(leg, act, build_disturbances(config, leg, act, faults))
+    params = compile_plant(build_plant(leg, act, build_disturbances(config, leg, act, faults)))
     worst = max_block_error(leg, params, seed=0)
     print(f"leg: max relative error compiled vs reference {worst:.2e}")
     assert worst < RTOL
@@ -93,7 +99,7 @@ def test_leg_paper_disturbances(leg, paper_config_path):
 def test_compiled_matches_reference(request, quiet_disturbances, faults_table, name):
     robot = request.getfixturevalue(name)
     dist = disturbed(robot, quiet_disturbances, faults_table)
-    params = build_plant(robot, actuator_arrays(robot), dist)
+    params = compile_plant(build_plant(robot, actuator_arrays(robot), dist))
     worst = max_block_error(robot, params, seed=1)
     print(f"{name}: max relative error compiled vs reference {worst:.2e}")
     assert worst < RTOL
@@ -113,7 +119,7 @@ def test_rotary_with_offset_mid_range(tmp_path, test_robots_dir, quiet_disturban
     robot = load_robot(path)
     assert robot.q_min[2] == -0.5
     dist = disturbed(robot, quiet_disturbances, faults_table)
-    params = build_plant(robot, actuator_arrays(robot), dist)
+    params = compile_plant(build_plant(robot, actuator_arrays(robot), dist))
     assert max_block_error(robot, params, seed=2) < RTOL
 
 
@@ -121,7 +127,7 @@ def test_pressure_rates_depend_on_plant_volumes(planar3_rotary, quiet_disturbanc
     """The rotary chamber volumes are V01, V02 at mid-range (c - mid_length = 0)."""
     robot = planar3_rotary
     act = actuator_arrays(robot)
-    params = build_plant(robot, act, quiet_disturbances(robot))
+    params = compile_plant(build_plant(robot, act, quiet_disturbances(robot)))
     work = make_workspace(params)
     n = robot.n
     q = 0.5 * (np.asarray(robot.q_min) + np.asarray(robot.q_max))
@@ -137,7 +143,7 @@ def test_pressure_rates_depend_on_plant_volumes(planar3_rotary, quiet_disturbanc
 def test_time_terms_cache_matches_fresh_workspace(leg, quiet_disturbances, faults_table):
     """Per-time caching of F_d, C_t and f: a reused workspace equals a fresh one."""
     dist = disturbed(leg, quiet_disturbances, faults_table)
-    params = build_plant(leg, actuator_arrays(leg), dist)
+    params = compile_plant(build_plant(leg, actuator_arrays(leg), dist))
     reused = make_workspace(params)
     rng = np.random.default_rng(3)
     out, fresh_out = np.zeros(4 * leg.n), np.zeros(4 * leg.n)

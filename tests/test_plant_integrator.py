@@ -6,7 +6,7 @@ import pytest
 
 from hydftc.actuators import actuator_arrays
 from hydftc.config import load_config
-from hydftc.plant import advance, build_plant, make_workspace, rk4_step
+from hydftc.plant import advance, build_plant, compile_plant, make_workspace, rk4_step
 from hydftc.simulation import build_scenario
 
 DURATION = 1.5  # [s] passive swing
@@ -21,7 +21,7 @@ def passive_energy_drift(robot, quiet_disturbances, h):
     # exert no force; all disturbances off.
     act = act._replace(area_cap=np.zeros(n), area_rod=np.zeros(n),
                        end_stop_stiffness=np.zeros(n), end_stop_damping=np.zeros(n))
-    params = build_plant(robot, act, quiet_disturbances(robot))
+    params = compile_plant(build_plant(robot, act, quiet_disturbances(robot)))
     work = make_workspace(params)
     data = robot.model.createData()
 
@@ -67,9 +67,11 @@ def test_rk4_order_on_hydraulic_plant(paper_scenario):
     sc = paper_scenario
     u = np.array([0.8, -0.5])  # [V]
 
+    plant = compile_plant(sc.plant)
+
     def final_state(h, duration=0.02):  # open loop: the leg falls; keep it short
         x = sc.initial_state.copy()
-        advance(sc.plant, make_workspace(sc.plant), 0.0, x, u, h, round(duration / h))
+        advance(plant, make_workspace(plant), 0.0, x, u, h, round(duration / h))
         return x
 
     reference = final_state(3.125e-6)
@@ -86,8 +88,9 @@ def test_advance_equals_repeated_steps(paper_scenario):
     u = np.array([1.0, 2.0])
     x_a = sc.initial_state.copy()
     x_b = sc.initial_state.copy()
-    work = make_workspace(sc.plant)
-    advance(sc.plant, work, 0.3, x_a, u, 5e-5, 4)
+    plant = compile_plant(sc.plant)
+    work = make_workspace(plant)
+    advance(plant, work, 0.3, x_a, u, 5e-5, 4)
     for k in range(4):
-        rk4_step(sc.plant, work, 0.3 + k * 5e-5, x_b, u, 5e-5)
+        rk4_step(plant, work, 0.3 + k * 5e-5, x_b, u, 5e-5)
     np.testing.assert_array_equal(x_a, x_b)

@@ -7,18 +7,20 @@ import pytest
 from test_plant_dynamics import disturbed, random_state
 
 from hydftc.actuators import actuator_arrays
-from hydftc.errors import HydftcError
+from hydftc.compiler.cfuncs import CACHE_ENV
+from hydftc.errors import CompiledCodeError, HydftcError
 from hydftc.model.tree import scaled_masses
 from hydftc.model.tree_dynamics import make_rigid_body_workspace, rigid_body_terms_ws
-from hydftc.plant import actuator_geometry, build_plant, make_workspace, plant_derivative
-from hydftc.plant.dynamics import derivative_from_kinematics, update_time_terms
-from hydftc.plant.kernels import (
-    CACHE_ENV,
-    evaluate_kinematics,
-    parameter_vector,
-    with_loaded_kernels,
+from hydftc.plant import (
+    actuator_geometry,
+    build_plant,
+    compile_plant,
+    make_workspace,
+    plant_derivative,
 )
-from hydftc.plant.parameters import kinematics_layout
+from hydftc.plant.dynamics import derivative_from_kinematics, update_time_terms
+from hydftc.plant.kernels import evaluate_kinematics, parameter_vector
+from hydftc.plant.parameters import PlantDescription, PlantParams, kinematics_layout
 from hydftc.simulation.setup import quiet as quiet_layout
 
 RTOL = 1e-10  # against Pinocchio, relative to each block's largest entry
@@ -53,7 +55,7 @@ def generic_scratch(params):
 
 
 def quiet_plant(robot, quiet_disturbances):
-    return build_plant(robot, actuator_arrays(robot), quiet_disturbances(robot))
+    return compile_plant(build_plant(robot, actuator_arrays(robot), quiet_disturbances(robot)))
 
 
 @pytest.mark.parametrize("name", ROBOTS)
@@ -78,7 +80,7 @@ def test_derivative_kernel_is_bit_identical_to_the_generic_derivative(
     """Every plant fault channel active: the traced arithmetic of each is the generic one."""
     robot = request.getfixturevalue(name)
     dist = disturbed(robot, quiet_disturbances, faults_table)
-    params = build_plant(robot, actuator_arrays(robot), dist)
+    params = compile_plant(build_plant(robot, actuator_arrays(robot), dist))
     rb, positions, jacobians, generic_work = generic_scratch(params)
     work = make_workspace(params)
     rng = np.random.default_rng(5)
@@ -121,18 +123,18 @@ def test_parameters_are_runtime_inputs_and_masses_are_folded_in(
 ):
     quiet = quiet_plant(leg, quiet_disturbances)
     dist = disturbed(leg, quiet_disturbances, faults_table)
-    nominal = build_plant(leg, actuator_arrays(leg), dist)
-    loaded = build_plant(leg, actuator_arrays(leg, bulk_modulus_scale=0.5), dist)
+    nominal = compile_plant(build_plant(leg, actuator_arrays(leg), dist))
+    loaded = compile_plant(build_plant(leg, actuator_arrays(leg, bulk_modulus_scale=0.5), dist))
     assert (loaded.kinematics, loaded.derivative) == (nominal.kinematics, nominal.derivative)
     assert not np.array_equal(loaded.parameters, nominal.parameters)
     # the fault channels a plant uses are part of its derivative kernel, not its kinematics
     assert loaded.kinematics == quiet.kinematics and loaded.derivative != quiet.derivative
     # the nominal model (faults of zero size, same layout) shares the true plant's kernels
-    model = build_plant(leg, actuator_arrays(leg), quiet_layout(dist))
+    model = compile_plant(build_plant(leg, actuator_arrays(leg), quiet_layout(dist)))
     assert model.derivative == nominal.derivative
     assert np.array_equal(parameter_vector(loaded), loaded.parameters)
-    heavier = build_plant(leg, actuator_arrays(leg), quiet_disturbances(leg),
-                          mass_scale=np.array([1.3, 0.8]))
+    heavier = compile_plant(build_plant(leg, actuator_arrays(leg), quiet_disturbances(leg),
+                          mass_scale=np.array([1.3, 0.8])))
     assert heavier.kinematics != quiet.kinematics and heavier.derivative != quiet.derivative
 
 
@@ -174,40 +176,55 @@ def test_layout_covers_the_output_without_overlap():
         assert [b - a for a, b in zip(starts[:-1], starts[1:], strict=True)] == sizes
 
 
-def test_stale_kernel_addresses_are_renewed(leg, quiet_disturbances):
+def test_a_compiled_plant_is_its_description_and_its_kernels(leg, quiet_disturbances):
+    description = build_plant(leg, actuator_arrays(leg), quiet_disturbances(leg))
+    params = compile_plant(description)
+    assert PlantParams._fields[: len(PlantDescription._fields)] == PlantDescription._fields
+    again = params.description()
+    assert type(again) is PlantDescription and again._fields == description._fields
+    assert all(a is b for a, b in zip(again, description, strict=True))
+
+
+def test_a_compiled_plant_is_neither_pickled_nor_changed(leg, quiet_disturbances):
+    import pickle
+
     params = quiet_plant(leg, quiet_disturbances)
-    stale = params._replace(kinematics=12345, derivative=67890)  # as if from another process
-    renewed = with_loaded_kernels(stale)
-    assert (renewed.kinematics, renewed.derivative) == (params.kinematics, params.derivative)
+    with pytest.raises(CompiledCodeError, match=r"valid in this process only.*description\(\)"):
+        pickle.dumps(params)
+    with pytest.raises(CompiledCodeError, match=r"not changed \(derivative, kinematics\)"):
+        params._replace(kinematics=12345, derivative=67890)  # as if from another process
+    assert pickle.loads(pickle.dumps(params.description())).end_effector_frame == (
+        params.end_effector_frame)
 
 
-def _changes(params):
+def _changes(description):
     """A runtime parameter and a folded constant changed with `_replace`."""
-    act, tree = params.actuators, params.tree
+    act, tree = description.actuators, description.tree
     return {
-        "supply pressure": params._replace(
+        "supply pressure": description._replace(
             actuators=act._replace(supply_pressure=0.5 * act.supply_pressure)),
-        "masses": params._replace(tree=scaled_masses(tree, np.full(tree.parent.shape[0], 1.3))),
+        "masses": description._replace(
+            tree=scaled_masses(tree, np.full(tree.parent.shape[0], 1.3))),
     }
 
 
 @pytest.mark.parametrize("change", ["supply pressure", "masses"])
-def test_a_plant_changed_with_replace_gets_its_own_kernels(leg, quiet_disturbances, change):
-    params = quiet_plant(leg, quiet_disturbances)
-    changed = _changes(params)[change]
-    renewed = with_loaded_kernels(changed)
+def test_a_changed_description_compiles_to_its_own_kernels(leg, quiet_disturbances, change):
+    original = quiet_plant(leg, quiet_disturbances)
+    changed = compile_plant(_changes(original.description())[change])
     rb, positions, jacobians, work = generic_scratch(changed)
     x, u = random_state(leg, changed.actuators, np.random.default_rng(3)), np.array([0.3, -0.2])
-    expected, stale, actual = np.zeros(x.size), np.zeros(x.size), np.zeros(x.size)
+    expected, old, actual = np.zeros(x.size), np.zeros(x.size), np.zeros(x.size)
     generic_derivative(changed, rb, positions, jacobians, work, 0.0, x, u, expected)
-    plant_derivative(changed, make_workspace(changed), 0.0, x, u, stale)
-    plant_derivative(renewed, make_workspace(renewed), 0.0, x, u, actual)
-    assert not np.array_equal(stale, expected)  # what _replace alone leaves
+    plant_derivative(original, make_workspace(original), 0.0, x, u, old)
+    plant_derivative(changed, make_workspace(changed), 0.0, x, u, actual)
+    assert not np.array_equal(old, expected)  # the change matters
     assert np.array_equal(actual, expected)
 
 
 def test_pickled_scenario_runs_in_another_process(paper_config_path, tmp_path):
-    """A scenario built here, pickled, and simulated in a fresh interpreter."""
+    """A scenario built here, pickled, and simulated in a fresh interpreter; its plant's
+    description compiled there gives the same derivative, to the bit."""
     import pickle
     import subprocess
     import sys
@@ -218,14 +235,21 @@ def test_pickled_scenario_runs_in_another_process(paper_config_path, tmp_path):
     overrides = {"simulation.duration": 0.02, "metrics.healthy_window": [0.0, 0.01],
                  "metrics.faulty_window": [0.01, 0.02]}
     scenario = build_scenario(load_config(paper_config_path, overrides))
-    (tmp_path / "scenario.pkl").write_bytes(pickle.dumps(scenario))
+    x, u = scenario.initial_state, np.array([0.7, -0.4])  # [V]
+    (tmp_path / "scenario.pkl").write_bytes(pickle.dumps((scenario, x, u)))
     script = (
         "import pickle, sys, numpy as np\n"
+        "from hydftc.plant import compile_plant, make_workspace, plant_derivative\n"
         "from hydftc.simulation import simulate\n"
-        "s = pickle.loads(open(sys.argv[1], 'rb').read())\n"
-        "np.save(sys.argv[2], simulate(s, 'proposed').trace.position)\n"
+        "s, x, u = pickle.loads(open(sys.argv[1], 'rb').read())\n"
+        "plant, out = compile_plant(s.plant), np.zeros(x.size)\n"
+        "plant_derivative(plant, make_workspace(plant), 0.01, x, u, out)\n"
+        "run = simulate(s, 'proposed').trace.position.ravel()\n"
+        "np.save(sys.argv[2], np.concatenate([out, run]))\n"
     )
     subprocess.run([sys.executable, "-c", script, str(tmp_path / "scenario.pkl"),
-                    str(tmp_path / "position.npy")], check=True, timeout=600)
-    here = simulate(scenario, "proposed").trace.position
-    assert np.array_equal(np.load(tmp_path / "position.npy"), here)
+                    str(tmp_path / "there.npy")], check=True, timeout=600)
+    plant, out = compile_plant(scenario.plant), np.zeros(x.size)
+    plant_derivative(plant, make_workspace(plant), 0.01, x, u, out)
+    here = np.concatenate([out, simulate(scenario, "proposed").trace.position.ravel()])
+    assert np.array_equal(np.load(tmp_path / "there.npy"), here)

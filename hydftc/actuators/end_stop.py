@@ -9,8 +9,8 @@ penetration beyond the end,
 
 never pulling (a contact cannot hold the piston against its end: the force is clipped at 0),
 and exactly 0.0 inside the stroke, so that a run which never reaches the ends is bit-identical to
-one without end stops. The force is written branch-free (`hydftc.branchless.select`), as the
-plant's traced derivative requires.
+one without end stops. The force is written branch-free (`hydftc.compiler.branchless.select`),
+as the plant's traced derivative requires.
 
 Defaults (when the annotation gives no ``<hydftc:end_stop>``; docs/assumptions.md A30):
 
@@ -34,8 +34,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hydftc.branchless import select
-from hydftc.jit import per_sample_scalar
+from hydftc.compiler.branchless import select
+from hydftc.compiler.jit import per_sample_scalar
 from hydftc.model.annotations import ActuatorSpec
 
 PENETRATION_FRACTION = 0.01  # [-] penetration, per unit stroke, that balances the force Ps A1

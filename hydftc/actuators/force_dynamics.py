@@ -11,7 +11,7 @@ import numpy as np
 
 from hydftc.actuators.hydraulics import chamber_volumes
 from hydftc.actuators.parameters import ActuatorArrays
-from hydftc.jit import per_sample
+from hydftc.compiler.jit import per_sample
 
 
 @per_sample

@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from hydftc.branchless import select
-from hydftc.jit import per_sample_scalar
+from hydftc.compiler.branchless import select
+from hydftc.compiler.jit import per_sample_scalar
 
 
 @per_sample_scalar

@@ -28,7 +28,6 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-import numba as nb
 import numpy as np
 
 from hydftc.actuators.force_dynamics import (
@@ -36,6 +35,7 @@ from hydftc.actuators.force_dynamics import (
     motion_and_leakage_rate,
     valve_authority,
 )
+from hydftc.compiler.jit import allocating, per_sample
 from hydftc.estimators import (
     DetectorParams,
     DetectorState,
@@ -47,7 +47,6 @@ from hydftc.estimators import (
     identifier_step,
     levant_step,
 )
-from hydftc.jit import per_sample
 from hydftc.plant.dynamics import plant_kinematics
 from hydftc.plant.linalg import solve_general, solve_spd
 from hydftc.plant.parameters import PlantParams, PlantWorkspace
@@ -328,7 +327,7 @@ def control_law(
         u[i] = min(max(value, act.u_min[i]), act.u_max[i])
 
 
-@nb.njit(cache=True, _nrt=True)  # once per run: may allocate
+@allocating  # once per run: may allocate
 def initialise(
     params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork,
     q: np.ndarray, p1: np.ndarray, p2: np.ndarray,

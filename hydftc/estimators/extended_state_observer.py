@@ -25,13 +25,12 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-import numba
 import numpy as np
 import scipy.linalg
 
+from hydftc.compiler.jit import allocating, per_sample
 from hydftc.errors import ConfigError
 from hydftc.estimators.validation import bounded_scalar, positive_vector
-from hydftc.jit import per_sample
 
 
 class EsoParams(NamedTuple):
@@ -220,7 +219,7 @@ def eso_step(params, state, b_known, y):
 
 # _nrt=True: allocates one small temporary; callers compiled without reference counting
 # (`_nrt=False`) would otherwise pass that setting down to this kernel.
-@numba.njit(cache=True, _nrt=True)
+@allocating
 def _general_eso_row(ad, bd, state, b_known, y, i):
     """Row i of `eso_step` for any chain length r."""
     r = ad.shape[1]

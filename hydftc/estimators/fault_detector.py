@@ -19,9 +19,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from hydftc.compiler.jit import per_sample
 from hydftc.errors import ConfigError
 from hydftc.estimators.validation import bounded_scalar, positive_vector
-from hydftc.jit import per_sample
 
 # Relative tolerance (fraction of a period) when comparing accumulated time with hold_time.
 _TIME_TOLERANCE = 1e-6

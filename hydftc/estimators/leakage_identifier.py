@@ -38,9 +38,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from hydftc.compiler.jit import per_sample
 from hydftc.errors import ConfigError
 from hydftc.estimators.validation import bounded_scalar, positive_vector
-from hydftc.jit import per_sample
 
 # Below this a T the series 1 - x/2 + x^2/6 of phi(x) = (1 - e^-x)/x is exact to double precision.
 _PHI_SERIES_LIMIT = 1e-5

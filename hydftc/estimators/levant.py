@@ -41,9 +41,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from hydftc.compiler.jit import per_sample
 from hydftc.errors import ConfigError
 from hydftc.estimators.validation import positive_vector
-from hydftc.jit import per_sample
 
 # Levant (2003), Sec. 6: recursive-form gains lambda_0 .. lambda_5, valid for orders k <= 5.
 LEVANT_2003_GAINS = (1.1, 1.5, 3.0, 5.0, 8.0, 12.0)

@@ -13,6 +13,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from hydftc.compiler.jit import per_sample
 from hydftc.errors import ConfigError
 from hydftc.faults.base import Effect, Fault
 from hydftc.faults.channels import (
@@ -28,7 +29,6 @@ from hydftc.faults.channels import (
     SENSOR_STUCK,
     identity,
 )
-from hydftc.jit import per_sample
 from hydftc.model.robot import Robot
 from hydftc.scenario.profiles import PROFILE_CODES, profile_value
 

@@ -23,9 +23,9 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-import numba
 import numpy as np
 
+from hydftc.compiler.jit import kernel, kernel_inline
 from hydftc.model.tree import JOINT_REVOLUTE, KinematicTree
 
 __all__ = [
@@ -41,11 +41,11 @@ __all__ = [
     "rigid_body_terms_ws",
 ]
 
-_njit = numba.njit(cache=True)
+_njit = kernel
 # The passes are inlined (numba IR) into the public kernels, and `rigid_body_terms_ws` into its
 # callers: a non-inlined call passes the whole `KinematicTree` by value and reference-counts each
 # of its arrays (~0.2 us per call, measured at n = 3). Costs compile time only.
-_njit_inline = numba.njit(cache=True, inline="always")
+_njit_inline = kernel_inline
 
 
 # --- workspace --------------------------------------------------------------------------------

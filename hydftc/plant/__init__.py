@@ -1,21 +1,24 @@
-"""The plant: state [q, v, P1, P2], its derivative, RK4 integration and divergence checks."""
+"""The plant: state [q, v, P1, P2], its description and compiled form, derivative, RK4, checks."""
 
 from hydftc.plant.build import build_plant
 from hydftc.plant.checks import STATUS_OK, check_state, describe_failure
 from hydftc.plant.dynamics import plant_derivative, plant_kinematics
 from hydftc.plant.geometry import actuator_geometry
 from hydftc.plant.integrator import advance, rk4_step
-from hydftc.plant.parameters import PlantParams, PlantWorkspace, make_workspace
+from hydftc.plant.kernels import compile_plant
+from hydftc.plant.parameters import PlantDescription, PlantParams, PlantWorkspace, make_workspace
 from hydftc.plant.reference import reference_derivative
 
 __all__ = [
     "STATUS_OK",
+    "PlantDescription",
     "PlantParams",
     "PlantWorkspace",
     "actuator_geometry",
     "advance",
     "build_plant",
     "check_state",
+    "compile_plant",
     "describe_failure",
     "make_workspace",
     "plant_derivative",

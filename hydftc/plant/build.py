@@ -1,4 +1,4 @@
-"""Assemble a plant from a loaded robot: parameters, kinematic tree and compiled kernels."""
+"""Assemble a plant description from a loaded robot: parameters and kinematic tree."""
 
 from __future__ import annotations
 
@@ -7,8 +7,7 @@ import numpy as np
 from hydftc.actuators.parameters import ActuatorArrays
 from hydftc.model.robot import Robot
 from hydftc.model.tree import export_tree, scaled_masses
-from hydftc.plant.kernels import plant_kernels
-from hydftc.plant.parameters import PlantParams, pivot_frame_names
+from hydftc.plant.parameters import PlantDescription, pivot_frame_names
 from hydftc.scenario.disturbances import Disturbances
 
 
@@ -20,8 +19,8 @@ def build_plant(
     orifice_transition: float = 1.0e4,
     pressure_tolerance: float = 4.0e6,
     stop_at_limit: bool = False,
-) -> PlantParams:
-    """Assemble the plant parameters from a loaded robot, with its kernels (`plant_kernels`).
+) -> PlantDescription:
+    """Assemble the plant's description from a loaded robot (`compile_plant` compiles it).
 
     Args:
         robot: The loaded robot (Pinocchio model + actuator specs).
@@ -36,11 +35,8 @@ def build_plant(
     tree = export_tree(robot.model, names)
     if mass_scale is not None:
         tree = scaled_masses(tree, np.asarray(mass_scale, dtype=float))
-    params = PlantParams(
+    return PlantDescription(
         tree=tree,
-        kinematics=0,
-        derivative=0,
-        parameters=np.zeros(0),
         actuators=actuators,
         base_frame=base,
         rod_frame=rod,
@@ -50,4 +46,3 @@ def build_plant(
         pressure_tolerance=float(pressure_tolerance),
         stop_at_limit=bool(stop_at_limit),
     )
-    return params._replace(**plant_kernels(params)._asdict())

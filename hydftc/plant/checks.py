@@ -1,6 +1,6 @@
 """State checks: a non-finite state, a pressure far outside [Pr, Ps] or a stroke end stops the run.
 
-The stroke ends stop it only with `simulation.on_limit = "stop"` (PlantParams.stop_at_limit).
+The stroke ends stop it only with `simulation.on_limit = "stop"` (`stop_at_limit` of the plant).
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from hydftc.actuators.end_stop import (
     penetration,
 )
 from hydftc.actuators.parameters import KIND_ROTARY
-from hydftc.jit import loop, per_sample
+from hydftc.compiler.jit import loop, per_sample
 from hydftc.plant.dynamics import plant_kinematics
 from hydftc.plant.kernels import evaluate_kinematics
 from hydftc.plant.parameters import (

@@ -18,6 +18,8 @@ from hydftc.actuators.hydraulics import (
     valve_flows,
 )
 from hydftc.actuators.parameters import ActuatorArrays
+from hydftc.compiler.jit import per_sample
+from hydftc.compiler.pointers import call_kernel3, call_kernel5
 from hydftc.faults.channels import (
     EXTERNAL_LEAKAGE_CAP,
     EXTERNAL_LEAKAGE_ROD,
@@ -27,10 +29,8 @@ from hydftc.faults.channels import (
     VALVE_GAIN_LOSS,
 )
 from hydftc.faults.table import plant_fault_terms
-from hydftc.jit import per_sample
 from hydftc.plant.linalg import solve_spd
-from hydftc.plant.parameters import PlantParams, PlantWorkspace
-from hydftc.plant.pointers import call_kernel3, call_kernel5
+from hydftc.plant.parameters import Plant, PlantParams, PlantWorkspace
 from hydftc.scenario.disturbances import external_force, matched_disturbances
 
 # `derivative_from_kinematics` and what it calls are also traced into the generated derivative
@@ -102,7 +102,7 @@ def plant_derivative(
 
 @per_sample
 def derivative_from_kinematics(
-    params: PlantParams, work: PlantWorkspace, x: np.ndarray, u: np.ndarray, out: np.ndarray,
+    params: Plant, work: PlantWorkspace, x: np.ndarray, u: np.ndarray, out: np.ndarray,
 ) -> None:
     """dx/dt (4n,) into out, with the kinematics and the time terms already in `work`.
 

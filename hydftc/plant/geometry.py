@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
 
 from hydftc.actuators.parameters import KIND_ROTARY
+from hydftc.compiler.jit import kernel
 
 
-@nb.njit(cache=True)
+@kernel
 def actuator_geometry(
     kind: np.ndarray, base_frame: np.ndarray, rod_frame: np.ndarray, q: np.ndarray,
     frame_position: np.ndarray, frame_jacobian: np.ndarray, length: np.ndarray,

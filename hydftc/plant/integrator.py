@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hydftc.jit import per_sample
+from hydftc.compiler.jit import per_sample
 from hydftc.plant.dynamics import plant_derivative
 from hydftc.plant.parameters import PlantParams, PlantWorkspace
 

@@ -5,7 +5,7 @@ J_a(q) = dc/dq, the end effector's Jacobian, and then the hydraulics. The generi
 (`hydftc.model.tree_dynamics`, `hydftc.plant.geometry`, `derivative_from_kinematics`) do this for
 any robot; at n = 2 most of their time goes to loops, array traffic and multiplications by the
 zeros and ones of the robot's axes and placements. This module traces those same kernels once per
-robot (`hydftc.plant.tracer`) into straight-line code with the robot's geometry and inertias
+robot (`hydftc.compiler.tracer`) into straight-line code with the robot's geometry and inertias
 folded in. The result is bit-identical to the generic kernels (tested) and several times faster.
 
 Two kernels, both numba ``cfunc``s taking float64 pointers:
@@ -19,30 +19,25 @@ Two kernels, both numba ``cfunc``s taking float64 pointers:
 
 The hydraulic and friction parameters are not folded in but read from `parameters`
 (`parameter_vector`), so the truth and the nominal model of one robot, and every point of a sweep
-over those parameters, share one kernel. Each generated source is written to
-``<cache>/kernels/hydftc_kernel_<name>_<hash>.py`` (the hash is that of the source itself: a
-changed robot or a changed tracer gives a new file) and compiled with numba's disk cache beside
-it, so a robot's kernels compile once per machine. The plant holds only their addresses, which
-compiled code calls through `hydftc.plant.pointers`; the closed loop is compiled (and cached)
-once for every robot. An address is valid in one process only: `simulate` renews those of a
-plant unpickled from another (`with_loaded_kernels`).
-The cache directory is ``$HYDFTC_CACHE_DIR``, else ``$XDG_CACHE_HOME/hydftc``, else
-``~/.cache/hydftc``; the kernels are in its ``kernels`` folder (`kernel_directory`).
+over those parameters, share one kernel. The kernels' sources are generated, cached on disk and
+compiled by `hydftc.compiler.cfuncs` (a robot's kernels compile once per machine).
+
+`compile_plant` is the one function that makes a compiled plant (`PlantParams`) from a pure
+`PlantDescription`: it holds the kernels' addresses, which compiled code calls through
+`hydftc.compiler.pointers`, so the closed loop is compiled (and cached) once for every robot.
+An address is valid in one process only, which is why a compiled plant is neither pickled nor
+changed (`PlantParams`).
 """
 
 from __future__ import annotations
 
-import hashlib
-import importlib.util
-import os
-import sys
-from pathlib import Path
-from typing import NamedTuple
+from typing import Any
 
 import numpy as np
 
-from hydftc.atomic import write_atomic
-from hydftc.errors import HydftcError
+from hydftc.compiler.cfuncs import cfunc_source, load_kernel
+from hydftc.compiler.pointers import call_from_python
+from hydftc.compiler.tracer import Tape, pure_python, scratch_like, store_lines, symbolic_array
 from hydftc.faults.table import active_plant_channels
 from hydftc.model.tree_dynamics import (
     RigidBodyWorkspace,
@@ -52,6 +47,7 @@ from hydftc.model.tree_dynamics import (
 from hydftc.plant.dynamics import derivative_from_kinematics
 from hydftc.plant.geometry import actuator_geometry
 from hydftc.plant.parameters import (
+    PlantDescription,
     PlantParams,
     PlantWorkspace,
     kinematics_layout,
@@ -61,13 +57,8 @@ from hydftc.plant.parameters import (
     make_workspace,
     time_term_shapes,
 )
-from hydftc.plant.pointers import call_from_python
-from hydftc.plant.tracer import Tape, pure_python, scratch_like, store_lines, symbolic_array
 
-CACHE_ENV = "HYDFTC_CACHE_DIR"
-_MODULE_PREFIX = "hydftc_kernel_"  # names of the generated modules in sys.modules
-
-# Runtime parameters of the derivative kernel: (part of PlantParams, fields). Anything else the
+# Runtime parameters of the derivative kernel: (part of PlantDescription, fields). Anything else the
 # traced code reads is folded in as a constant (and so part of the kernel's source and hash).
 PARAMETER_FIELDS = (
     ("actuators", ("area_cap", "area_rod", "mid_length", "volume_cap", "volume_rod", "valve_gain",
@@ -80,37 +71,25 @@ PARAMETER_FIELDS = (
 )
 
 
-class Kernels(NamedTuple):
-    """Addresses of a plant's two kernels and the parameter vector of its derivative kernel."""
+def compile_plant(description: PlantDescription) -> PlantParams:
+    """The compiled plant of `description`: its kernels' addresses and runtime parameters.
 
-    kinematics: int
-    derivative: int
-    parameters: np.ndarray
-
-
-def plant_kernels(params: PlantParams) -> Kernels:
-    """Generate (or find in the cache), compile (or load) and return the plant's kernels."""
-    kinematics = load_kernel("kinematics", kinematics_source(params))
-    derivative = load_kernel("derivative", derivative_source(params))
-    return Kernels(kinematics.address, derivative.address, parameter_vector(params))
-
-
-def with_loaded_kernels(params: PlantParams) -> PlantParams:
-    """`params` with its kernel addresses and parameter vector derived afresh from its fields.
-
-    Both are derived state and go stale: an address is only valid in the process that loaded
-    the kernel (a plant pickled to a worker process carries another process's), and a plant
-    changed with `_replace` keeps the kernels and parameters of the plant it came from.
-    Deriving them again costs about 4 ms (the kernels are found in the disk caches, and in
-    `sys.modules` after the first time) and gives the same code for the same plant.
+    The kernels are generated (or found in the cache) and compiled (or loaded). The only maker
+    of a `PlantParams`: the same description gives the same kernels (and, in one process, the
+    same addresses); from the disk caches this takes about 4 ms.
     """
-    return params._replace(**plant_kernels(params)._asdict())
+    kinematics = load_kernel("kinematics", kinematics_source(description))
+    derivative = load_kernel("derivative", derivative_source(description))
+    return PlantParams(*description, kinematics=kinematics.address,
+                       derivative=derivative.address, parameters=parameter_vector(description))
 
 
 # --- tracing ----------------------------------------------------------------------------------
 
 
-def _trace_kinematics(params: PlantParams, q: np.ndarray, v: np.ndarray) -> dict[str, np.ndarray]:
+def _trace_kinematics(
+    params: PlantDescription, q: np.ndarray, v: np.ndarray
+) -> dict[str, np.ndarray]:
     """Run the generic tree passes and actuator geometry on symbolic q, v.
 
     Returns:
@@ -133,7 +112,7 @@ def _trace_kinematics(params: PlantParams, q: np.ndarray, v: np.ndarray) -> dict
     return {name: traced[name] for name in kinematics_shapes(n)}
 
 
-def kinematics_source(params: PlantParams) -> str:
+def kinematics_source(params: PlantDescription) -> str:
     """Python source of the plant's kinematics kernel, ``kernel(q, v, out)``."""
     n = params.actuators.kind.shape[0]
     tape = Tape()
@@ -142,7 +121,7 @@ def kinematics_source(params: PlantParams) -> str:
     return _source("kinematics", n, "q, v, out", store_lines(tape, "out", outputs))
 
 
-def derivative_source(params: PlantParams) -> str:
+def derivative_source(params: PlantDescription) -> str:
     """Python source of the plant's derivative kernel, ``kernel(x, u, tt, p, out)``."""
     n = params.actuators.kind.shape[0]
     tape = Tape()
@@ -158,7 +137,7 @@ def derivative_source(params: PlantParams) -> str:
 
 
 def _symbolic_workspace(
-    params: PlantParams, terms: dict[str, np.ndarray], time_terms: np.ndarray
+    params: PlantDescription, terms: dict[str, np.ndarray], time_terms: np.ndarray
 ) -> PlantWorkspace:
     """A PlantWorkspace of object arrays: traced kinematics, symbolic time terms, scratch."""
     real = make_workspace(params)
@@ -174,7 +153,7 @@ def _symbolic_workspace(
     return PlantWorkspace(**fields)
 
 
-def _parameter_values(params: PlantParams):
+def _parameter_values(params: PlantDescription):
     """(part, field, value) of every runtime parameter, in vector order."""
     for part, fields in PARAMETER_FIELDS:
         owner = params if part == "plant" else getattr(params, part)
@@ -182,16 +161,16 @@ def _parameter_values(params: PlantParams):
             yield part, field, getattr(owner, field)
 
 
-def parameter_vector(params: PlantParams) -> np.ndarray:
+def parameter_vector(params: PlantDescription) -> np.ndarray:
     """The derivative kernel's runtime parameters of this plant (m,)."""
     values = [np.atleast_1d(np.asarray(value, dtype=float)).ravel()
               for _, _, value in _parameter_values(params)]
     return np.ascontiguousarray(np.concatenate(values))
 
 
-def _symbolic_parameters(tape: Tape, params: PlantParams) -> PlantParams:
+def _symbolic_parameters(tape: Tape, params: PlantDescription) -> PlantDescription:
     """`params` with every runtime parameter replaced by the symbol ``p[k]`` that reads it."""
-    replaced: dict[str, dict] = {part: {} for part, _ in PARAMETER_FIELDS}
+    replaced: dict[str, dict[str, Any]] = {part: {} for part, _ in PARAMETER_FIELDS}
     offset = 0
     for part, field, value in _parameter_values(params):
         size = np.size(value)
@@ -207,89 +186,8 @@ def _symbolic_parameters(tape: Tape, params: PlantParams) -> PlantParams:
     )
 
 
-_HEADER = '''"""Generated by hydftc.plant.kernels ({name}, {n} joints); do not edit."""
-
-import numba as nb
-import numpy as np
-from numba import types
-
-_POINTER = types.CPointer(types.float64)
-
-
-@nb.cfunc(types.void({pointers}), cache=True, error_model="numpy")
-def kernel({arguments}):
-'''
-
-
 def _source(name: str, n: int, arguments: str, lines: list[str]) -> str:
-    pointers = ", ".join("_POINTER" for _ in arguments.split(","))
-    header = _HEADER.format(name=name, n=n, pointers=pointers, arguments=arguments)
-    return header + "".join(f"    {line}\n" for line in lines)
-
-
-# --- cache ------------------------------------------------------------------------------------
-
-
-def kernel_directory() -> Path:
-    """Where generated kernels are kept (see the module docstring)."""
-    if os.environ.get(CACHE_ENV):
-        return Path(os.environ[CACHE_ENV]) / "kernels"
-    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-    return Path(base) / "hydftc" / "kernels"
-
-
-def load_kernel(name: str, source: str):
-    """Compile (or load from numba's disk cache) the kernel in `source`; returns the cfunc.
-
-    The cfunc stays alive with its module (kept in ``sys.modules``), so its address stays valid
-    for the life of the process.
-    """
-    digest = hashlib.sha256(source.encode()).hexdigest()[:16]
-    # numba's disk cache re-imports the module by name: the name is the file's stem, so a file
-    # and its cache always agree on it
-    module_name = f"{_MODULE_PREFIX}{name}_{digest}"
-    folder = kernel_directory()
-    path = folder / f"{module_name}.py"
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        # Rewrite only a missing or damaged file: a new mtime invalidates numba's cache of it.
-        if not path.exists() or path.read_text() != source:
-            write_atomic(path, source)
-    except OSError as error:
-        raise HydftcError(
-            f"cannot write the generated kernel {path}: {error.strerror}; set {CACHE_ENV} to a "
-            f"writable directory"
-        ) from error
-    if module_name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(module_name, path)
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[module_name] = module
-        try:
-            spec.loader.exec_module(module)
-        except BaseException:
-            del sys.modules[module_name]
-            raise
-    return sys.modules[module_name].kernel
-
-
-def cached_kernel_files() -> list[Path]:
-    """The generated kernel sources and numba's compiled files for them, in the cache."""
-    folder = kernel_directory()
-    sources = sorted(folder.glob(f"{_MODULE_PREFIX}*.py"))
-    compiled = sorted((folder / "__pycache__").glob(f"{_MODULE_PREFIX}*"))
-    return sources + compiled
-
-
-def clear_kernel_cache() -> int:
-    """Delete every generated kernel and its compiled files; returns how many files went.
-
-    Safe at any time: a later run regenerates (and recompiles) what it needs. Kernels already
-    loaded by a running process stay valid in it.
-    """
-    files = cached_kernel_files()
-    for path in files:
-        path.unlink(missing_ok=True)
-    return len(files)
+    return cfunc_source(name, f"{n} joints", arguments, lines)
 
 
 # --- calls from Python (tests, notebooks) -----------------------------------------------------

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
 
-from hydftc.jit import per_sample
+from hydftc.compiler.jit import kernel, per_sample
 
 
 @per_sample
@@ -41,7 +40,7 @@ def solve_spd(a: np.ndarray, rhs: np.ndarray, work: np.ndarray, out: np.ndarray)
         out[i] = value / work[i, i]
 
 
-@nb.njit(cache=True)
+@kernel
 def solve_general(a: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> None:
     """Solve a x = rhs by Gaussian elimination with partial pivoting; a and rhs are overwritten.
 

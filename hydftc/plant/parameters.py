@@ -1,32 +1,30 @@
-"""Plant parameters and the preallocated workspace of the compiled derivative."""
+"""The plant as data (`PlantDescription`), compiled (`PlantParams`), and its scratch workspace."""
 
 from __future__ import annotations
 
 import itertools
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple, NoReturn
 
 import numpy as np
 
 from hydftc.actuators.parameters import ActuatorArrays
+from hydftc.errors import CompiledCodeError
 from hydftc.faults.channels import N_PLANT_CHANNELS
 from hydftc.model.robot import Robot
 from hydftc.model.tree import KinematicTree
 from hydftc.scenario.disturbances import Disturbances
 
 
-class PlantParams(NamedTuple):
-    """The true plant: rigid bodies, actuators, where they attach, and what disturbs them.
+class PlantDescription(NamedTuple):
+    """The true plant as data: rigid bodies, actuators, where they attach, what disturbs them.
 
-    Built by `hydftc.plant.build_plant`, which also generates the plant's compiled kernels.
+    Pure and picklable (arrays and numbers only): what a scenario holds and what crosses process
+    boundaries. Built by `hydftc.plant.build_plant`; `hydftc.plant.compile_plant` turns it into
+    the `PlantParams` compiled code runs on.
 
     Attributes:
         tree: Kinematic tree exported from the robot's Pinocchio model.
-        kinematics: Address of the plant's kinematics kernel (see `hydftc.plant.kernels`);
-            valid in the process that built the plant; `with_loaded_kernels` derives it (and
-            `parameters`) afresh, as `simulate` does, after a pickle or a `_replace`.
-        derivative: Address of the plant's derivative kernel (likewise).
-        parameters: The derivative kernel's runtime parameters (m,) (`hydftc.plant.kernels`).
         actuators: Hydraulic parameters, actuator i drives joint i.
         base_frame: Tree-frame index of each cylinder's base pivot (n,) (-1 for rotary).
         rod_frame: Tree-frame index of each cylinder's rod pivot (n,) (-1 for rotary).
@@ -39,9 +37,6 @@ class PlantParams(NamedTuple):
     """
 
     tree: KinematicTree
-    kinematics: int
-    derivative: int
-    parameters: np.ndarray
     actuators: ActuatorArrays
     base_frame: np.ndarray
     rod_frame: np.ndarray
@@ -50,6 +45,58 @@ class PlantParams(NamedTuple):
     orifice_transition: float
     pressure_tolerance: float
     stop_at_limit: bool = False
+
+
+class _CompiledPlantFields(NamedTuple):
+    """The fields of `PlantParams`: a `PlantDescription`'s, then its compiled kernels'."""
+
+    tree: KinematicTree
+    actuators: ActuatorArrays
+    base_frame: np.ndarray
+    rod_frame: np.ndarray
+    end_effector_frame: int
+    disturbances: Disturbances
+    orifice_transition: float
+    pressure_tolerance: float
+    stop_at_limit: bool
+    kinematics: int  # address of the kinematics kernel (this process only)
+    derivative: int  # address of the derivative kernel (this process only)
+    parameters: np.ndarray  # (m,) the derivative kernel's runtime parameters
+
+
+class PlantParams(_CompiledPlantFields):
+    """A compiled plant: a `PlantDescription`'s fields and the kernels generated for it.
+
+    What the compiled loop and the plant functions run on; made only by
+    `hydftc.plant.compile_plant` (about 4 ms once the kernels are in the disk caches). The
+    kernel addresses (`hydftc.plant.kernels`) are valid in the process that compiled the plant,
+    and the runtime parameters are derived from the description, so a compiled plant is neither
+    pickled nor changed: both raise `CompiledCodeError`. Pickle or change its `description()`
+    and compile that again.
+    """
+
+    __slots__ = ()
+
+    def description(self) -> PlantDescription:
+        """The pure, picklable description this plant was compiled from."""
+        return PlantDescription(*self[: len(PlantDescription._fields)])
+
+    def __reduce__(self) -> NoReturn:
+        raise CompiledCodeError(
+            "a compiled plant (PlantParams) holds kernel addresses valid in this process only "
+            "and cannot be pickled: pickle plant.description() and compile_plant it there"
+        )
+
+    def _replace(self, **changes: Any) -> NoReturn:  # type: ignore[override]  # refused
+        """Refused: a changed field would keep the kernels compiled for the old ones."""
+        raise CompiledCodeError(
+            f"a compiled plant (PlantParams) is not changed ({', '.join(sorted(changes))}): "
+            "change plant.description()._replace(...) and compile_plant that"
+        )
+
+
+# Either form of a plant: for what reads only the description's fields.
+Plant = PlantDescription | PlantParams
 
 
 class KinematicsLayout(NamedTuple):
@@ -148,7 +195,7 @@ def layout_views(buffer: np.ndarray, shapes: dict[str, tuple[int, ...]]) -> dict
     }
 
 
-def make_workspace(params: PlantParams) -> PlantWorkspace:
+def make_workspace(params: Plant) -> PlantWorkspace:
     """Allocate the scratch arrays for a plant once."""
     n = params.actuators.area_cap.shape[0]
     kinematics = np.zeros(kinematics_layout(n).size)

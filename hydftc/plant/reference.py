@@ -20,12 +20,12 @@ from hydftc.actuators.parameters import KIND_ROTARY
 from hydftc.faults.channels import N_PLANT_CHANNELS
 from hydftc.faults.table import channel_value
 from hydftc.model.robot import Robot
-from hydftc.plant.parameters import PlantParams, PlantWorkspace
+from hydftc.plant.parameters import Plant, PlantWorkspace
 from hydftc.scenario.profiles import profile_value
 
 
 def reference_derivative(
-    robot: Robot, params: PlantParams, work: PlantWorkspace, t: float, x: np.ndarray,
+    robot: Robot, params: Plant, work: PlantWorkspace, t: float, x: np.ndarray,
     u: np.ndarray,
 ) -> np.ndarray:
     """dx/dt (4n,) of the plant computed with Pinocchio through the Robot API.
@@ -73,7 +73,7 @@ def reference_derivative(
 
 
 def _pressure_rates(
-    params: PlantParams, i: int, t: float, c: float, p1: float, p2: float, c_dot: float,
+    params: Plant, i: int, t: float, c: float, p1: float, p2: float, c_dot: float,
     u: float,
 ) -> tuple[float, float]:
     """Chamber pressure rates of actuator i [Pa/s], eqs. (5)-(9), faults and matched term.

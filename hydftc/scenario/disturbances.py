@@ -17,8 +17,8 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from hydftc.compiler.jit import per_sample
 from hydftc.errors import ConfigError
-from hydftc.jit import per_sample
 from hydftc.scenario.profiles import profile_value
 
 if TYPE_CHECKING:  # hydftc.faults builds on the scenario's profiles

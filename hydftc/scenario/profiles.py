@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hydftc.jit import per_sample
+from hydftc.compiler.jit import per_sample
 
 PROFILE_NONE = 0
 PROFILE_STEP = 1

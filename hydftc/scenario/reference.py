@@ -6,7 +6,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hydftc.jit import per_sample
+from hydftc.compiler.jit import per_sample
 
 
 class SinusoidReference(NamedTuple):

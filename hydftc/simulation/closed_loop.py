@@ -20,9 +20,10 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-import numba as nb
 import numpy as np
 
+from hydftc.compiler.jit import kernel, loop, per_sample
+from hydftc.compiler.pointers import data_pointer
 from hydftc.controllers.backstepping import (
     BacksteppingParams,
     BacksteppingState,
@@ -32,12 +33,10 @@ from hydftc.controllers.backstepping import (
 from hydftc.controllers.base import Controller
 from hydftc.faults.channels import INTERNAL_LEAKAGE
 from hydftc.faults.table import apply_sensor_faults, channel_value, record_fault_values
-from hydftc.jit import loop, per_sample
 from hydftc.model.robot import Robot
 from hydftc.plant.checks import STATUS_OK, check_state
 from hydftc.plant.integrator import advance
 from hydftc.plant.parameters import PlantParams, PlantWorkspace
-from hydftc.plant.pointers import data_pointer
 from hydftc.plant.reference import reference_derivative
 from hydftc.scenario.reference import SinusoidReference, reference_position
 from hydftc.simulation.trace import Trace
@@ -122,7 +121,7 @@ def measure(truth: Truth, settings: LoopSettings, t: float, x: np.ndarray, buf: 
     apply_sensor_faults(truth.plant.disturbances.faults, t, buf.held, buf.measured)
 
 
-@nb.njit(cache=True)
+@kernel
 def seed_noise(seed: int) -> None:
     """Seed numba's generator used by `measure`."""
     np.random.seed(seed)

@@ -15,8 +15,8 @@ from hydftc.controllers.registry import ControllerRegistry
 from hydftc.controllers.registry import registry as default_registry
 from hydftc.errors import ConfigError, SimulationError
 from hydftc.plant.checks import STATUS_OK, describe_failure, recorded_end_stop_events
-from hydftc.plant.kernels import with_loaded_kernels
-from hydftc.plant.parameters import make_workspace
+from hydftc.plant.kernels import compile_plant
+from hydftc.plant.parameters import PlantParams, make_workspace
 from hydftc.simulation.closed_loop import (
     LoopSettings,
     Truth,
@@ -75,6 +75,7 @@ class PreparedRun(NamedTuple):
     backend: str
     settings: LoopSettings
     scenario: Scenario
+    plant: PlantParams  # the scenario's plant, compiled in this process
     x: np.ndarray
     trace: Trace
 
@@ -141,19 +142,16 @@ def prepare(
     """
     if backend not in BACKENDS:
         raise ConfigError(f"backend {backend!r} is not one of {', '.join(BACKENDS)}")
-    scenario = scenario._replace(  # kernels of this process, for these parameters
-        plant=with_loaded_kernels(scenario.plant), model=with_loaded_kernels(scenario.model)
-    )
+    plant, model = compile_plant(scenario.plant), compile_plant(scenario.model)
     config = scenario.config
     settings = loop_settings(config)
     context = ControllerContext(
-        scenario.robot, scenario.model, scenario.reference, settings.period, config["controller"]
+        scenario.robot, model, scenario.reference, settings.period, config["controller"]
     )
     law = registry.make(controller, context)
     n = scenario.robot.n
     truth = Truth(
-        scenario.plant, make_workspace(scenario.plant), scenario.model,
-        make_workspace(scenario.model), scenario.reference,
+        plant, make_workspace(plant), model, make_workspace(model), scenario.reference,
     )
     records = (settings.samples - 1) // settings.record_every + 1
     check_trace_memory(n, records, settings.samples, available_memory())
@@ -165,7 +163,7 @@ def prepare(
                                   trace, buf)
     if used == "compiled":  # a run of no sample loads its cached machine code: start-up
         loop(truth, settings._replace(samples=0), *arguments[2:])
-    return PreparedRun(loop, arguments, used, settings, scenario, x, trace)
+    return PreparedRun(loop, arguments, used, settings, scenario, plant, x, trace)
 
 
 def simulate(
@@ -196,11 +194,11 @@ def simulate(
     actuators = tuple(a.name for a in robot.actuators)
     if status != STATUS_OK:
         message = describe_failure(
-            run.scenario.plant, status, index, done * run.settings.period, run.x, actuators,
+            run.plant, status, index, done * run.settings.period, run.x, actuators,
             robot.joint_names,
         )
         raise SimulationError(f"{controller}: {message}")
-    end_stops = () if run.scenario.plant.stop_at_limit else recorded_end_stop_events(
-        run.scenario.plant, actuators, run.trace.time, run.trace.position)
+    end_stops = () if run.plant.stop_at_limit else recorded_end_stop_events(
+        run.plant, actuators, run.trace.time, run.trace.position)
     return SimulationOutput(controller, run.scenario.config, run.trace, wall, run.backend,
                             tuple(robot.joint_names), actuators, end_stops)

@@ -12,7 +12,7 @@ from hydftc.errors import ConfigError
 from hydftc.faults import Fault, fault_table, parse_faults, quiet_table
 from hydftc.model.robot import Robot, load_robot
 from hydftc.plant.build import build_plant
-from hydftc.plant.parameters import PlantParams
+from hydftc.plant.parameters import PlantDescription
 from hydftc.scenario.disturbances import Disturbances, matched_coupling
 from hydftc.scenario.profiles import PROFILE_CODES
 from hydftc.scenario.reference import SinusoidReference, reference_at
@@ -24,8 +24,9 @@ class Scenario(NamedTuple):
     Attributes:
         config: The resolved configuration it was built from.
         robot: The loaded robot (nominal parameters).
-        plant: The true plant (mismatch, disturbances and faults applied).
-        model: The controller's nominal plant (no disturbances, no faults).
+        plant: The true plant (mismatch, disturbances and faults applied), as data
+            (`hydftc.plant.compile_plant` compiles it; `simulate` does).
+        model: The controller's nominal plant (no disturbances, no faults), as data.
         reference: Desired joint trajectory.
         initial_state: x0 = [q, v, P1, P2] (4n,).
         faults: The parsed `[[faults]]` (what the plant and the sensors carry).
@@ -33,8 +34,8 @@ class Scenario(NamedTuple):
 
     config: dict
     robot: Robot
-    plant: PlantParams
-    model: PlantParams
+    plant: PlantDescription
+    model: PlantDescription
     reference: SinusoidReference
     initial_state: np.ndarray
     faults: tuple[Fault, ...] = ()

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from hydftc.actuators.force_dynamics import motion_and_leakage_rate, valve_authority
-from hydftc.jit import per_sample
+from hydftc.compiler.jit import per_sample
 from hydftc.plant.dynamics import plant_derivative, plant_kinematics
 from hydftc.plant.linalg import solve_spd
 from hydftc.plant.parameters import PlantParams, PlantWorkspace

@@ -9,7 +9,7 @@ import numba as nb
 def select(condition: bool, if_true: float, if_false: float) -> float:
     """`if_true` if `condition` else `if_false` (both already evaluated).
 
-    Kernels that are traced into straight-line code (`hydftc.plant.tracer`) use this instead of
+    Kernels that are traced into straight-line code (`hydftc.compiler.tracer`) use this instead of
     an ``if`` on a value that depends on the state or the input: the tracer records it as one
     conditional expression, where an ``if`` would have to be decided while tracing.
     """

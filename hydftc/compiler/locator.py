@@ -1,23 +1,4 @@
-"""How the compiled closed loop is compiled: the two numba decorators of its kernels.
-
-`per_sample` is for everything the loop runs once per controller sample or per plant
-derivative (the law and its estimators, the RK4 step, the time terms, the checks and the
-recording). Such a function is inlined (numba IR) into its caller: a call that is not inlined
-passes its NamedTuple arguments (`PlantParams`, `PlantWorkspace`, `BacksteppingParams`: tens of
-arrays) field by field, and the 20-odd call boundaries of a controller step cost 0.9 of its
-4.9 us (measured at n = 2: real-time factor 41 -> 50, results bit-identical). Inlining changes
-no arithmetic; it costs compile time once (the loop is cached on disk).
-
-`per_sample_scalar` is `per_sample` for scalar kernels that Python also calls on arrays (the
-hydraulics laws in tests and notebooks: numba broadcasts them, which allocates). Their own
-compilation keeps reference counting; inlined, they compile with their caller's settings.
-
-`loop` is for the loops themselves (`run_compiled`, `run_kernel`).
-
-Both compile without numba's reference counting (`_nrt=False`): these kernels allocate
-nothing, and the reference-count pairs numba emits for every array of a NamedTuple were ~80 %
-of the plant derivative's time before (4.0 -> 0.7 us at n = 2). Anything that would allocate
-fails to compile ("NRT required but not enabled") instead of slowing the loop down.
+"""numba's disk cache keyed on the whole hydftc package, not on one file.
 
 numba's disk cache keys a function on the content of its own file only, which is wrong for
 code that inlines functions from other files (the loop inlines the plant, the faults, the law):
@@ -34,10 +15,9 @@ import functools
 import hashlib
 from pathlib import Path
 
-import numba as nb
 from numba.core import caching
 
-PACKAGE_DIR = Path(__file__).resolve().parent
+PACKAGE_DIR = Path(__file__).resolve().parent.parent  # hydftc/
 
 
 @functools.lru_cache(maxsize=1)
@@ -96,10 +76,3 @@ def install_locator() -> None:
     impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl
     if PackageStampedLocator not in impl._locator_classes:
         impl._locator_classes.insert(0, PackageStampedLocator)
-
-
-install_locator()
-
-per_sample = nb.njit(cache=True, _nrt=False, inline="always")
-per_sample_scalar = nb.njit(cache=True, inline="always")
-loop = nb.njit(cache=True, _nrt=False)

@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from hydftc.plant.pointers import call_from_python
+from hydftc.compiler.pointers import call_from_python
 
 DURATION = 0.004  # [s] of the paper scenario, run with and without the JIT
 

@@ -4,8 +4,8 @@ import numba as nb
 import numpy as np
 import pytest
 
-from hydftc.branchless import select
-from hydftc.plant.tracer import (
+from hydftc.compiler.branchless import select
+from hydftc.compiler.tracer import (
     Tape,
     TracingError,
     pure_python,
@@ -93,7 +93,7 @@ def test_branch_on_a_traced_value_is_refused():
 
     tape = Tape()
     line = branchy.py_func.__code__.co_firstlineno + 2
-    where = rf"branchy \(test_plant_tracer.py:{line}\) branches on the traced value t1; write"
+    where = rf"branchy \(test_compiler_tracer.py:{line}\) branches on the traced value t1; write"
     with pytest.raises(TracingError, match=where):  # t1: x[0] > 0
         pure_python(branchy)(symbolic_array(tape, "x", 1), np.zeros(1, dtype=object))
 

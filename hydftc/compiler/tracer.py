@@ -20,7 +20,8 @@ those to traced values only (the kernels traced today do: their sin and cos are 
 
 A traced kernel may branch only on values known while tracing (joint kinds, parent indices); a
 branch on a symbolic value raises `TracingError`. A choice that depends on the data is written as
-`hydftc.branchless.select(condition, a, b)`, which the tape records as ``a if condition else b``.
+`hydftc.compiler.branchless.select(condition, a, b)`, which the tape records as
+``a if condition else b``.
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ from pathlib import Path
 import numpy as np
 from numba.core.registry import CPUDispatcher
 
-from hydftc.branchless import select
+from hydftc.compiler.branchless import select
 from hydftc.errors import HydftcError
 
 
@@ -130,7 +131,7 @@ def _compare(a, operator: str, b):
 
 
 def traced_select(condition, if_true, if_false):
-    """`hydftc.branchless.select` on the tape: decided now if the condition is known."""
+    """`hydftc.compiler.branchless.select` on the tape: decided now if the condition is known."""
     if not isinstance(condition, Symbol):
         return if_true if condition else if_false
     if if_true is if_false or (not isinstance(if_true, Symbol)
@@ -225,7 +226,7 @@ class Symbol:
     def _branch(self, *_):
         raise TracingError(
             f"{_kernel_line()} branches on the traced value {self.name}; write the choice "
-            "with hydftc.branchless.select"
+            "with hydftc.compiler.branchless.select"
         )
 
     __bool__ = __eq__ = __ne__ = _branch

@@ -1,0 +1,37 @@
+"""The compiler layer: numba decorators, the package-stamped disk cache, tracing, generated kernels.
+
+Infrastructure below the model: it imports nothing of hydftc but `hydftc.errors` and
+`hydftc.atomic`, and the rest of the package knows only its decorators (`per_sample`,
+`per_sample_scalar`, `loop`, `kernel`, `allocating`), `select`, and the calls of compiled kernels
+by address. How a kernel is traced, keyed, cached and debugged: `hydftc/compiler/NOTES.md`.
+"""
+
+# first: installs the package-stamped cache locator before anything is compiled
+from hydftc.compiler.jit import allocating, kernel, loop, per_sample, per_sample_scalar  # isort: skip
+from hydftc.compiler.branchless import select
+from hydftc.compiler.cfuncs import (
+    cached_kernel_files,
+    cfunc_source,
+    clear_kernel_cache,
+    kernel_directory,
+    load_kernel,
+)
+from hydftc.compiler.pointers import call_from_python, call_kernel3, call_kernel5, data_pointer
+
+__all__ = [
+    "allocating",
+    "cached_kernel_files",
+    "call_from_python",
+    "call_kernel3",
+    "call_kernel5",
+    "cfunc_source",
+    "clear_kernel_cache",
+    "data_pointer",
+    "kernel",
+    "kernel_directory",
+    "load_kernel",
+    "loop",
+    "per_sample",
+    "per_sample_scalar",
+    "select",
+]
