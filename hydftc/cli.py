@@ -61,7 +61,7 @@ import tomllib
 from collections.abc import Mapping, Sequence
 from concurrent.futures import as_completed
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, NoReturn
 
 from hydftc import __version__
 from hydftc import progress as progress_
@@ -110,7 +110,7 @@ class UsageError(ConfigError):
 class _Parser(argparse.ArgumentParser):
     """An ArgumentParser whose errors are one line: ``hydftc: error: <message>``."""
 
-    def error(self, message: str) -> None:  # noqa: D102 (argparse API)
+    def error(self, message: str) -> NoReturn:  # noqa: D102 (argparse API)
         command = self.prog.removeprefix("hydftc").strip()
         where = f"{command}: " if command else ""
         self.exit(EXIT_USAGE, f"hydftc: error: {where}{message}\n")
@@ -249,7 +249,7 @@ def _worker(config: dict, controller: str, backend: str, out: str | None = None)
     # boundary (a 100 s trace is ~30 MB to pickle), and the file is on disk before we return.
     start, before = time.perf_counter(), loop_compilations()
     try:
-        extra = {} if out is None else {"out": out}
+        extra: dict[str, Any] = {} if out is None else {"out": out}
         metrics = run_controller(config, controller, backend, **extra)
     except HydftcError as err:  # sent back as data: the parent re-raises it
         return RunOutcome(controller, None, err, time.perf_counter() - start,
@@ -314,10 +314,16 @@ def run_all(
         f"{jobs} process{'es' if jobs > 1 else ''})")
     with progress_.bar(len(controllers), what, progress) as shown:
         outcomes = _outcomes(config, controllers, backend, jobs, out, shown)
-    for name in controllers:
-        if outcomes[name].error is not None:
-            raise outcomes[name].error
-    return {name: outcomes[name].metrics for name in controllers}
+    return {name: _metrics(outcomes[name]) for name in controllers}
+
+
+def _metrics(outcome: RunOutcome) -> RunMetrics:
+    """The metrics of a finished run, or the error that stopped it, raised."""
+    if outcome.error is not None:
+        raise outcome.error
+    if outcome.metrics is None:
+        raise HydftcError(f"{outcome.controller}: the worker returned no metrics")
+    return outcome.metrics
 
 
 def comparison_json(config: Mapping[str, Any], results: Mapping[str, RunMetrics]) -> dict:

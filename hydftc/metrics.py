@@ -331,7 +331,8 @@ def fault_onsets(
         if name not in actuator_names:
             raise fault.fail("actuator", f"one of {', '.join(actuator_names)}")
         i = list(actuator_names).index(name)
-        onsets[i] = fault.onset if onsets[i] is None else min(onsets[i], fault.onset)
+        earlier = onsets[i]
+        onsets[i] = fault.onset if earlier is None else min(earlier, fault.onset)
     return tuple(onsets)
 
 

@@ -356,7 +356,7 @@ class CylinderDrawing(NamedTuple):
 
     Attributes:
         name: Actuator name.
-        index: Actuator (= joint) index.
+        actuator: Actuator (= joint) index.
         base_frame: Pinocchio frame id of the base pin.
         rod_frame: Pinocchio frame id of the rod pin.
         barrel_length: Barrel length from the base pin [m].
@@ -366,7 +366,7 @@ class CylinderDrawing(NamedTuple):
     """
 
     name: str
-    index: int
+    actuator: int
     base_frame: int
     rod_frame: int
     barrel_length: float
@@ -379,7 +379,7 @@ def cylinder_drawings(robot: Robot) -> list[CylinderDrawing]:
     """Barrel and rod dimensions of every cylinder actuator (see `rotary_drawings`)."""
     out = []
     for spec in robot.actuators:
-        if spec.kind != "cylinder":
+        if spec.kind != "cylinder" or spec.bore is None or spec.rod is None:  # both on one
             continue
         barrel = BARREL_FRACTION * spec.retracted_length
         extended = spec.retracted_length + spec.stroke
@@ -397,13 +397,13 @@ class RotaryDrawing(NamedTuple):
 
     Attributes:
         name: Actuator name.
-        index: Actuator (= joint) index.
+        actuator: Actuator (= joint) index.
         joint_id: Pinocchio joint id.
         placement: Pose of the disc in the joint frame (4, 4), its y axis on the joint axis.
     """
 
     name: str
-    index: int
+    actuator: int
     joint_id: int
     placement: np.ndarray
 
@@ -543,12 +543,13 @@ def _draw_links(root: meshcat.Visualizer, robot: Robot) -> None:
         node = parent[obj.name]
         node.set_object(shape, _material(obj.meshColor, BASE_OPACITY if joint == 0 else 1.0))
         node.set_transform(obj.placement.homogeneous @ offset)
+    mesh_folder = folder if folder is not None else Path()  # no meshes: skinned is empty
     for skin in skinned:
         frame = model.frames[model.getFrameId(skin.link)]
         joint = frame.parentJoint
         parent = root["base"] if joint == 0 else root["joints"][model.names[joint]]
         node = parent[f"mesh_{skin.link}"]
-        node.set_object(mg.DaeMeshGeometry.from_file(str(folder / skin.mesh)),
+        node.set_object(mg.DaeMeshGeometry.from_file(str(mesh_folder / skin.mesh)),
                         mg.MeshPhongMaterial(color=MESH_COLOR,
                                              opacity=BASE_OPACITY if joint == 0 else 1.0))
         node.set_transform(frame.placement.homogeneous @ skin.transform)
@@ -574,7 +575,7 @@ def _draw_run(
         for k, hexcolor in enumerate(palette):
             variant = barrel[f"color{k}"]
             variant.set_object(shape, mg.MeshPhongMaterial(color=hexcolor))
-            variant.set_property("visible", bool(colour[0, drawing.index] == k))
+            variant.set_property("visible", bool(colour[0, drawing.actuator] == k))
     for cyl in cylinders:
         root["actuators"][cyl.name]["rod"].set_object(
             mg.Cylinder(cyl.rod_length, cyl.rod_radius), mg.MeshPhongMaterial(color=ROD_COLOR))
@@ -793,7 +794,7 @@ def _animate_colours(
     """Visibility tracks of the colour variants: one key at each change (discrete tracks)."""
     last = len(colour) - 1
     for drawing in drawings:
-        c = colour[:, drawing.index]  # (F,)
+        c = colour[:, drawing.actuator]  # (F,)
         changes = np.concatenate([[0], np.flatnonzero(np.diff(c)) + 1, [last]])
         for k in range(count):
             for frame in np.unique(changes):

@@ -185,8 +185,8 @@ def fault_rows(results: Results) -> tuple[list[str], list[list[str]]]:
         for det, ident in zip(f.detection, f.identification, strict=True):
             row = [name, det.actuator, _fmt(det.onset, "g"), _fmt(det.detection_time, ".3f"),
                    _fmt(det.delay, ".3f"), det.status.replace("_", " "),
-                   _fmt(ident and ident.relative, ".3f"),
-                   _fmt(ident and ident.mean_relative, "+.3f")]
+                   _fmt(ident.relative if ident else None, ".3f"),
+                   _fmt(ident.mean_relative if ident else None, "+.3f")]
             row += [_fmt(p) for p in peaks.get(det.actuator, (None,) * n)]
             rows.append(row)
     return header, rows

@@ -136,8 +136,9 @@ def knee_beyond_extended_end(leg, depth):
 
 
 def test_derivative_kernel_is_bit_identical_on_the_end_stop(leg, quiet_disturbances):
-    params = compile_plant(build_plant(leg, actuator_arrays(leg), quiet_disturbances(leg)))
-    rb, positions, jacobians, generic_work = generic_scratch(params)
+    description = build_plant(leg, actuator_arrays(leg), quiet_disturbances(leg))
+    params = compile_plant(description)
+    rb, positions, jacobians, generic_work = generic_scratch(description)
     work = make_workspace(params)
     rng = np.random.default_rng(17)
     expected, actual = np.zeros(8), np.zeros(8)
@@ -145,7 +146,7 @@ def test_derivative_kernel_is_bit_identical_on_the_end_stop(leg, quiet_disturban
         q = knee_beyond_extended_end(leg, depth)
         x = np.concatenate([q, rng.uniform(-2.0, 2.0, 2), [8e6, 7e6, 6e6, 5e6]])
         u = rng.uniform(-12.0, 12.0, 2)
-        generic_derivative(params, rb, positions, jacobians, generic_work, 0.0, x, u, expected)
+        generic_derivative(description, rb, positions, jacobians, generic_work, 0.0, x, u, expected)
         plant_derivative(params, work, 0.0, x, u, actual)
         assert np.array_equal(actual, expected)
         # and the Pinocchio reference agrees on the contact force's effect

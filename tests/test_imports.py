@@ -45,3 +45,26 @@ def test_records_and_figures_do_not_import_the_result_type():
     for lower in ("hydftc.record", "hydftc.plots", "hydftc.metrics", "hydftc.simulation.runner"):
         assert "hydftc.result" not in _reaches(graph, lower), lower
     assert "hydftc.record" not in _reaches(graph, "hydftc.simulation.runner")
+
+
+def test_the_compiler_layer_sits_below_everything():
+    """hydftc.compiler is infrastructure: it imports only errors and atomic (and what they do)."""
+    graph = _graph()
+    allowed = {"hydftc.errors", "hydftc.atomic", "hydftc.workers"}
+    for module in (m for m in graph if m.startswith("hydftc.compiler")):
+        outside = {m for m in _reaches(graph, module) if not m.startswith("hydftc.compiler")}
+        assert outside <= allowed, (module, sorted(outside - allowed))
+
+
+def test_only_the_compiler_layer_imports_numba_internals():
+    """The rest of the package uses the compiler's decorators, not numba's plumbing."""
+    internals = ("numba.core", "numba.extending", "llvmlite")
+    offenders = []
+    for path in PACKAGE.rglob("*.py"):
+        if "compiler" in path.relative_to(PACKAGE).parts:
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = ([node.module or ""] if isinstance(node, ast.ImportFrom)
+                     else [a.name for a in node.names] if isinstance(node, ast.Import) else [])
+            offenders += [f"{path.name}: {n}" for n in names if n.startswith(internals)]
+    assert offenders == ["kernel.py: numba.core.ccallback"]  # a user's cfunc law is checked

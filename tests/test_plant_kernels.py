@@ -54,8 +54,12 @@ def generic_scratch(params):
             make_workspace(params))
 
 
+def quiet_description(robot, quiet_disturbances):
+    return build_plant(robot, actuator_arrays(robot), quiet_disturbances(robot))
+
+
 def quiet_plant(robot, quiet_disturbances):
-    return compile_plant(build_plant(robot, actuator_arrays(robot), quiet_disturbances(robot)))
+    return compile_plant(quiet_description(robot, quiet_disturbances))
 
 
 @pytest.mark.parametrize("name", ROBOTS)
@@ -63,12 +67,13 @@ def test_kinematics_kernel_is_bit_identical_to_the_generic_passes(
     name, request, quiet_disturbances
 ):
     robot = request.getfixturevalue(name)
-    params = quiet_plant(robot, quiet_disturbances)
-    rb, positions, jacobians, work = generic_scratch(params)
+    description = quiet_description(robot, quiet_disturbances)
+    params = compile_plant(description)
+    rb, positions, jacobians, work = generic_scratch(description)
     rng = np.random.default_rng(7)
     for _ in range(SAMPLES):
         q, v = rng.uniform(robot.q_min, robot.q_max), rng.uniform(-5.0, 5.0, robot.n)
-        generic_kinematics(params, rb, positions, jacobians, q, v, work)
+        generic_kinematics(description, rb, positions, jacobians, q, v, work)
         actual = evaluate_kinematics(params, q, v)
         assert np.array_equal(actual, work.kinematics), np.max(np.abs(actual - work.kinematics))
 
@@ -80,8 +85,9 @@ def test_derivative_kernel_is_bit_identical_to_the_generic_derivative(
     """Every plant fault channel active: the traced arithmetic of each is the generic one."""
     robot = request.getfixturevalue(name)
     dist = disturbed(robot, quiet_disturbances, faults_table)
-    params = compile_plant(build_plant(robot, actuator_arrays(robot), dist))
-    rb, positions, jacobians, generic_work = generic_scratch(params)
+    description = build_plant(robot, actuator_arrays(robot), dist)
+    params = compile_plant(description)
+    rb, positions, jacobians, generic_work = generic_scratch(description)
     work = make_workspace(params)
     rng = np.random.default_rng(5)
     expected, actual = np.zeros(4 * robot.n), np.zeros(4 * robot.n)
@@ -89,7 +95,7 @@ def test_derivative_kernel_is_bit_identical_to_the_generic_derivative(
         x = random_state(robot, params.actuators, rng)
         u = rng.uniform(-12.0, 12.0, robot.n)  # both valve directions
         t = rng.uniform(0.0, 3.0)
-        generic_derivative(params, rb, positions, jacobians, generic_work, t, x, u, expected)
+        generic_derivative(description, rb, positions, jacobians, generic_work, t, x, u, expected)
         plant_derivative(params, work, t, x, u, actual)
         assert np.array_equal(actual, expected), np.max(np.abs(actual - expected))
 
@@ -176,25 +182,28 @@ def test_layout_covers_the_output_without_overlap():
         assert [b - a for a, b in zip(starts[:-1], starts[1:], strict=True)] == sizes
 
 
-def test_a_compiled_plant_is_its_description_and_its_kernels(leg, quiet_disturbances):
-    description = build_plant(leg, actuator_arrays(leg), quiet_disturbances(leg))
+def test_a_compiled_plant_holds_what_compiled_code_reads(leg, quiet_disturbances):
+    description = quiet_description(leg, quiet_disturbances)
     params = compile_plant(description)
-    assert PlantParams._fields[: len(PlantDescription._fields)] == PlantDescription._fields
-    again = params.description()
-    assert type(again) is PlantDescription and again._fields == description._fields
-    assert all(a is b for a, b in zip(again, description, strict=True))
+    shared = set(PlantParams._fields) & set(PlantDescription._fields)
+    assert shared == {"actuators", "disturbances", "orifice_transition", "pressure_tolerance",
+                      "stop_at_limit"}
+    assert all(getattr(params, f) is getattr(description, f) for f in shared)
+    again = compile_plant(description)  # same process: the same kernels
+    assert (again.kinematics, again.derivative) == (params.kinematics, params.derivative)
 
 
 def test_a_compiled_plant_is_neither_pickled_nor_changed(leg, quiet_disturbances):
     import pickle
 
-    params = quiet_plant(leg, quiet_disturbances)
-    with pytest.raises(CompiledCodeError, match=r"valid in this process only.*description\(\)"):
+    description = quiet_description(leg, quiet_disturbances)
+    params = compile_plant(description)
+    with pytest.raises(CompiledCodeError, match=r"valid in this process only.*PlantDescription"):
         pickle.dumps(params)
     with pytest.raises(CompiledCodeError, match=r"not changed \(derivative, kinematics\)"):
         params._replace(kinematics=12345, derivative=67890)  # as if from another process
-    assert pickle.loads(pickle.dumps(params.description())).end_effector_frame == (
-        params.end_effector_frame)
+    assert pickle.loads(pickle.dumps(description)).end_effector_frame == (
+        description.end_effector_frame)
 
 
 def _changes(description):
@@ -210,12 +219,14 @@ def _changes(description):
 
 @pytest.mark.parametrize("change", ["supply pressure", "masses"])
 def test_a_changed_description_compiles_to_its_own_kernels(leg, quiet_disturbances, change):
-    original = quiet_plant(leg, quiet_disturbances)
-    changed = compile_plant(_changes(original.description())[change])
-    rb, positions, jacobians, work = generic_scratch(changed)
+    description = quiet_description(leg, quiet_disturbances)
+    original = compile_plant(description)
+    changed_description = _changes(description)[change]
+    changed = compile_plant(changed_description)
+    rb, positions, jacobians, work = generic_scratch(changed_description)
     x, u = random_state(leg, changed.actuators, np.random.default_rng(3)), np.array([0.3, -0.2])
     expected, old, actual = np.zeros(x.size), np.zeros(x.size), np.zeros(x.size)
-    generic_derivative(changed, rb, positions, jacobians, work, 0.0, x, u, expected)
+    generic_derivative(changed_description, rb, positions, jacobians, work, 0.0, x, u, expected)
     plant_derivative(original, make_workspace(original), 0.0, x, u, old)
     plant_derivative(changed, make_workspace(changed), 0.0, x, u, actual)
     assert not np.array_equal(old, expected)  # the change matters

@@ -147,7 +147,7 @@ def test_animation_frames_speed_and_cylinders_follow_the_pivots(run, leg):
     rows = frame_rows(run.trace.time, fps)
     assert len(rows) == round(DURATION * fps)  # 1 s at 20 fps: frames 0 ... 19 (t < 1 s)
     for cyl in cylinder_drawings(leg):
-        spec = leg.actuators[cyl.index]
+        spec = leg.actuators[cyl.actuator]
         barrel = by_path[f"/meshcat/hydftc/hyq_leg/actuators/{cyl.name}/barrel"]
         rod = by_path[f"/meshcat/hydftc/hyq_leg/actuators/{cyl.name}/rod"]
         assert barrel["fps"] == pytest.approx(fps * speed)
@@ -186,7 +186,7 @@ def test_exactly_one_colour_variant_is_visible_at_every_frame(run, leg, color_by
             visible[v] = values[np.searchsorted(times, np.arange(len(rows)), side="right") - 1]
         np.testing.assert_array_equal(visible.sum(axis=0), 1)
         if color_by == "fault":
-            state = fault_state(run.trace, rows)[:, cyl.index]
+            state = fault_state(run.trace, rows)[:, cyl.actuator]
             np.testing.assert_array_equal(np.argmax(visible, axis=0), state)
             if cyl.name == "hip_cylinder":  # the step fault at 0.5 s turns the barrel red
                 assert state[0] != 1 and state[-1] == 1
@@ -354,7 +354,7 @@ def test_rotary_actuator_is_drawn_on_its_joint_axis(tmp_path, test_robots_dir, a
     trace.pressure_cap[:] = 1e7 * np.linspace(0.2, 0.9, rows)[:, None]
     trace.pressure_rod[:] = 5e6
     (drawing,) = rotary_drawings(robot)
-    assert drawing.name == "rotary3" and drawing.index == 2
+    assert drawing.name == "rotary3" and drawing.actuator == 2
     html = replay_trace(trace, {}, robot=robot, fps=10).static_html()
     by_path = clips(html)
     housing = by_path[f"/meshcat/hydftc/{robot.name}/actuators/rotary3/barrel"]

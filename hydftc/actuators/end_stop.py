@@ -81,7 +81,7 @@ def piston_mass(spec: ActuatorSpec) -> float:
 
     Steel piston disc of length = bore, rod of length = stroke (module docstring).
     """
-    if spec.kind != "cylinder":
+    if spec.kind != "cylinder" or spec.rod is None or spec.bore is None:  # both set on one
         return 0.0
     rod_area = math.pi * spec.rod**2 / 4.0  # [m^2]
     return STEEL_DENSITY * (spec.area_cap * spec.bore + rod_area * spec.stroke)

@@ -2,12 +2,20 @@
 
 Infrastructure below the model: it imports nothing of hydftc but `hydftc.errors` and
 `hydftc.atomic`, and the rest of the package knows only its decorators (`per_sample`,
-`per_sample_scalar`, `loop`, `kernel`, `allocating`), `select`, and the calls of compiled kernels
-by address. How a kernel is traced, keyed, cached and debugged: `hydftc/compiler/NOTES.md`.
+`per_sample_scalar`, `cold`, `loop`, `kernel`, `allocating`), `select`, and the calls of
+compiled kernels by address. How a kernel is traced, keyed, cached and debugged:
+`hydftc/compiler/NOTES.md`.
 """
 
 # first: installs the package-stamped cache locator before anything is compiled
-from hydftc.compiler.jit import allocating, kernel, loop, per_sample, per_sample_scalar  # isort: skip
+from hydftc.compiler.jit import (  # isort: skip
+    allocating,
+    cold,
+    kernel,
+    loop,
+    per_sample,
+    per_sample_scalar,
+)
 from hydftc.compiler.branchless import select
 from hydftc.compiler.cfuncs import (
     cached_kernel_files,
@@ -26,6 +34,7 @@ __all__ = [
     "call_kernel5",
     "cfunc_source",
     "clear_kernel_cache",
+    "cold",
     "data_pointer",
     "kernel",
     "kernel_directory",

@@ -73,6 +73,6 @@ class PackageStampedLocator(caching._CacheLocator):
 
 def install_locator() -> None:
     """Put `PackageStampedLocator` first in numba's cache locators (once)."""
-    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl
+    impl = getattr(caching, "CacheImpl", None) or getattr(caching, "_CacheImpl")
     if PackageStampedLocator not in impl._locator_classes:
         impl._locator_classes.insert(0, PackageStampedLocator)

@@ -7,6 +7,8 @@ the kernels through ctypes instead.
 from __future__ import annotations
 
 import ctypes
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from llvmlite import ir
@@ -17,7 +19,7 @@ _C_POINTER = ctypes.POINTER(ctypes.c_double)
 
 
 @intrinsic
-def data_pointer(typingctx, array):
+def _data_pointer(typingctx, array):
     """Pointer to the first element of a C-contiguous float64 array (for kernel calls)."""
     if not _is_float_array(array):
         return None
@@ -58,14 +60,14 @@ def _call_signature(address, arrays):
 
 
 @intrinsic
-def call_kernel3(typingctx, address, a, b, c):
+def _call_kernel3(typingctx, address, a, b, c):
     """Call ``void kernel(double *a, double *b, double *c)`` at `address`."""
     signature = _call_signature(address, (a, b, c))
     return None if signature is None else (signature, _call_codegen)
 
 
 @intrinsic
-def call_kernel5(typingctx, address, a, b, c, d, e):
+def _call_kernel5(typingctx, address, a, b, c, d, e):
     """Call ``void kernel(double *a, ..., double *e)`` at `address`."""
     signature = _call_signature(address, (a, b, c, d, e))
     return None if signature is None else (signature, _call_codegen)
@@ -89,16 +91,25 @@ def _checked(array: np.ndarray) -> np.ndarray:
     return array
 
 
-if config.DISABLE_JIT:  # plain-Python kernels: the same calls, through ctypes
+def _python_data_pointer(array: np.ndarray) -> Any:
+    """A ctypes pointer to the first element of a C-contiguous float64 array."""
+    return _checked(array).ctypes.data_as(_C_POINTER)
 
-    def data_pointer(array: np.ndarray):  # noqa: F811
-        """A ctypes pointer to the first element of a C-contiguous float64 array."""
-        return _checked(array).ctypes.data_as(_C_POINTER)
 
-    def call_kernel3(address: int, a, b, c) -> None:  # noqa: F811
-        """`call_from_python` with three arrays."""
-        call_from_python(address, a, b, c)
+def _python_call_kernel3(address: int, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> None:
+    """`call_from_python` with three arrays."""
+    call_from_python(address, a, b, c)
 
-    def call_kernel5(address: int, a, b, c, d, e) -> None:  # noqa: F811
-        """`call_from_python` with five arrays."""
-        call_from_python(address, a, b, c, d, e)
+
+def _python_call_kernel5(address: int, a: np.ndarray, b: np.ndarray, c: np.ndarray,
+                         d: np.ndarray, e: np.ndarray) -> None:
+    """`call_from_python` with five arrays."""
+    call_from_python(address, a, b, c, d, e)
+
+
+# Under NUMBA_DISABLE_JIT=1 (kernels run as plain Python) the same names call through ctypes.
+# numba.config sets its options when imported, so its type hints do not list them.
+_JIT_DISABLED = bool(getattr(config, "DISABLE_JIT"))
+data_pointer: Callable[..., Any] = _python_data_pointer if _JIT_DISABLED else _data_pointer
+call_kernel3: Callable[..., None] = _python_call_kernel3 if _JIT_DISABLED else _call_kernel3
+call_kernel5: Callable[..., None] = _python_call_kernel5 if _JIT_DISABLED else _call_kernel5

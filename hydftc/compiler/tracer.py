@@ -250,7 +250,8 @@ def pure_python(kernel: Callable) -> Callable:
         value = namespace.get(name)
         if value is select:
             namespace[name] = traced_select
-        elif isinstance(value, CPUDispatcher) or _is_own_function(value):  # the latter: JIT off
+        elif value is not None and (isinstance(value, CPUDispatcher) or _is_own_function(value)):
+            # the latter: a kernel under NUMBA_DISABLE_JIT=1
             namespace[name] = pure_python(value)
     return types.FunctionType(
         function.__code__, namespace, function.__name__, function.__defaults__,

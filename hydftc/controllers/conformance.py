@@ -142,7 +142,10 @@ def _check_compiled(
         ("compiled kernel on compiled()", backstepping_step),
         ("Python kernel (py_func) on compiled()", backstepping_step.py_func),
     ):
-        params, state, work = compiled_law(name, factory(context))
+        law = compiled_law(name, factory(context))
+        if not isinstance(law, tuple):
+            raise ConformanceError(f"controller {name!r}: compiled() changed kind between calls")
+        params, state, work = law
         results = []
         for t, q, p1, p2 in data[:COMPILED_SAMPLES]:
             u = np.zeros(n)

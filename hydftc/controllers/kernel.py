@@ -103,7 +103,8 @@ def checked_kernel(kernel: ControllerKernel, where: str = "ControllerKernel") ->
             indexes cannot be checked: an index past its end corrupts the process's memory.)
     """
     step, memory = kernel
-    if not isinstance(step, CFunc) or step._sig != CONTROLLER_SIGNATURE:
+    # a cfunc's signature is the private `_sig`, absent from numba's type hints
+    if not isinstance(step, CFunc) or step._sig != CONTROLLER_SIGNATURE:  # type: ignore[attr-defined]
         found = getattr(step, "_sig", type(step).__name__)
         raise ConfigError(
             f"{where}.step must be a numba cfunc of CONTROLLER_SIGNATURE "

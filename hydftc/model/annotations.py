@@ -76,10 +76,14 @@ import xml.etree.ElementTree as ET
 from collections.abc import Collection, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple, TypeVar
+
+import numpy as np
 
 from hydftc.errors import ModelError
 from hydftc.model.xsd import xsd_double
+
+_Length = TypeVar("_Length", float, np.ndarray)  # an actuator position, or an array of them
 
 NAMESPACE = "https://github.com/hydftc/hydftc/urdf"
 """XML namespace URI of the hydftc annotation."""
@@ -186,11 +190,12 @@ class ActuatorSpec:
     end_stop_stiffness: float | None = None
     end_stop_damping: float | None = None
 
-    def chamber_volumes(self, c: float) -> tuple[float, float]:
+    def chamber_volumes(self, c: _Length) -> tuple[_Length, _Length]:
         """Chamber volumes at actuator position c.
 
         Args:
-            c: Cylinder length [m] (rotary: joint angle relative to mid-range [rad]).
+            c: Cylinder length [m] (rotary: joint angle relative to mid-range [rad]), a number
+                or an array of them.
 
         Returns:
             (V1, V2): cap and rod chamber volumes [m^3].
@@ -202,7 +207,7 @@ class ActuatorSpec:
 class JointInfo(NamedTuple):
     """What the annotation parser needs to know about a non-fixed joint."""
 
-    index: int  # 0-based index in q / v
+    q_index: int  # 0-based index in q / v
     lower: float  # [rad] or [m]
     upper: float  # [rad] or [m]
 
@@ -340,7 +345,7 @@ def _check_frame(el: _Element, attr: str, frames: Collection[str]) -> str:
     return frame
 
 
-def _geometry(ch: dict[str, _Element], kind: str, joint: JointInfo) -> dict[str, object]:
+def _geometry(ch: dict[str, _Element], kind: str, joint: JointInfo) -> dict[str, Any]:
     """Kind-specific fields of ActuatorSpec (areas, stroke, volumes)."""
     if kind == "rotary":
         p = ch["rotary"].numbers()
@@ -410,7 +415,7 @@ def _actuator(
         if base == rod:
             raise ch["pivots"].fail("rod", rod, "", "a frame other than base")
     return ActuatorSpec(
-        name=name, joint=joint, joint_index=joints[joint].index, kind=kind,
+        name=name, joint=joint, joint_index=joints[joint].q_index, kind=kind,
         base_frame=base, rod_frame=rod,
         **_geometry(ch, kind, joints[joint]), **_hydraulics(ch), **_end_stop(ch),
     )  # fmt: skip

@@ -273,7 +273,7 @@ class Robot:
 
     # ----------------------------------------------------------------- load-time checks
     def _resolve_pivots(self, source: str) -> tuple[tuple[int, int] | None, ...]:
-        ids = []
+        ids: list[tuple[int, int] | None] = []
         for spec in self.actuators:
             if spec.kind == "rotary":
                 _check_rotary_joint(self.model, spec, source)

@@ -90,7 +90,7 @@ class KinematicTree(NamedTuple):
 
 def _frozen(array: np.ndarray, dtype: type) -> np.ndarray:
     """Return a C-contiguous, read-only copy of ``array`` with ``dtype``."""
-    out = np.array(array, dtype=dtype, order="C", copy=True)
+    out: np.ndarray = np.array(array, dtype=dtype, order="C", copy=True)
     out.setflags(write=False)
     return out
 
@@ -117,10 +117,8 @@ def joint_kind_and_axis(model: pin.Model, joint_id: int) -> tuple[int, np.ndarra
             f"nv={joint.nv}); supported: {', '.join(_SUPPORTED_JOINTS)} (URDF 'revolute' or "
             "'prismatic', not 'continuous', 'floating' or 'planar')."
         )
-    kind, axis = _SUPPORTED_JOINTS[kind_name]
-    if axis is None:
-        axis = np.asarray(joint.extract().axis, dtype=np.float64)
-    axis = np.asarray(axis, dtype=np.float64)
+    kind, fixed_axis = _SUPPORTED_JOINTS[kind_name]
+    axis = np.asarray(joint.extract().axis if fixed_axis is None else fixed_axis, dtype=np.float64)
     norm = float(np.linalg.norm(axis))
     if not np.isfinite(norm) or norm == 0.0:
         raise ModelError(f"Joint '{name}' (Pinocchio id {joint_id}) has a zero or NaN axis {axis}.")

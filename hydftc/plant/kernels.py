@@ -80,8 +80,11 @@ def compile_plant(description: PlantDescription) -> PlantParams:
     """
     kinematics = load_kernel("kinematics", kinematics_source(description))
     derivative = load_kernel("derivative", derivative_source(description))
-    return PlantParams(*description, kinematics=kinematics.address,
-                       derivative=derivative.address, parameters=parameter_vector(description))
+    return PlantParams(
+        description.actuators, description.disturbances, description.orifice_transition,
+        description.pressure_tolerance, description.stop_at_limit, kinematics.address,
+        derivative.address, parameter_vector(description),
+    )
 
 
 # --- tracing ----------------------------------------------------------------------------------

@@ -48,16 +48,12 @@ class PlantDescription(NamedTuple):
 
 
 class _CompiledPlantFields(NamedTuple):
-    """The fields of `PlantParams`: a `PlantDescription`'s, then its compiled kernels'."""
+    """The fields of `PlantParams`."""
 
-    tree: KinematicTree
     actuators: ActuatorArrays
-    base_frame: np.ndarray
-    rod_frame: np.ndarray
-    end_effector_frame: int
     disturbances: Disturbances
-    orifice_transition: float
-    pressure_tolerance: float
+    orifice_transition: float  # [Pa]
+    pressure_tolerance: float  # [Pa]
     stop_at_limit: bool
     kinematics: int  # address of the kinematics kernel (this process only)
     derivative: int  # address of the derivative kernel (this process only)
@@ -65,33 +61,33 @@ class _CompiledPlantFields(NamedTuple):
 
 
 class PlantParams(_CompiledPlantFields):
-    """A compiled plant: a `PlantDescription`'s fields and the kernels generated for it.
+    """A compiled plant: what compiled code runs on, and the kernels generated for it.
 
-    What the compiled loop and the plant functions run on; made only by
-    `hydftc.plant.compile_plant` (about 4 ms once the kernels are in the disk caches). The
-    kernel addresses (`hydftc.plant.kernels`) are valid in the process that compiled the plant,
-    and the runtime parameters are derived from the description, so a compiled plant is neither
-    pickled nor changed: both raise `CompiledCodeError`. Pickle or change its `description()`
-    and compile that again.
+    Made only by `hydftc.plant.compile_plant` from a `PlantDescription` (about 4 ms once the
+    kernels are in the disk caches). It holds the description's actuators, disturbances and
+    limits (the fields of the same name) and the kernels' addresses and runtime parameters
+    (`hydftc.plant.kernels`), but not the kinematic tree and the pivot frames, which are folded
+    into the kernels: every NamedTuple field is an argument of the compiled loop, and its
+    compile time grows with their number. The addresses are valid in the process that compiled
+    the plant and the parameters are derived from the description, so a compiled plant is
+    neither pickled nor changed: both raise `CompiledCodeError`. Pickle or change the
+    description, and compile that.
     """
 
     __slots__ = ()
 
-    def description(self) -> PlantDescription:
-        """The pure, picklable description this plant was compiled from."""
-        return PlantDescription(*self[: len(PlantDescription._fields)])
-
     def __reduce__(self) -> NoReturn:
         raise CompiledCodeError(
             "a compiled plant (PlantParams) holds kernel addresses valid in this process only "
-            "and cannot be pickled: pickle plant.description() and compile_plant it there"
+            "and cannot be pickled: pickle the PlantDescription it was compiled from and "
+            "compile_plant it there"
         )
 
-    def _replace(self, **changes: Any) -> NoReturn:  # type: ignore[override]  # refused
+    def _replace(self, **changes: Any) -> NoReturn:
         """Refused: a changed field would keep the kernels compiled for the old ones."""
         raise CompiledCodeError(
             f"a compiled plant (PlantParams) is not changed ({', '.join(sorted(changes))}): "
-            "change plant.description()._replace(...) and compile_plant that"
+            "change the PlantDescription it was compiled from and compile_plant that"
         )
 
 
@@ -171,7 +167,7 @@ def pivot_frame_names(robot: Robot) -> tuple[list[str], np.ndarray, np.ndarray, 
     base = np.full(robot.n, -1, dtype=np.int64)
     rod = np.full(robot.n, -1, dtype=np.int64)
     for i, spec in enumerate(robot.actuators):
-        if spec.kind == "rotary":
+        if spec.base_frame is None or spec.rod_frame is None:  # rotary: no pivots
             continue
         base[i] = len(names)
         names.append(spec.base_frame)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -97,7 +97,7 @@ def quiet(dist: Disturbances) -> Disturbances:
     The faults keep their layout with zero magnitudes, so the nominal model shares the true
     plant's generated kernels.
     """
-    zero = {
+    zero: dict[str, Any] = {
         name: np.zeros_like(value) if isinstance(value, np.ndarray) else value
         for name, value in dist._asdict().items()
     }

@@ -78,7 +78,7 @@ def allocate_trace(n: int, records: int, samples: int, faults: int = 0) -> Trace
 def truncate(trace: Trace, records: int, samples: int) -> Trace:
     """The first `records` rows and `samples` error samples (after an early stop)."""
     parts = [a[:records] for a in trace[:15]]
-    return Trace(*parts, trace.error_time[:samples], trace.error[:samples])
+    return Trace._make([*parts, trace.error_time[:samples], trace.error[:samples]])
 
 
 def trace_bytes(n: int, records: int, samples: int) -> tuple[int, int]:

@@ -31,7 +31,7 @@ from pathlib import Path
 from typing import IO, Any, NamedTuple
 
 from hydftc import __version__
-from hydftc.errors import HydftcError
+from hydftc.errors import ConfigError, HydftcError
 from hydftc.progress import bar, resolve
 from hydftc.sweep.results import (
     STATUS_FAILED,
@@ -101,6 +101,8 @@ def _simulate_metrics(run: Run, backend: str) -> dict[str, Any]:
     from hydftc.result import simulate
     from hydftc.simulation import build_scenario
 
+    if run.config is None:  # not reached: execute_run records such a run's error
+        raise ConfigError(f"run {run.id} has no valid configuration: {run.error}")
     return simulate(build_scenario(run.config), run.controller, backend).metrics.to_dict()
 
 
@@ -114,13 +116,14 @@ def compile_before_workers(runs: Sequence[Run], backend: str, enabled: bool | No
     from hydftc.result import compile_once
     from hydftc.simulation import build_scenario
 
-    robots = {}
+    robots: dict[str, Run] = {}
     for run in runs:
-        robots.setdefault(run.config["robot"]["urdf"], run)
+        if run.config is not None:  # an invalid combination is recorded by its worker
+            robots.setdefault(run.config["robot"]["urdf"], run)
     controllers = list(dict.fromkeys(r.controller for r in runs))
-    for run in robots.values():
+    for config in (run.config for run in robots.values() if run.config is not None):
         with contextlib.suppress(HydftcError):
-            compile_once([build_scenario(run.config)], controllers, backend, enabled)
+            compile_once([build_scenario(config)], controllers, backend, enabled)
 
 
 def _record(run: Run, metrics: dict | None, error: str | None, error_type: str | None,

@@ -315,7 +315,8 @@ def controller_summary(df: pd.DataFrame) -> pd.DataFrame:
     for ctrl in _controllers(df):
         sub = df[df["controller"] == ctrl]
         ok = _ok(sub)
-        row = {"runs": len(sub), "not finished": int((sub["status"] != STATUS_OK).sum())}
+        row: dict[str, int | str] = {
+            "runs": len(sub), "not finished": int((sub["status"] != STATUS_OK).sum())}
         for joint in _joints(df):
             value = ok[f"faulty_{joint}_rmse"].median()
             row[f"median faulty RMSE {joint} [deg]"] = f"{value:.3f}"

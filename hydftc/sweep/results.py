@@ -127,8 +127,8 @@ def load_runs(out: str | Path, ids: Sequence[str] | None = None) -> list[dict]:
     if ids is not None:
         records = (read_run(run_file(out, i)) for i in ids)
         return [r for r in records if r is not None]
-    records = [read_run(p) for p in sorted((Path(out) / RUNS_DIR).glob("*.json"))]
-    return sorted((r for r in records if r is not None), key=lambda r: r.get("index", 0))
+    every = [read_run(p) for p in sorted((Path(out) / RUNS_DIR).glob("*.json"))]
+    return sorted((r for r in every if r is not None), key=lambda r: r.get("index", 0))
 
 
 # --------------------------------------------------------------------------- table
@@ -180,7 +180,7 @@ def _scenario_columns(config: Mapping[str, Any] | None, actuators: list[str]) ->
         row[f"fault_profile_{name}"] = fault["profile"] if fault else None
         row[f"fault_onset_{name}"] = float(fault["onset"]) if fault else math.nan
     sizes = {name: row[f"fault_final_{name}"] for name in actuators}
-    biggest = max(sizes, key=sizes.get, default=None)
+    biggest = max(sizes, key=lambda name: sizes[name], default=None)
     if config is None:
         row.update(fault_size=math.nan, fault_actuator=None, fault_profile=None)
     elif biggest is None or sizes[biggest] <= 0.0:

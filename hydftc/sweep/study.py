@@ -228,7 +228,7 @@ def _parse_study(path: Path, data: dict) -> Study:
     )
 
 
-def _check_keys(where: str, table: Mapping[str, Any], valid: tuple[str, ...]) -> None:
+def _check_keys(where: str, table: Mapping[str, Any], valid: Sequence[str]) -> None:
     for key in table:
         if key not in valid:
             name = f"{where}.{key}" if where else key
