@@ -2,7 +2,7 @@
 
 Infrastructure below the model: it imports nothing of hydftc but `hydftc.errors` and
 `hydftc.atomic`, and the rest of the package knows only its decorators (`per_sample`,
-`per_sample_scalar`, `cold`, `loop`, `kernel`, `allocating`), `select`, and the calls of
+`per_sample_scalar`, `loop`, `kernel`, `allocating`), `select`, and the calls of
 compiled kernels by address. How a kernel is traced, keyed, cached and debugged:
 `hydftc/compiler/NOTES.md`.
 """
@@ -10,7 +10,6 @@ compiled kernels by address. How a kernel is traced, keyed, cached and debugged:
 # first: installs the package-stamped cache locator before anything is compiled
 from hydftc.compiler.jit import (  # isort: skip
     allocating,
-    cold,
     kernel,
     loop,
     per_sample,
@@ -34,7 +33,6 @@ __all__ = [
     "call_kernel5",
     "cfunc_source",
     "clear_kernel_cache",
-    "cold",
     "data_pointer",
     "kernel",
     "kernel_directory",

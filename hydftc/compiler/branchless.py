@@ -5,7 +5,7 @@ from __future__ import annotations
 import numba as nb
 
 
-@nb.njit(cache=True)  # small: LLVM inlines it (see `per_sample_scalar`)
+@nb.njit(cache=True, inline="always")
 def select(condition: bool, if_true: float, if_false: float) -> float:
     """`if_true` if `condition` else `if_false` (both already evaluated).
 

@@ -8,15 +8,9 @@ arrays) field by field, and the 20-odd call boundaries of a controller step cost
 4.9 us (measured at n = 2: real-time factor 41 -> 50, results bit-identical). Inlining changes
 no arithmetic; it costs compile time once (the loop is cached on disk).
 
-`per_sample_scalar` is for scalar kernels that Python also calls on arrays (the hydraulics
-laws in tests and notebooks: numba broadcasts them, which allocates). They are not inlined by
-numba: a call passes a few doubles, which costs nothing once LLVM has inlined the small function
-(it does), while numba's own inlining re-runs its front end at every call site (the loop's
-compilation: docs/assumptions.md A65). Their own compilation keeps reference counting.
-
-`cold` is for a rare path of the loop (a record row every `record_every` samples): compiled as
-a function of its own and called, not inlined, so the loop's body (whose compile time grows
-faster than its size) stays small; the call passes its NamedTuples field by field (~0.1 us).
+`per_sample_scalar` is `per_sample` for scalar kernels that Python also calls on arrays (the
+hydraulics laws in tests and notebooks: numba broadcasts them, which allocates). Their own
+compilation keeps reference counting; inlined, they compile with their caller's settings.
 
 `loop` is for the loops themselves (`run_compiled`, `run_kernel`).
 
@@ -44,8 +38,7 @@ install_locator()
 
 # `_nrt` is a private option of numba's, which its type hints do not list (hence the ignores).
 per_sample = nb.njit(cache=True, _nrt=False, inline="always")  # type: ignore[call-overload]
-per_sample_scalar = nb.njit(cache=True)
-cold = nb.njit(cache=True, _nrt=False)  # type: ignore[call-overload]
+per_sample_scalar = nb.njit(cache=True, inline="always")
 loop = nb.njit(cache=True, _nrt=False)  # type: ignore[call-overload]
 kernel = nb.njit(cache=True)
 kernel_inline = nb.njit(cache=True, inline="always")

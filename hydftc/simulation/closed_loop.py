@@ -22,7 +22,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hydftc.compiler.jit import cold, kernel, loop, per_sample
+from hydftc.compiler.jit import kernel, loop, per_sample
 from hydftc.compiler.pointers import data_pointer
 from hydftc.controllers.backstepping import (
     BacksteppingParams,
@@ -146,17 +146,9 @@ def bookkeeping(
     trace.error_time[k] = t
     for j in range(n):
         trace.error[k, j] = x[j] - buf.qd[j]
-    if k % settings.record_every == 0:
-        record_row(truth, trace, buf, k // settings.record_every, t, x, x4_hat, x5_hat, c_hat, s)
-
-
-@cold
-def record_row(
-    truth: Truth, trace: Trace, buf: Buffers, r: int, t: float, x: np.ndarray,
-    x4_hat: np.ndarray, x5_hat: np.ndarray, c_hat: np.ndarray, s: np.ndarray,
-) -> None:
-    """Record row r at t: state, command, reference, estimates and their true values."""
-    n = buf.u.shape[0]
+    if k % settings.record_every != 0:
+        return
+    r = k // settings.record_every
     lumped_disturbances(
         truth.plant, truth.plant_work, truth.model, truth.model_work, t, x, buf.u, buf.xdot,
         buf.x4, buf.x5,
