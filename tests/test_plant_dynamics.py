@@ -8,7 +8,13 @@ from hydftc.actuators.valve import ValveDynamics
 from hydftc.config import load_config
 from hydftc.faults import parse_faults
 from hydftc.model import load_robot
-from hydftc.plant import build_plant, make_workspace, plant_derivative, reference_derivative
+from hydftc.plant import (
+    build_plant,
+    compile_plant,
+    make_workspace,
+    plant_derivative,
+    reference_derivative,
+)
 from hydftc.scenario import PROFILE_CODES
 from hydftc.simulation.setup import build_disturbances
 
@@ -84,7 +90,7 @@ def test_leg_paper_disturbances(leg, paper_config_path):
         {"actuator": "hip_cylinder", "profile": "step", "onset": 0.0, "final": 1.5e-9}]})
     act = actuator_arrays(leg)
     faults = parse_faults(config["faults"])
-    params = build_plant(leg, act, build_disturbances(config, leg, act, faults))
+    params = compile_plant(build_plant(leg, act, build_disturbances(config, leg, act, faults)))
     worst = max_block_error(leg, params, seed=0)
     print(f"leg: max relative error compiled vs reference {worst:.2e}")
     assert worst < RTOL
@@ -96,7 +102,7 @@ def test_leg_paper_disturbances(leg, paper_config_path):
 def test_compiled_matches_reference(request, quiet_disturbances, faults_table, name):
     robot = request.getfixturevalue(name)
     dist = disturbed(robot, quiet_disturbances, faults_table)
-    params = build_plant(robot, actuator_arrays(robot), dist)
+    params = compile_plant(build_plant(robot, actuator_arrays(robot), dist))
     worst = max_block_error(robot, params, seed=1)
     print(f"{name}: max relative error compiled vs reference {worst:.2e}")
     assert worst < RTOL
@@ -116,13 +122,13 @@ def test_rotary_with_offset_mid_range(tmp_path, test_robots_dir, quiet_disturban
     robot = load_robot(path)
     assert robot.q_min[2] == -0.5
     dist = disturbed(robot, quiet_disturbances, faults_table)
-    params = build_plant(robot, actuator_arrays(robot), dist)
+    params = compile_plant(build_plant(robot, actuator_arrays(robot), dist))
     assert max_block_error(robot, params, seed=2) < RTOL
 
 
 def pressure_rates_at(robot, act, q, rates, u, quiet_disturbances):
     """dP1/dt (n,) [Pa/s] of the quiet compiled plant at q, v = rates, P1 = 8, P2 = 6 MPa, u."""
-    params = build_plant(robot, act, quiet_disturbances(robot))
+    params = compile_plant(build_plant(robot, act, quiet_disturbances(robot)))
     n = robot.n
     x = np.concatenate([q, rates, np.full(n, 8e6), np.full(n, 6e6)])
     out = np.zeros(4 * n)
@@ -145,7 +151,7 @@ def test_pressure_rates_depend_on_plant_volumes(planar3_rotary, quiet_disturbanc
 def test_time_terms_cache_matches_fresh_workspace(leg, quiet_disturbances, faults_table):
     """Per-time caching of F_d, C_t and f: a reused workspace equals a fresh one."""
     dist = disturbed(leg, quiet_disturbances, faults_table)
-    params = build_plant(leg, actuator_arrays(leg), dist)
+    params = compile_plant(build_plant(leg, actuator_arrays(leg), dist))
     reused = make_workspace(params)
     rng = np.random.default_rng(3)
     out, fresh_out = np.zeros(4 * leg.n), np.zeros(4 * leg.n)
@@ -180,7 +186,7 @@ def test_spool_states_match_the_reference(leg, quiet_disturbances, faults_table)
     dist = disturbed(leg, quiet_disturbances, faults_table)
     valves = ValveDynamics(True, np.array([1600.0, 1200.0]), np.array([0.5, 0.7]),
                            np.array([0.2, 0.0]))  # fmt: skip
-    params = build_plant(leg, actuator_arrays(leg), dist, valves=valves)
+    params = compile_plant(build_plant(leg, actuator_arrays(leg), dist, valves=valves))
     work, ref_work = make_workspace(params), make_workspace(params)
     rng = np.random.default_rng(3)
     n = leg.n

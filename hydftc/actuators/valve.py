@@ -20,8 +20,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hydftc.branchless import select
-from hydftc.jit import per_sample_scalar
+from hydftc.compiler.branchless import select
+from hydftc.compiler.jit import per_sample_scalar
 
 VALVE_MODELS = ("ideal", "second_order")
 """The valve models of the configuration's ``valve.model``."""

@@ -312,7 +312,9 @@ class Robot:
         Also sets self._chains (per actuator, the q indices of the joints its c depends on) and
         self.four_bars.
         """
-        ids, chains, bars = [], [], []
+        ids: list[tuple[int, int] | None] = []
+        chains: list[tuple[int, ...]] = []
+        bars: list[FourBar | None] = []
         for spec in self.actuators:
             bars.append(None)
             if spec.kind in ROTATING_KINDS or spec.linkage is not None:

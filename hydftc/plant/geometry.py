@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
 
 from hydftc.actuators.parameters import KIND_LINKAGE, KIND_ROTARY
+from hydftc.compiler.jit import kernel
 from hydftc.model.linkage import four_bar_length
 
 
-@nb.njit(cache=True)
+@kernel
 def actuator_geometry(
     kind: np.ndarray, base_frame: np.ndarray, rod_frame: np.ndarray, linkage: np.ndarray,
     q: np.ndarray, frame_position: np.ndarray, frame_jacobian: np.ndarray, length: np.ndarray,

@@ -20,9 +20,10 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-import numba as nb
 import numpy as np
 
+from hydftc.compiler.jit import kernel, loop, per_sample
+from hydftc.compiler.pointers import data_pointer
 from hydftc.controllers.backstepping import (
     BacksteppingParams,
     BacksteppingState,
@@ -32,12 +33,10 @@ from hydftc.controllers.backstepping import (
 from hydftc.controllers.base import Controller
 from hydftc.faults.channels import INTERNAL_LEAKAGE
 from hydftc.faults.table import apply_sensor_faults, channel_value, record_fault_values
-from hydftc.jit import loop, per_sample
 from hydftc.model.robot import Robot
 from hydftc.plant.checks import STATUS_OK, check_state
 from hydftc.plant.integrator import advance
 from hydftc.plant.parameters import PlantParams, PlantWorkspace
-from hydftc.plant.pointers import data_pointer
 from hydftc.plant.reference import reference_derivative
 from hydftc.scenario.reference import SinusoidReference, reference_position
 from hydftc.simulation.trace import Trace
@@ -98,7 +97,8 @@ def make_buffers(n: int, size: int | None = None) -> Buffers:
     measured = np.zeros(3 * n)
     return Buffers(
         measured, np.full(3 * n, np.nan), measured[:n], measured[n : 2 * n], measured[2 * n :],
-        *(np.zeros(n) for _ in range(4)), xdot=np.zeros(4 * n if size is None else size),
+        u=np.zeros(n), qd=np.zeros(n), x4=np.zeros(n), x5=np.zeros(n),
+        xdot=np.zeros(4 * n if size is None else size),
     )
 
 
@@ -122,7 +122,7 @@ def measure(truth: Truth, settings: LoopSettings, t: float, x: np.ndarray, buf: 
     apply_sensor_faults(truth.plant.disturbances.faults, t, buf.held, buf.measured)
 
 
-@nb.njit(cache=True)
+@kernel
 def seed_noise(seed: int) -> None:
     """Seed numba's generator used by `measure`."""
     np.random.seed(seed)

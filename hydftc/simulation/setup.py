@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -13,7 +13,7 @@ from hydftc.errors import ConfigError
 from hydftc.faults import Fault, fault_table, parse_faults, quiet_table
 from hydftc.model.robot import Robot, load_robot
 from hydftc.plant.build import build_plant
-from hydftc.plant.parameters import PlantParams
+from hydftc.plant.parameters import PlantDescription
 from hydftc.scenario.disturbances import Disturbances, matched_coupling
 from hydftc.scenario.profiles import PROFILE_CODES
 from hydftc.scenario.reference import SinusoidReference, reference_at
@@ -25,8 +25,9 @@ class Scenario(NamedTuple):
     Attributes:
         config: The resolved configuration it was built from.
         robot: The loaded robot (nominal parameters).
-        plant: The true plant (mismatch, disturbances and faults applied).
-        model: The controller's nominal plant (no disturbances, no faults).
+        plant: The true plant (mismatch, disturbances and faults applied), as data
+            (`hydftc.plant.compile_plant` compiles it; `simulate` does).
+        model: The controller's nominal plant (no disturbances, no faults), as data.
         reference: Desired joint trajectory.
         initial_state: x0 = [q, v, P1, P2] (4n,), then x_s = x_s' = 0 (2n) with the
             second-order spool (`hydftc.actuators.valve`).
@@ -35,8 +36,8 @@ class Scenario(NamedTuple):
 
     config: dict
     robot: Robot
-    plant: PlantParams
-    model: PlantParams
+    plant: PlantDescription
+    model: PlantDescription
     reference: SinusoidReference
     initial_state: np.ndarray
     faults: tuple[Fault, ...] = ()
@@ -98,7 +99,7 @@ def quiet(dist: Disturbances) -> Disturbances:
     The faults keep their layout with zero magnitudes, so the nominal model shares the true
     plant's generated kernels.
     """
-    zero = {
+    zero: dict[str, Any] = {
         name: np.zeros_like(value) if isinstance(value, np.ndarray) else value
         for name, value in dist._asdict().items()
     }
