@@ -187,8 +187,9 @@ def test_a_compiled_plant_holds_what_compiled_code_reads(leg, quiet_disturbances
     description = quiet_description(leg, quiet_disturbances)
     params = compile_plant(description)
     shared = set(PlantParams._fields) & set(PlantDescription._fields)
+    # valve: the workspace's state size and the Pinocchio reference plant's spool read it
     assert shared == {"actuators", "disturbances", "orifice_transition", "pressure_tolerance",
-                      "stop_at_limit"}
+                      "stop_at_limit", "valve"}
     assert all(getattr(params, f) is getattr(description, f) for f in shared)
     again = compile_plant(description)  # same process: the same kernels
     assert (again.kinematics, again.derivative) == (params.kinematics, params.derivative)

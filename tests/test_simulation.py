@@ -157,9 +157,9 @@ def test_the_compiled_loop_has_one_signature_for_every_robot(paper_config_path, 
     layout) would compile the whole loop again, minutes on a new machine.
     """
     import numba
+    from notebook_arm import ARM_URDF
 
     import hydftc.simulation.runner as runner
-    from notebook_arm import ARM_URDF
 
     (tmp_path / "arm1.urdf").write_text(ARM_URDF)
     one_joint = {"robot.urdf": str(tmp_path / "arm1.urdf"), "simulation.duration": 0.01,

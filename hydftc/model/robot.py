@@ -18,6 +18,7 @@ from hydftc.model.annotations import (
     ROTATING_KINDS,
     ActuatorSpec,
     JointInfo,
+    LinkageSpec,
     parse_annotations,
     read_xml,
 )
@@ -322,7 +323,7 @@ class Robot:
                 ids.append(None)
                 chains.append((spec.joint_index,))
                 if spec.linkage is not None:
-                    bars[-1] = self._four_bar(spec, source)
+                    bars[-1] = self._four_bar(spec, spec.linkage, source)
                 continue
             chains.append(_check_pivot_bodies(self.model, spec, source))
             ids.append(
@@ -332,12 +333,12 @@ class Robot:
         self.four_bars: tuple[FourBar | None, ...] = tuple(bars)
         return tuple(ids)
 
-    def _four_bar(self, spec: ActuatorSpec, source: str) -> FourBar:
+    def _four_bar(self, spec: ActuatorSpec, linkage: LinkageSpec, source: str) -> FourBar:
         """The four-bar of a linkage-driven cylinder, from its pin frames."""
         jid = spec.joint_index + 1  # fixed base: joint id = q index + 1 for 1-DOF joints
         axis = joint_kind_and_axis(self.model, jid)[1]
         where = f"{source}: <hydftc:linkage> of actuator '{spec.name}'"
-        return four_bar_from_frames(self.model, jid, axis, spec.linkage, where)
+        return four_bar_from_frames(self.model, jid, axis, linkage, where)
 
     def _check_mass_matrix(self, source: str) -> None:
         """M(q) at mid-range must be positive definite: every joint moves some inertia."""
