@@ -71,6 +71,7 @@ from hydftc.beyond import beyond_json, beyond_the_paper, load_beyond
 from hydftc.calibrate import add_calibrate_command
 from hydftc.config import load_config, read_toml
 from hydftc.controllers.registry import registry
+from hydftc.convergence import add_convergence_command
 from hydftc.errors import ConfigError, HydftcError, SimulationError
 from hydftc.metrics import RunMetrics
 from hydftc.paper import CONTROLLERS, is_paper_scenario
@@ -700,6 +701,7 @@ def build_parser() -> argparse.ArgumentParser:
     cache.set_defaults(handler=_cmd_cache)
     add_replay_command(sub)
     add_calibrate_command(sub)
+    add_convergence_command(sub)
     return parser
 
 

@@ -22,6 +22,7 @@ import numpy as np
 
 from hydftc.errors import ConfigError, HydftcError, RegistryError
 from hydftc.faults import DEFAULT_TYPE, fault_types, upgraded_entry
+from hydftc.plant.integrator import INTEGRATORS
 from hydftc.resources import CONFIGS, resolve
 from hydftc.schema import INF, Field, nonnegative, positive
 
@@ -63,7 +64,10 @@ SCHEMA: dict[str, Any] = {
     "simulation": {
         "duration": positive("s", high=1e5),
         "controller_period": positive("s", 2e-4, high=0.1),
-        "plant_step": positive("s", 5e-5, high=0.01),
+        "plant_step": positive("s", 5e-5, high=0.01),  # RK4's step (bs3 chooses its own)
+        "integrator": Field("str", "rk4", choices=INTEGRATORS),
+        "rtol": Field("float", 1e-6, "- (relative)", 1e-12, 0.1),  # bs3 only
+        "atol": Field("float", 1e-6, "- (of 1 rad, 1 rad/s, P_s)", 1e-15, 0.1),  # bs3 only
         "record_period": positive("s", 1e-3, high=10.0),
         "orifice_transition": positive("Pa", 1e4, high=1e6),
         "pressure_tolerance": positive("Pa", 4e6),

@@ -307,6 +307,13 @@ def comparison_text(results: Results, with_paper: bool = True) -> str:
 
 
 # --------------------------------------------------------------------------- markdown
+def integrator_text(sim: Mapping[str, Any]) -> str:
+    """How the plant was integrated, from the resolved `[simulation]` section."""
+    if sim["integrator"] == "rk4":
+        return f"RK4 at {sim['plant_step']:g} s"
+    return f"{sim['integrator']} with rtol {sim['rtol']:g}, atol {sim['atol']:g}"
+
+
 def settings_lines(config: Mapping[str, Any]) -> list[str]:
     """The resolved config's key settings as Markdown list items."""
     sim, ctl, m = config["simulation"], config["controller"], config["metrics"]
@@ -314,7 +321,7 @@ def settings_lines(config: Mapping[str, Any]) -> list[str]:
                        for f in parse_faults(config["faults"])) or "none"
     return [
         f"- duration: {sim['duration']:g} s; controller period: {sim['controller_period']:g} s; "
-        f"plant step (RK4): {sim['plant_step']:g} s; record period: {sim['record_period']:g} s",
+        f"plant: {integrator_text(sim)}; record period: {sim['record_period']:g} s",
         f"- matched disturbance interpretation: "
         f"`{config['disturbances']['matched']['interpretation']}`",
         f"- detection threshold: {ctl['detection_threshold']} N/s; ignored until "

@@ -76,6 +76,8 @@ class RunResult:
             record's windows held no sample).
         end_stops: Contacts with the stroke ends found in the run (simulated runs only; a
             record keeps the positions they can be found from again).
+        plant_steps: (accepted, rejected) plant integration steps [-] (simulated runs only;
+            None for a loaded record).
     """
 
     controller: str
@@ -91,6 +93,7 @@ class RunResult:
     format_version: int = FORMAT_VERSION
     stored_metrics: dict | None = None
     end_stops: tuple = ()
+    plant_steps: tuple[int, int] | None = None
 
     # ----------------------------------------------------------------- construction
     @classmethod
@@ -98,7 +101,8 @@ class RunResult:
         """The result of a just-finished simulation."""
         return cls(output.controller, output.config, output.trace, output.wall_time,
                    output.backend, tuple(output.joint_names), tuple(output.actuator_names),
-                   versions(), end_stops=tuple(output.end_stops))
+                   versions(), end_stops=tuple(output.end_stops),
+                   plant_steps=tuple(output.plant_steps))
 
     @classmethod
     def from_contents(cls, contents: RecordContents, path: Path | None = None) -> RunResult:

@@ -1,13 +1,25 @@
-"""Fixed-step RK4: energy conservation of the passive mechanics and fourth-order convergence."""
+"""RK4: energy conservation and fourth order; BS3: third order, error control, the plant."""
+
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
 import pytest
+from scipy.linalg import expm
 
 from hydftc.actuators import actuator_arrays
 from hydftc.config import load_config
-from hydftc.plant import advance, build_plant, make_workspace, rk4_step
-from hydftc.simulation import build_scenario
+from hydftc.jit import per_sample
+from hydftc.plant import (
+    StepControl,
+    advance,
+    build_plant,
+    make_workspace,
+    rk4_step,
+)
+from hydftc.plant.checks import STATUS_STEP_SIZE, describe_failure
+from hydftc.plant.integrator import ACCEPTED, BS3, REJECTED, STEP_FAILED, make_bs3_sample
+from hydftc.simulation import build_scenario, simulate
 
 DURATION = 1.5  # [s] passive swing
 CHUNK = 0.01  # [s] energy sampled every chunk
@@ -91,3 +103,114 @@ def test_advance_equals_repeated_steps(paper_scenario):
     for k in range(4):
         rk4_step(sc.plant, work, 0.3 + k * 5e-5, x_b, u, 5e-5)
     np.testing.assert_array_equal(x_a, x_b)
+
+
+# ------------------------------------------------------------------ error-controlled BS3
+class LinearWork(NamedTuple):
+    """The fields of `PlantWorkspace` that the BS3 integrator uses, for an m-state ODE."""
+
+    slopes: np.ndarray  # (4, m)
+    stage: np.ndarray  # (m,)
+    step_state: np.ndarray  # (5,)
+    error_scale: np.ndarray  # (m,)
+
+
+def linear_work(m: int) -> LinearWork:
+    return LinearWork(np.zeros((4, m)), np.zeros(m), np.zeros(5), np.ones(m))
+
+
+@per_sample
+def linear_derivative(a, work, t, x, u, out):
+    """dx/dt = A x + u (A: (m, m), u: (m,) held)."""
+    for i in range(x.shape[0]):
+        out[i] = u[i]
+        for j in range(x.shape[0]):
+            out[i] += a[i, j] * x[j]
+
+
+linear_sample = make_bs3_sample(linear_derivative)
+# Damped oscillator (eigenvalues -0.5 +- 3i) and a decaying mode (-2): a closed form by expm.
+LINEAR_A = np.array([[0.0, 1.0, 0.0], [-9.25, -1.0, 0.0], [0.0, 0.0, -2.0]])
+LINEAR_X0 = np.array([1.0, 0.0, 1.0])
+LINEAR_U = np.zeros(3)
+LINEAR_T = 2.0  # [s]
+
+
+def linear_run(period: float, rtol: float, atol: float) -> tuple[np.ndarray, np.ndarray]:
+    """BS3 over LINEAR_T in samples of `period` [s]: (final state, step state)."""
+    control = StepControl(BS3, period, period, 1, rtol, atol)
+    work, x = linear_work(3), LINEAR_X0.copy()
+    for k in range(round(LINEAR_T / period)):
+        linear_sample(LINEAR_A, work, control, k * period, x, LINEAR_U)
+    return x, work.step_state
+
+
+def test_bs3_is_third_order_on_a_linear_ode():
+    """Tolerances so loose that every sample is one accepted step of h = period."""
+    exact = expm(LINEAR_A * LINEAR_T) @ LINEAR_X0
+    errors = []
+    for period in (0.04, 0.02, 0.01):
+        x, state = linear_run(period, 0.1, 0.1)
+        assert (state[ACCEPTED], state[REJECTED]) == (round(LINEAR_T / period), 0)
+        errors.append(np.max(np.abs(x - exact)))
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    print(f"BS3 errors {errors}, observed orders {orders}")
+    np.testing.assert_allclose(orders, 3.0, atol=0.1)
+
+
+def test_bs3_error_control_meets_its_tolerance():
+    """Inside 0.1 s samples the controller chooses the steps; the error follows the tolerance."""
+    exact = expm(LINEAR_A * LINEAR_T) @ LINEAR_X0
+    errors, steps = [], []
+    for tol in (1e-4, 1e-6, 1e-8):
+        x, state = linear_run(0.1, tol, tol)
+        errors.append(np.max(np.abs(x - exact)))
+        steps.append(state[ACCEPTED])
+    print(f"BS3 tolerances 1e-4, 1e-6, 1e-8: errors {errors}, steps {steps}")
+    assert all(e < 20.0 * tol for e, tol in zip(errors, (1e-4, 1e-6, 1e-8), strict=True))
+    assert errors[0] > errors[1] > errors[2]
+    assert steps[0] < steps[1] < steps[2]  # ~ tol^(-1/3): more steps for less error
+
+
+def short_closed_loop(paper_config_path, **simulation):
+    """50 ms of the paper's closed loop (the compiled loop the other tests compile too)."""
+    config = load_config(paper_config_path, {
+        "simulation.duration": 0.05, "metrics.healthy_window": [0.0, 0.025],
+        "metrics.faulty_window": [0.025, 0.05],
+        **{f"simulation.{key}": value for key, value in simulation.items()}})
+    return simulate(build_scenario(config), "proposed")
+
+
+def test_bs3_plant_against_fine_rk4(paper_config_path):
+    """The closed loop's plant by BS3 against RK4 at 5 us (converged: RK4 tests above)."""
+    fine = short_closed_loop(paper_config_path, plant_step=5e-6)
+    truth = np.hstack([fine.trace.position, fine.trace.pressure_cap, fine.trace.pressure_rod])
+    scale = np.abs(truth).max(axis=0)  # (3n,) [rad, Pa, Pa]
+    errors, steps = {}, {}
+    for tol in (1e-4, 1e-6, 1e-8):
+        run = short_closed_loop(paper_config_path, integrator="bs3", rtol=tol, atol=tol)
+        state = np.hstack([run.trace.position, run.trace.pressure_cap, run.trace.pressure_rod])
+        errors[tol] = np.max(np.abs(state - truth) / scale)
+        steps[tol] = run.plant_steps
+        print(f"BS3 tol {tol:g}: error {errors[tol]:.2e}, (accepted, rejected) {steps[tol]}")
+    assert fine.plant_steps == (250 * 40, 0)
+    assert errors[1e-8] < 1e-7
+    assert errors[1e-8] < errors[1e-6] < errors[1e-4] < 1e-2
+    assert steps[1e-4][0] < steps[1e-6][0] < steps[1e-8][0]
+    assert steps[1e-4][0] >= 250  # at least one step per sample
+
+
+def test_bs3_step_failure_is_flagged_and_described(paper_scenario):
+    """A derivative that is never finite: the step shrinks to its minimum and the run stops."""
+    control = StepControl(BS3, 0.1, 0.1, 1, 1e-6, 1e-6)
+    work, x = linear_work(3), LINEAR_X0.copy()
+    linear_sample(np.full((3, 3), np.nan), work, control, 0.0, x, LINEAR_U)
+    assert work.step_state[STEP_FAILED] == 1.0
+    assert work.step_state[REJECTED] == 15  # 0.2^15 = 3.3e-11: the first step below 1e-10 T
+    np.testing.assert_array_equal(x, LINEAR_X0)  # no step accepted
+    sc = paper_scenario
+    message = describe_failure(sc.plant, STATUS_STEP_SIZE, 2, 0.5, sc.initial_state,
+                               ("hip_cylinder", "knee_cylinder"), ("hip_fe", "knee_fe"))
+    assert message.startswith("simulation stopped at t = 0.500000 s: the bs3 integrator's step "
+                              "fell below its minimum")
+    assert "chamber-1 pressure of actuator 'hip_cylinder'" in message

@@ -1,22 +1,33 @@
-"""The plant: state [q, v, P1, P2], its derivative, RK4 integration and divergence checks."""
+"""The plant: state [q, v, P1, P2], its derivative, RK4 / BS3 integration, divergence checks."""
 
 from hydftc.plant.build import build_plant
 from hydftc.plant.checks import STATUS_OK, check_state, describe_failure
 from hydftc.plant.dynamics import plant_derivative, plant_kinematics
 from hydftc.plant.geometry import actuator_geometry
-from hydftc.plant.integrator import advance, rk4_step
+from hydftc.plant.integrator import (
+    INTEGRATORS,
+    StepControl,
+    advance,
+    bs3_sample,
+    integrate_sample,
+    rk4_step,
+)
 from hydftc.plant.parameters import PlantParams, PlantWorkspace, make_workspace
 from hydftc.plant.reference import reference_derivative
 
 __all__ = [
+    "INTEGRATORS",
     "STATUS_OK",
     "PlantParams",
     "PlantWorkspace",
+    "StepControl",
     "actuator_geometry",
     "advance",
+    "bs3_sample",
     "build_plant",
     "check_state",
     "describe_failure",
+    "integrate_sample",
     "make_workspace",
     "plant_derivative",
     "plant_kinematics",

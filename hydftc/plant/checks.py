@@ -17,6 +17,7 @@ from hydftc.actuators.end_stop import (
 from hydftc.actuators.parameters import KIND_ROTARY
 from hydftc.jit import loop, per_sample
 from hydftc.plant.dynamics import plant_kinematics
+from hydftc.plant.integrator import STEP_FAILED, WORST
 from hydftc.plant.kernels import evaluate_kinematics
 from hydftc.plant.parameters import (
     PlantParams,
@@ -29,6 +30,7 @@ STATUS_OK = 0
 STATUS_NON_FINITE = 1
 STATUS_PRESSURE = 2
 STATUS_END_STOP = 3  # index: the actuator
+STATUS_STEP_SIZE = 4  # the error-controlled step fell below its minimum; index: worst component
 
 QUANTITIES = ("joint position", "joint velocity", "chamber-1 pressure", "chamber-2 pressure")
 UNITS = ("rad", "rad/s", "Pa", "Pa")
@@ -42,6 +44,8 @@ def check_state(params: PlantParams, work: PlantWorkspace, x: np.ndarray) -> tup
     if params.stop_at_limit; it overwrites work's kinematics with those at x).
     """
     n = params.actuators.area_cap.shape[0]
+    if work.step_state[STEP_FAILED] != 0.0:
+        return STATUS_STEP_SIZE, int(work.step_state[WORST])
     for j in range(x.shape[0]):
         if not np.isfinite(x[j]):
             return STATUS_NON_FINITE, j
@@ -74,6 +78,10 @@ def describe_failure(
     what = f"{QUANTITIES[block]} of {owner} = {value:.6g} {UNITS[block]}"
     if status == STATUS_NON_FINITE:
         return f"simulation diverged at t = {t:.6f} s: {what} is not finite"
+    if status == STATUS_STEP_SIZE:
+        return (f"simulation stopped at t = {t:.6f} s: the bs3 integrator's step fell below "
+                f"its minimum (simulation.rtol / simulation.atol cannot be met); largest error "
+                f"in the {what}")
     low = params.actuators.return_pressure[i] - params.pressure_tolerance
     high = params.actuators.supply_pressure[i] + params.pressure_tolerance
     return (

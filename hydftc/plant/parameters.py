@@ -110,8 +110,10 @@ class PlantWorkspace(NamedTuple):
     sines: np.ndarray  # (K,) scratch: the matched disturbance's sinusoids at time_terms_at
     torque: np.ndarray  # (n,) generalized force [N m]
     cholesky: np.ndarray  # (n, n)
-    slopes: np.ndarray  # (4, 4n) RK4 slopes k1..k4
-    stage: np.ndarray  # (4n,) RK4 stage state
+    slopes: np.ndarray  # (4, 4n) RK4 / BS3 slopes k1..k4
+    stage: np.ndarray  # (4n,) RK4 / BS3 stage state
+    step_state: np.ndarray  # (5,) BS3: next step [s], accepted, rejected, failed, worst index
+    error_scale: np.ndarray  # (4n,) BS3 absolute-error scale: 1 (q, v), P_s (P1, P2) [SI]
 
 
 def pivot_frame_names(robot: Robot) -> tuple[list[str], np.ndarray, np.ndarray, int]:
@@ -164,4 +166,6 @@ def make_workspace(params: PlantParams) -> PlantWorkspace:
         cholesky=np.zeros((n, n)),
         slopes=np.zeros((4, 4 * n)),
         stage=np.zeros(4 * n),
+        step_state=np.zeros(5),
+        error_scale=np.concatenate([np.ones(2 * n), np.tile(params.actuators.supply_pressure, 2)]),
     )

@@ -1,11 +1,12 @@
-"""The sampled-data closed loop: controller every period, plant by RK4 with the command held.
+"""The sampled-data closed loop: controller every period, plant integrated with the command held.
 
 Per controller sample k at t_k = k T:
 1. measure q, P1, P2 (plus optional Gaussian noise, then the sensor faults) — all the controller
    may see (Assumption 2);
 2. the controller computes u, saturated to the valve limits (eq. 39);
 3. the tracking error is stored, and every `record_every` samples a record row;
-4. the plant advances T = substeps * h with u held (zero-order hold);
+4. the plant advances T with u held (zero-order hold): `substeps` RK4 steps of h, or
+   error-controlled Bogacki-Shampine steps ending exactly at t + T (`simulation.integrator`);
 5. the state is checked: a non-finite value or a pressure far outside [Pr, Ps] stops the run.
 
 Four loops share these pieces: `run_compiled` runs everything, the built-in backstepping law
@@ -35,7 +36,7 @@ from hydftc.faults.table import apply_sensor_faults, channel_value, record_fault
 from hydftc.jit import loop, per_sample
 from hydftc.model.robot import Robot
 from hydftc.plant.checks import STATUS_OK, check_state
-from hydftc.plant.integrator import advance
+from hydftc.plant.integrator import StepControl, integrate_sample
 from hydftc.plant.parameters import PlantParams, PlantWorkspace
 from hydftc.plant.pointers import data_pointer
 from hydftc.plant.reference import reference_derivative
@@ -56,6 +57,7 @@ class LoopSettings(NamedTuple):
         position_std: Standard deviation of the position noise [rad].
         pressure_std: Standard deviation of the pressure noise [Pa].
         seed: Seed of the measurement noise [-].
+        integration: How the plant is integrated over a sample (method, RK4 step, tolerances).
     """
 
     period: float
@@ -66,6 +68,7 @@ class LoopSettings(NamedTuple):
     position_std: float
     pressure_std: float
     seed: int
+    integration: StepControl
 
 
 class Truth(NamedTuple):
@@ -188,7 +191,7 @@ def close_sample(
     """
     saturate(truth.plant, buf.u)
     bookkeeping(truth, settings, trace, buf, k, t, x, x4_hat, x5_hat, c_hat, s)
-    advance(truth.plant, truth.plant_work, t, x, buf.u, settings.plant_step, settings.substeps)
+    integrate_sample(truth.plant, truth.plant_work, settings.integration, t, x, buf.u)
     return check_state(truth.plant, truth.plant_work, x)
 
 

@@ -15,6 +15,7 @@ from hydftc.controllers.registry import ControllerRegistry
 from hydftc.controllers.registry import registry as default_registry
 from hydftc.errors import ConfigError, SimulationError
 from hydftc.plant.checks import STATUS_OK, describe_failure, recorded_end_stop_events
+from hydftc.plant.integrator import ACCEPTED, INTEGRATORS, REJECTED, RK4, StepControl
 from hydftc.plant.kernels import with_loaded_kernels
 from hydftc.plant.parameters import make_workspace
 from hydftc.simulation.closed_loop import (
@@ -50,6 +51,8 @@ class SimulationOutput(NamedTuple):
         actuator_names: The robot's actuator names, column order of the actuator signals.
         end_stops: Contacts with the stroke ends, from the recorded positions (empty with
             simulation.on_limit = "stop": a contact stops the run).
+        plant_steps: (accepted, rejected) plant integration steps of the run [-] (RK4: every
+            step is accepted).
     """
 
     controller: str
@@ -60,6 +63,7 @@ class SimulationOutput(NamedTuple):
     joint_names: tuple[str, ...] = ()
     actuator_names: tuple[str, ...] = ()
     end_stops: tuple[EndStopEvent, ...] = ()
+    plant_steps: tuple[int, int] = (0, 0)
 
     @property
     def real_time_factor(self) -> float:
@@ -114,15 +118,18 @@ def loop_settings(config: dict) -> LoopSettings:
         )
     record_every = max(1, round(sim["record_period"] / period))
     noise = config["noise"]
+    integration = StepControl(INTEGRATORS.index(sim["integrator"]), period, period / substeps,
+                              substeps, sim["rtol"], sim["atol"])
     return LoopSettings(
         period=period,
-        plant_step=period / substeps,
+        plant_step=integration.step,
         substeps=substeps,
         samples=round(sim["duration"] / period),
         record_every=record_every,
         position_std=noise["position_std"],
         pressure_std=noise["pressure_std"],
         seed=noise["seed"],
+        integration=integration,
     )
 
 
@@ -141,6 +148,11 @@ def prepare(
     """
     if backend not in BACKENDS:
         raise ConfigError(f"backend {backend!r} is not one of {', '.join(BACKENDS)}")
+    if backend == "reference" and scenario.config["simulation"]["integrator"] != "rk4":
+        raise ConfigError(
+            f"backend 'reference' integrates with RK4 only; simulation.integrator = "
+            f"{scenario.config['simulation']['integrator']!r} needs backend 'compiled' or 'python'"
+        )
     scenario = scenario._replace(  # kernels of this process, for these parameters
         plant=with_loaded_kernels(scenario.plant), model=with_loaded_kernels(scenario.model)
     )
@@ -203,4 +215,13 @@ def simulate(
     end_stops = () if run.scenario.plant.stop_at_limit else recorded_end_stop_events(
         run.scenario.plant, actuators, run.trace.time, run.trace.position)
     return SimulationOutput(controller, run.scenario.config, run.trace, wall, run.backend,
-                            tuple(robot.joint_names), actuators, end_stops)
+                            tuple(robot.joint_names), actuators, end_stops,
+                            plant_steps(run.settings, run.arguments[0], done))
+
+
+def plant_steps(settings: LoopSettings, truth: Truth, samples: int) -> tuple[int, int]:
+    """(accepted, rejected) plant steps of a run of `samples` controller samples [-]."""
+    if settings.integration.method == RK4:
+        return samples * settings.substeps, 0
+    state = truth.plant_work.step_state
+    return int(state[ACCEPTED]), int(state[REJECTED])
