@@ -40,12 +40,19 @@ ALL_FAULTS = {"faults": [
      "profile": "step", "onset": 45.0, "magnitude": -0.05},
 ]}
 PAPER = REPO / "configs" / "paper_tables.toml"
+# Today's integration before issue 15 (RK4 at 50 us): measured beside the default in one run.
+TODAY = {"simulation.integrator": "rk4", "simulation.plant_step": 5e-5}
 CASES = (  # (label, config, {backend: simulated duration [s]}, overrides)
     ("hyq_leg", PAPER, {"compiled": 100.0, "python": 0.5, "reference": 0.1}, {}),
+    ("hyq_today", PAPER, {"compiled": 100.0}, TODAY),
     ("hyq_faults", PAPER, {"compiled": 100.0}, ALL_FAULTS),
     ("planar3", REPO / "benchmarks" / "planar3.toml",
      {"compiled": 10.0, "python": 0.5, "reference": 0.1}, {}),
+    ("p3_today", REPO / "benchmarks" / "planar3.toml", {"compiled": 10.0}, TODAY),
+    ("chain6", REPO / "benchmarks" / "chain6.toml", {"compiled": 10.0}, {}),
+    ("c6_today", REPO / "benchmarks" / "chain6.toml", {"compiled": 10.0}, TODAY),
 )
+STUDY = REPO / "configs" / "sweep_leakage.toml"  # the example 378-run study (README)
 CONTROLLER = "proposed"
 HEALTHY_END = 10.0  # [s] latest end of the healthy metrics window
 DERIVATIVE_CALLS = 1_000_000  # plant_derivative evaluations timed per case
@@ -148,15 +155,79 @@ def _subprocess(config: Path, backend: str, duration: float, cache_dir: str | No
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
-def main() -> None:
+def _cli_wall(arguments: list[str]) -> float:
+    """Wall time [s] of one `hydftc` command in a fresh interpreter, start-up included."""
+    start = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "hydftc.cli", *arguments], check=True,
+                   capture_output=True, text=True)
+    return time.perf_counter() - start
+
+
+def _set_arguments(overrides: dict) -> list[str]:
+    return [part for key, value in overrides.items() for part in ("--set", f"{key}={value}")]
+
+
+def compare_section(repeats: int) -> None:
+    """`hydftc compare configs/paper_tables.toml`, warm, best of `repeats`; start-up parts."""
+    python = [sys.executable, "-c"]
+    for label, extra in (("default", {}), ("today", TODAY)):
+        walls = [_cli_wall(["compare", str(PAPER), *_set_arguments(extra)])
+                 for _ in range(repeats)]
+        print(f"compare {label:<8} wall {min(walls):.2f} s (best of {repeats}; "
+              f"all {', '.join(f'{w:.2f}' for w in walls)})")
+    for what, code in (("interpreter", "pass"), ("import hydftc.cli", "import hydftc.cli"),
+                       ("+ build_scenario", _STARTUP.format(prepare="")),
+                       ("+ load 3 loops", _STARTUP.format(prepare=_PREPARE))):
+        walls = []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            subprocess.run([*python, code], check=True, capture_output=True)
+            walls.append(time.perf_counter() - start)
+        print(f"start-up: {what:<20} {min(walls):.2f} s (best of {repeats})")
+
+
+_STARTUP = ("import hydftc.cli\nfrom hydftc.config import load_config\n"
+            "from hydftc.simulation import build_scenario\n"
+            f"s = build_scenario(load_config({str(PAPER)!r}))\n{{prepare}}")
+_PREPARE = ("from hydftc.simulation.runner import prepare\n"
+            "[prepare(s, c) for c in ('proposed', 'bc2', 'bca')]")
+
+
+def sweep_section(repeats: int) -> None:
+    """The example study (configs/sweep_leakage.toml), runs per minute on the cores, warm."""
+    text = STUDY.read_text().replace('base = "paper_tables.toml"', f'base = "{PAPER}"')
+    for label, extra in (("default", {}), ("today", TODAY)):
+        lines = "".join(f'"{key}" = {json.dumps(value)}\n' for key, value in extra.items())
+        with tempfile.TemporaryDirectory() as tmp:
+            study = Path(tmp) / "study.toml"
+            study.write_text(text.replace("[overrides]\n", "[overrides]\n" + lines, 1))
+            runs = len(subprocess.run(
+                [sys.executable, "-m", "hydftc.cli", "sweep", str(study), "--dry-run"],
+                check=True, capture_output=True, text=True).stdout.strip().splitlines()) - 1
+            walls = []
+            for k in range(repeats):
+                walls.append(_cli_wall(["sweep", str(study), "--out", f"{tmp}/out{k}"]))
+        print(f"sweep {label:<8} {runs} runs, wall {min(walls):.1f} s: "
+              f"{runs / min(walls) * 60:.0f} runs per minute on {os.cpu_count()} cores "
+              f"(best of {repeats})")
+
+
+def main(sections: list[str], repeats: int) -> None:
     """Print the table of every case and backend, then the first-run compile times."""
+    if "compare" in sections:
+        compare_section(repeats)
+    if "sweep" in sections:
+        sweep_section(repeats)
+    if "cases" not in sections:
+        return
     print(f"{'case':<10} {'backend':<9} {'sim [s]':>8} {'wall [s]':>9} {'RTF':>8} "
           f"{'us/step':>9} {'us/deriv':>9} {'peak MB':>8}")
     compile_times = {}
     for label, config, durations, extra in CASES:
-        with tempfile.TemporaryDirectory() as empty_cache:  # first run: compile everything
-            first = _subprocess(config, "compiled", WARM_DURATION, empty_cache, extra)
-        compile_times[label] = first["warm_up_s"]
+        if "cold" in sections:
+            with tempfile.TemporaryDirectory() as empty_cache:  # first run: compile everything
+                first = _subprocess(config, "compiled", WARM_DURATION, empty_cache, extra)
+            compile_times[label] = first["warm_up_s"]
         for backend, duration in durations.items():
             r = _subprocess(config, backend, duration, None, extra)
             note = "" if backend == "compiled" else "  (RTF extrapolated from the short run)"
@@ -171,9 +242,14 @@ if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--one", nargs=4, metavar=("CONFIG", "BACKEND", "DURATION", "OVERRIDES"),
                         help=argparse.SUPPRESS)
+    parser.add_argument("--sections", default="cases,compare,sweep",
+                        help="comma-separated: cases, compare, sweep, cold (first-run compile "
+                        "times; default: cases,compare,sweep)")
+    parser.add_argument("--repeats", type=int, default=REPEATS,
+                        help=f"repeats of compare and sweep, the best reported ({REPEATS})")
     args = parser.parse_args()
     if args.one:
         config, backend, duration, extra = args.one
         print(json.dumps(_measure(config, backend, float(duration), json.loads(extra))))
     else:
-        main()
+        main(args.sections.split(","), args.repeats)

@@ -64,7 +64,8 @@ SCHEMA: dict[str, Any] = {
     "simulation": {
         "duration": positive("s", high=1e5),
         "controller_period": positive("s", 2e-4, high=0.1),
-        "plant_step": positive("s", 5e-5, high=0.01),  # RK4's step (bs3 chooses its own)
+        # RK4's step (bs3 chooses its own): one step per 0.2 ms sample, docs/convergence.md, A56
+        "plant_step": positive("s", 2e-4, high=0.01),
         "integrator": Field("str", "rk4", choices=INTEGRATORS),
         "rtol": Field("float", 1e-6, "- (relative)", 1e-12, 0.1),  # bs3 only
         "atol": Field("float", 1e-6, "- (of 1 rad, 1 rad/s, P_s)", 1e-15, 0.1),  # bs3 only

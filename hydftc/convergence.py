@@ -11,10 +11,10 @@ For one scenario (the paper's table scenario) and the paper's three controllers:
 - the *candidates*: RK4 at every step from 25 us to the controller period that divides it, and
   the BS3 pair at several tolerances (`hydftc.plant.integrator`).
 
-For every run: the Tables 3-6 cells against the reference's (largest relative deviation),
-the detection times (largest difference), the trajectory's max |q - q_ref| over the whole run
-and over the first `EARLY_END` seconds (before the closed loop's round-off amplification sets
-in: where the integration order shows), the plant's derivative evaluations (the cost) and the
+For every run: the Tables 3-6 cells against the reference's (largest relative deviation), the
+detection times (largest difference), the trajectory's max |q - q_ref| over growing horizons
+(`HORIZONS`; over the first `ORDER_HORIZON`, before the closed loop's round-off amplification
+sets in, the integration order shows), the plant's derivative evaluations (the cost) and the
 wall time. The recommendation: the cheapest candidate whose cells stay inside the ensemble's
 spread and whose detection times stay within one controller period of the reference's. The
 stiffest mode of the pressure dynamics and RK4's stability limit come from `hydftc.stiffness`
@@ -57,14 +57,18 @@ CONTROLLERS = ("proposed", "bc2", "bca")
 REFERENCE_STEP = 1e-5
 #: RK4 candidate steps [s]: every divisor of the 0.2 ms controller period from 25 us.
 RK4_STEPS = (2.5e-5, 4e-5, 5e-5, 2e-4 / 3, 1e-4, 2e-4)
-#: BS3 candidate tolerances, rtol = atol [-].
-BS3_TOLERANCES = (1e-3, 1e-4, 1e-5, 1e-6)
+#: BS3 candidate tolerances, rtol = atol [-] (at 1e-4 and above one step per sample passes).
+BS3_TOLERANCES = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8)
 #: Relative changes of the perturbed input of the round-off ensemble [-] (8 members).
 ENSEMBLE = (-4e-15, -3e-15, -2e-15, -1e-15, 1e-15, 2e-15, 3e-15, 4e-15)
 #: The perturbed input: a component of a list-valued config field (A21's).
 PERTURBED = ("disturbances.external_force", 0)
-#: End of the early window of the trajectory error [s].
-EARLY_END = 1.0
+#: Horizons of the trajectory error max |q - q_ref| over [0, horizon] [s]: round-off
+#: amplification by the closed loop reaches the integration error within the first second
+#: (smoke run: 1e-2 deg at 1 s), so the order shows only over the first milliseconds.
+HORIZONS = (0.01, 0.03, 0.1, 0.3, 1.0, 10.0, 100.0)
+#: The horizon the observed order is read from [s].
+ORDER_HORIZON = 0.01
 #: Record rows kept per run for the trajectory comparison: every STRIDE-th (1 ms at 0.2 ms).
 STRIDE = 5
 #: States of the reference run screened by the hydraulic estimates: every ...-th kept row [-].
@@ -127,6 +131,8 @@ def variants(config: Mapping[str, Any]) -> list[Variant]:
         found.append(Variant(f"ensemble {change:+.0e}", "ensemble", {key: value}))
     found += [Variant(f"rk4 {h * 1e6:.3g}us", "rk4", {"simulation.plant_step": h})
               for h in RK4_STEPS]
+    for variant in found:  # explicit, whatever the schema's default
+        variant.overrides.setdefault("simulation.integrator", "rk4")
     found += [Variant(f"bs3 {tol:.0e}", "bs3", {"simulation.integrator": "bs3",
                                                  "simulation.rtol": tol, "simulation.atol": tol})
               for tol in BS3_TOLERANCES]
@@ -214,27 +220,32 @@ def _detection_difference(runs: Sequence[RunSummary],
     return worst
 
 
-def _trajectory_error(runs: Sequence[RunSummary], refs: Sequence[RunSummary],
-                      period: float) -> tuple[float, float]:
-    """(whole run, first EARLY_END s) of max |q - q_ref| over controllers and joints [rad]."""
-    early = int(round(EARLY_END / (period * STRIDE))) + 1
-    pairs = list(zip(runs, refs, strict=True))
-    whole = max(float(np.max(np.abs(r.position - f.position))) for r, f in pairs)
-    first = max(float(np.max(np.abs(r.position[:early] - f.position[:early]))) for r, f in pairs)
-    return whole, first
+def _trajectory_errors(runs: Sequence[RunSummary], refs: Sequence[RunSummary],
+                       period: float) -> dict[str, float]:
+    """Max |q - q_ref| over [0, horizon] per horizon (key: "%g" s) [rad], controllers and joints.
+
+    A horizon beyond the run is the whole run.
+    """
+    out = {}
+    for horizon in HORIZONS:
+        rows = int(round(horizon / (period * STRIDE))) + 1
+        out[f"{horizon:g}"] = max(float(np.max(np.abs(r.position[:rows] - f.position[:rows])))
+                                  for r, f in zip(runs, refs, strict=True))
+    return out
 
 
 def compare_variant(runs: Sequence[RunSummary], refs: Sequence[RunSummary],
                     period: float) -> dict:
     """One variant's figures against the reference (runs and refs in CONTROLLERS order)."""
-    whole, early = _trajectory_error(runs, refs, period)
+    trajectory = _trajectory_errors(runs, refs, period)
     return {
         "cells": _cell_deviation({r.controller: r.metrics for r in runs},
                                  {r.controller: r.metrics for r in refs}),
         "detection_difference": _detection_difference(runs, refs),
         "detection_times": {r.controller: list(r.detection) for r in runs},
-        "trajectory_max": whole,
-        "trajectory_early_max": early,
+        "trajectory": trajectory,
+        "trajectory_max": trajectory[f"{HORIZONS[-1]:g}"],
+        "trajectory_early_max": trajectory[f"{ORDER_HORIZON:g}"],
         "derivatives": sum(r.derivatives for r in runs),
         "plant_steps": {r.controller: list(r.plant_steps) for r in runs},
         "wall_time": sum(r.wall_time for r in runs),
@@ -305,6 +316,8 @@ def analyse(path: str, runs: Mapping[tuple[str, str], RunSummary]) -> dict:
         "cells_max_relative": max(m["cells"]["max_relative"] for m in members),
         "cells_members": [m["cells"]["max_relative"] for m in members],
         "detection_difference": max(_finite(m["detection_difference"]) for m in members),
+        "trajectory": {k: max(m["trajectory"][k] for m in members)
+                       for k in members[0]["trajectory"]},
         "trajectory_max": max(m["trajectory_max"] for m in members),
         "trajectory_early_max": max(m["trajectory_early_max"] for m in members),
     }
@@ -367,7 +380,7 @@ def convergence_markdown(doc: Mapping[str, Any], command: str) -> str:
     period_ms = 1e3 * doc["controller_period"]
     header = ["variant", "cost (derivatives / reference's)", "max cell deviation [%] (where)",
               "max detection-time difference [ms]",
-              f"max abs(q - q_ref), t < {EARLY_END:g} s [deg]",
+              f"max abs(q - q_ref), t < {ORDER_HORIZON:g} s [deg]",
               "max abs(q - q_ref), whole run [deg]", "BS3 steps accepted/rejected", "inside"]
     rows = [_row(k, v, ref["derivatives"]) for k, v in doc["variants"].items()]
     orders = doc["orders"]
@@ -399,8 +412,8 @@ def convergence_markdown(doc: Mapping[str, Any], command: str) -> str:
         f"(members: {', '.join(f'{100 * v:.3f}' for v in spread['cells_members'])} %)",
         f"- largest detection-time difference: {1e3 * spread['detection_difference']:.1f} ms "
         f"(controller period {period_ms:g} ms)",
-        f"- max abs(q - q_ref): {math.degrees(spread['trajectory_early_max']):.2e} deg over the "
-        f"first {EARLY_END:g} s, {math.degrees(spread['trajectory_max']):.2e} deg over the run",
+        "- max abs(q - q_ref) over [0, horizon]: " + ", ".join(
+            f"{k} s: {math.degrees(v):.2e} deg" for k, v in spread["trajectory"].items()),
         "",
         "## Every variant against the reference",
         "",
@@ -412,7 +425,17 @@ def convergence_markdown(doc: Mapping[str, Any], command: str) -> str:
         "",
         "## Observed order",
         "",
-        f"From the early trajectory error (before round-off amplification): RK4 over "
+        "Max abs(q - q_ref) [deg] over [0, horizon] of every candidate (the ensemble's row: "
+        "round-off alone):",
+        "",
+        markdown_table(["variant", *(f"{h:g} s" for h in HORIZONS)], [
+            ["ensemble (largest)",
+             *(f"{math.degrees(v):.2e}" for v in spread["trajectory"].values())],
+            *([k, *(f"{math.degrees(x):.2e}" for x in v["trajectory"].values())]
+              for k, v in doc["variants"].items() if v["kind"] in ("rk4", "bs3"))]),
+        "",
+        f"Observed order from the error over the first {ORDER_HORIZON:g} s (before round-off "
+        f"amplification): RK4 over "
         f"{', '.join(f'{1e6 * h:.3g}' for h in orders['rk4_steps'])} us: "
         f"{fmt(orders['rk4_early'])} (expected 4); BS3 error against tolerance over "
         f"{', '.join(f'{t:.0e}' for t in orders['bs3_tolerances'])}: "

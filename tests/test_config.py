@@ -75,6 +75,13 @@ def test_overrides(paper_config_path):
          r"allowed \[0, 1e-06\]"),
         ({"simulation.initial_velocity": "fast"},
          r"simulation\.initial_velocity = 'fast' is not allowed; one of 'reference', 'rest'"),
+        ({"simulation.integrator": "rk45"},
+         r"simulation\.integrator = 'rk45' is not allowed; one of 'rk4', 'bs3'"),
+        ({"simulation.rtol": 0.0},
+         r"simulation\.rtol = 0\.0 - \(relative\) is out of range; allowed \[1e-12, 0\.1\]"),
+        ({"simulation.atol": 1.0},
+         r"simulation\.atol = 1\.0 - \(of 1 rad, 1 rad/s, P_s\) is out of range; "
+         r"allowed \[1e-15, 0\.1\]"),
         ({"simulation.plant_step": 5e-4, "simulation.controller_period": 2e-4},
          r"simulation\.plant_step = 0\.0005 s must not exceed simulation\.controller_period"),
         ({"metrics.faulty_window": [70.0, 120.0]},
