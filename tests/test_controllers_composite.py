@@ -29,7 +29,9 @@ SHORT_STEP = {
                {"actuator": "knee_cylinder", "profile": "step", "onset": 3.0, "final": 0.7e-9}],
 }
 # SHA-256 (first 16 hex digits) of error + command bytes on SHORT_FIG, measured before the
-# composite controller existed (the same code gave identical 30 s runs of configs/paper_fig.toml).
+# composite controller existed (the same code gave identical 30 s runs of configs/paper_fig.toml),
+# with the plant integration of that time (RK4 at 50 us; the default since issue 15 is A56's).
+RK4_50US = {"simulation.integrator": "rk4", "simulation.plant_step": 5e-5}
 PAPER_BITS = {
     "proposed": "31a4e956c41fe6b3",
     "bc2": "74f6fd83b9f32338",
@@ -79,5 +81,5 @@ def test_composite_is_bc2_without_detection(healthy_scenario):
 
 @pytest.mark.parametrize("name", sorted(PAPER_BITS))
 def test_paper_controllers_unchanged_to_the_bit(name):
-    run = simulate(build_scenario(load_config(PAPER_FIG, SHORT_FIG)), name)
+    run = simulate(build_scenario(load_config(PAPER_FIG, {**SHORT_FIG, **RK4_50US})), name)
     assert digest(run) == PAPER_BITS[name]

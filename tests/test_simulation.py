@@ -5,6 +5,7 @@ import pytest
 
 from hydftc.config import load_config
 from hydftc.errors import ConfigError, RegistryError
+from hydftc.plant.integrator import RK4
 from hydftc.simulation import build_scenario, loop_settings, simulate
 
 SHORT = {
@@ -125,7 +126,8 @@ def test_loop_settings_require_integer_substeps(paper_config_path):
                                           r"multiple of simulation\.plant_step = 3e-05 s"):
         loop_settings(config)
     settings = loop_settings(load_config(paper_config_path))
-    assert (settings.substeps, settings.samples, settings.record_every) == (4, 500000, 5)
+    assert (settings.substeps, settings.samples, settings.record_every) == (1, 500000, 5)
+    assert settings.integration == (RK4, 2e-4, 2e-4, 1, 1e-6, 1e-6)  # A56: one step per sample
 
 
 def _noisy_run(paper_config_path, seed, position_std=1e-4, pressure_std=2e4):
