@@ -54,7 +54,7 @@ CASES = (  # (label, config, {backend: simulated duration [s]}, overrides)
 )
 STUDY = REPO / "configs" / "sweep_leakage.toml"  # the example 378-run study (README)
 CONTROLLER = "proposed"
-HEALTHY_END = 10.0  # [s] latest end of the healthy metrics window
+HEALTHY_END = 4.0  # [s] latest end of the healthy window: the cases' first onset is at 4 s
 DERIVATIVE_CALLS = 1_000_000  # plant_derivative evaluations timed per case
 REFERENCE_CALLS = 2_000  # reference_derivative evaluations timed per case
 REPEATS = 3  # compiled and python runs per case; the fastest is reported (a shared VM)
@@ -65,7 +65,7 @@ def _overrides(duration: float, extra: dict) -> dict:
     """Shorten a scenario (duration and metric windows inside it), plus a case's overrides."""
     return {
         "simulation.duration": duration,
-        # before every fault onset of the cases (>= 20 s): a healthy window may not hold one
+        # before every fault onset of the cases (>= 4 s): a healthy window may not hold one
         "metrics.healthy_window": [0.0, min(duration / 2, HEALTHY_END)],
         "metrics.faulty_window": [duration / 2, duration],
         **extra,
@@ -212,7 +212,7 @@ def sweep_section(repeats: int) -> None:
               f"(best of {repeats})")
 
 
-def main(sections: list[str], repeats: int) -> None:
+def main(sections: list[str], repeats: int, cases: list[str]) -> None:
     """Print the table of every case and backend, then the first-run compile times."""
     if "compare" in sections:
         compare_section(repeats)
@@ -224,6 +224,8 @@ def main(sections: list[str], repeats: int) -> None:
           f"{'us/step':>9} {'us/deriv':>9} {'peak MB':>8}")
     compile_times = {}
     for label, config, durations, extra in CASES:
+        if cases and label not in cases:
+            continue
         if "cold" in sections:
             with tempfile.TemporaryDirectory() as empty_cache:  # first run: compile everything
                 first = _subprocess(config, "compiled", WARM_DURATION, empty_cache, extra)
@@ -247,9 +249,10 @@ if __name__ == "__main__":
                         "times; default: cases,compare,sweep)")
     parser.add_argument("--repeats", type=int, default=REPEATS,
                         help=f"repeats of compare and sweep, the best reported ({REPEATS})")
+    parser.add_argument("--cases", default="", help="comma-separated case labels (default: all)")
     args = parser.parse_args()
     if args.one:
         config, backend, duration, extra = args.one
         print(json.dumps(_measure(config, backend, float(duration), json.loads(extra))))
     else:
-        main(args.sections.split(","), args.repeats)
+        main(args.sections.split(","), args.repeats, [c for c in args.cases.split(",") if c])

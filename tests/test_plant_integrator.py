@@ -209,7 +209,7 @@ def test_bs3_step_failure_is_flagged_and_described(paper_scenario):
     assert work.step_state[REJECTED] == 15  # 0.2^15 = 3.3e-11: the first step below 1e-10 T
     np.testing.assert_array_equal(x, LINEAR_X0)  # no step accepted
     sc = paper_scenario
-    message = describe_failure(sc.plant, STATUS_STEP_SIZE, 2, 0.5, sc.initial_state,
+    message = describe_failure(sc.plant, STATUS_STEP_SIZE, 4, 0.5, sc.initial_state,
                                ("hip_cylinder", "knee_cylinder"), ("hip_fe", "knee_fe"))
     assert message.startswith("simulation stopped at t = 0.500000 s: the bs3 integrator's step "
                               "fell below its minimum")

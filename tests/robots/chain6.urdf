@@ -4,9 +4,10 @@
   -z at q = 0; link lengths 0.4, 0.3, 0.3, 0.3, 0.25, 0.2 m, masses 3.0 to 0.5 kg, uniform rods
   with the COM slightly off the axis). Each joint is driven by a cylinder from its parent body to
   its child body, placed as one of planar3's three joint-cylinder pairs (tests/robots/planar3.urdf:
-  the same pins relative to the joint axis, the same cylinders, valves and supply): joints 1 as
-  planar3's j1, joints 2 and 4 as its j2 (range [0.2, 1.8] rad, pins offset by y = 0.03 m),
-  joints 3, 5 and 6 as its j3. The benchmark scenario is benchmarks/chain6.toml.
+  the same pins relative to the joint axis, the same cylinders, valves and supply): joints 1 and 3
+  as planar3's j1 (joint 3 carries joints 4-6: the 25 mm cylinder), joints 2 and 4 as its j2
+  (range [0.2, 1.8] rad, pins offset by y = 0.03 m), joints 5 and 6 as its j3. The benchmark
+  scenario is benchmarks/chain6.toml.
 -->
 <robot name="chain6" xmlns:hydftc="https://github.com/hydftc/hydftc/urdf">
   <link name="base">
@@ -159,13 +160,13 @@
   <joint name="cyl3_base_joint" type="fixed">
     <parent link="link2"/>
     <child link="cyl3_base"/>
-    <origin xyz="0.0357604795 0 -0.123588016" rpy="0 0 0"/>
+    <origin xyz="0.3 0 -0.3" rpy="0 0 0"/>
   </joint>
   <link name="cyl3_base"/>
   <joint name="cyl3_rod_joint" type="fixed">
     <parent link="link3"/>
     <child link="cyl3_rod"/>
-    <origin xyz="-0.0392026631 0 0.0079467732" rpy="0 0 0"/>
+    <origin xyz="0 0 -0.06" rpy="0 0 0"/>
   </joint>
   <link name="cyl3_rod"/>
   <joint name="cyl4_base_joint" type="fixed">
@@ -227,8 +228,8 @@
   </hydftc:actuator>
   <hydftc:actuator name="cylinder3" joint="j3" type="cylinder">
     <hydftc:pivots base="cyl3_base" rod="cyl3_rod"/>
-    <hydftc:cylinder bore="0.016" rod="0.01" stroke="0.08" retracted_length="0.14"
-                     volume_cap="9.65e-6" volume_rod="5.88e-6"/>
+    <hydftc:cylinder bore="0.025" rod="0.014" stroke="0.115" retracted_length="0.245"
+                     volume_cap="3.2e-5" volume_rod="2.3e-5"/>
     <hydftc:valve flow_gain="4.65e-4" spool_gain="3e-6" u_min="-10" u_max="10"/>
     <hydftc:supply pressure="20e6" return_pressure="5e5"/>
     <hydftc:fluid bulk_modulus="1.4e9"/>
