@@ -21,8 +21,8 @@ from hydftc.report import (
 )
 
 CONFIG = {
-    "simulation": {"duration": 100.0, "controller_period": 2e-4, "plant_step": 5e-5, "integrator": "rk4",
-                   "record_period": 1e-3},
+    "simulation": {"duration": 100.0, "controller_period": 2e-4, "plant_step": 5e-5,
+                   "integrator": "rk4", "record_period": 1e-3},
     "disturbances": {"matched": {"interpretation": "pressure_rate"}},
     "controller": {"detection_threshold": 2e4, "detection_ignore_until": 5.0,
                    "detection_hold_time": 0.0},
