@@ -193,10 +193,12 @@ _PREPARE = ("from hydftc.simulation.runner import prepare\n"
             "[prepare(s, c) for c in ('proposed', 'bc2', 'bca')]")
 
 
-def sweep_section(repeats: int) -> None:
+def sweep_section(repeats: int, settings: list[str]) -> None:
     """The example study (configs/sweep_leakage.toml), runs per minute on the cores, warm."""
     text = STUDY.read_text().replace('base = "paper_tables.toml"', f'base = "{PAPER}"')
     for label, extra in (("default", {}), ("today", TODAY)):
+        if label not in settings:
+            continue
         lines = "".join(f'"{key}" = {json.dumps(value)}\n' for key, value in extra.items())
         with tempfile.TemporaryDirectory() as tmp:
             study = Path(tmp) / "study.toml"
@@ -212,12 +214,13 @@ def sweep_section(repeats: int) -> None:
               f"(best of {repeats})")
 
 
-def main(sections: list[str], repeats: int, cases: list[str]) -> None:
+def main(sections: list[str], repeats: int, cases: list[str],
+         sweep_settings: list[str]) -> None:
     """Print the table of every case and backend, then the first-run compile times."""
     if "compare" in sections:
         compare_section(repeats)
     if "sweep" in sections:
-        sweep_section(repeats)
+        sweep_section(repeats, sweep_settings)
     if "cases" not in sections:
         return
     print(f"{'case':<10} {'backend':<9} {'sim [s]':>8} {'wall [s]':>9} {'RTF':>8} "
@@ -250,9 +253,12 @@ if __name__ == "__main__":
     parser.add_argument("--repeats", type=int, default=REPEATS,
                         help=f"repeats of compare and sweep, the best reported ({REPEATS})")
     parser.add_argument("--cases", default="", help="comma-separated case labels (default: all)")
+    parser.add_argument("--sweep-settings", default="default,today",
+                        help="which of default, today the sweep section runs (default: both)")
     args = parser.parse_args()
     if args.one:
         config, backend, duration, extra = args.one
         print(json.dumps(_measure(config, backend, float(duration), json.loads(extra))))
     else:
-        main(args.sections.split(","), args.repeats, [c for c in args.cases.split(",") if c])
+        main(args.sections.split(","), args.repeats, [c for c in args.cases.split(",") if c],
+             args.sweep_settings.split(","))
