@@ -361,3 +361,16 @@ def test_one_joint_robot_loads(tmp_path: Path) -> None:
     path.write_text(ARM_URDF)
     arm = load_robot(path)
     assert arm.n == 1 and arm.mass_matrix([0.0])[0, 0] == pytest.approx(0.0417 + 2 * 0.25**2)
+
+
+def test_chain6_loads_with_strokes_inside_over_its_range(test_robots_dir: Path) -> None:
+    """The 6-DOF scaling robot of the benchmark (docs/assumptions.md A57)."""
+    robot = load_robot(test_robots_dir / "chain6.urdf")
+    assert robot.n == 6 and len(robot.actuators) == 6
+    lo, hi = np.asarray(robot.q_min), np.asarray(robot.q_max)
+    rng = np.random.default_rng(6)
+    for q in lo + rng.random((20, 6)) * (hi - lo):
+        lengths = robot.cylinder_lengths(q)
+        for spec, c in zip(robot.actuators, lengths, strict=True):
+            assert spec.retracted_length <= c <= spec.retracted_length + spec.stroke
+        assert np.all(np.linalg.eigvalsh(robot.mass_matrix(q)) > 0.0)
