@@ -159,8 +159,10 @@ class PlantWorkspace(NamedTuple):
     sines: np.ndarray  # (K,) scratch: the matched disturbance's sinusoids at time_terms_at
     torque: np.ndarray  # (n,) generalized force [N m]
     cholesky: np.ndarray  # (n, n)
-    slopes: np.ndarray  # (4, m) RK4 slopes k1..k4, m = 4n (6n with spool states)
-    stage: np.ndarray  # (m,) RK4 stage state
+    slopes: np.ndarray  # (4, m) RK4 / BS3 slopes k1..k4, m = 4n (6n with spool states)
+    stage: np.ndarray  # (m,) RK4 / BS3 stage state
+    step_state: np.ndarray  # (5,) BS3: next step [s], accepted, rejected, failed, worst index
+    error_scale: np.ndarray  # (m,) BS3 absolute-error scale (`error_scale`) [SI]
 
 
 def pivot_frame_names(robot: Robot) -> tuple[list[str], np.ndarray, np.ndarray, int]:
@@ -198,6 +200,20 @@ def layout_views(buffer: np.ndarray, shapes: dict[str, tuple[int, ...]]) -> dict
     }
 
 
+def error_scale(params: Plant) -> np.ndarray:
+    """BS3's absolute-error scale of each state entry (m,) [SI].
+
+    1 for q [rad] and v [rad/s], P_s for P1 and P2 [Pa]; with spool states, u_max for the spool
+    position [V] and u_max omega_n for its rate [V/s].
+    """
+    act = params.actuators
+    n = act.supply_pressure.shape[0]
+    parts = [np.ones(2 * n), np.tile(act.supply_pressure, 2)]
+    if params.valve.second_order:
+        parts += [act.u_max, act.u_max * params.valve.natural_frequency]
+    return np.concatenate(parts)
+
+
 def make_workspace(params: Plant) -> PlantWorkspace:
     """Allocate the scratch arrays for a plant once."""
     n = params.actuators.area_cap.shape[0]
@@ -214,4 +230,6 @@ def make_workspace(params: Plant) -> PlantWorkspace:
         cholesky=np.zeros((n, n)),
         slopes=np.zeros((4, state_size(params.valve))),
         stage=np.zeros(state_size(params.valve)),
+        step_state=np.zeros(5),
+        error_scale=error_scale(params),
     )
