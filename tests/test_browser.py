@@ -33,7 +33,7 @@ FLAGS = [
     "--hide-scrollbars", "--window-size=800,600",
 ]
 EARLY, LATE = 300, 1300  # virtual-time budgets [ms]
-TIMEOUT = 120  # [s] per screenshot
+TIMEOUT = 600  # [s] per screenshot: a hang guard (software WebGL beside a busy test worker)
 CHANGED = 30  # summed |RGB difference| above which a pixel counts as changed
 LEG_PIXELS = 0.01  # fraction of changed pixels the leg must make against the empty scene
 MOTION_PIXELS = 0.002  # fraction of pixels the motion must change between the two instants

@@ -16,7 +16,8 @@ WAIT = 10.0  # [s] how long the workers may take to go
 FAKE_RUN = '''
 import os, sys, time
 def fake_run(*args, **kwargs):  # stands for a long simulation
-    print(os.getpid(), flush=True)
+    sys.stdout.write(f"{os.getpid()}\\n")  # one write: print's two would interleave across workers
+    sys.stdout.flush()
     time.sleep(120)
 '''
 
