@@ -11,17 +11,17 @@ import numpy as np
 
 from hydftc.actuators.hydraulics import actuator_volumes
 from hydftc.actuators.parameters import ActuatorArrays
-from hydftc.compiler.jit import per_sample
+from hydftc.compiler.jit import per_sample_inline
 
 
-@per_sample
+@per_sample_inline
 def stiffness(act: ActuatorArrays, i: int, c: float) -> tuple[float, float]:
     """Hydraulic stiffness factors (A1 beta / V1, A2 beta / V2) of actuator i at c [N/m^3]."""
     v1, v2 = actuator_volumes(act, i, c)
     return act.area_cap[i] * act.bulk_modulus[i] / v1, act.area_rod[i] * act.bulk_modulus[i] / v2
 
 
-@per_sample
+@per_sample_inline
 def valve_authority(
     act: ActuatorArrays, i: int, c: float, p1: float, p2: float, positive: bool
 ) -> float:
@@ -37,7 +37,7 @@ def valve_authority(
     return act.valve_gain[i] * (s1 * r1 + s2 * r2)
 
 
-@per_sample
+@per_sample_inline
 def motion_and_leakage_rate(
     act: ActuatorArrays, i: int, c: float, c_dot: float, p1: float, p2: float
 ) -> float:
@@ -56,7 +56,7 @@ def motion_and_leakage_rate(
     return s1 * (act.area_cap[i] * c_dot + leak) + s2 * (act.area_rod[i] * c_dot + leak)
 
 
-@per_sample
+@per_sample_inline
 def leakage_regressor(act: ActuatorArrays, i: int, c: float, p1: float, p2: float) -> float:
     """f3 of eq. (11): force rate per unit leakage coefficient C_t [N/s per m^3/(s sqrt(Pa))]."""
     s1, s2 = stiffness(act, i, c)

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from hydftc.compiler.branchless import select
-from hydftc.compiler.jit import per_sample, per_sample_scalar
+from hydftc.compiler.jit import per_sample_inline, per_sample_scalar
 
 
 @per_sample_scalar
@@ -100,7 +100,7 @@ def chamber_volumes(
     return volume_cap + area_cap * x, volume_rod - area_rod * x
 
 
-@per_sample
+@per_sample_inline
 def actuator_volumes(act, i: int, c: float) -> tuple[float, float]:
     """Chamber volumes (V1, V2) [m^3] of actuator i of `act` (ActuatorArrays) at coordinate c.
 

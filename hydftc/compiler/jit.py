@@ -1,12 +1,15 @@
 """How hydftc's numba kernels are compiled: the decorators the rest of the package uses.
 
-`per_sample` is for everything the loop runs once per controller sample or per plant
-derivative (the law and its estimators, the RK4 step, the time terms, the checks and the
-recording). Such a function is inlined (numba IR) into its caller: a call that is not inlined
-passes its NamedTuple arguments (`PlantParams`, `PlantWorkspace`, `BacksteppingParams`: tens of
-arrays) field by field, and the 20-odd call boundaries of a controller step cost 0.9 of its
-4.9 us (measured at n = 2: real-time factor 41 -> 50, results bit-identical). Inlining changes
-no arithmetic; it costs compile time once (the loop is cached on disk).
+`per_sample` is for the steps the loop runs once per controller sample (the law and its
+estimators, the integration of a sample, the checks and the recording). Each is compiled once
+and called; the loops receive their NamedTuples by reference (`hydftc.compiler.references`), so
+a call passes a pointer per tuple, not its fields. `per_sample_inline` is for the few-line
+functions on the plant-derivative and per-joint paths (the derivative and its time terms, the
+fault-channel and profile lookups, the force-dynamics terms): inlined (numba IR) into their
+callers, where a call would cost more than the body. Inlining the whole tree instead (every
+`per_sample` function, as up to issue 15) made numba's IR inliner re-process every callee at
+every call site: about 2/3 of a cold compile of the loop (docs/assumptions.md A80). Neither
+changes any arithmetic: results are bit-identical either way.
 
 `per_sample_scalar` is `per_sample` for scalar kernels that Python also calls on arrays (the
 hydraulics laws in tests and notebooks: numba broadcasts them, which allocates). Their own
@@ -19,8 +22,8 @@ calls: the generic tree passes, the actuator geometry, solvers, one-off set-ups;
 reference counting. `allocating` is for a kernel that allocates and is called from the loop: its
 explicit reference counting keeps the caller's `_nrt=False` from passing down to it.
 
-`per_sample` and `loop` compile without numba's reference counting (`_nrt=False`): these
-kernels allocate nothing, and the reference-count pairs numba emits for every array of a
+`per_sample`, `per_sample_inline` and `loop` compile without reference counting (`_nrt=False`):
+these kernels allocate nothing, and the reference-count pairs numba emits for every array of a
 NamedTuple were ~80 % of the plant derivative's time before (4.0 -> 0.7 us at n = 2). Anything
 that would allocate fails to compile ("NRT required but not enabled") instead of slowing the
 loop down.
@@ -37,7 +40,8 @@ from hydftc.compiler.locator import install_locator
 install_locator()
 
 # `_nrt` is a private option of numba's, which its type hints do not list (hence the ignores).
-per_sample = nb.njit(cache=True, _nrt=False, inline="always")  # type: ignore[call-overload]
+per_sample = nb.njit(cache=True, _nrt=False)  # type: ignore[call-overload]
+per_sample_inline = nb.njit(cache=True, _nrt=False, inline="always")  # type: ignore[call-overload]
 per_sample_scalar = nb.njit(cache=True, inline="always")
 loop = nb.njit(cache=True, _nrt=False)  # type: ignore[call-overload]
 kernel = nb.njit(cache=True)

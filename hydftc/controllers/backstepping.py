@@ -35,7 +35,7 @@ from hydftc.actuators.force_dynamics import (
     motion_and_leakage_rate,
     valve_authority,
 )
-from hydftc.compiler.jit import allocating, per_sample
+from hydftc.compiler.jit import allocating, per_sample, per_sample_inline
 from hydftc.estimators import (
     DetectorParams,
     DetectorState,
@@ -174,7 +174,7 @@ def force_terms(
         work.regressor[i] = leakage_regressor(act, i, c, p1[i], p2[i])
 
 
-@per_sample
+@per_sample_inline
 def nominal_acceleration(work: BacksteppingWork, out: np.ndarray) -> None:
     """M^-1 (J_a^T x3 - C x2_bar - G) of eq. (19) [rad/s^2]."""
     pw = work.plant
@@ -335,16 +335,18 @@ def initialise(
     """Start the differentiators and observers on the first sample (at rest, no disturbance)."""
     act = params.model.actuators
     n = q.shape[0]
+    state.rate[:] = 0.0
+    state.force_rate[:] = 0.0
+    state.mismatched[:] = 0.0
+    state.matched[:] = 0.0
+    # element by element: an array assignment would compile numba's shape-mismatch error
+    # message machinery (seconds of the loop's cold compile)
     for i in range(n):
         work.force[i] = act.area_cap[i] * p1[i] - act.area_rod[i] * p2[i]
-    state.rate[:] = 0.0
-    state.rate[0] = q
-    state.force_rate[:] = 0.0
-    state.force_rate[0] = work.force
-    state.mismatched[:] = 0.0
-    state.mismatched[:, 0] = q
-    state.matched[:] = 0.0
-    state.matched[:, 0] = work.force
+        state.rate[0, i] = q[i]
+        state.force_rate[0, i] = work.force[i]
+        state.mismatched[i, 0] = q[i]
+        state.matched[i, 0] = work.force[i]
     state.started[0] = 1.0
 
 

@@ -13,7 +13,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hydftc.compiler.jit import per_sample
+from hydftc.compiler.jit import per_sample, per_sample_inline
 from hydftc.errors import ConfigError
 from hydftc.faults.base import Effect, Fault
 from hydftc.faults.channels import (
@@ -131,7 +131,7 @@ def active_plant_channels(table: FaultTable) -> np.ndarray:
 # --- compiled evaluation ----------------------------------------------------------------------
 
 
-@per_sample
+@per_sample_inline
 def unit_hash(seed: int, k: int) -> float:
     """A uniform number in [0, 1) from (seed, k): splitmix64, stateless and reproducible."""
     z = np.uint64(seed) * _GOLDEN + np.uint64(k) + _GOLDEN
@@ -141,7 +141,7 @@ def unit_hash(seed: int, k: int) -> float:
     return float(z >> np.uint64(11)) * (1.0 / 9007199254740992.0)
 
 
-@per_sample
+@per_sample_inline
 def intermittent_on(onset: float, period: float, duty: float, seed: int, t: float) -> bool:
     """Whether an intermittent fault is on at t: on for duty * period once per period.
 
@@ -157,7 +157,7 @@ def intermittent_on(onset: float, period: float, duty: float, seed: int, t: floa
     return start <= within < start + duty * period
 
 
-@per_sample
+@per_sample_inline
 def effect_value(table: FaultTable, e: int, t: float) -> float:
     """Value of effect e at t [channel unit]: its magnitude times its profile."""
     kind = table.kind[e]
@@ -170,7 +170,7 @@ def effect_value(table: FaultTable, e: int, t: float) -> float:
     return profile_value(kind, onset, table.magnitude[e], table.rate[e], t)
 
 
-@per_sample
+@per_sample_inline
 def _compose(table: FaultTable, code: int, current: float, value: float) -> float:
     """A channel row's value after one more effect of `value`."""
     mode = table.compose[code]
@@ -214,13 +214,29 @@ def apply_sensor_faults(table: FaultTable, t: float, held: np.ndarray, y: np.nda
     if table.sensor_effects == 0:
         return
     for r in range(y.shape[0]):
-        if channel_value(table, SENSOR_STUCK, r, t) != 0.0:
+        # the four sensor channels of row r in one pass over the effects (as `channel_value`
+        # composes each: same order, same result; one compiled copy of the profiles)
+        offset = table.identity[SENSOR_OFFSET]
+        gain = table.identity[SENSOR_GAIN_ERROR]
+        noise = table.identity[SENSOR_NOISE]
+        stuck = table.identity[SENSOR_STUCK]
+        for e in range(table.channel.shape[0]):
+            code = table.channel[e]
+            if table.row[e] != r or code < N_PLANT_CHANNELS:
+                continue
+            value = effect_value(table, e, t)
+            if code == SENSOR_OFFSET:
+                offset = _compose(table, code, offset, value)
+            elif code == SENSOR_GAIN_ERROR:
+                gain = _compose(table, code, gain, value)
+            elif code == SENSOR_NOISE:
+                noise = _compose(table, code, noise, value)
+            elif code == SENSOR_STUCK:
+                stuck = _compose(table, code, stuck, value)
+        if stuck != 0.0:
             y[r] = held[r]
             continue
-        noise = channel_value(table, SENSOR_NOISE, r, t)
-        y[r] = (1.0 + channel_value(table, SENSOR_GAIN_ERROR, r, t)) * y[r] + channel_value(
-            table, SENSOR_OFFSET, r, t
-        )
+        y[r] = (1.0 + gain) * y[r] + offset
         if noise > 0.0:
             y[r] += noise * np.random.normal()
         held[r] = y[r]

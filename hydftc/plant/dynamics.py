@@ -19,7 +19,7 @@ from hydftc.actuators.hydraulics import (
 )
 from hydftc.actuators.parameters import ActuatorArrays
 from hydftc.actuators.valve import deadband_command, spool_acceleration
-from hydftc.compiler.jit import per_sample
+from hydftc.compiler.jit import per_sample, per_sample_inline
 from hydftc.compiler.pointers import call_kernel3, call_kernel5
 from hydftc.faults.channels import (
     EXTERNAL_LEAKAGE_CAP,
@@ -38,7 +38,7 @@ from hydftc.scenario.disturbances import external_force, matched_disturbances
 # kernel (`hydftc.plant.kernels`). All stay callable from Python.
 
 
-@per_sample
+@per_sample_inline
 def plant_kinematics(params: PlantParams, work: PlantWorkspace, q: np.ndarray, v: np.ndarray):
     """Fill the workspace's M, C v + G, c, J_a and end-effector Jacobian at (q, v) [SI].
 
@@ -48,7 +48,7 @@ def plant_kinematics(params: PlantParams, work: PlantWorkspace, q: np.ndarray, v
     call_kernel3(params.kinematics, q, v, work.kinematics)
 
 
-@per_sample
+@per_sample_inline
 def update_time_terms(params: PlantParams, work: PlantWorkspace, t: float) -> None:
     """Evaluate the time-dependent disturbances at t [s] into the workspace, once per t.
 
@@ -65,7 +65,7 @@ def update_time_terms(params: PlantParams, work: PlantWorkspace, t: float) -> No
     work.time_terms_at[0] = t
 
 
-@per_sample
+@per_sample_inline
 def external_torque(work: PlantWorkspace, out: np.ndarray) -> None:
     """Generalized force J^T F_d (n,) [N m] of the external end-effector force in work.force."""
     jacobian = work.end_effector_jacobian
@@ -76,7 +76,7 @@ def external_torque(work: PlantWorkspace, out: np.ndarray) -> None:
         )
 
 
-@per_sample
+@per_sample_inline
 def plant_derivative(
     params: PlantParams, work: PlantWorkspace, t: float, x: np.ndarray, u: np.ndarray,
     out: np.ndarray,

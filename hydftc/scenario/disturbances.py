@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from hydftc.compiler.jit import per_sample
+from hydftc.compiler.jit import per_sample, per_sample_inline
 from hydftc.errors import ConfigError
 from hydftc.scenario.profiles import profile_value
 
@@ -107,7 +107,7 @@ def matched_disturbances(
         out[i] = total
 
 
-@per_sample
+@per_sample_inline
 def external_force(dist: Disturbances, t: float, out: np.ndarray) -> None:
     """World-frame end-effector force F_d(t) (3,) [N] written into out."""
     scale = profile_value(dist.force_kind, dist.force_onset, 1.0, dist.force_rate, t)

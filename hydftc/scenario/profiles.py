@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hydftc.compiler.jit import per_sample
+from hydftc.compiler.jit import per_sample_inline
 
 PROFILE_NONE = 0
 PROFILE_STEP = 1
@@ -31,7 +31,7 @@ PROFILE_CODES = {
 SATURATED_EXPONENT = 40.0
 
 
-@per_sample
+@per_sample_inline
 def profile_value(kind: int, onset: float, final: float, rate: float, t: float) -> float:
     """Value of a profile at time t (in the unit of `final`).
 

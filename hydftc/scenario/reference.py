@@ -6,7 +6,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hydftc.compiler.jit import per_sample
+from hydftc.compiler.jit import per_sample, per_sample_inline
 
 
 class SinusoidReference(NamedTuple):
@@ -42,7 +42,7 @@ def reference_at(
         qd_ddot[i] = -ref.amplitude[i] * ref.omega[i] ** 2 * s
 
 
-@per_sample
+@per_sample_inline
 def reference_position(ref: SinusoidReference, t: float, qd: np.ndarray) -> None:
     """Write q_d at t [s] into qd (n,) [rad]: `reference_at`'s q_d to the bit, one sine each."""
     for i in range(ref.offset.shape[0]):

@@ -23,7 +23,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hydftc.compiler.jit import kernel, loop, per_sample
+from hydftc.compiler.jit import kernel, loop, per_sample, per_sample_inline
 from hydftc.compiler.pointers import data_pointer
 from hydftc.controllers.backstepping import (
     BacksteppingParams,
@@ -131,7 +131,7 @@ def seed_noise(seed: int) -> None:
     np.random.seed(seed)
 
 
-@per_sample
+@per_sample_inline
 def saturate(plant: PlantParams, u: np.ndarray) -> None:
     """Clip u to the valve limits in place (eq. 39)."""
     act = plant.actuators

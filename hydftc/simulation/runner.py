@@ -9,6 +9,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from hydftc.actuators.end_stop import EndStopEvent
+from hydftc.compiler.references import by_reference
 from hydftc.controllers.base import ControllerContext
 from hydftc.controllers.kernel import ControllerKernel, compiled_law
 from hydftc.controllers.registry import ControllerRegistry
@@ -80,6 +81,7 @@ class PreparedRun(NamedTuple):
     settings: LoopSettings
     scenario: Scenario
     plant: PlantParams  # the scenario's plant, compiled in this process
+    truth: Truth
     x: np.ndarray
     trace: Trace
 
@@ -173,9 +175,20 @@ def prepare(
     compiled = compiled_law(controller, law) if backend == "compiled" else None
     loop, arguments, used = _loop(backend, compiled, law, scenario.robot, truth, settings, x,
                                   trace, buf)
-    if used == "compiled":  # a run of no sample loads its cached machine code: start-up
-        loop(truth, settings._replace(samples=0), *arguments[2:])
-    return PreparedRun(loop, arguments, used, settings, scenario, plant, x, trace)
+    if used == "compiled":
+        arguments = _by_reference(arguments)
+        # a run of no sample loads its cached machine code: start-up
+        loop(arguments[0], by_reference(settings._replace(samples=0)), *arguments[2:])
+    return PreparedRun(loop, arguments, used, settings, scenario, plant, truth, x, trace)
+
+
+def _by_reference(arguments: tuple) -> tuple:
+    """A compiled loop's arguments with every NamedTuple passed by reference.
+
+    The loop then compiles a pointer for each instead of every field at every inlined use: a
+    fraction of the compile time (`hydftc.compiler.references`, docs/assumptions.md A80).
+    """
+    return tuple(by_reference(a) if hasattr(a, "_fields") else a for a in arguments)
 
 
 def simulate(
@@ -214,7 +227,7 @@ def simulate(
         run.plant, actuators, run.trace.time, run.trace.position)
     return SimulationOutput(controller, run.scenario.config, run.trace, wall, run.backend,
                             tuple(robot.joint_names), actuators, end_stops,
-                            plant_steps(run.settings, run.arguments[0], done))
+                            plant_steps(run.settings, run.truth, done))
 
 
 def plant_steps(settings: LoopSettings, truth: Truth, samples: int) -> tuple[int, int]:
