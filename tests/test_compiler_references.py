@@ -1,0 +1,126 @@
+"""NamedTuples passed to compiled code by reference (`hydftc.compiler.references`)."""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numba as nb
+import numpy as np
+import pytest
+from numba import types
+from numba.extending import intrinsic
+
+from hydftc.compiler.jit import kernel, loop, per_sample
+from hydftc.compiler.references import ReferenceType, by_reference
+from hydftc.errors import CompiledCodeError
+
+
+class Inner(NamedTuple):
+    values: np.ndarray  # (3,)
+    count: int
+    flag: bool
+    matrix: np.ndarray  # (2, 3)
+
+
+class Outer(NamedTuple):
+    scale: float
+    inner: Inner
+    pair: tuple[np.ndarray, np.ndarray]
+    last: bool
+
+
+def _outer(seed: int = 0) -> Outer:
+    rng = np.random.default_rng(seed)
+    readonly = rng.normal(size=(2, 3))
+    readonly.setflags(write=False)
+    return Outer(
+        scale=rng.normal(), inner=Inner(rng.normal(size=3), 7, True, readonly),
+        pair=(rng.normal(size=2), rng.normal(size=4)), last=False,
+    )
+
+
+@per_sample
+def _weighted_sum(o: Outer, out: np.ndarray) -> None:
+    inner = o.inner
+    total = 0.0
+    for i in range(inner.values.shape[0]):
+        total += o.scale * inner.values[i] + inner.matrix[1, i]
+    out[0] = total + inner.count + (1.0 if inner.flag else 0.0) + (1.0 if o.last else 0.0)
+    out[1] = o.pair[0][1] + o.pair[1][3]
+    inner.values[0] = -1.0  # contents are shared with the tuple's arrays
+
+
+@loop
+def _run(o: Outer, out: np.ndarray) -> None:
+    _weighted_sum(o, out)
+
+
+@kernel
+def _sum_with_reference_counting(o: Outer) -> float:
+    return o.inner.values.sum() + o.inner.matrix.sum()  # arrays loaded in an NRT function
+
+
+def test_compiled_code_reads_a_reference_as_it_reads_the_tuple():
+    by_value, out_value = _outer(1), np.zeros(2)
+    shared, out_shared = _outer(1), np.zeros(2)
+    _run(by_value, out_value)
+    _run(by_reference(shared), out_shared)
+    np.testing.assert_array_equal(out_shared, out_value)
+    assert shared.inner.values[0] == -1.0  # the write reached the Python array
+
+
+def test_a_reference_in_code_with_reference_counting_borrows_its_arrays():
+    o = _outer(2)
+    expected = o.inner.values.sum() + o.inner.matrix.sum()
+    reference = by_reference(o)
+    for _ in range(3):  # a wrong reference count would free the arrays or crash here
+        assert _sum_with_reference_counting(reference) == pytest.approx(expected, rel=1e-15)
+    np.testing.assert_array_equal(o.inner.values, reference.value.inner.values)
+
+
+def test_references_to_tuples_of_one_structure_share_one_type():
+    first, second = by_reference(_outer(3)), by_reference(_outer(4))
+    assert first.numba_type == second.numba_type
+    assert isinstance(first.numba_type, ReferenceType)
+    other = _outer(3)._replace(last=np.int64(1))
+    assert by_reference(other).numba_type != first.numba_type
+
+
+@intrinsic
+def _store_as_numba_does(typingctx, value, address):
+    """numba's own layout of `value` written at `address` (the layout `_pack` must match)."""
+
+    def codegen(context, builder, signature, args):
+        data = context.data_model_manager[signature.args[0]].as_data(builder, args[0])
+        builder.store(data, builder.inttoptr(args[1], data.type.as_pointer()))
+        return context.get_dummy_value()
+
+    return types.void(value, address), codegen
+
+
+@nb.njit
+def _numba_layout(value, address):
+    _store_as_numba_does(value, address)
+
+
+def test_the_buffer_holds_numba_s_own_layout_with_null_owners():
+    o = _outer(5)
+    reference = by_reference(o)
+    expected = np.zeros_like(reference.buffer)
+    _numba_layout(o, expected.ctypes.data)
+    words = reference.buffer.copy()
+    differ = np.flatnonzero(words != expected)
+    # only owner words differ: numba's unboxed arrays carry a meminfo and a parent, ours null
+    assert np.all(words[differ] == 0)
+    assert differ.size == 2 * 4  # two owner words for each of the four arrays
+
+
+def test_only_named_tuples_of_arrays_and_numbers_are_passed_by_reference():
+    with pytest.raises(CompiledCodeError, match="NamedTuple of arrays and numbers, not tuple"):
+        by_reference((np.zeros(2), 1.0))
+
+    class WithText(NamedTuple):
+        name: str
+
+    with pytest.raises(CompiledCodeError, match="cannot pass a field of numba type unicode"):
+        by_reference(WithText("x"))
