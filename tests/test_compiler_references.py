@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pickle
 from typing import NamedTuple
 
 import numba as nb
@@ -124,3 +125,8 @@ def test_only_named_tuples_of_arrays_and_numbers_are_passed_by_reference():
 
     with pytest.raises(CompiledCodeError, match="cannot pass a field of numba type unicode"):
         by_reference(WithText("x"))
+
+
+def test_a_reference_is_not_pickled():
+    with pytest.raises(CompiledCodeError, match="valid in this process only"):
+        pickle.dumps(by_reference(_outer(6)))

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import struct
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NoReturn
 
 import numpy as np
 from numba import config, typeof, types
@@ -147,6 +147,12 @@ class Reference:
     buffer: np.ndarray
     address: int
     numba_type: ReferenceType
+
+    def __reduce__(self) -> NoReturn:
+        raise CompiledCodeError(
+            "a Reference holds addresses valid in this process only and cannot be pickled: "
+            "pickle the tuple (Reference.value) and pass it by_reference there"
+        )
 
 
 def by_reference(value: tuple) -> Reference | tuple:
