@@ -37,7 +37,7 @@ from hydftc.errors import CompiledCodeError
 class ReferenceType(types.Type):
     """numba type of a `Reference`: a pointer to a NamedTuple of type `tuple_type` in memory."""
 
-    def __init__(self, tuple_type: types.BaseNamedTuple) -> None:
+    def __init__(self, tuple_type: Any) -> None:  # a numba BaseNamedTuple
         self.tuple_type = tuple_type
         super().__init__(name=f"Reference({tuple_type})")
 
@@ -54,7 +54,7 @@ class _ReferenceModel(models.PrimitiveModel):
         super().__init__(dmm, fe_type, tuple_data.as_pointer())
 
 
-def _field_type(tuple_type: types.BaseNamedTuple, attr: str) -> types.Type | None:
+def _field_type(tuple_type: Any, attr: str) -> Any:
     """What compiled code sees for field `attr`: a reference for a NamedTuple, else the field."""
     if attr not in tuple_type.fields:
         return None
@@ -66,12 +66,12 @@ def _field_type(tuple_type: types.BaseNamedTuple, attr: str) -> types.Type | Non
 class _ReferenceAttributes(AttributeTemplate):
     key = ReferenceType
 
-    def generic_resolve(self, typ: ReferenceType, attr: str) -> types.Type | None:
+    def generic_resolve(self, typ, attr):  # type: ignore[override]
         return _field_type(typ.tuple_type, attr)
 
 
 @lower_getattr_generic(ReferenceType)
-def _get_field(context, builder, typ: ReferenceType, value, attr: str):
+def _get_field(context, builder, typ: Any, value, attr: str):
     """The field's address; loaded (marked invariant: the buffer never changes) unless a tuple."""
     index = typ.tuple_type.fields.index(attr)
     address = cgutils.gep_inbounds(builder, value, 0, index)
@@ -91,17 +91,27 @@ def _get_field(context, builder, typ: ReferenceType, value, attr: str):
 _WORD = 8  # [bytes] pointers and intp on the 64-bit targets numba supports
 
 
-def _size_and_alignment(kind: types.Type) -> tuple[int, int]:
+def _bytes(kind: Any) -> int:
+    """Size of a numba integer or float type [bytes]."""
+    return int(getattr(kind, "bitwidth")) // 8
+
+
+def _items(kind: Any) -> tuple:
+    """Member types of a numba tuple type, in order."""
+    return tuple(getattr(kind, "types"))
+
+
+def _size_and_alignment(kind: Any) -> tuple[int, int]:
     """Bytes and alignment of `kind` in numba's data layout."""
     if isinstance(kind, types.Array):
         return _WORD * (5 + 2 * kind.ndim), _WORD
     if isinstance(kind, types.Boolean):
         return 1, 1
     if isinstance(kind, types.Integer | types.Float):
-        return kind.bitwidth // 8, kind.bitwidth // 8
+        return _bytes(kind), _bytes(kind)
     if isinstance(kind, types.BaseTuple):
         offset, alignment = 0, 1
-        for item in kind.types:
+        for item in _items(kind):
             size, align = _size_and_alignment(item)
             offset = -(-offset // align) * align + size
             alignment = max(alignment, align)
@@ -112,7 +122,7 @@ def _size_and_alignment(kind: types.Type) -> tuple[int, int]:
     )
 
 
-def _pack(kind: types.Type, value: Any, buffer: np.ndarray, offset: int) -> None:
+def _pack(kind: Any, value: Any, buffer: memoryview, offset: int) -> None:
     """Write `value` of numba type `kind` into `buffer` at byte `offset` (see `_WORD`)."""
     if isinstance(kind, types.Array):
         words = (0, 0, value.size, value.itemsize, value.ctypes.data, *value.shape,
@@ -121,11 +131,11 @@ def _pack(kind: types.Type, value: Any, buffer: np.ndarray, offset: int) -> None
     elif isinstance(kind, types.Boolean):
         struct.pack_into("<?", buffer, offset, bool(value))
     elif isinstance(kind, types.Integer):
-        struct.pack_into(f"<{'q' if kind.bitwidth == 64 else 'i'}", buffer, offset, int(value))
+        struct.pack_into(f"<{'q' if _bytes(kind) == 8 else 'i'}", buffer, offset, int(value))
     elif isinstance(kind, types.Float):
-        struct.pack_into(f"<{'d' if kind.bitwidth == 64 else 'f'}", buffer, offset, float(value))
+        struct.pack_into(f"<{'d' if _bytes(kind) == 8 else 'f'}", buffer, offset, float(value))
     else:  # a tuple, as _size_and_alignment lays it out
-        for item_kind, item in zip(kind.types, value, strict=True):
+        for item_kind, item in zip(_items(kind), value, strict=True):
             size, align = _size_and_alignment(item_kind)
             offset = -(-offset // align) * align
             _pack(item_kind, item, buffer, offset)
@@ -164,7 +174,7 @@ def by_reference(value: tuple) -> Reference | tuple:
         CompiledCodeError: If `value` is not a NamedTuple of arrays, numbers and NamedTuples of
             them, or numba would lay it out otherwise than this module does.
     """
-    if config.DISABLE_JIT:
+    if getattr(config, "DISABLE_JIT"):
         return value
     kind = typeof(value)
     if not isinstance(kind, types.BaseNamedTuple):
@@ -180,7 +190,7 @@ def by_reference(value: tuple) -> Reference | tuple:
             "this numba's data layout differs from the one hydftc.compiler.references writes"
         )
     buffer = np.zeros(-(-size // _WORD), dtype=np.uint64)  # word-aligned
-    _pack(kind, value, buffer.view(np.uint8), 0)
+    _pack(kind, value, buffer.view(np.uint8).data, 0)
     return Reference(value, buffer, buffer.ctypes.data, ReferenceType(kind))
 
 
