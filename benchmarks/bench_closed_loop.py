@@ -233,15 +233,16 @@ def main(sections: list[str], repeats: int, cases: list[str],
         if "cold" in sections:
             with tempfile.TemporaryDirectory() as empty_cache:  # first run: compile everything
                 first = _subprocess(config, "compiled", WARM_DURATION, empty_cache, extra)
-            compile_times[label] = first["warm_up_s"]
+            compile_times[label] = first["warm_up_s"], first["peak_mb"]
         for backend, duration in durations.items():
             r = _subprocess(config, backend, duration, None, extra)
             note = "" if backend == "compiled" else "  (RTF extrapolated from the short run)"
             print(f"{label:<10} {r['backend']:<9} {duration:>8.1f} {r['wall_s']:>9.3f} "
                   f"{r['rtf']:>8.2f} {r['us_per_step']:>9.2f} {r['us_per_derivative']:>9.3f} "
                   f"{r['peak_mb']:>8.0f}{note}")
-    for label, seconds in compile_times.items():
-        print(f"{label}: first-run compile time (empty NUMBA_CACHE_DIR) {seconds:.1f} s")
+    for label, (seconds, peak_mb) in compile_times.items():
+        print(f"{label}: first run on empty caches (NUMBA_CACHE_DIR, HYDFTC_CACHE_DIR) "
+              f"{seconds:.1f} s, peak memory {peak_mb:.0f} MB")
 
 
 if __name__ == "__main__":
