@@ -112,8 +112,9 @@ def random_reference(config: dict, lower: np.ndarray, upper: np.ndarray,
 
     Args:
         config: Resolved configuration (its ``[reference]``).
-        lower: Lower joint limits (n,) [rad].
-        upper: Upper joint limits (n,) [rad].
+        lower: Lower ends of the drawn ranges (n,) [rad] (`Robot.range_min`: the joint limits,
+            one turn [-pi, pi] on a continuous joint).
+        upper: Upper ends (n,) [rad] (`Robot.range_max`).
         rng: Seeded generator.
     """
     n = lower.shape[0]
@@ -153,7 +154,7 @@ def healthy_run(path: str, base: dict, robot: Robot, k: int, seed: int, controll
     """
     rng = np.random.default_rng([seed, k])
     overrides = {**short_run_overrides(base), "faults": [],
-                 **random_reference(base, robot.q_min, robot.q_max, rng),
+                 **random_reference(base, robot.range_min, robot.range_max, rng),
                  "noise.seed": int(rng.integers(2**32)), **extra}
     config = load_config(path, overrides)
     scenario = build_scenario(config, robot)

@@ -440,20 +440,18 @@ def check_reference_against_urdf(config: Mapping[str, Any], source: str) -> None
     Raises:
         ConfigError: ``source: reference of joint ...`` (see `check_reference_range`).
     """
-    from hydftc.model.urdfdom import build_model  # lazy: pinocchio only once a robot is read
+    from hydftc.model.tree import coordinates  # lazy: pinocchio only once a robot is read
+    from hydftc.model.urdfdom import build_model
 
     urdf = Path(config["robot"]["urdf"])
     if not urdf.is_file():  # missing, a directory, a FIFO or a device: load_robot says so
         return
     try:
-        model = build_model(urdf)
+        joints = coordinates(build_model(urdf))  # a joint hydftc does not support: load_robot
     except HydftcError:
         return
-    if model.nq != model.njoints - 1:  # a joint with nq != 1: refused by load_robot
-        return
     try:
-        check_reference_range(config, list(model.names)[1:], model.lowerPositionLimit,
-                              model.upperPositionLimit, urdf.name)
+        check_reference_range(config, joints.names, joints.lower, joints.upper, urdf.name)
     except ConfigError as err:
         raise ConfigError(f"{source}: {err}") from None
 

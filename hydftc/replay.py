@@ -587,9 +587,9 @@ def _draw_run(
     lowest = np.zeros(len(data.time))  # (F,) lowest frame origin [m]
     frames = np.array([f.placement.translation for f in model.frames])  # (K, 3) at q = 0
     for k in range(len(data.time)):
-        pin.framesForwardKinematics(model, pdata, data.desired[k])
+        pin.framesForwardKinematics(model, pdata, robot.configuration(data.desired[k]))
         target[k] = pdata.oMf[frame].translation
-        pin.framesForwardKinematics(model, pdata, data.position[k])
+        pin.framesForwardKinematics(model, pdata, robot.configuration(data.position[k]))
         foot[k] = pdata.oMf[frame].translation
         lowest[k] = min(placement.translation[2] for placement in pdata.oMf)
         with anim.at_frame(root, k) as f:

@@ -20,8 +20,8 @@
 
   Deviations a user must know: the two boom cylinders are ONE equivalent cylinder of twice the
   area (bore 169.7 mm, rod 120.2 mm) on one valve, since several actuators per joint are not
-  supported yet; the slew is a revolute joint of range +-180 deg (continuous joints are not
-  supported yet); the linkage's links are massless (A71).
+  supported yet; the linkage's links are massless (A71). The slew is a continuous joint (no
+  limits, no end stops: the house turns without bound, A80).
 
   Frames: x forward, z up, the arm in the x-z plane; boom, stick and bucket turn about -y, so a
   positive angle raises (boom), opens (stick) or curls out (bucket). Angles at q = 0: boom
@@ -31,12 +31,12 @@
   <link name="undercarriage">
     <visual><origin xyz="0 0 0.5" rpy="0 0 0"/><geometry><box size="4.4 2.8 1.0"/></geometry></visual>
   </link>
-  <joint name="slew" type="revolute">
+  <joint name="slew" type="continuous">
     <parent link="undercarriage"/>
     <child link="house"/>
     <origin xyz="0 0 1.0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14159" upper="3.14159" effort="74000" velocity="1.2"/>
+    <limit effort="74000" velocity="1.2"/>
     <dynamics damping="2000" friction="1000"/>
   </joint>
   <link name="house">

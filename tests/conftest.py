@@ -75,6 +75,21 @@ planar3_machine = _robot_fixture(
     "test_robots_dir", "planar3_machine", "The planar 3-DOF chain with a motor on j1 and a "
     "four-bar linkage on j3."
 )
+
+
+@pytest.fixture(scope="session")
+def planar3_continuous(test_robots_dir: Path, tmp_path_factory: pytest.TempPathFactory) -> Robot:
+    """planar3_machine with its motor's joint j1 continuous (no limits, no end stops)."""
+    text = (test_robots_dir / "planar3_machine.urdf").read_text()
+    joint, limit = ('<joint name="j1" type="revolute">',
+                    '<limit lower="-1.0" upper="1.0" effort="500" velocity="10"/>')
+    assert joint in text and limit in text
+    text = text.replace(joint, joint.replace("revolute", "continuous"), 1)
+    path = tmp_path_factory.mktemp("continuous") / "planar3_continuous.urdf"
+    path.write_text(text.replace(limit, '<limit effort="500" velocity="10"/>', 1))
+    return load_robot(path)
+
+
 excavator = _robot_fixture(
     "robots_dir", "excavator", "The 20 t excavator: slew motor, boom and stick cylinders, bucket "
     "through a four-bar."

@@ -158,10 +158,17 @@ BAD_EDITS = {
         'joint="hip_fe"',
         r"joint 'hip_fe' is actuated twice \(hip_cylinder, knee_cylinder\)",
     ),
-    "unsupported_joint": (
+    "cylinder_on_continuous_joint": (
         'type="revolute"',
         'type="continuous"',
-        r"joint 'hip_fe' has type JointModelRUBY \(nq = 2, nv = 1\)",
+        r"<hydftc:actuator> 'hip_cylinder': attribute 'type' = 'cylinder' must be 'motor' on "
+        r"continuous joint 'hip_fe' \(a cylinder has a limited range",
+    ),
+    "unsupported_joint": (
+        'type="revolute"',
+        'type="floating"',
+        r"joint 'hip_fe' has type JointModelFreeFlyer \(nq = 7, nv = 6\); only revolute \(with "
+        r"limits\), continuous \(driven by a motor\) and prismatic joints are allowed",
     ),
     "stroke_below": (
         'retracted_length="0.281"',

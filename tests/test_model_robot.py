@@ -18,13 +18,15 @@ FD_STEP = 1e-6  # central-difference step [rad]
 FD_TOL = 1e-8  # absolute tolerance of central differences of c [m/rad]
 L0, L1, L2, L3 = 0.08, 0.35, 0.35, 0.02  # published leg lengths [m] (IIT Table IV)
 DEG = np.pi / 180.0
+TURNS = 3.0  # continuous joints are drawn in [-3 pi, 3 pi]: beyond +-pi, past a full turn
 
 
 # --------------------------------------------------------------------------- helpers
 def random_state(robot: Robot, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Seeded q within the joint limits, and v, a in [-3, 3]."""
+    """Seeded q within the joint limits (+-TURNS pi on a continuous joint), and v, a in [-3, 3]."""
     rng = np.random.default_rng(seed)
-    q = rng.uniform(robot.q_min, robot.q_max)
+    turns = np.where(robot.continuous, TURNS, 1.0)  # (n,)
+    q = rng.uniform(robot.range_min * turns, robot.range_max * turns)
     return q, rng.uniform(-3, 3, robot.n), rng.uniform(-3, 3, robot.n)
 
 
@@ -229,7 +231,8 @@ def test_leg_frame_jacobian_against_fd(leg: Robot, seed: int) -> None:
 
 
 # --------------------------------------------------------------------------- every robot
-ROBOTS = ["leg", "planar3", "planar3_rotary", "planar3_across", "planar3_machine"]
+ROBOTS = ["leg", "planar3", "planar3_rotary", "planar3_across", "planar3_machine",
+          "planar3_continuous"]
 
 
 @pytest.fixture(params=ROBOTS)
@@ -291,7 +294,8 @@ def test_inverse_dynamics_decomposition(robot: Robot, seed: int) -> None:
     q, v, a = random_state(robot, seed)
     total = robot.mass_matrix(q) @ a + robot.coriolis(q, v) + robot.gravity(q)
     data = robot.model.createData()
-    np.testing.assert_allclose(total, pin.rnea(robot.model, data, q, v, a), rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(total, pin.rnea(robot.model, data, robot.configuration(q), v, a),
+                               rtol=1e-10, atol=1e-12)
 
 
 @pytest.mark.parametrize("seed", SEEDS)
@@ -301,7 +305,7 @@ def test_gravity_matches_potential_energy_gradient(robot: Robot, seed: int) -> N
     data = robot.model.createData()
 
     def potential(x: np.ndarray) -> float:
-        return pin.computePotentialEnergy(robot.model, data, x)
+        return pin.computePotentialEnergy(robot.model, data, robot.configuration(x))
 
     grad = np.array(
         [(potential(q + FD_STEP * e) - potential(q - FD_STEP * e)) / (2 * FD_STEP)
@@ -395,6 +399,66 @@ def test_motor_is_joint_angle_with_constant_volumes(planar3_machine: Robot) -> N
     assert planar3_machine.cylinder_lengths(q)[0] == q[0]  # mid-range 0
     np.testing.assert_array_equal(planar3_machine.actuator_jacobian(q)[0], [1.0, 0.0, 0.0])
     assert motor.chamber_volumes(-1.0) == motor.chamber_volumes(1.0) == (2e-5, 2e-5)
+
+
+# --------------------------------------------------------------------------- continuous joints
+def test_continuous_joint_is_an_unbounded_angle(planar3_continuous: Robot) -> None:
+    """q holds the angle itself; Pinocchio gets (cos, sin), as its own integrate gives them."""
+    robot = planar3_continuous
+    assert robot.n == 3 and robot.model.nq == 4
+    np.testing.assert_array_equal(robot.continuous, [True, False, False])
+    assert (robot.q_min[0], robot.q_max[0]) == (-np.inf, np.inf)
+    assert (robot.range_min[0], robot.range_max[0]) == (-np.pi, np.pi)
+    neutral = pin.neutral(robot.model)  # (nq,)
+    np.testing.assert_array_equal(robot.configuration(np.zeros(3))[:2], neutral[:2])
+    q = np.array([7.5, 1.1, 0.2])  # [rad], beyond 2 pi on j1
+    ref = pin.integrate(robot.model, neutral, q)  # (nq,)
+    np.testing.assert_allclose(robot.configuration(q), ref, rtol=0, atol=1e-14)
+    assert robot.cylinder_lengths(q)[0] == 7.5  # the motor's c is the angle (mid-range 0)
+    turned = q - np.array([4 * np.pi, 0.0, 0.0])
+    for what in ("mass_matrix", "gravity", "actuator_jacobian"):
+        np.testing.assert_allclose(getattr(robot, what)(q), getattr(robot, what)(turned),
+                                   rtol=1e-12, atol=1e-9, err_msg=what)
+    np.testing.assert_allclose(robot.frame_position("tool", q),
+                               robot.frame_position("tool", turned), atol=1e-12)
+
+
+def test_continuous_motor_has_no_end_stops(planar3_continuous: Robot) -> None:
+    from hydftc.actuators.parameters import actuator_arrays
+
+    arrays = actuator_arrays(planar3_continuous)
+    assert (arrays.stroke_min[0], arrays.stroke_max[0]) == (-np.inf, np.inf)
+    assert (arrays.end_stop_stiffness[0], arrays.end_stop_damping[0], arrays.mid_length[0]) == (
+        0.0, 0.0, 0.0)
+    assert np.all(np.isfinite(arrays.stroke_max[1:]))
+
+
+_CONTINUOUS_J1 = {'<joint name="j1" type="revolute">': '<joint name="j1" type="continuous">'}
+_CONTINUOUS_J3 = {'<joint name="j3" type="revolute">': '<joint name="j3" type="continuous">'}
+
+
+@pytest.mark.parametrize(("name", "edits", "message"), [
+    ("planar3_rotary", _CONTINUOUS_J3,
+     r"<hydftc:actuator> 'rotary3': attribute 'type' = 'rotary' must be 'motor' on continuous "
+     r"joint 'j3' \(a rotary vane actuator has a limited range: make the joint revolute"),
+    ("planar3_machine", _CONTINUOUS_J3,
+     r"<hydftc:actuator> 'cylinder3': attribute 'type' = 'cylinder' must be 'motor' on continuous "
+     r"joint 'j3' \(a cylinder through a <hydftc:linkage> has a limited range"),
+    ("planar3_machine", {**_CONTINUOUS_J1, '<hydftc:motor ': '<hydftc:end_stop stiffness="1e5" '
+                         'damping="0"/><hydftc:motor '},
+     r"<hydftc:end_stop> of actuator 'motor1': <hydftc:end_stop> on continuous joint 'j1'; "
+     r"allowed: none \(a continuous joint has no range ends\)"),
+    ("planar3_machine", {**_CONTINUOUS_J1, '<parent link="link1"/>\n    <child link="cyl2_base"/>':
+                         '<parent link="base"/>\n    <child link="cyl2_base"/>'},
+     r"<hydftc:pivots> of actuator 'cylinder2': the chain between frames 'cyl2_base' and "
+     r"'cyl2_rod' crosses continuous joint 'j1'; allowed: joints with limits"),
+])  # fmt: skip
+def test_continuous_joint_takes_a_motor_only(
+    tmp_path: Path, test_robots_dir: Path, name: str, edits: dict[str, str], message: str
+) -> None:
+    path = edited_copy(tmp_path, test_robots_dir / f"{name}.urdf", edits)
+    with pytest.raises(ModelError, match=rf"^{name}.urdf: {message}"):
+        load_robot(path)
 
 
 def test_one_joint_robot_loads(tmp_path: Path) -> None:

@@ -8,12 +8,19 @@ import pytest
 
 from hydftc.errors import ModelError
 from hydftc.model import tree_dynamics as td
-from hydftc.model.tree import JOINT_PRISMATIC, JOINT_REVOLUTE, export_tree, scaled_masses
+from hydftc.model.tree import (
+    JOINT_PRISMATIC,
+    JOINT_REVOLUTE,
+    coordinates,
+    export_tree,
+    scaled_masses,
+)
 
 RTOL = 1e-10  # relative agreement with Pinocchio
 ATOL_FACTOR = 1e-12  # absolute floor, times the largest reference entry
 N_STATES = 20  # random states per model
 Q_RANGE = np.pi  # joint positions drawn in [-Q_RANGE, Q_RANGE] [rad or m]
+TURNS = 3.0  # a continuous joint's angle is drawn in [-TURNS Q_RANGE, TURNS Q_RANGE] [rad]
 V_SCALE = 2.0  # standard deviation of joint velocities [rad/s or m/s]
 
 
@@ -102,6 +109,12 @@ MIXED_URDF = _robot(
 )
 MIXED_FRAMES = ("tip", "l2", "base_link")
 
+# Continuous joints: aligned (RUBZ) on planar3's j1, unaligned and negative in mixed.
+CONTINUOUS_URDF = PLANAR3_URDF.replace('name="j1" type="revolute"', 'name="j1" type="continuous"')
+MIXED_CONTINUOUS_URDF = MIXED_URDF.replace(
+    'name="r_unaligned" type="revolute"', 'name="r_unaligned" type="continuous"').replace(
+    'name="r_negative" type="revolute"', 'name="r_negative" type="continuous"')
+
 
 def _sample_manipulator() -> tuple[pin.Model, tuple[str, ...]]:
     model = pin.buildSampleModelManipulator()
@@ -115,6 +128,8 @@ MODELS = {
     "planar3": lambda: (pin.buildModelFromXML(PLANAR3_URDF), PLANAR3_FRAMES),
     "branching": lambda: (pin.buildModelFromXML(BRANCHING_URDF), BRANCHING_FRAMES),
     "mixed": lambda: (pin.buildModelFromXML(MIXED_URDF), MIXED_FRAMES),
+    "continuous": lambda: (pin.buildModelFromXML(CONTINUOUS_URDF), PLANAR3_FRAMES),
+    "mixed_continuous": lambda: (pin.buildModelFromXML(MIXED_CONTINUOUS_URDF), MIXED_FRAMES),
 }
 
 
@@ -133,9 +148,12 @@ def assert_tree_matches_pinocchio(
 ) -> dict[str, float]:
     """Compare every kernel with Pinocchio on N_STATES random states.
 
-    Returns the worst relative error max(|actual - ref|) / max(|ref|) per quantity.
+    Returns the worst relative error max(|actual - ref|) / max(|ref|) per quantity. Pinocchio
+    gets the (cos, sin) configuration of a continuous joint's angle, drawn beyond +-pi.
     """
     tree = export_tree(model, frame_names)
+    coords = coordinates(model)
+    turns = np.where(coords.continuous, TURNS, 1.0)  # (n,)
     data = model.createData()
     n, nf = model.nv, len(frame_names)
     frame_ids = [model.getFrameId(name) for name in frame_names]
@@ -145,14 +163,15 @@ def assert_tree_matches_pinocchio(
     R, p = np.empty((n, 3, 3)), np.empty((n, 3))
     worst: dict[str, float] = {}
     for _ in range(N_STATES):
-        q = rng.uniform(-Q_RANGE, Q_RANGE, n)
+        q = rng.uniform(-Q_RANGE, Q_RANGE, n) * turns
         v = rng.normal(0.0, V_SCALE, n)
-        M_ref = pin.crba(model, data, q).copy()
+        config = coords.configuration(q)  # (nq,)
+        M_ref = pin.crba(model, data, config).copy()
         M_ref = np.triu(M_ref) + np.triu(M_ref, 1).T
-        b_ref = pin.rnea(model, data, q, v, np.zeros(n)).copy()
-        g_ref = pin.computeGeneralizedGravity(model, data, q).copy()
-        pin.framesForwardKinematics(model, data, q)
-        pin.computeJointJacobians(model, data, q)
+        b_ref = pin.rnea(model, data, config, v, np.zeros(n)).copy()
+        g_ref = pin.computeGeneralizedGravity(model, data, config).copy()
+        pin.framesForwardKinematics(model, data, config)
+        pin.computeJointJacobians(model, data, config)
         P_ref = np.array([data.oMf[fid].translation for fid in frame_ids])
         J_ref = np.array(
             [
@@ -267,10 +286,27 @@ def test_unknown_frame_is_named_with_suggestions() -> None:
         export_tree(model, ["tool", "toool"])
 
 
+def test_continuous_joints_are_exported_as_revolute() -> None:
+    """Same tree as the revolute joints'; Pinocchio's configuration is (cos, sin) of the angle."""
+    model = pin.buildModelFromXML(MIXED_CONTINUOUS_URDF)
+    tree = export_tree(model, MIXED_FRAMES)
+    revolute = export_tree(pin.buildModelFromXML(MIXED_URDF), MIXED_FRAMES)
+    for name, array in tree._asdict().items():
+        np.testing.assert_allclose(array, getattr(revolute, name), rtol=0, atol=1e-15,
+                                   err_msg=name)
+    coords = coordinates(model)
+    np.testing.assert_array_equal(coords.continuous, [True, False, False, True])
+    np.testing.assert_array_equal(coords.q_index, [0, 2, 3, 4])
+    assert coords.lower[0] == -np.inf and coords.upper[3] == np.inf and coords.nq == 6
+    np.testing.assert_array_equal(coords.configuration(np.zeros(4)), pin.neutral(model))
+    q = np.array([-7.0, 0.1, -0.2, 4.0])  # [rad, m, m, rad]: beyond +-pi on both continuous
+    np.testing.assert_allclose(coords.configuration(q),
+                               pin.integrate(model, pin.neutral(model), q), rtol=0, atol=1e-14)
+
+
 @pytest.mark.parametrize(
     ("kind", "match"),
     [
-        ("continuous", r"Joint 'j2' .*JointModelRUBZ \(nq=2"),
         ("floating", r"Joint 'j2' .*FreeFlyer"),
     ],
 )
@@ -297,16 +333,18 @@ def test_workspace_kernel_matches_pinocchio_with_reused_workspace(
     n, nf = model.nv, len(frames)
     frame_ids = [model.getFrameId(frame) for frame in frames]
     ws = td.make_rigid_body_workspace(tree)
+    coords = coordinates(model)
     M, b, P, J = np.empty((n, n)), np.empty(n), np.empty((nf, 3)), np.empty((nf, 3, n))
     for _ in range(N_STATES):
-        q = rng.uniform(-Q_RANGE, Q_RANGE, n)
+        q = rng.uniform(-Q_RANGE, Q_RANGE, n) * np.where(coords.continuous, TURNS, 1.0)
         v = rng.normal(0.0, V_SCALE, n)
         td.rigid_body_terms_ws(tree, ws, q, v, M, b, P, J)
-        M_ref = pin.crba(model, data, q).copy()
+        config = coords.configuration(q)  # (nq,)
+        M_ref = pin.crba(model, data, config).copy()
         _assert_close(M, np.triu(M_ref) + np.triu(M_ref, 1).T, "ws_M")
-        _assert_close(b, pin.rnea(model, data, q, v, np.zeros(n)), "ws_b")
-        pin.framesForwardKinematics(model, data, q)
-        pin.computeJointJacobians(model, data, q)
+        _assert_close(b, pin.rnea(model, data, config, v, np.zeros(n)), "ws_b")
+        pin.framesForwardKinematics(model, data, config)
+        pin.computeJointJacobians(model, data, config)
         _assert_close(P, np.array([data.oMf[f].translation for f in frame_ids]), "ws_frame_p")
         J_ref = [
             pin.getFrameJacobian(model, data, f, pin.LOCAL_WORLD_ALIGNED)[:3] for f in frame_ids

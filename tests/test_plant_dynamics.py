@@ -21,9 +21,13 @@ from hydftc.simulation.setup import build_disturbances
 RTOL = 1e-9  # compiled vs Pinocchio, relative to each block's magnitude
 
 
+TURNS = 3.0  # a continuous joint's angle is drawn over +-0.4 x 3 turns: beyond +-pi
+
+
 def random_state(robot, act, rng):
     n = robot.n
-    lo, hi = np.asarray(robot.q_min), np.asarray(robot.q_max)
+    turns = np.where(robot.continuous, TURNS, 1.0)  # (n,)
+    lo, hi = robot.range_min * turns, robot.range_max * turns  # the limits on bounded joints
     q = 0.5 * (lo + hi) + rng.uniform(-0.4, 0.4, n) * (hi - lo)
     v = rng.uniform(-3.0, 3.0, n)
     # Pressures slightly beyond [Pr, Ps] too: the regularised roots must agree there as well.
@@ -97,7 +101,8 @@ def test_leg_paper_disturbances(leg, paper_config_path):
 
 
 @pytest.mark.parametrize(
-    "name", ["leg", "planar3", "planar3_rotary", "planar3_across", "planar3_machine", "excavator"]
+    "name", ["leg", "planar3", "planar3_rotary", "planar3_across", "planar3_machine",
+             "planar3_continuous", "excavator"]
 )
 def test_compiled_matches_reference(request, quiet_disturbances, faults_table, name):
     robot = request.getfixturevalue(name)

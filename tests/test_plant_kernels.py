@@ -25,7 +25,15 @@ from hydftc.simulation.setup import quiet as quiet_layout
 
 RTOL = 1e-10  # against Pinocchio, relative to each block's largest entry
 SAMPLES = 200  # random states per robot
-ROBOTS = ["leg", "planar3", "planar3_rotary", "planar3_across", "planar3_machine"]
+ROBOTS = ["leg", "planar3", "planar3_rotary", "planar3_across", "planar3_machine",
+          "planar3_continuous"]
+TURNS = 3.0  # a continuous joint's angle is drawn in [-3 pi, 3 pi]
+
+
+def random_positions(robot, rng):
+    """q (n,) within the joint limits, beyond +-pi on a continuous joint [rad]."""
+    turns = np.where(robot.continuous, TURNS, 1.0)  # (n,)
+    return rng.uniform(robot.range_min * turns, robot.range_max * turns)
 
 
 @nb.njit
@@ -73,7 +81,7 @@ def test_kinematics_kernel_is_bit_identical_to_the_generic_passes(
     rb, positions, jacobians, work = generic_scratch(description)
     rng = np.random.default_rng(7)
     for _ in range(SAMPLES):
-        q, v = rng.uniform(robot.q_min, robot.q_max), rng.uniform(-5.0, 5.0, robot.n)
+        q, v = random_positions(robot, rng), rng.uniform(-5.0, 5.0, robot.n)
         generic_kinematics(description, rb, positions, jacobians, q, v, work)
         actual = evaluate_kinematics(params, q, v)
         assert np.array_equal(actual, work.kinematics), np.max(np.abs(actual - work.kinematics))
@@ -109,7 +117,7 @@ def test_kinematics_kernel_matches_pinocchio(name, request, quiet_disturbances):
     layout = kinematics_layout(n)
     rng = np.random.default_rng(11)
     for _ in range(50):
-        q, v = rng.uniform(robot.q_min, robot.q_max), rng.uniform(-5.0, 5.0, n)
+        q, v = random_positions(robot, rng), rng.uniform(-5.0, 5.0, n)
         out = evaluate_kinematics(params, q, v)
         blocks = {
             "M": (out[layout.mass : layout.bias].reshape(n, n), robot.mass_matrix(q)),

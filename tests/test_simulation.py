@@ -186,3 +186,31 @@ def test_the_compiled_loop_has_one_signature_for_every_robot(paper_config_path, 
     for changes in (SHORT, one_joint, excavator):
         runner.prepare(build_scenario(load_config(paper_config_path, changes)), "proposed")
     assert len(signatures) == 3 and signatures[0] == signatures[1] == signatures[2]
+
+
+# The excavator's house turns past a full turn on its continuous slew joint: from 0 to
+# 2 TURN_HALF_AMPLITUDE rad (> 2 pi) in half a period, peak rate pi A / T = 0.85 rad/s (the
+# URDF's limit 1.2 rad/s), the other joints on the scenario's cycle, no fault.
+TURN_HALF_AMPLITUDE = 3.5  # [rad]
+TURN_PERIOD = 26.0  # [s] q_d(0) = 0, q_d(T / 2) = 7.0 rad
+TURN_SETTLE = 3.0  # [s] start-up window excluded from the bound (the scenario's detector's)
+TURN_BOUND = 3e-3  # [rad] max |e| of the slew after TURN_SETTLE (0.17 deg); measured 3.0e-4
+
+
+def test_excavator_slew_turns_past_two_pi(paper_config_path):
+    config_path = paper_config_path.parent / "excavator.toml"
+    duration = TURN_PERIOD / 2
+    config = load_config(config_path, {
+        "simulation.duration": duration, "faults": [],
+        "reference.offset": [TURN_HALF_AMPLITUDE, 0.2, -1.7, -0.7],
+        "reference.amplitude": [TURN_HALF_AMPLITUDE, 0.3, 0.5, 0.8],
+        "reference.period": [TURN_PERIOD, 12.0, 12.0, 12.0],
+        "reference.phase": [-np.pi / 2, 0.0, 1.5708, 3.1416],
+        "metrics.healthy_window": [TURN_SETTLE, duration],
+        "metrics.faulty_window": [TURN_SETTLE, duration],
+    })
+    run = simulate(build_scenario(config), "proposed")
+    slew = run.trace.position[:, 0]  # (R,) [rad]
+    assert slew[-1] > 2 * np.pi and np.all(np.isfinite(run.trace.position))
+    late = run.trace.error_time >= TURN_SETTLE  # (N,) controller samples
+    assert np.max(np.abs(run.trace.error[late, 0])) < TURN_BOUND

@@ -93,7 +93,12 @@ def default_stiffness(spec: ActuatorSpec) -> float:
 
 
 def end_stop_parameters(spec: ActuatorSpec) -> tuple[float, float]:
-    """(stiffness, damping) of the actuator's end stops: the annotation's, else the defaults."""
+    """(stiffness, damping) of the actuator's end stops: the annotation's, else the defaults.
+
+    A motor on a continuous joint (infinite stroke) has none: (0, 0).
+    """
+    if math.isinf(spec.stroke):
+        return 0.0, 0.0
     stiffness = spec.end_stop_stiffness
     if stiffness is None:
         stiffness = default_stiffness(spec)

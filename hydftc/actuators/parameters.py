@@ -39,7 +39,8 @@ class ActuatorArrays(NamedTuple):
         coulomb_friction: Actuator Coulomb friction D_C [N].
         stroke_min: Retracted end of the stroke, in the plant's coordinate [m] (rotary: q_min
             [rad]).
-        stroke_max: Extended end of the stroke [m] (rotary: q_max [rad]).
+        stroke_max: Extended end of the stroke [m] (rotary: q_max [rad]); a motor on a
+            continuous joint has -inf and +inf (and no end-stop stiffness or damping).
         end_stop_stiffness: End-stop contact stiffness [N/m] (rotary: [N m/rad]).
         end_stop_damping: End-stop contact damping [N s/m] (rotary: [N m s/rad]).
         linkage: Four-bar constants of each KIND_LINKAGE actuator (`FourBar.vector`), zeros
@@ -110,8 +111,10 @@ def actuator_arrays(
 
     rotary = np.array([spec.kind in ROTATING_KINDS for spec in specs])
     # A rotary actuator's coordinate is c = q itself in the plant; its mid-stroke is mid-range.
-    mid_range = 0.5 * (np.asarray(robot.q_min) + np.asarray(robot.q_max))
-    retracted = column("retracted_length")  # (n,)
+    # (0 on a continuous joint, whose stroke ends are -inf and +inf: no end stops)
+    mid_range = 0.5 * (np.asarray(robot.range_min) + np.asarray(robot.range_max))
+    # (a rotary's stroke ends are its joint limits; 0 here keeps -inf + inf out of a continuous one)
+    retracted = np.where(rotary, 0.0, column("retracted_length"))  # (n,)
     # Contiguous columns: a strided view (a row of the transpose) has another numba type than
     # an array of length 1, so the loop would compile twice (once for one-joint robots).
     stops = np.array([end_stop_parameters(spec) for spec in specs]).reshape(-1, 2)  # (n, 2)

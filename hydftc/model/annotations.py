@@ -72,7 +72,8 @@ Chamber volumes follow V1 = V01 + A1 (c - c_mid), V2 = V02 - A2 (c - c_mid), wit
 A1 = pi bore^2 / 4, A2 = pi (bore^2 - rod^2) / 4 and c_mid = retracted_length + stroke / 2.
 A rotary actuator has A1 = A2 = displacement; its c is the joint angle relative to the joint's
 mid-range, c = q - (q_min + q_max) / 2, so c_mid = 0, retracted_length = -(q_max - q_min) / 2 and
-stroke = q_max - q_min.
+stroke = q_max - q_min. A URDF ``continuous`` joint (no limits) takes a ``motor`` only, without
+``<hydftc:end_stop>``: its c is the unbounded angle itself, its stroke infinite.
 
 Numbers are ``xsd:double`` literals (see :mod:`hydftc.model.xsd`): ``4_65e-4``, ``nan`` or
 ``inf`` are errors, not 0.0465 or a non-finite value.
@@ -170,8 +171,9 @@ class ActuatorSpec:
         rod: Rod diameter [m] (None for a rotary actuator).
         area_cap: Cap-side piston area A1 = pi bore^2 / 4 [m^2] (rotary: displacement [m^3/rad]).
         area_rod: Annulus area A2 = pi (bore^2 - rod^2) / 4 [m^2] (rotary: displacement).
-        stroke: Stroke [m] (rotary: joint range [rad]).
-        retracted_length: Pin-to-pin length fully retracted [m] (rotary: -range / 2 [rad]).
+        stroke: Stroke [m] (rotary: joint range [rad]; inf for a motor on a continuous joint).
+        retracted_length: Pin-to-pin length fully retracted [m] (rotary: -range / 2 [rad];
+            -inf on a continuous joint).
         mid_length: retracted_length + stroke / 2 [m] (rotary: 0, c being q - mid-range).
         volume_cap: Cap chamber volume V01 at mid_length [m^3].
         volume_rod: Rod chamber volume V02 at mid_length [m^3].
@@ -241,8 +243,9 @@ class JointInfo(NamedTuple):
     """What the annotation parser needs to know about a non-fixed joint."""
 
     q_index: int  # 0-based index in q / v
-    lower: float  # [rad] or [m]
-    upper: float  # [rad] or [m]
+    lower: float  # [rad] or [m]; -inf on a continuous joint
+    upper: float  # [rad] or [m]; +inf on a continuous joint
+    continuous: bool = False  # URDF type="continuous": unbounded angle, a motor only
 
 
 class Annotations(NamedTuple):
@@ -449,6 +452,8 @@ def _actuator(
             f"{_nearest(joint, joints)}"
         )  # fmt: skip
     ch = _children(act, kind, source, name)
+    if joints[joint].continuous:
+        _check_continuous(act, kind, joint, ch)
     base = rod = linkage = None
     if "pivots" in ch:
         base = _check_frame(ch["pivots"], "base", frames)
@@ -464,6 +469,21 @@ def _actuator(
         **_geometry(ch, kind, joints[joint]), **_hydraulics(ch), **_end_stop(ch),
         linkage=linkage,
     )  # fmt: skip
+
+
+def _check_continuous(act: _Element, kind: str, joint: str, ch: dict[str, _Element]) -> None:
+    """A continuous joint turns without limits: only a motor, and no end stops, can drive it."""
+    if kind != "motor":
+        what = {"cylinder": "a cylinder", "rotary": "a rotary vane actuator"}[kind]
+        if "linkage" in ch:
+            what += " through a <hydftc:linkage>"
+        raise act.fail("type", kind, "", f"'motor' on continuous joint '{joint}' ({what} has a "
+                       "limited range: make the joint revolute with limits)")  # fmt: skip
+    if "end_stop" in ch:
+        raise ModelError(
+            f"{ch['end_stop'].where}: <hydftc:end_stop> on continuous joint '{joint}'; allowed: "
+            "none (a continuous joint has no range ends)"
+        )
 
 
 def _linkage(el: _Element, frames: Collection[str]) -> LinkageSpec:

@@ -25,7 +25,13 @@ from hydftc.model.annotations import (
 from hydftc.model.inertials import check_inertials
 from hydftc.model.linkage import FourBar, check_four_bar, four_bar_from_frames, four_bar_length
 from hydftc.model.structure import check_structure
-from hydftc.model.tree import JOINT_REVOLUTE, joint_kind_and_axis
+from hydftc.model.tree import (
+    CONTINUOUS_JOINTS,
+    JOINT_REVOLUTE,
+    Coordinates,
+    coordinates,
+    joint_kind_and_axis,
+)
 from hydftc.model.urdfdom import build_model
 from hydftc.resources import ROBOTS, resolve
 
@@ -45,29 +51,48 @@ cylinder across joints only: otherwise J_a is diagonal and the lever check suffi
 MIN_JACOBIAN_RCOND = 1e-3
 """Smallest inverse condition number of the row-normalised J_a accepted (assumptions A70)."""
 
+FULL_TURN = (-math.pi, math.pi)
+"""The range [rad] over which a continuous joint is sampled: one turn holds every pose."""
+
 
 class StateShapeError(HydftcError, ValueError):
     """A joint-space input (q, v) has the wrong shape or is not finite."""
 
 
-def _joint_infos(model: pin.Model, source: str) -> dict[str, JointInfo]:
-    """Non-fixed joints by name; only single-DOF joints (nq = nv = 1) are accepted."""
+def _joint_infos(model: pin.Model, source: str) -> tuple[dict[str, JointInfo], Coordinates]:
+    """Non-fixed joints by name, and their coordinates; only single-DOF joints are accepted.
+
+    A revolute or prismatic joint needs finite limits with lower < upper; a continuous joint
+    has none (its angle is unbounded).
+    """
+    try:
+        coords = coordinates(model)
+    except ModelError as err:
+        bad = [j for j in range(1, model.njoints) if not _single_dof(model.joints[j])]
+        if not bad:  # a supported type with a zero or NaN axis
+            raise ModelError(f"{source}: {err}") from None
+        jid = bad[0]
+        joint = model.joints[jid]
+        raise ModelError(
+            f"{source}: joint '{model.names[jid]}' has type {joint.shortname()} (nq = "
+            f"{joint.nq}, nv = {joint.nv}); only revolute (with limits), continuous (driven by "
+            "a motor) and prismatic joints are allowed"
+        ) from None
     infos = {}
-    for jid in range(1, model.njoints):
-        joint, name = model.joints[jid], model.names[jid]
-        if joint.nq != 1 or joint.nv != 1:
-            raise ModelError(
-                f"{source}: joint '{name}' has type {joint.shortname()} (nq = {joint.nq}, "
-                f"nv = {joint.nv}); only revolute (with limits) and prismatic joints are allowed"
-            )
-        lo, hi = model.lowerPositionLimit[joint.idx_q], model.upperPositionLimit[joint.idx_q]
-        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+    for i, name in enumerate(coords.names):
+        lo, hi = coords.lower[i], coords.upper[i]
+        if not coords.continuous[i] and not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
             raise ModelError(
                 f"{source}: joint '{name}': <limit lower={lo} upper={hi}> must be finite "
                 "with lower < upper"
             )
-        infos[name] = JointInfo(joint.idx_q, float(lo), float(hi))
-    return infos
+        infos[name] = JointInfo(i, float(lo), float(hi), bool(coords.continuous[i]))
+    return infos, coords
+
+
+def _single_dof(joint) -> bool:
+    """True for a joint hydftc supports: nv = 1 and nq = 1 (2 for a continuous joint)."""
+    return joint.nv == 1 and joint.nq == (2 if joint.shortname() in CONTINUOUS_JOINTS else 1)
 
 
 def _check_rotary_joint(model: pin.Model, spec: ActuatorSpec, source: str) -> None:
@@ -107,6 +132,13 @@ def _check_pivot_bodies(model: pin.Model, spec: ActuatorSpec, source: str) -> tu
             f"'{frames[0]}', '{frames[1]}' move with joints {names[0]}, {names[1]}; joint "
             f"'{spec.joint}' must lie on the chain between them (joints there: {between})"
         )
+    turning = [model.names[j] for j in chain if model.joints[j].shortname() in CONTINUOUS_JOINTS]
+    if turning:
+        raise ModelError(
+            f"{source}: <hydftc:pivots> of actuator '{spec.name}': the chain between frames "
+            f"'{frames[0]}' and '{frames[1]}' crosses continuous joint '{turning[0]}'; allowed: "
+            "joints with limits (a cylinder cannot follow a full turn)"
+        )
     return tuple(j - 1 for j in chain)
 
 
@@ -120,10 +152,14 @@ class Robot:
         path: The URDF file.
         name: Robot name (URDF ``<robot name>``).
         model: The Pinocchio model (do not modify).
-        n: Number of joints (= nq = nv).
+        n: Number of joints (= nv; = nq unless a joint is continuous).
         joint_names: Joint names in q order.
-        q_min: Lower joint limits (n,) [rad] (prismatic: [m]).
-        q_max: Upper joint limits (n,) [rad] (prismatic: [m]).
+        continuous: True for a continuous joint (unbounded angle, no limits) (n,) [bool].
+        q_min: Lower joint limits (n,) [rad] (prismatic: [m]); -inf on a continuous joint.
+        q_max: Upper joint limits (n,) [rad] (prismatic: [m]); +inf on a continuous joint.
+        range_min: Lower end of the range sampled by the load-time checks and drawn by the
+            calibration (n,): q_min, -pi on a continuous joint [rad].
+        range_max: Upper end of that range (n,): q_max, +pi on a continuous joint [rad].
         joint_damping: Joint viscous friction from ``<dynamics damping>`` (n,) [N m s/rad].
         joint_coulomb: Joint Coulomb friction from ``<dynamics friction>`` (n,) [N m].
         actuators: One ActuatorSpec per joint, ordered by joint index.
@@ -140,22 +176,25 @@ class Robot:
         check_inertials(root, source)
         self.model = build_model(self.path)
         self.name = root.get("name", self.model.name)
-        infos = _joint_infos(self.model, source)
+        infos, self._coordinates = _joint_infos(self.model, source)
         frames = [f.name for f in self.model.frames]
         annotations = parse_annotations(root, source, infos, frames)
         self.actuators: tuple[ActuatorSpec, ...] = annotations.actuators
         self.end_effector: str = annotations.end_effector
-        self.n: int = self.model.nq
-        self.joint_names: tuple[str, ...] = tuple(self.model.names[1:])
-        self.q_min = _readonly(self.model.lowerPositionLimit)  # (n,)
-        self.q_max = _readonly(self.model.upperPositionLimit)  # (n,)
+        self.n: int = self.model.nv
+        self.joint_names: tuple[str, ...] = self._coordinates.names
+        self.continuous = _readonly(self._coordinates.continuous, bool)  # (n,)
+        self.q_min = _readonly(self._coordinates.lower)  # (n,)
+        self.q_max = _readonly(self._coordinates.upper)  # (n,)
+        self.range_min = _readonly(np.where(self.continuous, FULL_TURN[0], self.q_min))  # (n,)
+        self.range_max = _readonly(np.where(self.continuous, FULL_TURN[1], self.q_max))  # (n,)
         self.joint_damping = _readonly(self.model.damping)  # (n,)
         self.joint_coulomb = _readonly(self.model.friction)  # (n,)
         self._data = self.model.createData()
         self._model0 = self.model.copy()  # same model without gravity: rnea(q, v, 0) = C(q, v) v
         self._model0.gravity.linear[:] = 0.0
         self._data0 = self._model0.createData()
-        self._q_mid = _readonly(0.5 * (self.q_min + self.q_max))  # (n,)
+        self._q_mid = _readonly(0.5 * (self.range_min + self.range_max))  # (n,)
         self._pivot_ids = self._resolve_pivots(source)
         self._check_ranges(source)
         self._check_mass_matrix(source)
@@ -174,6 +213,17 @@ class Robot:
             raise StateShapeError(f"Robot '{self.name}': {what} must be finite, got {arr}")
         return arr
 
+    def configuration(self, q: np.ndarray) -> np.ndarray:
+        """Pinocchio's configuration of joint positions q (n,): (cos, sin) on continuous joints.
+
+        Args:
+            q: Joint positions (n,) [rad] (prismatic: [m]).
+
+        Returns:
+            Pinocchio's q (nq,).
+        """
+        return self._coordinates.configuration(self._vector(q, "q"))
+
     def _frame_id(self, frame: str) -> int:
         if not self.model.existFrame(frame):
             names = ", ".join(f.name for f in self.model.frames)
@@ -190,7 +240,7 @@ class Robot:
         Returns:
             M (n, n) [kg m^2].
         """
-        upper = np.triu(pin.crba(self.model, self._data, self._vector(q, "q")))
+        upper = np.triu(pin.crba(self.model, self._data, self.configuration(q)))
         return upper + np.triu(upper, 1).T
 
     def coriolis(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -203,7 +253,7 @@ class Robot:
         Returns:
             C(q, v) v (n,) [N m].
         """
-        q, v = self._vector(q, "q"), self._vector(v, "v")
+        q, v = self.configuration(q), self._vector(v, "v")
         return pin.rnea(self._model0, self._data0, q, v, np.zeros(self.n)).copy()
 
     def gravity(self, q: np.ndarray) -> np.ndarray:
@@ -215,8 +265,7 @@ class Robot:
         Returns:
             G (n,) [N m].
         """
-        q = self._vector(q, "q")
-        return pin.computeGeneralizedGravity(self.model, self._data, q).copy()
+        return pin.computeGeneralizedGravity(self.model, self._data, self.configuration(q)).copy()
 
     # ----------------------------------------------------------------- actuators
     def cylinder_lengths(self, q: np.ndarray) -> np.ndarray:
@@ -229,7 +278,7 @@ class Robot:
             c (n,) [m] (rotary entries [rad]), in actuator (= joint) order.
         """
         q = self._vector(q, "q")
-        pin.framesForwardKinematics(self.model, self._data, q)
+        pin.framesForwardKinematics(self.model, self._data, self.configuration(q))
         c = np.empty(self.n)  # (n,)
         for spec, ids, bar in zip(self.actuators, self._pivot_ids, self.four_bars, strict=True):
             i = spec.joint_index
@@ -253,7 +302,7 @@ class Robot:
             J_a (n, n) [m/rad] (rotary rows dimensionless).
         """
         q = self._vector(q, "q")
-        pin.computeJointJacobians(self.model, self._data, q)
+        pin.computeJointJacobians(self.model, self._data, self.configuration(q))
         pin.updateFramePlacements(self.model, self._data)
         jac = np.zeros((self.n, self.n))  # (n, n)
         for spec, ids, bar in zip(self.actuators, self._pivot_ids, self.four_bars, strict=True):
@@ -288,7 +337,7 @@ class Robot:
             Position (3,) [m].
         """
         fid = self._frame_id(frame)
-        pin.framesForwardKinematics(self.model, self._data, self._vector(q, "q"))
+        pin.framesForwardKinematics(self.model, self._data, self.configuration(q))
         return self._data.oMf[fid].translation.copy()
 
     def frame_jacobian(self, frame_name: str, q: np.ndarray) -> np.ndarray:
@@ -302,9 +351,9 @@ class Robot:
             J (6, n): rows 0-2 linear [m/rad], rows 3-5 angular [rad/rad].
         """
         fid = self._frame_id(frame_name)
-        q = self._vector(q, "q")
         frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-        return pin.computeFrameJacobian(self.model, self._data, q, fid, frame).copy()
+        return pin.computeFrameJacobian(self.model, self._data, self.configuration(q), fid,
+                                        frame).copy()
 
     # ----------------------------------------------------------------- load-time checks
     def _resolve_pivots(self, source: str) -> tuple[tuple[int, int] | None, ...]:
@@ -363,7 +412,7 @@ class Robot:
             i = spec.joint_index
             if len(chain) == 1:
                 qs = np.tile(self._q_mid, (RANGE_SAMPLES, 1))  # (N, n)
-                qs[:, i] = np.linspace(self.q_min[i], self.q_max[i], RANGE_SAMPLES)
+                qs[:, i] = np.linspace(self.range_min[i], self.range_max[i], RANGE_SAMPLES)
             else:
                 qs = self._grid(chain, RANGE_GRID_POSES)  # (N, n)
             where = f"{source}: actuator '{spec.name}' on joint '{spec.joint}'"
@@ -386,7 +435,7 @@ class Robot:
             Poses (N, n) [rad]; at least 2 samples per joint, both ends of every range included.
         """
         per_joint = max(2, int(poses ** (1.0 / len(joints))))
-        axes = [np.linspace(self.q_min[j], self.q_max[j], per_joint) for j in joints]
+        axes = [np.linspace(self.range_min[j], self.range_max[j], per_joint) for j in joints]
         qs = np.tile(self._q_mid, (per_joint ** len(joints), 1))  # (N, n)
         qs[:, list(joints)] = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(
             -1, len(joints)
@@ -406,8 +455,11 @@ class Robot:
         The measure is the inverse condition number of J_a with each row scaled to unit norm,
         which is independent of the actuators' units and sizes.
         """
-        qs = self._grid(tuple(range(self.n)), JACOBIAN_GRID_POSES)  # (N, n)
-        pose = self._pose_label(qs, tuple(range(self.n)))
+        # A continuous joint carries a motor (row e_i) and no cylinder spans it (refused at
+        # load), so its column of J_a is e_i at every angle: it is held at 0 (A80).
+        bounded = tuple(int(j) for j in np.flatnonzero(~self.continuous))
+        qs = self._grid(bounded, JACOBIAN_GRID_POSES)  # (N, n)
+        pose = self._pose_label(qs, bounded)
         jac = np.array([self.actuator_jacobian(q) for q in qs])  # (N, n, n)
         rows = jac / np.linalg.norm(jac, axis=2, keepdims=True)
         singular = np.linalg.svd(rows, compute_uv=False)  # (N, n), descending
@@ -440,7 +492,7 @@ class Robot:
             return qs[:, i] - self._q_mid[i], np.ones(len(qs))
         c, ja = np.empty(len(qs)), np.empty(len(qs))  # (N,), (N,)
         for k, q in enumerate(qs):
-            pin.computeJointJacobians(self.model, self._data, q)
+            pin.computeJointJacobians(self.model, self._data, self.configuration(q))
             pin.updateFramePlacements(self.model, self._data)
             delta = self._pivot_delta(ids)  # (3,)
             c[k] = np.linalg.norm(delta)
@@ -490,9 +542,9 @@ def _check_lever(ja: np.ndarray, pose, where: str) -> None:
         )
 
 
-def _readonly(x: np.ndarray) -> np.ndarray:
-    """A read-only float copy."""
-    arr = np.array(x, dtype=float)
+def _readonly(x: np.ndarray, dtype: type = float) -> np.ndarray:
+    """A read-only copy (float unless told)."""
+    arr: np.ndarray = np.array(x, dtype=dtype)
     arr.setflags(write=False)
     return arr
 

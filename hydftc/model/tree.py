@@ -6,8 +6,12 @@ numba types natively and caches on disk.
 
 Indexing: our joint index ``i`` is the Pinocchio joint id minus one (Pinocchio's joint 0 is the
 universe). Pinocchio orders joints so that ``parent[i] < i``; the kernels rely on that. Each joint
-has exactly one configuration and one velocity coordinate, so ``q[i]`` / ``v[i]`` belong to joint
-``i``.
+has exactly one coordinate in hydftc's q and one in v, so ``q[i]`` / ``v[i]`` belong to joint
+``i`` (``i`` is also Pinocchio's velocity index ``idx_v``). A continuous joint's coordinate is its
+unbounded angle theta [rad], where Pinocchio's configuration holds (cos theta, sin theta) (nq = 2,
+nv = 1): the tree exports it as a revolute joint, whose kernels compute that cosine and sine from
+the angle (docs/assumptions.md A80), and `Coordinates.configuration` maps hydftc's q to
+Pinocchio's configuration wherever Pinocchio itself is called.
 """
 
 from __future__ import annotations
@@ -21,7 +25,8 @@ import pinocchio as pin
 
 from hydftc.errors import ModelError
 
-__all__ = ["JOINT_PRISMATIC", "JOINT_REVOLUTE", "KinematicTree", "export_tree", "scaled_masses"]
+__all__ = ["CONTINUOUS_JOINTS", "JOINT_PRISMATIC", "JOINT_REVOLUTE", "Coordinates",
+           "KinematicTree", "coordinates", "export_tree", "scaled_masses"]
 
 JOINT_REVOLUTE = 0
 """`KinematicTree.joint_kind` of a revolute joint (``q`` is an angle [rad])."""
@@ -39,7 +44,15 @@ _SUPPORTED_JOINTS: dict[str, tuple[int, tuple[float, float, float] | None]] = {
     "JointModelPY": (JOINT_PRISMATIC, (0.0, 1.0, 0.0)),
     "JointModelPZ": (JOINT_PRISMATIC, (0.0, 0.0, 1.0)),
     "JointModelPrismaticUnaligned": (JOINT_PRISMATIC, None),
+    "JointModelRUBX": (JOINT_REVOLUTE, (1.0, 0.0, 0.0)),
+    "JointModelRUBY": (JOINT_REVOLUTE, (0.0, 1.0, 0.0)),
+    "JointModelRUBZ": (JOINT_REVOLUTE, (0.0, 0.0, 1.0)),
+    "JointModelRevoluteUnboundedUnaligned": (JOINT_REVOLUTE, None),
 }
+
+CONTINUOUS_JOINTS = frozenset({"JointModelRUBX", "JointModelRUBY", "JointModelRUBZ",
+                               "JointModelRevoluteUnboundedUnaligned"})
+"""Pinocchio's continuous (unbounded revolute) joints: configuration (cos, sin), nq = 2, nv = 1."""
 
 _MAX_LISTED_NAMES = 8  # how many valid frame names an "unknown frame" message lists
 
@@ -111,18 +124,85 @@ def joint_kind_and_axis(model: pin.Model, joint_id: int) -> tuple[int, np.ndarra
     joint = model.joints[joint_id]
     name = model.names[joint_id]
     kind_name = joint.shortname()
-    if kind_name not in _SUPPORTED_JOINTS or joint.nq != 1 or joint.nv != 1:
+    nq = 2 if kind_name in CONTINUOUS_JOINTS else 1
+    if kind_name not in _SUPPORTED_JOINTS or joint.nq != nq or joint.nv != 1:
         raise ModelError(
             f"Joint '{name}' (Pinocchio id {joint_id}) is a {kind_name} (nq={joint.nq}, "
-            f"nv={joint.nv}); supported: {', '.join(_SUPPORTED_JOINTS)} (URDF 'revolute' or "
-            "'prismatic', not 'continuous', 'floating' or 'planar')."
+            f"nv={joint.nv}); supported: {', '.join(_SUPPORTED_JOINTS)} (URDF 'revolute', "
+            "'continuous' or 'prismatic', not 'floating' or 'planar')."
         )
     kind, fixed_axis = _SUPPORTED_JOINTS[kind_name]
-    axis = np.asarray(joint.extract().axis if fixed_axis is None else fixed_axis, dtype=np.float64)
+    axis = np.asarray(_unaligned_axis(model, joint_id) if fixed_axis is None else fixed_axis,
+                      dtype=np.float64)
     norm = float(np.linalg.norm(axis))
     if not np.isfinite(norm) or norm == 0.0:
         raise ModelError(f"Joint '{name}' (Pinocchio id {joint_id}) has a zero or NaN axis {axis}.")
     return kind, axis / norm
+
+
+def _unaligned_axis(model: pin.Model, joint_id: int) -> np.ndarray:
+    """The axis of an unaligned joint (3,) [-], from its motion subspace where it has no ``axis``.
+
+    Pinocchio 4.1 exposes no ``axis`` on a ``JointModelRevoluteUnboundedUnaligned``; the angular
+    part of its (constant) motion subspace S is that axis.
+    """
+    joint = model.joints[joint_id].extract()
+    if hasattr(joint, "axis"):
+        return np.asarray(joint.axis)
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    return np.asarray(data.joints[joint_id].S).reshape(6)[3:]
+
+
+class Coordinates(NamedTuple):
+    """Where hydftc's joint coordinates sit in Pinocchio's configuration, and their limits.
+
+    hydftc keeps one coordinate per joint (n = nv): the angle [rad] or the displacement [m]; a
+    continuous joint's angle theta is unbounded, and Pinocchio's configuration holds
+    (cos theta, sin theta) at ``q_index[i]`` and ``q_index[i] + 1``.
+
+    Attributes:
+        names: Joint names in hydftc's q order. # (n,)
+        q_index: Index of each joint's first entry in Pinocchio's configuration. # (n,) int64
+        continuous: True for a continuous joint. # (n,) bool
+        lower: Lower limits [rad] (prismatic: [m]); -inf on a continuous joint. # (n,)
+        upper: Upper limits [rad] (prismatic: [m]); +inf on a continuous joint. # (n,)
+        nq: Size of Pinocchio's configuration.
+    """
+
+    names: tuple[str, ...]
+    q_index: np.ndarray
+    continuous: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    nq: int
+
+    def configuration(self, q: np.ndarray) -> np.ndarray:
+        """Pinocchio's configuration (nq,) of hydftc's coordinates q (n,) [rad or m]."""
+        out = np.empty(self.nq)  # (nq,)
+        plain = ~self.continuous
+        out[self.q_index[plain]] = q[plain]
+        angle = q[self.continuous]  # (k,) [rad]
+        out[self.q_index[self.continuous]] = np.cos(angle)
+        out[self.q_index[self.continuous] + 1] = np.sin(angle)
+        return out
+
+
+def coordinates(model: pin.Model) -> Coordinates:
+    """The `Coordinates` of a model whose joints are all supported (`joint_kind_and_axis`).
+
+    Raises:
+        ModelError: If a joint is not supported (floating, planar, spherical, ...).
+    """
+    ids = range(1, model.njoints)
+    for joint_id in ids:
+        joint_kind_and_axis(model, joint_id)
+    joints = [model.joints[joint_id] for joint_id in ids]
+    continuous = np.array([joint.shortname() in CONTINUOUS_JOINTS for joint in joints], dtype=bool)
+    q_index = np.array([joint.idx_q for joint in joints], dtype=np.int64)
+    lower = np.where(continuous, -np.inf, model.lowerPositionLimit[q_index])
+    upper = np.where(continuous, np.inf, model.upperPositionLimit[q_index])
+    return Coordinates(tuple(model.names[1:]), q_index, continuous, lower, upper, int(model.nq))
 
 
 def _frame_id(model: pin.Model, frame_name: str) -> int:
@@ -145,8 +225,8 @@ def export_tree(model: pin.Model, frame_names: Sequence[str]) -> KinematicTree:
     """Export a Pinocchio model and some of its frames into a `KinematicTree`.
 
     Args:
-        model: Pinocchio model whose joints all have nq = nv = 1 (revolute or prismatic, aligned
-            with an axis or not).
+        model: Pinocchio model whose joints all have nv = 1 (revolute, continuous or prismatic,
+            aligned with an axis or not); a continuous joint is exported as a revolute one.
         frame_names: Names of the frames to export, in the order of the kernels' frame outputs.
             Frames on the universe (e.g. the fixed base link) are exported with frame_joint = -1.
 
@@ -162,10 +242,9 @@ def export_tree(model: pin.Model, frame_names: Sequence[str]) -> KinematicTree:
             f"Model '{model.name}' has no joint besides the universe; need at least 1."
         )
     kinds_axes = [joint_kind_and_axis(model, joint_id) for joint_id in range(1, n + 1)]
-    if model.nq != n or model.nv != n:
+    if model.nv != n:
         raise ModelError(
-            f"Model '{model.name}' has nq={model.nq}, nv={model.nv} for {n} joints; "
-            "need nq = nv = n."
+            f"Model '{model.name}' has nv={model.nv} for {n} joints; need nv = n."
         )
     placements = [model.jointPlacements[joint_id] for joint_id in range(1, n + 1)]
     inertias = [model.inertias[joint_id] for joint_id in range(1, n + 1)]
