@@ -60,6 +60,8 @@ from hydftc.atomic import write_atomic
 from hydftc.errors import ConfigError
 from hydftc.faults import fault_actuators
 from hydftc.meshcat_server import LOOPBACK, start_server
+from hydftc.model.annotations import ActuatorSpec
+from hydftc.model.linkage import FourBar, four_bar_pin, plane_basis
 from hydftc.model.robot import Robot, load_robot
 from hydftc.model.tree import joint_kind_and_axis
 from hydftc.replay_meshes import MESH_COLOR, mesh_directory, skins
@@ -92,6 +94,9 @@ ROTARY_WIDTH = 0.03  # [m] its width along the joint axis
 BASE_OPACITY = 0.5
 """Opacity of the fixed base's visuals, so that pivots and cylinders inside it show [-]."""
 ROD_COLOR = 0xd8d8d8
+LINKAGE_COLOR = 0x707070  # rocker and coupler of a four-bar (drawn as thick as the rod)
+LINKAGE_BARS = ("rocker", "coupler")
+"""The bars of a four-bar drawn besides its cylinder: A -> D and C -> D."""
 ACTUAL_PATH_COLOR = 0xff7f0e
 REFERENCE_PATH_COLOR = 0x2ca02c
 TARGET_RADIUS = 0.015
@@ -375,22 +380,91 @@ class CylinderDrawing(NamedTuple):
     rod_radius: float
 
 
+def _cylinder_drawing(robot: Robot, spec: ActuatorSpec, rod_frame: int) -> CylinderDrawing:
+    """Barrel and rod dimensions of one cylinder (bore and rod set)."""
+    bore, rod_diameter = float(spec.bore or 0.0), float(spec.rod or 0.0)
+    barrel = BARREL_FRACTION * spec.retracted_length
+    extended = spec.retracted_length + spec.stroke
+    rod = min(extended - barrel + ROD_OVERLAP, spec.retracted_length)
+    return CylinderDrawing(
+        spec.name, spec.joint_index, robot.model.getFrameId(spec.base_frame), rod_frame, barrel,
+        BARREL_RADIUS_FACTOR * bore / 2.0, rod, rod_diameter / 2.0,
+    )
+
+
 def cylinder_drawings(robot: Robot) -> list[CylinderDrawing]:
-    """Barrel and rod dimensions of every cylinder actuator (see `rotary_drawings`)."""
+    """Barrel and rod dimensions of every cylinder actuator on its pins' frames.
+
+    A cylinder driving its joint through a four-bar is in `linkage_drawings` (its rod pin is
+    the linkage's, not a frame); see also `rotary_drawings`.
+    """
+    return [_cylinder_drawing(robot, spec, robot.model.getFrameId(spec.rod_frame))
+            for spec in robot.actuators
+            if spec.kind == "cylinder" and spec.linkage is None and spec.rod_frame is not None]
+
+
+class LinkageDrawing(NamedTuple):
+    """How one cylinder driving its joint through a four-bar is drawn: cylinder, rocker, coupler.
+
+    Attributes:
+        name: Actuator name.
+        actuator: Actuator (= joint) index.
+        cylinder: Its barrel and rod (``rod_frame`` -1: the rod pin D is the linkage's).
+        ground_frame: Pinocchio frame id of the rocker's ground pivot A (parent body).
+        output_frame: Pinocchio frame id of the coupler's pivot C (child body).
+        joint_id: Pinocchio id of the driven joint.
+        plane: The linkage plane's basis e1, e2 in the joint frame (2, 3) [-]
+            (`hydftc.model.linkage.plane_basis`).
+        four_bar: The four-bar (`hydftc.model.linkage.FourBar`).
+        constants: Its constants (LINKAGE_SIZE,) (`FourBar.vector`).
+    """
+
+    name: str
+    actuator: int
+    cylinder: CylinderDrawing
+    ground_frame: int
+    output_frame: int
+    joint_id: int
+    plane: np.ndarray
+    four_bar: FourBar
+    constants: np.ndarray
+
+
+def linkage_drawings(robot: Robot) -> list[LinkageDrawing]:
+    """The cylinder and the two bars of every four-bar linkage (KIND_LINKAGE actuators)."""
     out = []
-    for spec in robot.actuators:
-        if (spec.kind != "cylinder" or spec.linkage is not None  # a linkage's pin is no frame
-                or spec.bore is None or spec.rod is None):
+    model = robot.model
+    for spec, bar in zip(robot.actuators, robot.four_bars, strict=True):
+        if bar is None or spec.linkage is None:
             continue
-        barrel = BARREL_FRACTION * spec.retracted_length
-        extended = spec.retracted_length + spec.stroke
-        rod = min(extended - barrel + ROD_OVERLAP, spec.retracted_length)
-        out.append(CylinderDrawing(
-            spec.name, spec.joint_index, robot.model.getFrameId(spec.base_frame),
-            robot.model.getFrameId(spec.rod_frame), barrel,
-            BARREL_RADIUS_FACTOR * spec.bore / 2.0, rod, spec.rod / 2.0,
+        joint_id = model.getJointId(robot.joint_names[spec.joint_index])
+        axis = joint_kind_and_axis(model, joint_id)[1]  # revolute (checked at load)
+        out.append(LinkageDrawing(
+            spec.name, spec.joint_index, _cylinder_drawing(robot, spec, -1),
+            model.getFrameId(spec.linkage.ground), model.getFrameId(spec.linkage.output),
+            joint_id, np.array(plane_basis(axis)), bar, bar.vector(),
         ))
     return out
+
+
+def linkage_pins(drawing: LinkageDrawing, model: pin.Model, data: pin.Data, q: float
+                 ) -> np.ndarray:
+    """World positions of a four-bar's pins A, E, C, D (4, 3) [m] at joint angle q [rad].
+
+    A, E and C are their frames' (``data`` must hold the frame placements of the pose); D, the
+    pin joining rocker and coupler, is the closed form `four_bar_pin` in the linkage plane,
+    placed from A along the plane's axes in the joint's parent-side frame.
+    """
+    pins = np.empty((4, 3))  # (4, 3) [m]
+    for k, frame in enumerate((drawing.ground_frame, drawing.cylinder.base_frame,
+                               drawing.output_frame)):
+        pins[k] = data.oMf[frame].translation
+    parent = data.oMi[model.parents[drawing.joint_id]] * model.jointPlacements[drawing.joint_id]
+    dx, dy = four_bar_pin(q, drawing.constants)[:2]  # [m] in the plane, joint at the origin
+    ax, ay = drawing.four_bar.ground  # [m]
+    offset = (dx - ax) * drawing.plane[0] + (dy - ay) * drawing.plane[1]  # (3,) D - A [m]
+    pins[3] = pins[0] + parent.rotation @ offset
+    return pins
 
 
 class RotaryDrawing(NamedTuple):
@@ -567,9 +641,11 @@ def _draw_run(
     root.delete()
     _draw_links(root, robot)
     cylinders = cylinder_drawings(robot)
+    linkages = linkage_drawings(robot)
     rotaries = rotary_drawings(robot)
     bodies: list[tuple[Any, Any]] = [
-        (cyl, mg.Cylinder(cyl.barrel_length, cyl.barrel_radius)) for cyl in cylinders]
+        (cyl, mg.Cylinder(cyl.barrel_length, cyl.barrel_radius))
+        for cyl in [*cylinders, *(link.cylinder for link in linkages)]]
     bodies += [(rot, mg.Cylinder(ROTARY_WIDTH, ROTARY_RADIUS)) for rot in rotaries]
     for drawing, shape in bodies:  # one variant per colour, the current one visible
         barrel = root["actuators"][drawing.name]["barrel"]
@@ -577,9 +653,10 @@ def _draw_run(
             variant = barrel[f"color{k}"]
             variant.set_object(shape, mg.MeshPhongMaterial(color=hexcolor))
             variant.set_property("visible", bool(colour[0, drawing.actuator] == k))
-    for cyl in cylinders:
+    for cyl in [*cylinders, *(link.cylinder for link in linkages)]:
         root["actuators"][cyl.name]["rod"].set_object(
             mg.Cylinder(cyl.rod_length, cyl.rod_radius), mg.MeshPhongMaterial(color=ROD_COLOR))
+    _draw_bars(root, linkages)
 
     frame = model.getFrameId(robot.end_effector)
     foot = np.empty((len(data.time), 3))  # (F, 3) [m]
@@ -596,12 +673,11 @@ def _draw_run(
             for jid in range(1, model.njoints):
                 f["joints"][model.names[jid]].set_transform(pdata.oMi[jid].homogeneous)
             for cyl in cylinders:
-                base = pdata.oMf[cyl.base_frame].translation
-                rod = pdata.oMf[cyl.rod_frame].translation
-                e = (rod - base) / np.linalg.norm(rod - base)  # (3,)
-                node_k = f["actuators"][cyl.name]
-                node_k["barrel"].set_transform(segment_transform(base, e, cyl.barrel_length))
-                node_k["rod"].set_transform(segment_transform(rod, -e, cyl.rod_length))
+                _pose_cylinder(f["actuators"][cyl.name], cyl, pdata.oMf[cyl.base_frame].translation,
+                               pdata.oMf[cyl.rod_frame].translation)
+            for link in linkages:
+                pins = linkage_pins(link, model, pdata, data.position[k][link.actuator])
+                _pose_linkage(f["actuators"][link.name], link, pins)
             for rot in rotaries:
                 f["actuators"][rot.name]["barrel"].set_transform(
                     pdata.oMi[rot.joint_id].homogeneous @ rot.placement)
@@ -627,6 +703,36 @@ def _draw_run(
     reach = np.vstack([foot, target, lows, np.zeros((1, 3)), *fixed])
     actuators = tuple(a.name for a in robot.actuators)
     return Drawn(shown.label, data, actuators, reach)
+
+
+def _draw_bars(root: meshcat.Visualizer, linkages: Sequence[LinkageDrawing]) -> None:
+    """The rocker and coupler of every four-bar: bars of their (constant) lengths."""
+    for link in linkages:
+        for bar, length in zip(LINKAGE_BARS, _bar_lengths(link), strict=True):
+            root["actuators"][link.name][bar].set_object(
+                mg.Cylinder(length, link.cylinder.rod_radius),
+                mg.MeshPhongMaterial(color=LINKAGE_COLOR))
+
+
+def _bar_lengths(link: LinkageDrawing) -> tuple[float, float]:
+    """Rocker |A D| and coupler |C D| [m]."""
+    return link.four_bar.rocker, link.four_bar.coupler
+
+
+def _pose_cylinder(node: Any, cyl: CylinderDrawing, base: np.ndarray, rod: np.ndarray) -> None:
+    """Barrel from the base pin, rod from the rod pin, both on the pin-to-pin line (3,) [m]."""
+    e = (rod - base) / np.linalg.norm(rod - base)  # (3,)
+    node["barrel"].set_transform(segment_transform(base, e, cyl.barrel_length))
+    node["rod"].set_transform(segment_transform(rod, -e, cyl.rod_length))
+
+
+def _pose_linkage(node: Any, link: LinkageDrawing, pins: np.ndarray) -> None:
+    """Cylinder E -> D, rocker A -> D and coupler C -> D of one four-bar (pins A, E, C, D)."""
+    ground, base, output, joint = pins
+    _pose_cylinder(node, link.cylinder, base, joint)
+    for bar, start, length in zip(LINKAGE_BARS, (ground, output), _bar_lengths(link),
+                                  strict=True):
+        node[bar].set_transform(segment_transform(start, (joint - start) / length, length))
 
 
 def _colours(datas: Sequence[ReplayData], color_by: str, pressure_scale: float | None

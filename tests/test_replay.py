@@ -34,6 +34,7 @@ from hydftc.replay import (
     export_html,
     fault_state,
     frame_rows,
+    linkage_drawings,
     notebook_replay,
     pressure_bins,
     replay,
@@ -369,6 +370,49 @@ def test_rotary_actuator_is_drawn_on_its_joint_axis(tmp_path, test_robots_dir, a
     variants = [p for p in by_path if p.startswith(
         f"/meshcat/hydftc/{robot.name}/actuators/rotary3/barrel/color")]
     assert len(variants) == PRESSURE_BINS  # coloured like the cylinders
+
+
+def _segment_ends(clip: dict, frame: int, length: float) -> tuple[np.ndarray, np.ndarray]:
+    """Start and end (3,) [m] of a drawn segment (a meshcat cylinder along y, centred)."""
+    centre = np.array(track(clip, ".position")[frame]["value"])
+    axis = rotation(track(clip, ".quaternion")[frame]["value"])[:, 1]
+    return centre - 0.5 * length * axis, centre + 0.5 * length * axis
+
+
+def test_four_bar_is_drawn_closed_at_its_pins(planar3_machine):
+    """Rocker A -> D and coupler C -> D meet at the closed form's pin D, the cylinder E -> D."""
+    from hydftc.model.linkage import four_bar_length
+
+    robot = planar3_machine
+    rows = 3
+    trace = allocate_trace(robot.n, rows, rows)
+    trace.time[:] = [0.0, 0.1, 0.2]
+    trace.position[:] = [[0.0, 0.5, -0.9], [0.3, 1.1, 0.0], [-0.5, 1.7, 0.95]]  # j3 in [-1, 1]
+    trace.desired[:] = trace.position
+    trace.pressure_cap[:], trace.pressure_rod[:] = 8e6, 4e6
+    (link,) = linkage_drawings(robot)
+    bar, spec = robot.four_bars[2], robot.actuators[2]
+    assert (link.name, link.actuator) == ("cylinder3", 2) and spec.linkage is not None
+    assert not any(cyl.name == "cylinder3" for cyl in cylinder_drawings(robot))
+    by_path = clips(replay_trace(trace, {}, robot=robot, fps=10).static_html())
+    node = f"/meshcat/hydftc/{robot.name}/actuators/cylinder3"
+    for frame, q in enumerate(trace.position):
+        ground, base, output = (robot.frame_position(name, q) for name in
+                                (spec.linkage.ground, spec.linkage.base, spec.linkage.output))
+        a, d_rocker = _segment_ends(by_path[f"{node}/rocker"], frame, bar.rocker)
+        c, d_coupler = _segment_ends(by_path[f"{node}/coupler"], frame, bar.coupler)
+        e, _ = _segment_ends(by_path[f"{node}/barrel"], frame, link.cylinder.barrel_length)
+        d_rod, _ = _segment_ends(by_path[f"{node}/rod"], frame, link.cylinder.rod_length)
+        for what, drawn, pin_position in (("A", a, ground), ("C", c, output), ("E", e, base),
+                                          ("D coupler", d_coupler, d_rocker),
+                                          ("D rod", d_rod, d_rocker)):
+            np.testing.assert_allclose(drawn, pin_position, atol=1e-9, err_msg=f"{what} {q}")
+        # D closes the loop: |E D| is the closed-form cylinder length, D lies in the plane of A,
+        # E and C (the linkage plane across the joint axis)
+        length = four_bar_length(q[2], bar.vector())[0]  # [m]
+        assert np.linalg.norm(d_rocker - base) == pytest.approx(length, abs=1e-9)
+        normal = np.cross(output - ground, base - ground)
+        assert abs((d_rocker - ground) @ normal) < 1e-9 * np.linalg.norm(normal)
 
 
 # ------------------------------------------------------------------- meshes, layout, overlay
