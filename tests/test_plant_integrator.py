@@ -24,6 +24,7 @@ from hydftc.simulation import build_scenario, simulate
 
 DURATION = 1.5  # [s] passive swing
 CHUNK = 0.01  # [s] energy sampled every chunk
+CONTINUOUS_START = 0.4  # [rad] planar3_machine's j1 start (range [-1, 1]), here plus one turn
 
 
 def passive_energy_drift(robot, quiet_disturbances, h):
@@ -41,10 +42,13 @@ def passive_energy_drift(robot, quiet_disturbances, h):
     def energies(x):
         q, v = x[:n], x[n : 2 * n]
         kinetic = 0.5 * v @ robot.mass_matrix(q) @ v
-        return kinetic, kinetic + pin.computePotentialEnergy(robot.model, data, q)
+        potential = pin.computePotentialEnergy(robot.model, data, robot.configuration(q))
+        return kinetic, kinetic + potential
 
-    lo, hi = np.asarray(robot.q_min), np.asarray(robot.q_max)
-    q0 = 0.5 * (lo + hi) + 0.2 * (hi - lo)  # off equilibrium, at rest
+    lo, hi = robot.range_min, robot.range_max  # the joint limits on a bounded joint
+    # off equilibrium, at rest; a continuous joint one turn past planar3_machine's revolute j1
+    q0 = np.where(robot.continuous, 2.0 * np.pi + CONTINUOUS_START,
+                  0.5 * (lo + hi) + 0.2 * (hi - lo))
     x = np.concatenate([q0, np.zeros(n), np.full(n, 5e6), np.full(n, 5e6)])
     _, e0 = energies(x)
     steps = round(CHUNK / h)
@@ -59,14 +63,14 @@ def passive_energy_drift(robot, quiet_disturbances, h):
     return drift / kinetic_max
 
 
-@pytest.mark.parametrize("name", ["leg", "planar3"])
+@pytest.mark.parametrize("name", ["leg", "planar3", "planar3_continuous"])
 def test_passive_energy_conserved_fourth_order(request, quiet_disturbances, name):
     robot = request.getfixturevalue(name)
     coarse = passive_energy_drift(robot, quiet_disturbances, 1e-3)
     fine = passive_energy_drift(robot, quiet_disturbances, 5e-4)
     print(f"{name}: energy drift / max KE: h=1ms {coarse:.2e}, h=0.5ms {fine:.2e}, "
           f"ratio {coarse / fine:.1f}")
-    assert coarse < 2e-8  # measured 2.4e-9 (leg), 1.1e-8 (planar3)
+    assert coarse < 2e-8  # measured 2.4e-9 (leg), 1.1e-8 (planar3 and planar3_continuous)
     assert 12.0 < coarse / fine < 20.0  # h^4: 16
 
 
