@@ -33,7 +33,8 @@ FLAGS = [
     "--hide-scrollbars", "--window-size=800,600",
 ]
 EARLY, LATE = 300, 1300  # virtual-time budgets [ms]
-TIMEOUT = 600  # [s] per screenshot: a hang guard (software WebGL beside a busy test worker)
+TIMEOUT = 300  # [s] per screenshot attempt: a hang guard (software WebGL beside a busy worker)
+ATTEMPTS = 2  # headless Chromium with a virtual-time budget once hung for 600 s under load
 CHANGED = 30  # summed |RGB difference| above which a pixel counts as changed
 LEG_PIXELS = 0.01  # fraction of changed pixels the leg must make against the empty scene
 MOTION_PIXELS = 0.002  # fraction of pixels the motion must change between the two instants
@@ -54,17 +55,21 @@ def _browser() -> str:
 def screenshot(browser: str, page: Path, budget_ms: int, workdir: Path) -> np.ndarray:
     """RGB pixels (H, W, 3) of `page` after `budget_ms` of virtual time."""
     out = workdir / f"{page.stem}_{budget_ms}.png"
-    profile = workdir / f"profile_{page.stem}_{budget_ms}"
-    args = [browser, *FLAGS, f"--user-data-dir={profile}", f"--virtual-time-budget={budget_ms}",
-            f"--screenshot={out}", page.as_uri()]
-    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            start_new_session=True)
-    try:
-        log, _ = proc.communicate(timeout=TIMEOUT)
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)  # the browser and its helpers: our own group
-        proc.communicate()
-        pytest.fail(f"{browser} did not finish a screenshot of {page.name} in {TIMEOUT} s")
+    for attempt in range(ATTEMPTS):  # a fresh profile each: a killed browser may leave a lock
+        profile = workdir / f"profile_{page.stem}_{budget_ms}_{attempt}"
+        args = [browser, *FLAGS, f"--user-data-dir={profile}",
+                f"--virtual-time-budget={budget_ms}", f"--screenshot={out}", page.as_uri()]
+        proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                start_new_session=True)
+        try:
+            log, _ = proc.communicate(timeout=TIMEOUT)
+            break
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)  # the browser and its helpers: our own group
+            proc.communicate()
+    else:
+        pytest.fail(f"{browser} did not finish a screenshot of {page.name} in {ATTEMPTS} "
+                    f"attempts of {TIMEOUT} s")
     if proc.returncode != 0 or not out.exists():
         tail = log.decode(errors="replace")[-2000:]
         pytest.fail(f"{browser} exited with {proc.returncode} without {out.name}:\n{tail}")
