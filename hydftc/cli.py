@@ -75,7 +75,6 @@ from hydftc.convergence import add_convergence_command
 from hydftc.errors import ConfigError, HydftcError, SimulationError
 from hydftc.metrics import RunMetrics
 from hydftc.paper import CONTROLLERS, is_paper_scenario
-from hydftc.replay import add_replay_command
 from hydftc.report import (
     cells,
     check_orderings,
@@ -86,7 +85,7 @@ from hydftc.report import (
     tables_text,
 )
 from hydftc.result import compile_once, load_run, simulate
-from hydftc.simulation import BACKENDS, build_scenario
+from hydftc.simulation import BACKENDS, Scenario, build_scenario
 from hydftc.simulation.runner import loop_compilations
 from hydftc.workers import worker_pool
 
@@ -100,6 +99,9 @@ EXIT_BROKEN_PIPE = 141
 DEFAULT_OUT = "docs/reproduction.md"
 #: Figure file formats of ``plot`` / ``figures`` (matplotlib savefig formats).
 PLOT_FORMATS = ("png", "pdf", "svg")
+#: The command whose module imports meshcat, and its line in ``hydftc --help``.
+REPLAY = "replay"
+REPLAY_HELP = "replay a run record in meshcat"
 # A --set value that is not TOML but matches this is taken as a bare string.
 _BARE_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_\-]*")
 
@@ -220,7 +222,15 @@ def run_controller(
     With `out`, the run is also saved as the record ``out/<controller>.h5``; `progress` is
     `hydftc.simulate`'s.
     """
-    result = simulate(build_scenario(config), controller, backend, progress=progress)
+    return run_scenario(build_scenario(config), controller, backend, out, progress)
+
+
+def run_scenario(
+    scenario: Scenario, controller: str, backend: str = "compiled",
+    out: str | Path | None = None, progress: bool | None = False,
+) -> RunMetrics:
+    """`run_controller` on a scenario already built (one build serves every controller)."""
+    result = simulate(scenario, controller, backend, progress=progress)
     metrics = result.metrics
     warn_end_stops(controller, result.end_stops)
     if out is not None:
@@ -245,13 +255,16 @@ def record_path(out: str | Path, controller: str) -> Path:
     return Path(out) / f"{controller}.h5"
 
 
-def _worker(config: dict, controller: str, backend: str, out: str | None = None) -> RunOutcome:
-    # The record is written here, in the worker: only the small metrics cross the process
-    # boundary (a 100 s trace is ~30 MB to pickle), and the file is on disk before we return.
+def _worker(scenario: Scenario, controller: str, backend: str,
+            out: str | None = None) -> RunOutcome:
+    # The scenario is built once, by the parent, and sent (~0.2 MB pickled, milliseconds): a
+    # build is a robot load with its checks. The record is written here, in the worker: only
+    # the small metrics cross the process boundary (a 100 s trace is ~30 MB to pickle), and the
+    # file is on disk before we return.
     start, before = time.perf_counter(), loop_compilations()
     try:
         extra: dict[str, Any] = {} if out is None else {"out": out}
-        metrics = run_controller(config, controller, backend, **extra)
+        metrics = run_scenario(scenario, controller, backend, **extra)
     except HydftcError as err:  # sent back as data: the parent re-raises it
         return RunOutcome(controller, None, err, time.perf_counter() - start,
                           loop_compilations() > before)
@@ -270,18 +283,35 @@ def _outcomes(config: dict, controllers: Sequence[str], backend: str, jobs: int,
                               f"in {outcome.elapsed:.1f} s")
         shown.update(1)
 
+    scenario = build_scenario(config)  # once: every controller runs on the same scenario
     if jobs == 1:
         for name in controllers:
-            finished(_worker(config, name, backend, out))
+            finished(_worker(scenario, name, backend, out))
         return outcomes
     # Compile (or load) the kernels here once: the workers then load them from the disk cache
-    # instead of compiling the same kernels side by side.
-    compile_once([build_scenario(config)], controllers, backend, not shown.disable)
+    # (or, forked, find them loaded) instead of compiling the same kernels side by side.
+    compile_once([scenario], controllers, backend, not shown.disable)
     with worker_pool(jobs) as pool:  # workers end if this process is killed
-        futures = [pool.submit(_worker, config, name, backend, out) for name in controllers]
+        futures = [pool.submit(_worker, scenario, name, backend, out) for name in controllers]
         for future in as_completed(futures):
             finished(future.result())
     return outcomes
+
+
+def default_jobs(runs: int, cpus: int | None = None) -> int:
+    """Worker processes for `runs` runs of a comparison: one per run, or 1 on a single core.
+
+    The runs are CPU-bound and about equally long. With more runs than cores, one process per
+    run lets the system share the cores: 3 runs on 2 cores end after about 1.5 run times,
+    where one worker per core runs them in rounds (2 run times). On one core they run
+    in-process: no fork, no pickling (docs/assumptions.md A92).
+
+    Args:
+        runs: Number of runs.
+        cpus: Cores; None: ``os.cpu_count()``.
+    """
+    cpus = (os.cpu_count() or 1) if cpus is None else cpus
+    return 1 if cpus <= 1 else max(1, runs)
 
 
 def run_all(
@@ -299,7 +329,7 @@ def run_all(
         config: Resolved configuration.
         controllers: Registered controller names.
         backend: "compiled" or "python".
-        jobs: Worker processes; default min(len(controllers), os.cpu_count()). 1 runs in-process.
+        jobs: Worker processes; default `default_jobs`. 1 runs in-process.
         progress: Whether to show a progress bar (and the compile notice) on stderr; None:
             only when stderr is a terminal.
         out: Also save each run as the record ``out/<controller>.h5`` (written by the worker).
@@ -309,7 +339,7 @@ def run_all(
         HydftcError: The first error (in `controllers` order) of any run.
     """
     out = None if out is None else str(out)
-    jobs = jobs or min(len(controllers), os.cpu_count() or 1)
+    jobs = jobs or default_jobs(len(controllers))
     what = (f"{label}: " if label else "") + (
         f"{', '.join(controllers)} ({config['simulation']['duration']:g} s simulated, "
         f"{jobs} process{'es' if jobs > 1 else ''})")
@@ -603,12 +633,37 @@ def _quiet(parser: argparse.ArgumentParser) -> None:
                         "terminal anyway)")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of the ``hydftc`` command."""
+def _command_word(argv: Sequence[str] | None) -> str | None:
+    """The command an argument list names: its first word that is not an option (or None)."""
+    return next((word for word in argv or () if not word.startswith("-")), None)
+
+
+def _add_replay(sub: Any, command: str | None) -> None:
+    """The ``replay`` command, in full only when it is the one run.
+
+    Importing meshcat takes over half a second; any other command needs only the name and the
+    help line that ``hydftc --help`` lists.
+    """
+    if command == REPLAY:
+        from hydftc.replay import add_replay_command  # lazy: meshcat, for replay only
+
+        add_replay_command(sub)
+    else:
+        sub.add_parser(REPLAY, help=REPLAY_HELP)
+
+
+def build_parser(command: str | None = REPLAY) -> argparse.ArgumentParser:
+    """The argument parser of the ``hydftc`` command.
+
+    Args:
+        command: The command that will be parsed (`_command_word` of the arguments); a command
+            with heavy imports (``replay``) is defined in full only when it is this one. The
+            default defines every command in full.
+    """
     parser = _Parser(prog="hydftc", description="Hydraulic manipulator FTC simulations.")
     parser.add_argument("--version", action="version", version=f"hydftc {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    jobs_help = "worker processes (default: one per controller, at most the CPU count)"
+    jobs_help = "worker processes (default: one per controller; 1 on a single core)"
 
     run = sub.add_parser("run", help="run one controller", description="Run one controller "
                          "and print its metrics (against the paper on the paper's scenario).")
@@ -705,7 +760,7 @@ def build_parser() -> argparse.ArgumentParser:
                            "them (a later run regenerates what it needs).")
     cache.add_argument("--clear", action="store_true", help="delete the cached kernels")
     cache.set_defaults(handler=_cmd_cache)
-    add_replay_command(sub)
+    _add_replay(sub, command)
     add_calibrate_command(sub)
     add_convergence_command(sub)
     return parser
@@ -720,7 +775,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``hydftc`` console script; returns the exit code."""
     argv = list(sys.argv[1:] if argv is None else argv)
     try:
-        args = build_parser().parse_args(argv)
+        args = build_parser(_command_word(argv)).parse_args(argv)
     except SystemExit as exit_:  # --help, --version, usage errors
         return exit_.code if isinstance(exit_.code, int) else EXIT_USAGE
     args.command_line = "hydftc " + shlex.join(argv)

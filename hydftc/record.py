@@ -60,9 +60,8 @@ import math
 import platform
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
-import h5py
 import numpy as np
 
 from hydftc.atomic import atomic_target
@@ -71,6 +70,9 @@ from hydftc.faults import fault_labels
 from hydftc.simulation.runner import loop_settings
 from hydftc.simulation.trace import Trace
 from hydftc.version import __version__
+
+if TYPE_CHECKING:  # h5py is imported where a record is written or read (a tenth of a second)
+    import h5py
 
 FORMAT_NAME = "hydftc-run"
 FORMAT_VERSION = 2
@@ -192,6 +194,7 @@ class RecordContents(NamedTuple):
 # --------------------------------------------------------------------------- writing
 def versions() -> dict[str, str]:
     """Versions of the packages that determine a run's numbers."""
+    import h5py
     import numba
     import pinocchio
 
@@ -259,6 +262,8 @@ def write_record(path: str | Path, contents: RecordContents) -> Path:
     Returns:
         The path written.
     """
+    import h5py
+
     path = Path(path)
     with atomic_target(path) as tmp, h5py.File(tmp, "w") as handle:
         _write(handle, contents)
@@ -345,6 +350,8 @@ def _read_trace(
     handle: h5py.File, path: Path, rows: int, samples: int, n: int, faults: int
 ) -> Trace:
     """The Trace datasets, each checked against the shape the config and names imply."""
+    import h5py
+
     arrays = {}
     for f in FIELDS:
         count = samples if f.path.startswith("full_rate/") else rows
@@ -423,6 +430,8 @@ def read_record(path: str | Path) -> RecordContents:
             run record, or holds inconsistent data; the message names the file and the
             attribute or dataset at fault.
     """
+    import h5py
+
     path = Path(path)
     if not path.is_file():
         raise RecordError(f"{path}: no such record file")

@@ -319,4 +319,16 @@ def compile_once(
         robot = Path(scenario.config["robot"]["urdf"]).stem
         with _progress.compile_notice(robot, enabled):
             for name in dict.fromkeys(controllers):
-                prepare(scenario, name, backend, registry)
+                prepare(one_sample(scenario), name, backend, registry)
+
+
+def one_sample(scenario: Scenario) -> Scenario:
+    """`scenario` cut to one controller sample: the same compiled code, with no long trace.
+
+    The loop's types depend on the arrays' kinds and dimensions, not on their lengths, so
+    preparing this loads what the full run needs without allocating (and filling) its trace.
+    """
+    simulation = scenario.config["simulation"]
+    config = {**scenario.config, "simulation": {**simulation,
+                                                "duration": simulation["controller_period"]}}
+    return scenario._replace(config=config)

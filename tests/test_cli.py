@@ -13,6 +13,7 @@ import pytest
 import hydftc
 from hydftc import cli, load_config
 from hydftc.errors import ConfigError, SimulationError
+from hydftc.simulation import build_scenario
 
 REPO = Path(__file__).parent.parent
 CONFIG = str(Path(__file__).parent.parent / "configs" / "paper_tables.toml")
@@ -90,8 +91,8 @@ def test_bad_input(argv, match):
     assert_one_line_error(*run_main(argv), 2, match)
 
 
-def test_worker_errors_are_transmitted():
-    # The fault's actuator is only checked when a worker builds the scenario.
+def test_scenario_errors_stop_a_parallel_compare_in_one_line():
+    # The fault's actuator is only checked when the scenario is built (once, before workers).
     bad = ["--set", 'faults=[{actuator="elbow", onset=0.15, final=1e-9}]']
     code, _, err = run_main(["compare", CONFIG, "--jobs", "2", *TINY[:6], *bad])
     assert code == 2
@@ -104,12 +105,70 @@ def test_simulation_error_exits_1(monkeypatch):
     def diverge(config, controller, backend):
         raise SimulationError(f"{controller}: pressure P1 of hip_cylinder left [Pr, Ps]")
 
-    monkeypatch.setattr(cli, "run_controller", diverge)
+    monkeypatch.setattr(cli, "run_scenario", diverge)
     code, out, err = run_main(["compare", CONFIG, "--jobs", "1", *TINY])
     assert code == 1
     assert err.splitlines()[-1] == (
         "hydftc: error: proposed: pressure P1 of hip_cylinder left [Pr, Ps]")
     assert "Traceback" not in err
+
+
+def _tables(out: str) -> str:
+    """A comparison's printed output without its real-time factors (wall-clock figures)."""
+    return "\n".join(line for line in out.splitlines() if "real-time factor" not in line)
+
+
+def test_serial_and_parallel_compare_print_the_same_tables(tiny_compare):
+    _, parallel, _, _ = tiny_compare  # --jobs 2
+    code, serial, err = run_main(["compare", CONFIG, "--jobs", "1", *TINY])
+    assert code == 0, err
+    assert _tables(serial) == _tables(parallel)
+    assert "Table 3." in serial and "real-time factor: proposed" in serial
+
+
+def test_default_jobs_one_process_per_run_unless_one_core():
+    assert cli.default_jobs(3, cpus=2) == 3  # shared cores: 1.5 run times, not 2 rounds
+    assert cli.default_jobs(3, cpus=8) == 3
+    assert cli.default_jobs(3, cpus=1) == 1  # the serial path, in-process
+    assert cli.default_jobs(1, cpus=4) == 1
+
+
+def test_compare_builds_its_scenario_once(monkeypatch):
+    built = []
+
+    def counted(config, robot=None):
+        built.append(config["robot"]["urdf"])
+        return build_scenario(config, robot)
+
+    monkeypatch.setattr(cli, "build_scenario", counted)
+    monkeypatch.setattr(cli, "run_scenario", lambda scenario, name, backend: name)
+    results = cli.run_all(load_config(CONFIG), ["proposed", "bc2", "bca"], jobs=1)
+    assert results == {"proposed": "proposed", "bc2": "bc2", "bca": "bca"}
+    assert len(built) == 1
+
+
+def test_importing_the_cli_leaves_the_heavy_packages_out():
+    """Structural, not timed: viewers, plotting, clusters and records load where they are used."""
+    heavy = ("meshcat", "matplotlib", "dask", "distributed", "h5py", "pandas", "scipy.linalg")
+    code = f"import sys, hydftc.cli; print(sorted(m for m in {heavy!r} if m in sys.modules))"
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                          timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.strip() == "[]"
+
+
+def test_the_replay_command_is_listed_without_loading_it():
+    def replay_help(parser):
+        (sub,) = (a for a in parser._actions if a.dest == "command")
+        return next(c.help for c in sub._choices_actions if c.dest == "replay")
+
+    assert "meshcat" in cli.REPLAY_HELP
+    assert replay_help(cli.build_parser(None)) == replay_help(cli.build_parser("replay"))
+    code, out, _ = run_main(["replay", "--help"])
+    assert code == 0 and "--html OUT.html" in out
+    code, out, _ = run_main(["--help"])
+    assert code == 0 and cli.REPLAY_HELP in out
 
 
 def test_parse_override():

@@ -22,6 +22,7 @@ from hydftc.compiler.cfuncs import (
     clear_kernel_cache,
     kernel_directory,
     load_kernel,
+    traced_source,
 )
 from hydftc.compiler.pointers import call_from_python, call_kernel3, call_kernel5, data_pointer
 
@@ -41,4 +42,5 @@ __all__ = [
     "per_sample",
     "per_sample_scalar",
     "select",
+    "traced_source",
 ]

@@ -26,7 +26,6 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-import scipy.linalg
 
 from hydftc.compiler.jit import allocating, per_sample
 from hydftc.errors import ConfigError
@@ -94,6 +93,8 @@ def make_eso(order: int, bandwidth, period) -> EsoParams:
     Raises:
         ConfigError: On an order < 2, non-positive bandwidth or period, or a bad shape.
     """
+    import scipy.linalg  # lazy: half a second of import, for the commands that build observers
+
     if isinstance(order, bool) or not isinstance(order, int | np.integer) or order < 2:
         raise ConfigError(f"order = {order!r} [-] out of range; allowed integers >= 2")
     order = int(order)

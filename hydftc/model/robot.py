@@ -443,7 +443,7 @@ class Robot:
             pin.computeJointJacobians(self.model, self._data, q)
             pin.updateFramePlacements(self.model, self._data)
             delta = self._pivot_delta(ids)  # (3,)
-            c[k] = np.linalg.norm(delta)
+            c[k] = math.sqrt(delta.dot(delta))  # np.linalg.norm's value, without its overhead
             # (3, n) Jacobians; Pinocchio returns a 1-D array for n = 1
             j_base, j_rod = (self._linear_jacobian(fid).reshape(3, self.n)[:, i] for fid in ids)
             ja[k] = (delta / c[k]) @ (j_rod - j_base)

@@ -31,12 +31,13 @@ changed (`PlantParams`).
 
 from __future__ import annotations
 
+import pickle
 from typing import Any
 
 import numpy as np
 
 from hydftc.actuators.valve import state_size
-from hydftc.compiler.cfuncs import cfunc_source, load_kernel
+from hydftc.compiler.cfuncs import cfunc_source, load_kernel, traced_source
 from hydftc.compiler.pointers import call_from_python
 from hydftc.compiler.tracer import Tape, pure_python, scratch_like, store_lines, symbolic_array
 from hydftc.faults.table import active_plant_channels
@@ -77,10 +78,14 @@ def compile_plant(description: PlantDescription) -> PlantParams:
 
     The kernels are generated (or found in the cache) and compiled (or loaded). The only maker
     of a `PlantParams`: the same description gives the same kernels (and, in one process, the
-    same addresses); from the disk caches this takes about 4 ms.
+    same addresses); from the disk caches (the traced sources included, `traced_source`) this
+    takes a few milliseconds.
     """
-    kinematics = load_kernel("kinematics", kinematics_source(description))
-    derivative = load_kernel("derivative", derivative_source(description))
+    inputs = pickle.dumps(description, protocol=pickle.HIGHEST_PROTOCOL)
+    kinematics = load_kernel("kinematics", traced_source(
+        "kinematics", inputs, lambda: kinematics_source(description)))
+    derivative = load_kernel("derivative", traced_source(
+        "derivative", inputs, lambda: derivative_source(description)))
     return PlantParams(
         actuators=description.actuators, disturbances=description.disturbances,
         orifice_transition=description.orifice_transition,
