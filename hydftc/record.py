@@ -55,6 +55,7 @@ periods, columns from the joint names).
 from __future__ import annotations
 
 import datetime
+import importlib.metadata
 import json
 import math
 import platform
@@ -193,14 +194,17 @@ class RecordContents(NamedTuple):
 
 # --------------------------------------------------------------------------- writing
 def versions() -> dict[str, str]:
-    """Versions of the packages that determine a run's numbers."""
-    import h5py
+    """Versions of the packages that determine a run's numbers.
+
+    h5py's is its installed distribution's (what ``h5py.__version__`` gives), read without
+    importing it: every run records its versions, and most runs write no record.
+    """
     import numba
     import pinocchio
 
     return {"hydftc": __version__, "pinocchio": pinocchio.__version__,
-            "numpy": np.__version__, "numba": numba.__version__, "h5py": h5py.__version__,
-            "python": platform.python_version()}
+            "numpy": np.__version__, "numba": numba.__version__,
+            "h5py": importlib.metadata.version("h5py"), "python": platform.python_version()}
 
 
 def _write_dataset(group: h5py.Group, name: str, data: np.ndarray,
