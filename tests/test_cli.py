@@ -216,17 +216,22 @@ def test_quiet_option_silences_progress(capsys):
     assert cli._shown(cli.build_parser().parse_args(["compare", CONFIG])) is None
 
 
-@pytest.mark.parametrize(("argv", "code"), [
-    (["--help"], 0),  # argparse itself ignores a failed write of its help
-    (["run", "paper_tables", "--controller", "bc2", *TINY], cli.EXIT_BROKEN_PIPE),
+@pytest.mark.parametrize("argv", [
+    ["--help"],
+    ["run", "paper_tables", "--controller", "bc2", *TINY],
 ])
-def test_closed_pipe_ends_quietly(argv, code):
-    """``hydftc ... | head``: the reader is gone before we write; no error line, no trace."""
+def test_closed_pipe_ends_quietly(argv):
+    """``hydftc ... | head``: the reader is gone before we write; no error line, no trace.
+
+    stdout buffered, as in a shell (with PYTHONUNBUFFERED set, argparse's own write of the help
+    fails first and argparse ignores it: exit code 0).
+    """
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
     proc = subprocess.Popen([sys.executable, "-m", "hydftc.cli", *argv], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, env={**os.environ, "PYTHONPATH": str(REPO)})
+                            stderr=subprocess.PIPE, env={**env, "PYTHONPATH": str(REPO)})
     proc.stdout.close()  # the reader goes away at once
     err = proc.stderr.read().decode()
-    assert proc.wait(timeout=300) == code
+    assert proc.wait(timeout=300) == cli.EXIT_BROKEN_PIPE
     assert err == "", err
 
 

@@ -7,6 +7,13 @@ hydftc function on the content of the whole package as well (`package_digest`), 
 any module is picked up by the next run, with no cache to delete by hand. It is installed into
 numba's list of cache locators when this module is imported, which ``hydftc/__init__.py`` does
 before anything is compiled; it applies to hydftc's own files only.
+
+numba's index of a cached function pickles the argument types of every signature it holds. A
+hydftc function called with a type defined elsewhere (a user's NamedTuple, a test module's) has
+that type's module in its index, and every later process that cannot import that module failed
+on the index (`ModuleNotFoundError` from numba's cache, for a run that never saw the type).
+`install_locator` therefore also makes an index that cannot be unpickled here count as empty:
+a cache miss, compiled and re-indexed, never an error.
 """
 
 from __future__ import annotations
@@ -71,8 +78,25 @@ class PackageStampedLocator(caching._CacheLocator):
         return None
 
 
+def _tolerant(load_index):
+    """The index loader of numba, with an index naming a type not importable here as empty."""
+
+    @functools.wraps(load_index)
+    def load(self) -> dict:
+        try:
+            return load_index(self)
+        except (ImportError, AttributeError):  # a module or a class of a signature is missing
+            return {}
+
+    load.hydftc_tolerant = True  # type: ignore[attr-defined]
+    return load
+
+
 def install_locator() -> None:
-    """Put `PackageStampedLocator` first in numba's cache locators (once)."""
+    """Put `PackageStampedLocator` first in numba's cache locators, index loads tolerant (once)."""
     impl = getattr(caching, "CacheImpl", None) or getattr(caching, "_CacheImpl")
     if PackageStampedLocator not in impl._locator_classes:
         impl._locator_classes.insert(0, PackageStampedLocator)
+    index_file = caching.IndexDataCacheFile
+    if not getattr(index_file._load_index, "hydftc_tolerant", False):
+        setattr(index_file, "_load_index", _tolerant(index_file._load_index))
