@@ -25,6 +25,7 @@ import numpy as np
 
 from hydftc.compiler.jit import kernel, loop, per_sample, per_sample_inline
 from hydftc.compiler.pointers import data_pointer
+from hydftc.compiler.references import by_reference
 from hydftc.controllers.backstepping import (
     BacksteppingParams,
     BacksteppingState,
@@ -260,16 +261,23 @@ def run_python(
     truth: Truth, settings: LoopSettings, controller: Controller, x: np.ndarray, trace: Trace,
     buf: Buffers,
 ) -> tuple[int, int, int]:
-    """Run the closed loop calling `controller.step` from Python (any controller)."""
+    """Run the closed loop calling `controller.step` from Python (any controller).
+
+    The compiled steps get the tuples by reference, as in `run_compiled`: the same compiled
+    code, and no tuple typed and unboxed field by field at every call from Python.
+    """
     seed_noise(settings.seed)
     nan = np.full(buf.u.shape[0], np.nan)
+    truth_r, settings_r, trace_r, buf_r = map(by_reference, (truth, settings, trace, buf))
     for k in range(settings.samples):
         t = k * settings.period
-        measure(truth, settings, t, x, buf)
+        measure(truth_r, settings_r, t, x, buf_r)
         buf.u[:] = controller.step(t, buf.q.copy(), buf.p1.copy(), buf.p2.copy())
         est = controller.estimates()
         x4_hat, x5_hat, c_hat, s = est if est is not None else (nan, nan, nan, nan)
-        status, index = close_sample(truth, settings, trace, buf, k, t, x, x4_hat, x5_hat, c_hat, s)
+        status, index = close_sample(
+            truth_r, settings_r, trace_r, buf_r, k, t, x, x4_hat, x5_hat, c_hat, s
+        )
         if status != STATUS_OK:
             return status, index, k + 1
     return STATUS_OK, -1, settings.samples
