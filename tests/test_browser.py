@@ -1,9 +1,10 @@
 """The exported replay in a real browser: headless Chromium renders the leg and animates it.
 
-Chromium's software WebGL (SwiftShader through ANGLE) draws the scene without a GPU. Screenshots
-are taken with the command line (``--screenshot``) after a virtual-time budget, so that two
-budgets show two instants of the animation. Without Chromium the test is skipped, except in CI
-(environment variable CI set), where it fails.
+Chromium's software WebGL (SwiftShader through ANGLE) draws the scene without a GPU. The browser
+is driven through its DevTools protocol over a pipe (`tests/devtools.py`): a page is loaded, the
+player is paused at a clip time and the frame is captured, so two clip times show two instants of
+the animation, independent of the machine's speed. Without Chromium the test is skipped, except
+in CI (environment variable CI set), where it fails.
 """
 
 from __future__ import annotations
@@ -11,13 +12,12 @@ from __future__ import annotations
 import os
 import re
 import shutil
-import signal
-import subprocess
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
-from PIL import Image
+from devtools import BrowserError, Chromium
 
 from hydftc import build_scenario, load_config, simulate
 from hydftc.atomic import write_atomic
@@ -26,15 +26,8 @@ from hydftc.replay_meshes import SKINS, mesh_directory
 
 REPO = Path(__file__).resolve().parent.parent
 BROWSERS = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
-FLAGS = [
-    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync",
-    "--use-angle=swiftshader", "--enable-unsafe-swiftshader",  # software WebGL
-    "--hide-scrollbars", "--window-size=800,600",
-]
-EARLY, LATE = 300, 1300  # virtual-time budgets [ms]
-TIMEOUT = 300  # [s] per screenshot attempt: a hang guard (software WebGL beside a busy worker)
-ATTEMPTS = 2  # headless Chromium with a virtual-time budget once hung for 600 s under load
+EARLY, LATE = 0.3, 1.3  # clip times of the two frames compared [s]
+PLAYING = 30.0  # [s] of wall time the player may take to show a clip time above 0 after opening
 CHANGED = 30  # summed |RGB difference| above which a pixel counts as changed
 LEG_PIXELS = 0.01  # fraction of changed pixels the leg must make against the empty scene
 MOTION_PIXELS = 0.002  # fraction of pixels the motion must change between the two instants
@@ -52,28 +45,22 @@ def _browser() -> str:
     pytest.skip(message)
 
 
-def screenshot(browser: str, page: Path, budget_ms: int, workdir: Path) -> np.ndarray:
-    """RGB pixels (H, W, 3) of `page` after `budget_ms` of virtual time."""
-    out = workdir / f"{page.stem}_{budget_ms}.png"
-    for attempt in range(ATTEMPTS):  # a fresh profile each: a killed browser may leave a lock
-        profile = workdir / f"profile_{page.stem}_{budget_ms}_{attempt}"
-        args = [browser, *FLAGS, f"--user-data-dir={profile}",
-                f"--virtual-time-budget={budget_ms}", f"--screenshot={out}", page.as_uri()]
-        proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                start_new_session=True)
-        try:
-            log, _ = proc.communicate(timeout=TIMEOUT)
-            break
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)  # the browser and its helpers: our own group
-            proc.communicate()
-    else:
-        pytest.fail(f"{browser} did not finish a screenshot of {page.name} in {ATTEMPTS} "
-                    f"attempts of {TIMEOUT} s")
-    if proc.returncode != 0 or not out.exists():
-        tail = log.decode(errors="replace")[-2000:]
-        pytest.fail(f"{browser} exited with {proc.returncode} without {out.name}:\n{tail}")
-    return np.asarray(Image.open(out).convert("RGB"), dtype=int)
+@pytest.fixture(scope="module")
+def browser(tmp_path_factory):
+    """One headless Chromium for the module's pages."""
+    chromium = Chromium(_browser(), tmp_path_factory.mktemp("profile"))
+    yield chromium
+    chromium.close()
+
+
+def frame(browser: Chromium, page: Path, clip_time: float) -> np.ndarray:
+    """RGB pixels (H, W, 3) of `page` with its player paused at `clip_time` [s]."""
+    try:
+        browser.open(page)
+        browser.evaluate(f"viewer.animator.pause(), viewer.animator.seek({clip_time})")
+        return browser.screenshot()
+    except BrowserError as error:
+        pytest.fail(f"{page.name}: {error}")
 
 
 def changed(a: np.ndarray, b: np.ndarray) -> float:
@@ -81,15 +68,12 @@ def changed(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.mean(np.abs(a - b).sum(axis=-1) > CHANGED))
 
 
-def dom(browser: str, page: Path, budget_ms: int, workdir: Path) -> str:
-    """The page's DOM after `budget_ms` of virtual time (scripts run)."""
-    profile = workdir / f"profile_dom_{page.stem}_{budget_ms}"
-    args = [browser, *FLAGS, f"--user-data-dir={profile}", f"--virtual-time-budget={budget_ms}",
-            "--dump-dom", page.as_uri()]
-    done = subprocess.run(args, capture_output=True, timeout=TIMEOUT, start_new_session=True)
-    if done.returncode != 0:
-        pytest.fail(f"{browser} --dump-dom exited with {done.returncode}")
-    return done.stdout.decode(errors="replace")
+def shown_time(browser: Chromium) -> float:
+    """The clip time [s] the overlay shows."""
+    text = browser.evaluate('document.getElementById("hydftc-time").textContent')
+    shown = re.fullmatch(r"t = ([0-9.]+) s", text)
+    assert shown, f"the overlay shows {text!r}, not a time"
+    return float(shown.group(1))
 
 
 @pytest.fixture(scope="module")
@@ -120,12 +104,10 @@ def pages(tmp_path_factory):
     return {"leg": leg, "bare": bare, "no_mesh": no_mesh, "empty": empty, "dir": workdir}
 
 
-def test_the_leg_is_drawn_and_the_animation_advances(pages):
-    browser = _browser()
-    workdir = pages["dir"]
-    empty_shot = screenshot(browser, pages["empty"], LATE, workdir)
-    early = screenshot(browser, pages["bare"], EARLY, workdir)
-    late = screenshot(browser, pages["bare"], LATE, workdir)
+def test_the_leg_is_drawn_and_the_animation_advances(browser, pages):
+    empty_shot = frame(browser, pages["empty"], LATE)
+    early = frame(browser, pages["bare"], EARLY)
+    late = frame(browser, pages["bare"], LATE)
     assert empty_shot.shape == (600, 800, 3)
     # WebGL rendered: meshcat's background gradient, not a blank page
     assert np.ptp(empty_shot.reshape(-1, 3), axis=0).max() > 50
@@ -133,28 +115,35 @@ def test_the_leg_is_drawn_and_the_animation_advances(pages):
     assert changed(early, late) > MOTION_PIXELS, "the animation does not advance"
 
 
-def test_the_hyq_meshes_are_drawn(pages):
+def test_the_hyq_meshes_are_drawn(browser, pages):
     if mesh_directory() is None:
         pytest.skip("example-robot-data's HyQ meshes are not installed")
-    browser = _browser()
-    with_meshes = screenshot(browser, pages["leg"], LATE, pages["dir"])
-    without = screenshot(browser, pages["no_mesh"], LATE, pages["dir"])
+    with_meshes = frame(browser, pages["leg"], LATE)
+    without = frame(browser, pages["no_mesh"], LATE)
     assert changed(with_meshes, without) > MESH_PIXELS, "the meshes are not drawn"
 
 
-def test_the_overlay_shows_time_fault_states_and_legend(pages):
-    browser = _browser()
-    page = dom(browser, pages["leg"], LATE, pages["dir"])
-    time = re.search(r'id="hydftc-time"[^>]*>t = ([0-9.]+) s<', page)
-    assert time, "no time on screen"
-    assert float(time.group(1)) > 0.0, "the player does not play on open"
+def test_the_player_plays_on_open(browser, pages):
+    browser.open(pages["leg"])
+    deadline = time.monotonic() + PLAYING
+    while shown_time(browser) == 0.0 and time.monotonic() < deadline:
+        browser.evaluate("new Promise((done) => setTimeout(done, 50))")
+    first = shown_time(browser)
+    assert first > 0.0, f"the overlay still shows t = 0 after {PLAYING:.0f} s"
+    browser.evaluate("new Promise((done) => setTimeout(done, 300))")
+    assert shown_time(browser) != first, "the shown time does not advance"
+
+
+def test_the_overlay_shows_fault_states_and_legend(browser, pages):
+    browser.open(pages["leg"])
+    page = browser.evaluate("document.documentElement.outerHTML")
     faults = re.search(r'id="hydftc-faults"[^>]*>(.*?)</div></div>', page, re.S).group(1)
     assert "proposed: hip_cylinder healthy, knee_cylinder healthy" in faults
     assert "P1 &minus; P2" in page or "P1 \u2212 P2" in page
     # meshcat's control panel and its Animations folder are open (play / pause visible)
     assert "Animations" in page and "close-button" in page and "Close Controls" in page
     # pixels: the overlay box is drawn over the scene's top-left corner
-    with_box = screenshot(browser, pages["leg"], LATE, pages["dir"])
-    without = screenshot(browser, pages["bare"], LATE, pages["dir"])
+    with_box = frame(browser, pages["leg"], LATE)
+    without = frame(browser, pages["bare"], LATE)
     corner = (slice(10, 60), slice(10, 200))
     assert changed(with_box[corner], without[corner]) > 0.3, "the overlay is not drawn"
