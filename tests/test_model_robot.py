@@ -469,6 +469,30 @@ def test_one_joint_robot_loads(tmp_path: Path) -> None:
     assert arm.n == 1 and arm.mass_matrix([0.0])[0, 0] == pytest.approx(0.0417 + 2 * 0.25**2)
 
 
+def test_loading_again_gives_an_independent_robot(tmp_path: Path) -> None:
+    """A second load of one file skips the checks but shares nothing writable with the first."""
+    path = tmp_path / "arm1.urdf"
+    path.write_text(ARM_URDF)
+    first, second = load_robot(path), load_robot(path)
+    assert first is not second and first.model is not second.model
+    second.model.gravity.linear[:] = 0.0
+    assert first.gravity([0.3])[0] != 0.0 and second.gravity([0.3])[0] == 0.0
+    assert first.mass_matrix([0.3])[0, 0] == second.mass_matrix([0.3])[0, 0]
+
+
+def test_an_edited_file_is_loaded_and_checked_anew(tmp_path: Path) -> None:
+    """The cache is keyed on the file's content: an edit is seen, a bad edit fails each time."""
+    path = tmp_path / "arm1.urdf"
+    path.write_text(ARM_URDF)
+    light = load_robot(path).mass_matrix([0.0])[0, 0]
+    path.write_text(ARM_URDF.replace('<mass value="2.0"/>', '<mass value="3.0"/>'))
+    assert load_robot(path).mass_matrix([0.0])[0, 0] == pytest.approx(light + 0.25**2)
+    path.write_text(ARM_URDF.replace('stroke="0.160"', 'stroke="0.010"'))
+    for _ in range(2):
+        with pytest.raises(ModelError, match="beyond retracted_length"):
+            load_robot(path)
+
+
 # --------------------------------------------------------------------------- across joints
 def _across_length(q: np.ndarray) -> float:
     """Cylinder 3 of planar3_across in the plane of link1 (x, z): pins from its URDF [m]."""

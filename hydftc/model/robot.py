@@ -7,6 +7,9 @@ computed by Pinocchio from the URDF; nothing here assumes a particular number of
 
 from __future__ import annotations
 
+import copy
+import functools
+import hashlib
 import math
 from pathlib import Path
 
@@ -35,6 +38,7 @@ from hydftc.model.tree import (
 from hydftc.model.urdfdom import build_model
 from hydftc.resources import ROBOTS, resolve
 
+LOADED_ROBOTS = 16  # files whose checked Robot a process keeps (`load_robot`)
 RANGE_SAMPLES = 2001
 """Joint-range samples used to check each actuator's stroke and chamber volumes."""
 
@@ -201,6 +205,18 @@ class Robot:
 
     def __repr__(self) -> str:
         return f"Robot(name={self.name!r}, n={self.n}, path={str(self.path)!r})"
+
+    def copy(self) -> Robot:
+        """An independent Robot of the same file: its own Pinocchio models and data.
+
+        The load-time checks are not repeated; everything else the two share is read-only.
+        """
+        twin = copy.copy(self)
+        twin.model = self.model.copy()
+        twin._data = twin.model.createData()
+        twin._model0 = self._model0.copy()
+        twin._data0 = twin._model0.createData()
+        return twin
 
     # ----------------------------------------------------------------- input checks
     def _vector(self, x: np.ndarray, what: str) -> np.ndarray:
@@ -557,10 +573,30 @@ def load_robot(path: str | Path) -> Robot:
             (``"hyq_leg"``, see `hydftc.resources`).
 
     Returns:
-        The Robot.
+        A new Robot; the checks of a file content already loaded in this process are not
+        repeated (see `_checked_robot`).
 
     Raises:
         ModelError: The file is missing or invalid (one-line message naming file, element,
             attribute, value and what is allowed).
     """
-    return Robot(resolve(ROBOTS, path, ModelError))
+    resolved = resolve(ROBOTS, path, ModelError)
+    try:
+        digest = hashlib.sha256(resolved.read_bytes()).hexdigest()
+    except OSError:  # missing or unreadable: the loader's own one-line error
+        return Robot(resolved)
+    return _checked_robot(resolved, digest).copy()
+
+
+@functools.lru_cache(maxsize=LOADED_ROBOTS)
+def _checked_robot(path: Path, digest: str) -> Robot:
+    """The Robot of `path` whose content has SHA-256 `digest`, loaded and checked once.
+
+    The load-time checks sample each actuator's range with one kinematics pass per pose (0.4 s
+    for the HyQ leg), and a sweep or a `compare` loads the same file for every run; they are pure
+    functions of the file's content, so a file already checked in this process is not checked
+    again. An edited file has another digest and is loaded anew; a file that fails raises each
+    time (exceptions are not cached).
+    """
+    del digest  # part of the cache key only
+    return Robot(path)
