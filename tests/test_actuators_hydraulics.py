@@ -12,6 +12,7 @@ from hydftc.actuators import (
     pressure_rates,
     signed_root,
     smooth_friction,
+    smooth_sign,
     valve_flows,
 )
 
@@ -90,6 +91,25 @@ def test_chamber_volumes_follow_piston():
     v1, v2 = chamber_volumes(0.3 + 0.01, 0.3, A1, A2, V01, V02)
     assert v1 == pytest.approx(V01 + A1 * 0.01, rel=1e-14)
     assert v2 == pytest.approx(V02 - A2 * 0.01, rel=1e-14)
+
+
+def test_signed_root_is_pow_within_an_ulp():
+    """Two square roots in place of pow(., 0.25): at most one ulp from pow's value."""
+    dp = np.random.default_rng(3).uniform(-3e7, 3e7, 20000)
+    for x in dp:
+        exact = x / (x * x + DPT * DPT) ** 0.25
+        assert abs(signed_root(x, DPT) - exact) <= np.spacing(abs(exact))
+
+
+def test_smooth_sign_is_tanh_within_its_absolute_error():
+    """tanh from one exponential: 2.3e-16 absolute everywhere, odd, +-1 at +-inf, no overflow."""
+    z = np.concatenate([np.linspace(-40.0, 40.0, 40001), np.logspace(-30, 3, 400),
+                        -np.logspace(-30, 3, 400), [1e308, -1e308]])
+    with np.errstate(all="raise"):
+        values = np.array([smooth_sign.py_func(x) for x in z])
+    assert np.max(np.abs(values - np.tanh(z))) <= 2.3e-16
+    assert np.array_equal(values, -np.array([smooth_sign.py_func(-x) for x in z]))
+    assert smooth_sign(np.inf) == 1.0 and smooth_sign(-np.inf) == -1.0 and smooth_sign(0.0) == 0.0
 
 
 def test_smooth_friction():

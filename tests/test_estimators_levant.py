@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from hydftc.errors import ConfigError
-from hydftc.estimators.levant import levant_state, levant_step, make_levant
+from hydftc.estimators.levant import levant_state, levant_step, make_levant, root_power
 
 T = 2e-4  # controller period [s]
 W = 2.0 * np.pi  # test frequency [rad/s]
@@ -121,3 +121,13 @@ def test_shape_mismatch_is_caught_in_the_kernel():
     params = make_levant(2, [1.0, 1.0])
     with pytest.raises(ConfigError, match="do not match"):
         levant_step(params, np.zeros((2, 2)), np.zeros(2), T)
+
+
+@pytest.mark.parametrize("order", [1, 2, 3])
+def test_root_power_is_pow_within_a_few_ulps(order):
+    """Square and cube roots for the exponents of k <= 2, pow beyond: 16 ulps at most (2e-15)."""
+    x = np.random.default_rng(order).uniform(0.0, 1e6, 5000)
+    for p in make_levant(order, [1.0]).exponents:
+        exact = x**p
+        got = np.array([root_power(v, p) for v in x])
+        assert np.all(np.abs(got - exact) <= 16 * np.spacing(exact))

@@ -18,6 +18,7 @@ from hydftc.actuators.hydraulics import (
     pressure_rates,
     signed_root,
     smooth_friction,
+    smooth_sign,
     valve_flows,
 )
 from hydftc.actuators.parameters import (
@@ -45,6 +46,7 @@ __all__ = [
     "pressure_rates",
     "signed_root",
     "smooth_friction",
+    "smooth_sign",
     "stiffness",
     "valve_authority",
     "valve_flows",

@@ -30,7 +30,9 @@ def signed_root(dp: float, transition: float) -> float:
         dp: Pressure drop [Pa].
         transition: Laminar transition pressure dp_t [Pa] (> 0).
     """
-    return dp / (dp * dp + transition * transition) ** 0.25
+    # (dp^2 + dp_t^2)^(1/4) as two square roots: within an ulp of pow's value at a fraction of
+    # its cost (pow was a quarter of the closed loop's time, A96)
+    return dp / np.sqrt(np.sqrt(dp * dp + transition * transition))
 
 
 @per_sample_scalar
@@ -143,6 +145,22 @@ def pressure_rates(
     return dp1, dp2
 
 
+SIGN_SATURATION = 20.0  # |z| beyond which tanh(z) rounds to +-1 (no overflow in exp(-2 |z|))
+
+
+@per_sample_scalar
+def smooth_sign(z: float) -> float:
+    """tanh(z) [-] from one exponential: sign(z) (1 - e) / (1 + e), e = exp(-2 |z|).
+
+    Within 3e-16 of tanh (absolute) for every z, and cheaper: libm's tanh (through expm1) was an
+    eighth of the closed loop's time (docs/assumptions.md A96). Branch-free, so it can be traced.
+    """
+    positive = z >= 0.0
+    size = select(positive, z, -z)
+    e = np.exp(-2.0 * select(size < SIGN_SATURATION, size, SIGN_SATURATION))
+    return select(positive, 1.0, -1.0) * ((1.0 - e) / (1.0 + e))
+
+
 @per_sample_scalar
 def smooth_friction(velocity: float, viscous: float, coulomb: float, scale: float) -> float:
     """Viscous plus tanh-smoothed Coulomb friction (Assumption 1).
@@ -153,4 +171,4 @@ def smooth_friction(velocity: float, viscous: float, coulomb: float, scale: floa
         coulomb: Coulomb level [N or N m].
         scale: Velocity at which tanh reaches 0.76 of the Coulomb level [m/s or rad/s].
     """
-    return viscous * velocity + coulomb * np.tanh(velocity / scale)
+    return viscous * velocity + coulomb * smooth_sign(velocity / scale)

@@ -14,7 +14,7 @@ x * 1, x * -1, x / 1). The liberties are the sign of a zero result (0 + -0 is +0
 -0 here), which changes no later value short of a division by that zero, and x * 0 = 0 where x
 would be infinite or NaN at run time (a state the plant's divergence check stops anyway).
 The "same IEEE arithmetic" holds for + - * / and sqrt, which are correctly rounded everywhere;
-a transcendental function (cos, sin, tanh, pow) of a constant is computed here by numpy, whose
+a transcendental function (cos, sin, tanh, exp, pow) of a constant is computed here by numpy, whose
 routines may differ in the last bit from the libm that numba calls, so a traced kernel applies
 those to traced values only (the kernels traced today do: their sin and cos are of q).
 
@@ -222,6 +222,10 @@ class Symbol:
     def tanh(self):
         """Record np.tanh."""
         return self._call("np.tanh")
+
+    def exp(self):
+        """Record np.exp."""
+        return self._call("np.exp")
 
     def _branch(self, *_):
         raise TracingError(

@@ -41,13 +41,14 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hydftc.compiler.jit import per_sample
+from hydftc.compiler.jit import per_sample, per_sample_inline
 from hydftc.errors import ConfigError
 from hydftc.estimators.validation import positive_vector
 
 # Levant (2003), Sec. 6: recursive-form gains lambda_0 .. lambda_5, valid for orders k <= 5.
 LEVANT_2003_GAINS = (1.1, 1.5, 3.0, 5.0, 8.0, 12.0)
 MAX_ORDER = len(LEVANT_2003_GAINS) - 1
+TWO_THIRDS = 2.0 / 3.0  # exponent (k - j) / (k - j + 1) of z0 for k = 2, as make_levant has it
 
 
 class LevantParams(NamedTuple):
@@ -144,6 +145,21 @@ def levant_state(params: LevantParams, f0) -> np.ndarray:
     return state
 
 
+@per_sample_inline
+def root_power(x: float, p: float) -> float:
+    """X ** p for x >= 0, with square and cube roots for the exponents 1/2 and 2/3 of k <= 2.
+
+    Within 16 ulps (2e-15 relative) of pow's value, at a fraction of its cost (pow was a quarter of the closed
+    loop's time, docs/assumptions.md A96); other exponents (k >= 3) use pow.
+    """
+    if p == 0.5:
+        return np.sqrt(x)
+    if p == TWO_THIRDS:
+        root = np.cbrt(x)
+        return root * root
+    return x**p
+
+
 @per_sample
 def levant_step(params, state, f, dt):
     """Advance the differentiator over one sample of length dt, in place.
@@ -171,7 +187,7 @@ def levant_step(params, state, f, dt):
             for j in range(k + 1):
                 sigma = state[j, i] - v_prev
                 if j < k:
-                    v = -g[j, i] * abs(sigma) ** p[j] * np.sign(sigma) + state[j + 1, i]
+                    v = -g[j, i] * root_power(abs(sigma), p[j]) * np.sign(sigma) + state[j + 1, i]
                 else:
                     v = -g[j, i] * np.sign(sigma)
                 # Taylor terms use z(j+2).. which are still at their old values (ascending j).
