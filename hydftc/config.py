@@ -20,7 +20,12 @@ from typing import Any
 
 import numpy as np
 
-from hydftc.actuators.valve import DEFAULT_DAMPING_RATIO, DEFAULT_NATURAL_FREQUENCY, VALVE_MODELS
+from hydftc.actuators.valve import (
+    CONTROLLER_VALVE_MODELS,
+    DEFAULT_DAMPING_RATIO,
+    DEFAULT_NATURAL_FREQUENCY,
+    VALVE_MODELS,
+)
 from hydftc.errors import ConfigError, HydftcError, RegistryError
 from hydftc.faults import DEFAULT_TYPE, fault_types, upgraded_entry
 from hydftc.plant.integrator import INTEGRATORS
@@ -102,7 +107,8 @@ SCHEMA: dict[str, Any] = {
         },
     },
     "faults": [FAULT_SCHEMA],
-    "valve": {  # the true plant's valves (hydftc.actuators.valve); the controller's stay static
+    "valve": {  # the true plant's valves (hydftc.actuators.valve); controller.valve_model = "lag"
+        # makes them the controller's nominal spool too (hydftc.controllers.spool)
         "model": Field("str", "ideal", choices=VALVE_MODELS),
         "natural_frequency": Field("floats", DEFAULT_NATURAL_FREQUENCY, "rad/s", 0.0, 1e5,
                                    low_open=True),
@@ -128,6 +134,7 @@ SCHEMA: dict[str, Any] = {
         "detection_ignore_until": nonnegative("s", 5.0),
         "detection_hold_time": nonnegative("s", 0.0),
         "min_authority": positive("N/(s V)", 1e3),
+        "valve_model": Field("str", "static", choices=CONTROLLER_VALVE_MODELS),
         "rate_differentiator": DIFFERENTIATOR_SCHEMA,
         "force_differentiator": DIFFERENTIATOR_SCHEMA,
         "alpha2_differentiator": DIFFERENTIATOR_SCHEMA,

@@ -97,10 +97,12 @@ def test_leakage_fault_detected_and_identified(fault_run):
     assert error.max() < IDENTIFICATION_BOUND
 
 
-def test_compiled_and_python_backends_agree(paper_config_path):
+@pytest.mark.parametrize("valves", [{}, {"valve.model": "second_order",
+                                          "controller.valve_model": "lag"}])
+def test_compiled_and_python_backends_agree(paper_config_path, valves):
     config = load_config(paper_config_path, {
         "simulation.duration": 0.2, "metrics.healthy_window": [0.0, 0.1],
-        "metrics.faulty_window": [0.1, 0.2],
+        "metrics.faulty_window": [0.1, 0.2], **valves,
     })
     scenario = build_scenario(config)
     compiled = simulate(scenario, "proposed", backend="compiled")
@@ -179,7 +181,7 @@ def test_the_compiled_loop_has_one_signature_for_every_robot(paper_config_path, 
     excavator = {"robot.urdf": str(paper_config_path.parent.parent / "robots" / "excavator.urdf"),
                  "reference.offset": [0.0, 0.2, -1.7, -0.7], "reference.amplitude": [0.1] * 4,
                  "reference.period": [12.0] * 4, "reference.phase": [0.0] * 4,
-                 "valve.model": "second_order",
+                 "valve.model": "second_order", "controller.valve_model": "lag",
                  **{key: value for key, value in one_joint.items()
                     if not key.startswith(("robot", "reference"))}}
     monkeypatch.setattr(runner, "run_compiled", record_types)

@@ -11,7 +11,8 @@ plant state, x = [q, v, P1, P2, x_s, x_s'] (6n,), only when the model is switche
 valve keeps the 4n-state plant and its generated kernels unchanged. An overlapped (or a
 proportional) valve's spool passes no flow within its deadband: the command the orifices see is
 u - d above d, u + d below -d and 0 between (written with `select`, branch-free). Both act in
-the true plant only: the controller's model stays the paper's static valve.
+the true plant only: the controller's model is the paper's static valve unless
+``controller.valve_model = "lag"`` (`hydftc.controllers.spool`).
 """
 
 from __future__ import annotations
@@ -25,6 +26,10 @@ from hydftc.compiler.jit import per_sample_scalar
 
 VALVE_MODELS = ("ideal", "second_order")
 """The valve models of the configuration's ``valve.model``."""
+
+CONTROLLER_VALVE_MODELS = ("static", "lag")
+"""The valve models the controller may assume (``controller.valve_model``,
+`hydftc.controllers.spool`): the paper's static valve, or a first-order spool lag."""
 
 DEFAULT_NATURAL_FREQUENCY = 1600.0
 """Spool natural frequency w_n [rad/s]: IIT's second-order model of HyQ's Moog E024 servo valve

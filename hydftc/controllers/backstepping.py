@@ -19,9 +19,12 @@ Per sample t_k the kernel sees only what Assumption 2 allows (q, P1, P2), then:
    x5_hat (21), C_t_hat (24) and d(alpha2)/dt (Levant differentiator on alpha2);
 2. evaluates the nominal model at (q, x2_bar): M, C x2_bar + G, c, J_a, f2, f3;
 3. updates the detector (26) with x5_hat and sets s;
-4. computes alpha2 (30) and u (32), saturated (39);
+4. computes alpha2 (30) and u (32), saturated (39); with ``controller.valve_model = "lag"``
+   that u is the desired spool position x_s* and the command is the lead that makes the
+   controller's spool model reach it (`hydftc.controllers.spool`);
 5. advances every estimator to t_k+1 with this sample's data and the held u (their exact
-   zero-order-hold discretizations then see exactly the input the plant receives).
+   zero-order-hold discretizations then see exactly the input the plant receives; with "lag",
+   the spool estimate that the held u reaches, in place of u).
 """
 
 from __future__ import annotations
@@ -36,6 +39,7 @@ from hydftc.actuators.force_dynamics import (
     valve_authority,
 )
 from hydftc.compiler.jit import allocating, per_sample, per_sample_inline
+from hydftc.controllers.spool import SpoolModel, spool_advance, spool_command, spool_seen
 from hydftc.estimators import (
     DetectorParams,
     DetectorState,
@@ -77,6 +81,8 @@ class BacksteppingParams(NamedTuple):
         matched: Observer (21), states (x3, x5).
         identifier: Leakage identification (24).
         detector: Fault detection (26).
+        spool: The controller's spool model (`hydftc.controllers.spool`; time constants 0:
+            the paper's static valve).
         blend: Per-sample weight of a first-order transfer of s, 1 - exp(-T / tau_s) [-];
             0 (all built-in controllers): s jumps to the detector's flag, as in the paper.
         warm_start: Whether C_t_hat starts, at detection, from -x5_hat / f3 (what the matched
@@ -101,6 +107,7 @@ class BacksteppingParams(NamedTuple):
     matched: EsoParams
     identifier: IdentifierParams
     detector: DetectorParams
+    spool: SpoolModel
     blend: float = 0.0
     warm_start: bool = False
 
@@ -118,6 +125,7 @@ class BacksteppingState(NamedTuple):
         leakage: Identified C_t (n,) [m^3/(s sqrt(Pa))].
         detector: Detection flags and times.
         switch: The switching term s actually applied (n,) [0/1].
+        spool: The controller's spool estimate x_s_hat (n,) [V] (unused with the static valve).
         started: 0 before the first sample (differentiators initialised on it), else 1.
     """
 
@@ -129,6 +137,7 @@ class BacksteppingState(NamedTuple):
     leakage: np.ndarray
     detector: DetectorState
     switch: np.ndarray
+    spool: np.ndarray
     started: np.ndarray
 
 
@@ -141,7 +150,7 @@ class BacksteppingWork(NamedTuple):
     p2: np.ndarray  # (n,) measured P2 [Pa]
     motion: np.ndarray  # (n,) f2 [N/s]
     regressor: np.ndarray  # (n,) f3
-    nominal_rate: np.ndarray  # (n,) f1 u - f2 [N/s]
+    nominal_rate: np.ndarray  # (n,) f1 u - f2 [N/s] (f1 x_s - f2 with the spool lag)
     matched_input: np.ndarray  # (n,) the matched observer's known rate [N/s]
     acceleration: np.ndarray  # (n,) nominal acceleration / scratch [rad/s^2]
     qd: np.ndarray  # (n,)
@@ -232,17 +241,20 @@ def advance_estimators(
 
     Uses this sample's measurements and the command u that is held until the next sample, so
     the exact zero-order-hold discretizations see exactly the input the plant receives. The
-    matched observer's known rate is f1 u - f2, minus s f3 C_t_hat (this sample's estimate, the
-    one the law used) for SWITCH_COMPOSITE.
+    matched observer's known rate is f1 x - f2, minus s f3 C_t_hat (this sample's estimate, the
+    one the law used) for SWITCH_COMPOSITE, where x is u (static valve) or the spool
+    estimate advanced to the next sample by the held u (spool lag: x_s* unless saturated).
     """
     period = params.period
     composite = params.switch == SWITCH_COMPOSITE
     for i in range(u.shape[0]):
+        state.spool[i] = spool_advance(params.spool, i, u[i], state.spool[i])
+        x = spool_seen(params.spool, i, u[i], state.spool[i])  # [V] what the orifices see
         work.nominal_rate[i] = (
             valve_authority(
                 params.model.actuators, i, work.plant.length[i], work.p1[i], work.p2[i],
-                u[i] >= 0.0,
-            ) * u[i] - work.motion[i]
+                x >= 0.0,
+            ) * x - work.motion[i]
         )
         work.matched_input[i] = work.nominal_rate[i]
         if composite:
@@ -297,7 +309,9 @@ def control_law(
     """Eq. (32) with the saturation (39): valve voltages u (n,) [V].
 
     SWITCH_COMPOSITE keeps the observer's estimate (then the residual r_hat) at full weight
-    beside the identified leakage; the paper's three weight it by 1 - s.
+    beside the identified leakage; the paper's three weight it by 1 - s. With the spool lag,
+    eq. (32) gives the desired spool position x_s* and u is the lead
+    towards it, saturated again (`spool_command`); with the static valve u = x_s*.
     """
     pw = work.plant
     act = params.model.actuators
@@ -324,7 +338,9 @@ def control_law(
             act, i, pw.length[i], work.p1[i], work.p2[i], numerator >= 0.0
         )
         value = numerator / max(authority, params.min_authority)
-        u[i] = min(max(value, act.u_min[i]), act.u_max[i])
+        target = min(max(value, act.u_min[i]), act.u_max[i])  # x_s* [V]
+        command = spool_command(params.spool, i, target, state.spool[i])
+        u[i] = min(max(command, act.u_min[i]), act.u_max[i])
 
 
 @allocating  # once per run: may allocate
@@ -347,6 +363,7 @@ def initialise(
         state.force_rate[0, i] = work.force[i]
         state.mismatched[i, 0] = q[i]
         state.matched[i, 0] = work.force[i]
+        state.spool[i] = 0.0  # at its null, as the plant's spool (A73)
     state.started[0] = 1.0
 
 

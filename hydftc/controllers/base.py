@@ -7,6 +7,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from hydftc.actuators.valve import ValveDynamics
 from hydftc.model.robot import Robot
 from hydftc.plant.parameters import PlantParams
 from hydftc.scenario.reference import SinusoidReference
@@ -21,6 +22,9 @@ class ControllerContext(NamedTuple):
         reference: The desired joint trajectory.
         period: Controller sample period [s].
         settings: The resolved `[controller]` section of the scenario.
+        valves: The scenario's `[valve]` section, the controller's nominal spool where
+            ``controller.valve_model = "lag"`` (`hydftc.controllers.spool`); None: the
+            defaults of `hydftc.actuators.valve.ideal_valves`.
     """
 
     robot: Robot
@@ -28,6 +32,7 @@ class ControllerContext(NamedTuple):
     reference: SinusoidReference
     period: float
     settings: dict[str, Any]
+    valves: ValveDynamics | None = None
 
 
 class Estimates(NamedTuple):

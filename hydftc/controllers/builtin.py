@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from hydftc.actuators.valve import ideal_valves
 from hydftc.config import per_joint
 from hydftc.controllers.backstepping import (
     SWITCH_ALWAYS,
@@ -21,6 +22,7 @@ from hydftc.controllers.backstepping import (
     backstepping_step,
 )
 from hydftc.controllers.base import Controller, ControllerContext, Estimates
+from hydftc.controllers.spool import make_spool_model
 from hydftc.errors import ConfigError
 from hydftc.estimators import (
     detector_state,
@@ -96,6 +98,10 @@ def law_params(context: ControllerContext, switch: int) -> BacksteppingParams:
             ignore_until=float(s["detection_ignore_until"]),
             hold_time=float(s["detection_hold_time"]),
         ),
+        spool=make_spool_model(
+            s["valve_model"], context.valves if context.valves is not None else ideal_valves(n),
+            period,
+        ),
     )
 
 
@@ -111,6 +117,7 @@ def law_state(params: BacksteppingParams, n: int) -> BacksteppingState:
         leakage=identifier_state(params.identifier),
         detector=detector_state(n),
         switch=np.zeros(n),
+        spool=np.zeros(n),
         started=np.zeros(1),
     )
 

@@ -28,7 +28,7 @@ from hydftc.simulation.closed_loop import (
     run_python,
     run_reference,
 )
-from hydftc.simulation.setup import Scenario
+from hydftc.simulation.setup import Scenario, build_valves
 from hydftc.simulation.trace import (
     Trace,
     allocate_trace,
@@ -160,7 +160,8 @@ def prepare(
     config = scenario.config
     settings = loop_settings(config)
     context = ControllerContext(
-        scenario.robot, model, scenario.reference, settings.period, config["controller"]
+        scenario.robot, model, scenario.reference, settings.period, config["controller"],
+        build_valves(config, scenario.robot.n),
     )
     law = registry.make(controller, context)
     n = scenario.robot.n
