@@ -3,7 +3,8 @@
 * The zero-order-hold lag and the lead against their closed forms (a step and a ramp).
 * With tau = 0 ("static") every function returns the static valve's value to the bit.
 * On the paper's leg with the plant's second-order spool (A73), "lag" tracks better than
-  "static" and the fault detector stays silent on a healthy run.
+  "static" (clearly for BCA, within 2 % for proposed, whose observer absorbs most of the spool)
+  and the fault detector stays silent on a healthy run.
 """
 
 import math
@@ -111,26 +112,41 @@ SPOOL_RUN = {
     "metrics.faulty_window": [1.0, 2.0],
 }
 SETTLED = 0.5  # [s]
+# proposed keeps its matched observer, which absorbs most of the spool as a disturbance: "lag"
+# gains little there (measured RMS after 0.5 s: 0.0306 -> 0.0304, 0.1887 -> 0.1864 deg); BCA
+# has no observer in the loop and loses most to the spool (0.0687 -> 0.0609, 0.3977 -> 0.2855)
+PROPOSED_MARGIN = 1.02  # [-] "lag" may not be worse than this times "static" for proposed
 
 
 @pytest.fixture(scope="module")
 def spool_runs(paper_config_path):
-    runs = {}
+    runs, robot = {}, None
     for model in ("static", "lag"):
         config = load_config(paper_config_path, {**SPOOL_RUN, "controller.valve_model": model})
-        runs[model] = simulate(build_scenario(config), "proposed")
+        scenario = build_scenario(config, robot)
+        robot = scenario.robot
+        for controller in ("proposed", "bca"):
+            runs[model, controller] = simulate(scenario, controller)
     return runs
 
 
-def test_lag_tracks_better_than_static_on_the_spool_plant(spool_runs):
-    rms = {}
-    for model, run in spool_runs.items():
-        late = run.trace.error_time >= SETTLED  # (N,) controller samples
-        rms[model] = np.sqrt(np.mean(run.trace.error[late] ** 2, axis=0))  # (2,) [rad]
-    print("RMS error after 0.5 s [deg]:", {m: np.rad2deg(r) for m, r in rms.items()})
-    assert np.all(rms["lag"] < rms["static"])
+def settled_rms(run) -> np.ndarray:
+    """RMS tracking error after SETTLED per joint (2,) [rad]."""
+    late = run.trace.error_time >= SETTLED  # (N,) controller samples
+    return np.sqrt(np.mean(run.trace.error[late] ** 2, axis=0))
+
+
+@pytest.mark.parametrize("controller", ["proposed", "bca"])
+def test_lag_tracks_better_than_static_on_the_spool_plant(spool_runs, controller):
+    static, lag = (settled_rms(spool_runs[m, controller]) for m in ("static", "lag"))
+    print(f"{controller}: RMS after {SETTLED} s [deg] static {np.rad2deg(static)}, "
+          f"lag {np.rad2deg(lag)}")
+    if controller == "bca":
+        assert np.all(lag < static)
+    else:
+        assert np.all(lag < PROPOSED_MARGIN * static)
 
 
 def test_detector_stays_silent_with_the_lag(spool_runs):
-    trace = spool_runs["lag"].trace
+    trace = spool_runs["lag", "proposed"].trace
     assert np.all(trace.switch == 0.0) and np.all(trace.leakage_estimate == 0.0)
