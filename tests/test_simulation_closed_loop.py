@@ -1,6 +1,7 @@
 """The reference backend (Pinocchio plant, Python RK4) against the compiled closed loop."""
 
 import numpy as np
+import pytest
 
 from hydftc.config import load_config
 from hydftc.controllers import Controller
@@ -16,11 +17,13 @@ DURATION = 0.05
 RTOL = 1e-9
 
 
-def test_reference_and_compiled_trajectories_agree(paper_config_path):
+@pytest.mark.parametrize("valves", [{}, {"valve.model": "second_order",
+                                          "controller.valve_model": "lag"}])
+def test_reference_and_compiled_trajectories_agree(paper_config_path, valves):
     assert "reference" in BACKENDS
     config = load_config(paper_config_path, {
         "simulation.duration": DURATION, "metrics.healthy_window": [0.0, DURATION / 2],
-        "metrics.faulty_window": [DURATION / 2, DURATION],
+        "metrics.faulty_window": [DURATION / 2, DURATION], **valves,
     })
     scenario = build_scenario(config)
     compiled = simulate(scenario, "proposed", backend="compiled")
