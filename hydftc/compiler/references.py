@@ -19,6 +19,7 @@ them as borrowed views.
 
 from __future__ import annotations
 
+import functools
 import struct
 from dataclasses import dataclass
 from typing import Any, NoReturn
@@ -122,6 +123,13 @@ def _size_and_alignment(kind: Any) -> tuple[int, int]:
     )
 
 
+@functools.lru_cache(maxsize=256)
+def _sizes(kind: Any) -> tuple[int, int]:
+    """Bytes of `kind` in this module's layout and in numba's (asked once per type: 1 ms)."""
+    context = cpu_target.target_context
+    return _size_and_alignment(kind)[0], context.get_abi_sizeof(context.get_data_type(kind))
+
+
 def _pack(kind: Any, value: Any, buffer: memoryview, offset: int) -> None:
     """Write `value` of numba type `kind` into `buffer` at byte `offset` (see `_WORD`)."""
     if isinstance(kind, types.Array):
@@ -181,9 +189,7 @@ def by_reference(value: tuple) -> Reference | tuple:
         raise CompiledCodeError(
             f"by_reference takes a NamedTuple of arrays and numbers, not {type(value).__name__}"
         )
-    size, _ = _size_and_alignment(kind)
-    context = cpu_target.target_context
-    expected = context.get_abi_sizeof(context.get_data_type(kind))
+    size, expected = _sizes(kind)
     if size != expected:
         raise CompiledCodeError(
             f"by_reference lays out {type(value).__name__} in {size} bytes, numba in {expected}: "
