@@ -56,6 +56,7 @@ def write_symbol_map() -> int:
 
 
 def main() -> None:
+    """Compile, map, profile and print (see the module's docstring)."""
     args = _arguments()
     with tempfile.TemporaryDirectory(prefix="hydftc_profile_") as caches:
         os.environ["NUMBA_CACHE_DIR"] = str(Path(caches) / "numba")

@@ -64,6 +64,9 @@ BS3_TOLERANCES = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8)
 ENSEMBLE = (-4e-15, -3e-15, -2e-15, -1e-15, 1e-15, 2e-15, 3e-15, 4e-15)
 #: The perturbed input: a component of a list-valued config field (A21's).
 PERTURBED = ("disturbances.external_force", 0)
+#: Relative slack on one controller period when detection times are compared [-]: their
+#: difference carries the round-off of subtracting two sample instants (about 1e-11 relative).
+SAMPLE_ROUNDING = 1e-6
 #: Horizons of the trajectory error max |q - q_ref| over [0, horizon] [s]: round-off
 #: amplification by the closed loop reaches the integration error within the first second
 #: (smoke run: 1e-2 deg at 1 s), so the order shows only over the first milliseconds.
@@ -211,6 +214,17 @@ def _cell_deviation(run: Mapping[str, RunMetrics], ref: Mapping[str, RunMetrics]
             "value": worst.ours, "reference": worst.reference}
 
 
+def within_one_period(difference: float | None, period: float) -> bool:
+    """Whether two runs' detection times differ by at most one controller period [s].
+
+    Detection times are sample instants k T, so their difference is a whole number of periods
+    up to the subtraction's round-off (300002 T - 300001 T is 2.00000000007e-4 s at T = 0.2 ms):
+    it is compared with the period widened by SAMPLE_ROUNDING. None (a detection missing in one
+    run) is not within.
+    """
+    return difference is not None and difference <= period * (1.0 + SAMPLE_ROUNDING)
+
+
 def _detection_difference(runs: Sequence[RunSummary],
                           refs: Sequence[RunSummary]) -> float | None:
     """Largest |t_detect - t_detect_ref| [s] over controllers and actuators (None: one missing)."""
@@ -329,7 +343,7 @@ def analyse(path: str, runs: Mapping[tuple[str, str], RunSummary]) -> dict:
     }
     for entry in found.values():
         entry["inside"] = bool(entry["cells"]["max_relative"] <= spread["cells_max_relative"]
-                               and _finite(entry["detection_difference"]) <= period)
+                               and within_one_period(entry["detection_difference"], period))
     candidates = {k: v for k, v in found.items() if v["kind"] in ("rk4", "bs3")}
     passing = [k for k, v in candidates.items() if v["inside"]]
     chosen = min(passing, key=lambda k: candidates[k]["derivatives"]) if passing else None

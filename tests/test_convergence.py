@@ -17,6 +17,7 @@ from hydftc.convergence import (
     observed_orders,
     variant_config,
     variants,
+    within_one_period,
 )
 from hydftc.metrics import RunMetrics
 
@@ -53,6 +54,15 @@ def test_observed_order_and_cost():
 
 def _summary(controller, metrics, detection, position):
     return RunSummary("x", controller, metrics, detection, position, None, (1, 0), 4, 0.1)
+
+
+def test_one_period_of_detection_difference_counts_despite_round_off():
+    """Samples 300002 and 300001 at 0.2 ms are more than 2e-4 s apart in floating point."""
+    late, early = 300002 * 2e-4, 300001 * 2e-4
+    assert late - early > 2e-4
+    assert within_one_period(late - early, 2e-4)
+    assert not within_one_period(4e-4, 2e-4)
+    assert not within_one_period(None, 2e-4)
 
 
 def test_compare_variant_detection_and_trajectory():

@@ -147,10 +147,10 @@ def levant_state(params: LevantParams, f0) -> np.ndarray:
 
 @per_sample_inline
 def root_power(x: float, p: float) -> float:
-    """X ** p for x >= 0, with square and cube roots for the exponents 1/2 and 2/3 of k <= 2.
+    """The power x ** p for x >= 0: square and cube roots for the exponents 1/2 and 2/3 (k <= 2).
 
-    Within 16 ulps (2e-15 relative) of pow's value, at a fraction of its cost (pow was a quarter of the closed
-    loop's time, docs/assumptions.md A96); other exponents (k >= 3) use pow.
+    Within 16 ulps (2e-15 relative) of pow's value, at a fraction of its cost (pow was a quarter
+    of the closed loop's time, docs/assumptions.md A96); other exponents (k >= 3) use pow.
     """
     if p == 0.5:
         return np.sqrt(x)
