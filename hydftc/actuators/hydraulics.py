@@ -152,7 +152,7 @@ SIGN_SATURATION = 20.0  # |z| beyond which tanh(z) rounds to +-1 (no overflow in
 def smooth_sign(z: float) -> float:
     """tanh(z) [-] from one exponential: sign(z) (1 - e) / (1 + e), e = exp(-2 |z|).
 
-    Within 3e-16 of tanh (absolute) for every z, and cheaper: libm's tanh (through expm1) was an
+    Within 2.3e-16 of tanh (absolute) for every z, and cheaper: libm's tanh (through expm1) was an
     eighth of the closed loop's time (docs/assumptions.md A96). Branch-free, so it can be traced.
     """
     positive = z >= 0.0
