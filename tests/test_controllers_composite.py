@@ -28,14 +28,17 @@ SHORT_STEP = {
     "faults": [{"actuator": "hip_cylinder", "profile": "step", "onset": 2.0, "final": 1.5e-9},
                {"actuator": "knee_cylinder", "profile": "step", "onset": 3.0, "final": 0.7e-9}],
 }
-# SHA-256 (first 16 hex digits) of error + command bytes on SHORT_FIG, measured before the
-# composite controller existed (the same code gave identical 30 s runs of configs/paper_fig.toml),
-# with the plant integration of that time (RK4 at 50 us; the default since issue 15 is A56's).
+# SHA-256 (first 16 hex digits) of error + command bytes on SHORT_FIG, with the plant integration
+# of the composite controller's time (RK4 at 50 us; the default since issue 15 is A56's). First
+# measured before the composite controller existed (31a4e956..., 74f6fd83..., 42ef5f53...: the
+# same code gave identical 30 s runs of configs/paper_fig.toml, and the controller-side spool
+# model kept them); re-measured once when A96 computed three elementary functions in cheaper
+# forms (the last bits of every run change), the composite code unchanged.
 RK4_50US = {"simulation.integrator": "rk4", "simulation.plant_step": 5e-5}
 PAPER_BITS = {
-    "proposed": "31a4e956c41fe6b3",
-    "bc2": "74f6fd83b9f32338",
-    "bca": "42ef5f533af7bad8",
+    "proposed": "1895a8379c17f203",
+    "bc2": "5d9854fe810bd7d0",
+    "bca": "f3f3f7d85d6a3d5c",
 }
 
 
