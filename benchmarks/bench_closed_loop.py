@@ -172,8 +172,9 @@ def compare_section(repeats: int) -> None:
     """`hydftc compare configs/paper_tables.toml`, warm, best of `repeats`; start-up parts."""
     python = [sys.executable, "-c"]
     for label, extra in (("default", {}), ("today", TODAY)):
-        walls = [_cli_wall(["compare", str(PAPER), *_set_arguments(extra)])
-                 for _ in range(repeats)]
+        command = ["compare", str(PAPER), *_set_arguments(extra)]
+        _cli_wall(command)  # warm-up: a build without caches compiles here, not in the timing
+        walls = [_cli_wall(command) for _ in range(repeats)]
         print(f"compare {label:<8} wall {min(walls):.2f} s (best of {repeats}; "
               f"all {', '.join(f'{w:.2f}' for w in walls)})")
     for what, code in (("interpreter", "pass"), ("import hydftc.cli", "import hydftc.cli"),
