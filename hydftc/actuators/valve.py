@@ -22,7 +22,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hydftc.compiler.branchless import select
-from hydftc.compiler.jit import per_sample_scalar
+from hydftc.compiler.jit import per_sample_inline, per_sample_scalar
 
 VALVE_MODELS = ("ideal", "second_order")
 """The valve models of the configuration's ``valve.model``."""
@@ -87,3 +87,9 @@ def spool_acceleration(
 def deadband_command(u: float, width: float) -> float:
     """The command the orifices see through a deadband of half-width `width` [V] (branch-free)."""
     return select(u > width, u - width, select(u < -width, u + width, 0.0))
+
+
+@per_sample_inline
+def limited_command(act, i: int, value: float) -> float:
+    """`value` clipped to valve i's command range [u_min, u_max] of `act` (ActuatorArrays) [V]."""
+    return min(max(value, act.u_min[i]), act.u_max[i])

@@ -38,6 +38,7 @@ from hydftc.actuators.force_dynamics import (
     motion_and_leakage_rate,
     valve_authority,
 )
+from hydftc.actuators.valve import limited_command
 from hydftc.compiler.jit import allocating, per_sample, per_sample_inline
 from hydftc.controllers.spool import SpoolModel, spool_advance, spool_command, spool_seen
 from hydftc.estimators import (
@@ -338,9 +339,9 @@ def control_law(
             act, i, pw.length[i], work.p1[i], work.p2[i], numerator >= 0.0
         )
         value = numerator / max(authority, params.min_authority)
-        target = min(max(value, act.u_min[i]), act.u_max[i])  # x_s* [V]
+        target = limited_command(act, i, value)  # x_s* [V]
         command = spool_command(params.spool, i, target, state.spool[i])
-        u[i] = min(max(command, act.u_min[i]), act.u_max[i])
+        u[i] = limited_command(act, i, command)
 
 
 @allocating  # once per run: may allocate

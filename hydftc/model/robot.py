@@ -38,7 +38,8 @@ from hydftc.model.tree import (
 from hydftc.model.urdfdom import build_model
 from hydftc.resources import ROBOTS, resolve
 
-LOADED_ROBOTS = 16  # files whose checked Robot a process keeps (`load_robot`)
+LOADED_ROBOTS = 16
+"""Robot files whose checked Robot a process keeps (`load_robot`)."""
 RANGE_SAMPLES = 2001
 """Joint-range samples used to check each actuator's stroke and chamber volumes."""
 

@@ -23,6 +23,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from hydftc.actuators.valve import limited_command
 from hydftc.compiler.jit import kernel, loop, per_sample, per_sample_inline
 from hydftc.compiler.pointers import data_pointer
 from hydftc.compiler.references import by_reference
@@ -135,9 +136,8 @@ def seed_noise(seed: int) -> None:
 @per_sample_inline
 def saturate(plant: PlantParams, u: np.ndarray) -> None:
     """Clip u to the valve limits in place (eq. 39)."""
-    act = plant.actuators
     for i in range(u.shape[0]):
-        u[i] = min(max(u[i], act.u_min[i]), act.u_max[i])
+        u[i] = limited_command(plant.actuators, i, u[i])
 
 
 @per_sample
