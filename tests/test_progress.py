@@ -59,18 +59,27 @@ from hydftc import cli, load_config
 config = load_config("paper_tables", {"simulation.duration": 0.05,
                      "metrics.healthy_window": [0.0, 0.02], "metrics.faulty_window": [0.02, 0.05]})
 outcomes = cli._outcomes(config, ["proposed", "bc2"], "compiled", 2, None, tqdm(disable=True))
-print(json.dumps({name: o.compiled for name, o in outcomes.items()}))
+from hydftc.simulation import closed_loop as cl
+parts = {f.py_func.__name__: [sum(f.stats.cache_hits.values()), sum(f.stats.cache_misses.values())]
+         for f in (cl.close_sample, cl.run_compiled)}
+print(json.dumps({"compiled": {name: o.compiled for name, o in outcomes.items()}, "parts": parts}))
 """
 
 
 @pytest.mark.slow
 def test_workers_do_not_compile_what_the_parent_compiled(tmp_path):
-    """With empty caches (a new machine), the parent compiles once; both workers load."""
+    """With empty caches (a new machine), the parent compiles once; both workers load.
+
+    The parent's compilation is shared with a compile worker (`compile_side_by_side`): the
+    loop loads the plant's sample that the worker compiled, which fails if `compile_jobs`
+    typed it otherwise than the loop calls it.
+    """
     env = {**os.environ, "PYTHONPATH": str(REPO), "NUMBA_CACHE_DIR": str(tmp_path / "numba"),
-           "HYDFTC_CACHE_DIR": str(tmp_path / "hydftc")}
+           "HYDFTC_CACHE_DIR": str(tmp_path / "hydftc"), "HYDFTC_COMPILE_WORKERS": "2"}
     done = subprocess.run([sys.executable, "-c", COMPILE_ONCE], capture_output=True, text=True,
                           env=env, timeout=1800)
     assert done.returncode == 0, done.stderr[-3000:]
-    compiled = json.loads(done.stdout.strip().splitlines()[-1])
-    assert compiled == {"proposed": False, "bc2": False}
+    outcome = json.loads(done.stdout.strip().splitlines()[-1])
+    assert outcome["compiled"] == {"proposed": False, "bc2": False}
+    assert outcome["parts"] == {"close_sample": [1, 0], "run_compiled": [0, 1]}
     assert any((tmp_path / "numba").rglob("*.nbi"))  # the parent's compilation was cached

@@ -109,7 +109,9 @@ def _trace_kinematics(
     """
     tree = params.tree
     n, nf = q.shape[0], tree.frame_joint.shape[0]
-    workspace = RigidBodyWorkspace(*(scratch_like(a) for a in make_rigid_body_workspace(tree)))
+    # only the shapes matter: the Python body (compiling the allocator took 2.5 s of a cold start)
+    zeros = make_rigid_body_workspace.py_func(tree)
+    workspace = RigidBodyWorkspace(*(scratch_like(a) for a in zeros))
     mass, bias = scratch_like(np.zeros((n, n))), scratch_like(np.zeros(n))
     positions, jacobians = scratch_like(np.zeros((nf, 3))), scratch_like(np.zeros((nf, 3, n)))
     length, jacobian = scratch_like(np.zeros(n)), scratch_like(np.zeros((n, n)))

@@ -25,6 +25,7 @@ import numpy as np
 
 from hydftc.actuators.valve import limited_command
 from hydftc.compiler.jit import kernel, loop, per_sample, per_sample_inline
+from hydftc.compiler.parallel import Call
 from hydftc.compiler.pointers import data_pointer
 from hydftc.compiler.references import by_reference
 from hydftc.controllers.backstepping import (
@@ -255,6 +256,34 @@ def run_kernel(
         if status != STATUS_OK:
             return status, index, k + 1
     return STATUS_OK, -1, settings.samples
+
+
+def compile_jobs(compiled_loop, arguments: tuple) -> tuple[tuple[Call, ...], ...]:
+    """The large parts `run_compiled` or `run_kernel` calls, as jobs that compile side by side.
+
+    For `hydftc.compiler.parallel.compile_side_by_side`, largest first: the law, the plant's
+    sample (its two large callees first), the measurement. Each call is the loop's own, with
+    arguments of the same types (`arguments`: the loop's, NamedTuples not yet by reference);
+    `tests/test_progress.py` checks on an empty cache that the loop then compiles none of them.
+    """
+    if compiled_loop is run_compiled:
+        truth, settings, law, state, work, x, trace, buf = arguments
+        estimates = (state.mismatched[:, 2], state.matched[:, 1], state.leakage, state.switch)
+        law_job: tuple[Call, ...] = (
+            Call(backstepping_step, (law, state, work, 0.0, buf.q, buf.p1, buf.p2, buf.u)),
+        )
+    else:
+        truth, settings, _, _, x, trace, buf, no_estimate = arguments
+        estimates, law_job = (no_estimate,) * 4, ()
+    sample = (truth, settings, trace, buf, 0, 0.0, x, *estimates)
+    plant_job = (
+        Call(bookkeeping, sample),
+        Call(integrate_sample,
+             (truth.plant, truth.plant_work, settings.integration, 0.0, x, buf.u)),
+        Call(close_sample, sample),
+    )
+    measure_job = (Call(measure, (truth, settings, 0.0, x, buf)),)
+    return tuple(job for job in (law_job, plant_job, measure_job) if job)
 
 
 def run_python(

@@ -9,6 +9,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from hydftc.actuators.end_stop import EndStopEvent
+from hydftc.compiler.parallel import compile_side_by_side
 from hydftc.compiler.references import by_reference
 from hydftc.controllers.base import ControllerContext
 from hydftc.controllers.kernel import ControllerKernel, compiled_law
@@ -22,6 +23,7 @@ from hydftc.plant.parameters import PlantParams, make_workspace
 from hydftc.simulation.closed_loop import (
     LoopSettings,
     Truth,
+    compile_jobs,
     make_buffers,
     run_compiled,
     run_kernel,
@@ -177,7 +179,9 @@ def prepare(
     loop, arguments, used = _loop(backend, compiled, law, scenario.robot, truth, settings, x,
                                   trace, buf)
     if used == "compiled":
+        jobs = compile_jobs(loop, arguments)
         arguments = _by_reference(arguments)
+        compile_side_by_side(loop, arguments, jobs)  # a cold cache: its parts on every core
         # a run of no sample loads its cached machine code: start-up
         loop(arguments[0], by_reference(settings._replace(samples=0)), *arguments[2:])
     return PreparedRun(loop, arguments, used, settings, scenario, plant, truth, x, trace)

@@ -1,0 +1,169 @@
+"""A loop's first compilation shared between processes: its parts side by side, on every core.
+
+numba compiles in one thread: a cold start of the closed loop is one core's work for tens of
+seconds, most of it in the loop's few large parts (the law, the plant's sample), which do not
+depend on each other. `compile_side_by_side` compiles such parts at once, one job per process:
+this process compiles the first job, worker processes (`python -m hydftc.compiler.parallel`, not
+`multiprocessing`, which would re-import the user's main script) compile the others into
+numba's disk cache, and the loop's own compilation afterwards loads them from there. Nothing
+compiled differs: each part is compiled for the signature the loop calls it with, by the same
+numba, into the same cache (docs/assumptions.md A98).
+
+It does nothing when the loop is cached already, when JIT is disabled, when fewer than two cores
+are available, or with ``HYDFTC_COMPILE_WORKERS=1`` (the number of processes, this one included;
+default: the cores this process may run on). A worker that fails costs time, not correctness:
+this process then compiles that part itself, as it always did, and warns.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import pickle
+import subprocess
+import sys
+import tempfile
+import warnings
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, NamedTuple
+
+from numba import config, typeof, types
+
+from hydftc.compiler.references import Reference, ReferenceType
+from hydftc.errors import ConfigError
+
+WORKERS_VARIABLE = "HYDFTC_COMPILE_WORKERS"
+PACKAGE_ROOT = Path(__file__).resolve().parents[2]  # the directory holding hydftc/
+
+
+class Call(NamedTuple):
+    """One call a loop makes: a module-level numba function and arguments of the loop's types.
+
+    Attributes:
+        function: The numba dispatcher.
+        arguments: Example arguments: values, `Reference`s, or NamedTuples, which compiled
+            loops receive by reference (`hydftc.compiler.references`).
+    """
+
+    function: Any
+    arguments: tuple
+
+
+def numba_type(value: Any) -> Any:
+    """The numba type of a loop argument; a NamedTuple is typed as a reference to it."""
+    if isinstance(value, Reference):
+        return value.numba_type
+    kind = typeof(value)
+    return ReferenceType(kind) if isinstance(kind, types.BaseNamedTuple) else kind
+
+
+def signature(call: Call) -> tuple:
+    """The argument types `call.function` is compiled for."""
+    return tuple(numba_type(a) for a in call.arguments)
+
+
+def is_compiled(function: Any, arguments: tuple) -> bool:
+    """Whether `function` has machine code for these arguments, in memory or in the disk cache."""
+    kinds = tuple(numba_type(a) for a in arguments)
+    if kinds in function.overloads:
+        return True
+    cache = function._cache  # numba's FunctionCache (a NullCache without cache=True)
+    if not hasattr(cache, "_index_key"):
+        return False
+    key = cache._index_key(kinds, function.targetctx.codegen())
+    return key in cache._cache_file._load_index()
+
+
+def worker_count() -> int:
+    """Processes a cold compilation may use, this one included (``HYDFTC_COMPILE_WORKERS``)."""
+    text = os.environ.get(WORKERS_VARIABLE)
+    if text is None:
+        return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (
+            os.cpu_count() or 1)
+    if not text.strip().isdigit() or int(text) < 1:
+        raise ConfigError(f"environment variable {WORKERS_VARIABLE} = {text!r} must be a "
+                          "whole number >= 1 (1: compile in this process only)")
+    return int(text)
+
+
+def _job_payload(calls: Sequence[Call]) -> bytes:
+    """A job as a worker reads it: (module, qualified name, signature) per call, pickled."""
+    named = []
+    for call in calls:
+        py = call.function.py_func
+        if "<locals>" in py.__qualname__:
+            raise TypeError(f"{py.__qualname__} is not importable: only module-level functions "
+                            "can be compiled in a worker")
+        named.append((py.__module__, py.__qualname__, signature(call)))
+    return pickle.dumps(named)
+
+
+def _start_worker(calls: Sequence[Call], job_file: Path) -> subprocess.Popen:
+    """A worker process compiling `calls` in order; it reads the pickled job from `job_file`."""
+    job_file.write_bytes(_job_payload(calls))
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(PACKAGE_ROOT), env.get("PYTHONPATH"))
+                                        if p)
+    return subprocess.Popen(
+        [sys.executable, "-m", "hydftc.compiler.parallel", str(job_file)],
+        stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env,
+    )
+
+
+def _split(jobs: Sequence[Sequence[Call]], processes: int) -> list[list[Call]]:
+    """Job i to process i mod `processes`: the caller orders the jobs (largest first)."""
+    shares: list[list[Call]] = [[] for _ in range(min(processes, len(jobs)))]
+    for i, job in enumerate(jobs):
+        shares[i % len(shares)].extend(job)
+    return shares
+
+
+def compile_side_by_side(loop: Any, loop_arguments: tuple, jobs: Sequence[Sequence[Call]]) -> int:
+    """Before `loop` first compiles for these arguments: compile its parts on several cores.
+
+    Args:
+        loop: The loop's numba dispatcher.
+        loop_arguments: The arguments it will be called with.
+        jobs: Independent jobs, each a sequence of calls compiled in order in one process (a
+            call's callees may come earlier in its job), largest first.
+
+    Returns:
+        Worker processes used (0: nothing to do, or only this process).
+    """
+    if getattr(config, "DISABLE_JIT") or is_compiled(loop, loop_arguments):
+        return 0
+    shares = _split(jobs, worker_count())
+    if len(shares) < 2:
+        return 0
+    with tempfile.TemporaryDirectory(prefix="hydftc_compile_") as scratch:
+        workers = [_start_worker(share, Path(scratch) / f"job{i}.pickle")
+                   for i, share in enumerate(shares[1:])]
+        for call in shares[0]:
+            call.function.compile(signature(call))
+        for worker in workers:
+            _, err = worker.communicate()
+            if worker.returncode != 0:
+                last = err.decode(errors="replace").strip().splitlines()[-1:] or ["no message"]
+                warnings.warn(f"a compile worker failed ({last[0]}); this process compiles its "
+                              "part", RuntimeWarning, stacklevel=2)
+    return len(workers)
+
+
+def _resolve(module: str, qualname: str) -> Any:
+    """The object `qualname` of `module`."""
+    found: Any = importlib.import_module(module)
+    for part in qualname.split("."):
+        found = getattr(found, part)
+    return found
+
+
+def main(job_file: str) -> int:
+    """Worker: compile the calls pickled in `job_file` (see `_job_payload`) into numba's cache."""
+    for module, qualname, kinds in pickle.loads(Path(job_file).read_bytes()):
+        _resolve(module, qualname).compile(kinds)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1]))
