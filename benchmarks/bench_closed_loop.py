@@ -84,6 +84,8 @@ def _measure(config_path: str, backend: str, duration: float, extra: dict) -> di
     simulate(build_scenario(load_config(config_path, _overrides(WARM_DURATION, extra))),
              CONTROLLER, backend)
     warm = time.perf_counter() - start
+    own, workers = (resource.getrusage(who) for who in (resource.RUSAGE_SELF,
+                                                        resource.RUSAGE_CHILDREN))
     config = load_config(config_path, _overrides(duration, extra))
     scenario = build_scenario(config)
     repeats = 1 if backend == "reference" else REPEATS
@@ -97,6 +99,9 @@ def _measure(config_path: str, backend: str, duration: float, extra: dict) -> di
     timing = _reference_derivative_time if backend == "reference" else _derivative_time
     return {
         "warm_up_s": warm,
+        "warm_up_cpu_s": own.ru_utime + own.ru_stime,  # imports included
+        "worker_cpu_s": workers.ru_utime + workers.ru_stime,  # compile workers (A98)
+        "worker_peak_mb": workers.ru_maxrss / 1024.0,
         "wall_s": min(walls),
         "backend": ran[0],  # what ran: a law without a compiled form runs on python
         "rtf": duration / min(walls),
@@ -234,16 +239,19 @@ def main(sections: list[str], repeats: int, cases: list[str],
         if "cold" in sections:
             with tempfile.TemporaryDirectory() as empty_cache:  # first run: compile everything
                 first = _subprocess(config, "compiled", WARM_DURATION, empty_cache, extra)
-            compile_times[label] = first["warm_up_s"], first["peak_mb"]
+            compile_times[label] = first
         for backend, duration in durations.items():
             r = _subprocess(config, backend, duration, None, extra)
             note = "" if backend == "compiled" else "  (RTF extrapolated from the short run)"
             print(f"{label:<10} {r['backend']:<9} {duration:>8.1f} {r['wall_s']:>9.3f} "
                   f"{r['rtf']:>8.2f} {r['us_per_step']:>9.2f} {r['us_per_derivative']:>9.3f} "
                   f"{r['peak_mb']:>8.0f}{note}")
-    for label, (seconds, peak_mb) in compile_times.items():
+    for label, first in compile_times.items():
         print(f"{label}: first run on empty caches (NUMBA_CACHE_DIR, HYDFTC_CACHE_DIR) "
-              f"{seconds:.1f} s, peak memory {peak_mb:.0f} MB")
+              f"{first['warm_up_s']:.1f} s, peak memory {first['peak_mb']:.0f} MB; CPU "
+              f"{first['warm_up_cpu_s']:.1f} s here (imports included) and "
+              f"{first['worker_cpu_s']:.1f} s in compile workers (peak "
+              f"{first['worker_peak_mb']:.0f} MB)")
 
 
 if __name__ == "__main__":
