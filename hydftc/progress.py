@@ -18,9 +18,12 @@ import time
 from collections.abc import Iterator
 from typing import IO, Any
 
+from hydftc.compiler.parallel import worker_count
+
 #: Measured first-run compile time of the closed loop and one robot's kernels on the
-#: project's 2-core machine: 38-48 s (README, "Speed"); the notice rounds it up [s].
-FIRST_COMPILE_SECONDS = 50
+#: project's 2-core VM, rounded up: in one process 45-50 s, shared with a compile worker
+#: (docs/assumptions.md A98) 28-41 s (README, "Speed") [s].
+FIRST_COMPILE_SECONDS = {"one process": 50, "several": 40}
 #: A warm-up that loads cached machine code takes about 1 s; one still running after this
 #: long is compiling, and the notice is printed [s].
 COMPILE_NOTICE_DELAY = 2.0
@@ -68,6 +71,12 @@ def say(message: str, enabled: bool | None = None) -> None:
         print(f"hydftc: {message}", file=sys.stderr, flush=True)
 
 
+def first_compile_seconds() -> int:
+    """About how long a first run compiles here [s]: shorter with compile workers (A98)."""
+    several = worker_count() > 1
+    return FIRST_COMPILE_SECONDS["several" if several else "one process"]
+
+
 @contextlib.contextmanager
 def compile_notice(robot: str, enabled: bool | None = None,
                    delay: float = COMPILE_NOTICE_DELAY) -> Iterator[None]:
@@ -84,7 +93,7 @@ def compile_notice(robot: str, enabled: bool | None = None,
     def notice() -> None:
         shown.set()
         say(f"compiling kernels for {robot} (first run on this machine, about "
-            f"{FIRST_COMPILE_SECONDS} s; cached afterwards)", show)
+            f"{first_compile_seconds()} s; cached afterwards)", show)
 
     timer = threading.Timer(delay, notice)
     timer.daemon = True

@@ -95,3 +95,52 @@ def test_parts_compiled_by_workers_are_loaded_from_the_cache(tmp_path):
     assert len(outcome["warnings"]) == 1
     assert "a compile worker failed" in outcome["warnings"][0]
     assert "this process compiles its part" in outcome["warnings"][0]
+
+
+def _never_cached_loop():
+    import numba
+
+    @numba.njit
+    def loop(x):
+        return x
+
+    return loop
+
+
+def test_a_worker_that_cannot_start_leaves_its_part_to_this_process(monkeypatch):
+    from hydftc.actuators import hydraulics as h
+
+    def refuse(*args, **kwargs):
+        raise OSError("no processes here")
+
+    monkeypatch.setenv(parallel.WORKERS_VARIABLE, "2")
+    monkeypatch.setattr(parallel.subprocess, "Popen", refuse)
+    jobs = [[parallel.Call(h.smooth_sign, (0.5,))], [parallel.Call(h.signed_root, (1.0, 2.0))]]
+    with pytest.warns(RuntimeWarning, match=r"no compile worker could be started \(no proc"):
+        assert parallel.compile_side_by_side(_never_cached_loop(), (1.0,), jobs) == 0
+    assert (types.float64,) in h.smooth_sign.overloads  # this process's own job was compiled
+
+
+class _Failing:
+    """Stands for a dispatcher whose compilation is interrupted."""
+
+    def compile(self, signature):
+        raise KeyboardInterrupt
+
+
+def test_an_interrupted_compilation_leaves_no_worker_running(monkeypatch):
+    from hydftc.actuators import hydraulics as h
+
+    started = []
+    popen = subprocess.Popen
+
+    def record(*args, **kwargs):
+        started.append(popen(*args, **kwargs))
+        return started[-1]
+
+    monkeypatch.setenv(parallel.WORKERS_VARIABLE, "2")
+    monkeypatch.setattr(parallel.subprocess, "Popen", record)
+    jobs = [[parallel.Call(_Failing(), ())], [parallel.Call(h.signed_root, (1.0, 2.0))]]
+    with pytest.raises(KeyboardInterrupt):
+        parallel.compile_side_by_side(_never_cached_loop(), (1.0,), jobs)
+    assert len(started) == 1 and started[0].returncode is not None  # killed and reaped

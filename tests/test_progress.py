@@ -14,12 +14,19 @@ from hydftc import progress
 REPO = Path(__file__).resolve().parent.parent
 
 
+def test_the_notice_expects_a_shorter_compile_with_compile_workers(monkeypatch):
+    monkeypatch.setenv("HYDFTC_COMPILE_WORKERS", "1")
+    alone = progress.first_compile_seconds()
+    monkeypatch.setenv("HYDFTC_COMPILE_WORKERS", "2")
+    assert progress.first_compile_seconds() < alone
+
+
 def test_compile_notice_only_when_the_warm_up_takes_long(capsys):
     with progress.compile_notice("hyq_leg", True, delay=0.05):
         time.sleep(0.3)
     err = capsys.readouterr().err
     assert ("hydftc: compiling kernels for hyq_leg (first run on this machine, about "
-            f"{progress.FIRST_COMPILE_SECONDS} s; cached afterwards)") in err
+            f"{progress.first_compile_seconds()} s; cached afterwards)") in err
     assert "hydftc: compiled in 0 s" in err
     with progress.compile_notice("hyq_leg", True, delay=0.5):
         pass  # a warm cache: nothing to say

@@ -111,6 +111,27 @@ def _start_worker(calls: Sequence[Call], job_file: Path) -> subprocess.Popen:
     )
 
 
+def _start_workers(shares: Sequence[Sequence[Call]], scratch: Path) -> list[subprocess.Popen]:
+    """One worker per share; a process that cannot be started is left out, with a warning."""
+    workers = []
+    for i, share in enumerate(shares):
+        try:
+            workers.append(_start_worker(share, scratch / f"job{i}.pickle"))
+        except OSError as error:
+            warnings.warn(f"no compile worker could be started ({error}); this process "
+                          "compiles its part", RuntimeWarning, stacklevel=3)
+    return workers
+
+
+def _wait(worker: subprocess.Popen) -> None:
+    """Wait for a worker; one that failed leaves its part to this process, with a warning."""
+    _, err = worker.communicate()
+    if worker.returncode != 0:
+        last = err.decode(errors="replace").strip().splitlines()[-1:] or ["no message"]
+        warnings.warn(f"a compile worker failed ({last[0]}); this process compiles its part",
+                      RuntimeWarning, stacklevel=4)
+
+
 def _split(jobs: Sequence[Sequence[Call]], processes: int) -> list[list[Call]]:
     """Job i to process i mod `processes`: the caller orders the jobs (largest first)."""
     shares: list[list[Call]] = [[] for _ in range(min(processes, len(jobs)))]
@@ -137,16 +158,17 @@ def compile_side_by_side(loop: Any, loop_arguments: tuple, jobs: Sequence[Sequen
     if len(shares) < 2:
         return 0
     with tempfile.TemporaryDirectory(prefix="hydftc_compile_") as scratch:
-        workers = [_start_worker(share, Path(scratch) / f"job{i}.pickle")
-                   for i, share in enumerate(shares[1:])]
-        for call in shares[0]:
-            call.function.compile(signature(call))
-        for worker in workers:
-            _, err = worker.communicate()
-            if worker.returncode != 0:
-                last = err.decode(errors="replace").strip().splitlines()[-1:] or ["no message"]
-                warnings.warn(f"a compile worker failed ({last[0]}); this process compiles its "
-                              "part", RuntimeWarning, stacklevel=2)
+        workers = _start_workers(shares[1:], Path(scratch))
+        try:
+            for call in shares[0]:
+                call.function.compile(signature(call))
+            for worker in workers:
+                _wait(worker)
+        finally:  # interrupted: no worker outlives this call
+            for worker in workers:
+                if worker.poll() is None:
+                    worker.kill()
+                    worker.wait()
     return len(workers)
 
 
