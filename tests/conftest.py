@@ -90,6 +90,10 @@ def planar3_continuous(test_robots_dir: Path, tmp_path_factory: pytest.TempPathF
     return load_robot(path)
 
 
+planar3_twin = _robot_fixture(
+    "test_robots_dir", "planar3_twin", "planar3 with its second cylinder split into twin "
+    "cylinders on one valve (its equivalent single cylinder is planar3's)."
+)
 excavator = _robot_fixture(
     "robots_dir", "excavator", "The 20 t excavator: slew motor, boom and stick cylinders, bucket "
     "through a four-bar."
@@ -118,8 +122,8 @@ def _quiet_disturbances(robot: Robot, **changes):
         "joint_viscous": np.zeros(n),
         "joint_coulomb": np.zeros(n),
         "joint_velocity_scale": 1.0,
-        "actuator_viscous": np.zeros(n),
-        "actuator_coulomb": np.zeros(n),
+        "actuator_viscous": np.zeros(len(robot.cylinders)),
+        "actuator_coulomb": np.zeros(len(robot.cylinders)),
         "actuator_velocity_scale": 1.0,
         "force": np.zeros(3),
         "force_kind": 0,

@@ -156,7 +156,7 @@ BAD_EDITS = {
     "doubly_actuated": (
         'joint="knee_fe"',
         'joint="hip_fe"',
-        r"joint 'hip_fe' is actuated twice \(hip_cylinder, knee_cylinder\)",
+        r"joint 'knee_fe' is not actuated; every non-fixed joint needs one",
     ),
     "cylinder_on_continuous_joint": (
         'type="revolute"',

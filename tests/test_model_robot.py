@@ -543,9 +543,10 @@ def test_singular_actuator_jacobian_is_rejected_with_its_pose(
         'volume_cap="3.5e-5" volume_rod="2.5e-5"',
     }
     path = edited_copy(tmp_path, test_robots_dir / "planar3_across.urdf", edits)
-    with pytest.raises(ModelError, match=r"planar3_across.urdf: the actuator Jacobian J_a\^T is "
-                       r"singular at q\[j1, j2, j3\] = \(-?\d\.\d{4}, \d\.\d{4}, -?\d\.\d{4}\) "
-                       r"rad: inverse condition number .* allowed >= 0.001 over the joint ranges; "
+    with pytest.raises(ModelError, match=r"planar3_across.urdf: the actuator Jacobian J_a loses "
+                       r"full column rank at q\[j1, j2, j3\] = \(-?\d\.\d{4}, \d\.\d{4}, "
+                       r"-?\d\.\d{4}\) rad: inverse condition number .* of its row-normalised "
+                       r"form, allowed >= 0.001 over the joint ranges; "
                        r"move the pins of cylinder2, cylinder3"):
         load_robot(path)
 def test_chain6_loads_with_strokes_inside_over_its_range(test_robots_dir: Path) -> None:

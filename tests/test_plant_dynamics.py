@@ -58,7 +58,8 @@ def disturbed(robot, quiet_disturbances, faults_table):
     return quiet_disturbances(
         robot,
         joint_viscous=np.full(n, 3.0), joint_coulomb=np.full(n, 2.0), joint_velocity_scale=0.5,
-        actuator_viscous=np.full(n, 40.0), actuator_coulomb=np.full(n, 3.0),
+        actuator_viscous=np.full(len(robot.cylinders), 40.0),
+        actuator_coulomb=np.full(len(robot.cylinders), 3.0),
         actuator_velocity_scale=0.05,
         force=np.array([10.0, 5.0, -20.0]), force_kind=PROFILE_CODES["exponential"],
         force_rate=1.0,
@@ -102,7 +103,7 @@ def test_leg_paper_disturbances(leg, paper_config_path):
 
 @pytest.mark.parametrize(
     "name", ["leg", "planar3", "planar3_rotary", "planar3_across", "planar3_machine",
-             "planar3_continuous", "excavator"]
+             "planar3_continuous", "excavator", "planar3_twin"]
 )
 def test_compiled_matches_reference(request, quiet_disturbances, faults_table, name):
     robot = request.getfixturevalue(name)

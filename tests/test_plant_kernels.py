@@ -19,6 +19,7 @@ from hydftc.plant import (
     plant_derivative,
 )
 from hydftc.plant.dynamics import derivative_from_kinematics, update_time_terms
+from hydftc.plant.geometry import valve_geometry
 from hydftc.plant.kernels import evaluate_kinematics, parameter_vector
 from hydftc.plant.parameters import PlantDescription, PlantParams, kinematics_layout
 from hydftc.simulation.setup import quiet as quiet_layout
@@ -26,7 +27,7 @@ from hydftc.simulation.setup import quiet as quiet_layout
 RTOL = 1e-10  # against Pinocchio, relative to each block's largest entry
 SAMPLES = 200  # random states per robot
 ROBOTS = ["leg", "planar3", "planar3_rotary", "planar3_across", "planar3_machine",
-          "planar3_continuous"]
+          "planar3_continuous", "planar3_twin"]
 TURNS = 3.0  # a continuous joint's angle is drawn in [-3 pi, 3 pi]
 
 
@@ -40,9 +41,11 @@ def random_positions(robot, rng):
 def generic_kinematics(params, rb, positions, jacobians, q, v, work):
     """What the kinematics kernel was traced from, compiled by numba as the plant used to run."""
     rigid_body_terms_ws(params.tree, rb, q, v, work.mass, work.bias, positions, jacobians)
-    actuator_geometry(params.actuators.kind, params.base_frame, params.rod_frame,
-                      params.actuators.linkage, q, positions,
-                      jacobians, work.length, work.jacobian)
+    cyl = params.cylinders
+    actuator_geometry(cyl.kind, cyl.joint, params.base_frame, params.rod_frame, cyl.linkage, q,
+                      positions, jacobians, work.cylinder_length, work.cylinder_jacobian)
+    valve_geometry(params.valve_of, params.valve_weight, work.cylinder_length,
+                   work.cylinder_jacobian, work.length, work.jacobian)
     for k in range(3):
         for j in range(q.shape[0]):
             work.end_effector_jacobian[k, j] = jacobians[params.end_effector_frame, k, j]
@@ -113,8 +116,8 @@ def test_derivative_kernel_is_bit_identical_to_the_generic_derivative(
 def test_kinematics_kernel_matches_pinocchio(name, request, quiet_disturbances):
     robot = request.getfixturevalue(name)
     params = quiet_plant(robot, quiet_disturbances)
-    n = robot.n
-    layout = kinematics_layout(n)
+    n, n_a = robot.n, len(robot.cylinders)
+    layout = kinematics_layout(n, n_a)
     rng = np.random.default_rng(11)
     for _ in range(50):
         q, v = random_positions(robot, rng), rng.uniform(-5.0, 5.0, n)
@@ -125,8 +128,11 @@ def test_kinematics_kernel_matches_pinocchio(name, request, quiet_disturbances):
             "c": (out[layout.length : layout.jacobian], robot.cylinder_lengths(q)),
             "J_a": (out[layout.jacobian : layout.end_effector_jacobian].reshape(n, n),
                     robot.actuator_jacobian(q)),
-            "J_ee": (out[layout.end_effector_jacobian :].reshape(3, n),
+            "J_ee": (out[layout.end_effector_jacobian : layout.cylinder_length].reshape(3, n),
                      robot.frame_jacobian(robot.end_effector, q)[:3]),
+            "c_k": (out[layout.cylinder_length : layout.cylinder_jacobian],
+                    robot.member_lengths(q)),
+            "J_a,k": (out[layout.cylinder_jacobian :].reshape(n_a, n), robot.member_jacobian(q)),
         }
         for what, (actual, reference) in blocks.items():
             scale = np.max(np.abs(reference))
@@ -184,10 +190,10 @@ def test_unwritable_cache_is_a_clear_error(leg, quiet_disturbances, tmp_path, mo
 
 
 def test_layout_covers_the_output_without_overlap():
-    for n in (1, 2, 5):
-        layout = kinematics_layout(n)
+    for n, n_a in ((1, 1), (2, 2), (5, 7)):
+        layout = kinematics_layout(n, n_a)
         starts = list(layout[:-1]) + [layout.size]
-        sizes = [n * n, n, n, n * n, 3 * n]
+        sizes = [n * n, n, n, n * n, 3 * n, n_a, n_a * n]
         assert [b - a for a, b in zip(starts[:-1], starts[1:], strict=True)] == sizes
 
 
@@ -196,8 +202,9 @@ def test_a_compiled_plant_holds_what_compiled_code_reads(leg, quiet_disturbances
     params = compile_plant(description)
     shared = set(PlantParams._fields) & set(PlantDescription._fields)
     # valve: the workspace's state size and the Pinocchio reference plant's spool read it
-    assert shared == {"actuators", "disturbances", "orifice_transition", "pressure_tolerance",
-                      "stop_at_limit", "valve"}
+    # cylinders: the end-stop check reads their strokes
+    assert shared == {"actuators", "cylinders", "disturbances", "orifice_transition",
+                      "pressure_tolerance", "stop_at_limit", "valve"}
     assert all(getattr(params, f) is getattr(description, f) for f in shared)
     again = compile_plant(description)  # same process: the same kernels
     assert (again.kinematics, again.derivative) == (params.kinematics, params.derivative)

@@ -27,6 +27,7 @@ from hydftc.actuators.parameters import (
     KIND_ROTARY,
     ActuatorArrays,
     actuator_arrays,
+    cylinder_arrays,
 )
 
 __all__ = [
@@ -36,6 +37,7 @@ __all__ = [
     "ActuatorArrays",
     "EndStopEvent",
     "actuator_arrays",
+    "cylinder_arrays",
     "chamber_volumes",
     "end_stop_events",
     "end_stop_force",

@@ -140,8 +140,31 @@ def pressure_rates(
         area_rod: A2 [m^2].
         bulk_modulus: beta_e [Pa].
     """
-    dp1 = bulk_modulus / v1 * (-area_cap * c_dot - q_leak + q1)
-    dp2 = bulk_modulus / v2 * (area_rod * c_dot + q_leak - q2)
+    return displacement_pressure_rates(
+        area_cap * c_dot, area_rod * c_dot, v1, v2, q1, q2, q_leak, bulk_modulus
+    )
+
+
+@per_sample_scalar
+def displacement_pressure_rates(
+    flow_cap: float, flow_rod: float, v1: float, v2: float, q1: float, q2: float,
+    q_leak: float, bulk_modulus: float,
+) -> tuple[float, float]:
+    """Chamber pressure rates of eq. (6) from the pistons' displacement flows [Pa/s].
+
+    Args:
+        flow_cap: Flow the pistons' cap sides sweep, A1 c_dot (a valve group: sum A1_k c_dot_k)
+            [m^3/s]; positive extends.
+        flow_rod: Flow the annuli sweep, A2 c_dot (sum A2_k c_dot_k) [m^3/s].
+        v1: Chamber-1 volume [m^3].
+        v2: Chamber-2 volume [m^3].
+        q1: Flow into chamber 1 [m^3/s].
+        q2: Flow out of chamber 2 [m^3/s].
+        q_leak: Internal leakage 1 -> 2 [m^3/s].
+        bulk_modulus: beta_e [Pa].
+    """
+    dp1 = bulk_modulus / v1 * (-flow_cap - q_leak + q1)
+    dp2 = bulk_modulus / v2 * (flow_rod + q_leak - q2)
     return dp1, dp2
 
 

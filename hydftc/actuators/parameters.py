@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
 
 from hydftc.actuators.end_stop import end_stop_parameters
-from hydftc.model.annotations import ROTATING_KINDS
-from hydftc.model.linkage import LINKAGE_SIZE
+from hydftc.model.annotations import ROTATING_KINDS, ActuatorSpec
+from hydftc.model.linkage import LINKAGE_SIZE, FourBar
 from hydftc.model.robot import Robot
 
 KIND_CYLINDER = 0
@@ -17,7 +18,11 @@ KIND_LINKAGE = 2
 
 
 class ActuatorArrays(NamedTuple):
-    """Per-actuator hydraulic parameters, one entry per actuator (shape (n,) unless stated).
+    """Per-actuator hydraulic parameters, one entry per actuator (shape (m,) unless stated).
+
+    One layout for the valves (`actuator_arrays`, m = n_v: what the controller sees, and the
+    plant's valve fields) and for the cylinders (`cylinder_arrays`, m = n_a: the plant's pins,
+    chambers and end stops).
 
     Attributes:
         kind: 0 cylinder (c = pin-to-pin length), 1 rotary or motor (c = joint coordinate),
@@ -47,6 +52,7 @@ class ActuatorArrays(NamedTuple):
             for the others (n, LINKAGE_SIZE) [m, -].
         volume_gain: 1 where the chamber volumes follow c (cylinders, rotary vane actuators), 0
             for a hydraulic motor (constant volumes) [-].
+        joint: Index of the joint each actuator drives (int64).
     """
 
     kind: np.ndarray
@@ -70,20 +76,21 @@ class ActuatorArrays(NamedTuple):
     end_stop_damping: np.ndarray
     linkage: np.ndarray
     volume_gain: np.ndarray
+    joint: np.ndarray
 
 
-def _kinds(robot: Robot) -> np.ndarray:
-    """KIND_* of each actuator (n,) int64."""
+def _kinds(specs: Sequence[ActuatorSpec], bars: Sequence[FourBar | None]) -> np.ndarray:
+    """KIND_* of each actuator (m,) int64."""
     return np.array([
         KIND_ROTARY if spec.kind in ROTATING_KINDS else KIND_LINKAGE if bar is not None
-        else KIND_CYLINDER for spec, bar in zip(robot.actuators, robot.four_bars, strict=True)
+        else KIND_CYLINDER for spec, bar in zip(specs, bars, strict=True)
     ], dtype=np.int64)  # fmt: skip
 
 
-def _linkage_constants(robot: Robot) -> np.ndarray:
-    """The four-bar constants of every actuator (n, LINKAGE_SIZE); zeros without a linkage."""
-    out = np.zeros((robot.n, LINKAGE_SIZE))
-    for i, bar in enumerate(robot.four_bars):
+def _linkage_constants(bars: Sequence[FourBar | None]) -> np.ndarray:
+    """The four-bar constants of every actuator (m, LINKAGE_SIZE); zeros without a linkage."""
+    out = np.zeros((len(bars), LINKAGE_SIZE))
+    for i, bar in enumerate(bars):
         if bar is not None:
             out[i] = bar.vector()
     return out
@@ -94,7 +101,7 @@ def actuator_arrays(
     bulk_modulus_scale: float = 1.0,
     valve_gain_scale: float = 1.0,
 ) -> ActuatorArrays:
-    """Pack actuator specifications into arrays.
+    """Pack the robot's valves (its virtual actuators, `Robot.actuators`) into arrays.
 
     Args:
         robot: The loaded robot; its actuators are ordered by joint index.
@@ -102,25 +109,44 @@ def actuator_arrays(
         valve_gain_scale: Factor applied to every valve gain k_q k_u [-] (plant mismatch).
 
     Returns:
-        The parameters as float64 arrays (kind as int64).
+        The parameters as float64 arrays (kind as int64), one entry per valve (n_v,).
     """
-    specs = robot.actuators
+    bars = [robot.four_bars[group[0]] if len(group) == 1 else None
+            for group in robot.valves.members]
+    return _packed(robot, robot.actuators, bars, bulk_modulus_scale, valve_gain_scale)
+
+
+def cylinder_arrays(robot: Robot) -> ActuatorArrays:
+    """Pack every actuator of the robot (`Robot.cylinders`, n_a entries) into arrays.
+
+    The plant's pins, chambers, frictions and end stops are per cylinder; its valve fields
+    (gains, supply, oil) are the valves' (`actuator_arrays`), which the plant reads instead.
+    """
+    return _packed(robot, robot.cylinders, robot.four_bars)
+
+
+def _packed(
+    robot: Robot, specs: Sequence[ActuatorSpec], bars: Sequence[FourBar | None],
+    bulk_modulus_scale: float = 1.0, valve_gain_scale: float = 1.0,
+) -> ActuatorArrays:
+    """ActuatorArrays of `specs` (m,), each on the joint of its joint_index."""
 
     def column(name: str) -> np.ndarray:
         return np.array([float(getattr(spec, name)) for spec in specs])
 
+    joints = np.array([spec.joint_index for spec in specs], dtype=np.int64)  # (m,)
     rotary = np.array([spec.kind in ROTATING_KINDS for spec in specs])
     # A rotary actuator's coordinate is c = q itself in the plant; its mid-stroke is mid-range.
     # (0 on a continuous joint, whose stroke ends are -inf and +inf: no end stops)
-    mid_range = 0.5 * (np.asarray(robot.range_min) + np.asarray(robot.range_max))
+    mid_range = 0.5 * (np.asarray(robot.range_min) + np.asarray(robot.range_max))[joints]
     # (a rotary's stroke ends are its joint limits; 0 here keeps -inf + inf out of a continuous one)
-    retracted = np.where(rotary, 0.0, column("retracted_length"))  # (n,)
+    retracted = np.where(rotary, 0.0, column("retracted_length"))  # (m,)
     # Contiguous columns: a strided view (a row of the transpose) has another numba type than
     # an array of length 1, so the loop would compile twice (once for one-joint robots).
-    stops = np.array([end_stop_parameters(spec) for spec in specs]).reshape(-1, 2)  # (n, 2)
+    stops = np.array([end_stop_parameters(spec) for spec in specs]).reshape(-1, 2)  # (m, 2)
     stiffness, damping = np.ascontiguousarray(stops[:, 0]), np.ascontiguousarray(stops[:, 1])
     return ActuatorArrays(
-        kind=_kinds(robot),
+        kind=_kinds(specs, bars),
         area_cap=column("area_cap"),
         area_rod=column("area_rod"),
         mid_length=np.where(rotary, mid_range, column("mid_length")),
@@ -135,10 +161,11 @@ def actuator_arrays(
         leakage_nominal=column("leakage_nominal"),
         viscous_friction=column("viscous_friction"),
         coulomb_friction=column("coulomb_friction"),
-        stroke_min=np.where(rotary, robot.q_min, retracted),
-        stroke_max=np.where(rotary, robot.q_max, retracted + column("stroke")),
+        stroke_min=np.where(rotary, np.asarray(robot.q_min)[joints], retracted),
+        stroke_max=np.where(rotary, np.asarray(robot.q_max)[joints], retracted + column("stroke")),
         end_stop_stiffness=stiffness,
         end_stop_damping=damping,
-        linkage=_linkage_constants(robot),
+        linkage=_linkage_constants(bars),
         volume_gain=np.array([0.0 if spec.kind == "motor" else 1.0 for spec in specs]),
+        joint=joints,
     )

@@ -26,10 +26,14 @@ The namespace URI is ``https://github.com/hydftc/hydftc/urdf``; the prefix used 
 
 ``<hydftc:end_effector frame>`` (exactly one): name of the frame (link) that is the end effector.
 
-``<hydftc:actuator name joint type>`` (one per non-fixed joint, none twice): ``name`` unique,
-``joint`` the URDF joint it drives, ``type`` = ``cylinder``, ``rotary`` (a vane actuator whose
-chambers change with the angle) or ``motor``. Children, each exactly
-once (``end_stop`` at most once), all attributes required, all values SI:
+``<hydftc:actuator name joint type [valve]>`` (at least one per non-fixed joint): ``name``
+unique, ``joint`` the URDF joint it drives, ``type`` = ``cylinder``, ``rotary`` (a vane actuator
+whose chambers change with the angle) or ``motor``; the optional ``valve`` names a valve group:
+the actuators of one group (twin cylinders on one joint) share one valve, one supply and one
+pressure pair (`hydftc.model.valve_groups`), and exactly one of them declares the group's
+``<hydftc:valve>``. Without ``valve`` an actuator has its own valve, and a joint has one valve.
+Children, each exactly once (``end_stop`` at most once; ``valve`` on one member of a group),
+all attributes required, all values SI:
 
 =================  ==========================================================================
 element            attributes
@@ -56,7 +60,8 @@ element            attributes
                    [m^3/rad], ``volume_a``, ``volume_b`` the constant volumes of oil between
                    the valve and each motor port [m^3] (they do not change with the angle).
 ``valve``          ``flow_gain`` k_q [m^2/(s sqrt(Pa))], ``spool_gain`` k_u [m/V],
-                   ``u_min`` < ``u_max`` command limits [V].
+                   ``u_min`` < ``u_max`` command limits [V] (in a valve group: the group's
+                   valve, on one member only).
 ``supply``         ``pressure`` Ps [Pa] > ``return_pressure`` Pr [Pa] >= 0.
 ``fluid``          ``bulk_modulus`` [Pa] > 0.
 ``leakage``        ``nominal`` internal leakage coefficient C0 [m^3/(s Pa)] >= 0.
@@ -117,7 +122,8 @@ _CHILDREN = {"cylinder": (*_TRANSMISSIONS, "cylinder", *_COMMON, *_OPTIONAL),
 # attribute -> (unit, constraint) with constraint in {"name", "positive", "nonnegative", "real"}
 _SCHEMA: dict[str, dict[str, tuple[str, str]]] = {
     "end_effector": {"frame": ("", "name")},
-    "actuator": {"name": ("", "name"), "joint": ("", "name"), "type": ("", "name")},
+    "actuator": {"name": ("", "name"), "joint": ("", "name"), "type": ("", "name"),
+                 "valve": ("", "name")},
     "pivots": {"base": ("", "name"), "rod": ("", "name")},
     "linkage": {
         "base": ("", "name"), "ground": ("", "name"), "output": ("", "name"),
@@ -153,6 +159,7 @@ _SCHEMA: dict[str, dict[str, tuple[str, str]]] = {
     "friction": {"viscous": ("N s/m", "nonnegative"), "coulomb": ("N", "nonnegative")},
     "end_stop": {"stiffness": ("N/m", "nonnegative"), "damping": ("N s/m", "nonnegative")},
 }
+_OPTIONAL_ATTRIBUTES = {"actuator": ("valve",)}  # element -> attributes that may be absent
 _ALLOWED = {"positive": "> 0", "nonnegative": ">= 0", "real": "a finite number"}
 
 
@@ -192,6 +199,8 @@ class ActuatorSpec:
         end_stop_damping: End-stop damping [N s/m] (rotary: [N m s/rad]); None: the default.
         linkage: The four-bar through which the cylinder drives its joint
             (`hydftc.model.linkage`), or None (pins on the bodies themselves).
+        valve: Name of the valve group the actuator belongs to (its ``valve`` attribute), or
+            None (a valve of its own); the valve fields above are the group's.
     """
 
     name: str
@@ -222,6 +231,7 @@ class ActuatorSpec:
     end_stop_stiffness: float | None = None
     end_stop_damping: float | None = None
     linkage: LinkageSpec | None = None
+    valve: str | None = None
 
     def chamber_volumes(self, c: _Length) -> tuple[_Length, _Length]:
         """Chamber volumes at actuator position c.
@@ -248,11 +258,23 @@ class JointInfo(NamedTuple):
     continuous: bool = False  # URDF type="continuous": unbounded angle, a motor only
 
 
+class ParsedActuator(NamedTuple):
+    """One ``<hydftc:actuator>`` as parsed, before its valve group is resolved.
+
+    `hydftc.model.valve_groups.resolve_valves` checks the groups and fills in the valve fields
+    of the members that declare no ``<hydftc:valve>`` (NaN until then).
+    """
+
+    spec: ActuatorSpec
+    where: str  # "<file>: <hydftc:actuator> '<name>'", for error messages
+    children: dict[str, Any]  # its child elements (`_Element`) by local name
+
+
 class Annotations(NamedTuple):
     """The parsed annotation of one URDF."""
 
     end_effector: str
-    actuators: tuple[ActuatorSpec, ...]  # ordered by joint index
+    actuators: tuple[ParsedActuator, ...]  # every actuator, ordered by joint index
 
 
 def read_xml(path: Path) -> ET.Element:
@@ -316,7 +338,7 @@ class _Element:
                     f"{', '.join(schema)}.{_nearest(attr, schema)}"
                 )
         for attr in schema:
-            if attr not in self.elem.attrib:
+            if attr not in self.elem.attrib and attr not in _OPTIONAL_ATTRIBUTES.get(self.tag, ()):
                 raise ModelError(f"{self.where}: missing attribute '{attr}'")
 
     def text(self, attr: str) -> str:
@@ -348,7 +370,13 @@ class _Element:
 
 
 def _children(actuator: _Element, kind: str, source: str, name: str) -> dict[str, _Element]:
-    """The actuator's child elements by local name, each required exactly once."""
+    """The actuator's child elements by local name, each required exactly once.
+
+    A member of a valve group (``valve`` attribute) may leave out ``<hydftc:valve>``: one member
+    declares the group's (checked by `hydftc.model.valve_groups`).
+    """
+    optional = (*_OPTIONAL, *_TRANSMISSIONS, *(("valve",) if "valve" in actuator.elem.attrib
+                                                else ()))
     owner = f" of actuator '{name}'"
     allowed = _CHILDREN[kind]
     found: dict[str, _Element] = {}
@@ -365,7 +393,7 @@ def _children(actuator: _Element, kind: str, source: str, name: str) -> dict[str
             raise ModelError(f"{actuator.where}: <hydftc:{tag}> given twice")
         found[tag] = _Element(child, source, owner)
     for tag in allowed:
-        if tag not in found and tag not in (*_OPTIONAL, *_TRANSMISSIONS):
+        if tag not in found and tag not in optional:
             raise ModelError(f"{actuator.where}: missing child <hydftc:{tag}>")
     given = [tag for tag in _TRANSMISSIONS if tag in found]
     if kind == "cylinder" and len(given) != 1:
@@ -412,9 +440,15 @@ def _geometry(ch: dict[str, _Element], kind: str, joint: JointInfo) -> dict[str,
     )  # fmt: skip
 
 
+UNDECLARED_VALVE = {"flow_gain": math.nan, "spool_gain": math.nan, "u_min": math.nan,
+                    "u_max": math.nan}
+"""The valve fields of a group member that declares no <hydftc:valve> (filled in from the group)."""
+
+
 def _hydraulics(ch: dict[str, _Element]) -> dict[str, float]:
     """Valve, supply, fluid, leakage and friction fields of ActuatorSpec."""
-    valve, supply = ch["valve"].numbers(), ch["supply"].numbers()
+    valve = ch["valve"].numbers() if "valve" in ch else UNDECLARED_VALVE
+    supply = ch["supply"].numbers()
     if valve["u_min"] >= valve["u_max"]:
         raise ch["valve"].fail(
             "u_min", valve["u_min"], "V", f"smaller than u_max = {valve['u_max']} V"
@@ -437,7 +471,7 @@ def _hydraulics(ch: dict[str, _Element]) -> dict[str, float]:
 
 def _actuator(
     elem: ET.Element, source: str, joints: Mapping[str, JointInfo], frames: Collection[str]
-) -> ActuatorSpec:
+) -> ParsedActuator:
     """Parse one ``<hydftc:actuator>`` element."""
     act = _Element(elem, source, "")
     name = act.text("name")
@@ -463,12 +497,14 @@ def _actuator(
     if "linkage" in ch:
         linkage = _linkage(ch["linkage"], frames)
         base = linkage.base
-    return ActuatorSpec(
+    valve = act.text("valve") if "valve" in act.elem.attrib else None
+    spec = ActuatorSpec(
         name=name, joint=joint, joint_index=joints[joint].q_index, kind=kind,
         base_frame=base, rod_frame=rod,
         **_geometry(ch, kind, joints[joint]), **_hydraulics(ch), **_end_stop(ch),
-        linkage=linkage,
+        linkage=linkage, valve=valve,
     )  # fmt: skip
+    return ParsedActuator(spec, act.where, ch)
 
 
 def _check_continuous(act: _Element, kind: str, joint: str, ch: dict[str, _Element]) -> None:
@@ -522,7 +558,11 @@ def _end_effector(root: ET.Element, source: str, frames: Collection[str]) -> str
 def _check_coverage(
     specs: list[ActuatorSpec], source: str, joints: Mapping[str, JointInfo]
 ) -> None:
-    """Exactly one actuator per non-fixed joint, unique actuator names."""
+    """At least one actuator per non-fixed joint, unique actuator names.
+
+    How many valves drive a joint is checked with the valve groups
+    (`hydftc.model.valve_groups`).
+    """
     names = [s.name for s in specs]
     for name in names:
         if names.count(name) > 1:
@@ -533,11 +573,6 @@ def _check_coverage(
             raise ModelError(
                 f"{source}: joint '{joint}' is not actuated; every non-fixed joint needs one "
                 "<hydftc:actuator joint=...> (or make the joint fixed)"
-            )
-        if len(driving) > 1:
-            raise ModelError(
-                f"{source}: joint '{joint}' is actuated twice ({', '.join(driving)}); "
-                "exactly one actuator per joint is allowed"
             )
 
 
@@ -553,13 +588,15 @@ def parse_annotations(
         frames: Names of all frames of the model.
 
     Returns:
-        The end-effector frame and the actuators ordered by joint index.
+        The end-effector frame and the actuators ordered by joint index (in the order of the
+        file on one joint), their valve groups not yet resolved
+        (`hydftc.model.valve_groups.resolve_valves` does).
 
     Raises:
-        ModelError: An element or attribute is missing, unknown or out of range, or the
-            actuators do not cover the joints exactly once.
+        ModelError: An element or attribute is missing, unknown or out of range, the
+            actuators leave a joint without one.
     """
-    specs = []
+    parsed = []
     for elem in root:
         tag = _local(elem.tag)
         if tag is None or tag == "end_effector":
@@ -570,7 +607,7 @@ def parse_annotations(
                 f"{source}: unknown element <hydftc:{tag}> under <robot>; allowed: "
                 f"{', '.join(allowed)}.{_nearest(tag, allowed)}"
             )
-        specs.append(_actuator(elem, source, joints, frames))
-    _check_coverage(specs, source, joints)
+        parsed.append(_actuator(elem, source, joints, frames))
+    _check_coverage([p.spec for p in parsed], source, joints)
     end_effector = _end_effector(root, source, frames)
-    return Annotations(end_effector, tuple(sorted(specs, key=lambda s: s.joint_index)))
+    return Annotations(end_effector, tuple(sorted(parsed, key=lambda p: p.spec.joint_index)))

@@ -36,6 +36,7 @@ from hydftc.model.tree import (
     joint_kind_and_axis,
 )
 from hydftc.model.urdfdom import build_model
+from hydftc.model.valve_groups import ValveGroups, resolve_valves, valve_groups
 from hydftc.resources import ROBOTS, resolve
 
 LOADED_ROBOTS = 16
@@ -167,8 +168,13 @@ class Robot:
         range_max: Upper end of that range (n,): q_max, +pi on a continuous joint [rad].
         joint_damping: Joint viscous friction from ``<dynamics damping>`` (n,) [N m s/rad].
         joint_coulomb: Joint Coulomb friction from ``<dynamics friction>`` (n,) [N m].
-        actuators: One ActuatorSpec per joint, ordered by joint index.
-        four_bars: Per actuator, the `FourBar` of a linkage-driven cylinder, else None.
+        cylinders: Every actuator of the file (cylinders, rotary actuators, motors), ordered by
+            joint index (n_a,): what the plant's pins, chambers and end stops are.
+        actuators: One ActuatorSpec per valve, ordered by joint index (n_v = n,): a cylinder
+            with a valve of its own, or the equivalent actuator of a valve group
+            (`hydftc.model.valve_groups`); what the controller, the faults and the records see.
+        valves: The valve groups: the cylinders of each valve and their weights.
+        four_bars: Per cylinder (n_a,), the `FourBar` of a linkage-driven cylinder, else None.
         end_effector: Name of the end-effector frame.
     """
 
@@ -184,7 +190,9 @@ class Robot:
         infos, self._coordinates = _joint_infos(self.model, source)
         frames = [f.name for f in self.model.frames]
         annotations = parse_annotations(root, source, infos, frames)
-        self.actuators: tuple[ActuatorSpec, ...] = annotations.actuators
+        self.cylinders: tuple[ActuatorSpec, ...] = resolve_valves(annotations.actuators, source)
+        self.valves: ValveGroups = valve_groups(self.cylinders)
+        self.actuators: tuple[ActuatorSpec, ...] = self.valves.valves
         self.end_effector: str = annotations.end_effector
         self.n: int = self.model.nv
         self.joint_names: tuple[str, ...] = self._coordinates.names
@@ -286,51 +294,86 @@ class Robot:
 
     # ----------------------------------------------------------------- actuators
     def cylinder_lengths(self, q: np.ndarray) -> np.ndarray:
-        """Actuator positions c(q): pin-to-pin lengths of cylinders, q - mid-range for rotaries.
+        """Actuator positions c(q) per valve: pin-to-pin lengths, q - mid-range for rotaries.
+
+        A valve group's entry is its virtual actuator's coordinate, the A1-weighted mean of
+        its members' (`hydftc.model.valve_groups`); `member_lengths` gives each cylinder's.
 
         Args:
             q: Joint positions (n,) [rad].
 
         Returns:
-            c (n,) [m] (rotary entries [rad]), in actuator (= joint) order.
+            c (n_v,) [m] (rotary entries [rad]), in valve (= joint) order.
+        """
+        return self._per_valve(self.member_lengths(q))
+
+    def actuator_jacobian(self, q: np.ndarray) -> np.ndarray:
+        """Actuator Jacobian per valve J_v = dc/dq (n_v, n) [m/rad] (rotary rows [-]).
+
+        A valve of its own has its cylinder's row of `member_jacobian`; a valve group the
+        A1-weighted mean of its members' rows (the equal force share of identical cylinders).
+
+        Args:
+            q: Joint positions (n,) [rad].
+        """
+        return self._per_valve(self.member_jacobian(q))
+
+    def _per_valve(self, rows: np.ndarray) -> np.ndarray:
+        """Per-cylinder rows (n_a, ...) -> per-valve rows (n_v, ...): copies or weighted sums."""
+        out = np.empty((len(self.actuators), *rows.shape[1:]))
+        for v, group in enumerate(self.valves.members):
+            out[v] = rows[group[0]] if len(group) == 1 else sum(
+                self.valves.weight[k] * rows[k] for k in group)
+        return out
+
+    def member_lengths(self, q: np.ndarray) -> np.ndarray:
+        """Each cylinder's position c(q): pin-to-pin length, q - mid-range for a rotary one.
+
+        Args:
+            q: Joint positions (n,) [rad].
+
+        Returns:
+            c (n_a,) [m] (rotary entries [rad]), in the order of `cylinders`.
         """
         q = self._vector(q, "q")
         pin.framesForwardKinematics(self.model, self._data, self.configuration(q))
-        c = np.empty(self.n)  # (n,)
-        for spec, ids, bar in zip(self.actuators, self._pivot_ids, self.four_bars, strict=True):
+        c = np.empty(len(self.cylinders))  # (n_a,)
+        for k, (spec, ids, bar) in enumerate(
+                zip(self.cylinders, self._pivot_ids, self.four_bars, strict=True)):
             i = spec.joint_index
             if bar is not None:
-                c[i] = four_bar_length(q[i], bar.vector())[0]
+                c[k] = four_bar_length(q[i], bar.vector())[0]
             elif ids is None:
-                c[i] = q[i] - self._q_mid[i]
+                c[k] = q[i] - self._q_mid[i]
             else:
-                c[i] = np.linalg.norm(self._pivot_delta(ids))
+                c[k] = np.linalg.norm(self._pivot_delta(ids))
         return c
 
-    def actuator_jacobian(self, q: np.ndarray) -> np.ndarray:
-        """Actuator Jacobian J_a = dc/dq from the pivot frames' linear Jacobians.
+    def member_jacobian(self, q: np.ndarray) -> np.ndarray:
+        """Each cylinder's row of J_a = dc/dq from the pivot frames' linear Jacobians.
 
-        Row i is dc_i/dq = e^T (J_rod - J_base), e the unit vector from base pin to rod pin.
+        Row k is dc_k/dq = e^T (J_rod - J_base), e the unit vector from base pin to rod pin.
 
         Args:
             q: Joint positions (n,) [rad].
 
         Returns:
-            J_a (n, n) [m/rad] (rotary rows dimensionless).
+            J_a (n_a, n) [m/rad] (rotary rows dimensionless).
         """
         q = self._vector(q, "q")
         pin.computeJointJacobians(self.model, self._data, self.configuration(q))
         pin.updateFramePlacements(self.model, self._data)
-        jac = np.zeros((self.n, self.n))  # (n, n)
-        for spec, ids, bar in zip(self.actuators, self._pivot_ids, self.four_bars, strict=True):
+        jac = np.zeros((len(self.cylinders), self.n))  # (n_a, n)
+        for k, (spec, ids, bar) in enumerate(
+                zip(self.cylinders, self._pivot_ids, self.four_bars, strict=True)):
             i = spec.joint_index
             if ids is None:
-                jac[i, i] = 1.0 if bar is None else four_bar_length(q[i], bar.vector())[1]
+                jac[k, i] = 1.0 if bar is None else four_bar_length(q[i], bar.vector())[1]
                 continue
             delta = self._pivot_delta(ids)
             e = delta / np.linalg.norm(delta)  # (3,)
             j_base, j_rod = (self._linear_jacobian(fid) for fid in ids)
-            jac[i] = e @ (j_rod - j_base)
+            jac[k] = e @ (j_rod - j_base)
         return jac
 
     def _pivot_delta(self, ids: tuple[int, int]) -> np.ndarray:
@@ -374,15 +417,15 @@ class Robot:
 
     # ----------------------------------------------------------------- load-time checks
     def _resolve_pivots(self, source: str) -> tuple[tuple[int, int] | None, ...]:
-        """Pivot frame ids per actuator (None: c from q alone).
+        """Pivot frame ids per cylinder (None: c from q alone).
 
-        Also sets self._chains (per actuator, the q indices of the joints its c depends on) and
+        Also sets self._chains (per cylinder, the q indices of the joints its c depends on) and
         self.four_bars.
         """
         ids: list[tuple[int, int] | None] = []
         chains: list[tuple[int, ...]] = []
         bars: list[FourBar | None] = []
-        for spec in self.actuators:
+        for spec in self.cylinders:
             bars.append(None)
             if spec.kind in ROTATING_KINDS or spec.linkage is not None:
                 _check_rotary_joint(self.model, spec, source)
@@ -425,7 +468,8 @@ class Robot:
         An actuator whose c depends on its joint only is sampled along that joint's range (the
         others at mid-range); one spanning several joints on a grid over their ranges.
         """
-        for spec, ids, chain in zip(self.actuators, self._pivot_ids, self._chains, strict=True):
+        for k, (spec, ids, chain) in enumerate(
+                zip(self.cylinders, self._pivot_ids, self._chains, strict=True)):
             i = spec.joint_index
             if len(chain) == 1:
                 qs = np.tile(self._q_mid, (RANGE_SAMPLES, 1))  # (N, n)
@@ -434,16 +478,39 @@ class Robot:
                 qs = self._grid(chain, RANGE_GRID_POSES)  # (N, n)
             where = f"{source}: actuator '{spec.name}' on joint '{spec.joint}'"
             pose = self._pose_label(qs, chain)
-            bar = self.four_bars[i]
+            bar = self.four_bars[k]
             if bar is not None:
                 check_four_bar(bar, qs[:, i], pose, where)
-            c, ja = self._length_and_lever(i, ids, qs)  # (N,), (N,)
+            c, ja = self._length_and_lever(k, ids, qs)  # (N,), (N,)
             if spec.kind == "cylinder":
                 _check_stroke(spec, c, pose, where)
             _check_volumes(spec, c, pose, where)
             _check_lever(ja, pose, where)
-        if any(len(chain) > 1 for chain in self._chains):
+        self._check_group_levers(source)
+        twins = any(len(group) > 1 for group in self.valves.members)
+        if twins or any(len(chain) > 1 for chain in self._chains):
             self._check_jacobian(source)
+
+    def _check_group_levers(self, source: str) -> None:
+        """The members of a valve group must push their joint the same way (one pressure pair).
+
+        Each member's lever keeps one sign over the range (`_check_lever`); compared at
+        mid-range, a member of the other sign would fight the others at every pressure.
+        """
+        jac = self.member_jacobian(self._q_mid)  # (n_a, n)
+        for v, group in enumerate(self.valves.members):
+            joint = self.actuators[v].joint_index
+            first = self.cylinders[group[0]]
+            for k in group[1:]:
+                if np.sign(jac[k, joint]) != np.sign(jac[group[0], joint]):
+                    spec = self.cylinders[k]
+                    raise ModelError(
+                        f"{source}: <hydftc:actuator> '{spec.name}': attribute 'valve' = "
+                        f"'{spec.valve}' joins '{first.name}', whose lever arm on joint "
+                        f"'{spec.joint}' has the other sign ({jac[k, joint]:.4g} against "
+                        f"{jac[group[0], joint]:.4g} at mid-range); allowed: members of one "
+                        "valve group that extend together (mirror the pins)"
+                    )
 
     def _grid(self, joints: tuple[int, ...], poses: int) -> np.ndarray:
         """A grid over the ranges of `joints` (the others at mid-range), about `poses` rows.
@@ -467,41 +534,48 @@ class Robot:
         return lambda k: (f"q[{names}] = ({', '.join(f'{qs[k, j]:.4f}' for j in joints)}) rad")
 
     def _check_jacobian(self, source: str) -> None:
-        """J_a^T must stay invertible on a grid over all joint ranges (cylinders across joints).
+        """J_a must keep full column rank on a grid over all joint ranges.
 
-        The measure is the inverse condition number of J_a with each row scaled to unit norm,
-        which is independent of the actuators' units and sizes.
+        Checked where some cylinder spans several joints or some joint has several cylinders
+        (otherwise J_a is diagonal and the lever check suffices): J_a (n_a, n), the plant's, and
+        the controller's J_v (n_v, n) of the valves (`actuator_jacobian`), whose transpose
+        eq. (30) solves. The measure is the inverse condition number s_min / s_max of each
+        with its rows scaled to unit norm, which is independent of the actuators' units and
+        sizes.
         """
         # A continuous joint carries a motor (row e_i) and no cylinder spans it (refused at
         # load), so its column of J_a is e_i at every angle: it is held at 0 (A80).
         bounded = tuple(int(j) for j in np.flatnonzero(~self.continuous))
         qs = self._grid(bounded, JACOBIAN_GRID_POSES)  # (N, n)
         pose = self._pose_label(qs, bounded)
-        jac = np.array([self.actuator_jacobian(q) for q in qs])  # (N, n, n)
-        rows = jac / np.linalg.norm(jac, axis=2, keepdims=True)
-        singular = np.linalg.svd(rows, compute_uv=False)  # (N, n), descending
-        rcond = singular[:, -1] / singular[:, 0]  # (N,)
-        k = int(np.argmin(rcond))
-        if not rcond[k] >= MIN_JACOBIAN_RCOND:
-            spanning = ", ".join(
-                s.name for s, chain in zip(self.actuators, self._chains, strict=True)
-                if len(chain) > 1
-            )  # fmt: skip
-            raise ModelError(
-                f"{source}: the actuator Jacobian J_a^T is singular at {pose(k)}: inverse "
-                f"condition number {rcond[k]:.3g} of the row-normalised J_a, allowed >= "
-                f"{MIN_JACOBIAN_RCOND} over the joint ranges; move the pins of {spanning}"
-            )
+        members = np.array([self.member_jacobian(q) for q in qs])  # (N, n_a, n)
+        valves = np.array([self._per_valve(jac) for jac in members])  # (N, n_v, n)
+        grouped = {k for group in self.valves.members if len(group) > 1 for k in group}
+        spanning = ", ".join(
+            s.name for k, (s, chain) in enumerate(zip(self.cylinders, self._chains, strict=True))
+            if len(chain) > 1 or k in grouped
+        )  # fmt: skip
+        for jac, name in ((members, "J_a"), (valves, "J_v of the valves")):
+            rcond = _row_normalised_rcond(jac)  # (N,)
+            k = int(np.argmin(rcond))
+            if not rcond[k] >= MIN_JACOBIAN_RCOND:
+                raise ModelError(
+                    f"{source}: the actuator Jacobian {name} loses full column rank at "
+                    f"{pose(k)}: inverse condition number {rcond[k]:.3g} of its row-normalised "
+                    f"form, allowed >= {MIN_JACOBIAN_RCOND} over the joint ranges; move the "
+                    f"pins of {spanning}"
+                )
 
     def _length_and_lever(
-        self, i: int, ids: tuple[int, int] | None, qs: np.ndarray
+        self, k: int, ids: tuple[int, int] | None, qs: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Actuator i's c_i [m] and dc_i/dq_i [m/rad] at each row of qs (N, n), (N,) each.
+        """Cylinder k's c_k [m] and dc_k/dq_i [m/rad] on its joint i at each row of qs (N, n).
 
-        The values of `cylinder_lengths` and `actuator_jacobian`, for one actuator, with one
-        kinematics pass per row.
+        The values of `member_lengths` and `member_jacobian`, for one cylinder, with one
+        kinematics pass per row; (N,) each.
         """
-        bar = self.four_bars[i]
+        i = self.cylinders[k].joint_index
+        bar = self.four_bars[k]
         if bar is not None:
             c, ja = np.array([four_bar_length(q, bar.vector()) for q in qs[:, i]]).T
             return c, ja
@@ -557,6 +631,13 @@ def _check_lever(ja: np.ndarray, pose, where: str) -> None:
             f"{where}: lever arm dc/dq = {ja[k]:.3g} at {pose(k)}; |dc/dq| must stay "
             f">= {MIN_LEVER_ARM} with one sign over the joint range (cylinder passes dead centre)"
         )
+
+
+def _row_normalised_rcond(jac: np.ndarray) -> np.ndarray:
+    """s_min / s_max of each matrix of jac (N, m, n), m >= n, its rows scaled to unit norm (N,)."""
+    rows = jac / np.linalg.norm(jac, axis=2, keepdims=True)
+    singular = np.linalg.svd(rows, compute_uv=False)  # (N, n), descending
+    return singular[:, -1] / singular[:, 0]
 
 
 def _readonly(x: np.ndarray, dtype: type = float) -> np.ndarray:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hydftc.actuators.parameters import ActuatorArrays
+from hydftc.actuators.parameters import ActuatorArrays, cylinder_arrays
 from hydftc.actuators.valve import ValveDynamics, ideal_valves
 from hydftc.model.robot import Robot
 from hydftc.model.tree import export_tree, scaled_masses
@@ -26,7 +26,8 @@ def build_plant(
 
     Args:
         robot: The loaded robot (Pinocchio model + actuator specs).
-        actuators: Actuator arrays (possibly with true-plant mismatch applied).
+        actuators: Valve arrays (`actuator_arrays`, possibly with true-plant mismatch applied);
+            the cylinders' arrays come from the robot (`cylinder_arrays`).
         disturbances: Disturbances and faults acting on the plant.
         mass_scale: Factor on each body's mass and inertia (n,) [-]; None for 1.
         orifice_transition: Regularisation pressure of the orifice roots [Pa].
@@ -41,6 +42,9 @@ def build_plant(
     return PlantDescription(
         tree=tree,
         actuators=actuators,
+        cylinders=cylinder_arrays(robot),
+        valve_of=np.array(robot.valves.valve_of, dtype=np.int64),
+        valve_weight=np.array(robot.valves.weight, dtype=float),
         base_frame=base,
         rod_frame=rod,
         end_effector_frame=ee,

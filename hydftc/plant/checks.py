@@ -40,8 +40,9 @@ UNITS = ("rad", "rad/s", "Pa", "Pa")
 def check_state(params: PlantParams, work: PlantWorkspace, x: np.ndarray) -> tuple[int, int]:
     """Return (status, index) of the first problem found in x, or (STATUS_OK, -1).
 
-    The index is that of the state entry, or of the actuator for STATUS_END_STOP (checked only
-    if params.stop_at_limit; it overwrites work's kinematics with those at x).
+    The index is that of the state entry, or of the cylinder (`Robot.cylinders`) for
+    STATUS_END_STOP (checked only if params.stop_at_limit; it overwrites work's kinematics with
+    those at x).
     """
     n = params.actuators.area_cap.shape[0]
     if work.step_state[STEP_FAILED] != 0.0:
@@ -58,20 +59,27 @@ def check_state(params: PlantParams, work: PlantWorkspace, x: np.ndarray) -> tup
             return STATUS_PRESSURE, j
     if params.stop_at_limit:
         plant_kinematics(params, work, x[:n], x[n : 2 * n])
-        for i in range(n):
-            if penetration(work.length[i], act.stroke_min[i], act.stroke_max[i]) > 0.0:
-                return STATUS_END_STOP, i
+        cyl = params.cylinders
+        for k in range(cyl.stroke_min.shape[0]):
+            if penetration(work.cylinder_length[k], cyl.stroke_min[k], cyl.stroke_max[k]) > 0.0:
+                return STATUS_END_STOP, k
     return STATUS_OK, -1
 
 
 def describe_failure(
     params: PlantParams, status: int, index: int, t: float, x: np.ndarray,
     actuator_names: tuple[str, ...], joint_names: tuple[str, ...],
+    cylinder_names: tuple[str, ...] | None = None,
 ) -> str:
-    """One-line diagnosis of a failed state check."""
+    """One-line diagnosis of a failed state check.
+
+    actuator_names name the valves (n,), cylinder_names the cylinders (n_a,) (None: the
+    valves', for a robot with one cylinder per valve).
+    """
     n = len(joint_names)
     if status == STATUS_END_STOP:
-        return _describe_end_stop(params, index, t, x, actuator_names[index])
+        names = actuator_names if cylinder_names is None else cylinder_names
+        return _describe_end_stop(params, index, t, x, names[index])
     block, i = divmod(index, n)
     owner = f"joint '{joint_names[i]}'" if block < 2 else f"actuator '{actuator_names[i]}'"
     value = x[index]
@@ -91,13 +99,13 @@ def describe_failure(
 
 
 def _describe_end_stop(params: PlantParams, i: int, t: float, x: np.ndarray, name: str) -> str:
-    """One-line diagnosis of actuator i beyond an end of its stroke."""
-    n = params.actuators.area_cap.shape[0]
-    offset = kinematics_layout(n).length
+    """One-line diagnosis of cylinder i beyond an end of its stroke."""
+    n, cyl = params.actuators.area_cap.shape[0], params.cylinders
+    offset = kinematics_layout(n, cyl.kind.shape[0]).cylinder_length
     c = evaluate_kinematics(params, x[:n], x[n : 2 * n])[offset + i]
-    low, high = params.actuators.stroke_min[i], params.actuators.stroke_max[i]
+    low, high = cyl.stroke_min[i], cyl.stroke_max[i]
     end, limit = (EXTENDED, high) if c > high else (RETRACTED, low)
-    unit = "rad" if params.actuators.kind[i] == KIND_ROTARY else "m"
+    unit = "rad" if cyl.kind[i] == KIND_ROTARY else "m"
     return (
         f"simulation stopped at t = {t:.6f} s: actuator '{name}' hit its {end} end stop: "
         f"position {c:.6g} {unit} is {abs(c - limit):.3g} {unit} beyond the stroke end "
@@ -111,11 +119,11 @@ def _actuator_positions(
     params: PlantParams, work: PlantWorkspace, position: np.ndarray, still: np.ndarray,
     out: np.ndarray,
 ) -> None:
-    """Actuator coordinates c (R, n) into out at the joint positions (R, n) [rad]."""
+    """Cylinder coordinates c (R, n_a) into out at the joint positions (R, n) [rad]."""
     for r in range(position.shape[0]):
         plant_kinematics(params, work, position[r], still)
         for i in range(out.shape[1]):
-            out[r, i] = work.length[i]
+            out[r, i] = work.cylinder_length[i]
 
 
 def recorded_end_stop_events(
@@ -125,13 +133,13 @@ def recorded_end_stop_events(
 
     Args:
         params: The plant that ran.
-        names: Actuator names (n,).
+        names: Cylinder names (n_a,) (`Robot.cylinders`).
         time: Record times (R,) [s].
         position: Recorded joint positions (R, n) [rad].
     """
     position = np.ascontiguousarray(position, dtype=float)  # (R, n)
-    lengths = np.zeros_like(position)  # (R, n) [m] (rotary: [rad])
+    cyl = params.cylinders
+    lengths = np.zeros((position.shape[0], cyl.kind.shape[0]))  # (R, n_a) [m] (rotary: [rad])
     n = position.shape[1]
     _actuator_positions(params, make_workspace(params), position, np.zeros(n), lengths)
-    act = params.actuators
-    return end_stop_events(names, time, lengths, act.stroke_min, act.stroke_max)
+    return end_stop_events(names, time, lengths, cyl.stroke_min, cyl.stroke_max)

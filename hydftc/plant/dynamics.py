@@ -1,7 +1,8 @@
 """The plant's state derivative: rigid bodies (4) driven by hydraulic actuators (5)-(9).
 
 State layout x = [q (n), v (n), P1 (n), P2 (n)]: joint positions [rad], joint velocities
-[rad/s], chamber pressures [Pa]. Actuator i drives joint i.
+[rad/s], chamber pressures [Pa] of each valve. Valve i drives joint i through its cylinders
+(one, or a valve group of several sharing its pressure pair, `hydftc.model.valve_groups`).
 """
 
 from __future__ import annotations
@@ -11,8 +12,8 @@ import numpy as np
 from hydftc.actuators.end_stop import end_stop_force
 from hydftc.actuators.hydraulics import (
     actuator_volumes,
+    displacement_pressure_rates,
     leakage_flow,
-    pressure_rates,
     signed_root,
     smooth_friction,
     valve_flows,
@@ -115,10 +116,8 @@ def derivative_from_kinematics(
     v = x[n : 2 * n]
     act = params.actuators
     dist = params.disturbances
-    transition = params.orifice_transition
     tau = work.torque
     external_torque(work, tau)
-    jacobian = work.jacobian
     for j in range(n):
         tau[j] -= work.bias[j] + smooth_friction(
             v[j], dist.joint_viscous[j], dist.joint_coulomb[j], dist.joint_velocity_scale
@@ -126,26 +125,62 @@ def derivative_from_kinematics(
     for i in range(n):
         p1 = x[2 * n + i]
         p2 = x[3 * n + i]
-        c_dot = 0.0
-        for j in range(n):
-            c_dot += jacobian[i, j] * v[j]
-        force = act.area_cap[i] * p1 - act.area_rod[i] * p2 - smooth_friction(
-            c_dot, dist.actuator_viscous[i], dist.actuator_coulomb[i],
-            dist.actuator_velocity_scale,
-        ) + end_stop_force(  # exactly 0.0 inside the stroke
-            work.length[i], c_dot, act.stroke_min[i], act.stroke_max[i],
-            act.end_stop_stiffness[i], act.end_stop_damping[i],
-        )
-        for j in range(n):
-            tau[j] += jacobian[i, j] * force
+        v1, v2, flow_cap, flow_rod = _valve_cylinders(params, work, i, v, p1, p2, tau)
         out[2 * n + i], out[3 * n + i] = _chamber_rates(
-            act, i, work.length[i], p1, p2, c_dot, _valve_command(params, x, u, i, out),
-            transition, work.plant_faults,
+            act, i, v1, v2, p1, p2, flow_cap, flow_rod, _valve_command(params, x, u, i, out),
+            params.orifice_transition, work.plant_faults,
             dist.matched_to_p1[i], dist.matched_to_p2[i], work.matched[i],
         )
     for j in range(n):
         out[j] = v[j]
     solve_spd(work.mass, tau, work.cholesky, out[n : 2 * n])
+
+
+@per_sample
+def _valve_cylinders(
+    params: Plant, work: PlantWorkspace, i: int, v: np.ndarray, p1: float, p2: float,
+    tau: np.ndarray,
+) -> tuple[float, float, float, float]:
+    """The cylinders of valve i: their forces added to tau, their chambers summed.
+
+    Each cylinder k of the valve pushes its pins with A1_k P1 - A2_k P2 less its friction,
+    plus its end stop (exactly 0.0 inside the stroke), at the valve's pressures; with stiff
+    lines the valve's chambers are the sums of its cylinders' (docs/assumptions.md A100).
+    Which cylinders a valve has is structure (decided while tracing).
+
+    Returns:
+        (V1, V2) [m^3] and the displacement flows (sum A1_k c_dot_k, sum A2_k c_dot_k) [m^3/s].
+    """
+    cyl = params.cylinders
+    dist = params.disturbances
+    jacobian = work.cylinder_jacobian
+    v1 = v2 = flow_cap = flow_rod = 0.0
+    first = True
+    for k in range(cyl.area_cap.shape[0]):
+        if params.valve_of[k] != i:
+            continue
+        c_dot = 0.0
+        for j in range(v.shape[0]):
+            c_dot += jacobian[k, j] * v[j]
+        force = cyl.area_cap[k] * p1 - cyl.area_rod[k] * p2 - smooth_friction(
+            c_dot, dist.actuator_viscous[k], dist.actuator_coulomb[k],
+            dist.actuator_velocity_scale,
+        ) + end_stop_force(  # exactly 0.0 inside the stroke
+            work.cylinder_length[k], c_dot, cyl.stroke_min[k], cyl.stroke_max[k],
+            cyl.end_stop_stiffness[k], cyl.end_stop_damping[k],
+        )
+        for j in range(v.shape[0]):
+            tau[j] += jacobian[k, j] * force
+        chamber1, chamber2 = actuator_volumes(cyl, k, work.cylinder_length[k])
+        if first:  # a valve of one cylinder: its own volumes and flows, bit for bit
+            v1, v2 = chamber1, chamber2
+            flow_cap, flow_rod = cyl.area_cap[k] * c_dot, cyl.area_rod[k] * c_dot
+            first = False
+        else:
+            v1, v2 = v1 + chamber1, v2 + chamber2
+            flow_cap += cyl.area_cap[k] * c_dot
+            flow_rod += cyl.area_rod[k] * c_dot
+    return v1, v2, flow_cap, flow_rod
 
 
 @per_sample
@@ -174,10 +209,14 @@ def _valve_command(
 
 @per_sample
 def _chamber_rates(
-    act: ActuatorArrays, i: int, c: float, p1: float, p2: float, c_dot: float, u: float,
-    transition: float, faults: np.ndarray, to_p1: float, to_p2: float, matched: float,
+    act: ActuatorArrays, i: int, v1: float, v2: float, p1: float, p2: float, flow_cap: float,
+    flow_rod: float, u: float, transition: float, faults: np.ndarray, to_p1: float,
+    to_p2: float, matched: float,
 ) -> tuple[float, float]:
-    """Pressure rates of actuator i [Pa/s] at coordinate c [m] with the time terms given.
+    """Pressure rates of valve i [Pa/s] with the time terms given.
+
+    v1, v2 are its chamber volumes [m^3], flow_cap, flow_rod its cylinders' displacement flows
+    sum A1_k c_dot_k, sum A2_k c_dot_k [m^3/s] (`_valve_cylinders`).
 
     faults (C, n) are the plant fault channels (`hydftc.faults.channels`): internal leakage
     C_t and external leakage C_e of each chamber [m^3/(s sqrt(Pa))], supply drop [Pa], the
@@ -186,7 +225,6 @@ def _chamber_rates(
     (0, or 1 for the gain factor) and is folded out of the generated kernel.
     """
     ret = act.return_pressure[i]
-    v1, v2 = actuator_volumes(act, i, c)
     q1, q2 = valve_flows(
         u + faults[VALVE_BIAS, i], p1, p2, act.valve_gain[i] * faults[VALVE_GAIN_LOSS, i],
         act.supply_pressure[i] - faults[SUPPLY_DROP, i], ret, transition,
@@ -195,7 +233,7 @@ def _chamber_rates(
     # external leakage: out of a chamber into the tank (return line), C_e root(P_i - P_r)
     q1 -= faults[EXTERNAL_LEAKAGE_CAP, i] * signed_root(p1 - ret, transition)
     q2 += faults[EXTERNAL_LEAKAGE_ROD, i] * signed_root(p2 - ret, transition)
-    dp1, dp2 = pressure_rates(
-        c_dot, v1, v2, q1, q2, q_leak, act.area_cap[i], act.area_rod[i], act.bulk_modulus[i]
+    dp1, dp2 = displacement_pressure_rates(
+        flow_cap, flow_rod, v1, v2, q1, q2, q_leak, act.bulk_modulus[i]
     )
     return dp1 + to_p1 * matched, dp2 + to_p2 * matched

@@ -47,7 +47,7 @@ from hydftc.model.tree_dynamics import (
     rigid_body_terms_ws,
 )
 from hydftc.plant.dynamics import derivative_from_kinematics
-from hydftc.plant.geometry import actuator_geometry
+from hydftc.plant.geometry import actuator_geometry, valve_geometry
 from hydftc.plant.parameters import (
     PlantDescription,
     PlantParams,
@@ -62,9 +62,12 @@ from hydftc.plant.parameters import (
 
 # Runtime parameters of the derivative kernel: (part of PlantDescription, fields). Anything else the
 # traced code reads is folded in as a constant (and so part of the kernel's source and hash).
+# The valves' fields are those of their valve, supply and oil; the cylinders' those of their
+# pistons, chambers and end stops (`hydftc.plant.dynamics.derivative_from_kinematics`).
 PARAMETER_FIELDS = (
-    ("actuators", ("area_cap", "area_rod", "mid_length", "volume_cap", "volume_rod", "valve_gain",
-                   "supply_pressure", "return_pressure", "bulk_modulus", "leakage_nominal",
+    ("actuators", ("valve_gain", "supply_pressure", "return_pressure", "bulk_modulus",
+                   "leakage_nominal")),
+    ("cylinders", ("area_cap", "area_rod", "mid_length", "volume_cap", "volume_rod",
                    "stroke_min", "stroke_max", "end_stop_stiffness", "end_stop_damping")),
     ("disturbances", ("joint_viscous", "joint_coulomb", "joint_velocity_scale",
                       "actuator_viscous", "actuator_coulomb", "actuator_velocity_scale",
@@ -87,7 +90,8 @@ def compile_plant(description: PlantDescription) -> PlantParams:
     derivative = load_kernel("derivative", traced_source(
         "derivative", inputs, lambda: derivative_source(description)))
     return PlantParams(
-        actuators=description.actuators, disturbances=description.disturbances,
+        actuators=description.actuators, cylinders=description.cylinders,
+        disturbances=description.disturbances,
         orifice_transition=description.orifice_transition,
         pressure_tolerance=description.pressure_tolerance, valve=description.valve,
         stop_at_limit=description.stop_at_limit, kinematics=kinematics.address,
@@ -107,20 +111,24 @@ def _trace_kinematics(
         The traced parts of the kinematics output (object arrays of symbols), named and ordered
         as `kinematics_shapes`.
     """
-    tree = params.tree
-    n, nf = q.shape[0], tree.frame_joint.shape[0]
+    tree, cyl = params.tree, params.cylinders
+    n, nf, n_a = q.shape[0], tree.frame_joint.shape[0], cyl.kind.shape[0]
     workspace = RigidBodyWorkspace(*(scratch_like(a) for a in make_rigid_body_workspace(tree)))
     mass, bias = scratch_like(np.zeros((n, n))), scratch_like(np.zeros(n))
     positions, jacobians = scratch_like(np.zeros((nf, 3))), scratch_like(np.zeros((nf, 3, n)))
     length, jacobian = scratch_like(np.zeros(n)), scratch_like(np.zeros((n, n)))
+    lengths, rows = scratch_like(np.zeros(n_a)), scratch_like(np.zeros((n_a, n)))
     pure_python(rigid_body_terms_ws)(tree, workspace, q, v, mass, bias, positions, jacobians)
     pure_python(actuator_geometry)(
-        params.actuators.kind, params.base_frame, params.rod_frame, params.actuators.linkage, q,
-        positions, jacobians, length, jacobian,
+        cyl.kind, cyl.joint, params.base_frame, params.rod_frame, cyl.linkage, q, positions,
+        jacobians, lengths, rows,
     )
+    pure_python(valve_geometry)(params.valve_of, params.valve_weight, lengths, rows, length,
+                                jacobian)
     traced = dict(mass=mass, bias=bias, length=length, jacobian=jacobian,
-                  end_effector_jacobian=jacobians[params.end_effector_frame])
-    return {name: traced[name] for name in kinematics_shapes(n)}
+                  end_effector_jacobian=jacobians[params.end_effector_frame],
+                  cylinder_length=lengths, cylinder_jacobian=rows)
+    return {name: traced[name] for name in kinematics_shapes(n, n_a)}
 
 
 def kinematics_source(params: PlantDescription) -> str:
@@ -192,6 +200,7 @@ def _symbolic_parameters(tape: Tape, params: PlantDescription) -> PlantDescripti
         replaced[part][field] = symbols.reshape(np.shape(value)) if np.ndim(value) else symbols[0]
     return params._replace(
         actuators=params.actuators._replace(**replaced["actuators"]),
+        cylinders=params.cylinders._replace(**replaced["cylinders"]),
         disturbances=params.disturbances._replace(**replaced["disturbances"]),
         **replaced["plant"],
     )
@@ -206,6 +215,7 @@ def _source(name: str, n: int, arguments: str, lines: list[str]) -> str:
 
 def evaluate_kinematics(params: PlantParams, q: np.ndarray, v: np.ndarray) -> np.ndarray:
     """The kinematics kernel's output at (q, v), laid out as `kinematics_layout`."""
-    out = np.zeros(kinematics_layout(params.actuators.kind.shape[0]).size)
+    out = np.zeros(kinematics_layout(params.actuators.kind.shape[0],
+                                     params.cylinders.kind.shape[0]).size)
     call_from_python(params.kinematics, np.array(q, dtype=float), np.array(v, dtype=float), out)
     return out

@@ -26,10 +26,17 @@ class PlantDescription(NamedTuple):
 
     Attributes:
         tree: Kinematic tree exported from the robot's Pinocchio model.
-        actuators: Hydraulic parameters, actuator i drives joint i.
-        base_frame: Tree-frame index of each cylinder's base pivot (n,) (-1 for rotary and
+        actuators: Hydraulic parameters per valve (n_v = n), valve i drives joint i: the
+            virtual actuators the controller sees; the plant reads their valve, supply, oil
+            and nominal leakage.
+        cylinders: Parameters of every actuator (n_a): the plant reads their areas, chamber
+            volumes, strokes and end stops (`hydftc.model.valve_groups`).
+        valve_of: Valve of each cylinder (n_a,) int64.
+        valve_weight: A1_k over its valve's sum of A1 (n_a,) [-]: the valve's coordinate and
+            J_v row are the weighted sums of its cylinders' (1.0 for a valve of its own).
+        base_frame: Tree-frame index of each cylinder's base pivot (n_a,) (-1 for rotary and
             linkage-driven actuators).
-        rod_frame: Tree-frame index of each cylinder's rod pivot (n,) (-1 likewise).
+        rod_frame: Tree-frame index of each cylinder's rod pivot (n_a,) (-1 likewise).
         end_effector_frame: Tree-frame index of the end effector (external force point).
         disturbances: Friction, external force, matched disturbance, leakage faults.
         orifice_transition: Laminar transition pressure of the regularised orifice roots [Pa].
@@ -42,6 +49,9 @@ class PlantDescription(NamedTuple):
 
     tree: KinematicTree
     actuators: ActuatorArrays
+    cylinders: ActuatorArrays
+    valve_of: np.ndarray
+    valve_weight: np.ndarray
     base_frame: np.ndarray
     rod_frame: np.ndarray
     end_effector_frame: int
@@ -56,6 +66,7 @@ class _CompiledPlantFields(NamedTuple):
     """The fields of `PlantParams`."""
 
     actuators: ActuatorArrays
+    cylinders: ActuatorArrays  # (n_a,) entries: the strokes the end-stop check reads
     disturbances: Disturbances
     orifice_transition: float  # [Pa]
     pressure_tolerance: float  # [Pa]
@@ -102,24 +113,28 @@ Plant = PlantDescription | PlantParams
 
 
 class KinematicsLayout(NamedTuple):
-    """Offsets of M, C v + G, c, J_a and the end-effector Jacobian in the kinematics output."""
+    """Offsets of the parts of the kinematics output (`kinematics_shapes`), and its size."""
 
     mass: int
     bias: int
     length: int
     jacobian: int
     end_effector_jacobian: int
+    cylinder_length: int
+    cylinder_jacobian: int
     size: int
 
 
-def kinematics_shapes(n: int) -> dict[str, tuple[int, ...]]:
-    """Parts of the kinematics kernel's output of an n-joint plant, in order, and their shapes.
+def kinematics_shapes(n: int, cylinders: int) -> dict[str, tuple[int, ...]]:
+    """Parts of the kinematics kernel's output of a plant, in order, and their shapes.
 
-    M, C v + G, c, J_a and the end-effector linear Jacobian, each row-major; the names are the
+    M, C v + G, c and J_v per valve (n valves on n joints), the end-effector linear Jacobian,
+    then c and J_a per cylinder (`cylinders` of them), each row-major; the names are the
     `PlantWorkspace` views into it.
     """
     return {"mass": (n, n), "bias": (n,), "length": (n,), "jacobian": (n, n),
-            "end_effector_jacobian": (3, n)}
+            "end_effector_jacobian": (3, n), "cylinder_length": (cylinders,),
+            "cylinder_jacobian": (cylinders, n)}
 
 
 def time_term_shapes(n: int) -> dict[str, tuple[int, ...]]:
@@ -131,9 +146,9 @@ def time_term_shapes(n: int) -> dict[str, tuple[int, ...]]:
     return {"force": (3,), "plant_faults": (N_PLANT_CHANNELS, n), "matched": (n,)}
 
 
-def kinematics_layout(n: int) -> KinematicsLayout:
-    """Offsets of the parts of the kinematics output of an n-joint plant (`kinematics_shapes`)."""
-    sizes = [math.prod(shape) for shape in kinematics_shapes(n).values()]
+def kinematics_layout(n: int, cylinders: int) -> KinematicsLayout:
+    """Offsets of the parts of the kinematics output of a plant (`kinematics_shapes`)."""
+    sizes = [math.prod(shape) for shape in kinematics_shapes(n, cylinders).values()]
     return KinematicsLayout(*itertools.accumulate(sizes, initial=0))
 
 
@@ -145,12 +160,14 @@ class PlantWorkspace(NamedTuple):
     input of the derivative kernel).
     """
 
-    kinematics: np.ndarray  # (kinematics_layout(n).size,)
+    kinematics: np.ndarray  # (kinematics_layout(n, n_a).size,)
     mass: np.ndarray  # (n, n) M(q) [kg m^2]
     bias: np.ndarray  # (n,) C(q, v) v + G(q) [N m]
-    length: np.ndarray  # (n,) actuator coordinates c [m]
-    jacobian: np.ndarray  # (n, n) J_a = dc/dq [m/rad]
+    length: np.ndarray  # (n,) valve (virtual actuator) coordinates c [m]
+    jacobian: np.ndarray  # (n, n) J_v = dc/dq per valve [m/rad]
     end_effector_jacobian: np.ndarray  # (3, n) [m/rad]
+    cylinder_length: np.ndarray  # (n_a,) cylinder coordinates c_k [m]
+    cylinder_jacobian: np.ndarray  # (n_a, n) J_a = dc_k/dq [m/rad]
     time_terms: np.ndarray  # (3 + (C + 1) n,) force, plant_faults, matched at time_terms_at
     force: np.ndarray  # (3,) external force F_d(t) [N]
     plant_faults: np.ndarray  # (C, n) plant fault channels at t [channel units]
@@ -169,12 +186,12 @@ def pivot_frame_names(robot: Robot) -> tuple[list[str], np.ndarray, np.ndarray, 
     """Frames the plant needs and the index of each in the exported list.
 
     Returns:
-        (names, base_index (n,), rod_index (n,), end_effector_index).
+        (names, base_index (n_a,), rod_index (n_a,), end_effector_index).
     """
     names: list[str] = []
-    base = np.full(robot.n, -1, dtype=np.int64)
-    rod = np.full(robot.n, -1, dtype=np.int64)
-    for i, spec in enumerate(robot.actuators):
+    base = np.full(len(robot.cylinders), -1, dtype=np.int64)
+    rod = np.full(len(robot.cylinders), -1, dtype=np.int64)
+    for i, spec in enumerate(robot.cylinders):
         if (spec.kind in ("rotary", "motor") or spec.linkage is not None
                 or spec.base_frame is None or spec.rod_frame is None):  # c from q alone
             continue
@@ -217,11 +234,12 @@ def error_scale(params: Plant) -> np.ndarray:
 def make_workspace(params: Plant) -> PlantWorkspace:
     """Allocate the scratch arrays for a plant once."""
     n = params.actuators.area_cap.shape[0]
-    kinematics = np.zeros(kinematics_layout(n).size)
+    shapes = kinematics_shapes(n, params.cylinders.area_cap.shape[0])
+    kinematics = np.zeros(layout_size(shapes))
     time_terms = np.zeros(layout_size(time_term_shapes(n)))
     return PlantWorkspace(
         kinematics=kinematics,
-        **layout_views(kinematics, kinematics_shapes(n)),
+        **layout_views(kinematics, shapes),
         time_terms=time_terms,
         **layout_views(time_terms, time_term_shapes(n)),
         time_terms_at=np.full(1, np.nan),

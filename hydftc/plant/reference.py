@@ -9,9 +9,8 @@ import numpy as np
 
 from hydftc.actuators.end_stop import end_stop_force
 from hydftc.actuators.hydraulics import (
-    chamber_volumes,
+    displacement_pressure_rates,
     leakage_flow,
-    pressure_rates,
     signed_root,
     smooth_friction,
     valve_flows,
@@ -48,7 +47,7 @@ def reference_derivative(
     Args:
         robot: The loaded robot (its Pinocchio model must match params.tree).
         params: Plant parameters (hydraulics, disturbances).
-        work: Scratch arrays; work.length is overwritten (used by the pressure kernel).
+        work: Scratch arrays; work.cylinder_length is overwritten.
         t: Time [s].
         x: State [q, v, P1, P2] (4n,).
         u: Valve voltages (n,) [V].
@@ -58,12 +57,13 @@ def reference_derivative(
     out = np.zeros(x.shape[0])
     u = _valve_commands(params.valve, x, u, out)
     dist = params.disturbances
-    jac = robot.actuator_jacobian(q)  # (n, n)
+    jac = robot.member_jacobian(q)  # (n_a, n)
     # The plant's actuator coordinate is the joint angle itself for a rotary actuator (its
-    # mid_length is the mid-range angle); Robot.cylinder_lengths measures it from mid-range.
-    act = params.actuators
-    work.length[:] = np.where(act.kind == KIND_ROTARY, q, robot.cylinder_lengths(q))
-    c_dot = jac @ v
+    # mid_length is the mid-range angle); Robot.member_lengths measures it from mid-range.
+    cyl = params.cylinders
+    c = work.cylinder_length
+    c[:] = np.where(cyl.kind == KIND_ROTARY, q[cyl.joint], robot.member_lengths(q))  # (n_a,)
+    c_dot = jac @ v  # (n_a,)
     force = dist.force * profile_value(dist.force_kind, dist.force_onset, 1.0, dist.force_rate, t)
     ee_jacobian = robot.frame_jacobian(robot.end_effector, q)[:3]
     friction_joint = np.array([
@@ -71,18 +71,26 @@ def reference_derivative(
                         dist.joint_velocity_scale) for j in range(n)
     ])
     friction_act = np.array([
-        smooth_friction(c_dot[i], dist.actuator_viscous[i], dist.actuator_coulomb[i],
-                        dist.actuator_velocity_scale) for i in range(n)
+        smooth_friction(c_dot[k], dist.actuator_viscous[k], dist.actuator_coulomb[k],
+                        dist.actuator_velocity_scale) for k in range(len(c))
     ])
     stops = np.array([
-        end_stop_force(work.length[i], c_dot[i], act.stroke_min[i], act.stroke_max[i],
-                       act.end_stop_stiffness[i], act.end_stop_damping[i]) for i in range(n)
+        end_stop_force(c[k], c_dot[k], cyl.stroke_min[k], cyl.stroke_max[k],
+                       cyl.end_stop_stiffness[k], cyl.end_stop_damping[k]) for k in range(len(c))
     ])
-    piston = act.area_cap * p1 - act.area_rod * p2 - friction_act + stops
+    valve = np.array(robot.valves.valve_of)  # (n_a,): each cylinder at its valve's pressures
+    piston = cyl.area_cap * p1[valve] - cyl.area_rod * p2[valve] - friction_act + stops
     tau = (jac.T @ piston + ee_jacobian.T @ force - friction_joint
            - robot.coriolis(q, v) - robot.gravity(q))
+    # a valve's chambers are its cylinders' summed (stiff lines, docs/assumptions.md A100)
+    gain = cyl.volume_gain * (c - cyl.mid_length)  # (n_a,): 0 for a motor's constant volumes
+    v1 = np.bincount(valve, cyl.volume_cap + cyl.area_cap * gain, minlength=n)  # (n,)
+    v2 = np.bincount(valve, cyl.volume_rod - cyl.area_rod * gain, minlength=n)  # (n,)
+    flow_cap = np.bincount(valve, cyl.area_cap * c_dot, minlength=n)  # (n,)
+    flow_rod = np.bincount(valve, cyl.area_rod * c_dot, minlength=n)  # (n,)
     rates = np.array([
-        _pressure_rates(params, i, t, work.length[i], p1[i], p2[i], c_dot[i], u[i])
+        _pressure_rates(params, i, t, v1[i], v2[i], p1[i], p2[i], flow_cap[i], flow_rod[i],
+                        u[i])
         for i in range(n)
     ])
     qdd = np.linalg.solve(robot.mass_matrix(q), tau)
@@ -91,10 +99,13 @@ def reference_derivative(
 
 
 def _pressure_rates(
-    params: Plant, i: int, t: float, c: float, p1: float, p2: float, c_dot: float,
-    u: float,
+    params: Plant, i: int, t: float, v1: float, v2: float, p1: float, p2: float,
+    flow_cap: float, flow_rod: float, u: float,
 ) -> tuple[float, float]:
-    """Chamber pressure rates of actuator i [Pa/s], eqs. (5)-(9), faults and matched term.
+    """Chamber pressure rates of valve i [Pa/s], eqs. (5)-(9), faults and matched term.
+
+    v1, v2 are its chamber volumes [m^3], flow_cap, flow_rod its pistons' displacement flows
+    [m^3/s].
 
     Composed in Python from the scalar hydraulics kernels (numba calls with NamedTuple arguments
     cost ~0.4 ms each from Python). The plant fault channels (`hydftc.faults.channels`, in
@@ -108,14 +119,11 @@ def _pressure_rates(
     ret = act.return_pressure[i]
     matched = float(np.sum(dist.matched_amplitude[i] * np.sin(
         dist.matched_omega * t + dist.matched_phase)))
-    gain = act.volume_gain[i]  # 0 for a motor: constant volumes
-    v1, v2 = chamber_volumes(c, act.mid_length[i], gain * act.area_cap[i],
-                             gain * act.area_rod[i], act.volume_cap[i], act.volume_rod[i])
     q1, q2 = valve_flows(u + bias, p1, p2, act.valve_gain[i] * gain_factor,
                          act.supply_pressure[i] - drop, ret, transition)
     q_leak = leakage_flow(p1, p2, act.leakage_nominal[i], leak, transition)
     q1 -= leak_cap * signed_root(p1 - ret, transition)
     q2 += leak_rod * signed_root(p2 - ret, transition)
-    dp1, dp2 = pressure_rates(c_dot, v1, v2, q1, q2, q_leak, act.area_cap[i], act.area_rod[i],
-                              act.bulk_modulus[i])
+    dp1, dp2 = displacement_pressure_rates(flow_cap, flow_rod, v1, v2, q1, q2, q_leak,
+                                           act.bulk_modulus[i])
     return dp1 + dist.matched_to_p1[i] * matched, dp2 + dist.matched_to_p2[i] * matched

@@ -34,8 +34,8 @@ class Disturbances(NamedTuple):
         joint_viscous: Joint viscous friction B_v (n,) [N m s/rad].
         joint_coulomb: Joint Coulomb friction B_C (n,) [N m].
         joint_velocity_scale: tanh velocity scale of joint Coulomb friction [rad/s].
-        actuator_viscous: Cylinder viscous friction D_v (n,) [N s/m].
-        actuator_coulomb: Cylinder Coulomb friction D_C (n,) [N].
+        actuator_viscous: Cylinder viscous friction D_v, one per cylinder (n_a,) [N s/m].
+        actuator_coulomb: Cylinder Coulomb friction D_C, one per cylinder (n_a,) [N].
         actuator_velocity_scale: tanh velocity scale of cylinder Coulomb friction [m/s].
         force: External end-effector force amplitude (3,) in the world frame [N].
         force_kind: Profile kind of the external force.

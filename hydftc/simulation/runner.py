@@ -218,14 +218,15 @@ def simulate(
     wall = time.perf_counter() - start
     robot = run.scenario.robot
     actuators = tuple(a.name for a in robot.actuators)
+    cylinders = tuple(a.name for a in robot.cylinders)
     if status != STATUS_OK:
         message = describe_failure(
             run.plant, status, index, done * run.settings.period, run.x, actuators,
-            robot.joint_names,
+            robot.joint_names, cylinders,
         )
         raise SimulationError(f"{controller}: {message}")
     end_stops = () if run.plant.stop_at_limit else recorded_end_stop_events(
-        run.plant, actuators, run.trace.time, run.trace.position)
+        run.plant, cylinders, run.trace.time, run.trace.position)
     return SimulationOutput(controller, run.scenario.config, run.trace, wall, run.backend,
                             tuple(robot.joint_names), actuators, end_stops,
                             plant_steps(run.settings, run.truth, done))

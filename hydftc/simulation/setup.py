@@ -6,7 +6,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from hydftc.actuators.parameters import ActuatorArrays, actuator_arrays
+from hydftc.actuators.parameters import ActuatorArrays, actuator_arrays, cylinder_arrays
 from hydftc.actuators.valve import ValveDynamics, ideal_valves
 from hydftc.config import check_reference_range, per_joint
 from hydftc.errors import ConfigError
@@ -73,12 +73,13 @@ def build_disturbances(
     )
     joint_on = 1.0 if d["joint_friction"] else 0.0
     act_on = 1.0 if d["actuator_friction"] else 0.0
+    cylinders = cylinder_arrays(robot)  # friction acts on each cylinder's own rod
     return Disturbances(
         joint_viscous=joint_on * np.asarray(robot.joint_damping, dtype=float),
         joint_coulomb=joint_on * np.asarray(robot.joint_coulomb, dtype=float),
         joint_velocity_scale=float(d["joint_velocity_scale"]),
-        actuator_viscous=act_on * actuators.viscous_friction,
-        actuator_coulomb=act_on * actuators.coulomb_friction,
+        actuator_viscous=act_on * cylinders.viscous_friction,
+        actuator_coulomb=act_on * cylinders.coulomb_friction,
         actuator_velocity_scale=float(d["actuator_velocity_scale"]),
         force=np.asarray(d["external_force"], dtype=float),
         force_kind=PROFILE_CODES[d["external_force_profile"]],

@@ -1,0 +1,101 @@
+"""Valve groups: twin cylinders on one valve, their equivalent actuator, the load-time errors."""
+
+import numpy as np
+import pytest
+from test_model_robot import edited_copy
+
+from hydftc.errors import ModelError
+from hydftc.model import load_robot
+
+# Two identical cylinders of half the areas against planar3's one (the bore is a decimal
+# sqrt 2 apart): areas agree to a few ulps, lengths and J_a rows exactly (mirrored pins).
+AREA_RTOL = 1e-15
+
+VALVE = '<hydftc:valve flow_gain="4.65e-4" spool_gain="3e-6" u_min="-10" u_max="10"/>'
+MEMBER_B = '<hydftc:actuator name="cylinder2b" joint="j2" type="cylinder" valve="valve2">'
+PIVOTS_B = '<hydftc:pivots base="cyl2b_base" rod="cyl2b_rod"/>'
+SUPPLY = ('<hydftc:supply pressure="20e6" return_pressure="5e5"/>\n'  # cylinder2a's: the first
+          '    <hydftc:fluid bulk_modulus="1.4e9"/>\n    <hydftc:leakage nominal="1e-15"/>')
+
+
+def test_twin_cylinders_form_one_valve(planar3_twin, planar3):
+    robot = planar3_twin
+    assert [c.name for c in robot.cylinders] == ["cylinder1", "cylinder2a", "cylinder2b",
+                                                 "cylinder3"]
+    assert [a.name for a in robot.actuators] == ["cylinder1", "valve2", "cylinder3"]
+    assert robot.valves.valve_of == (0, 1, 1, 2)
+    assert robot.valves.members == ((0,), (1, 2), (3,))
+    assert robot.valves.weight == (1.0, 0.5, 0.5, 1.0)
+    assert robot.valves.labels(robot.cylinders) == ("cylinder1", "valve2 (cylinder2a, cylinder2b)",
+                                                    "cylinder3")
+    b = robot.cylinders[2]
+    assert (b.flow_gain, b.spool_gain, b.u_min, b.u_max) == (4.65e-4, 3e-6, -10.0, 10.0)
+    twin, single = robot.actuators[1], planar3.actuators[1]
+    for field in ("area_cap", "area_rod", "volume_cap", "volume_rod", "leakage_nominal",
+                  "viscous_friction", "coulomb_friction", "mid_length", "stroke"):
+        assert getattr(twin, field) == pytest.approx(getattr(single, field), rel=AREA_RTOL), field
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        q = rng.uniform(robot.q_min, robot.q_max)
+        lengths = robot.member_lengths(q)  # (4,)
+        assert lengths[1] == lengths[2]  # mirrored pins
+        np.testing.assert_array_equal(robot.cylinder_lengths(q), planar3.cylinder_lengths(q))
+        np.testing.assert_array_equal(robot.actuator_jacobian(q), planar3.actuator_jacobian(q))
+        assert robot.member_jacobian(q).shape == (4, 3)
+
+
+BAD_GROUPS = {
+    "second_valve": (
+        {PIVOTS_B: PIVOTS_B + VALVE},
+        r"planar3_twin.urdf: <hydftc:valve> of actuator 'cylinder2b': a second <hydftc:valve> "
+        r"in valve group 'valve2' \(declared on actuator 'cylinder2a'\); allowed: one",
+    ),
+    "supply": (
+        {SUPPLY: SUPPLY.replace('pressure="20e6"', 'pressure="21e6"')},
+        r"<hydftc:supply> of actuator 'cylinder2b': attribute 'pressure' = 20000000.0 Pa must "
+        r"be 21000000.0 Pa, the value of actuator 'cylinder2a' \(one valve group has one supply",
+    ),
+    "two_joints": (
+        {MEMBER_B: MEMBER_B.replace('joint="j2"', 'joint="j3"')},
+        r"<hydftc:actuator> 'cylinder2b': attribute 'valve' = 'valve2' joins actuator "
+        r"'cylinder2a' on joint 'j2' from joint 'j3'; allowed: actuators of one joint",
+    ),
+    "actuator_name": (
+        {'valve="valve2">': 'valve="cylinder3">', MEMBER_B: MEMBER_B.replace("valve2",
+                                                                              "cylinder3")},
+        r"<hydftc:actuator> 'cylinder2a': attribute 'valve' = 'cylinder3' is the name of an "
+        r"actuator; allowed: a valve group name no actuator has",
+    ),
+    "valve_each": (
+        {' valve="valve2">': ">", MEMBER_B: MEMBER_B.replace(' valve="valve2"', ""),
+         PIVOTS_B: PIVOTS_B + VALVE},
+        r"planar3_twin.urdf: joint 'j2' is driven by 2 valves \(cylinder2a, cylinder2b\); "
+        r"allowed: one valve per joint: give the joint's actuators one valve=",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD_GROUPS))
+def test_bad_valve_group_is_one_line_error(case, tmp_path, test_robots_dir):
+    edits, match = BAD_GROUPS[case]
+    path = edited_copy(tmp_path, test_robots_dir / "planar3_twin.urdf", edits)
+    with pytest.raises(ModelError, match=match) as info:
+        load_robot(path)
+    assert "\n" not in str(info.value)
+
+
+def test_a_group_without_its_valve_is_refused(tmp_path, test_robots_dir):
+    text = (test_robots_dir / "planar3_twin.urdf").read_text()
+    start = text.index('<hydftc:actuator name="cylinder2a"')
+    valve = text.index("<hydftc:valve ", start)
+    path = tmp_path / "planar3_twin.urdf"
+    path.write_text(text[:valve] + text[text.index("\n", valve) + 1:])
+    with pytest.raises(ModelError, match=r"<hydftc:actuator> 'cylinder2a': attribute 'valve' = "
+                       r"'valve2' names a valve group \(cylinder2a, cylinder2b\) with no "
+                       r"<hydftc:valve>; allowed: exactly one <hydftc:valve>"):
+        load_robot(path)
+
+
+def test_a_robot_without_groups_has_one_cylinder_per_valve(leg):
+    assert leg.cylinders == leg.actuators
+    assert leg.valves.members == ((0,), (1,)) and leg.valves.weight == (1.0, 1.0)
