@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from hydftc.actuators import actuator_arrays
+from hydftc.actuators import actuator_arrays, cylinder_arrays
 from hydftc.actuators.valve import ValveDynamics
 from hydftc.config import load_config
 from hydftc.faults import parse_faults
@@ -224,3 +224,41 @@ def test_ideal_valve_keeps_the_four_block_kernel(leg, quiet_disturbances):
     spooled = params._replace(valve=params.valve._replace(second_order=True))
     assert derivative_source(params) != derivative_source(spooled)
     assert "out[11]" not in derivative_source(params) and "out[11]" in derivative_source(spooled)
+
+
+EQUIVALENT_RTOL = 1e-12  # twin cylinders vs their equivalent: areas a few ulps apart
+
+
+def _friction_per_cylinder(robot, quiet_disturbances, faults_table):
+    """`disturbed` with each cylinder's own friction (the twins' halves sum to planar3's)."""
+    cylinders = cylinder_arrays(robot)
+    return disturbed(robot, quiet_disturbances, faults_table)._replace(
+        actuator_viscous=cylinders.viscous_friction, actuator_coulomb=cylinders.coulomb_friction)
+
+
+def test_twin_cylinders_on_one_valve_equal_their_equivalent_cylinder(
+    planar3_twin, planar3, quiet_disturbances, faults_table
+):
+    """Mirrored identical cylinders on one valve: the dynamics of one of twice their areas.
+
+    planar3_twin's valve2 (cylinder2a, cylinder2b) against planar3's cylinder2 (A75), with every
+    disturbance and plant fault on: the same derivative to 1e-12 of each block's size.
+    """
+    plants = [compile_plant(build_plant(robot, actuator_arrays(robot),
+                                        _friction_per_cylinder(robot, quiet_disturbances,
+                                                               faults_table)))
+              for robot in (planar3_twin, planar3)]
+    rng = np.random.default_rng(4)
+    n = planar3.n
+    outs = [np.zeros(4 * n), np.zeros(4 * n)]
+    for _ in range(30):
+        x = random_state(planar3, plants[1].actuators, rng)
+        u = rng.uniform(-10.0, 10.0, n)
+        t = rng.uniform(0.0, 3.0)
+        for params, out in zip(plants, outs, strict=True):
+            plant_derivative(params, make_workspace(params), t, x, u, out)
+        for block in range(4):
+            part = slice(block * n, (block + 1) * n)
+            scale = np.max(np.abs(outs[1][part]))
+            np.testing.assert_allclose(outs[0][part], outs[1][part], rtol=0,
+                                       atol=EQUIVALENT_RTOL * scale)

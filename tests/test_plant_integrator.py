@@ -7,7 +7,7 @@ import pinocchio as pin
 import pytest
 from scipy.linalg import expm
 
-from hydftc.actuators import actuator_arrays
+from hydftc.actuators import actuator_arrays, cylinder_arrays
 from hydftc.compiler.jit import per_sample
 from hydftc.config import load_config
 from hydftc.plant import (
@@ -29,13 +29,14 @@ CONTINUOUS_START = 0.4  # [rad] planar3_machine's j1 start (range [-1, 1]), here
 
 def passive_energy_drift(robot, quiet_disturbances, h):
     """Max |E(t) - E(0)| / max KE along a frictionless swing with zero actuator force."""
-    n = robot.n
-    act = actuator_arrays(robot)
+    n, n_a = robot.n, len(robot.cylinders)
     # Zero piston areas and no end stops (the swing passes the stroke ends): the actuators
     # exert no force; all disturbances off.
-    act = act._replace(area_cap=np.zeros(n), area_rod=np.zeros(n),
-                       end_stop_stiffness=np.zeros(n), end_stop_damping=np.zeros(n))
-    params = compile_plant(build_plant(robot, act, quiet_disturbances(robot)))
+    cylinders = cylinder_arrays(robot)._replace(
+        area_cap=np.zeros(n_a), area_rod=np.zeros(n_a), end_stop_stiffness=np.zeros(n_a),
+        end_stop_damping=np.zeros(n_a))
+    params = compile_plant(build_plant(robot, actuator_arrays(robot), quiet_disturbances(robot),
+                                       cylinders=cylinders))
     work = make_workspace(params)
     data = robot.model.createData()
 
@@ -63,7 +64,7 @@ def passive_energy_drift(robot, quiet_disturbances, h):
     return drift / kinetic_max
 
 
-@pytest.mark.parametrize("name", ["leg", "planar3", "planar3_continuous"])
+@pytest.mark.parametrize("name", ["leg", "planar3", "planar3_continuous", "planar3_twin"])
 def test_passive_energy_conserved_fourth_order(request, quiet_disturbances, name):
     robot = request.getfixturevalue(name)
     coarse = passive_energy_drift(robot, quiet_disturbances, 1e-3)

@@ -22,6 +22,29 @@ DETECTION_DEADLINE = 1.0  # [s] after the onset
 IDENTIFICATION_BOUND = 0.10  # max rel. error of C_t_hat over the last second; measured 0.044
 
 
+# planar3 and planar3_twin (tests/robots) on the paper's settings: 30 ms, a leak from 15 ms on
+# the second joint's valve (planar3's cylinder2; planar3_twin's twin cylinders on valve2).
+PLANAR3_RUN = {
+    "simulation.duration": 0.03, "reference.offset": [0.0, 1.0, 0.0],
+    "reference.amplitude": [0.2, 0.2, 0.2], "reference.period": [1.5, 1.5, 1.5],
+    "disturbances.matched.amplitudes": [0.0], "disturbances.matched.periods": [1.0],
+    "metrics.healthy_window": [0.0, 0.015], "metrics.faulty_window": [0.015, 0.03],
+    "metrics.transient_window": 0.005, "controller.detection_ignore_until": 0.005,
+}
+PLANAR3_ONSET = 0.015  # [s]
+# Of each signal's largest value. The equivalent's areas are a few ulps off the twins' sum, and
+# the loop amplifies round-off (A21): measured 1e-14 at 30 ms, 7e-13 at 40 ms, 4e-12 at 50 ms.
+TWIN_RTOL = 1e-12
+
+
+def planar3_scenario(paper_config_path, name, valve):
+    urdf = paper_config_path.parent.parent / "tests" / "robots" / f"{name}.urdf"
+    return build_scenario(load_config(paper_config_path, {
+        **PLANAR3_RUN, "robot.urdf": str(urdf),
+        "faults": [{"actuator": valve, "profile": "step", "onset": PLANAR3_ONSET,
+                    "final": 1e-9}]}))
+
+
 @pytest.fixture(scope="module")
 def short_scenario(paper_config_path):
     return build_scenario(load_config(paper_config_path, SHORT))
@@ -187,7 +210,20 @@ def test_the_compiled_loop_has_one_signature_for_every_robot(paper_config_path, 
     monkeypatch.setattr(runner, "run_compiled", record_types)
     for changes in (SHORT, one_joint, excavator):
         runner.prepare(build_scenario(load_config(paper_config_path, changes)), "proposed")
-    assert len(signatures) == 3 and signatures[0] == signatures[1] == signatures[2]
+    runner.prepare(planar3_scenario(paper_config_path, "planar3_twin", "valve2"), "proposed")
+    assert len(signatures) == 4 and len(set(signatures)) == 1  # twin cylinders: one loop too
+
+
+def test_twin_cylinders_run_as_their_equivalent_cylinder(paper_config_path):
+    """The closed loop on planar3_twin equals that on planar3 (its equivalent, A75) to 1e-12."""
+    twin = simulate(planar3_scenario(paper_config_path, "planar3_twin", "valve2"), "proposed")
+    single = simulate(planar3_scenario(paper_config_path, "planar3", "cylinder2"), "proposed")
+    assert twin.actuator_names == ("cylinder1", "valve2", "cylinder3")
+    for field in ("position", "velocity", "pressure_cap", "pressure_rod", "command",
+                  "matched_estimate", "leakage_estimate", "switch"):
+        a, b = getattr(twin.trace, field), getattr(single.trace, field)
+        np.testing.assert_allclose(a, b, rtol=0, atol=TWIN_RTOL * np.max(np.abs(b)),
+                                   err_msg=field)
 
 
 # The excavator's house turns past a full turn on its continuous slew joint: from 0 to

@@ -21,20 +21,26 @@ def build_plant(
     pressure_tolerance: float = 4.0e6,
     stop_at_limit: bool = False,
     valves: ValveDynamics | None = None,
+    cylinders: ActuatorArrays | None = None,
 ) -> PlantDescription:
     """Assemble the plant's description from a loaded robot (`compile_plant` compiles it).
 
     Args:
         robot: The loaded robot (Pinocchio model + actuator specs).
-        actuators: Valve arrays (`actuator_arrays`, possibly with true-plant mismatch applied);
-            the cylinders' arrays come from the robot (`cylinder_arrays`).
+        actuators: Valve arrays (`actuator_arrays`, possibly with true-plant mismatch applied).
         disturbances: Disturbances and faults acting on the plant.
         mass_scale: Factor on each body's mass and inertia (n,) [-]; None for 1.
         orifice_transition: Regularisation pressure of the orifice roots [Pa].
         pressure_tolerance: Allowed excursion outside [Pr, Ps] before the run stops [Pa].
         stop_at_limit: Stop the run when an actuator passes an end of its stroke.
         valves: Valve dynamics (`hydftc.actuators.valve`); None for the paper's ideal valves.
+        cylinders: Arrays of every cylinder (`cylinder_arrays`, n_a entries); None: `actuators`
+            itself where every valve has one cylinder (so that a change made to `actuators`
+            reaches the plant's pistons as well), else the robot's `cylinder_arrays`.
     """
+    if cylinders is None:
+        single = all(len(group) == 1 for group in robot.valves.members)
+        cylinders = actuators if single else cylinder_arrays(robot)
     names, base, rod, ee = pivot_frame_names(robot)
     tree = export_tree(robot.model, names)
     if mass_scale is not None:
@@ -42,7 +48,7 @@ def build_plant(
     return PlantDescription(
         tree=tree,
         actuators=actuators,
-        cylinders=cylinder_arrays(robot),
+        cylinders=cylinders,
         valve_of=np.array(robot.valves.valve_of, dtype=np.int64),
         valve_weight=np.array(robot.valves.weight, dtype=float),
         base_frame=base,
