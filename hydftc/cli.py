@@ -74,6 +74,7 @@ from hydftc.controllers.registry import registry
 from hydftc.convergence import add_convergence_command
 from hydftc.errors import ConfigError, HydftcError, SimulationError
 from hydftc.metrics import RunMetrics
+from hydftc.model import load_robot
 from hydftc.paper import CONTROLLERS, is_paper_scenario
 from hydftc.report import (
     cells,
@@ -447,6 +448,21 @@ def check_outputs(directories: Sequence[str | None] = (), files: Sequence[str | 
             check_writable(path)
 
 
+def valve_groups_text(config: dict) -> str:
+    """A line naming the robot's valve groups and their cylinders, or "" if it has none.
+
+    The tables name a group by its valve: its cylinders share one pressure pair, so a fault of
+    either is detected and identified on the group (docs/assumptions.md A102).
+    """
+    robot = load_robot(config["robot"]["urdf"])
+    labels = [label for label, group in zip(robot.valves.labels(robot.cylinders),
+                                            robot.valves.members, strict=True) if len(group) > 1]
+    if not labels:
+        return ""
+    return ("\nvalve groups (one pressure pair each: a fault of one of its cylinders is detected "
+            "and identified on the group, docs/assumptions.md A102): " + "; ".join(labels))
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     config = load_config(args.config, parse_overrides(args.set))
     registry.factory(args.controller)
@@ -457,6 +473,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     print(tables_text(results, with_paper=is_paper_scenario(config)))
     print()
     print(faults_text(results))
+    if groups := valve_groups_text(config):
+        print(groups)
     print(f"\nreal-time factor: {metrics.real_time_factor:.3g} "
           f"(wall time {metrics.wall_time:.2f} s)")
     if args.json:

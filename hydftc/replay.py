@@ -361,7 +361,7 @@ class CylinderDrawing(NamedTuple):
 
     Attributes:
         name: Actuator name.
-        actuator: Actuator (= joint) index.
+        actuator: Index of its valve (= its joint), the column of its signals.
         base_frame: Pinocchio frame id of the base pin.
         rod_frame: Pinocchio frame id of the rod pin.
         barrel_length: Barrel length from the base pin [m].
@@ -399,7 +399,7 @@ def cylinder_drawings(robot: Robot) -> list[CylinderDrawing]:
     the linkage's, not a frame); see also `rotary_drawings`.
     """
     return [_cylinder_drawing(robot, spec, robot.model.getFrameId(spec.rod_frame))
-            for spec in robot.actuators
+            for spec in robot.cylinders  # both cylinders of a valve group (twin cylinders)
             if spec.kind == "cylinder" and spec.linkage is None and spec.rod_frame is not None]
 
 
@@ -408,7 +408,7 @@ class LinkageDrawing(NamedTuple):
 
     Attributes:
         name: Actuator name.
-        actuator: Actuator (= joint) index.
+        actuator: Index of its valve (= its joint), the column of its signals.
         cylinder: Its barrel and rod (``rod_frame`` -1: the rod pin D is the linkage's).
         ground_frame: Pinocchio frame id of the rocker's ground pivot A (parent body).
         output_frame: Pinocchio frame id of the coupler's pivot C (child body).
@@ -434,7 +434,7 @@ def linkage_drawings(robot: Robot) -> list[LinkageDrawing]:
     """The cylinder and the two bars of every four-bar linkage (KIND_LINKAGE actuators)."""
     out = []
     model = robot.model
-    for spec, bar in zip(robot.actuators, robot.four_bars, strict=True):
+    for spec, bar in zip(robot.cylinders, robot.four_bars, strict=True):
         if bar is None or spec.linkage is None:
             continue
         joint_id = model.getJointId(robot.joint_names[spec.joint_index])
@@ -472,7 +472,7 @@ class RotaryDrawing(NamedTuple):
 
     Attributes:
         name: Actuator name.
-        actuator: Actuator (= joint) index.
+        actuator: Index of its valve (= its joint), the column of its signals.
         joint_id: Pinocchio joint id.
         placement: Pose of the disc in the joint frame (4, 4), its y axis on the joint axis.
     """
@@ -486,7 +486,7 @@ class RotaryDrawing(NamedTuple):
 def rotary_drawings(robot: Robot) -> list[RotaryDrawing]:
     """The housing disc of every rotary actuator (revolute joints only)."""
     out = []
-    for spec in robot.actuators:
+    for spec in robot.cylinders:
         if spec.kind not in ("rotary", "motor"):
             continue
         joint_id = robot.model.getJointId(robot.joint_names[spec.joint_index])

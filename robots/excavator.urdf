@@ -18,9 +18,10 @@
     cylinders, 287 kg each [S13], included), stick 1.1 t, bucket 0.9 t; inertias of boxes and
     rods of the links' sizes (A77).
 
-  Deviations a user must know: the two boom cylinders are ONE equivalent cylinder of twice the
-  area (bore 169.7 mm, rod 120.2 mm) on one valve, since several actuators per joint are not
-  supported yet; the linkage's links are massless (A71). The slew is a continuous joint (no
+  The two boom cylinders are two actuators (boom_left, boom_right, bore 120 mm, rod 85 mm) on
+  one valve group "boom_valve" (one spool, one pressure pair: docs/assumptions.md A100-A102),
+  their pins mirrored at y = +-0.45 m about the arm's plane. Deviations a user must know: the
+  linkage's links are massless (A71). The slew is a continuous joint (no
   limits, no end stops: the house turns without bound, A80).
 
   Frames: x forward, z up, the arm in the x-z plane; boom, stick and bucket turn about -y, so a
@@ -103,16 +104,26 @@
   <link name="bucket_tip"/>
 
   <!-- cylinder pins (x, z in the frame of the body they sit on) -->
-  <joint name="boom_cyl_base_joint" type="fixed">
-    <parent link="house"/><child link="boom_cyl_base"/>
-    <origin xyz="0.316 0 -0.025" rpy="0 0 0"/>
+  <joint name="boom_left_base_joint" type="fixed">
+    <parent link="house"/><child link="boom_left_base"/>
+    <origin xyz="0.316 0.45 -0.025" rpy="0 0 0"/>
   </joint>
-  <link name="boom_cyl_base"/>
-  <joint name="boom_cyl_rod_joint" type="fixed">
-    <parent link="boom_link"/><child link="boom_cyl_rod"/>
-    <origin xyz="2.511 0 -0.756" rpy="0 0 0"/>
+  <link name="boom_left_base"/>
+  <joint name="boom_left_rod_joint" type="fixed">
+    <parent link="boom_link"/><child link="boom_left_rod"/>
+    <origin xyz="2.511 0.45 -0.756" rpy="0 0 0"/>
   </joint>
-  <link name="boom_cyl_rod"/>
+  <link name="boom_left_rod"/>
+  <joint name="boom_right_base_joint" type="fixed">
+    <parent link="house"/><child link="boom_right_base"/>
+    <origin xyz="0.316 -0.45 -0.025" rpy="0 0 0"/>
+  </joint>
+  <link name="boom_right_base"/>
+  <joint name="boom_right_rod_joint" type="fixed">
+    <parent link="boom_link"/><child link="boom_right_rod"/>
+    <origin xyz="2.511 -0.45 -0.756" rpy="0 0 0"/>
+  </joint>
+  <link name="boom_right_rod"/>
   <joint name="stick_cyl_base_joint" type="fixed">
     <parent link="boom_link"/><child link="stick_cyl_base"/>
     <origin xyz="2.727 0 0.578" rpy="0 0 0"/>
@@ -148,15 +159,24 @@
     <hydftc:leakage nominal="1e-12"/>
     <hydftc:friction viscous="5000" coulomb="3000"/>
   </hydftc:actuator>
-  <hydftc:actuator name="boom_cylinder" joint="boom" type="cylinder">
-    <hydftc:pivots base="boom_cyl_base" rod="boom_cyl_rod"/>
-    <hydftc:cylinder bore="0.1697" rod="0.1202" stroke="1.26" retracted_length="1.94"
-                     volume_cap="0.01625" volume_rod="0.0091"/>
+  <hydftc:actuator name="boom_left" joint="boom" type="cylinder" valve="boom_valve">
+    <hydftc:pivots base="boom_left_base" rod="boom_left_rod"/>
+    <hydftc:cylinder bore="0.12" rod="0.085" stroke="1.26" retracted_length="1.94"
+                     volume_cap="0.008125" volume_rod="0.00455"/>
     <hydftc:valve flow_gain="1.5e-4" spool_gain="1e-3" u_min="-10" u_max="10"/>
     <hydftc:supply pressure="30e6" return_pressure="3e5"/>
     <hydftc:fluid bulk_modulus="1.0e9"/>
-    <hydftc:leakage nominal="1e-14"/>
-    <hydftc:friction viscous="5000" coulomb="1000"/>
+    <hydftc:leakage nominal="5e-15"/>
+    <hydftc:friction viscous="2500" coulomb="500"/>
+  </hydftc:actuator>
+  <hydftc:actuator name="boom_right" joint="boom" type="cylinder" valve="boom_valve">
+    <hydftc:pivots base="boom_right_base" rod="boom_right_rod"/>
+    <hydftc:cylinder bore="0.12" rod="0.085" stroke="1.26" retracted_length="1.94"
+                     volume_cap="0.008125" volume_rod="0.00455"/>
+    <hydftc:supply pressure="30e6" return_pressure="3e5"/>
+    <hydftc:fluid bulk_modulus="1.0e9"/>
+    <hydftc:leakage nominal="5e-15"/>
+    <hydftc:friction viscous="2500" coulomb="500"/>
   </hydftc:actuator>
   <hydftc:actuator name="stick_cylinder" joint="stick" type="cylinder">
     <hydftc:pivots base="stick_cyl_base" rod="stick_cyl_rod"/>

@@ -99,3 +99,20 @@ def test_a_group_without_its_valve_is_refused(tmp_path, test_robots_dir):
 def test_a_robot_without_groups_has_one_cylinder_per_valve(leg):
     assert leg.cylinders == leg.actuators
     assert leg.valves.members == ((0,), (1,)) and leg.valves.weight == (1.0, 1.0)
+
+
+def test_a_valve_group_shares_its_force_equally(planar3_twin):
+    """Identical twins on one pressure pair: each carries half the virtual actuator's force.
+
+    The controller's allocation of a group (one virtual actuator, its J_v row the A1-weighted
+    mean of the members'): J_v^T F_v is the members' sum of J_a,k^T F_k with F_k = F_v / 2.
+    """
+    robot = planar3_twin
+    q, p1, p2 = np.array([0.2, 1.1, -0.3]), 12e6, 4e6  # [rad], [Pa], [Pa]
+    virtual = robot.actuators[1]
+    force = virtual.area_cap * p1 - virtual.area_rod * p2  # [N]
+    shares = [c.area_cap * p1 - c.area_rod * p2 for c in robot.cylinders[1:3]]  # [N]
+    assert shares[0] == shares[1] == pytest.approx(force / 2.0, rel=AREA_RTOL)
+    members, valves = robot.member_jacobian(q), robot.actuator_jacobian(q)
+    torque = members[1] * shares[0] + members[2] * shares[1]  # (3,) [N m]
+    np.testing.assert_allclose(valves[1] * force, torque, rtol=1e-14, atol=0.0)

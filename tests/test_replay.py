@@ -598,3 +598,14 @@ def test_html_of_the_30_s_figure_run_is_one_offline_file_under_5_mb(tmp_path):
     html = path.read_text(encoding="utf-8")
     assert "http://" not in html.split("<script>")[0]  # nothing fetched from a server
     assert not re.search(r'<script[^>]+src=|<link[^>]+href="http', html)
+
+
+def test_twin_cylinders_are_both_drawn(planar3_twin):
+    """Each cylinder of a valve group has its own drawing, coloured by its valve's pressures."""
+    drawn = [(cyl.name, cyl.actuator) for cyl in cylinder_drawings(planar3_twin)]
+    assert drawn == [("cylinder1", 0), ("cylinder2a", 1), ("cylinder2b", 1), ("cylinder3", 2)]
+    left, right = (cyl for cyl in cylinder_drawings(planar3_twin) if cyl.actuator == 1)
+    q = np.array([0.1, 1.0, 0.2])
+    assert planar3_twin.frame_position("cyl2a_base", q)[1] == pytest.approx(0.03)
+    assert planar3_twin.frame_position("cyl2b_base", q)[1] == pytest.approx(-0.03)
+    assert left.barrel_length == right.barrel_length

@@ -214,6 +214,19 @@ def test_the_compiled_loop_has_one_signature_for_every_robot(paper_config_path, 
     assert len(signatures) == 4 and len(set(signatures)) == 1  # twin cylinders: one loop too
 
 
+def test_per_valve_lists_have_one_value_per_valve(paper_config_path):
+    import hydftc.simulation.runner as runner
+
+    scenario = planar3_scenario(paper_config_path, "planar3_twin", "valve2")
+    for key in ("identifier_gain", "detection_threshold"):
+        config = {**scenario.config, "controller": {**scenario.config["controller"],
+                                                     key: [1.0, 2.0, 3.0, 4.0]}}
+        with pytest.raises(ConfigError, match=rf"controller.{key} has 4 values; allowed one, or "
+                           r"one per valve \(3\): cylinder1 \[.*\], valve2 \(cylinder2a, "
+                           r"cylinder2b\) \[.*\], cylinder3"):
+            runner.prepare(scenario._replace(config=config), "proposed")
+
+
 def test_twin_cylinders_run_as_their_equivalent_cylinder(paper_config_path):
     """The closed loop on planar3_twin equals that on planar3 (its equivalent, A75) to 1e-12."""
     twin = simulate(planar3_scenario(paper_config_path, "planar3_twin", "valve2"), "proposed")

@@ -41,24 +41,42 @@ from hydftc.plant.parameters import make_workspace
 RATE_UNITS = {"cylinder": "N/s", "rotary": "N m/s", "motor": "N m/s"}
 
 
-def detection_thresholds(context: ControllerContext) -> np.ndarray:
-    """The detection threshold rho per actuator (n,) [N/s cylinder, N m/s rotary actuator].
+#: Unit of the identifier gain Gamma, as `controller.identifier_gain` and `hydftc calibrate`
+#: state it for every actuator kind.
+GAIN_UNITS = dict.fromkeys(RATE_UNITS, "m^6/(N^2 Pa s)")
 
-    ``controller.detection_threshold`` is one value for all actuators or one per actuator.
+
+def per_valve(context: ControllerContext, key: str, units: dict[str, str]) -> np.ndarray:
+    """``controller.<key>``, one value for all valves or one per valve, as an (n_v,) array.
+
+    The observers, the detector and the identifier run per valve (`Robot.actuators`): per
+    cylinder where a cylinder has a valve of its own, per group for a valve group.
 
     Raises:
-        ConfigError: If a list does not have one value per actuator (the message lists them with
-            their units).
+        ConfigError: If a list does not have one value per valve (the message lists the valves,
+            a group with its cylinders, and their units).
     """
-    actuators = context.robot.actuators
-    values = np.atleast_1d(np.asarray(context.settings["detection_threshold"], dtype=float))
-    if values.size not in (1, len(actuators)):
-        units = ", ".join(f"{a.name} [{RATE_UNITS[a.kind]}]" for a in actuators)
+    robot = context.robot
+    valves = robot.actuators
+    values = np.atleast_1d(np.asarray(context.settings[key], dtype=float))
+    if values.size not in (1, len(valves)):
+        labels = robot.valves.labels(robot.cylinders)
+        listed = ", ".join(f"{label} [{units[a.kind]}]"
+                           for label, a in zip(labels, valves, strict=True))
         raise ConfigError(
-            f"controller.detection_threshold has {values.size} values; allowed one, or one per "
-            f"actuator: {units}"
+            f"controller.{key} has {values.size} values; allowed one, or one per valve "
+            f"({len(valves)}): {listed}"
         )
-    return np.broadcast_to(values, (len(actuators),)).copy()
+    return np.broadcast_to(values, (len(valves),)).copy()
+
+
+def detection_thresholds(context: ControllerContext) -> np.ndarray:
+    """The detection threshold rho per valve (n_v,) [N/s cylinder, N m/s rotary actuator].
+
+    ``controller.detection_threshold`` is one value for all valves or one per valve
+    (`per_valve`).
+    """
+    return per_valve(context, "detection_threshold", RATE_UNITS)
 
 
 def law_params(context: ControllerContext, switch: int) -> BacksteppingParams:
@@ -90,7 +108,7 @@ def law_params(context: ControllerContext, switch: int) -> BacksteppingParams:
             per_joint("controller.matched_bandwidth", s["matched_bandwidth"], n), period
         ),
         identifier=make_identifier(
-            per_joint("controller.identifier_gain", s["identifier_gain"], n), period,
+            per_valve(context, "identifier_gain", GAIN_UNITS), period,
             c_max=float(s["leakage_max"]),
         ),
         detector=make_detector(
