@@ -294,3 +294,10 @@ def test_non_utf8_sensitivity_file_is_one_line(tmp_path, capsys):
     path.write_bytes(b"[[experiment]]\ntitle = \"\xe9\"\n")
     with pytest.raises(ConfigError, match=r"sens\.toml: sensitivity experiments is not UTF-8 text"):
         cli.load_experiments(str(path))
+
+
+def test_run_names_the_cylinders_of_each_valve_group():
+    """`hydftc run` prints a valve group with its cylinders (one pressure pair, A104)."""
+    excavator = load_config(REPO / "configs" / "excavator.toml")
+    assert cli.valve_groups_text(excavator).endswith(": boom_valve (boom_left, boom_right)")
+    assert cli.valve_groups_text(load_config(CONFIG)) == ""  # the leg: a valve per cylinder

@@ -116,3 +116,18 @@ def test_no_effect_before_onset(leg, quiet_disturbances, faults_table):
     dp1, dp2, *_ = rates(leg, quiet_disturbances, faults_table, [0.5, -1.0], entry, t=0.5)
     base1, base2, *_ = rates(leg, quiet_disturbances, faults_table, [0.5, -1.0])
     assert list(dp1) == list(base1) and list(dp2) == list(base2)
+
+
+def test_a_fault_names_a_valve_not_a_cylinder_of_a_group(planar3_twin, faults_table):
+    """A cylinder of a valve group shares the group's pressures: its faults are the group's."""
+    from hydftc.errors import ConfigError
+
+    table = faults_table(planar3_twin, {"actuator": "valve2", "profile": "step", "onset": 0.0,
+                                        "final": 1e-9})
+    assert table is not None
+    with pytest.raises(ConfigError, match=r"faults\[0\]\.actuator = 'cylinder2a' .* actuators "
+                       r"of planar3_twin: cylinder1, valve2, cylinder3 \('cylinder2a' is a "
+                       r"cylinder of valve group 'valve2', whose one pressure pair makes its "
+                       r"faults the group's"):
+        faults_table(planar3_twin, {"actuator": "cylinder2a", "profile": "step", "onset": 0.0,
+                                    "final": 1e-9})

@@ -77,3 +77,17 @@ def test_reference_plant_follows_the_compiled_run_for_one_second(paper_config_pa
         np.testing.assert_allclose(b, a, rtol=0, atol=PLAYBACK_RTOL * scale, err_msg=field)
         # the compiled plant replays its own closed loop exactly
         np.testing.assert_array_equal(getattr(replayed.trace, field), a, err_msg=field)
+
+
+def test_the_three_backends_agree_on_twin_cylinders(paper_config_path):
+    """planar3_twin (a valve group of two cylinders): python, reference and compiled loops."""
+    from test_simulation import planar3_scenario
+
+    scenario = planar3_scenario(paper_config_path, "planar3_twin", "valve2")
+    compiled = simulate(scenario, "proposed", backend="compiled")
+    for backend in ("python", "reference"):
+        other = simulate(scenario, "proposed", backend=backend)
+        for field in ("position", "velocity", "pressure_cap", "pressure_rod", "command"):
+            a, b = getattr(compiled.trace, field), getattr(other.trace, field)
+            np.testing.assert_allclose(b, a, rtol=RTOL, atol=RTOL * np.max(np.abs(a)),
+                                       err_msg=f"{backend} {field}")

@@ -18,11 +18,15 @@ DEFAULT_SUPPLY = "main"  # the supply of every actuator whose annotation names n
 
 
 def actuator_index(fault: Fault, robot: Robot, key: str = "actuator") -> int:
-    """Index of the actuator named by the entry's field `key`."""
-    names = [spec.name for spec in robot.actuators]
+    """Index of the actuator (valve) named by the entry's field `key`."""
+    names = [spec.name for spec in robot.actuators]  # one per valve
     name = fault.parameters.get(key)
     if name not in names:
-        raise fault.fail(key, f"actuators of {robot.name}: {', '.join(names)}")
+        grouped = [names[robot.valves.valve_of[k]] for k, spec in enumerate(robot.cylinders)
+                   if spec.name == name]
+        group = (f" ('{name}' is a cylinder of valve group '{grouped[0]}', whose one pressure "
+                 "pair makes its faults the group's, docs/assumptions.md A104)" if grouped else "")
+        raise fault.fail(key, f"actuators of {robot.name}: {', '.join(names)}{group}")
     return names.index(name)
 
 

@@ -32,7 +32,7 @@ from hydftc.faults.channels import (
 )
 from hydftc.faults.table import plant_fault_terms
 from hydftc.plant.linalg import solve_spd
-from hydftc.plant.parameters import Plant, PlantParams, PlantWorkspace
+from hydftc.plant.parameters import PlantDescription, PlantParams, PlantWorkspace
 from hydftc.scenario.disturbances import external_force, matched_disturbances
 
 # `derivative_from_kinematics` and what it calls are also traced into the generated derivative
@@ -104,7 +104,7 @@ def plant_derivative(
 
 @per_sample
 def derivative_from_kinematics(
-    params: Plant, work: PlantWorkspace, x: np.ndarray, u: np.ndarray, out: np.ndarray,
+    params: PlantDescription, work: PlantWorkspace, x: np.ndarray, u: np.ndarray, out: np.ndarray,
 ) -> None:
     """dx/dt (4n, or 6n with spool states) into out, kinematics and time terms in `work`.
 
@@ -138,7 +138,7 @@ def derivative_from_kinematics(
 
 @per_sample
 def _valve_cylinders(
-    params: Plant, work: PlantWorkspace, i: int, v: np.ndarray, p1: float, p2: float,
+    params: PlantDescription, work: PlantWorkspace, i: int, v: np.ndarray, p1: float, p2: float,
     tau: np.ndarray,
 ) -> tuple[float, float, float, float]:
     """The cylinders of valve i: their forces added to tau, their chambers summed.
