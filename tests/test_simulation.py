@@ -265,3 +265,32 @@ def test_excavator_slew_turns_past_two_pi(paper_config_path):
     assert slew[-1] > 2 * np.pi and np.all(np.isfinite(run.trace.position))
     late = run.trace.error_time >= TURN_SETTLE  # (N,) controller samples
     assert np.max(np.abs(run.trace.error[late, 0])) < TURN_BOUND
+
+
+# The excavator's boom valve group (two cylinders, one pressure pair) with a step leak: detected
+# and identified on the group, no other alarm. 10 s: the scenario's detector ignores the first
+# 3 s; measured detection 0.02 s after the onset, C_t_hat at 35 % of C_t 0.5 s after it, 80 % after
+# 2 s, 95.1 % after 4 s (the end).
+BOOM_ONSET = 6.0  # [s]
+BOOM_LEAK = 2.5e-8  # [m^3/(s sqrt(Pa))] the scenario's final value
+BOOM_DEADLINE = 1.0  # [s] after the onset
+BOOM_IDENTIFICATION = 0.10  # rel. error of C_t_hat at the end
+
+
+def test_excavator_boom_group_leak_is_detected_on_the_group(paper_config_path):
+    config = load_config(paper_config_path.parent / "excavator.toml", {
+        "simulation.duration": 10.0, "metrics.healthy_window": [3.0, BOOM_ONSET],
+        "metrics.faulty_window": [BOOM_ONSET, 10.0], "metrics.transient_window": 2.0,
+        "faults": [{"actuator": "boom_valve", "profile": "step", "onset": BOOM_ONSET,
+                    "final": BOOM_LEAK}],
+    })
+    run = simulate(build_scenario(config), "proposed")
+    assert run.actuator_names == ("slew_motor", "boom_valve", "stick_cylinder", "bucket_cylinder")
+    switch = run.trace.switch  # (R, 4)
+    assert not switch[:, [0, 2, 3]].any()  # no alarm on the other valves
+    first = run.trace.time[np.argmax(switch[:, 1] > 0)]
+    assert switch[:, 1].any() and BOOM_ONSET < first < BOOM_ONSET + BOOM_DEADLINE
+    estimate = run.trace.leakage_estimate[:, 1]  # (R,) [m^3/(s sqrt(Pa))]
+    assert abs(estimate[-1] / BOOM_LEAK - 1.0) < BOOM_IDENTIFICATION
+    two_seconds = np.searchsorted(run.trace.time, BOOM_ONSET + 2.0)
+    assert 0.5 < estimate[two_seconds] / BOOM_LEAK < estimate[-1] / BOOM_LEAK  # converging
