@@ -66,6 +66,15 @@ BAD_GROUPS = {
         r"<hydftc:actuator> 'cylinder2a': attribute 'valve' = 'cylinder3' is the name of an "
         r"actuator; allowed: a valve group name no actuator has",
     ),
+    "type": (
+        {MEMBER_B: MEMBER_B.replace('type="cylinder"', 'type="rotary"'),
+         PIVOTS_B: '<hydftc:rotary displacement="1e-5" volume_cap="8e-6" volume_rod="5.5e-6"/>',
+         '    <hydftc:cylinder bore="0.014142135623730949" rod="0.00848528137423857" stroke="0.085"'
+         ' retracted_length="0.21"\n                     volume_cap="8e-6" volume_rod="5.5e-6"/>'
+         '\n    <hydftc:supply': "    <hydftc:supply"},
+        r"<hydftc:actuator> 'cylinder2b': attribute 'type' = 'rotary' in valve group 'valve2' of "
+        r"type 'cylinder' \(actuator 'cylinder2a'\); allowed: one type per valve group",
+    ),
     "valve_each": (
         {' valve="valve2">': ">", MEMBER_B: MEMBER_B.replace(' valve="valve2"', ""),
          PIVOTS_B: PIVOTS_B + VALVE},
