@@ -125,3 +125,28 @@ def test_a_valve_group_shares_its_force_equally(planar3_twin):
     members, valves = robot.member_jacobian(q), robot.actuator_jacobian(q)
     torque = members[1] * shares[0] + members[2] * shares[1]  # (3,) [N m]
     np.testing.assert_allclose(valves[1] * force, torque, rtol=1e-14, atol=0.0)
+
+
+def test_members_pushing_against_each_other_are_refused(tmp_path, test_robots_dir):
+    """A second j1 cylinder mirrored about the joint (base pin at x = -0.3 m): it retracts
+    where cylinder1 extends, so one pressure pair would make them fight."""
+    text = (test_robots_dir / "planar3_twin.urdf").read_text()
+    start = text.index('  <hydftc:actuator name="cylinder1"')
+    member = text[start:text.index("</hydftc:actuator>", start) + len("</hydftc:actuator>\n")]
+    mirrored = (member.replace('name="cylinder1" joint="j1" type="cylinder"',
+                               'name="cylinder1b" joint="j1" type="cylinder" valve="valve1"')
+                .replace('base="cyl1_base"', 'base="cyl1b_base"'))
+    mirrored = "\n".join(line for line in mirrored.split("\n") if "<hydftc:valve " not in line)
+    frame = ('  <joint name="cyl1b_base_joint" type="fixed">\n    <parent link="base"/>\n'
+             '    <child link="cyl1b_base"/>\n    <origin xyz="-0.3 0 -0.05" rpy="0 0 0"/>\n'
+             '  </joint>\n  <link name="cyl1b_base"/>\n')
+    text = text.replace(member, member.replace('type="cylinder">', 'type="cylinder" '
+                                               'valve="valve1">', 1) + mirrored, 1)
+    text = text.replace('  <joint name="cyl1_base_joint"', frame + '  <joint name="cyl1_base_joint"')
+    path = tmp_path / "planar3_twin.urdf"
+    path.write_text(text)
+    with pytest.raises(ModelError, match=r"planar3_twin.urdf: <hydftc:actuator> 'cylinder1b': "
+                       r"attribute 'valve' = 'valve1' joins 'cylinder1', whose lever arm on joint "
+                       r"'j1' has the other sign \(-?\d.*at mid-range\); allowed: members of one "
+                       r"valve group that extend together"):
+        load_robot(path)
