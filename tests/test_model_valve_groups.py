@@ -142,7 +142,8 @@ def test_members_pushing_against_each_other_are_refused(tmp_path, test_robots_di
              '  </joint>\n  <link name="cyl1b_base"/>\n')
     text = text.replace(member, member.replace('type="cylinder">', 'type="cylinder" '
                                                'valve="valve1">', 1) + mirrored, 1)
-    text = text.replace('  <joint name="cyl1_base_joint"', frame + '  <joint name="cyl1_base_joint"')
+    anchor = '  <joint name="cyl1_base_joint"'
+    text = text.replace(anchor, frame + anchor)
     path = tmp_path / "planar3_twin.urdf"
     path.write_text(text)
     with pytest.raises(ModelError, match=r"planar3_twin.urdf: <hydftc:actuator> 'cylinder1b': "
