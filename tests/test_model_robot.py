@@ -232,7 +232,7 @@ def test_leg_frame_jacobian_against_fd(leg: Robot, seed: int) -> None:
 
 # --------------------------------------------------------------------------- every robot
 ROBOTS = ["leg", "planar3", "planar3_rotary", "planar3_across", "planar3_machine",
-          "planar3_continuous"]
+          "planar3_continuous", "planar3_twin"]
 
 
 @pytest.fixture(params=ROBOTS)
@@ -245,6 +245,20 @@ def test_actuator_jacobian_against_fd(robot: Robot, seed: int) -> None:
     q, _, _ = random_state(robot, seed)
     q = np.clip(q, robot.q_min + 2 * FD_STEP, robot.q_max - 2 * FD_STEP)
     np.testing.assert_allclose(robot.actuator_jacobian(q), fd_lengths(robot, q), atol=FD_TOL)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("name", ["planar3_twin", "excavator"])
+def test_member_jacobian_against_fd(request: pytest.FixtureRequest, name: str, seed: int) -> None:
+    """Each cylinder's row of J_a (n_a, n), twin cylinders of a valve group included."""
+    robot = request.getfixturevalue(name)
+    q, _, _ = random_state(robot, seed)
+    q = np.clip(q, robot.q_min + 2 * FD_STEP, robot.q_max - 2 * FD_STEP)
+    fd = np.column_stack([
+        (robot.member_lengths(q + FD_STEP * e) - robot.member_lengths(q - FD_STEP * e))
+        / (2 * FD_STEP) for e in np.eye(robot.n)
+    ])  # (n_a, n) [m/rad]
+    np.testing.assert_allclose(robot.member_jacobian(q), fd, atol=FD_TOL)
 
 
 @pytest.mark.parametrize("seed", SEEDS)
