@@ -232,7 +232,7 @@ def test_leg_frame_jacobian_against_fd(leg: Robot, seed: int) -> None:
 
 # --------------------------------------------------------------------------- every robot
 ROBOTS = ["leg", "planar3", "planar3_rotary", "planar3_across", "planar3_machine",
-          "planar3_continuous"]
+          "planar3_continuous", "planar3_twin"]
 
 
 @pytest.fixture(params=ROBOTS)
@@ -245,6 +245,20 @@ def test_actuator_jacobian_against_fd(robot: Robot, seed: int) -> None:
     q, _, _ = random_state(robot, seed)
     q = np.clip(q, robot.q_min + 2 * FD_STEP, robot.q_max - 2 * FD_STEP)
     np.testing.assert_allclose(robot.actuator_jacobian(q), fd_lengths(robot, q), atol=FD_TOL)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("name", ["planar3_twin", "excavator"])
+def test_member_jacobian_against_fd(request: pytest.FixtureRequest, name: str, seed: int) -> None:
+    """Each cylinder's row of J_a (n_a, n), twin cylinders of a valve group included."""
+    robot = request.getfixturevalue(name)
+    q, _, _ = random_state(robot, seed)
+    q = np.clip(q, robot.q_min + 2 * FD_STEP, robot.q_max - 2 * FD_STEP)
+    fd = np.column_stack([
+        (robot.member_lengths(q + FD_STEP * e) - robot.member_lengths(q - FD_STEP * e))
+        / (2 * FD_STEP) for e in np.eye(robot.n)
+    ])  # (n_a, n) [m/rad]
+    np.testing.assert_allclose(robot.member_jacobian(q), fd, atol=FD_TOL)
 
 
 @pytest.mark.parametrize("seed", SEEDS)
@@ -543,9 +557,10 @@ def test_singular_actuator_jacobian_is_rejected_with_its_pose(
         'volume_cap="3.5e-5" volume_rod="2.5e-5"',
     }
     path = edited_copy(tmp_path, test_robots_dir / "planar3_across.urdf", edits)
-    with pytest.raises(ModelError, match=r"planar3_across.urdf: the actuator Jacobian J_a\^T is "
-                       r"singular at q\[j1, j2, j3\] = \(-?\d\.\d{4}, \d\.\d{4}, -?\d\.\d{4}\) "
-                       r"rad: inverse condition number .* allowed >= 0.001 over the joint ranges; "
+    with pytest.raises(ModelError, match=r"planar3_across.urdf: the actuator Jacobian J_a loses "
+                       r"full column rank at q\[j1, j2, j3\] = \(-?\d\.\d{4}, \d\.\d{4}, "
+                       r"-?\d\.\d{4}\) rad: inverse condition number .* of its row-normalised "
+                       r"form, allowed >= 0.001 over the joint ranges; "
                        r"move the pins of cylinder2, cylinder3"):
         load_robot(path)
 def test_chain6_loads_with_strokes_inside_over_its_range(test_robots_dir: Path) -> None:

@@ -22,6 +22,29 @@ DETECTION_DEADLINE = 1.0  # [s] after the onset
 IDENTIFICATION_BOUND = 0.10  # max rel. error of C_t_hat over the last second; measured 0.044
 
 
+# planar3 and planar3_twin (tests/robots) on the paper's settings: 30 ms, a leak from 15 ms on
+# the second joint's valve (planar3's cylinder2; planar3_twin's twin cylinders on valve2).
+PLANAR3_RUN = {
+    "simulation.duration": 0.03, "reference.offset": [0.0, 1.0, 0.0],
+    "reference.amplitude": [0.2, 0.2, 0.2], "reference.period": [1.5, 1.5, 1.5],
+    "disturbances.matched.amplitudes": [0.0], "disturbances.matched.periods": [1.0],
+    "metrics.healthy_window": [0.0, 0.015], "metrics.faulty_window": [0.015, 0.03],
+    "metrics.transient_window": 0.005, "controller.detection_ignore_until": 0.005,
+}
+PLANAR3_ONSET = 0.015  # [s]
+# Of each signal's largest value. The equivalent's areas are a few ulps off the twins' sum, and
+# the loop amplifies round-off (A21): measured 1e-14 at 30 ms, 7e-13 at 40 ms, 4e-12 at 50 ms.
+TWIN_RTOL = 1e-12
+
+
+def planar3_scenario(paper_config_path, name, valve):
+    urdf = paper_config_path.parent.parent / "tests" / "robots" / f"{name}.urdf"
+    return build_scenario(load_config(paper_config_path, {
+        **PLANAR3_RUN, "robot.urdf": str(urdf),
+        "faults": [{"actuator": valve, "profile": "step", "onset": PLANAR3_ONSET,
+                    "final": 1e-9}]}))
+
+
 @pytest.fixture(scope="module")
 def short_scenario(paper_config_path):
     return build_scenario(load_config(paper_config_path, SHORT))
@@ -187,7 +210,33 @@ def test_the_compiled_loop_has_one_signature_for_every_robot(paper_config_path, 
     monkeypatch.setattr(runner, "run_compiled", record_types)
     for changes in (SHORT, one_joint, excavator):
         runner.prepare(build_scenario(load_config(paper_config_path, changes)), "proposed")
-    assert len(signatures) == 3 and signatures[0] == signatures[1] == signatures[2]
+    runner.prepare(planar3_scenario(paper_config_path, "planar3_twin", "valve2"), "proposed")
+    assert len(signatures) == 4 and len(set(signatures)) == 1  # twin cylinders: one loop too
+
+
+def test_per_valve_lists_have_one_value_per_valve(paper_config_path):
+    import hydftc.simulation.runner as runner
+
+    scenario = planar3_scenario(paper_config_path, "planar3_twin", "valve2")
+    for key in ("identifier_gain", "detection_threshold"):
+        config = {**scenario.config, "controller": {**scenario.config["controller"],
+                                                     key: [1.0, 2.0, 3.0, 4.0]}}
+        with pytest.raises(ConfigError, match=rf"controller.{key} has 4 values; allowed one, or "
+                           r"one per valve \(3\): cylinder1 \[.*\], valve2 \(cylinder2a, "
+                           r"cylinder2b\) \[.*\], cylinder3"):
+            runner.prepare(scenario._replace(config=config), "proposed")
+
+
+def test_twin_cylinders_run_as_their_equivalent_cylinder(paper_config_path):
+    """The closed loop on planar3_twin equals that on planar3 (its equivalent, A75) to 1e-12."""
+    twin = simulate(planar3_scenario(paper_config_path, "planar3_twin", "valve2"), "proposed")
+    single = simulate(planar3_scenario(paper_config_path, "planar3", "cylinder2"), "proposed")
+    assert twin.actuator_names == ("cylinder1", "valve2", "cylinder3")
+    for field in ("position", "velocity", "pressure_cap", "pressure_rod", "command",
+                  "matched_estimate", "leakage_estimate", "switch"):
+        a, b = getattr(twin.trace, field), getattr(single.trace, field)
+        np.testing.assert_allclose(a, b, rtol=0, atol=TWIN_RTOL * np.max(np.abs(b)),
+                                   err_msg=field)
 
 
 # The excavator's house turns past a full turn on its continuous slew joint: from 0 to
@@ -216,3 +265,32 @@ def test_excavator_slew_turns_past_two_pi(paper_config_path):
     assert slew[-1] > 2 * np.pi and np.all(np.isfinite(run.trace.position))
     late = run.trace.error_time >= TURN_SETTLE  # (N,) controller samples
     assert np.max(np.abs(run.trace.error[late, 0])) < TURN_BOUND
+
+
+# The excavator's boom valve group (two cylinders, one pressure pair) with a step leak: detected
+# and identified on the group, no other alarm. 10 s: the scenario's detector ignores the first
+# 3 s; measured detection 0.02 s after the onset, C_t_hat at 35 % of C_t 0.5 s after it, 80 % after
+# 2 s, 95.1 % after 4 s (the end).
+BOOM_ONSET = 6.0  # [s]
+BOOM_LEAK = 2.5e-8  # [m^3/(s sqrt(Pa))] the scenario's final value
+BOOM_DEADLINE = 1.0  # [s] after the onset
+BOOM_IDENTIFICATION = 0.10  # rel. error of C_t_hat at the end
+
+
+def test_excavator_boom_group_leak_is_detected_on_the_group(paper_config_path):
+    config = load_config(paper_config_path.parent / "excavator.toml", {
+        "simulation.duration": 10.0, "metrics.healthy_window": [3.0, BOOM_ONSET],
+        "metrics.faulty_window": [BOOM_ONSET, 10.0], "metrics.transient_window": 2.0,
+        "faults": [{"actuator": "boom_valve", "profile": "step", "onset": BOOM_ONSET,
+                    "final": BOOM_LEAK}],
+    })
+    run = simulate(build_scenario(config), "proposed")
+    assert run.actuator_names == ("slew_motor", "boom_valve", "stick_cylinder", "bucket_cylinder")
+    switch = run.trace.switch  # (R, 4)
+    assert not switch[:, [0, 2, 3]].any()  # no alarm on the other valves
+    first = run.trace.time[np.argmax(switch[:, 1] > 0)]
+    assert switch[:, 1].any() and BOOM_ONSET < first < BOOM_ONSET + BOOM_DEADLINE
+    estimate = run.trace.leakage_estimate[:, 1]  # (R,) [m^3/(s sqrt(Pa))]
+    assert abs(estimate[-1] / BOOM_LEAK - 1.0) < BOOM_IDENTIFICATION
+    two_seconds = np.searchsorted(run.trace.time, BOOM_ONSET + 2.0)
+    assert 0.5 < estimate[two_seconds] / BOOM_LEAK < estimate[-1] / BOOM_LEAK  # converging
