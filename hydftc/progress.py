@@ -89,11 +89,12 @@ def compile_notice(robot: str, enabled: bool | None = None,
     show = resolve(enabled)
     start = time.perf_counter()
     shown = threading.Event()
+    expected = first_compile_seconds()  # here: a bad HYDFTC_COMPILE_WORKERS raises in this thread
 
     def notice() -> None:
         shown.set()
-        say(f"compiling kernels for {robot} (first run on this machine, about "
-            f"{first_compile_seconds()} s; cached afterwards)", show)
+        say(f"compiling kernels for {robot} (first run on this machine, about {expected} s; "
+            "cached afterwards)", show)
 
     timer = threading.Timer(delay, notice)
     timer.daemon = True

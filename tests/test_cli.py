@@ -301,3 +301,13 @@ def test_run_names_the_cylinders_of_each_valve_group():
     excavator = load_config(REPO / "configs" / "excavator.toml")
     assert cli.valve_groups_text(excavator).endswith(": boom_valve (boom_left, boom_right)")
     assert cli.valve_groups_text(load_config(CONFIG)) == ""  # the leg: a valve per cylinder
+
+
+def test_a_bad_compile_worker_count_is_one_line(monkeypatch):
+    monkeypatch.setenv("HYDFTC_COMPILE_WORKERS", "many")
+    code, _, err = run_main(["run", CONFIG, "--controller", "bc2", *TINY])
+    assert code == 2
+    assert err.splitlines()[-1] == ("hydftc: error: environment variable HYDFTC_COMPILE_WORKERS "
+                                    "= 'many' must be a whole number >= 1 (1: compile in this "
+                                    "process only)")
+    assert "Traceback" not in err
