@@ -107,6 +107,24 @@ def _never_cached_loop():
     return loop
 
 
+def _uncompiled_loop() -> tuple:
+    """A disk-cached dispatcher and arguments it has never been compiled for (nor will be)."""
+    from hydftc.actuators import hydraulics as h
+
+    return h.chamber_volumes, ("never compiled for a string",)
+
+
+def test_a_loop_without_a_disk_cache_is_compiled_here_alone(monkeypatch):
+    from hydftc.actuators import hydraulics as h
+
+    monkeypatch.setenv(parallel.WORKERS_VARIABLE, "2")
+    monkeypatch.setattr(parallel.subprocess, "Popen", None)  # would fail if a worker started
+    loop = _never_cached_loop()  # numba.njit without cache=True
+    assert not parallel.has_disk_cache(loop) and parallel.has_disk_cache(h.smooth_sign)
+    jobs = [[parallel.Call(h.smooth_sign, (0.5,))], [parallel.Call(h.signed_root, (1.0, 2.0))]]
+    assert parallel.compile_side_by_side(loop, (1.0,), jobs) == 0
+
+
 def test_a_worker_that_cannot_start_leaves_its_part_to_this_process(monkeypatch):
     from hydftc.actuators import hydraulics as h
 
@@ -117,7 +135,7 @@ def test_a_worker_that_cannot_start_leaves_its_part_to_this_process(monkeypatch)
     monkeypatch.setattr(parallel.subprocess, "Popen", refuse)
     jobs = [[parallel.Call(h.smooth_sign, (0.5,))], [parallel.Call(h.signed_root, (1.0, 2.0))]]
     with pytest.warns(RuntimeWarning, match=r"no compile worker could be started \(no proc"):
-        assert parallel.compile_side_by_side(_never_cached_loop(), (1.0,), jobs) == 0
+        assert parallel.compile_side_by_side(*_uncompiled_loop(), jobs) == 0
     assert (types.float64,) in h.smooth_sign.overloads  # this process's own job was compiled
 
 
@@ -142,5 +160,5 @@ def test_an_interrupted_compilation_leaves_no_worker_running(monkeypatch):
     monkeypatch.setattr(parallel.subprocess, "Popen", record)
     jobs = [[parallel.Call(_Failing(), ())], [parallel.Call(h.signed_root, (1.0, 2.0))]]
     with pytest.raises(KeyboardInterrupt):
-        parallel.compile_side_by_side(_never_cached_loop(), (1.0,), jobs)
+        parallel.compile_side_by_side(*_uncompiled_loop(), jobs)
     assert len(started) == 1 and started[0].returncode is not None  # killed and reaped

@@ -9,10 +9,11 @@ numba's disk cache, and the loop's own compilation afterwards loads them from th
 compiled differs: each part is compiled for the signature the loop calls it with, by the same
 numba, into the same cache (docs/assumptions.md A98).
 
-It does nothing when the loop is cached already, when JIT is disabled, when fewer than two cores
-are available, or with ``HYDFTC_COMPILE_WORKERS=1`` (the number of processes, this one included;
-default: the cores this process may run on). A worker that fails costs time, not correctness:
-this process then compiles that part itself, as it always did, and warns.
+It does nothing when the loop is cached already, when JIT is disabled, when numba has no disk
+cache for it, when fewer than two cores are available, or with ``HYDFTC_COMPILE_WORKERS=1``
+(the number of processes, this one included; default: the cores this process may run on). A
+worker that fails costs time, not correctness: this process then compiles that part itself, as
+it always did, and warns.
 """
 
 from __future__ import annotations
@@ -68,11 +69,16 @@ def is_compiled(function: Any, arguments: tuple) -> bool:
     kinds = tuple(numba_type(a) for a in arguments)
     if kinds in function.overloads:
         return True
-    cache = function._cache  # numba's FunctionCache (a NullCache without cache=True)
-    if not hasattr(cache, "_index_key"):
+    if not has_disk_cache(function):
         return False
+    cache = function._cache
     key = cache._index_key(kinds, function.targetctx.codegen())
     return key in cache._cache_file._load_index()
+
+
+def has_disk_cache(function: Any) -> bool:
+    """Whether numba keeps `function`'s machine code on disk (`cache=True` and a writable place)."""
+    return hasattr(function._cache, "_cache_file")  # a NullCache has none
 
 
 def worker_count() -> int:
@@ -152,8 +158,9 @@ def compile_side_by_side(loop: Any, loop_arguments: tuple, jobs: Sequence[Sequen
     Returns:
         Worker processes used (0: nothing to do, or only this process).
     """
-    if getattr(config, "DISABLE_JIT") or is_compiled(loop, loop_arguments):
-        return 0
+    if (getattr(config, "DISABLE_JIT") or not has_disk_cache(loop)
+            or is_compiled(loop, loop_arguments)):
+        return 0  # nothing to compile, or nowhere to share what workers would compile
     shares = _split(jobs, worker_count())
     if len(shares) < 2:
         return 0
