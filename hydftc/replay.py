@@ -113,6 +113,9 @@ LAYOUTS = ("side", "overlay")
 """How several runs are placed: side by side along x, or in one place."""
 SIDE_SPACING = 1.0
 """Distance between runs side by side [m] (drawing only: the leg reaches about 0.8 m in x)."""
+REFERENCE_REACH = 0.8
+"""Extent of the drawing [m] for which `CAMERA_DISTANCE` and `SIDE_SPACING` are set (the HyQ
+leg's, about 0.8 m); a larger robot scales both (`view_scale`)."""
 GROUND_CLEARANCE = 0.05
 """Height of the lowest point a run reaches above meshcat's ground grid (z = 0) [m]."""
 FAULT_LABELS = ("healthy", "leaking", "detected, no leak")
@@ -545,6 +548,16 @@ def _material(rgba: Sequence[float], opacity: float = 1.0) -> mg.MeshPhongMateri
     return mg.MeshPhongMaterial(color=_hex(rgba), opacity=opacity * float(rgba[3]))
 
 
+def view_scale(drawn: Sequence[Drawn]) -> float:
+    """How much larger than the HyQ leg's view a view of `drawn` must be [-].
+
+    1, or the largest extent of a run's drawing over `REFERENCE_REACH`: the camera distance and
+    the runs' spacing scale with it, so that an 8 m excavator is seen from outside, as the leg.
+    """
+    extent = max(float(np.ptp(d.reach, axis=0).max()) for d in drawn)
+    return max(1.0, extent / REFERENCE_REACH)
+
+
 def set_side_camera(vis: meshcat.Visualizer, target: Sequence[float], zoom: float = 1.0) -> None:
     """Point meshcat's default camera at `target` (3,) [m] from `CAMERA_DIRECTION`.
 
@@ -798,20 +811,21 @@ def replay_runs(
     palette, colours, scale = _colours(datas, color_by, pressure_scale)
     anim = Animation(default_framerate=fps * speed)
     vis["hydftc"].delete()
-    drawn = []
-    for k, (shown, robot) in enumerate(zip(runs, robots, strict=True)):
-        node = robot.name if len(runs) == 1 else f"run{k + 1}"
-        drawn.append(_draw_run(vis, anim, shown, node, palette, colours[k], datas[k], robot))
+    nodes = [robot.name if len(runs) == 1 else f"run{k + 1}" for k, robot in enumerate(robots)]
+    drawn = [_draw_run(vis, anim, shown, nodes[k], palette, colours[k], datas[k], robot)
+             for k, (shown, robot) in enumerate(zip(runs, robots, strict=True))]
+    size = view_scale(drawn)
+    shifts = [SIDE_SPACING * size * k if layout == "side" else 0.0 for k in range(len(runs))]
+    for node, shift in zip(nodes, shifts, strict=True):
         offset = np.eye(4)
-        offset[0, 3] = SIDE_SPACING * k if layout == "side" else 0.0
+        offset[0, 3] = shift
         vis["hydftc"][node].set_transform(offset)
-    reach = np.vstack([d.reach + [SIDE_SPACING * k if layout == "side" else 0.0, 0.0, 0.0]
-                       for k, d in enumerate(drawn)])
+    reach = np.vstack([d.reach + [shift, 0.0, 0.0] for d, shift in zip(drawn, shifts, strict=True)])
     lift = np.eye(4)
     lift[2, 3] = GROUND_CLEARANCE - min(0.0, float(reach[:, 2].min()))
     vis["hydftc"].set_transform(lift)
     centre = 0.5 * (reach.min(axis=0) + reach.max(axis=0)) + lift[:3, 3]
-    set_side_camera(vis, centre, 1.0 + 0.5 * (len(runs) - 1) * (layout == "side"))
+    set_side_camera(vis, centre, size * (1.0 + 0.5 * (len(runs) - 1) * (layout == "side")))
     vis.set_animation(anim, play=play)
     if isinstance(vis.window, StaticWindow):
         vis.window.overlay = overlay_html(drawn, fps * speed, fps, color_by, palette, scale)

@@ -22,6 +22,7 @@ import umsgpack
 import hydftc
 from hydftc import ConfigError, build_scenario, load_config, load_robot, simulate
 from hydftc.replay import (
+    CAMERA_DISTANCE,
     COLOR_MODES,
     GROUND_CLEARANCE,
     PRESSURE_BINS,
@@ -507,6 +508,25 @@ def test_overlay_shows_time_fault_states_and_the_colour_legend(run, leg):
     assert set(hip[:5]) == {"0"} and set(hip[5:]) == {"1"}
     fault = replay_trace(run.trace, run.config, robot=leg, fps=10, color_by="fault")
     assert "healthy" in fault.window.overlay and "leaking" in fault.window.overlay
+
+
+def camera_distance(html: str) -> float:
+    """Distance of meshcat's default camera from its target [m], from the static commands."""
+    (position,) = [c["value"] for c in commands(html) if c["type"] == "set_property"
+                   and c["path"].endswith("/Cameras/default/rotated/<object>")]
+    return float(np.linalg.norm(position))
+
+
+def test_a_large_machine_is_seen_from_outside(run, leg):
+    """The leg keeps the view it was framed for; the 8 m excavator's camera stands back."""
+    leg_view = replay_trace(run.trace, run.config, robot=leg, fps=5).static_html()
+    assert camera_distance(leg_view) == pytest.approx(CAMERA_DISTANCE, rel=1e-12)
+    excavator = load_robot(REPO / "robots" / "excavator.urdf")
+    time = np.linspace(0.0, 1.0, 11)
+    q = np.tile(0.5 * (excavator.range_min + excavator.range_max), (11, 1))
+    view = replay_positions(excavator, time, q, fps=5).static_html()
+    reach = 0.8 * camera_distance(view) / CAMERA_DISTANCE  # the drawing's extent [m]
+    assert 4.0 < reach < 15.0  # the machine's size, not the leg's
 
 
 def test_replay_of_a_plain_position_array(tmp_path):
