@@ -328,21 +328,27 @@ def run_reference(
     truth: Truth, settings: LoopSettings, controller: Controller, robot: Robot, x: np.ndarray,
     trace: Trace, buf: Buffers,
 ) -> tuple[int, int, int]:
-    """`run_python` with the plant integrated from the Pinocchio reference derivative."""
+    """`run_python` with the plant integrated from the Pinocchio reference derivative.
+
+    The compiled steps get the tuples by reference, as in `run_python` (the same compiled code);
+    the reference plant reads them in Python.
+    """
     seed_noise(settings.seed)
     nan = np.full(buf.u.shape[0], np.nan)
     h = settings.plant_step
+    truth_r, settings_r, trace_r, buf_r = map(by_reference, (truth, settings, trace, buf))
+    plant_r, work_r = by_reference(truth.plant), by_reference(truth.plant_work)
     for k in range(settings.samples):
         t = k * settings.period
-        measure(truth, settings, t, x, buf)
+        measure(truth_r, settings_r, t, x, buf_r)
         buf.u[:] = controller.step(t, buf.q.copy(), buf.p1.copy(), buf.p2.copy())
-        saturate(truth.plant, buf.u)
+        saturate(plant_r, buf.u)
         est = controller.estimates()
         x4_hat, x5_hat, c_hat, s = est if est is not None else (nan, nan, nan, nan)
-        bookkeeping(truth, settings, trace, buf, k, t, x, x4_hat, x5_hat, c_hat, s)
+        bookkeeping(truth_r, settings_r, trace_r, buf_r, k, t, x, x4_hat, x5_hat, c_hat, s)
         for j in range(settings.substeps):
             reference_rk4_step(robot, truth.plant, truth.plant_work, t + j * h, x, buf.u, h)
-        status, index = check_state(truth.plant, truth.plant_work, x)
+        status, index = check_state(plant_r, work_r, x)
         if status != STATUS_OK:
             return status, index, k + 1
     return STATUS_OK, -1, settings.samples
