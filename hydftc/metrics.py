@@ -201,13 +201,14 @@ class ObserverStats:
     Attributes:
         mismatched_rms: RMS of the true x4 [rad/s^2].
         mismatched_error_rms: RMS of x4_hat - x4 [rad/s^2], None without an estimate.
-        matched_rms: RMS of the true x5 [N/s].
-        matched_error_rms: RMS of x5_hat - x5 [N/s], None without an estimate.
+        matched_rms: RMS of the true x5 [N/s] of the joint's valve; None where a joint has
+            several valves (x5 is per valve, docs/assumptions.md A114).
+        matched_error_rms: RMS of x5_hat - x5 [N/s], None without an estimate (or likewise).
     """
 
     mismatched_rms: float
     mismatched_error_rms: float | None
-    matched_rms: float
+    matched_rms: float | None
     matched_error_rms: float | None
 
     def to_dict(self) -> dict[str, float | None]:
@@ -446,13 +447,20 @@ def _rms(values: np.ndarray) -> float | None:
 
 
 def observer_stats(trace: Trace, window: Sequence[float]) -> tuple[ObserverStats, ...]:
-    """RMS of x4, x5 and of their estimation errors per joint over the record rows in window."""
+    """RMS of x4, x5 and of their estimation errors per joint over the record rows in window.
+
+    x5 is per valve: with one valve per joint its figures are the joint's; where joints have
+    several valves (n_v > n) they are None here (the record keeps x5 per valve).
+    """
     rows = window_mask(trace.time, window)
     x4, x5 = trace.mismatched_true[rows], trace.matched_true[rows]
     e4 = trace.mismatched_estimate[rows] - x4
     e5 = trace.matched_estimate[rows] - x5
+    per_joint = x5.shape[1] == x4.shape[1]
     return tuple(
-        ObserverStats(_rms(x4[:, j]) or 0.0, _rms(e4[:, j]), _rms(x5[:, j]) or 0.0, _rms(e5[:, j]))
+        ObserverStats(_rms(x4[:, j]) or 0.0, _rms(e4[:, j]),
+                      (_rms(x5[:, j]) or 0.0) if per_joint else None,
+                      _rms(e5[:, j]) if per_joint else None)
         for j in range(trace.error.shape[1])
     )
 
@@ -476,10 +484,10 @@ def run_metrics(
     Raises:
         ConfigError: If a window holds no sample or a fault names an unknown actuator.
     """
-    if len(actuator_names) != trace.error.shape[1]:
+    if len(actuator_names) != trace.switch.shape[1]:
         raise ConfigError(
             f"{len(actuator_names)} actuator names given for a trace of "
-            f"{trace.error.shape[1]} joints"
+            f"{trace.switch.shape[1]} valves"
         )
     m = config["metrics"]
     healthy = window_stats(trace.error_time, trace.error, m["healthy_window"], "healthy_window")

@@ -351,15 +351,16 @@ def _check_time(values: np.ndarray, path: Path, dataset: str) -> None:
 
 
 def _read_trace(
-    handle: h5py.File, path: Path, rows: int, samples: int, n: int, faults: int
+    handle: h5py.File, path: Path, rows: int, samples: int, n: int, faults: int, valves: int
 ) -> Trace:
     """The Trace datasets, each checked against the shape the config and names imply."""
     import h5py
 
     arrays = {}
+    widths = {"fault": faults, "actuator": valves}
     for f in FIELDS:
         count = samples if f.path.startswith("full_rate/") else rows
-        width = faults if f.columns == "fault" else n
+        width = widths.get(f.columns, n)
         expected = (count,) if not f.columns else (count, width)
         if f.path not in handle:  # a version-1 record: no fault values were recorded
             arrays[f.name] = np.full(expected, np.nan)
@@ -368,8 +369,8 @@ def _read_trace(
         if not isinstance(dataset, h5py.Dataset) or dataset.shape != expected:
             found = getattr(dataset, "shape", "a group")
             raise RecordError(f"{path}: dataset {f.path} has shape {found}, expected "
-                              f"{expected} (from the config's duration, periods and faults and "
-                              f"the {n} joint names)")
+                              f"{expected} (from the config's duration, periods and faults, "
+                              f"the {n} joint and {valves} actuator names)")
         arrays[f.name] = np.asarray(dataset[()], dtype=float)
     _check_time(arrays["time"], path, "record/time")
     _check_time(arrays["error_time"], path, "full_rate/time")
@@ -403,11 +404,13 @@ def _contents(handle: h5py.File, path: Path) -> RecordContents:
     version = _check_format(handle, path)
     config = _json_attr(handle, path, "config", dict, "an object (the run's configuration)")
     joints, actuators = _names(handle, path, "joint_names"), _names(handle, path, "actuator_names")
-    if len(actuators) != len(joints):
+    if len(actuators) < len(joints):
         raise RecordError(f"{path}: attribute 'actuator_names' lists {len(actuators)} names for "
-                          f"{len(joints)} joints {list(joints)}; expected one per joint")
+                          f"{len(joints)} joints {list(joints)}; expected one per valve, at "
+                          "least one per joint")
     rows, samples = _check_config(config, path)
-    trace = _read_trace(handle, path, rows, samples, len(joints), len(config.get("faults", [])))
+    trace = _read_trace(handle, path, rows, samples, len(joints), len(config.get("faults", [])),
+                        len(actuators))
     metrics_error = handle.attrs.get("metrics_error")
     return RecordContents(
         controller=str(_attr(handle, "controller")),

@@ -94,6 +94,10 @@ planar3_twin = _robot_fixture(
     "test_robots_dir", "planar3_twin", "planar3 with its second cylinder split into twin "
     "cylinders on one valve (its equivalent single cylinder is planar3's)."
 )
+planar3_each = _robot_fixture(
+    "test_robots_dir", "planar3_each", "planar3_twin with a valve for each of its twin "
+    "cylinders (n = 3 joints, n_v = 4 valves)."
+)
 excavator = _robot_fixture(
     "robots_dir", "excavator", "The 20 t excavator: slew motor, boom and stick cylinders, bucket "
     "through a four-bar."

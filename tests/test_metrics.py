@@ -177,7 +177,7 @@ def test_run_metrics_layout():
 def test_run_metrics_checks_actuator_count():
     trace = make_trace(3.0, lambda t: np.zeros((t.size, 2)), lambda t: np.zeros((t.size, 2)),
                        lambda t: np.zeros((t.size, 2)), lambda t: np.zeros((t.size, 2)))
-    with pytest.raises(ConfigError, match="1 actuator names given for a trace of 2 joints"):
+    with pytest.raises(ConfigError, match="1 actuator names given for a trace of 2 valves"):
         run_metrics(trace, config([]), NAMES[:1])
 
 

@@ -232,7 +232,7 @@ def test_leg_frame_jacobian_against_fd(leg: Robot, seed: int) -> None:
 
 # --------------------------------------------------------------------------- every robot
 ROBOTS = ["leg", "planar3", "planar3_rotary", "planar3_across", "planar3_machine",
-          "planar3_continuous", "planar3_twin"]
+          "planar3_continuous", "planar3_twin", "planar3_each"]
 
 
 @pytest.fixture(params=ROBOTS)

@@ -75,12 +75,6 @@ BAD_GROUPS = {
         r"<hydftc:actuator> 'cylinder2b': attribute 'type' = 'rotary' in valve group 'valve2' of "
         r"type 'cylinder' \(actuator 'cylinder2a'\); allowed: one type per valve group",
     ),
-    "valve_each": (
-        {' valve="valve2">': ">", MEMBER_B: MEMBER_B.replace(' valve="valve2"', ""),
-         PIVOTS_B: PIVOTS_B + VALVE},
-        r"planar3_twin.urdf: joint 'j2' is driven by 2 valves \(cylinder2a, cylinder2b\); "
-        r"allowed: one valve per joint: give the joint's actuators one valve=",
-    ),
 }
 
 
@@ -103,6 +97,26 @@ def test_a_group_without_its_valve_is_refused(tmp_path, test_robots_dir):
                        r"'valve2' names a valve group \(cylinder2a, cylinder2b\) with no "
                        r"<hydftc:valve>; allowed: exactly one <hydftc:valve>"):
         load_robot(path)
+
+
+def test_a_valve_for_each_twin_cylinder_loads(tmp_path, test_robots_dir, planar3_each):
+    """planar3_twin without its group, each twin with its own <hydftc:valve>: n_v = 4 > n = 3.
+
+    Each valve is its cylinder (no equivalent actuator), in joint order, and J_v = J_a: the
+    twins' two equal rows (A106: full column rank kept).
+    """
+    edits = {' valve="valve2">': ">", MEMBER_B: MEMBER_B.replace(' valve="valve2"', ""),
+             PIVOTS_B: PIVOTS_B + VALVE}
+    robot = load_robot(edited_copy(tmp_path, test_robots_dir / "planar3_twin.urdf", edits))
+    for each in (robot, planar3_each):
+        assert each.n == 3 and len(each.actuators) == 4 and each.actuators == each.cylinders
+        assert [a.name for a in each.actuators] == ["cylinder1", "cylinder2a", "cylinder2b",
+                                                    "cylinder3"]
+        assert each.valves.valve_of == (0, 1, 2, 3) and each.valves.weight == (1.0,) * 4
+        q = np.array([0.2, 1.1, -0.3])  # [rad]
+        jac = each.actuator_jacobian(q)  # (4, 3)
+        np.testing.assert_array_equal(jac, each.member_jacobian(q))
+        np.testing.assert_array_equal(jac[1], jac[2])
 
 
 def test_a_robot_without_groups_has_one_cylinder_per_valve(leg):

@@ -103,7 +103,7 @@ def test_leg_paper_disturbances(leg, paper_config_path):
 
 @pytest.mark.parametrize(
     "name", ["leg", "planar3", "planar3_rotary", "planar3_across", "planar3_machine",
-             "planar3_continuous", "excavator", "planar3_twin"]
+             "planar3_continuous", "excavator", "planar3_twin", "planar3_each"]
 )
 def test_compiled_matches_reference(request, quiet_disturbances, faults_table, name):
     robot = request.getfixturevalue(name)

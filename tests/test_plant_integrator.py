@@ -64,7 +64,8 @@ def passive_energy_drift(robot, quiet_disturbances, h):
     return drift / kinetic_max
 
 
-@pytest.mark.parametrize("name", ["leg", "planar3", "planar3_continuous", "planar3_twin"])
+@pytest.mark.parametrize("name", ["leg", "planar3", "planar3_continuous", "planar3_twin",
+                                  "planar3_each"])
 def test_passive_energy_conserved_fourth_order(request, quiet_disturbances, name):
     robot = request.getfixturevalue(name)
     coarse = passive_energy_drift(robot, quiet_disturbances, 1e-3)

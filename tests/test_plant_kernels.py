@@ -27,7 +27,7 @@ from hydftc.simulation.setup import quiet as quiet_layout
 RTOL = 1e-10  # against Pinocchio, relative to each block's largest entry
 SAMPLES = 200  # random states per robot
 ROBOTS = ["leg", "planar3", "planar3_rotary", "planar3_across", "planar3_machine",
-          "planar3_continuous", "planar3_twin"]
+          "planar3_continuous", "planar3_twin", "planar3_each"]
 TURNS = 3.0  # a continuous joint's angle is drawn in [-3 pi, 3 pi]
 
 

@@ -211,7 +211,8 @@ def test_the_compiled_loop_has_one_signature_for_every_robot(paper_config_path, 
     for changes in (SHORT, one_joint, excavator):
         runner.prepare(build_scenario(load_config(paper_config_path, changes)), "proposed")
     runner.prepare(planar3_scenario(paper_config_path, "planar3_twin", "valve2"), "proposed")
-    assert len(signatures) == 4 and len(set(signatures)) == 1  # twin cylinders: one loop too
+    runner.prepare(planar3_scenario(paper_config_path, "planar3_each", "cylinder2a"), "proposed")
+    assert len(signatures) == 5 and len(set(signatures)) == 1  # valve groups, a valve each too
 
 
 def test_per_valve_lists_have_one_value_per_valve(paper_config_path):

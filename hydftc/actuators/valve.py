@@ -61,10 +61,14 @@ def ideal_valves(n: int) -> ValveDynamics:
                          np.full(n, DEFAULT_DAMPING_RATIO), np.zeros(n))  # fmt: skip
 
 
-def state_size(valves: ValveDynamics) -> int:
-    """Length of the plant state: 4n, or 6n with the spool states."""
-    n = valves.deadband.shape[0]
-    return 6 * n if valves.second_order else 4 * n
+def state_size(valves: ValveDynamics, joints: int | None = None) -> int:
+    """Length of the plant state: 2n + 2n_v, or 2n + 4n_v with the spool states.
+
+    n_v is the number of valves (`valves`' length), n that of joints (None: n_v).
+    """
+    n_v = valves.deadband.shape[0]
+    n = n_v if joints is None else joints
+    return 2 * n + (4 * n_v if valves.second_order else 2 * n_v)
 
 
 @per_sample_scalar

@@ -40,6 +40,7 @@ from hydftc.actuators.force_dynamics import (
 )
 from hydftc.actuators.valve import limited_command
 from hydftc.compiler.jit import allocating, per_sample, per_sample_inline
+from hydftc.controllers.allocation import allocate_forces
 from hydftc.controllers.spool import SpoolModel, spool_advance, spool_command, spool_seen
 from hydftc.estimators import (
     DetectorParams,
@@ -53,7 +54,7 @@ from hydftc.estimators import (
     levant_step,
 )
 from hydftc.plant.dynamics import plant_kinematics
-from hydftc.plant.linalg import solve_general, solve_spd
+from hydftc.plant.linalg import solve_spd
 from hydftc.plant.parameters import PlantParams, PlantWorkspace
 from hydftc.scenario.reference import SinusoidReference, reference_at
 
@@ -71,7 +72,7 @@ class BacksteppingParams(NamedTuple):
         reference: Desired joint trajectory x_d.
         k1: Position gain (n,) [1/s].
         k2: Velocity gain (n,) [1/s].
-        k3: Force gain (n,) [1/s].
+        k3: Force gain (n_v,) [1/s], per valve.
         switch: SWITCH_NEVER, SWITCH_ALWAYS, SWITCH_ON_DETECTION or SWITCH_COMPOSITE.
         period: Controller sample period T [s].
         min_authority: Floor on f1 that keeps u = (...)/f1 finite [N/(s V)].
@@ -118,15 +119,20 @@ class BacksteppingState(NamedTuple):
 
     Attributes:
         rate: Levant state of q (order+1, n).
-        force_rate: Levant state of x3 (order+1, n).
-        alpha2_rate: Levant state of alpha2 (order+1, n).
+        force_rate: Levant state of x3 (order+1, n_v).
+        alpha2_rate: Levant state of alpha2 (order+1, n_v).
         mismatched: Observer (19) state (n, 3): x1_hat, x2_hat, x4_hat [rad, rad/s, rad/s^2].
-        matched: Observer (21) state (n, 2): x3_hat, x5_hat [N, N/s] (SWITCH_COMPOSITE: once
+        matched: Observer (21) state (n_v, 2): x3_hat, x5_hat [N, N/s] (SWITCH_COMPOSITE: once
             s_i = 1, x5_hat_i is the residual r_hat_i = x5_i + f3_i C_t_hat_i [N/s]).
-        leakage: Identified C_t (n,) [m^3/(s sqrt(Pa))].
-        detector: Detection flags and times.
-        switch: The switching term s actually applied (n,) [0/1].
-        spool: The controller's spool estimate x_s_hat (n,) [V] (unused with the static valve).
+        leakage: Identified C_t (n_v,) [m^3/(s sqrt(Pa))].
+        detector: Detection flags and times, per valve.
+        switch: The switching term s actually applied (n_v,) [0/1].
+        spool: The controller's spool estimate x_s_hat (n_v,) [V] (unused with the static
+            valve).
+
+    n joints, n_v valves (n_v > n with a valve for each of several cylinders on one joint):
+    the first two steps are per joint, the force step, its observers, the detector and the
+    identifier per valve.
         started: 0 before the first sample (differentiators initialised on it), else 1.
     """
 
@@ -143,21 +149,21 @@ class BacksteppingState(NamedTuple):
 
 
 class BacksteppingWork(NamedTuple):
-    """Scratch arrays of the law."""
+    """Scratch arrays of the law (n joints, n_v valves)."""
 
     plant: PlantWorkspace
-    force: np.ndarray  # (n,) x3 [N]
-    p1: np.ndarray  # (n,) measured P1 [Pa]
-    p2: np.ndarray  # (n,) measured P2 [Pa]
-    motion: np.ndarray  # (n,) f2 [N/s]
-    regressor: np.ndarray  # (n,) f3
-    nominal_rate: np.ndarray  # (n,) f1 u - f2 [N/s] (f1 x_s - f2 with the spool lag)
-    matched_input: np.ndarray  # (n,) the matched observer's known rate [N/s]
+    force: np.ndarray  # (n_v,) x3 [N]
+    p1: np.ndarray  # (n_v,) measured P1 [Pa]
+    p2: np.ndarray  # (n_v,) measured P2 [Pa]
+    motion: np.ndarray  # (n_v,) f2 [N/s]
+    regressor: np.ndarray  # (n_v,) f3
+    nominal_rate: np.ndarray  # (n_v,) f1 u - f2 [N/s] (f1 x_s - f2 with the spool lag)
+    matched_input: np.ndarray  # (n_v,) the matched observer's known rate [N/s]
     acceleration: np.ndarray  # (n,) nominal acceleration / scratch [rad/s^2]
     qd: np.ndarray  # (n,)
     qd_dot: np.ndarray  # (n,)
     qd_ddot: np.ndarray  # (n,)
-    alpha2: np.ndarray  # (n,)
+    alpha2: np.ndarray  # (n_v,)
     z2: np.ndarray  # (n,)
     vector: np.ndarray  # (n,)
     matrix: np.ndarray  # (n, n)
@@ -171,10 +177,9 @@ def force_terms(
     """x3, f2 and f3 of eq. (11) at the current kinematics; keeps P1, P2 for later terms."""
     act = params.model.actuators
     pw = work.plant
-    n = p1.shape[0]
-    for i in range(n):
+    for i in range(p1.shape[0]):  # valves
         c_dot = 0.0
-        for j in range(n):
+        for j in range(rate.shape[0]):  # joints
             c_dot += pw.jacobian[i, j] * rate[j]
         c = pw.length[i]
         work.p1[i] = p1[i]
@@ -188,10 +193,9 @@ def force_terms(
 def nominal_acceleration(work: BacksteppingWork, out: np.ndarray) -> None:
     """M^-1 (J_a^T x3 - C x2_bar - G) of eq. (19) [rad/s^2]."""
     pw = work.plant
-    n = out.shape[0]
-    for j in range(n):
+    for j in range(out.shape[0]):  # joints
         total = -pw.bias[j]
-        for i in range(n):
+        for i in range(work.force.shape[0]):  # valves
             total += pw.jacobian[i, j] * work.force[i]
         work.vector[j] = total
     solve_spd(pw.mass, work.vector, pw.cholesky, out)
@@ -278,7 +282,12 @@ def virtual_force(
     params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork, t: float,
     q: np.ndarray,
 ) -> None:
-    """alpha2 of eq. (30) into work.alpha2 [N] and z2 into work.z2 [rad/s]."""
+    """alpha2 of eq. (30) into work.alpha2 [N] and z2 into work.z2 [rad/s].
+
+    The torque M a + C x2 + G of eq. (30) is allocated to the valves by `allocate_forces`
+    (J_v^-T where n_v = n); its scratch is work.matrix, the plant workspace's Cholesky factor
+    (refactored by every solve_spd on M) and work.acceleration (read before, rewritten after).
+    """
     pw = work.plant
     rate = state.rate[1]
     reference_at(params.reference, t, work.qd, work.qd_dot, work.qd_ddot)
@@ -296,10 +305,8 @@ def virtual_force(
         for k in range(n):
             total += pw.mass[j, k] * work.acceleration[k]
         work.vector[j] = total
-    for i in range(n):
-        for j in range(n):
-            work.matrix[i, j] = pw.jacobian[j, i]
-    solve_general(work.matrix, work.vector, work.alpha2)
+    allocate_forces(params.model.actuators, pw.jacobian, work.vector, work.matrix, pw.cholesky,
+                    work.acceleration, work.alpha2)
 
 
 @per_sample
@@ -307,7 +314,7 @@ def control_law(
     params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork,
     u: np.ndarray,
 ) -> None:
-    """Eq. (32) with the saturation (39): valve voltages u (n,) [V].
+    """Eq. (32) with the saturation (39): valve voltages u (n_v,) [V].
 
     SWITCH_COMPOSITE keeps the observer's estimate (then the residual r_hat) at full weight
     beside the identified leakage; the paper's three weight it by 1 - s. With the spool lag,
@@ -316,13 +323,12 @@ def control_law(
     """
     pw = work.plant
     act = params.model.actuators
-    n = u.shape[0]
     composite = params.switch == SWITCH_COMPOSITE
     alpha2_dot = state.alpha2_rate[1]
     solve_spd(pw.mass, work.z2, pw.cholesky, work.vector)  # M^-1 z2 (M symmetric)
-    for i in range(n):
+    for i in range(u.shape[0]):  # valves
         coupling = 0.0
-        for j in range(n):
+        for j in range(work.vector.shape[0]):  # joints
             coupling += pw.jacobian[i, j] * work.vector[j]
         s = state.switch[i]
         kept = 1.0 if composite else 1.0 - s  # weight of x5_hat (or r_hat)
@@ -351,18 +357,18 @@ def initialise(
 ) -> None:
     """Start the differentiators and observers on the first sample (at rest, no disturbance)."""
     act = params.model.actuators
-    n = q.shape[0]
     state.rate[:] = 0.0
     state.force_rate[:] = 0.0
     state.mismatched[:] = 0.0
     state.matched[:] = 0.0
     # element by element: an array assignment would compile numba's shape-mismatch error
     # message machinery (seconds of the loop's cold compile)
-    for i in range(n):
+    for j in range(q.shape[0]):  # joints
+        state.rate[0, j] = q[j]
+        state.mismatched[j, 0] = q[j]
+    for i in range(p1.shape[0]):  # valves
         work.force[i] = act.area_cap[i] * p1[i] - act.area_rod[i] * p2[i]
-        state.rate[0, i] = q[i]
         state.force_rate[0, i] = work.force[i]
-        state.mismatched[i, 0] = q[i]
         state.matched[i, 0] = work.force[i]
         state.spool[i] = 0.0  # at its null, as the plant's spool (A73)
     state.started[0] = 1.0

@@ -79,33 +79,51 @@ def detection_thresholds(context: ControllerContext) -> np.ndarray:
     return per_valve(context, "detection_threshold", RATE_UNITS)
 
 
+def per_joint_of_valve(context: ControllerContext, key: str, value) -> np.ndarray:
+    """A per-joint setting (`per_joint`, n values) taken by each valve from its joint (n_v,).
+
+    The force step's gains are per joint in the config; a joint's valves (a valve each,
+    n_v > n) share its value (docs/assumptions.md A113). With one valve per joint, valve i is
+    on joint i and this is `per_joint` itself.
+    """
+    robot = context.robot
+    values = per_joint(key, value, robot.n)  # (n,)
+    return values[[valve.joint_index for valve in robot.actuators]]
+
+
 def law_params(context: ControllerContext, switch: int) -> BacksteppingParams:
     """Assemble the backstepping law's parameters from the `[controller]` settings."""
     s = context.settings
     n = context.robot.n
     period = context.period
 
-    def differentiator(key: str):
+    def joints(key: str, value) -> np.ndarray:  # (n,)
+        return per_joint(key, value, n)
+
+    def valves(key: str, value) -> np.ndarray:  # (n_v,)
+        return per_joint_of_valve(context, key, value)
+
+    def differentiator(key: str, per):
         d = s[key]
-        return make_levant(d["order"], per_joint(f"controller.{key}.lipschitz", d["lipschitz"], n))
+        return make_levant(d["order"], per(f"controller.{key}.lipschitz", d["lipschitz"]))
 
     return BacksteppingParams(
         model=context.model,
         reference=context.reference,
         k1=per_joint("controller.k1", s["k1"], n),
         k2=per_joint("controller.k2", s["k2"], n),
-        k3=per_joint("controller.k3", s["k3"], n),
+        k3=valves("controller.k3", s["k3"]),
         switch=switch,
         period=period,
         min_authority=float(s["min_authority"]),
-        rate_differentiator=differentiator("rate_differentiator"),
-        force_differentiator=differentiator("force_differentiator"),
-        alpha2_differentiator=differentiator("alpha2_differentiator"),
+        rate_differentiator=differentiator("rate_differentiator", joints),
+        force_differentiator=differentiator("force_differentiator", valves),
+        alpha2_differentiator=differentiator("alpha2_differentiator", valves),
         mismatched=make_mismatched_observer(
             per_joint("controller.mismatched_bandwidth", s["mismatched_bandwidth"], n), period
         ),
         matched=make_matched_observer(
-            per_joint("controller.matched_bandwidth", s["matched_bandwidth"], n), period
+            valves("controller.matched_bandwidth", s["matched_bandwidth"]), period
         ),
         identifier=make_identifier(
             per_valve(context, "identifier_gain", GAIN_UNITS), period,
@@ -117,34 +135,43 @@ def law_params(context: ControllerContext, switch: int) -> BacksteppingParams:
             hold_time=float(s["detection_hold_time"]),
         ),
         spool=make_spool_model(
-            s["valve_model"], context.valves if context.valves is not None else ideal_valves(n),
+            s["valve_model"],
+            context.valves if context.valves is not None
+            else ideal_valves(len(context.robot.actuators)),
             period,
         ),
     )
 
 
 def law_state(params: BacksteppingParams, n: int) -> BacksteppingState:
-    """Fresh state of the law (initialised on its first sample)."""
-    zeros = np.zeros(n)
+    """Fresh state of the law for n joints (initialised on its first sample)."""
+    zeros, valves = np.zeros(n), np.zeros(params.k3.shape[0])  # (n,), (n_v,)
     return BacksteppingState(
         rate=levant_state(params.rate_differentiator, zeros),
-        force_rate=levant_state(params.force_differentiator, zeros),
-        alpha2_rate=levant_state(params.alpha2_differentiator, zeros),
+        force_rate=levant_state(params.force_differentiator, valves),
+        alpha2_rate=levant_state(params.alpha2_differentiator, valves),
         mismatched=eso_state(params.mismatched, zeros),
-        matched=eso_state(params.matched, zeros),
+        matched=eso_state(params.matched, valves),
         leakage=identifier_state(params.identifier),
-        detector=detector_state(n),
-        switch=np.zeros(n),
-        spool=np.zeros(n),
+        detector=detector_state(valves.shape[0]),
+        switch=valves.copy(),
+        spool=valves.copy(),
         started=np.zeros(1),
     )
 
 
+#: The law's scratch arrays with one entry per valve; the others have one per joint.
+VALVE_WORK = ("force", "p1", "p2", "motion", "regressor", "nominal_rate", "matched_input",
+              "alpha2")
+
+
 def law_work(params: BacksteppingParams, n: int) -> BacksteppingWork:
-    """Scratch arrays of the law."""
+    """Scratch arrays of the law for n joints (and the valves of `params.k3`)."""
+    n_v = params.k3.shape[0]
     return BacksteppingWork(
         plant=make_workspace(params.model),
-        **{name: np.zeros(n) for name in BacksteppingWork._fields[1:-1]},
+        **{name: np.zeros(n_v if name in VALVE_WORK else n)
+           for name in BacksteppingWork._fields[1:-1]},
         matrix=np.zeros((n, n)),
     )
 
@@ -170,8 +197,8 @@ class BacksteppingController(Controller):
         self.state = law_state(self.params, self.n)
 
     def step(self, t: float, q: np.ndarray, p1: np.ndarray, p2: np.ndarray) -> np.ndarray:
-        """Valve voltages (n,) [V] for the sample at t [s]."""
-        u = np.zeros(self.n)
+        """Valve voltages (n_v,) [V] for the sample at t [s]."""
+        u = np.zeros(self.params.k3.shape[0])
         backstepping_step(
             self.params, self.state, self.work, float(t), np.ascontiguousarray(q, float),
             np.ascontiguousarray(p1, float), np.ascontiguousarray(p2, float), u,

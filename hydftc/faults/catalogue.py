@@ -116,7 +116,7 @@ def _position_sensor(fault: Fault, robot: Robot) -> tuple[Effect, ...]:
 
 def _pressure_sensor(fault: Fault, robot: Robot) -> tuple[Effect, ...]:
     i = actuator_index(fault, robot)
-    offset = (1 + CHAMBERS.index(fault.parameters["chamber"])) * robot.n
+    offset = robot.n + CHAMBERS.index(fault.parameters["chamber"]) * len(robot.actuators)
     return _sensor_effect(fault, offset + i)
 
 

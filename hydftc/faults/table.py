@@ -74,8 +74,9 @@ class FaultTable(NamedTuple):
 
 
 def _rows(robot: Robot, code: int) -> int:
-    """Number of rows of a channel: actuators, or the 3n entries of y = [q, P1, P2]."""
-    return 3 * robot.n if CHANNELS[code].domain == DOMAIN_SENSOR else len(robot.actuators)
+    """Number of rows of a channel: valves, or the n + 2n_v entries of y = [q, P1, P2]."""
+    n_v = len(robot.actuators)
+    return robot.n + 2 * n_v if CHANNELS[code].domain == DOMAIN_SENSOR else n_v
 
 
 def fault_table(faults: Sequence[Fault], robot: Robot, types) -> FaultTable:

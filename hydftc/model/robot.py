@@ -170,7 +170,7 @@ class Robot:
         joint_coulomb: Joint Coulomb friction from ``<dynamics friction>`` (n,) [N m].
         cylinders: Every actuator of the file (cylinders, rotary actuators, motors), ordered by
             joint index (n_a,): what the plant's pins, chambers and end stops are.
-        actuators: One ActuatorSpec per valve, ordered by joint index (n_v = n,): a cylinder
+        actuators: One ActuatorSpec per valve, ordered by joint index (n_v >= n,): a cylinder
             with a valve of its own, or the equivalent actuator of a valve group
             (`hydftc.model.valve_groups`); what the controller, the faults and the records see.
         valves: The valve groups: the cylinders of each valve and their weights.
@@ -303,7 +303,7 @@ class Robot:
             q: Joint positions (n,) [rad].
 
         Returns:
-            c (n_v,) [m] (rotary entries [rad]), in valve (= joint) order.
+            c (n_v,) [m] (rotary entries [rad]), in valve order (joint order).
         """
         return self._per_valve(self.member_lengths(q))
 
@@ -487,8 +487,7 @@ class Robot:
             _check_volumes(spec, c, pose, where)
             _check_lever(ja, pose, where)
         self._check_group_levers(source)
-        twins = any(len(group) > 1 for group in self.valves.members)
-        if twins or any(len(chain) > 1 for chain in self._chains):
+        if len(self.cylinders) > self.n or any(len(chain) > 1 for chain in self._chains):
             self._check_jacobian(source)
 
     def _check_group_levers(self, source: str) -> None:
@@ -550,7 +549,8 @@ class Robot:
         pose = self._pose_label(qs, bounded)
         members = np.array([self.member_jacobian(q) for q in qs])  # (N, n_a, n)
         valves = np.array([self._per_valve(jac) for jac in members])  # (N, n_v, n)
-        grouped = {k for group in self.valves.members if len(group) > 1 for k in group}
+        joints = [spec.joint_index for spec in self.cylinders]
+        grouped = {k for k, joint in enumerate(joints) if joints.count(joint) > 1}
         spanning = ", ".join(
             s.name for k, (s, chain) in enumerate(zip(self.cylinders, self._chains, strict=True))
             if len(chain) > 1 or k in grouped

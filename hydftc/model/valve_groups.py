@@ -6,8 +6,8 @@ of them), one supply and one oil; their chambers are joined by short lines, whic
 takes as stiff (docs/assumptions.md A100): the group has one pressure pair, its chamber volumes
 are the sums of its members', its flow balance the sum of their displacement flows, and each
 member pushes its own pins with A1_k P1 - A2_k P2. An actuator without the attribute has a valve
-of its own. Sizes: n joints, n_a actuators, n_v valves; this release has one valve per joint
-(n_v = n <= n_a): a valve for each of several cylinders on one joint is refused at load.
+of its own, also beside other valves on its joint (a valve each, docs/assumptions.md A101).
+Sizes: n joints, n_a actuators, n_v valves, n <= n_v <= n_a.
 
 The controller sees one *virtual actuator* per valve (`ValveGroups.valves`): for a one-member
 valve the member itself, for a group its `equivalent_actuator`, whose areas, volumes, leakage
@@ -37,18 +37,12 @@ _SUMMED = ("area_cap", "area_rod", "volume_cap", "volume_rod", "leakage_nominal"
            "viscous_friction", "coulomb_friction")
 _AREA_WEIGHTED = ("stroke", "retracted_length", "mid_length")
 
-ONE_VALVE_PER_JOINT = (
-    "one valve per joint: give the joint's actuators one valve=\"...\" group (a valve for each "
-    "cylinder of one joint is not implemented, docs/assumptions.md A101)"
-)
-
-
 class ValveGroups(NamedTuple):
     """The valves of a robot and the actuators each drives.
 
     Attributes:
-        valves: One ActuatorSpec per valve, in joint order (n_v,): the actuator itself for a
-            valve of its own, `equivalent_actuator` for a group.
+        valves: One ActuatorSpec per valve, in joint order (n_v,), a joint's valves in file
+            order: the actuator itself for a valve of its own, `equivalent_actuator` for a group.
         valve_of: Valve index of each actuator (n_a,).
         members: Actuator indices of each valve (n_v,), in file order.
         weight: A1_k / sum of the A1 of its valve's members, per actuator (n_a,) [-] (1.0 for a
@@ -81,7 +75,7 @@ def resolve_valves(parsed: Sequence[ParsedActuator], source: str) -> tuple[Actua
 
     Raises:
         ModelError: A group declares no or two ``<hydftc:valve>``, spans two joints, mixes
-            actuator types or supplies, is named like an actuator, or a joint has two valves.
+            actuator types or supplies, or is named like an actuator.
     """
     groups: dict[str, list[ParsedActuator]] = {}
     for actuator in parsed:
@@ -93,9 +87,7 @@ def resolve_valves(parsed: Sequence[ParsedActuator], source: str) -> tuple[Actua
         declared = _check_group(group, members, names)
         valve = {field: getattr(declared.spec, field) for field in VALVE_FIELDS}
         filled.update({m.spec.name: dataclasses.replace(m.spec, **valve) for m in members})
-    specs = tuple(filled.get(a.spec.name, a.spec) for a in parsed)
-    _check_one_valve_per_joint(specs, source)
-    return specs
+    return tuple(filled.get(a.spec.name, a.spec) for a in parsed)
 
 
 def _check_group(group: str, members: list[ParsedActuator], names: set[str]) -> ParsedActuator:
@@ -141,19 +133,6 @@ def _check_member(group: str, first: ParsedActuator, member: ParsedActuator) -> 
                     f"{shared} {unit}, the value of actuator '{ref.name}' (one valve group has "
                     f"one supply and one oil)",
                 )
-
-
-def _check_one_valve_per_joint(specs: Sequence[ActuatorSpec], source: str) -> None:
-    """Every joint is driven by one valve (a group or a single actuator)."""
-    valves: dict[str, list[str]] = {}
-    for spec in specs:
-        label = spec.name if spec.valve is None else spec.valve
-        if label not in valves.setdefault(spec.joint, []):
-            valves[spec.joint].append(label)
-    for joint, labels in valves.items():
-        if len(labels) > 1:
-            raise ModelError(f"{source}: joint '{joint}' is driven by {len(labels)} valves "
-                             f"({', '.join(labels)}); allowed: {ONE_VALVE_PER_JOINT}")
 
 
 def valve_groups(specs: Sequence[ActuatorSpec]) -> ValveGroups:

@@ -57,6 +57,6 @@ def build_plant(
         disturbances=disturbances,
         orifice_transition=float(orifice_transition),
         pressure_tolerance=float(pressure_tolerance),
-        valve=valves if valves is not None else ideal_valves(robot.n),
+        valve=valves if valves is not None else ideal_valves(len(robot.actuators)),
         stop_at_limit=bool(stop_at_limit),
     )

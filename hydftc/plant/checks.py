@@ -22,6 +22,7 @@ from hydftc.plant.kernels import evaluate_kinematics
 from hydftc.plant.parameters import (
     PlantParams,
     PlantWorkspace,
+    joint_count,
     kinematics_layout,
     make_workspace,
 )
@@ -44,15 +45,15 @@ def check_state(params: PlantParams, work: PlantWorkspace, x: np.ndarray) -> tup
     STATUS_END_STOP (checked only if params.stop_at_limit; it overwrites work's kinematics with
     those at x).
     """
-    n = params.actuators.area_cap.shape[0]
+    n, n_v = work.bias.shape[0], params.actuators.area_cap.shape[0]  # joints, valves
     if work.step_state[STEP_FAILED] != 0.0:
         return STATUS_STEP_SIZE, int(work.step_state[WORST])
     for j in range(x.shape[0]):
         if not np.isfinite(x[j]):
             return STATUS_NON_FINITE, j
     act = params.actuators
-    for j in range(2 * n, 4 * n):
-        i = j % n
+    for j in range(2 * n, 2 * n + 2 * n_v):
+        i = (j - 2 * n) % n_v
         low = act.return_pressure[i] - params.pressure_tolerance
         high = act.supply_pressure[i] + params.pressure_tolerance
         if x[j] < low or x[j] > high:
@@ -73,14 +74,15 @@ def describe_failure(
 ) -> str:
     """One-line diagnosis of a failed state check.
 
-    actuator_names name the valves (n,), cylinder_names the cylinders (n_a,) (None: the
+    actuator_names name the valves (n_v,), cylinder_names the cylinders (n_a,) (None: the
     valves', for a robot with one cylinder per valve).
     """
-    n = len(joint_names)
+    n, n_v = len(joint_names), len(actuator_names)
     if status == STATUS_END_STOP:
         names = actuator_names if cylinder_names is None else cylinder_names
         return _describe_end_stop(params, index, t, x, names[index])
-    block, i = divmod(index, n)
+    block, i = divmod(index, n) if index < 2 * n else (2 + (index - 2 * n) // n_v,
+                                                        (index - 2 * n) % n_v)
     owner = f"joint '{joint_names[i]}'" if block < 2 else f"actuator '{actuator_names[i]}'"
     value = x[index]
     what = f"{QUANTITIES[block]} of {owner} = {value:.6g} {UNITS[block]}"
@@ -100,8 +102,8 @@ def describe_failure(
 
 def _describe_end_stop(params: PlantParams, i: int, t: float, x: np.ndarray, name: str) -> str:
     """One-line diagnosis of cylinder i beyond an end of its stroke."""
-    n, cyl = params.actuators.area_cap.shape[0], params.cylinders
-    offset = kinematics_layout(n, cyl.kind.shape[0]).cylinder_length
+    n, cyl = joint_count(params), params.cylinders
+    offset = kinematics_layout(n, cyl.kind.shape[0], params.actuators.kind.shape[0]).cylinder_length
     c = evaluate_kinematics(params, x[:n], x[n : 2 * n])[offset + i]
     low, high = cyl.stroke_min[i], cyl.stroke_max[i]
     end, limit = (EXTENDED, high) if c > high else (RETRACTED, low)

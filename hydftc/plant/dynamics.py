@@ -1,8 +1,9 @@
 """The plant's state derivative: rigid bodies (4) driven by hydraulic actuators (5)-(9).
 
-State layout x = [q (n), v (n), P1 (n), P2 (n)]: joint positions [rad], joint velocities
-[rad/s], chamber pressures [Pa] of each valve. Valve i drives joint i through its cylinders
-(one, or a valve group of several sharing its pressure pair, `hydftc.model.valve_groups`).
+State layout x = [q (n), v (n), P1 (n_v), P2 (n_v)]: joint positions [rad], joint velocities
+[rad/s], chamber pressures [Pa] of each valve (then the spool states, 2 n_v, if any). Valve i
+drives its cylinders (one, or a valve group of several sharing its pressure pair,
+`hydftc.model.valve_groups`); a joint has one valve or several (a valve each, n_v > n).
 """
 
 from __future__ import annotations
@@ -82,7 +83,7 @@ def plant_derivative(
     params: PlantParams, work: PlantWorkspace, t: float, x: np.ndarray, u: np.ndarray,
     out: np.ndarray,
 ) -> None:
-    """Write dx/dt of the true plant into out (4n,).
+    """Write dx/dt of the true plant into out (2n + 2n_v,).
 
     Evaluates the time terms at t, then calls the plant's derivative kernel: the generated,
     bit-identical straight-line form of the generic kernels `rigid_body_terms_ws` and
@@ -94,9 +95,9 @@ def plant_derivative(
         params: Plant parameters.
         work: Scratch arrays.
         t: Time [s].
-        x: State [q, v, P1, P2] (4n,).
-        u: Valve voltages (n,) [V], already saturated.
-        out: Derivative [v, qdd, dP1, dP2] (4n,).
+        x: State [q (n), v (n), P1 (n_v), P2 (n_v)] (2n + 2n_v,).
+        u: Valve voltages (n_v,) [V], already saturated.
+        out: Derivative [v, qdd, dP1, dP2] (2n + 2n_v,).
     """
     update_time_terms(params, work, t)
     call_kernel5(params.derivative, x, u, work.time_terms, params.parameters, out)
@@ -106,13 +107,13 @@ def plant_derivative(
 def derivative_from_kinematics(
     params: PlantDescription, work: PlantWorkspace, x: np.ndarray, u: np.ndarray, out: np.ndarray,
 ) -> None:
-    """dx/dt (4n, or 6n with spool states) into out, kinematics and time terms in `work`.
+    """dx/dt (2n + 2n_v, + 2n_v spool states) into out, kinematics and time terms in `work`.
 
     Pure arithmetic on the state, the command and the workspace (no branch on them): this is
     the function the derivative kernel is traced from. The valve model (`params.valve`) is
     structure, decided while tracing: the ideal valve without deadband adds nothing.
     """
-    n = u.shape[0]
+    n, n_v = work.bias.shape[0], u.shape[0]  # joints, valves
     v = x[n : 2 * n]
     act = params.actuators
     dist = params.disturbances
@@ -122,12 +123,13 @@ def derivative_from_kinematics(
         tau[j] -= work.bias[j] + smooth_friction(
             v[j], dist.joint_viscous[j], dist.joint_coulomb[j], dist.joint_velocity_scale
         )
-    for i in range(n):
+    for i in range(n_v):
         p1 = x[2 * n + i]
-        p2 = x[3 * n + i]
+        p2 = x[2 * n + n_v + i]
         v1, v2, flow_cap, flow_rod = _valve_cylinders(params, work, i, v, p1, p2, tau)
-        out[2 * n + i], out[3 * n + i] = _chamber_rates(
-            act, i, v1, v2, p1, p2, flow_cap, flow_rod, _valve_command(params, x, u, i, out),
+        out[2 * n + i], out[2 * n + n_v + i] = _chamber_rates(
+            act, i, v1, v2, p1, p2, flow_cap, flow_rod,
+            _valve_command(params, x, u, i, 2 * n + 2 * n_v, out),
             params.orifice_transition, work.plant_faults,
             dist.matched_to_p1[i], dist.matched_to_p2[i], work.matched[i],
         )
@@ -185,21 +187,22 @@ def _valve_cylinders(
 
 @per_sample
 def _valve_command(
-    params: PlantParams, x: np.ndarray, u: np.ndarray, i: int, out: np.ndarray
+    params: PlantParams, x: np.ndarray, u: np.ndarray, i: int, spools: int, out: np.ndarray
 ) -> float:
     """The command valve i's orifices see [V]; writes its spool rates into out if it has any.
 
     The ideal valve passes u[i]; the second-order spool passes its position x_s (state entry
-    4n + i, rate 5n + i); a deadband then removes its half-width (`hydftc.actuators.valve`).
+    spools + i, rate spools + n_v + i: the spool states follow the 2n + 2n_v of the others);
+    a deadband then removes its half-width (`hydftc.actuators.valve`).
     """
-    n = u.shape[0]
+    n_v = u.shape[0]
     valve = params.valve
     command = u[i]
     if valve.second_order:
-        command = x[4 * n + i]
-        rate = x[5 * n + i]
-        out[4 * n + i] = rate
-        out[5 * n + i] = spool_acceleration(
+        command = x[spools + i]
+        rate = x[spools + n_v + i]
+        out[spools + i] = rate
+        out[spools + n_v + i] = spool_acceleration(
             u[i], command, rate, valve.natural_frequency[i], valve.damping_ratio[i]
         )
     if valve.deadband[i] > 0.0:
@@ -218,7 +221,7 @@ def _chamber_rates(
     v1, v2 are its chamber volumes [m^3], flow_cap, flow_rod its cylinders' displacement flows
     sum A1_k c_dot_k, sum A2_k c_dot_k [m^3/s] (`_valve_cylinders`).
 
-    faults (C, n) are the plant fault channels (`hydftc.faults.channels`): internal leakage
+    faults (C, n_v) are the plant fault channels (`hydftc.faults.channels`): internal leakage
     C_t and external leakage C_e of each chamber [m^3/(s sqrt(Pa))], supply drop [Pa], the
     remaining factor on the valve gain [-] and the spool null bias [V]. matched is the
     disturbance f and to_p1, to_p2 its couplings. A channel no fault acts on holds its identity

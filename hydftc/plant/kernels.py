@@ -52,6 +52,7 @@ from hydftc.plant.parameters import (
     PlantDescription,
     PlantParams,
     PlantWorkspace,
+    joint_count,
     kinematics_layout,
     kinematics_shapes,
     layout_size,
@@ -113,12 +114,13 @@ def _trace_kinematics(
     """
     tree, cyl = params.tree, params.cylinders
     n, nf, n_a = q.shape[0], tree.frame_joint.shape[0], cyl.kind.shape[0]
+    n_v = params.actuators.kind.shape[0]
     # only the shapes matter: the Python body (compiling the allocator took 2.5 s of a cold start)
     zeros = make_rigid_body_workspace.py_func(tree)
     workspace = RigidBodyWorkspace(*(scratch_like(a) for a in zeros))
     mass, bias = scratch_like(np.zeros((n, n))), scratch_like(np.zeros(n))
     positions, jacobians = scratch_like(np.zeros((nf, 3))), scratch_like(np.zeros((nf, 3, n)))
-    length, jacobian = scratch_like(np.zeros(n)), scratch_like(np.zeros((n, n)))
+    length, jacobian = scratch_like(np.zeros(n_v)), scratch_like(np.zeros((n_v, n)))
     lengths, rows = scratch_like(np.zeros(n_a)), scratch_like(np.zeros((n_a, n)))
     pure_python(rigid_body_terms_ws)(tree, workspace, q, v, mass, bias, positions, jacobians)
     pure_python(actuator_geometry)(
@@ -130,12 +132,12 @@ def _trace_kinematics(
     traced = dict(mass=mass, bias=bias, length=length, jacobian=jacobian,
                   end_effector_jacobian=jacobians[params.end_effector_frame],
                   cylinder_length=lengths, cylinder_jacobian=rows)
-    return {name: traced[name] for name in kinematics_shapes(n, n_a)}
+    return {name: traced[name] for name in kinematics_shapes(n, n_a, n_v)}
 
 
 def kinematics_source(params: PlantDescription) -> str:
     """Python source of the plant's kinematics kernel, ``kernel(q, v, out)``."""
-    n = params.actuators.kind.shape[0]
+    n = joint_count(params)
     tape = Tape()
     terms = _trace_kinematics(params, symbolic_array(tape, "q", n), symbolic_array(tape, "v", n))
     outputs = [value for block in terms.values() for value in block.ravel()]
@@ -144,15 +146,15 @@ def kinematics_source(params: PlantDescription) -> str:
 
 def derivative_source(params: PlantDescription) -> str:
     """Python source of the plant's derivative kernel, ``kernel(x, u, tt, p, out)``."""
-    n = params.actuators.kind.shape[0]
+    n, n_v = joint_count(params), params.actuators.kind.shape[0]
     tape = Tape()
-    x = symbolic_array(tape, "x", state_size(params.valve))
-    u = symbolic_array(tape, "u", n)
-    time_terms = symbolic_array(tape, "tt", layout_size(time_term_shapes(n)))
+    x = symbolic_array(tape, "x", state_size(params.valve, n))
+    u = symbolic_array(tape, "u", n_v)
+    time_terms = symbolic_array(tape, "tt", layout_size(time_term_shapes(n_v)))
     symbolic = _symbolic_parameters(tape, params)
     terms = _trace_kinematics(params, x[:n], x[n : 2 * n])
     work = _symbolic_workspace(params, terms, time_terms)
-    out = scratch_like(np.zeros(state_size(params.valve)))
+    out = scratch_like(np.zeros(state_size(params.valve, n)))
     pure_python(derivative_from_kinematics)(symbolic, work, x, u, out)
     return _source("derivative", n, "x, u, tt, p, out", store_lines(tape, "out", out))
 
@@ -164,7 +166,7 @@ def _symbolic_workspace(
     real = make_workspace(params)
     fields = {field: scratch_like(getattr(real, field)) for field in real._fields}
     fields.update(terms)
-    views = layout_views(time_terms, time_term_shapes(terms["bias"].shape[0]))
+    views = layout_views(time_terms, time_term_shapes(terms["length"].shape[0]))
     # A plant fault channel no fault acts on is the constant identity, folded out of the kernel.
     faults = params.disturbances.faults
     for code, active in enumerate(active_plant_channels(faults)):
@@ -217,7 +219,7 @@ def _source(name: str, n: int, arguments: str, lines: list[str]) -> str:
 
 def evaluate_kinematics(params: PlantParams, q: np.ndarray, v: np.ndarray) -> np.ndarray:
     """The kinematics kernel's output at (q, v), laid out as `kinematics_layout`."""
-    out = np.zeros(kinematics_layout(params.actuators.kind.shape[0],
-                                     params.cylinders.kind.shape[0]).size)
+    out = np.zeros(kinematics_layout(joint_count(params), params.cylinders.kind.shape[0],
+                                     params.actuators.kind.shape[0]).size)
     call_from_python(params.kinematics, np.array(q, dtype=float), np.array(v, dtype=float), out)
     return out

@@ -26,7 +26,7 @@ class PlantDescription(NamedTuple):
 
     Attributes:
         tree: Kinematic tree exported from the robot's Pinocchio model.
-        actuators: Hydraulic parameters per valve (n_v = n), valve i drives joint i: the
+        actuators: Hydraulic parameters per valve (n_v >= n), in joint order: the
             virtual actuators the controller sees; the plant reads their valve, supply, oil
             and nominal leakage.
         cylinders: Parameters of every actuator (n_a): the plant reads their areas, chamber
@@ -42,7 +42,7 @@ class PlantDescription(NamedTuple):
         orifice_transition: Laminar transition pressure of the regularised orifice roots [Pa].
         pressure_tolerance: How far outside [Pr, Ps] a pressure may go before the run stops [Pa].
         valve: Valve dynamics of the true plant (`hydftc.actuators.valve`); with the second-order
-            spool the state is [q, v, P1, P2, x_s, x_s'] (6n,).
+            spool the state is [q (n), v (n), P1, P2, x_s, x_s' (n_v each)] (2n + 4n_v,).
         stop_at_limit: Whether an actuator beyond an end of its stroke stops the run
             (`simulation.on_limit = "stop"`) rather than running on its end stop.
     """
@@ -125,20 +125,23 @@ class KinematicsLayout(NamedTuple):
     size: int
 
 
-def kinematics_shapes(n: int, cylinders: int) -> dict[str, tuple[int, ...]]:
+def kinematics_shapes(
+    n: int, cylinders: int, valves: int | None = None
+) -> dict[str, tuple[int, ...]]:
     """Parts of the kinematics kernel's output of a plant, in order, and their shapes.
 
-    M, C v + G, c and J_v per valve (n valves on n joints), the end-effector linear Jacobian,
-    then c and J_a per cylinder (`cylinders` of them), each row-major; the names are the
-    `PlantWorkspace` views into it.
+    M, C v + G (n joints), c and J_v per valve (`valves` of them, None: n), the end-effector
+    linear Jacobian, then c and J_a per cylinder (`cylinders` of them), each row-major; the
+    names are the `PlantWorkspace` views into it.
     """
-    return {"mass": (n, n), "bias": (n,), "length": (n,), "jacobian": (n, n),
+    n_v = n if valves is None else valves
+    return {"mass": (n, n), "bias": (n,), "length": (n_v,), "jacobian": (n_v, n),
             "end_effector_jacobian": (3, n), "cylinder_length": (cylinders,),
             "cylinder_jacobian": (cylinders, n)}
 
 
 def time_term_shapes(n: int) -> dict[str, tuple[int, ...]]:
-    """Parts of the derivative kernel's time-terms input, in order, and their shapes.
+    """Parts of the derivative kernel's time-terms input for n valves, in order, and shapes.
 
     plant_faults holds the plant fault channels (`hydftc.faults.channels`), one row each; its
     first row, internal leakage, sits where the leakage fault always was.
@@ -146,9 +149,9 @@ def time_term_shapes(n: int) -> dict[str, tuple[int, ...]]:
     return {"force": (3,), "plant_faults": (N_PLANT_CHANNELS, n), "matched": (n,)}
 
 
-def kinematics_layout(n: int, cylinders: int) -> KinematicsLayout:
+def kinematics_layout(n: int, cylinders: int, valves: int | None = None) -> KinematicsLayout:
     """Offsets of the parts of the kinematics output of a plant (`kinematics_shapes`)."""
-    sizes = [math.prod(shape) for shape in kinematics_shapes(n, cylinders).values()]
+    sizes = [math.prod(shape) for shape in kinematics_shapes(n, cylinders, valves).values()]
     return KinematicsLayout(*itertools.accumulate(sizes, initial=0))
 
 
@@ -160,23 +163,23 @@ class PlantWorkspace(NamedTuple):
     input of the derivative kernel).
     """
 
-    kinematics: np.ndarray  # (kinematics_layout(n, n_a).size,)
+    kinematics: np.ndarray  # (kinematics_layout(n, n_a, n_v).size,)
     mass: np.ndarray  # (n, n) M(q) [kg m^2]
     bias: np.ndarray  # (n,) C(q, v) v + G(q) [N m]
-    length: np.ndarray  # (n,) valve (virtual actuator) coordinates c [m]
-    jacobian: np.ndarray  # (n, n) J_v = dc/dq per valve [m/rad]
+    length: np.ndarray  # (n_v,) valve (virtual actuator) coordinates c [m]
+    jacobian: np.ndarray  # (n_v, n) J_v = dc/dq per valve [m/rad]
     end_effector_jacobian: np.ndarray  # (3, n) [m/rad]
     cylinder_length: np.ndarray  # (n_a,) cylinder coordinates c_k [m]
     cylinder_jacobian: np.ndarray  # (n_a, n) J_a = dc_k/dq [m/rad]
-    time_terms: np.ndarray  # (3 + (C + 1) n,) force, plant_faults, matched at time_terms_at
+    time_terms: np.ndarray  # (3 + (C + 1) n_v,) force, plant_faults, matched at time_terms_at
     force: np.ndarray  # (3,) external force F_d(t) [N]
-    plant_faults: np.ndarray  # (C, n) plant fault channels at t [channel units]
-    matched: np.ndarray  # (n,) matched disturbance f(t)
+    plant_faults: np.ndarray  # (C, n_v) plant fault channels at t [channel units]
+    matched: np.ndarray  # (n_v,) matched disturbance f(t)
     time_terms_at: np.ndarray  # (1,) time [s] of the time terms; NaN: not yet
     sines: np.ndarray  # (K,) scratch: the matched disturbance's sinusoids at time_terms_at
     torque: np.ndarray  # (n,) generalized force [N m]
     cholesky: np.ndarray  # (n, n)
-    slopes: np.ndarray  # (4, m) RK4 / BS3 slopes k1..k4, m = 4n (6n with spool states)
+    slopes: np.ndarray  # (4, m) RK4 / BS3 slopes k1..k4, m = 2n + 2n_v (+ 2n_v with spools)
     stage: np.ndarray  # (m,) RK4 / BS3 stage state
     step_state: np.ndarray  # (5,) BS3: next step [s], accepted, rejected, failed, worst index
     error_scale: np.ndarray  # (m,) BS3 absolute-error scale (`error_scale`) [SI]
@@ -224,30 +227,35 @@ def error_scale(params: Plant) -> np.ndarray:
     position [V] and u_max omega_n for its rate [V/s].
     """
     act = params.actuators
-    n = act.supply_pressure.shape[0]
-    parts = [np.ones(2 * n), np.tile(act.supply_pressure, 2)]
+    parts = [np.ones(2 * joint_count(params)), np.tile(act.supply_pressure, 2)]
     if params.valve.second_order:
         parts += [act.u_max, act.u_max * params.valve.natural_frequency]
     return np.concatenate(parts)
 
 
+def joint_count(params: Plant) -> int:
+    """Number of joints n of a plant (its valves are `actuators`, n_v >= n of them)."""
+    return params.disturbances.joint_viscous.shape[0]
+
+
 def make_workspace(params: Plant) -> PlantWorkspace:
     """Allocate the scratch arrays for a plant once."""
-    n = params.actuators.area_cap.shape[0]
-    shapes = kinematics_shapes(n, params.cylinders.area_cap.shape[0])
+    n, n_v = joint_count(params), params.actuators.area_cap.shape[0]
+    shapes = kinematics_shapes(n, params.cylinders.area_cap.shape[0], n_v)
     kinematics = np.zeros(layout_size(shapes))
-    time_terms = np.zeros(layout_size(time_term_shapes(n)))
+    time_terms = np.zeros(layout_size(time_term_shapes(n_v)))
+    size = state_size(params.valve, n)
     return PlantWorkspace(
         kinematics=kinematics,
         **layout_views(kinematics, shapes),
         time_terms=time_terms,
-        **layout_views(time_terms, time_term_shapes(n)),
+        **layout_views(time_terms, time_term_shapes(n_v)),
         time_terms_at=np.full(1, np.nan),
         sines=np.zeros(params.disturbances.matched_omega.shape[0]),
         torque=np.zeros(n),
         cholesky=np.zeros((n, n)),
-        slopes=np.zeros((4, state_size(params.valve))),
-        stage=np.zeros(state_size(params.valve)),
+        slopes=np.zeros((4, size)),
+        stage=np.zeros(size),
         step_state=np.zeros(5),
         error_scale=error_scale(params),
     )

@@ -24,16 +24,20 @@ from hydftc.plant.parameters import Plant, PlantWorkspace
 from hydftc.scenario.profiles import profile_value
 
 
-def _valve_commands(valves, x: np.ndarray, u: np.ndarray, out: np.ndarray) -> np.ndarray:
-    """The commands the orifices see (n,) [V]; the spool rates into out[4n:] if any."""
+def _valve_commands(
+    valves, x: np.ndarray, u: np.ndarray, out: np.ndarray, spools: int
+) -> np.ndarray:
+    """The commands the orifices see (n_v,) [V]; the spool rates into out[spools:] if any."""
     n = u.shape[0]
     command = np.array(u, dtype=float)
     if valves.second_order:
-        command = x[4 * n : 5 * n].copy()
-        out[4 * n : 5 * n] = x[5 * n :]
-        out[5 * n :] = [spool_acceleration(u[i], x[4 * n + i], x[5 * n + i],
-                                           valves.natural_frequency[i], valves.damping_ratio[i])
-                        for i in range(n)]  # fmt: skip
+        command = x[spools : spools + n].copy()
+        out[spools : spools + n] = x[spools + n :]
+        out[spools + n :] = [
+            spool_acceleration(u[i], x[spools + i], x[spools + n + i],
+                               valves.natural_frequency[i], valves.damping_ratio[i])
+            for i in range(n)
+        ]  # fmt: skip
     return np.array([deadband_command(command[i], valves.deadband[i])
                      if valves.deadband[i] > 0.0 else command[i] for i in range(n)])  # fmt: skip
 
@@ -42,20 +46,22 @@ def reference_derivative(
     robot: Robot, params: Plant, work: PlantWorkspace, t: float, x: np.ndarray,
     u: np.ndarray,
 ) -> np.ndarray:
-    """dx/dt (4n, or 6n with spool states) of the plant computed with Pinocchio (Robot API).
+    """dx/dt (2n + 2n_v, + 2n_v spool states) of the plant with Pinocchio (Robot API).
 
     Args:
         robot: The loaded robot (its Pinocchio model must match params.tree).
         params: Plant parameters (hydraulics, disturbances).
         work: Scratch arrays; work.cylinder_length is overwritten.
         t: Time [s].
-        x: State [q, v, P1, P2] (4n,).
-        u: Valve voltages (n,) [V].
+        x: State [q (n), v (n), P1 (n_v), P2 (n_v)] (2n + 2n_v,).
+        u: Valve voltages (n_v,) [V].
     """
-    n = robot.n
-    q, v, p1, p2 = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n : 4 * n]
+    n, n_v = robot.n, len(robot.actuators)
+    end = 2 * n + 2 * n_v  # the spool states follow
+    q, v = x[:n], x[n : 2 * n]
+    p1, p2 = x[2 * n : 2 * n + n_v], x[2 * n + n_v : end]
     out = np.zeros(x.shape[0])
-    u = _valve_commands(params.valve, x, u, out)
+    u = _valve_commands(params.valve, x, u, out, end)
     dist = params.disturbances
     jac = robot.member_jacobian(q)  # (n_a, n)
     # The plant's actuator coordinate is the joint angle itself for a rotary actuator (its
@@ -84,17 +90,17 @@ def reference_derivative(
            - robot.coriolis(q, v) - robot.gravity(q))
     # a valve's chambers are its cylinders' summed (stiff lines, docs/assumptions.md A100)
     gain = cyl.volume_gain * (c - cyl.mid_length)  # (n_a,): 0 for a motor's constant volumes
-    v1 = np.bincount(valve, cyl.volume_cap + cyl.area_cap * gain, minlength=n)  # (n,)
-    v2 = np.bincount(valve, cyl.volume_rod - cyl.area_rod * gain, minlength=n)  # (n,)
-    flow_cap = np.bincount(valve, cyl.area_cap * c_dot, minlength=n)  # (n,)
-    flow_rod = np.bincount(valve, cyl.area_rod * c_dot, minlength=n)  # (n,)
+    v1 = np.bincount(valve, cyl.volume_cap + cyl.area_cap * gain, minlength=n_v)  # (n_v,)
+    v2 = np.bincount(valve, cyl.volume_rod - cyl.area_rod * gain, minlength=n_v)  # (n_v,)
+    flow_cap = np.bincount(valve, cyl.area_cap * c_dot, minlength=n_v)  # (n_v,)
+    flow_rod = np.bincount(valve, cyl.area_rod * c_dot, minlength=n_v)  # (n_v,)
     rates = np.array([
         _pressure_rates(params, i, t, v1[i], v2[i], p1[i], p2[i], flow_cap[i], flow_rod[i],
                         u[i])
-        for i in range(n)
+        for i in range(n_v)
     ])
     qdd = np.linalg.solve(robot.mass_matrix(q), tau)
-    out[: 4 * n] = np.concatenate([v, qdd, rates[:, 0], rates[:, 1]])
+    out[:end] = np.concatenate([v, qdd, rates[:, 0], rates[:, 1]])
     return out
 
 

@@ -86,25 +86,26 @@ class Truth(NamedTuple):
 class Buffers(NamedTuple):
     """Per-sample scratch of the loop."""
 
-    measured: np.ndarray  # (3n,) y = [q, P1, P2] as measured; q, p1, p2 are views of it
-    held: np.ndarray  # (3n,) last y before a stuck-at sensor fault (NaN: none yet)
+    measured: np.ndarray  # (n + 2n_v,) y = [q, P1, P2] as measured; q, p1, p2 are views of it
+    held: np.ndarray  # (n + 2n_v,) last y before a stuck-at sensor fault (NaN: none yet)
     q: np.ndarray  # (n,) measured positions [rad]
-    p1: np.ndarray  # (n,) measured P1 [Pa]
-    p2: np.ndarray  # (n,) measured P2 [Pa]
-    u: np.ndarray  # (n,) command [V]
+    p1: np.ndarray  # (n_v,) measured P1 [Pa]
+    p2: np.ndarray  # (n_v,) measured P2 [Pa]
+    u: np.ndarray  # (n_v,) command [V]
     qd: np.ndarray  # (n,) reference positions [rad]
     x4: np.ndarray  # (n,)
-    x5: np.ndarray  # (n,)
-    xdot: np.ndarray  # (m,) m = the plant state's size, 4n (6n with spool states)
+    x5: np.ndarray  # (n_v,)
+    xdot: np.ndarray  # (m,) m = the plant state's size, 2n + 2n_v (+ 2n_v spool states)
 
 
-def make_buffers(n: int, size: int | None = None) -> Buffers:
-    """Allocate the loop's scratch arrays for n joints and a plant state of `size` (4n)."""
-    measured = np.zeros(3 * n)
+def make_buffers(n: int, size: int | None = None, valves: int | None = None) -> Buffers:
+    """The loop's scratch arrays for n joints, `valves` valves (None: n), a state of `size`."""
+    n_v = n if valves is None else valves
+    measured = np.zeros(n + 2 * n_v)
     return Buffers(
-        measured, np.full(3 * n, np.nan), measured[:n], measured[n : 2 * n], measured[2 * n :],
-        u=np.zeros(n), qd=np.zeros(n), x4=np.zeros(n), x5=np.zeros(n),
-        xdot=np.zeros(4 * n if size is None else size),
+        measured, np.full(n + 2 * n_v, np.nan), measured[:n], measured[n : n + n_v],
+        measured[n + n_v :], u=np.zeros(n_v), qd=np.zeros(n), x4=np.zeros(n), x5=np.zeros(n_v),
+        xdot=np.zeros(2 * n + 2 * n_v if size is None else size),
     )
 
 
@@ -115,13 +116,14 @@ def measure(truth: Truth, settings: LoopSettings, t: float, x: np.ndarray, buf: 
     Noise if configured (numba's generator), then the sensor faults
     (`hydftc.faults.table.apply_sensor_faults`).
     """
-    n = buf.q.shape[0]
-    for i in range(n):
-        buf.q[i] = x[i]
-        buf.p1[i] = x[2 * n + i]
-        buf.p2[i] = x[3 * n + i]
+    n, n_v = buf.q.shape[0], buf.p1.shape[0]  # joints, valves
+    for j in range(n):
+        buf.q[j] = x[j]
         if settings.position_std > 0.0:
-            buf.q[i] += np.random.normal(0.0, settings.position_std)
+            buf.q[j] += np.random.normal(0.0, settings.position_std)
+    for i in range(n_v):
+        buf.p1[i] = x[2 * n + i]
+        buf.p2[i] = x[2 * n + n_v + i]
         if settings.pressure_std > 0.0:
             buf.p1[i] += np.random.normal(0.0, settings.pressure_std)
             buf.p2[i] += np.random.normal(0.0, settings.pressure_std)
@@ -147,7 +149,7 @@ def bookkeeping(
     x: np.ndarray, x4_hat: np.ndarray, x5_hat: np.ndarray, c_hat: np.ndarray, s: np.ndarray,
 ) -> None:
     """Store the tracking error of sample k and, every record_every samples, a record row."""
-    n = buf.u.shape[0]
+    n, n_v = buf.qd.shape[0], buf.u.shape[0]  # joints, valves
     reference_position(truth.reference, t, buf.qd)
     trace.error_time[k] = t
     for j in range(n):
@@ -160,15 +162,16 @@ def bookkeeping(
         buf.x4, buf.x5,
     )
     trace.time[r] = t
-    for i in range(n):
-        trace.position[r, i] = x[i]
-        trace.desired[r, i] = buf.qd[i]
-        trace.velocity[r, i] = x[n + i]
+    for j in range(n):
+        trace.position[r, j] = x[j]
+        trace.desired[r, j] = buf.qd[j]
+        trace.velocity[r, j] = x[n + j]
+        trace.mismatched_estimate[r, j] = x4_hat[j]
+        trace.mismatched_true[r, j] = buf.x4[j]
+    for i in range(n_v):
         trace.pressure_cap[r, i] = x[2 * n + i]
-        trace.pressure_rod[r, i] = x[3 * n + i]
+        trace.pressure_rod[r, i] = x[2 * n + n_v + i]
         trace.command[r, i] = buf.u[i]
-        trace.mismatched_estimate[r, i] = x4_hat[i]
-        trace.mismatched_true[r, i] = buf.x4[i]
         trace.matched_estimate[r, i] = x5_hat[i]
         trace.matched_true[r, i] = buf.x5[i]
         trace.leakage_estimate[r, i] = c_hat[i]

@@ -163,17 +163,17 @@ def prepare(
     settings = loop_settings(config)
     context = ControllerContext(
         scenario.robot, model, scenario.reference, settings.period, config["controller"],
-        build_valves(config, scenario.robot.n),
+        build_valves(config, len(scenario.robot.actuators)),
     )
     law = registry.make(controller, context)
-    n = scenario.robot.n
+    n, n_v = scenario.robot.n, len(scenario.robot.actuators)  # joints, valves
     truth = Truth(
         plant, make_workspace(plant), model, make_workspace(model), scenario.reference,
     )
     records = (settings.samples - 1) // settings.record_every + 1
-    check_trace_memory(n, records, settings.samples, available_memory())
-    trace = allocate_trace(n, records, settings.samples, len(scenario.faults))
-    buf = make_buffers(n, scenario.initial_state.shape[0])
+    check_trace_memory(n, records, settings.samples, available_memory(), n_v)
+    trace = allocate_trace(n, records, settings.samples, len(scenario.faults), n_v)
+    buf = make_buffers(n, scenario.initial_state.shape[0], n_v)
     x = scenario.initial_state.copy()
     compiled = compiled_law(controller, law) if backend == "compiled" else None
     loop, arguments, used = _loop(backend, compiled, law, scenario.robot, truth, settings, x,

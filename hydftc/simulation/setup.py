@@ -9,6 +9,7 @@ import numpy as np
 from hydftc.actuators.parameters import ActuatorArrays, actuator_arrays, cylinder_arrays
 from hydftc.actuators.valve import ValveDynamics, ideal_valves
 from hydftc.config import check_reference_range, per_joint
+from hydftc.controllers.allocation import allocated_forces
 from hydftc.errors import ConfigError
 from hydftc.faults import Fault, fault_table, parse_faults, quiet_table
 from hydftc.model.robot import Robot, load_robot
@@ -59,7 +60,7 @@ def build_disturbances(
 ) -> Disturbances:
     """The `[disturbances]` section and the parsed faults as compiled arrays."""
     d = config["disturbances"]
-    n = robot.n
+    n_v = len(robot.actuators)
     matched = d["matched"]
     amplitudes = np.atleast_1d(np.asarray(matched["amplitudes"], dtype=float))
     periods = np.atleast_1d(np.asarray(matched["periods"], dtype=float))
@@ -85,7 +86,7 @@ def build_disturbances(
         force_kind=PROFILE_CODES[d["external_force_profile"]],
         force_onset=float(d["external_force_onset"]),
         force_rate=float(d["external_force_rate"]),
-        matched_amplitude=np.tile(amplitudes, (n, 1)),
+        matched_amplitude=np.tile(amplitudes, (n_v, 1)),
         matched_omega=2.0 * np.pi / periods,
         matched_phase=np.zeros(periods.size),
         matched_to_p1=to_p1,
@@ -119,8 +120,8 @@ def initial_state(config: dict, robot: Robot, reference: SinusoidReference) -> n
     qd, qd_dot, qd_ddot = np.zeros(n), np.zeros(n), np.zeros(n)
     reference_at(reference, 0.0, qd, qd_dot, qd_ddot)
     v0 = qd_dot if config["simulation"]["initial_velocity"] == "reference" else np.zeros(n)
-    force = np.linalg.solve(robot.actuator_jacobian(qd).T, robot.gravity(qd))
     act = actuator_arrays(robot)
+    force = allocated_forces(robot.actuator_jacobian(qd), act, robot.gravity(qd))
     p2 = 0.5 * (act.supply_pressure + act.return_pressure)
     p1 = np.clip((force + act.area_rod * p2) / act.area_cap, act.return_pressure,
                  act.supply_pressure)
@@ -156,16 +157,16 @@ def build_scenario(config: dict, robot: Robot | None = None) -> Scenario:
         "pressure_tolerance": sim["pressure_tolerance"],
         "stop_at_limit": sim["on_limit"] == "stop",
     }
-    valves = build_valves(config, robot.n)
+    valves = build_valves(config, len(robot.actuators))
     plant = build_plant(
         robot, true_act, dist, per_joint("mismatch.mass_scale", mismatch["mass_scale"], robot.n),
         **common, valves=valves,
     )
     model = build_plant(robot, actuator_arrays(robot), quiet(dist), None, **common,
-                        valves=ideal_valves(robot.n))  # the controller's static valve
+                        valves=ideal_valves(len(robot.actuators)))  # the controller's static
     reference = build_reference(config, robot.n)
     x0 = initial_state(config, robot, reference)
     if valves.second_order:  # spool at rest at its null
-        x0 = np.concatenate([x0, np.zeros(2 * robot.n)])
+        x0 = np.concatenate([x0, np.zeros(2 * len(robot.actuators))])
     check_reference_range(config, robot.joint_names, robot.q_min, robot.q_max, robot.path.name)
     return Scenario(config, robot, plant, model, reference, x0, faults)

@@ -28,16 +28,16 @@ class Trace(NamedTuple):
         position: Joint positions q (R, n) [rad].
         desired: Desired positions q_d (R, n) [rad].
         velocity: Joint velocities (R, n) [rad/s].
-        pressure_cap: Chamber-1 pressures P1 (R, n) [Pa].
-        pressure_rod: Chamber-2 pressures P2 (R, n) [Pa].
-        command: Saturated valve voltages u (R, n) [V].
+        pressure_cap: Chamber-1 pressures P1 (R, n_v) [Pa], one column per valve.
+        pressure_rod: Chamber-2 pressures P2 (R, n_v) [Pa].
+        command: Saturated valve voltages u (R, n_v) [V].
         mismatched_estimate: x4_hat (R, n) [rad/s^2].
         mismatched_true: x4 = qdd - M^-1 (J_a^T x3 - C v - G), nominal model (R, n) [rad/s^2].
-        matched_estimate: x5_hat (R, n) [N/s].
-        matched_true: x5 = dx3/dt - (f1 u - f2), nominal model (R, n) [N/s].
-        leakage_estimate: C_t_hat (R, n) [m^3/(s sqrt(Pa))].
-        leakage_true: C_t (R, n) [m^3/(s sqrt(Pa))].
-        switch: Switching term s (R, n) [0/1].
+        matched_estimate: x5_hat (R, n_v) [N/s].
+        matched_true: x5 = dx3/dt - (f1 u - f2), nominal model (R, n_v) [N/s].
+        leakage_estimate: C_t_hat (R, n_v) [m^3/(s sqrt(Pa))].
+        leakage_true: C_t (R, n_v) [m^3/(s sqrt(Pa))].
+        switch: Switching term s (R, n_v) [0/1].
         fault_value: Each fault's true value (R, F): faults[k]'s value on its first channel
             [that channel's unit, `hydftc.faults.channels`].
         error_time: Controller sample times (N,) [s].
@@ -63,9 +63,20 @@ class Trace(NamedTuple):
     error: np.ndarray
 
 
-def allocate_trace(n: int, records: int, samples: int, faults: int = 0) -> Trace:
-    """Arrays for `records` recorded rows and `samples` controller samples, NaN-filled."""
-    row = {name: np.full((records, n), np.nan) for name in Trace._fields[1:14]}
+#: The record signals with one column per joint; the others have one per valve.
+JOINT_SIGNALS = ("position", "desired", "velocity", "mismatched_estimate", "mismatched_true")
+
+
+def allocate_trace(
+    n: int, records: int, samples: int, faults: int = 0, valves: int | None = None
+) -> Trace:
+    """Arrays for `records` recorded rows and `samples` controller samples, NaN-filled.
+
+    n joints and `valves` valves (None: n), the columns of each signal (`JOINT_SIGNALS`).
+    """
+    n_v = n if valves is None else valves
+    row = {name: np.full((records, n if name in JOINT_SIGNALS else n_v), np.nan)
+           for name in Trace._fields[1:14]}
     return Trace(
         time=np.full(records, np.nan),
         **row,
@@ -81,9 +92,13 @@ def truncate(trace: Trace, records: int, samples: int) -> Trace:
     return Trace._make([*parts, trace.error_time[:samples], trace.error[:samples]])
 
 
-def trace_bytes(n: int, records: int, samples: int) -> tuple[int, int]:
+def trace_bytes(
+    n: int, records: int, samples: int, valves: int | None = None
+) -> tuple[int, int]:
     """Memory of `allocate_trace`'s arrays [bytes]: (record rows, controller samples)."""
-    per_row = 1 + n * len(Trace._fields[1:14])  # time + the (R, n) signals
+    n_v = n if valves is None else valves
+    signals = len(Trace._fields[1:14])
+    per_row = 1 + n * len(JOINT_SIGNALS) + n_v * (signals - len(JOINT_SIGNALS))
     per_sample = 1 + n  # error_time + error
     return VALUE_BYTES * records * per_row, VALUE_BYTES * samples * per_sample
 
@@ -102,7 +117,9 @@ def available_memory() -> int | None:
         return None
 
 
-def check_trace_memory(n: int, records: int, samples: int, available: int | None) -> None:
+def check_trace_memory(
+    n: int, records: int, samples: int, available: int | None, valves: int | None = None
+) -> None:
     """Refuse a trace larger than `TRACE_MEMORY_SHARE` of the available memory.
 
     Args:
@@ -110,11 +127,12 @@ def check_trace_memory(n: int, records: int, samples: int, available: int | None
         records: Record rows.
         samples: Controller samples.
         available: Available memory [bytes] (None: unknown, no check).
+        valves: Number of valves (None: n).
 
     Raises:
         ConfigError: With the estimate, the memory available and the settings to change.
     """
-    rows, errors = trace_bytes(n, records, samples)
+    rows, errors = trace_bytes(n, records, samples, valves)
     if available is None or rows + errors <= TRACE_MEMORY_SHARE * available:
         return
     raise ConfigError(

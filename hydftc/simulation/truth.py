@@ -21,9 +21,9 @@ def lumped_disturbances(
 
     x4 = qdd - M^-1 (J_a^T x3 - C(q, v) v - G) and x5 = dx3/dt - (f1 u - f2(q, v)), with the
     true v, qdd, dx3/dt and the nominal M, C, G, J_a, f1, f2. Writes x4 (n,) [rad/s^2] and
-    x5 (n,) [N/s]; xdot (4n,) is scratch.
+    x5 (n_v,) [N/s]; xdot (the state's size) is scratch.
     """
-    n = u.shape[0]
+    n, n_v = x4.shape[0], u.shape[0]  # joints, valves
     plant_derivative(plant, plant_work, t, x, u, xdot)
     q = x[:n]
     v = x[n : 2 * n]
@@ -32,16 +32,16 @@ def lumped_disturbances(
     rhs = model_work.torque
     for j in range(n):
         rhs[j] = -model_work.bias[j]
-    for i in range(n):
+    for i in range(n_v):
         p1 = x[2 * n + i]
-        p2 = x[3 * n + i]
+        p2 = x[2 * n + n_v + i]
         force = act.area_cap[i] * p1 - act.area_rod[i] * p2
         c_dot = 0.0
         for j in range(n):
             rhs[j] += model_work.jacobian[i, j] * force
             c_dot += model_work.jacobian[i, j] * v[j]
         c = model_work.length[i]
-        force_rate = act.area_cap[i] * xdot[2 * n + i] - act.area_rod[i] * xdot[3 * n + i]
+        force_rate = act.area_cap[i] * xdot[2 * n + i] - act.area_rod[i] * xdot[2 * n + n_v + i]
         nominal = valve_authority(act, i, c, p1, p2, u[i] >= 0.0) * u[i]
         x5[i] = force_rate - nominal + motion_and_leakage_rate(act, i, c, c_dot, p1, p2)
     solve_spd(model_work.mass, rhs, model_work.cholesky, x4)
