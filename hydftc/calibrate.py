@@ -172,14 +172,14 @@ def watched_rows(result: SimulationOutput) -> np.ndarray:
 
 
 def regressor_squares(scenario: Scenario, result: SimulationOutput) -> np.ndarray:
-    """f3^2 per actuator every REGRESSOR_SAMPLE_PERIOD over the watched record rows (m, n)."""
+    """f3^2 per valve every REGRESSOR_SAMPLE_PERIOD over the watched record rows (m, n_v)."""
     trace, act = result.trace, scenario.model.actuators
     stride = max(1, round(REGRESSOR_SAMPLE_PERIOD / result.config["simulation"]["record_period"]))
     rows = np.flatnonzero(watched_rows(result))[::stride]
-    out = np.empty((rows.size, scenario.robot.n))
+    out = np.empty((rows.size, len(scenario.robot.actuators)))
     for r, row in enumerate(rows):
-        c = scenario.robot.cylinder_lengths(trace.position[row])  # (n,)
-        for i in range(scenario.robot.n):
+        c = scenario.robot.cylinder_lengths(trace.position[row])  # (n_v,)
+        for i in range(out.shape[1]):
             out[r, i] = leakage_regressor(act, i, c[i], trace.pressure_cap[row, i],
                                           trace.pressure_rod[row, i]) ** 2
     return out
@@ -239,11 +239,11 @@ def detection_delay(path: str, base: dict, robot: Robot, k: int, extra: dict[str
 
 def healthy_statistics(path: str, base: dict, robot: Robot, runs: int,
                        seed: int) -> tuple[np.ndarray, np.ndarray]:
-    """Largest watched |x5_hat| (n,) and mean f3^2 (n,) per actuator over `runs` BC2 runs.
+    """Largest watched |x5_hat| (n_v,) and mean f3^2 (n_v,) per valve over `runs` BC2 runs.
 
     An actuator whose residual is never finite gets NaN (see `watchable`).
     """
-    residual = np.full(robot.n, np.nan)  # (n,)
+    residual = np.full(len(robot.actuators), np.nan)  # (n_v,)
     squares = []
     for k in range(runs):
         scenario, result = healthy_run(path, base, robot, k, seed, "bc2", {})

@@ -97,17 +97,18 @@ def actuator_estimates(robot: Robot, params: Plant, x: np.ndarray,
                        u: np.ndarray) -> tuple[ActuatorEstimate, ...]:
     """The hydraulic natural frequency and chamber poles of every actuator at (x, u)."""
     n, act = robot.n, params.actuators
+    n_v = act.kind.shape[0]
     q = x[:n]
-    jac = robot.actuator_jacobian(q)  # (n, n) [m/rad]
-    inverse_mass = jac @ np.linalg.solve(robot.mass_matrix(q), jac.T)  # (n, n) [1/kg]
-    lengths = np.where(act.kind == 1, q, robot.cylinder_lengths(q))  # (n,) [m]
+    jac = robot.actuator_jacobian(q)  # (n_v, n) [m/rad]
+    inverse_mass = jac @ np.linalg.solve(robot.mass_matrix(q), jac.T)  # (n_v, n_v) [1/kg]
+    lengths = np.where(act.kind == 1, q[act.joint], robot.cylinder_lengths(q))  # (n_v,) [m]
     estimates = []
-    for i in range(n):
+    for i in range(n_v):
         v1, v2 = chamber_volumes(lengths[i], act.mid_length[i], act.area_cap[i],
                                  act.area_rod[i], act.volume_cap[i], act.volume_rod[i])
         beta = act.bulk_modulus[i]
         stiffness = beta * (act.area_cap[i] ** 2 / v1 + act.area_rod[i] ** 2 / v2)  # [N/m]
-        p1, p2 = x[2 * n + i], x[3 * n + i]
+        p1, p2 = x[2 * n + i], x[2 * n + n_v + i]
         k1, k2 = _flow_pressure_coefficients(params, i, u[i], p1, p2)
         estimates.append(ActuatorEstimate(math.sqrt(stiffness * inverse_mass[i, i]),
                                           (-beta * k1 / v1, -beta * k2 / v2)))

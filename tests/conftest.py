@@ -121,7 +121,7 @@ def _quiet_disturbances(robot: Robot, **changes):
     """Disturbances of `robot` with everything off; keyword arguments replace fields."""
     from hydftc.scenario import Disturbances
 
-    n = robot.n
+    n, n_v = robot.n, len(robot.actuators)  # joints, valves
     fields = {
         "joint_viscous": np.zeros(n),
         "joint_coulomb": np.zeros(n),
@@ -133,11 +133,11 @@ def _quiet_disturbances(robot: Robot, **changes):
         "force_kind": 0,
         "force_onset": 0.0,
         "force_rate": 1.0,
-        "matched_amplitude": np.zeros((n, 1)),
+        "matched_amplitude": np.zeros((n_v, 1)),
         "matched_omega": np.ones(1),
         "matched_phase": np.zeros(1),
-        "matched_to_p1": np.zeros(n),
-        "matched_to_p2": np.zeros(n),
+        "matched_to_p1": np.zeros(n_v),
+        "matched_to_p2": np.zeros(n_v),
         "faults": _fault_table(robot),
     }
     fields.update(changes)

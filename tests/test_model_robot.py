@@ -96,8 +96,8 @@ def _child(robot: Robot, joint_id: int) -> str:
 
 
 def fd_lengths(robot: Robot, q: np.ndarray) -> np.ndarray:
-    """Central finite differences of cylinder_lengths (n, n) [m/rad]."""
-    jac = np.empty((robot.n, robot.n))
+    """Central finite differences of cylinder_lengths (n_v, n) [m/rad]."""
+    jac = np.empty((len(robot.actuators), robot.n))
     for k in range(robot.n):
         dq = np.zeros(robot.n)
         dq[k] = FD_STEP
@@ -329,8 +329,10 @@ def test_gravity_matches_potential_energy_gradient(robot: Robot, seed: int) -> N
 
 
 def test_actuators_ordered_and_cover_joints(robot: Robot) -> None:
-    assert [a.joint_index for a in robot.actuators] == list(range(robot.n))
-    assert tuple(a.joint for a in robot.actuators) == robot.joint_names
+    """Valves in joint order, every joint driven (several valves on one with a valve each)."""
+    joints = [a.joint_index for a in robot.actuators]
+    assert joints == sorted(joints) and sorted(set(joints)) == list(range(robot.n))
+    assert tuple(robot.joint_names[j] for j in joints) == tuple(a.joint for a in robot.actuators)
 
 
 def test_rotary_actuator_is_joint_angle_about_mid_range(planar3_rotary: Robot) -> None:

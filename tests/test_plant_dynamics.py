@@ -63,28 +63,33 @@ def disturbed(robot, quiet_disturbances, faults_table):
         actuator_velocity_scale=0.05,
         force=np.array([10.0, 5.0, -20.0]), force_kind=PROFILE_CODES["exponential"],
         force_rate=1.0,
-        matched_amplitude=np.tile([3.75e7, 1.25e7], (n, 1)),
+        matched_amplitude=np.tile([3.75e7, 1.25e7], (len(robot.actuators), 1)),
         matched_omega=np.array([2 * np.pi / 3, 4 * np.pi / 3]), matched_phase=np.zeros(2),
         matched_to_p1=0.5 / act.area_cap, matched_to_p2=-0.5 / act.area_rod,
         faults=every_plant_fault(robot, faults_table),
     )
 
 
+def state_blocks(n, n_v):
+    """The slices of q, v (n each), P1, P2 (n_v each) in a plant state."""
+    return (slice(0, n), slice(n, 2 * n), slice(2 * n, 2 * n + n_v),
+            slice(2 * n + n_v, 2 * n + 2 * n_v))
+
+
 def max_block_error(robot, params, seed, samples=30):
-    n = robot.n
+    n, n_v = robot.n, len(robot.actuators)
     work = make_workspace(params)
     ref_work = make_workspace(params)
     rng = np.random.default_rng(seed)
-    out = np.zeros(4 * n)
+    out = np.zeros(2 * n + 2 * n_v)
     worst = 0.0
     for _ in range(samples):
         x = random_state(robot, params.actuators, rng)
-        u = rng.uniform(-12.0, 12.0, n)
+        u = rng.uniform(-12.0, 12.0, n_v)
         t = rng.uniform(0.0, 3.0)
         plant_derivative(params, work, t, x, u, out)
         expected = reference_derivative(robot, params, ref_work, t, x, u)
-        for block in range(4):
-            part = slice(block * n, (block + 1) * n)
+        for part in state_blocks(n, n_v):
             scale = np.max(np.abs(expected[part])) + 1e-12
             worst = max(worst, np.max(np.abs(out[part] - expected[part])) / scale)
     return worst
@@ -262,3 +267,48 @@ def test_twin_cylinders_on_one_valve_equal_their_equivalent_cylinder(
             scale = np.max(np.abs(outs[1][part]))
             np.testing.assert_allclose(outs[0][part], outs[1][part], rtol=0,
                                        atol=EQUIVALENT_RTOL * scale)
+
+
+# A valve for each twin (planar3_each) against their shared valve (planar3_twin): each valve has
+# half the group's flow gain, so with equal commands and equal pressures each twin's chambers
+# see the same rates as the group's summed chambers. Same terms, summed in another order:
+# round-off only (measured: 0.0, bit-identical on these samples).
+EACH_RTOL = 1e-12
+
+
+def test_a_valve_each_with_equal_commands_equals_the_shared_valve(
+    planar3_each, planar3_twin, quiet_disturbances, faults_table
+):
+    """planar3_each with u_2a = u_2b and P_2a = P_2b: planar3_twin's derivative, every
+    disturbance on, and the twins' pressure rates equal.
+
+    Each twin takes half of what acts on the group: half its leak coefficient and half its
+    matched force rate f (the same pressure rates on half the area and volume).
+    """
+    plants = []
+    for robot, share in ((planar3_each, np.array([1.0, 0.5, 0.5, 1.0])),
+                         (planar3_twin, np.ones(3))):
+        dist = _friction_per_cylinder(robot, quiet_disturbances, faults_table)
+        dist = dist._replace(
+            matched_amplitude=dist.matched_amplitude * share[:, None],
+            faults=faults_table(robot, *({"actuator": a.name, "profile": "step", "onset": 0.0,
+                                          "final": 2e-9 * s}
+                                         for a, s in zip(robot.actuators, share, strict=True))))
+        plants.append(compile_plant(build_plant(robot, actuator_arrays(robot), dist)))
+    rng = np.random.default_rng(7)
+    twin = [0, 1, 1, 2]  # valve of planar3_twin each valve of planar3_each copies
+    n = planar3_twin.n
+    outs = [np.zeros(14), np.zeros(12)]
+    for _ in range(30):
+        x = random_state(planar3_twin, plants[1].actuators, rng)  # (12,)
+        u = rng.uniform(-10.0, 10.0, 3)
+        t = rng.uniform(0.0, 3.0)
+        x_each = np.concatenate([x[:2 * n], x[2 * n:3 * n][twin], x[3 * n:][twin]])  # (14,)
+        plant_derivative(plants[0], make_workspace(plants[0]), t, x_each, u[twin], outs[0])
+        plant_derivative(plants[1], make_workspace(plants[1]), t, x, u, outs[1])
+        for each, shared in zip(state_blocks(3, 4), state_blocks(3, 3), strict=True):
+            expected = outs[1][shared]
+            got = outs[0][each] if each.stop - each.start == 3 else outs[0][each][[0, 1, 3]]
+            np.testing.assert_allclose(got, expected, rtol=0,
+                                       atol=EACH_RTOL * np.max(np.abs(expected)))
+        np.testing.assert_array_equal(outs[0][7], outs[0][8])  # dP1 of the twins

@@ -21,7 +21,12 @@ from hydftc.plant import (
 from hydftc.plant.dynamics import derivative_from_kinematics, update_time_terms
 from hydftc.plant.geometry import valve_geometry
 from hydftc.plant.kernels import evaluate_kinematics, parameter_vector
-from hydftc.plant.parameters import PlantDescription, PlantParams, kinematics_layout
+from hydftc.plant.parameters import (
+    PlantDescription,
+    PlantParams,
+    joint_count,
+    kinematics_layout,
+)
 from hydftc.simulation.setup import quiet as quiet_layout
 
 RTOL = 1e-10  # against Pinocchio, relative to each block's largest entry
@@ -54,14 +59,14 @@ def generic_kinematics(params, rb, positions, jacobians, q, v, work):
 @nb.njit
 def generic_derivative(params, rb, positions, jacobians, work, t, x, u, out):
     """What the derivative kernel was traced from."""
-    n = u.shape[0]
+    n = work.bias.shape[0]  # joints
     generic_kinematics(params, rb, positions, jacobians, x[:n], x[n : 2 * n], work)
     update_time_terms(params, work, t)
     derivative_from_kinematics(params, work, x, u, out)
 
 
 def generic_scratch(params):
-    n, nf = params.actuators.kind.shape[0], params.tree.frame_joint.shape[0]
+    n, nf = joint_count(params), params.tree.frame_joint.shape[0]
     return (make_rigid_body_workspace(params.tree), np.zeros((nf, 3)), np.zeros((nf, 3, n)),
             make_workspace(params))
 
@@ -102,10 +107,11 @@ def test_derivative_kernel_is_bit_identical_to_the_generic_derivative(
     rb, positions, jacobians, generic_work = generic_scratch(description)
     work = make_workspace(params)
     rng = np.random.default_rng(5)
-    expected, actual = np.zeros(4 * robot.n), np.zeros(4 * robot.n)
+    size = 2 * robot.n + 2 * len(robot.actuators)  # the state [q, v, P1, P2]
+    expected, actual = np.zeros(size), np.zeros(size)
     for _ in range(SAMPLES):
         x = random_state(robot, params.actuators, rng)
-        u = rng.uniform(-12.0, 12.0, robot.n)  # both valve directions
+        u = rng.uniform(-12.0, 12.0, len(robot.actuators))  # both valve directions
         t = rng.uniform(0.0, 3.0)
         generic_derivative(description, rb, positions, jacobians, generic_work, t, x, u, expected)
         plant_derivative(params, work, t, x, u, actual)
@@ -116,8 +122,8 @@ def test_derivative_kernel_is_bit_identical_to_the_generic_derivative(
 def test_kinematics_kernel_matches_pinocchio(name, request, quiet_disturbances):
     robot = request.getfixturevalue(name)
     params = quiet_plant(robot, quiet_disturbances)
-    n, n_a = robot.n, len(robot.cylinders)
-    layout = kinematics_layout(n, n_a)
+    n, n_a, n_v = robot.n, len(robot.cylinders), len(robot.actuators)
+    layout = kinematics_layout(n, n_a, n_v)
     rng = np.random.default_rng(11)
     for _ in range(50):
         q, v = random_positions(robot, rng), rng.uniform(-5.0, 5.0, n)
@@ -126,7 +132,7 @@ def test_kinematics_kernel_matches_pinocchio(name, request, quiet_disturbances):
             "M": (out[layout.mass : layout.bias].reshape(n, n), robot.mass_matrix(q)),
             "Cv+G": (out[layout.bias : layout.length], robot.coriolis(q, v) + robot.gravity(q)),
             "c": (out[layout.length : layout.jacobian], robot.cylinder_lengths(q)),
-            "J_a": (out[layout.jacobian : layout.end_effector_jacobian].reshape(n, n),
+            "J_a": (out[layout.jacobian : layout.end_effector_jacobian].reshape(n_v, n),
                     robot.actuator_jacobian(q)),
             "J_ee": (out[layout.end_effector_jacobian : layout.cylinder_length].reshape(3, n),
                      robot.frame_jacobian(robot.end_effector, q)[:3]),
