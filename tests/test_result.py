@@ -23,6 +23,27 @@ def test_compile_once_loads_the_code_of_the_full_run():
         scenario.config["simulation"]["record_period"] / period) + 1
 
 
+def test_a_valve_each_run_saves_and_loads_per_valve(tmp_path):
+    """A valve each (n_v = 4 > n = 3): valve columns per valve, joint columns per joint."""
+    import numpy as np
+    from test_simulation import planar3_scenario
+
+    from hydftc import load_run
+
+    run = simulate(planar3_scenario(PAPER_FIG, "planar3_each", "cylinder2a"), "proposed")
+    loaded = load_run(run.save(tmp_path / "each.h5"))
+    names = ("cylinder1", "cylinder2a", "cylinder2b", "cylinder3")
+    assert loaded.actuator_names == run.actuator_names == names
+    for field, width in (("position", 3), ("pressure_cap", 4), ("command", 4),
+                         ("mismatched_estimate", 3), ("leakage_estimate", 4), ("error", 3)):
+        assert getattr(run.trace, field).shape[1] == width, field
+        np.testing.assert_array_equal(getattr(loaded.trace, field), getattr(run.trace, field))
+    table = loaded.to_pandas()
+    assert {f"u[{name}] [V]" for name in names} <= set(table.columns)
+    assert {"q[j1] [rad]", "q[j2] [rad]", "q[j3] [rad]"} <= set(table.columns)
+    assert "q[cylinder2b] [rad]" not in table.columns
+
+
 def test_a_twin_cylinder_run_saves_and_loads_per_valve(tmp_path):
     """A valve group's record: per-valve columns named by the valve, read back unchanged."""
     import numpy as np

@@ -208,6 +208,9 @@ def test_the_compiled_loop_has_one_signature_for_every_robot(paper_config_path, 
                  **{key: value for key, value in one_joint.items()
                     if not key.startswith(("robot", "reference"))}}
     monkeypatch.setattr(runner, "run_compiled", record_types)
+    # no cold compile of the parts of a loop that is not run (`compile_jobs` needs the real one)
+    monkeypatch.setattr(runner, "compile_jobs", lambda loop, arguments: ())
+    monkeypatch.setattr(runner, "compile_side_by_side", lambda loop, arguments, jobs: None)
     for changes in (SHORT, one_joint, excavator):
         runner.prepare(build_scenario(load_config(paper_config_path, changes)), "proposed")
     runner.prepare(planar3_scenario(paper_config_path, "planar3_twin", "valve2"), "proposed")
@@ -226,6 +229,54 @@ def test_per_valve_lists_have_one_value_per_valve(paper_config_path):
                            r"one per valve \(3\): cylinder1 \[.*\], valve2 \(cylinder2a, "
                            r"cylinder2b\) \[.*\], cylinder3"):
             runner.prepare(scenario._replace(config=config), "proposed")
+
+
+def test_per_valve_lists_name_each_valve_of_a_joint(paper_config_path):
+    import hydftc.simulation.runner as runner
+
+    scenario = planar3_scenario(paper_config_path, "planar3_each", "cylinder2a")
+    config = {**scenario.config, "controller": {**scenario.config["controller"],
+                                                 "detection_threshold": [1.0, 2.0, 3.0]}}
+    with pytest.raises(ConfigError, match=r"controller.detection_threshold has 3 values; "
+                       r"allowed one, or one per valve \(4\): cylinder1 \[N/s\], cylinder2a "
+                       r"\[N/s\], cylinder2b \[N/s\], cylinder3 \[N/s\]$"):
+        runner.prepare(scenario._replace(config=config), "proposed")
+
+
+# A valve each (planar3_each): a step leak on one twin, 60 ms (45 ms after the onset). The
+# thresholds are those `hydftc calibrate` would set from this healthy run: DEFAULT_MARGIN times
+# each valve's largest healthy |x5_hat| after the start-up window (measured: 2.6e5, 5.8e4,
+# 5.8e4, 2.4e4 N/s; the leaking twin's |x5_hat| then reaches 7.0e4 N/s, the other's 1.0e4).
+EACH_DURATION = 0.06  # [s]
+
+
+def test_a_leak_on_one_of_two_valve_each_twins_is_found_on_that_twin(paper_config_path):
+    """Detected on cylinder2a only (delay measured 23 ms), its C_t_hat alone adapting."""
+    from hydftc import simulate as simulate_run  # a RunResult, with its metrics
+    from hydftc.calibrate import DEFAULT_MARGIN
+
+    urdf = paper_config_path.parent.parent / "tests" / "robots" / "planar3_each.urdf"
+    changes = {**PLANAR3_RUN, "robot.urdf": str(urdf), "simulation.duration": EACH_DURATION,
+               "metrics.faulty_window": [PLANAR3_ONSET, EACH_DURATION]}
+    healthy_config = load_config(paper_config_path, {**changes, "faults": []})
+    healthy_scenario = build_scenario(healthy_config)
+    trace = simulate(healthy_scenario, "bc2").trace
+    watched = trace.time >= healthy_config["controller"]["detection_ignore_until"]
+    rho = DEFAULT_MARGIN * np.max(np.abs(trace.matched_estimate[watched]), axis=0)  # (4,)
+    config = load_config(paper_config_path, {
+        **changes, "controller.detection_threshold": rho.tolist(),
+        "faults": [{"actuator": "cylinder2a", "profile": "step", "onset": PLANAR3_ONSET,
+                    "final": 1e-9}]})
+    run = simulate_run(build_scenario(config, healthy_scenario.robot), "proposed")
+    detection = run.metrics.faults.detection
+    assert [d.actuator for d in detection] == ["cylinder1", "cylinder2a", "cylinder2b",
+                                               "cylinder3"]
+    assert [d.status for d in detection] == ["quiet", "detected", "quiet", "quiet"]
+    assert 0.0 < detection[1].delay < EACH_DURATION - PLANAR3_ONSET
+    assert [o.verdict for o in run.metrics.outcomes] == ["detected"]
+    leakage = run.trace.leakage_estimate[-1]  # (4,) [m^3/(s sqrt(Pa))]
+    assert leakage[1] > 0.0 and np.all(leakage[[0, 2, 3]] == 0.0)
+    assert run.trace.leakage_true[-1].tolist() == [0.0, 1e-9, 0.0, 0.0]
 
 
 def test_twin_cylinders_run_as_their_equivalent_cylinder(paper_config_path):

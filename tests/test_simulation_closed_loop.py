@@ -79,11 +79,14 @@ def test_reference_plant_follows_the_compiled_run_for_one_second(paper_config_pa
         np.testing.assert_array_equal(getattr(replayed.trace, field), a, err_msg=field)
 
 
-def test_the_three_backends_agree_on_twin_cylinders(paper_config_path):
-    """planar3_twin (a valve group of two cylinders): python, reference and compiled loops."""
+@pytest.mark.parametrize("robot, valve", [("planar3_twin", "valve2"),
+                                          ("planar3_each", "cylinder2a")])
+def test_the_three_backends_agree_on_twin_cylinders(paper_config_path, robot, valve):
+    """Twin cylinders on a valve group (planar3_twin) or with a valve each (planar3_each):
+    python, reference and compiled loops."""
     from test_simulation import planar3_scenario
 
-    scenario = planar3_scenario(paper_config_path, "planar3_twin", "valve2")
+    scenario = planar3_scenario(paper_config_path, robot, valve)
     compiled = simulate(scenario, "proposed", backend="compiled")
     for backend in ("python", "reference"):
         other = simulate(scenario, "proposed", backend=backend)
