@@ -231,8 +231,14 @@ def test_damaged_time_axis_is_refused(saved, tmp_path, dataset, row, value, matc
 def test_joint_names_of_the_wrong_length_are_refused(saved, tmp_path):
     path = _copy(saved, tmp_path)
     with h5py.File(path, "a") as f:
-        f.attrs["joint_names"] = json.dumps(["hip_fe"])
-    with pytest.raises(RecordError, match=r"'actuator_names' lists 2 names for 1 joints"):
+        f.attrs["joint_names"] = json.dumps(["hip_fe"])  # 2 valves on 1 joint: the shapes
+    with pytest.raises(RecordError, match=r"dataset record/position has shape \(\d+, 2\), "
+                       r"expected \(\d+, 1\) .* the 1 joint and 2 actuator names\)$"):
+        load_run(path)
+    with h5py.File(path, "a") as f:
+        f.attrs["joint_names"] = json.dumps(["a", "b", "c"])
+    with pytest.raises(RecordError, match=r"'actuator_names' lists 2 names for 3 joints "
+                       r"\['a', 'b', 'c'\]; expected one per valve, at least one per joint$"):
         load_run(path)
     with h5py.File(path, "a") as f:
         f.attrs["joint_names"] = json.dumps(["a", "b", "c"])

@@ -96,6 +96,12 @@ def _loop(backend: str, compiled, law, robot, truth: Truth, settings: LoopSettin
     Python loop, with the Pinocchio reference plant for backend "reference".
     """
     if isinstance(compiled, ControllerKernel):
+        if buf.u.shape[0] != buf.q.shape[0]:  # its one size n cannot be joints and valves
+            raise ConfigError(
+                f"a ControllerKernel runs robots with one valve per joint; robot "
+                f"'{robot.name}' has {buf.q.shape[0]} joints and {buf.u.shape[0]} valves "
+                "(docs/assumptions.md A116): use a Controller on the python backend"
+            )
         no_estimate = np.full(buf.u.shape[0], np.nan)
         return run_kernel, (truth, settings, compiled.step, compiled.memory, x, trace, buf,
                             no_estimate), "compiled"
