@@ -165,3 +165,13 @@ def test_call_kernel_checks_memory(memory, found):
     q = np.zeros(2)
     with pytest.raises(ConfigError, match=f"ControllerKernel.memory must be .*{found}"):
         call_kernel(pd_step, memory, 0.0, q, q, q)
+
+
+def test_a_kernel_is_refused_on_a_robot_with_a_valve_each(registry, paper_config_path):
+    """One size n cannot be both the joints (3) and the valves (4) of planar3_each."""
+    from test_simulation import planar3_scenario
+
+    scenario = planar3_scenario(paper_config_path, "planar3_each", "cylinder2a")
+    with pytest.raises(ConfigError, match=r"a ControllerKernel runs robots with one valve per "
+                       r"joint; robot 'planar3_each' has 3 joints and 4 valves"):
+        simulate(scenario, "pd", "compiled", registry)
