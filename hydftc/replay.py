@@ -361,7 +361,7 @@ class CylinderDrawing(NamedTuple):
 
     Attributes:
         name: Actuator name.
-        actuator: Index of its valve (= its joint), the column of its signals.
+        actuator: Index of its valve, the column of its signals.
         base_frame: Pinocchio frame id of the base pin.
         rod_frame: Pinocchio frame id of the rod pin.
         barrel_length: Barrel length from the base pin [m].
@@ -380,6 +380,12 @@ class CylinderDrawing(NamedTuple):
     rod_radius: float
 
 
+def valve_column(robot: Robot, spec: ActuatorSpec) -> int:
+    """The column of a cylinder's signals: its valve's (several cylinders of a joint may each
+    have their own, `Robot.valves`)."""
+    return robot.valves.valve_of[robot.cylinders.index(spec)]
+
+
 def _cylinder_drawing(robot: Robot, spec: ActuatorSpec, rod_frame: int) -> CylinderDrawing:
     """Barrel and rod dimensions of one cylinder (bore and rod set)."""
     bore, rod_diameter = float(spec.bore or 0.0), float(spec.rod or 0.0)
@@ -387,7 +393,8 @@ def _cylinder_drawing(robot: Robot, spec: ActuatorSpec, rod_frame: int) -> Cylin
     extended = spec.retracted_length + spec.stroke
     rod = min(extended - barrel + ROD_OVERLAP, spec.retracted_length)
     return CylinderDrawing(
-        spec.name, spec.joint_index, robot.model.getFrameId(spec.base_frame), rod_frame, barrel,
+        spec.name, valve_column(robot, spec), robot.model.getFrameId(spec.base_frame), rod_frame,
+        barrel,
         BARREL_RADIUS_FACTOR * bore / 2.0, rod, rod_diameter / 2.0,
     )
 
@@ -408,7 +415,7 @@ class LinkageDrawing(NamedTuple):
 
     Attributes:
         name: Actuator name.
-        actuator: Index of its valve (= its joint), the column of its signals.
+        actuator: Index of its valve, the column of its signals.
         cylinder: Its barrel and rod (``rod_frame`` -1: the rod pin D is the linkage's).
         ground_frame: Pinocchio frame id of the rocker's ground pivot A (parent body).
         output_frame: Pinocchio frame id of the coupler's pivot C (child body).
@@ -440,7 +447,7 @@ def linkage_drawings(robot: Robot) -> list[LinkageDrawing]:
         joint_id = model.getJointId(robot.joint_names[spec.joint_index])
         axis = joint_kind_and_axis(model, joint_id)[1]  # revolute (checked at load)
         out.append(LinkageDrawing(
-            spec.name, spec.joint_index, _cylinder_drawing(robot, spec, -1),
+            spec.name, valve_column(robot, spec), _cylinder_drawing(robot, spec, -1),
             model.getFrameId(spec.linkage.ground), model.getFrameId(spec.linkage.output),
             joint_id, np.array(plane_basis(axis)), bar, bar.vector(),
         ))
@@ -472,7 +479,7 @@ class RotaryDrawing(NamedTuple):
 
     Attributes:
         name: Actuator name.
-        actuator: Index of its valve (= its joint), the column of its signals.
+        actuator: Index of its valve, the column of its signals.
         joint_id: Pinocchio joint id.
         placement: Pose of the disc in the joint frame (4, 4), its y axis on the joint axis.
     """
@@ -493,7 +500,7 @@ def rotary_drawings(robot: Robot) -> list[RotaryDrawing]:
         axis = joint_kind_and_axis(robot.model, joint_id)[1]  # revolute (checked at load)
         placement = np.eye(4)
         placement[:3, :3] = _align_y(axis)
-        out.append(RotaryDrawing(spec.name, spec.joint_index, joint_id, placement))
+        out.append(RotaryDrawing(spec.name, valve_column(robot, spec), joint_id, placement))
     return out
 
 

@@ -600,6 +600,12 @@ def test_html_of_the_30_s_figure_run_is_one_offline_file_under_5_mb(tmp_path):
     assert not re.search(r'<script[^>]+src=|<link[^>]+href="http', html)
 
 
+def test_a_valve_each_draws_each_cylinder_in_its_valve_colour(planar3_each):
+    """Each twin's drawing reads its own valve's column (planar3_each: valves 1 and 2)."""
+    drawn = [(cyl.name, cyl.actuator) for cyl in cylinder_drawings(planar3_each)]
+    assert drawn == [("cylinder1", 0), ("cylinder2a", 1), ("cylinder2b", 2), ("cylinder3", 3)]
+
+
 def test_twin_cylinders_are_both_drawn(planar3_twin):
     """Each cylinder of a valve group has its own drawing, coloured by its valve's pressures."""
     drawn = [(cyl.name, cyl.actuator) for cyl in cylinder_drawings(planar3_twin)]
