@@ -381,8 +381,7 @@ class CylinderDrawing(NamedTuple):
 
 
 def valve_column(robot: Robot, spec: ActuatorSpec) -> int:
-    """The column of a cylinder's signals: its valve's (several cylinders of a joint may each
-    have their own, `Robot.valves`)."""
+    """The column of a cylinder's signals: its valve's (`Robot.valves`; not its joint's)."""
     return robot.valves.valve_of[robot.cylinders.index(spec)]
 
 
