@@ -129,11 +129,11 @@ class BacksteppingState(NamedTuple):
         switch: The switching term s actually applied (n_v,) [0/1].
         spool: The controller's spool estimate x_s_hat (n_v,) [V] (unused with the static
             valve).
+        started: 0 before the first sample (differentiators initialised on it), else 1.
 
     n joints, n_v valves (n_v > n with a valve for each of several cylinders on one joint):
     the first two steps are per joint, the force step, its observers, the detector and the
     identifier per valve.
-        started: 0 before the first sample (differentiators initialised on it), else 1.
     """
 
     rate: np.ndarray
