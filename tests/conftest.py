@@ -94,6 +94,10 @@ planar3_twin = _robot_fixture(
     "test_robots_dir", "planar3_twin", "planar3 with its second cylinder split into twin "
     "cylinders on one valve (its equivalent single cylinder is planar3's)."
 )
+planar3_each = _robot_fixture(
+    "test_robots_dir", "planar3_each", "planar3_twin with a valve for each of its twin "
+    "cylinders (n = 3 joints, n_v = 4 valves)."
+)
 excavator = _robot_fixture(
     "robots_dir", "excavator", "The 20 t excavator: slew motor, boom and stick cylinders, bucket "
     "through a four-bar."
@@ -117,7 +121,7 @@ def _quiet_disturbances(robot: Robot, **changes):
     """Disturbances of `robot` with everything off; keyword arguments replace fields."""
     from hydftc.scenario import Disturbances
 
-    n = robot.n
+    n, n_v = robot.n, len(robot.actuators)  # joints, valves
     fields = {
         "joint_viscous": np.zeros(n),
         "joint_coulomb": np.zeros(n),
@@ -129,11 +133,11 @@ def _quiet_disturbances(robot: Robot, **changes):
         "force_kind": 0,
         "force_onset": 0.0,
         "force_rate": 1.0,
-        "matched_amplitude": np.zeros((n, 1)),
+        "matched_amplitude": np.zeros((n_v, 1)),
         "matched_omega": np.ones(1),
         "matched_phase": np.zeros(1),
-        "matched_to_p1": np.zeros(n),
-        "matched_to_p2": np.zeros(n),
+        "matched_to_p1": np.zeros(n_v),
+        "matched_to_p2": np.zeros(n_v),
         "faults": _fault_table(robot),
     }
     fields.update(changes)
