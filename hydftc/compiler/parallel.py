@@ -66,7 +66,7 @@ def signature(call: Call) -> tuple:
 
 def is_compiled(function: Any, arguments: tuple) -> bool:
     """Whether `function` has machine code for these arguments, in memory or in the disk cache."""
-    kinds = tuple(numba_type(a) for a in arguments)
+    kinds = signature(Call(function, arguments))
     if kinds in function.overloads:
         return True
     if not has_disk_cache(function):
@@ -105,35 +105,42 @@ def _job_payload(calls: Sequence[Call]) -> bytes:
     return pickle.dumps(named)
 
 
-def _start_worker(calls: Sequence[Call], job_file: Path) -> subprocess.Popen:
-    """A worker process compiling `calls` in order; it reads the pickled job from `job_file`."""
-    job_file.write_bytes(_job_payload(calls))
+def _start_worker(calls: Sequence[Call], job: Path) -> subprocess.Popen:
+    """A worker process compiling `calls` in order, reading the pickled job from `job`.
+
+    Its messages go to `job` with the suffix ``.err``: a file, since a pipe left unread while
+    this process compiles could fill and stall the worker.
+    """
+    job.write_bytes(_job_payload(calls))
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(p for p in (str(PACKAGE_ROOT), env.get("PYTHONPATH"))
                                         if p)
-    return subprocess.Popen(
-        [sys.executable, "-m", "hydftc.compiler.parallel", str(job_file)],
-        stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env,
-    )
+    with job.with_suffix(".err").open("wb") as err:
+        return subprocess.Popen(
+            [sys.executable, "-m", "hydftc.compiler.parallel", str(job)],
+            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=err, env=env,
+        )
 
 
-def _start_workers(shares: Sequence[Sequence[Call]], scratch: Path) -> list[subprocess.Popen]:
-    """One worker per share; a process that cannot be started is left out, with a warning."""
+def _start_workers(shares: Sequence[Sequence[Call]],
+                   scratch: Path) -> list[tuple[subprocess.Popen, Path]]:
+    """One worker per share, with its job file; one that cannot be started is left out, warned."""
     workers = []
     for i, share in enumerate(shares):
+        job = scratch / f"job{i}.pickle"
         try:
-            workers.append(_start_worker(share, scratch / f"job{i}.pickle"))
+            workers.append((_start_worker(share, job), job))
         except OSError as error:
             warnings.warn(f"no compile worker could be started ({error}); this process "
                           "compiles its part", RuntimeWarning, stacklevel=3)
     return workers
 
 
-def _wait(worker: subprocess.Popen) -> None:
+def _wait(worker: subprocess.Popen, job: Path) -> None:
     """Wait for a worker; one that failed leaves its part to this process, with a warning."""
-    _, err = worker.communicate()
-    if worker.returncode != 0:
-        last = err.decode(errors="replace").strip().splitlines()[-1:] or ["no message"]
+    if worker.wait() != 0:
+        err = job.with_suffix(".err").read_text(errors="replace")
+        last = err.strip().splitlines()[-1:] or ["no message"]
         warnings.warn(f"a compile worker failed ({last[0]}); this process compiles its part",
                       RuntimeWarning, stacklevel=4)
 
@@ -169,10 +176,10 @@ def compile_side_by_side(loop: Any, loop_arguments: tuple, jobs: Sequence[Sequen
         try:
             for call in shares[0]:
                 call.function.compile(signature(call))
-            for worker in workers:
-                _wait(worker)
+            for worker, job in workers:
+                _wait(worker, job)
         finally:  # interrupted: no worker outlives this call
-            for worker in workers:
+            for worker, _ in workers:
                 if worker.poll() is None:
                     worker.kill()
                     worker.wait()
