@@ -35,6 +35,15 @@ def test_a_bad_worker_count_names_the_variable(monkeypatch, text):
         parallel.worker_count()
 
 
+def test_a_bad_worker_count_is_refused_on_a_warm_cache_too(monkeypatch):
+    from hydftc.actuators import hydraulics as h
+
+    h.smooth_sign(0.5)  # compiled (or loaded) here: nothing left to compile
+    monkeypatch.setenv(parallel.WORKERS_VARIABLE, "many")
+    with pytest.raises(ConfigError, match="HYDFTC_COMPILE_WORKERS = 'many'"):
+        parallel.compile_side_by_side(h.smooth_sign, (0.5,), [])
+
+
 def test_worker_count_defaults_to_the_cores_this_process_may_use(monkeypatch):
     monkeypatch.delenv(parallel.WORKERS_VARIABLE, raising=False)
     assert parallel.worker_count() == len(os.sched_getaffinity(0))

@@ -164,11 +164,15 @@ def compile_side_by_side(loop: Any, loop_arguments: tuple, jobs: Sequence[Sequen
 
     Returns:
         Worker processes used (0: nothing to do, or only this process).
+
+    Raises:
+        ConfigError: If ``HYDFTC_COMPILE_WORKERS`` is not a whole number >= 1.
     """
+    processes = worker_count()  # first: a bad setting is an error on a warm cache too
     if (getattr(config, "DISABLE_JIT") or not has_disk_cache(loop)
             or is_compiled(loop, loop_arguments)):
         return 0  # nothing to compile, or nowhere to share what workers would compile
-    shares = _split(jobs, worker_count())
+    shares = _split(jobs, processes)
     if len(shares) < 2:
         return 0
     with tempfile.TemporaryDirectory(prefix="hydftc_compile_") as scratch:
