@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Sequence
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 from hydftc.errors import ModelError
 from hydftc.model.annotations import ActuatorSpec, ParsedActuator
@@ -172,10 +172,12 @@ def equivalent_actuator(name: str, members: Sequence[ActuatorSpec]) -> ActuatorS
     """
     first = members[0]
     total = sum(m.area_cap for m in members)
-    summed = {field: sum(getattr(m, field) for m in members) for field in _SUMMED}
-    weighted = {field: sum(m.area_cap * getattr(m, field) for m in members) / total
-                for field in _AREA_WEIGHTED}
+    # Any: the fields are named at run time, so their per-field types are out of mypy's reach.
+    combined: dict[str, Any] = {field: sum(getattr(m, field) for m in members)
+                                for field in _SUMMED}
+    combined.update({field: sum(m.area_cap * getattr(m, field) for m in members) / total
+                     for field in _AREA_WEIGHTED})
     return dataclasses.replace(
         first, name=name, base_frame=None, rod_frame=None, bore=None, rod=None, linkage=None,
-        end_stop_stiffness=0.0, end_stop_damping=0.0, **summed, **weighted,
+        end_stop_stiffness=0.0, end_stop_damping=0.0, **combined,
     )
