@@ -42,7 +42,7 @@ TARGETS = (
 )
 PAPER_RUN = """
 import json, time
-from hydftc.config import load_config
+from hydftc.simulation.config import load_config
 from hydftc.simulation.runner import simulate
 from hydftc.simulation.setup import build_scenario
 scenario = build_scenario(load_config("configs/paper_tables.toml", {overrides}))
@@ -54,7 +54,7 @@ duration = scenario.config["simulation"]["duration"]
 print(json.dumps({{"warm_up": warm_up, "rtf": duration / min(walls)}}))
 """
 COLD_RUN = """
-from hydftc.config import load_config
+from hydftc.simulation.config import load_config
 from hydftc.simulation.runner import simulate
 from hydftc.simulation.setup import build_scenario
 simulate(build_scenario(load_config("configs/paper_tables.toml", {"simulation.duration": 0.01,

@@ -76,7 +76,7 @@ def _measure(config_path: str, backend: str, duration: float, extra: dict) -> di
     """One case in this process: compile / warm-up time, loop timing, derivative timing."""
     import numpy as np
 
-    from hydftc.config import load_config
+    from hydftc.simulation.config import load_config
     from hydftc.simulation.runner import loop_settings, simulate
     from hydftc.simulation.setup import build_scenario
 
@@ -193,7 +193,7 @@ def compare_section(repeats: int) -> None:
         print(f"start-up: {what:<20} {min(walls):.2f} s (best of {repeats})")
 
 
-_STARTUP = ("import hydftc.cli\nfrom hydftc.config import load_config\n"
+_STARTUP = ("import hydftc.cli\nfrom hydftc.simulation.config import load_config\n"
             "from hydftc.simulation import build_scenario\n"
             f"s = build_scenario(load_config({str(PAPER)!r}))\n{{prepare}}")
 _PREPARE = ("from hydftc.simulation.runner import prepare\n"

@@ -17,7 +17,8 @@ Candidates (all with the paper's gains, detector and identifier; none tuned):
 - ``composite``: the registered controller, composite_cold with the warm start (r_hat reset so
   that r_hat - f3 C_t_hat is continuous): both incoming states conditioned at the transfer.
 
-For each, the three-phase targets of `hydftc.targets` (T1, T2, T3) against the paper's three.
+For each, the three-phase targets of `hydftc.analysis.targets` (T1, T2, T3) against the paper's
+three.
 """
 
 from __future__ import annotations
@@ -26,13 +27,13 @@ import math
 import sys
 from pathlib import Path
 
-from hydftc.config import load_config
+from hydftc.analysis.metrics import run_metrics
+from hydftc.analysis.targets import check_targets
 from hydftc.controllers.backstepping import SWITCH_COMPOSITE, SWITCH_ON_DETECTION
 from hydftc.controllers.builtin import BacksteppingController
 from hydftc.controllers.registry import default_registry
-from hydftc.metrics import run_metrics
 from hydftc.simulation import build_scenario, simulate
-from hydftc.targets import check_targets
+from hydftc.simulation.config import load_config
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = ("configs/paper_fig.toml", "configs/paper_step.toml")

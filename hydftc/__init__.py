@@ -1,9 +1,8 @@
 """hydftc: hydraulic manipulators and fault-tolerant controllers."""
 
 import hydftc.compiler  # noqa: F401  (first: keys numba's disk cache on the package)
-from hydftc.config import load_config
 from hydftc.controllers import Controller, ControllerContext, registry
-from hydftc.errors import (
+from hydftc.core.errors import (
     ConfigError,
     HydftcError,
     ModelError,
@@ -12,8 +11,9 @@ from hydftc.errors import (
     SimulationError,
 )
 from hydftc.model import ActuatorSpec, Robot, load_robot
-from hydftc.result import LoadedRun, RunResult, load_run, simulate
+from hydftc.results.run_result import LoadedRun, RunResult, load_run, simulate
 from hydftc.simulation import build_scenario
+from hydftc.simulation.config import load_config
 from hydftc.version import __version__
 
 __all__ = [

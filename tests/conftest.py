@@ -21,7 +21,7 @@ def pytest_configure(config: pytest.Config) -> None:
     """
     if getattr(config.option, "numprocesses", None) and not hasattr(config, "workerinput"):
         from hydftc import build_scenario, load_config
-        from hydftc.result import compile_once
+        from hydftc.results.run_result import compile_once
 
         scenario = build_scenario(load_config(REPO_DIR / "configs" / "paper_fig.toml", WARM_UP))
         compile_once([scenario], ["proposed"], enabled=False)

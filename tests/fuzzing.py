@@ -15,10 +15,10 @@ from pathlib import Path
 from hypothesis import HealthCheck, settings
 from hypothesis import strategies as st
 
-from hydftc.config import resolve_config
-from hydftc.errors import HydftcError
-from hydftc.metrics import run_metrics
+from hydftc.analysis.metrics import run_metrics
+from hydftc.core.errors import HydftcError
 from hydftc.simulation import build_scenario, loop_settings, simulate
+from hydftc.simulation.config import resolve_config
 
 REPO = Path(__file__).parent.parent
 PAPER_TABLES = REPO / "configs" / "paper_tables.toml"

@@ -16,7 +16,7 @@ from hydftc.actuators.end_stop import (
     end_stop_parameters,
     piston_mass,
 )
-from hydftc.errors import ModelError
+from hydftc.core.errors import ModelError
 from hydftc.model import load_robot
 from hydftc.plant import (
     build_plant,

@@ -12,7 +12,7 @@ import pytest
 
 import hydftc
 from hydftc import cli, load_config
-from hydftc.errors import ConfigError, SimulationError
+from hydftc.core.errors import ConfigError, SimulationError
 from hydftc.simulation import build_scenario
 
 REPO = Path(__file__).parent.parent

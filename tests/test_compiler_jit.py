@@ -9,9 +9,9 @@ import numpy as np
 from numba.core import caching
 
 from hydftc.compiler import locator
-from hydftc.config import load_config
 from hydftc.plant import dynamics
 from hydftc.simulation import build_scenario
+from hydftc.simulation.config import load_config
 from hydftc.simulation.runner import simulate
 
 DURATION = 0.004  # [s] 20 controller samples: the plain-Python loop takes about a second
@@ -35,7 +35,7 @@ def test_a_run_with_numba_disabled_matches_the_compiled_run(paper_config_path, t
     """NUMBA_DISABLE_JIT=1 (debugging): every kernel as plain Python, the same trajectory."""
     script = (
         "import sys, numpy as np\n"
-        "from hydftc.config import load_config\n"
+        "from hydftc.simulation.config import load_config\n"
         "from hydftc.simulation import build_scenario\n"
         "from hydftc.simulation.runner import simulate\n"
         f"config = load_config(sys.argv[1], {OVERRIDES!r})\n"

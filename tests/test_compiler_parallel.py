@@ -13,7 +13,7 @@ from numba import typeof, types
 from hydftc.compiler import parallel
 from hydftc.compiler.jit import kernel
 from hydftc.compiler.references import ReferenceType, by_reference
-from hydftc.errors import ConfigError
+from hydftc.core.errors import ConfigError
 from hydftc.scenario.reference import SinusoidReference
 
 REPO = Path(__file__).resolve().parent.parent

@@ -13,7 +13,7 @@ DURATION = 0.004  # [s] of the paper scenario, run with and without the JIT
 
 SCRIPT = """
 import sys, numpy as np
-from hydftc.config import load_config
+from hydftc.simulation.config import load_config
 from hydftc.simulation import build_scenario, simulate
 duration = float(sys.argv[4])
 config = load_config(sys.argv[1], {"simulation.duration": duration,

@@ -13,7 +13,7 @@ from numba.extending import intrinsic
 
 from hydftc.compiler.jit import kernel, loop, per_sample
 from hydftc.compiler.references import ReferenceType, by_reference
-from hydftc.errors import CompiledCodeError
+from hydftc.core.errors import CompiledCodeError
 
 
 class Inner(NamedTuple):

@@ -1,6 +1,6 @@
 """The composite controller (beyond the paper) and the paper's three, unchanged to the bit.
 
-* Three-phase targets (`hydftc.targets`) met on a short scenario with two abrupt faults.
+* Three-phase targets (`hydftc.analysis.targets`) met on a short scenario with two abrupt faults.
 * Without a detection, composite is BC2 to the bit (s = 0: same law, same observer input).
 * The paper's three give the same trajectories, to the bit, as before composite was added
   (SHA-256 of the recorded error and command arrays; regenerate only for an intended change of
@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 from short_scenarios import PAPER_FIG, SHORT_FIG
 
-from hydftc.config import load_config
-from hydftc.metrics import run_metrics
+from hydftc.analysis.metrics import run_metrics
+from hydftc.analysis.targets import check_targets
 from hydftc.simulation import build_scenario, simulate
-from hydftc.targets import check_targets
+from hydftc.simulation.config import load_config
 
 # 4 s: observers settled by 1 s, step faults at 2 s (hip) and 3 s (knee), 0.5 s transient windows.
 SHORT_STEP = {

@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 
-from hydftc.config import load_config
 from hydftc.controllers import (
     ConformanceError,
     Controller,
@@ -14,9 +13,10 @@ from hydftc.controllers import (
     registry,
 )
 from hydftc.controllers.builtin import bc2
-from hydftc.errors import HydftcError
+from hydftc.core.errors import HydftcError
 from hydftc.plant import compile_plant
 from hydftc.simulation import build_scenario
+from hydftc.simulation.config import load_config
 
 
 @pytest.fixture(scope="module")

@@ -4,13 +4,13 @@ import numba
 import numpy as np
 import pytest
 
-from hydftc.config import load_config
 from hydftc.controllers import Controller, ControllerContext
 from hydftc.controllers.conformance import ConformanceError, check_controller
 from hydftc.controllers.kernel import CONTROLLER_SIGNATURE, ControllerKernel, call_kernel
 from hydftc.controllers.registry import ControllerRegistry
-from hydftc.errors import ConfigError
+from hydftc.core.errors import ConfigError
 from hydftc.plant import compile_plant
+from hydftc.simulation.config import load_config
 from hydftc.simulation.runner import simulate
 from hydftc.simulation.setup import build_scenario
 

@@ -6,12 +6,12 @@ from importlib.metadata import EntryPoint
 import numpy as np
 import pytest
 
-from hydftc.config import load_config
 from hydftc.controllers import Controller, ControllerRegistry, default_registry
 from hydftc.controllers.builtin import bc2, proposed
-from hydftc.errors import RegistryError
+from hydftc.core.errors import RegistryError
 from hydftc.scenario import reference_at
 from hydftc.simulation import build_scenario, simulate
+from hydftc.simulation.config import load_config
 
 # The package attribute `hydftc.controllers.registry` is the registry object, not the module.
 registry_module = importlib.import_module("hydftc.controllers.registry")

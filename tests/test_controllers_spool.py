@@ -13,7 +13,6 @@ import numpy as np
 import pytest
 
 from hydftc.actuators.valve import ideal_valves
-from hydftc.config import load_config
 from hydftc.controllers.spool import (
     make_spool_model,
     spool_advance,
@@ -21,8 +20,9 @@ from hydftc.controllers.spool import (
     spool_seen,
     spool_time_constants,
 )
-from hydftc.errors import ConfigError
+from hydftc.core.errors import ConfigError
 from hydftc.simulation import build_scenario, simulate
+from hydftc.simulation.config import load_config
 
 PERIOD = 2e-4  # [s] the paper's controller period
 VALVES = ideal_valves(2)  # [valve] defaults: w_n = 1600 rad/s, zeta = 0.5

@@ -7,7 +7,7 @@ import pytest
 import scipy.integrate
 import scipy.linalg
 
-from hydftc.errors import ConfigError
+from hydftc.core.errors import ConfigError
 from hydftc.estimators.extended_state_observer import (
     continuous_matrices,
     eso_state,

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from hydftc.errors import ConfigError
+from hydftc.core.errors import ConfigError
 from hydftc.estimators.fault_detector import detector_state, detector_step, make_detector
 
 T = 2e-4  # controller period [s]

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from hydftc.errors import ConfigError
+from hydftc.core.errors import ConfigError
 from hydftc.estimators.levant import levant_state, levant_step, make_levant, root_power
 
 T = 2e-4  # controller period [s]

@@ -120,7 +120,7 @@ def test_no_effect_before_onset(leg, quiet_disturbances, faults_table):
 
 def test_a_fault_names_a_valve_not_a_cylinder_of_a_group(planar3_twin, faults_table):
     """A cylinder of a valve group shares the group's pressures: its faults are the group's."""
-    from hydftc.errors import ConfigError
+    from hydftc.core.errors import ConfigError
 
     table = faults_table(planar3_twin, {"actuator": "valve2", "profile": "step", "onset": 0.0,
                                         "final": 1e-9})

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from hydftc.config import load_config
+from hydftc.core.schema import Field
 from hydftc.faults import Effect, FaultType, fault_types, supplies
-from hydftc.schema import Field
 from hydftc.simulation import build_scenario, simulate
+from hydftc.simulation.config import load_config
 
 ONSET = 0.3  # [s]
 SHORT = {"simulation.duration": 0.6, "metrics.healthy_window": [0.1, 0.3],

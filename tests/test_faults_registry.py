@@ -2,8 +2,8 @@
 
 import pytest
 
-from hydftc.config import load_config
-from hydftc.errors import ConfigError, RegistryError
+from hydftc.core.errors import ConfigError, RegistryError
+from hydftc.core.schema import nonnegative
 from hydftc.faults import (
     BUILTIN_TYPES,
     Effect,
@@ -12,7 +12,7 @@ from hydftc.faults import (
     fault_types,
     parse_faults,
 )
-from hydftc.schema import nonnegative
+from hydftc.simulation.config import load_config
 
 CATALOGUE = ("internal_leakage", "external_leakage", "supply_pressure_drop", "valve_gain_loss",
              "valve_bias", "position_sensor", "pressure_sensor")

@@ -42,15 +42,16 @@ def test_no_import_cycle():
 
 def test_records_and_figures_do_not_import_the_result_type():
     graph = _graph()
-    for lower in ("hydftc.record", "hydftc.plots", "hydftc.metrics", "hydftc.simulation.runner"):
-        assert "hydftc.result" not in _reaches(graph, lower), lower
-    assert "hydftc.record" not in _reaches(graph, "hydftc.simulation.runner")
+    for lower in ("hydftc.results.record", "hydftc.visualisation.plots", "hydftc.analysis.metrics",
+                  "hydftc.simulation.runner"):
+        assert "hydftc.results.run_result" not in _reaches(graph, lower), lower
+    assert "hydftc.results.record" not in _reaches(graph, "hydftc.simulation.runner")
 
 
 def test_the_compiler_layer_sits_below_everything():
     """hydftc.compiler is infrastructure: it imports only errors and atomic (and what they do)."""
     graph = _graph()
-    allowed = {"hydftc.errors", "hydftc.atomic", "hydftc.workers"}
+    allowed = {"hydftc.core.errors", "hydftc.core.atomic", "hydftc.core.workers"}
     for module in (m for m in graph if m.startswith("hydftc.compiler")):
         outside = {m for m in _reaches(graph, module) if not m.startswith("hydftc.compiler")}
         assert outside <= allowed, (module, sorted(outside - allowed))
@@ -68,3 +69,43 @@ def test_only_the_compiler_layer_imports_numba_internals():
                      else [a.name for a in node.names] if isinstance(node, ast.Import) else [])
             offenders += [f"{path.name}: {n}" for n in names if n.startswith(internals)]
     assert offenders == ["kernel.py: numba.core.ccallback"]  # a user's cfunc law is checked
+
+
+#: The layers in the order the data flows (docs/developer-notes.md gives the reason for each
+#: boundary). A module may import its own layer and the layers before it, never one after it.
+#: Scenario and faults share a level: a fault's time profile is a scenario profile, and the
+#: scenario's disturbances carry the fault table.
+LEVELS = (("core",), ("compiler",), ("model",), ("actuators",), ("scenario", "faults"), ("plant",),
+          ("estimators",), ("controllers",), ("simulation",), ("analysis",), ("visualisation",),
+          ("results",), ("studies",), ("cli",))
+LAYERS = tuple(layer for level in LEVELS for layer in level)
+
+
+def _layer(module: str) -> int | None:
+    parts = module.split(".")
+    found = [k for k, level in enumerate(LEVELS) if len(parts) > 1 and parts[1] in level]
+    return found[0] if found else None
+
+
+def test_the_package_root_holds_only_the_api_and_the_version():
+    loose = sorted(p.name for p in PACKAGE.glob("*.py"))
+    folders = sorted(p.name for p in PACKAGE.iterdir()
+                     if p.is_dir() and (p / "__init__.py").exists())
+    assert loose == ["__init__.py", "version.py"]
+    assert set(folders) == set(LAYERS)
+
+
+def test_nothing_lower_imports_anything_higher():
+    """Every import, lazy ones inside functions included, goes down the flow or stays level."""
+    upward = []
+    for module, imported in _graph().items():
+        here = _layer(module)
+        upward += [f"{module} -> {m}" for m in sorted(imported)
+                   if here is not None and (_layer(m) or 0) > here]
+    assert upward == [], "imports against the data flow:\n" + "\n".join(upward)
+
+
+def test_every_layer_says_what_it_owns_and_may_import():
+    for layer in LAYERS:
+        doc = ast.get_docstring(ast.parse((PACKAGE / layer / "__init__.py").read_text()))
+        assert doc and "import" in doc, f"hydftc.{layer} has no docstring on its imports"

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from urdf_edits import write_edited
 
-from hydftc.errors import HydftcError, ModelError
+from hydftc.core.errors import HydftcError, ModelError
 from hydftc.model import ActuatorSpec, Robot, load_robot
 from hydftc.model.annotations import NAMESPACE
 

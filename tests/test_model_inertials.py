@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from urdf_edits import write_edited
 
-from hydftc.errors import ModelError
+from hydftc.core.errors import ModelError
 from hydftc.model import load_robot
 from hydftc.model.inertials import TRIANGLE_RTOL, check_inertial
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from hydftc.errors import ModelError
+from hydftc.core.errors import ModelError
 from hydftc.model import Robot, load_robot
 from hydftc.model.linkage import FourBar, four_bar_length, four_bar_pin
 

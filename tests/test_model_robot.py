@@ -9,7 +9,7 @@ import pytest
 import yourdfpy
 from notebook_arm import ARM_URDF
 
-from hydftc.errors import ModelError
+from hydftc.core.errors import ModelError
 from hydftc.model import Robot, StateShapeError, load_robot
 
 SEEDS = range(8)

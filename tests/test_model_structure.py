@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 from urdf_edits import write_edited
 
-from hydftc.errors import ModelError
+from hydftc.core.errors import ModelError
 from hydftc.model import load_robot
 
 HIP_PARENT = '<parent link="hip_assembly"/>\n    <child link="upper_leg"/>'

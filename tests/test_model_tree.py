@@ -6,7 +6,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from hydftc.errors import ModelError
+from hydftc.core.errors import ModelError
 from hydftc.model import tree_dynamics as td
 from hydftc.model.tree import (
     JOINT_PRISMATIC,

@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 from urdf_edits import write_edited
 
-from hydftc.errors import ModelError
+from hydftc.core.errors import ModelError
 from hydftc.model import load_robot
 from hydftc.model.urdfdom import Message, build_model, capture_stderr, parse_messages
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from test_model_robot import edited_copy
 
-from hydftc.errors import ModelError
+from hydftc.core.errors import ModelError
 from hydftc.model import load_robot
 
 # Two identical cylinders of half the areas against planar3's one (the bore is a decimal

@@ -5,8 +5,7 @@ import pytest
 from short_scenarios import PAPER_FIG
 
 from hydftc.actuators import actuator_arrays
-from hydftc.config import load_config
-from hydftc.errors import SimulationError
+from hydftc.core.errors import SimulationError
 from hydftc.plant import (
     STATUS_OK,
     build_plant,
@@ -17,6 +16,7 @@ from hydftc.plant import (
 )
 from hydftc.plant.checks import STATUS_END_STOP, STATUS_NON_FINITE, STATUS_PRESSURE
 from hydftc.simulation import build_scenario, simulate
+from hydftc.simulation.config import load_config
 
 TOL = 4e6  # pressure tolerance [Pa] (build_plant default)
 
@@ -144,7 +144,7 @@ def test_run_continues_on_the_end_stop_and_records_it():
 
 
 def test_on_limit_choices_are_checked(paper_config_path):
-    from hydftc.errors import ConfigError
+    from hydftc.core.errors import ConfigError
 
     with pytest.raises(ConfigError, match=r"simulation\.on_limit.*'halt'.*stop.*continue"):
         load_config(paper_config_path, {"simulation.on_limit": "halt"})

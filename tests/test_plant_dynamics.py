@@ -5,7 +5,6 @@ import pytest
 
 from hydftc.actuators import actuator_arrays, cylinder_arrays
 from hydftc.actuators.valve import ValveDynamics
-from hydftc.config import load_config
 from hydftc.faults import parse_faults
 from hydftc.model import load_robot
 from hydftc.plant import (
@@ -16,6 +15,7 @@ from hydftc.plant import (
     reference_derivative,
 )
 from hydftc.scenario import PROFILE_CODES
+from hydftc.simulation.config import load_config
 from hydftc.simulation.setup import build_disturbances
 
 RTOL = 1e-9  # compiled vs Pinocchio, relative to each block's magnitude

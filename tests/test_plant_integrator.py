@@ -9,7 +9,6 @@ from scipy.linalg import expm
 
 from hydftc.actuators import actuator_arrays, cylinder_arrays
 from hydftc.compiler.jit import per_sample
-from hydftc.config import load_config
 from hydftc.plant import (
     StepControl,
     advance,
@@ -21,6 +20,7 @@ from hydftc.plant import (
 from hydftc.plant.checks import STATUS_STEP_SIZE, describe_failure
 from hydftc.plant.integrator import ACCEPTED, BS3, REJECTED, STEP_FAILED, make_bs3_sample
 from hydftc.simulation import build_scenario, simulate
+from hydftc.simulation.config import load_config
 
 DURATION = 1.5  # [s] passive swing
 CHUNK = 0.01  # [s] energy sampled every chunk

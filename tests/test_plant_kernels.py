@@ -8,7 +8,7 @@ from test_plant_dynamics import disturbed, random_state
 
 from hydftc.actuators import actuator_arrays
 from hydftc.compiler.cfuncs import CACHE_ENV
-from hydftc.errors import CompiledCodeError, HydftcError
+from hydftc.core.errors import CompiledCodeError, HydftcError
 from hydftc.model.tree import scaled_masses
 from hydftc.model.tree_dynamics import make_rigid_body_workspace, rigid_body_terms_ws
 from hydftc.plant import (
@@ -263,8 +263,8 @@ def test_pickled_scenario_runs_in_another_process(paper_config_path, tmp_path):
     import subprocess
     import sys
 
-    from hydftc.config import load_config
     from hydftc.simulation import build_scenario, simulate
+    from hydftc.simulation.config import load_config
 
     overrides = {"simulation.duration": 0.02, "metrics.healthy_window": [0.0, 0.01],
                  "metrics.faulty_window": [0.01, 0.02]}

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from hydftc.errors import ConfigError
+from hydftc.core.errors import ConfigError
 from hydftc.scenario import (
     PROFILE_CODES,
     SATURATED_EXPONENT,

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from hydftc.config import load_config
-from hydftc.errors import ConfigError, RegistryError
+from hydftc.core.errors import ConfigError, RegistryError
 from hydftc.plant.integrator import RK4
 from hydftc.simulation import build_scenario, loop_settings, simulate
+from hydftc.simulation.config import load_config
 
 SHORT = {
     "simulation.duration": 1.0,
@@ -253,7 +253,7 @@ EACH_DURATION = 0.06  # [s]
 def test_a_leak_on_one_of_two_valve_each_twins_is_found_on_that_twin(paper_config_path):
     """Detected on cylinder2a only (delay measured 23 ms), its C_t_hat alone adapting."""
     from hydftc import simulate as simulate_run  # a RunResult, with its metrics
-    from hydftc.calibrate import DEFAULT_MARGIN
+    from hydftc.studies.calibration import DEFAULT_MARGIN
 
     urdf = paper_config_path.parent.parent / "tests" / "robots" / "planar3_each.urdf"
     changes = {**PLANAR3_RUN, "robot.urdf": str(urdf), "simulation.duration": EACH_DURATION,

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from hydftc.config import load_config
 from hydftc.controllers import Controller
 from hydftc.controllers.registry import ControllerRegistry
+from hydftc.simulation.config import load_config
 from hydftc.simulation.runner import BACKENDS, simulate
 from hydftc.simulation.setup import build_scenario
 

@@ -2,10 +2,10 @@
 
 import pytest
 
-from hydftc.config import load_config
-from hydftc.errors import ConfigError
+from hydftc.core.errors import ConfigError
 from hydftc.simulation import build_scenario, simulate
 from hydftc.simulation import runner as runner_module
+from hydftc.simulation.config import load_config
 from hydftc.simulation.trace import (
     TRACE_MEMORY_SHARE,
     allocate_trace,

@@ -1,4 +1,8 @@
-"""Hydraulic actuator layer: servo valve, chambers and internal leakage (eqs. 5-9), end stops."""
+"""Hydraulic actuator layer: servo valve, chambers and internal leakage (eqs. 5-9), end stops.
+
+Owns the per-actuator parameters as arrays and the force-dynamics terms f1, f2, f3. May import
+`core`, `compiler` and `model`.
+"""
 
 from hydftc.actuators.end_stop import (
     EndStopEvent,

@@ -1,7 +1,7 @@
 """The compiler layer: numba decorators, the package-stamped disk cache, tracing, generated kernels.
 
-Infrastructure below the model: it imports nothing of hydftc but `hydftc.errors` and
-`hydftc.atomic`, and the rest of the package knows only its decorators (`per_sample`,
+Infrastructure below the model: it imports nothing of hydftc but `hydftc.core.errors` and
+`hydftc.core.atomic`, and the rest of the package knows only its decorators (`per_sample`,
 `per_sample_scalar`, `loop`, `kernel`, `allocating`), `select`, and the calls of
 compiled kernels by address. How a kernel is traced, keyed, cached and debugged:
 `hydftc/compiler/NOTES.md`.

@@ -27,9 +27,9 @@ from typing import Any
 
 import numpy as np
 
-from hydftc.atomic import write_atomic
 from hydftc.compiler.locator import package_digest
-from hydftc.errors import HydftcError
+from hydftc.core.atomic import write_atomic
+from hydftc.core.errors import HydftcError
 
 CACHE_ENV = "HYDFTC_CACHE_DIR"
 _MODULE_PREFIX = "hydftc_kernel_"  # names of the generated modules in sys.modules

@@ -32,7 +32,7 @@ from typing import Any, NamedTuple
 from numba import config, typeof, types
 
 from hydftc.compiler.references import Reference, ReferenceType
-from hydftc.errors import ConfigError
+from hydftc.core.errors import ConfigError
 
 WORKERS_VARIABLE = "HYDFTC_COMPILE_WORKERS"
 PACKAGE_ROOT = Path(__file__).resolve().parents[2]  # the directory holding hydftc/

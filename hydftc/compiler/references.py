@@ -32,7 +32,7 @@ from numba.core.registry import cpu_target
 from numba.core.typing.templates import AttributeTemplate, infer_getattr
 from numba.extending import NativeValue, models, register_model, typeof_impl, unbox
 
-from hydftc.errors import CompiledCodeError
+from hydftc.core.errors import CompiledCodeError
 
 
 class ReferenceType(types.Type):

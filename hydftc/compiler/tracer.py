@@ -35,7 +35,7 @@ import numpy as np
 from numba.core.registry import CPUDispatcher
 
 from hydftc.compiler.branchless import select
-from hydftc.errors import HydftcError
+from hydftc.core.errors import HydftcError
 
 
 class TracingError(HydftcError, TypeError):

@@ -1,4 +1,7 @@
-"""Controllers: the backstepping FTC law, its three configurations and the registry."""
+"""Controllers: the backstepping FTC law, its three configurations and the registry.
+
+May import the layers up to `estimators`; a controller sees measurements, never the plant state.
+"""
 
 from hydftc.controllers.backstepping import (
     SWITCH_ALWAYS,

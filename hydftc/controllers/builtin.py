@@ -10,7 +10,6 @@ from __future__ import annotations
 import numpy as np
 
 from hydftc.actuators.valve import ideal_valves
-from hydftc.config import per_joint
 from hydftc.controllers.backstepping import (
     SWITCH_ALWAYS,
     SWITCH_COMPOSITE,
@@ -23,7 +22,8 @@ from hydftc.controllers.backstepping import (
 )
 from hydftc.controllers.base import Controller, ControllerContext, Estimates
 from hydftc.controllers.spool import make_spool_model
-from hydftc.errors import ConfigError
+from hydftc.core.errors import ConfigError
+from hydftc.core.schema import per_joint
 from hydftc.estimators import (
     detector_state,
     eso_state,

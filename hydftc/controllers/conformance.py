@@ -23,7 +23,7 @@ from hydftc.controllers.base import Controller, ControllerContext, Estimates
 from hydftc.controllers.kernel import ControllerKernel, call_kernel, compiled_law
 from hydftc.controllers.registry import ControllerRegistry
 from hydftc.controllers.registry import registry as default_registry
-from hydftc.errors import HydftcError
+from hydftc.core.errors import HydftcError
 from hydftc.scenario.reference import reference_at
 
 SAMPLES = 20  # controller samples fed to every check [-]

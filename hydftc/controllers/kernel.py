@@ -47,7 +47,7 @@ from numba import types
 from numba.core.ccallback import CFunc
 
 from hydftc.controllers.backstepping import BacksteppingParams
-from hydftc.errors import ConfigError
+from hydftc.core.errors import ConfigError
 
 _POINTER = types.CPointer(types.float64)
 CONTROLLER_SIGNATURE = types.void(

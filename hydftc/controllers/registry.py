@@ -21,7 +21,7 @@ from collections.abc import Callable
 from importlib.metadata import entry_points
 
 from hydftc.controllers.base import Controller, ControllerContext
-from hydftc.errors import RegistryError
+from hydftc.core.errors import RegistryError
 
 Factory = Callable[[ControllerContext], Controller]
 ENTRY_POINT_GROUP = "hydftc.controllers"

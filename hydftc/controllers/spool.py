@@ -40,7 +40,7 @@ import numpy as np
 from hydftc.actuators.valve import CONTROLLER_VALVE_MODELS, ValveDynamics
 from hydftc.compiler.branchless import select
 from hydftc.compiler.jit import per_sample_inline
-from hydftc.errors import ConfigError
+from hydftc.core.errors import ConfigError
 
 
 class SpoolModel(NamedTuple):

@@ -6,6 +6,8 @@ fault detector (26).
 Every component is a validated parameter `NamedTuple` built once by a factory, a state in
 preallocated arrays, and a ``numba.njit`` step that updates the state in place. They know nothing
 of the robot model: the controller computes their model-dependent inputs.
+
+May import `core` and `compiler`: an estimator knows nothing of the model, the plant or its truth.
 """
 
 from hydftc.estimators.extended_state_observer import (

@@ -28,7 +28,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hydftc.compiler.jit import allocating, per_sample
-from hydftc.errors import ConfigError
+from hydftc.core.errors import ConfigError
 from hydftc.estimators.validation import bounded_scalar, positive_vector
 
 

@@ -20,7 +20,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hydftc.compiler.jit import per_sample
-from hydftc.errors import ConfigError
+from hydftc.core.errors import ConfigError
 from hydftc.estimators.validation import bounded_scalar, positive_vector
 
 # Relative tolerance (fraction of a period) when comparing accumulated time with hold_time.

@@ -39,7 +39,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hydftc.compiler.jit import per_sample
-from hydftc.errors import ConfigError
+from hydftc.core.errors import ConfigError
 from hydftc.estimators.validation import bounded_scalar, positive_vector
 
 # Below this a T the series 1 - x/2 + x^2/6 of phi(x) = (1 - e^-x)/x is exact to double precision.

@@ -42,7 +42,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hydftc.compiler.jit import per_sample, per_sample_inline
-from hydftc.errors import ConfigError
+from hydftc.core.errors import ConfigError
 from hydftc.estimators.validation import positive_vector
 
 # Levant (2003), Sec. 6: recursive-form gains lambda_0 .. lambda_5, valid for orders k <= 5.

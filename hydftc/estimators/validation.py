@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from hydftc.errors import ConfigError
+from hydftc.core.errors import ConfigError
 
 
 def positive_vector(name: str, value, unit: str) -> np.ndarray:

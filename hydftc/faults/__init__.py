@@ -5,6 +5,8 @@ in `fault_types`; the built-in catalogue is `hydftc.faults.catalogue`. The confi
 ``[[faults]]`` entry against its type's schema, `parse_faults` turns the resolved list into
 `Fault`s that everything downstream reads, and `fault_table` into the arrays the compiled loop
 evaluates. docs/developer-notes.md shows how to add a type.
+
+May import `core`, `compiler`, `model`, `actuators` and `scenario` (its level).
 """
 
 from hydftc.faults.base import Effect, Fault, FaultType

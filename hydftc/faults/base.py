@@ -1,7 +1,8 @@
 """What a fault type declares, and what a parsed fault is.
 
 A fault type is declared once (`FaultType`): its name, its own validated parameters (a schema of
-`hydftc.config.Field`s: units and bounds), the unit and bounds of its magnitude, and `effects`,
+`hydftc.simulation.config.Field`s: units and bounds), the unit and bounds of its magnitude, and
+`effects`,
 the few lines saying where it acts: which channel rows (`hydftc.faults.channels`) it drives with
 which value. Register it in `hydftc.faults.fault_types`; the config, the plant, the measurement,
 the records, the metrics and the figures then know it.
@@ -13,10 +14,10 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from hydftc.errors import ConfigError
+from hydftc.core.errors import ConfigError
+from hydftc.core.schema import Field
 from hydftc.faults.channels import CHANNEL_CODES
 from hydftc.model.robot import Robot
-from hydftc.schema import Field
 
 
 @dataclass(frozen=True)

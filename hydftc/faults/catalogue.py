@@ -9,9 +9,9 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+from hydftc.core.schema import INF, Field, nonnegative
 from hydftc.faults.base import Effect, Fault, FaultType
 from hydftc.model.robot import Robot
-from hydftc.schema import INF, Field, nonnegative
 
 CHAMBERS = ("cap", "rod")
 DEFAULT_SUPPLY = "main"  # the supply of every actuator whose annotation names none

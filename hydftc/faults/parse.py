@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from hydftc.errors import ConfigError
+from hydftc.core.errors import ConfigError
 from hydftc.faults.base import Fault
 from hydftc.faults.registry import MAGNITUDE_ALIAS, FaultTypeRegistry
 

@@ -6,9 +6,9 @@ import difflib
 from collections.abc import Mapping
 from typing import Any
 
-from hydftc.errors import RegistryError
+from hydftc.core.errors import RegistryError
+from hydftc.core.schema import Field, nonnegative, positive
 from hydftc.faults.base import FaultType
-from hydftc.schema import Field, nonnegative, positive
 
 PROFILES = ("step", "ramp", "exponential", "intermittent")
 

@@ -14,7 +14,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hydftc.compiler.jit import per_sample, per_sample_inline
-from hydftc.errors import ConfigError
+from hydftc.core.errors import ConfigError
 from hydftc.faults.base import Effect, Fault
 from hydftc.faults.channels import (
     CHANNEL_CODES,

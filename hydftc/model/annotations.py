@@ -100,7 +100,7 @@ from typing import Any, NamedTuple, TypeVar
 
 import numpy as np
 
-from hydftc.errors import ModelError
+from hydftc.core.errors import ModelError
 from hydftc.model.linkage import BRANCHES, LinkageSpec
 from hydftc.model.xsd import xsd_double
 

@@ -23,7 +23,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from hydftc.errors import ModelError
+from hydftc.core.errors import ModelError
 from hydftc.model.xsd import xsd_double, xsd_doubles
 
 TRIANGLE_RTOL = 1e-6

@@ -33,7 +33,7 @@ import numpy as np
 import pinocchio as pin
 
 from hydftc.compiler.jit import kernel
-from hydftc.errors import ModelError
+from hydftc.core.errors import ModelError
 
 LINKAGE_SIZE = 9
 """Length of a four-bar's constant vector: A (2), E (2), C0 (2), r, k, branch."""

@@ -16,7 +16,8 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from hydftc.errors import HydftcError, ModelError
+from hydftc.core.errors import HydftcError, ModelError
+from hydftc.core.resources import ROBOTS, resolve
 from hydftc.model.annotations import (
     ROTATING_KINDS,
     ActuatorSpec,
@@ -37,7 +38,6 @@ from hydftc.model.tree import (
 )
 from hydftc.model.urdfdom import build_model
 from hydftc.model.valve_groups import ValveGroups, resolve_valves, valve_groups
-from hydftc.resources import ROBOTS, resolve
 
 LOADED_ROBOTS = 16
 """Robot files whose checked Robot a process keeps (`load_robot`)."""
@@ -652,7 +652,7 @@ def load_robot(path: str | Path) -> Robot:
 
     Args:
         path: Path of the URDF file, or the name of a robot shipped with hydftc
-            (``"hyq_leg"``, see `hydftc.resources`).
+            (``"hyq_leg"``, see `hydftc.core.resources`).
 
     Returns:
         A new Robot; the checks of a file content already loaded in this process are not

@@ -15,7 +15,7 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from collections.abc import Collection
 
-from hydftc.errors import ModelError
+from hydftc.core.errors import ModelError
 from hydftc.model.annotations import _nearest
 
 

@@ -23,7 +23,7 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from hydftc.errors import ModelError
+from hydftc.core.errors import ModelError
 
 __all__ = ["CONTINUOUS_JOINTS", "JOINT_PRISMATIC", "JOINT_REVOLUTE", "Coordinates",
            "KinematicTree", "coordinates", "export_tree", "scaled_masses"]

@@ -27,7 +27,7 @@ from typing import NamedTuple, TypeVar
 
 import pinocchio as pin
 
-from hydftc.errors import ModelError
+from hydftc.core.errors import ModelError
 
 T = TypeVar("T")
 

@@ -22,7 +22,7 @@ import dataclasses
 from collections.abc import Sequence
 from typing import Any, NamedTuple
 
-from hydftc.errors import ModelError
+from hydftc.core.errors import ModelError
 from hydftc.model.annotations import ActuatorSpec, ParsedActuator
 
 VALVE_FIELDS = ("flow_gain", "spool_gain", "u_min", "u_max")

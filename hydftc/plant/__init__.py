@@ -1,4 +1,9 @@
-"""The plant: state [q, v, P1, P2], description, compiled form, derivative, RK4 / BS3, checks."""
+"""The plant: its state, description, compiled form, derivative, RK4 / BS3 and checks.
+
+State [q (n), v (n), P1 (n_v), P2 (n_v), spool (2 n_v)] for n joints and n_v valves.
+
+May import the layers up to `scenario` and `faults`; nothing of the estimators or controllers.
+"""
 
 from hydftc.plant.build import build_plant
 from hydftc.plant.checks import STATUS_OK, check_state, describe_failure

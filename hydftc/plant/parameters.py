@@ -10,7 +10,7 @@ import numpy as np
 
 from hydftc.actuators.parameters import ActuatorArrays
 from hydftc.actuators.valve import ValveDynamics, state_size
-from hydftc.errors import CompiledCodeError
+from hydftc.core.errors import CompiledCodeError
 from hydftc.faults.channels import N_PLANT_CHANNELS
 from hydftc.model.robot import Robot
 from hydftc.model.tree import KinematicTree

@@ -1,4 +1,9 @@
-"""Scenario elements: reference trajectory, disturbances and faults."""
+"""Scenario elements: reference trajectory, disturbances and time profiles.
+
+Shares its level with `faults` (a fault's time profile is a scenario profile, and the
+disturbances carry the fault table). May import `core`, `compiler`, `model`, `actuators`
+and `faults`.
+"""
 
 from hydftc.scenario.disturbances import (
     MATCHED_INTERPRETATIONS,

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 
 from hydftc.compiler.jit import per_sample, per_sample_inline
-from hydftc.errors import ConfigError
+from hydftc.core.errors import ConfigError
 from hydftc.scenario.profiles import profile_value
 
 if TYPE_CHECKING:  # hydftc.faults builds on the scenario's profiles

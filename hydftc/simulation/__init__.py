@@ -1,4 +1,8 @@
-"""The sampled-data closed loop and what it records."""
+"""The sampled-data closed loop and what it records.
+
+Owns the scenario config (`config`), the scenario built from it (`setup`), the loop and
+its trace. May import the layers up to `controllers`.
+"""
 
 from hydftc.simulation.closed_loop import LoopSettings
 from hydftc.simulation.runner import (

@@ -267,7 +267,8 @@ def compile_jobs(compiled_loop, arguments: tuple) -> tuple[tuple[Call, ...], ...
     For `hydftc.compiler.parallel.compile_side_by_side`, largest first: the law, the plant's
     sample (its two large callees first), the measurement. Each call is the loop's own, with
     arguments of the same types (`arguments`: the loop's, NamedTuples not yet by reference);
-    `tests/test_progress.py` checks on an empty cache that the loop then compiles none of them.
+    `tests/test_compiler_progress.py` checks on an empty cache that the loop then compiles none of
+    them.
     """
     if compiled_loop is run_compiled:
         truth, settings, law, state, work, x, trace, buf = arguments

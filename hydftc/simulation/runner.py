@@ -15,7 +15,7 @@ from hydftc.controllers.base import ControllerContext
 from hydftc.controllers.kernel import ControllerKernel, compiled_law
 from hydftc.controllers.registry import ControllerRegistry
 from hydftc.controllers.registry import registry as default_registry
-from hydftc.errors import ConfigError, SimulationError
+from hydftc.core.errors import ConfigError, SimulationError
 from hydftc.plant.checks import STATUS_OK, describe_failure, recorded_end_stop_events
 from hydftc.plant.integrator import ACCEPTED, INTEGRATORS, REJECTED, RK4, StepControl
 from hydftc.plant.kernels import compile_plant
@@ -42,7 +42,7 @@ BACKENDS = ("compiled", "python", "reference")
 
 
 class SimulationOutput(NamedTuple):
-    """What the closed loop produced for one run (wrapped by `hydftc.result.RunResult`).
+    """What the closed loop produced for one run (wrapped by `hydftc.results.run_result.RunResult`).
 
     Attributes:
         controller: Registered name of the controller.

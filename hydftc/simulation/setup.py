@@ -8,9 +8,9 @@ import numpy as np
 
 from hydftc.actuators.parameters import ActuatorArrays, actuator_arrays, cylinder_arrays
 from hydftc.actuators.valve import ValveDynamics, ideal_valves
-from hydftc.config import check_reference_range, per_joint
 from hydftc.controllers.allocation import allocated_forces
-from hydftc.errors import ConfigError
+from hydftc.core.errors import ConfigError
+from hydftc.core.schema import per_joint
 from hydftc.faults import Fault, fault_table, parse_faults, quiet_table
 from hydftc.model.robot import Robot, load_robot
 from hydftc.plant.build import build_plant
@@ -18,6 +18,7 @@ from hydftc.plant.parameters import PlantDescription
 from hydftc.scenario.disturbances import Disturbances, matched_coupling
 from hydftc.scenario.profiles import PROFILE_CODES
 from hydftc.scenario.reference import SinusoidReference, reference_at
+from hydftc.simulation.config import check_reference_range
 
 
 class Scenario(NamedTuple):

@@ -8,7 +8,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hydftc.errors import ConfigError
+from hydftc.core.errors import ConfigError
 
 #: Share of the available memory one run's trace may take [-]: the metrics copy the error
 #: samples once more (|e| in degrees over a window) and a record is written from the arrays.

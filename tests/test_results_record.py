@@ -1,0 +1,324 @@
+"""Run records: exact round trip, pandas view, atomic writes, clear errors on bad files."""
+
+import contextlib
+import io
+import json
+
+import h5py
+import numpy as np
+import pytest
+from short_scenarios import PAPER_FIG, SHORT_FIG
+
+import hydftc
+import hydftc.cli
+from hydftc import RecordError, build_scenario, load_config, load_run, simulate
+from hydftc.analysis.metrics import run_metrics
+from hydftc.results.record import FIELDS, FORMAT_NAME, FORMAT_VERSION, Signal
+from hydftc.simulation.trace import Trace
+
+CONFIG = PAPER_FIG
+SHORT = SHORT_FIG
+
+
+@pytest.fixture(scope="module")
+def run():
+    """One short simulated run: (scenario, RunResult)."""
+    scenario = build_scenario(load_config(CONFIG, SHORT))
+    return scenario, simulate(scenario, "proposed")
+
+
+@pytest.fixture(scope="module")
+def saved(run, tmp_path_factory):
+    """The run saved once (names read from the config's robot) and loaded back."""
+    path = run[1].save(tmp_path_factory.mktemp("record") / "proposed.h5")
+    return path, load_run(path)
+
+
+def test_round_trip_is_exact(run, saved):
+    scenario, result = run
+    path, loaded = saved
+    assert isinstance(loaded.trace, Trace)
+    for name in Trace._fields:
+        np.testing.assert_array_equal(getattr(loaded.trace, name), getattr(result.trace, name),
+                                      err_msg=name)
+        assert getattr(loaded.trace, name).dtype == np.float64
+    assert loaded.config == result.config
+    assert loaded.controller == "proposed" and loaded.backend == result.backend
+    assert loaded.wall_time == result.wall_time
+    names = [a.name for a in scenario.robot.actuators]
+    expected = run_metrics(result.trace, result.config, names, result.wall_time,
+                           result.real_time_factor).to_dict()
+    assert loaded.stored_metrics == json.loads(json.dumps(expected))
+    assert loaded.metrics.to_dict() == expected == result.metrics.to_dict()
+    assert loaded.format_version == FORMAT_VERSION and loaded.signals == {}
+    assert loaded.joint_names == scenario.robot.joint_names
+    assert loaded.actuator_names == tuple(names)
+    assert set(loaded.versions) >= {"hydftc", "pinocchio", "numpy", "numba"}
+    assert loaded.versions["hydftc"] == hydftc.__version__
+
+
+def test_file_layout_is_self_describing(saved):
+    path, _ = saved
+    with h5py.File(path, "r") as f:
+        assert f.attrs["format"] == FORMAT_NAME and f.attrs["format_version"] == FORMAT_VERSION
+        assert f.attrs["noise_seed"] == 0
+        for field in FIELDS:
+            dataset = f[field.path]
+            assert dataset.attrs["unit"] == field.unit
+            assert dataset.compression == "gzip" and dataset.shuffle
+        assert f["record/pressure_cap"].attrs["unit"] == "Pa"
+        assert f["full_rate/error"].shape[0] == 5 * f["record/time"].shape[0]
+
+
+def test_precomputed_metrics_and_names_are_stored(run, tmp_path):
+    _, result = run
+    path = result.replace(joint_names=("a", "b"), actuator_names=("c1", "c2"),
+                          stored_metrics={"custom": 1.0}).save(tmp_path / "r.h5")
+    loaded = load_run(path)
+    assert loaded.stored_metrics == {"custom": 1.0}
+    assert loaded.joint_names == ("a", "b") and loaded.actuator_names == ("c1", "c2")
+
+
+def test_metrics_null_when_windows_hold_no_sample(run, tmp_path):
+    _, result = run
+    config = {**result.config, "metrics": {**result.config["metrics"],
+                                           "healthy_window": [5.0, 15.0]}}
+    path = result.replace(config=config).save(tmp_path / "r.h5")
+    assert load_run(path).stored_metrics is None
+    with h5py.File(path, "r") as f:
+        assert "holds no controller sample" in f.attrs["metrics_error"]
+
+
+def test_to_pandas_names_columns_after_joints_and_actuators(saved):
+    _, loaded = saved
+    frame = loaded.to_pandas()
+    rows, n = loaded.trace.position.shape
+    faults = len(loaded.config["faults"])  # one column per faults[k]: its true value
+    assert frame.shape == (rows, 14 * n + faults)  # 13 record signals, the error, the faults
+    assert "fault[faults[0] internal_leakage hip_cylinder] [channel unit]" in frame.columns
+    assert frame.index.name == "time"
+    np.testing.assert_array_equal(frame.index.to_numpy(), loaded.trace.time)
+    assert list(frame.columns[:4]) == ["q[hip_fe] [rad]", "q[knee_fe] [rad]",
+                                       "q_d[hip_fe] [rad]", "q_d[knee_fe] [rad]"]
+    for column in ("P1[hip_cylinder] [Pa]", "P2[knee_cylinder] [Pa]", "u[hip_cylinder] [V]",
+                   "x4_hat[knee_fe] [rad/s^2]", "x5[hip_cylinder] [N/s]",
+                   "s[knee_cylinder] [-]", "e[hip_fe] [rad]"):
+        assert column in frame.columns, column
+    np.testing.assert_array_equal(frame["P2[knee_cylinder] [Pa]"].to_numpy(),
+                                  loaded.trace.pressure_rod[:, 1])
+    # the error at the record rows is the full-rate error at the same times
+    every = len(loaded.trace.error_time) // rows
+    np.testing.assert_array_equal(frame["e[knee_fe] [rad]"].to_numpy(),
+                                  loaded.trace.error[::every, 1])
+    assert frame.attrs["units"]["P1[hip_cylinder] [Pa]"] == "Pa"
+    assert set(frame.attrs["units"]) == {"time", *frame.columns}
+    full = loaded.to_pandas("full")
+    assert list(full.columns) == ["e[hip_fe] [rad]", "e[knee_fe] [rad]"]
+    assert len(full) == len(loaded.trace.error_time)
+    with pytest.raises(hydftc.ConfigError, match="rate 'fast' is not one of record, full"):
+        loaded.to_pandas("fast")
+
+
+def test_crash_mid_write_keeps_previous_file_and_leaves_no_temp(run, saved, tmp_path,
+                                                                 monkeypatch):
+    _, result = run
+    target = tmp_path / "proposed.h5"
+    target.write_bytes(saved[0].read_bytes())
+    before = target.read_bytes()
+    original = h5py.Group.create_dataset
+    calls = []
+
+    def failing(self, name, *args, **kwargs):
+        calls.append(name)
+        if len(calls) == 5:
+            raise OSError("disk full (simulated)")
+        return original(self, name, *args, **kwargs)
+
+    monkeypatch.setattr(h5py.Group, "create_dataset", failing)
+    with pytest.raises(OSError, match="simulated"):
+        result.save(target)
+    assert target.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["proposed.h5"]
+    monkeypatch.undo()
+    np.testing.assert_array_equal(load_run(target).trace.error, result.trace.error)
+
+
+def test_crash_on_a_new_path_leaves_nothing(run, tmp_path, monkeypatch):
+    _, result = run
+
+    def failing(self, *args, **kwargs):
+        raise RuntimeError("crash")
+
+    monkeypatch.setattr(h5py.Group, "create_dataset", failing)
+    with pytest.raises(RuntimeError):
+        result.save(tmp_path / "new.h5")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_truncated_file(saved, tmp_path):
+    path = tmp_path / "truncated.h5"
+    data = saved[0].read_bytes()
+    path.write_bytes(data[: len(data) // 2])
+    with pytest.raises(RecordError, match=r"truncated\.h5: not a readable HDF5 run record"):
+        load_run(path)
+
+
+def test_damaged_data_file(saved, tmp_path):
+    path = tmp_path / "damaged.h5"
+    data = bytearray(saved[0].read_bytes())
+    data[len(data) // 3: len(data) // 3 + 4096] = bytes(4096)  # zero a block inside the data
+    path.write_bytes(bytes(data))
+    with pytest.raises(RecordError, match=r"damaged\.h5"):
+        load_run(path)
+
+
+def test_foreign_hdf5_file(tmp_path):
+    path = tmp_path / "foreign.h5"
+    with h5py.File(path, "w") as f:
+        f["temperature"] = np.arange(3.0)
+        f.attrs["instrument"] = "thermometer"
+    with pytest.raises(RecordError, match=r"foreign\.h5: not a hydftc run record .*temperature"):
+        load_run(path)
+
+
+def test_incomplete_record(saved, tmp_path):
+    path = tmp_path / "partial.h5"
+    path.write_bytes(saved[0].read_bytes())
+    with h5py.File(path, "a") as f:
+        del f["record/switch"]
+    with pytest.raises(RecordError, match=r"partial\.h5: incomplete .* record/switch"):
+        load_run(path)
+
+
+def test_newer_format_version(saved, tmp_path):
+    path = tmp_path / "future.h5"
+    path.write_bytes(saved[0].read_bytes())
+    with h5py.File(path, "a") as f:
+        f.attrs["format_version"] = FORMAT_VERSION + 1
+    with pytest.raises(RecordError, match=r"future\.h5: record format version 3 is not"):
+        load_run(path)
+
+
+def test_text_file_and_missing_file(tmp_path):
+    path = tmp_path / "notes.txt"
+    path.write_text("not a record\n")
+    with pytest.raises(RecordError, match=r"notes\.txt: not a readable HDF5"):
+        load_run(path)
+    with pytest.raises(RecordError, match=r"missing\.h5: no such record file"):
+        load_run(tmp_path / "missing.h5")
+    assert issubclass(RecordError, ValueError) and issubclass(RecordError, hydftc.HydftcError)
+
+
+# --------------------------------------------------------------------------- damaged records
+def _copy(saved, tmp_path, name="damaged.h5"):
+    path = tmp_path / name
+    path.write_bytes(saved[0].read_bytes())
+    return path
+
+
+@pytest.mark.parametrize(("dataset", "row", "value", "match"), [
+    ("record/time", 3, np.nan, r"dataset record/time has a non-finite time \(nan at row 3\)"),
+    ("full_rate/time", 10, 0.0, r"dataset full_rate/time is not increasing at row 10"),
+])
+def test_damaged_time_axis_is_refused(saved, tmp_path, dataset, row, value, match):
+    path = _copy(saved, tmp_path)
+    with h5py.File(path, "a") as f:
+        f[dataset][row] = value
+    with pytest.raises(RecordError, match=r"damaged\.h5: " + match):
+        load_run(path)
+
+
+def test_joint_names_of_the_wrong_length_are_refused(saved, tmp_path):
+    path = _copy(saved, tmp_path)
+    with h5py.File(path, "a") as f:
+        f.attrs["joint_names"] = json.dumps(["hip_fe"])  # 2 valves on 1 joint: the shapes
+    with pytest.raises(RecordError, match=r"dataset record/position has shape \(\d+, 2\), "
+                       r"expected \(\d+, 1\) .* the 1 joint and 2 actuator names\)$"):
+        load_run(path)
+    with h5py.File(path, "a") as f:
+        f.attrs["joint_names"] = json.dumps(["a", "b", "c"])
+    with pytest.raises(RecordError, match=r"'actuator_names' lists 2 names for 3 joints "
+                       r"\['a', 'b', 'c'\]; expected one per valve, at least one per joint$"):
+        load_run(path)
+    with h5py.File(path, "a") as f:
+        f.attrs["joint_names"] = json.dumps(["a", "b", "c"])
+        f.attrs["actuator_names"] = json.dumps(["x", "y", "z"])
+    with pytest.raises(RecordError, match=r"dataset record/position has shape \(\d+, 2\), "
+                       r"expected \(\d+, 3\)"):
+        load_run(path)
+
+
+@pytest.mark.parametrize("value, kind", [("[1, 2]", "list"), ('"text"', "str"), ("3", "int")])
+def test_config_of_the_wrong_json_type_is_refused(saved, tmp_path, value, kind):
+    path = _copy(saved, tmp_path)
+    with h5py.File(path, "a") as f:
+        f.attrs["config"] = value
+    with pytest.raises(RecordError, match=rf"attribute 'config' is a JSON {kind}, expected an "
+                       r"object"):
+        load_run(path)
+
+
+def test_config_without_its_sections_is_refused(saved, tmp_path):
+    path = _copy(saved, tmp_path)
+    with h5py.File(path, "a") as f:
+        f.attrs["config"] = json.dumps({"robot": {"urdf": "x.urdf"}})
+    with pytest.raises(RecordError, match=r"'config' is not a hydftc configuration .*simulation"):
+        load_run(path)
+
+
+def test_damaged_config_gives_one_line_in_plot_and_replay(saved, tmp_path):
+    path = _copy(saved, tmp_path)
+    with h5py.File(path, "a") as f:
+        f.attrs["config"] = json.dumps([])
+    for argv in (["plot", str(path), "--out", str(tmp_path / "fig")],
+                 ["replay", str(path), "--html", str(tmp_path / "r.html")]):
+        out, err = io.StringIO(), io.StringIO()
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            code = hydftc.cli.main(argv)
+        assert code == 2, argv
+        lines = err.getvalue().splitlines()
+        assert len(lines) == 1 and "attribute 'config' is a JSON list" in lines[0], argv
+
+
+@pytest.mark.parametrize("dataset", ["record/position", "record/switch", "record/time",
+                                     "full_rate/error", "full_rate/time"])
+def test_reshaped_dataset_is_blamed_itself(saved, tmp_path, dataset):
+    path = _copy(saved, tmp_path)
+    with h5py.File(path, "a") as f:
+        data = f[dataset][()]
+        del f[dataset]
+        f[dataset] = data.reshape(-1) if data.ndim == 2 else data.reshape(-1, 1)
+    with pytest.raises(RecordError, match=rf"dataset {dataset} has shape"):
+        load_run(path)
+
+
+def test_version_1_record_is_migrated(saved, tmp_path):
+    path = _copy(saved, tmp_path, "old.h5")
+    with h5py.File(path, "a") as f:  # a version-1 file: no signals group, no column names
+        f.attrs["format_version"] = 1
+        del f["signals"]
+        for field in FIELDS:
+            del f[field.path].attrs["columns"]
+    old, new = load_run(path), saved[1]
+    assert old.format_version == 1 and old.signals == {}
+    assert old.joint_names == new.joint_names and old.config == new.config
+    for name in Trace._fields:
+        np.testing.assert_array_equal(getattr(old.trace, name), getattr(new.trace, name))
+    resaved = load_run(old.save(tmp_path / "resaved.h5"))
+    assert resaved.format_version == FORMAT_VERSION
+
+
+def test_named_signals_round_trip(run, tmp_path):
+    _, result = run
+    rows = len(result.trace.time)
+    values = np.arange(rows * 2.0).reshape(rows, 2)
+    signal = Signal(values, "m^3/(s sqrt(Pa))", "a test signal", "record",
+                    ("hip_cylinder", "knee_cylinder"))
+    loaded = load_run(result.replace(signals={"leak": signal}).save(tmp_path / "s.h5"))
+    np.testing.assert_array_equal(loaded.signals["leak"].values, values)
+    assert loaded.signals["leak"]._replace(values=None) == signal._replace(values=None)
+    assert "leak[knee_cylinder] [m^3/(s sqrt(Pa))]" in loaded.to_pandas().columns
+    with h5py.File(tmp_path / "s.h5", "a") as f:
+        f["signals/leak"].attrs["rate"] = "hourly"
+    with pytest.raises(RecordError, match=r"signals/leak has rate 'hourly'"):
+        load_run(tmp_path / "s.h5")

@@ -1,0 +1,96 @@
+"""Sweep reports: rates, failure table, figures and the Markdown summary."""
+
+import io
+import re
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from hydftc import cli
+from hydftc.studies.sweep.execute import run_sweep
+from hydftc.studies.sweep.report import FIGURES, detection_rates, failure_table
+from hydftc.studies.sweep.study import load_study
+
+SMOKE = Path(__file__).parent.parent / "configs" / "sweep_smoke.toml"
+
+
+def frame():
+    rows = []
+    for ctrl, rmse, status in (("proposed", 0.2, "ok"), ("bc2", 0.9, "ok"), ("bc2", 0.1, "failed")):
+        for final, det in ((0.0, "false_alarm"), (1e-9, "detected")):
+            rows.append({
+                "run_id": f"{ctrl}{final}{status}", "status": status, "controller": ctrl,
+                "error": None if status == "ok" else "diverged",
+                "fault_final_hip": final, "fault_size": final,
+                "fault_actuator": "hip" if final else "none",
+                "fault_profile": "step" if final else "none", "detection_status_hip": det,
+                "false_alarms": int(det == "false_alarm"), "detection_threshold": 2e4,
+                "position_std": 0.0, "faulty_joint1_rmse": rmse, "wall_time": 1.0,
+            })
+    return pd.DataFrame(rows)
+
+
+def test_detection_rates():
+    rates = detection_rates(frame()).set_index("controller")
+    assert rates.loc["proposed", "detection_rate"] == 1.0
+    assert rates.loc["proposed", "false_alarm_rate"] == 0.5
+    assert rates.loc["bc2", "runs"] == 2  # the failed runs are left out
+
+
+def test_failure_table_counts_failed_and_over_limit_runs():
+    table = failure_table(frame(), rmse_limit=0.5)
+    assert table.loc["hip / step / 1", "proposed"] == "0/1"
+    assert table.loc["hip / step / 1", "bc2"] == "2/2"  # one over the limit, one failed
+    assert failure_table(frame(), rmse_limit=1.0).loc["none / none / 0", "bc2"] == "1/2"
+
+
+@pytest.fixture(scope="module")
+def smoke_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("smoke")
+    run_sweep(load_study(SMOKE), out, jobs=2, stream=io.StringIO())
+    return out
+
+
+def test_report_command_writes_figures_and_readme(smoke_dir, tmp_path, capsys):
+    assert cli.main(["report", str(smoke_dir), "--out", str(tmp_path / "rep")]) == 0
+    assert "wrote 6 files" in capsys.readouterr().out
+    for name in FIGURES.values():
+        data = (tmp_path / "rep" / name).read_bytes()
+        assert data.startswith(b"\x89PNG") and len(data) > 5000
+    text = (tmp_path / "rep" / "README.md").read_text()
+    for name in FIGURES.values():
+        assert f"]({name})" in text
+    assert "4 runs, 4 finished, 0 failed" in text
+    assert "hydftc sweep" in text and "hydftc report" in text
+    assert "| proposed |" in text
+    assert pd.read_csv(tmp_path / "rep" / "results.csv").shape[0] == 4
+
+
+def test_report_without_table_is_an_error(tmp_path, capsys):
+    assert cli.main(["report", str(tmp_path)]) == 1
+    assert "run `hydftc sweep` with --out" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(("name", "data", "pattern"), [
+    ("results.parquet", b"PAR1 this is not parquet PAR1",
+     r"results\.parquet: damaged results table \(.+\); rerun the same `hydftc sweep` command"),
+    ("results.csv", b"controller,status\n\"unterminated\n",
+     r"results\.csv: damaged results table"),
+    ("results.csv", b"a,b\n1,2\n",
+     r"results\.csv: not a hydftc results table \(no column controller, status\)"),
+])
+def test_damaged_table_is_one_line(tmp_path, capsys, name, data, pattern):
+    (tmp_path / name).write_bytes(data)
+    assert cli.main(["report", str(tmp_path), "--out", str(tmp_path / "rep")]) == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and re.search(pattern, err), err
+
+
+@pytest.mark.parametrize("data", [b"{not json", b"[1, 2]", b"\xff\xfe{}"])
+def test_damaged_study_file_is_one_line(tmp_path, capsys, data):
+    frame().to_csv(tmp_path / "results.csv", index=False)
+    (tmp_path / "study.json").write_bytes(data)
+    assert cli.main(["report", str(tmp_path), "--out", str(tmp_path / "rep")]) == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and "study.json: damaged study file" in err, err

@@ -1,0 +1,149 @@
+"""The exported replay in a real browser: headless Chromium renders the leg and animates it.
+
+Chromium's software WebGL (SwiftShader through ANGLE) draws the scene without a GPU. The browser
+is driven through its DevTools protocol over a pipe (`tests/devtools.py`): a page is loaded, the
+player is paused at a clip time and the frame is captured, so two clip times show two instants of
+the animation, independent of the machine's speed. Without Chromium the test is skipped, except
+in CI (environment variable CI set), where it fails.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from devtools import BrowserError, Chromium
+
+from hydftc import build_scenario, load_config, simulate
+from hydftc.core.atomic import write_atomic
+from hydftc.visualisation.replay import replay_trace
+from hydftc.visualisation.replay_meshes import SKINS, mesh_directory
+
+REPO = Path(__file__).resolve().parent.parent
+BROWSERS = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
+EARLY, LATE = 0.3, 1.3  # clip times of the two frames compared [s]
+PLAYING = 30.0  # [s] of wall time the player may take to show a clip time above 0 after opening
+CHANGED = 30  # summed |RGB difference| above which a pixel counts as changed
+LEG_PIXELS = 0.01  # fraction of changed pixels the leg must make against the empty scene
+MOTION_PIXELS = 0.002  # fraction of pixels the motion must change between the two instants
+MESH_PIXELS = 0.002  # fraction of pixels the HyQ meshes change against the scene without them
+
+
+def _browser() -> str:
+    for name in BROWSERS:
+        path = shutil.which(name)
+        if path:
+            return path
+    message = f"no Chromium found (looked for {', '.join(BROWSERS)} on PATH)"
+    if os.environ.get("CI", "").lower() not in ("", "0", "false"):
+        pytest.fail(message + "; CI is set, so the browser test must run")
+    pytest.skip(message)
+
+
+@pytest.fixture(scope="module")
+def browser(tmp_path_factory):
+    """One headless Chromium for the module's pages."""
+    chromium = Chromium(_browser(), tmp_path_factory.mktemp("profile"))
+    yield chromium
+    chromium.close()
+
+
+def frame(browser: Chromium, page: Path, clip_time: float) -> np.ndarray:
+    """RGB pixels (H, W, 3) of `page` with its player paused at `clip_time` [s]."""
+    try:
+        browser.open(page)
+        browser.evaluate(f"viewer.animator.pause(), viewer.animator.seek({clip_time})")
+        return browser.screenshot()
+    except BrowserError as error:
+        pytest.fail(f"{page.name}: {error}")
+
+
+def changed(a: np.ndarray, b: np.ndarray) -> float:
+    """Fraction of pixels that differ between two screenshots."""
+    return float(np.mean(np.abs(a - b).sum(axis=-1) > CHANGED))
+
+
+def shown_time(browser: Chromium) -> float:
+    """The clip time [s] the overlay shows."""
+    text = browser.evaluate('document.getElementById("hydftc-time").textContent')
+    shown = re.fullmatch(r"t = ([0-9.]+) s", text)
+    assert shown, f"the overlay shows {text!r}, not a time"
+    return float(shown.group(1))
+
+
+@pytest.fixture(scope="module")
+def pages(tmp_path_factory):
+    """A 2 s replay of the paper's figure scenario, the same scene without the leg, without
+    its meshes, and without the overlay."""
+    config = load_config(REPO / "configs" / "paper_fig.toml", {
+        "simulation.duration": 2.0,
+        "metrics.healthy_window": [0.5, 1.0],
+        "metrics.faulty_window": [1.0, 2.0],
+        "faults": [],
+    })
+    run = simulate(build_scenario(config), "proposed")
+    workdir = tmp_path_factory.mktemp("browser")
+    vis = replay_trace(run.trace, run.config, label="proposed")
+    leg = write_atomic(workdir / "leg.html", vis.static_html())
+    overlay, vis.window.overlay = vis.window.overlay, ""
+    bare = write_atomic(workdir / "bare.html", vis.static_html())
+    vis.window.overlay = overlay
+    links = vis["hydftc"]["hyq_leg"]
+    for skin in SKINS["hyq_leg"]:  # same scene, the meshes removed
+        parent = links["base"] if skin.link == "hip_assembly" else links["joints"][
+            {"upper_leg": "hip_fe", "lower_leg": "knee_fe"}[skin.link]]
+        parent[f"mesh_{skin.link}"].delete()
+    no_mesh = write_atomic(workdir / "no_mesh.html", vis.static_html())
+    vis["hydftc"].delete()  # same camera and animation, nothing drawn
+    empty = write_atomic(workdir / "empty.html", vis.static_html())
+    return {"leg": leg, "bare": bare, "no_mesh": no_mesh, "empty": empty, "dir": workdir}
+
+
+def test_the_leg_is_drawn_and_the_animation_advances(browser, pages):
+    empty_shot = frame(browser, pages["empty"], LATE)
+    early = frame(browser, pages["bare"], EARLY)
+    late = frame(browser, pages["bare"], LATE)
+    assert empty_shot.shape == (600, 800, 3)
+    # WebGL rendered: meshcat's background gradient, not a blank page
+    assert np.ptp(empty_shot.reshape(-1, 3), axis=0).max() > 50
+    assert changed(late, empty_shot) > LEG_PIXELS, "the leg is not drawn"
+    assert changed(early, late) > MOTION_PIXELS, "the animation does not advance"
+
+
+def test_the_hyq_meshes_are_drawn(browser, pages):
+    if mesh_directory() is None:
+        pytest.skip("example-robot-data's HyQ meshes are not installed")
+    with_meshes = frame(browser, pages["leg"], LATE)
+    without = frame(browser, pages["no_mesh"], LATE)
+    assert changed(with_meshes, without) > MESH_PIXELS, "the meshes are not drawn"
+
+
+def test_the_player_plays_on_open(browser, pages):
+    browser.open(pages["leg"])
+    deadline = time.monotonic() + PLAYING
+    while shown_time(browser) == 0.0 and time.monotonic() < deadline:
+        browser.evaluate("new Promise((done) => setTimeout(done, 50))")
+    first = shown_time(browser)
+    assert first > 0.0, f"the overlay still shows t = 0 after {PLAYING:.0f} s"
+    browser.evaluate("new Promise((done) => setTimeout(done, 300))")
+    assert shown_time(browser) != first, "the shown time does not advance"
+
+
+def test_the_overlay_shows_fault_states_and_legend(browser, pages):
+    browser.open(pages["leg"])
+    page = browser.evaluate("document.documentElement.outerHTML")
+    faults = re.search(r'id="hydftc-faults"[^>]*>(.*?)</div></div>', page, re.S).group(1)
+    assert "proposed: hip_cylinder healthy, knee_cylinder healthy" in faults
+    assert "P1 &minus; P2" in page or "P1 \u2212 P2" in page
+    # meshcat's control panel and its Animations folder are open (play / pause visible)
+    assert "Animations" in page and "close-button" in page and "Close Controls" in page
+    # pixels: the overlay box is drawn over the scene's top-left corner
+    with_box = frame(browser, pages["leg"], LATE)
+    without = frame(browser, pages["bare"], LATE)
+    corner = (slice(10, 60), slice(10, 200))
+    assert changed(with_box[corner], without[corner]) > 0.3, "the overlay is not drawn"
