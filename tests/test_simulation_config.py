@@ -210,7 +210,7 @@ def test_reference_at_its_limit_is_accepted(paper_config_path):
 
 @pytest.mark.parametrize(("window", "onset", "ok"), [
     ([10.0, 40.0], 40.0, True), ([10.0, 40.5], 40.0, False), ([40.0, 50.0], 40.0, False),
-    ([45.0, 50.0], 40.0, True),  # fault before the window (e.g. from t = 0): allowed, A-entry
+    ([45.0, 50.0], 40.0, True),  # fault before the window (e.g. from t = 0): allowed, A26
 ])
 def test_healthy_window_must_end_before_the_onsets(paper_config_path, window, onset, ok):
     overrides = {"metrics.healthy_window": window, "faults[0].onset": onset}

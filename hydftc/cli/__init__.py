@@ -457,7 +457,7 @@ def valve_groups_text(config: dict) -> str:
     """A line naming the robot's valve groups and their cylinders, or "" if it has none.
 
     The tables name a group by its valve: its cylinders share one pressure pair, so a fault of
-    either is detected and identified on the group (docs/assumptions.md A102).
+    either is detected and identified on the group (docs/assumptions.md A104).
     """
     robot = load_robot(config["robot"]["urdf"])
     labels = [label for label, group in zip(robot.valves.labels(robot.cylinders),
@@ -465,7 +465,7 @@ def valve_groups_text(config: dict) -> str:
     if not labels:
         return ""
     return ("\nvalve groups (one pressure pair each: a fault of one of its cylinders is detected "
-            "and identified on the group, docs/assumptions.md A102): " + "; ".join(labels))
+            "and identified on the group, docs/assumptions.md A104): " + "; ".join(labels))
 
 
 def _cmd_run(args: argparse.Namespace) -> int:

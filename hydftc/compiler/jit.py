@@ -8,7 +8,7 @@ functions on the plant-derivative and per-joint paths (the derivative and its ti
 fault-channel and profile lookups, the force-dynamics terms): inlined (numba IR) into their
 callers, where a call would cost more than the body. Inlining the whole tree instead (every
 `per_sample` function, as up to issue 15) made numba's IR inliner re-process every callee at
-every call site: about 2/3 of a cold compile of the loop (docs/assumptions.md A80). Neither
+every call site: about 2/3 of a cold compile of the loop (docs/assumptions.md A95). Neither
 changes any arithmetic: results are bit-identical either way.
 
 `per_sample_scalar` is `per_sample` for scalar kernels that Python also calls on arrays (the

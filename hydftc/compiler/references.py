@@ -3,7 +3,7 @@
 numba passes a NamedTuple by value: an aggregate of every field (an array is 7 or 9 machine
 words), copied into every inlined call and loaded whole at every attribute access. The closed
 loop's arguments hold about 2100 such words, and the cost of compiling it grows with their size
-times their uses (docs/assumptions.md A65, A80). `by_reference(value)` writes the tuple once into
+times their uses (docs/assumptions.md A65, A95). `by_reference(value)` writes the tuple once into
 a buffer in the layout compiled code uses and hands compiled code a pointer to it
 (`ReferenceType`, one word): an attribute access is an address computation, and only the field
 read is loaded. Compiled code reads a reference exactly as it reads the tuple (`plant.actuators.

@@ -1,7 +1,7 @@
 """The built-in fault types: what hydraulic engineers see on real machines.
 
 Each declaration gives the type's own fields and the few lines saying where it acts
-(`hydftc.faults.base.FaultType`). Magnitudes, units and sources: docs/assumptions.md (A-faults).
+(`hydftc.faults.base.FaultType`). Magnitudes, units and sources: docs/assumptions.md (F1-F10).
 """
 
 from __future__ import annotations

@@ -8,7 +8,7 @@ Two methods, chosen by `simulation.integrator`:
   boundary is always hit exactly (the held command changes there), so a sample starts with a
   fresh first stage; within a sample the last stage of an accepted step is the first of the
   next (first same as last). Why this pair rather than Dormand-Prince 5(4): the table cells need
-  only a few significant digits (docs/assumptions.md A21, A51), where a third-order pair with
+  only a few significant digits (docs/assumptions.md A21, A52), where a third-order pair with
   4 derivatives per step is cheaper than a fifth-order one with 7, and the plant is only
   piecewise smooth (orifice roots, end stops, sampled command), which takes the advantage of
   high order away.

@@ -197,7 +197,7 @@ def _by_reference(arguments: tuple) -> tuple:
     """A compiled loop's arguments with every NamedTuple passed by reference.
 
     The loop then compiles a pointer for each instead of every field at every inlined use: a
-    fraction of the compile time (`hydftc.compiler.references`, docs/assumptions.md A80).
+    fraction of the compile time (`hydftc.compiler.references`, docs/assumptions.md A95).
     """
     return tuple(by_reference(a) if hasattr(a, "_fields") else a for a in arguments)
 

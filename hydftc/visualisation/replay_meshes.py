@@ -3,8 +3,7 @@
 example-robot-data ships IIT's HyQ meshes (``meshes/leg/hipassembly.dae``, ``upperleg.dae``,
 ``lowerleg.dae``), drawn in the frames of its URDF, which differ from those of
 ``robots/hyq_leg.urdf``. Each mesh therefore gets one fixed transform into our link frame,
-derived from the geometry of both legs (docs/hyq_leg_reference.md; docs/assumptions.md A-entry
-"HyQ meshes"):
+derived from the geometry of both legs (hyq_leg_reference; docs/assumptions.md A40):
 
 * upper and lower leg: in example-robot-data a link runs along its +x axis from its joint (knee
   at x = 0.35 m, foot at x = 0.346 m) and turns about +z; ours runs along -z (knee at
