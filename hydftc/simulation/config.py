@@ -180,8 +180,8 @@ def _check_value(where: str, field: Field, value: Any, base: Path) -> Any:
             raise ConfigError(f"{where} = {value!r} is not allowed; {field.allowed()}")
         return value
     if kind == "path":
-        if not isinstance(value, str):
-            raise ConfigError(f"{where} = {value!r} must be a path string")
+        if not isinstance(value, str) or "\x00" in value:
+            raise ConfigError(f"{where} = {value!r} must be a path string (no NUL character)")
         return str((base / value).resolve())
     if kind == "int":
         if isinstance(value, bool) or not isinstance(value, int):
