@@ -1,5 +1,6 @@
 """The <hydftc:actuator> annotation: parsed values and one-line errors on bad input."""
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -8,7 +9,7 @@ from urdf_edits import write_edited
 
 from hydftc.errors import HydftcError, ModelError
 from hydftc.model import ActuatorSpec, Robot, load_robot
-from hydftc.model.annotations import NAMESPACE
+from hydftc.model.annotations import NAME_PATTERN, NAMESPACE
 
 HIP_END = "</hydftc:actuator>"
 
@@ -259,3 +260,70 @@ def test_bad_rotary_annotation(tmp_path: Path, test_robots_dir: Path) -> None:
     path.write_text(text.replace('volume_cap="3e-5"', 'volume_cap="1e-5"'))
     with pytest.raises(ModelError, match=r"actuator 'rotary3' on joint 'j3': chamber volume V1"):
         load_robot(path)
+
+
+# --------------------------------------------------------------------------- names
+HOSTILE = "hip&lt;/script&gt;&lt;script&gt;document.title='PWNED'&lt;/script&gt;"  # as in XML
+"""A name that would run script where a page inlines it raw, written with XML entities."""
+HOSTILE_NAMES = {  # case -> (folder fixture, file, attribute as shipped, element in the message)
+    "actuator": ("robots_dir", "hyq_leg.urdf", 'name="hip_cylinder"', "<hydftc:actuator>"),
+    "joint": ("robots_dir", "hyq_leg.urdf", 'joint="hip_fe"', "<hydftc:actuator>"),
+    "end_effector": ("robots_dir", "hyq_leg.urdf", 'frame="foot"', "<hydftc:end_effector>"),
+    "pivot": ("robots_dir", "hyq_leg.urdf", 'rod="hip_cylinder_rod"',
+              "<hydftc:pivots> of actuator 'hip_cylinder'"),
+    "valve_group": ("test_robots_dir", "planar3_twin.urdf", 'valve="valve2"',
+                    "<hydftc:actuator>"),
+    "linkage": ("test_robots_dir", "planar3_machine.urdf", 'ground="rocker_pivot"',
+                "<hydftc:linkage> of actuator"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(HOSTILE_NAMES))
+def test_a_hostile_name_is_refused_in_one_line(
+    tmp_path: Path, request: pytest.FixtureRequest, case: str
+) -> None:
+    folder, name, shipped, element = HOSTILE_NAMES[case]
+    text = (request.getfixturevalue(folder) / name).read_text()
+    attr = shipped.split("=")[0]
+    assert shipped in text, shipped
+    path = tmp_path / name
+    path.write_text(text.replace(shipped, f'{attr}="{HOSTILE}"', 1))
+    value = "hip</script><script>document.title='PWNED'</script>"
+    with pytest.raises(ModelError) as info:
+        load_robot(path)
+    assert re.fullmatch(
+        rf"{re.escape(name)}: {re.escape(element)}.*: attribute '{attr}' = "
+        rf"{re.escape(repr(value))} is not a name; allowed characters: "
+        r"A-Z a-z 0-9 _ \. - \(a letter or _ first\)", str(info.value)), str(info.value)
+
+
+@pytest.mark.parametrize("name", ["hip cylinder", "hip&#10;cylinder", "1hip", "hip/cyl",
+                                  "hip\u00e9"])
+def test_a_name_outside_the_pattern_is_refused(
+    tmp_path: Path, robots_dir: Path, name: str
+) -> None:
+    path = write_edited(tmp_path, robots_dir, 'name="hip_cylinder"', f'name="{name}"')
+    with pytest.raises(ModelError, match=r"^hyq_leg\.urdf: <hydftc:actuator>: attribute "
+                       r"'name' = '.*' is not a name; allowed characters: A-Z a-z") as info:
+        load_robot(path)
+    assert "\n" not in str(info.value)  # a newline in the name is shown as \n
+
+
+@pytest.mark.parametrize("name", ["hip_cylinder.v2", "_hip", "Hip-1"])
+def test_names_inside_the_pattern_load(tmp_path: Path, robots_dir: Path, name: str) -> None:
+    assert re.fullmatch(NAME_PATTERN, name)
+    path = write_edited(tmp_path, robots_dir, 'name="hip_cylinder"', f'name="{name}"')
+    assert load_robot(path).actuators[0].name == name
+
+
+@pytest.mark.parametrize("path", sorted(
+    [*(Path(__file__).parent.parent / "robots").glob("*.urdf"),
+     *(Path(__file__).parent / "robots").glob("*.urdf")]), ids=lambda p: p.name)
+def test_every_shipped_robot_has_names_inside_the_pattern(path: Path) -> None:
+    robot = load_robot(path)
+    for spec in robot.actuators:
+        names = [spec.name, spec.joint, spec.base_frame, spec.rod_frame, spec.valve]
+        if spec.linkage is not None:
+            names += [spec.linkage.base, spec.linkage.ground, spec.linkage.output]
+        for name in [*names, robot.end_effector]:
+            assert name is None or re.fullmatch(NAME_PATTERN, name), name

@@ -83,6 +83,11 @@ stroke = q_max - q_min. A URDF ``continuous`` joint (no limits) takes a ``motor`
 Numbers are ``xsd:double`` literals (see :mod:`hydftc.model.xsd`): ``4_65e-4``, ``nan`` or
 ``inf`` are errors, not 0.0465 or a non-finite value.
 
+Names (``name``, ``joint``, ``valve``, and the frames of ``end_effector``, ``pivots`` and
+``linkage``) match `NAME_PATTERN`: ASCII letters, digits, ``_``, ``.`` and ``-``, starting with a
+letter or ``_`` (they reach replay pages, records and tables; see docs/assumptions.md, A118).
+``type`` and ``branch`` are one of their listed words.
+
 Unknown elements in the namespace, unknown attributes and missing ones are errors; the message
 suggests the nearest valid name. Geometric checks (stroke range, chamber volumes over the joint
 range) need the kinematics and are done by :func:`hydftc.model.load_robot`.
@@ -92,6 +97,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 import xml.etree.ElementTree as ET
 from collections.abc import Collection, Mapping
 from dataclasses import dataclass
@@ -106,6 +112,12 @@ from hydftc.model.xsd import xsd_double
 
 _Length = TypeVar("_Length", float, np.ndarray)  # an actuator position, or an array of them
 
+NAME_PATTERN = "[A-Za-z_][A-Za-z0-9_.-]*"
+"""What a name in the annotation may be (actuators, valve groups, joints and frames it names)."""
+NAME_CHARACTERS = "A-Z a-z 0-9 _ . - (a letter or _ first)"
+"""`NAME_PATTERN` in words, for error messages."""
+_NAME = re.compile(NAME_PATTERN)
+
 NAMESPACE = "https://github.com/hydftc/hydftc/urdf"
 """XML namespace URI of the hydftc annotation."""
 
@@ -119,15 +131,16 @@ _CHILDREN = {"cylinder": (*_TRANSMISSIONS, "cylinder", *_COMMON, *_OPTIONAL),
              "rotary": ("rotary", *_COMMON, *_OPTIONAL),
              "motor": ("motor", *_COMMON, *_OPTIONAL)}
 
-# attribute -> (unit, constraint) with constraint in {"name", "positive", "nonnegative", "real"}
+# attribute -> (unit, constraint) with constraint in {"name", "word", "positive", "nonnegative",
+# "real"}: a "name" matches NAME_PATTERN, a "word" is one of a fixed list (checked by its reader)
 _SCHEMA: dict[str, dict[str, tuple[str, str]]] = {
     "end_effector": {"frame": ("", "name")},
-    "actuator": {"name": ("", "name"), "joint": ("", "name"), "type": ("", "name"),
+    "actuator": {"name": ("", "name"), "joint": ("", "name"), "type": ("", "word"),
                  "valve": ("", "name")},
     "pivots": {"base": ("", "name"), "rod": ("", "name")},
     "linkage": {
         "base": ("", "name"), "ground": ("", "name"), "output": ("", "name"),
-        "rocker": ("m", "positive"), "coupler": ("m", "positive"), "branch": ("", "name"),
+        "rocker": ("m", "positive"), "coupler": ("m", "positive"), "branch": ("", "word"),
     },
     "cylinder": {
         "bore": ("m", "positive"),
@@ -342,10 +355,15 @@ class _Element:
                 raise ModelError(f"{self.where}: missing attribute '{attr}'")
 
     def text(self, attr: str) -> str:
-        """A name-valued attribute (non-empty)."""
+        """A name- or word-valued attribute (non-empty; a name matches `NAME_PATTERN`)."""
         value = self.elem.attrib[attr].strip()
         if not value:
             raise self.fail(attr, value, "", "a non-empty name")
+        if _SCHEMA[self.tag][attr][1] == "name" and not _NAME.fullmatch(value):
+            raise ModelError(  # repr: a newline or a control character in the name stays visible
+                f"{self.where}: attribute '{attr}' = {value!r} is not a name; allowed "
+                f"characters: {NAME_CHARACTERS}"
+            )
         return value
 
     def number(self, attr: str) -> float:
