@@ -28,6 +28,11 @@ Two ways to show it:
   commands exactly as meshcat's server does (same scene tree, same encoding), so no server
   process is needed.
 
+A static page is made to be shared, and what it shows (robot and actuator names, labels,
+controller names) comes from robot files and records written by others: every string enters the
+page through :func:`html_text` (HTML text and attributes) or :func:`script_json` (data inside a
+``<script>``), so none can end an element or run as script. The scene commands are base64.
+
 Command line (registered by :func:`add_replay_command`)::
 
     hydftc replay RECORD... [--html OUT.html] [--speed X] [--fps N] [--color-by pressure|fault]
@@ -38,6 +43,7 @@ from __future__ import annotations
 
 import argparse
 import base64
+import html
 import json
 import math
 import os
@@ -163,6 +169,33 @@ _HTML = """<!DOCTYPE html>
 
 
 # --------------------------------------------------------------------------- static scenes
+def html_text(text: object) -> str:
+    """`text` as HTML text or a quoted attribute value: ``& < > " '`` as character references.
+
+    Every string a replay page shows as HTML goes through here (see also `script_json`).
+    """
+    return html.escape(str(text), quote=True)
+
+
+_SCRIPT_UNSAFE = {"<": "\\u003c", ">": "\\u003e", "&": "\\u0026", "\u2028": "\\u2028",
+                  "\u2029": "\\u2029"}
+"""What JSON may hold but a ``<script>`` element may not: ``</script>`` or ``<!--`` would end or
+change the element, U+2028 / U+2029 end a line in older JavaScript; each as its \\u escape."""
+
+
+def script_json(value: Any) -> str:
+    r"""`value` as JSON that can stand inside a ``<script>`` element as a JavaScript literal.
+
+    The JSON of `json.dumps` with ``<``, ``>``, ``&``, U+2028 and U+2029 written as ``\u``
+    escapes, the same string to a JSON or JavaScript parser. Every value a replay page's
+    scripts read goes through here (see also `html_text`).
+    """
+    text = json.dumps(value)
+    for unsafe, escape in _SCRIPT_UNSAFE.items():
+        text = text.replace(unsafe, escape)
+    return text
+
+
 def _create_command(data: bytes) -> str:
     """One scene command as JavaScript, encoded as meshcat's server encodes it."""
     return (
@@ -228,8 +261,8 @@ class StaticWindow:
         viewer_js = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
         commands = "".join(_create_command(c) for c in self.commands())
         return _HTML.format(
-            title=self.title, mainminjs=viewer_js.read_text(encoding="utf-8"), commands=commands,
-            overlay=self.overlay,
+            title=html_text(self.title), mainminjs=viewer_js.read_text(encoding="utf-8"),
+            commands=commands, overlay=self.overlay,
         )
 
 
@@ -965,9 +998,9 @@ def overlay_html(drawn: Sequence[Drawn], clip_rate: float, fps: int, color_by: s
                   f"+{bar:.0f} bar")
     else:
         legend = "barrel colour: " + ", ".join(
-            f'<span style="background:{_hex_css(c)}">&nbsp;&nbsp;&nbsp;</span> {label}'
+            f'<span style="background:{_hex_css(c)}">&nbsp;&nbsp;&nbsp;</span> {html_text(label)}'
             for c, label in zip(palette, FAULT_LABELS, strict=True))
-    data = json.dumps({"runs": runs, "rate": clip_rate, "fps": fps, "labels": FAULT_LABELS})
+    data = script_json({"runs": runs, "rate": clip_rate, "fps": fps, "labels": FAULT_LABELS})
     return f"""<div id="hydftc-overlay" style="position:absolute;left:10px;top:10px;
  background:rgba(255,255,255,0.88);color:#111;font:14px sans-serif;padding:8px 12px;
  border-radius:4px;pointer-events:none">

@@ -3,25 +3,31 @@
 Chromium's software WebGL (SwiftShader through ANGLE) draws the scene without a GPU. The browser
 is driven through its DevTools protocol over a pipe (`tests/devtools.py`): a page is loaded, the
 player is paused at a clip time and the frame is captured, so two clip times show two instants of
-the animation, independent of the machine's speed. Without Chromium the test is skipped, except
-in CI (environment variable CI set), where it fails.
+the animation, independent of the machine's speed. A page built from a hostile record (its
+controller name, labels and config text, a page title and a scene name written to run script)
+shows those strings as text and runs none of them. Without Chromium the tests are skipped, except
+in CI (environment variable CI set), where they fail.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import shutil
 import time
 from pathlib import Path
 
+import h5py
+import meshcat.geometry as mg
 import numpy as np
 import pytest
 from devtools import BrowserError, Chromium
 
-from hydftc import build_scenario, load_config, simulate
+import hydftc.replay
+from hydftc import build_scenario, load_config, load_run, simulate
 from hydftc.atomic import write_atomic
-from hydftc.replay import replay_trace
+from hydftc.replay import Shown, replay, replay_runs, replay_trace, static_visualizer
 from hydftc.replay_meshes import SKINS, mesh_directory
 
 REPO = Path(__file__).resolve().parent.parent
@@ -147,3 +153,84 @@ def test_the_overlay_shows_fault_states_and_legend(browser, pages):
     without = frame(browser, pages["bare"], LATE)
     corner = (slice(10, 60), slice(10, 200))
     assert changed(with_box[corner], without[corner]) > 0.3, "the overlay is not drawn"
+
+
+# --------------------------------------------------------------------------- hostile strings
+RUNS = "window.__ran = (window.__ran || []).concat"  # each payload adds its name when it runs
+HOSTILE = (f"</script><script>document.title='PWNED';{RUNS}('script')</script>"
+           f"<img src=x onerror=\"{RUNS}('markup')\"><!--<script>\u2028\u2029&amp;")
+"""A controller name, a label and config text written to run script wherever a page inlines it."""
+HOSTILE_TITLE = f"</title><img src=x onerror=\"{RUNS}('title')\">"
+HOSTILE_NODE = f"<img src=x onerror=\"{RUNS}('scene')\">"  # no "/": one meshcat path element
+SHORT_FAULT = {  # 0.5 s with a fault (a record holds at least one fault column)
+    "simulation.duration": 0.5,
+    "metrics.healthy_window": [0.1, 0.25],
+    "metrics.faulty_window": [0.25, 0.5],
+    "faults": [{"actuator": "hip_cylinder", "profile": "step", "onset": 0.25, "final": 1.0e-9}],
+    "controller.detection_ignore_until": 0.05,
+}
+SHOWN = """[document.title, window.__ran || [], document.querySelectorAll("img").length,
+ document.getElementById("hydftc-faults").textContent, document.body.textContent]"""
+
+
+def _hostile_pages(record: Path, workdir: Path, prefix: str) -> dict[str, Path]:
+    """The page `hydftc replay` writes for the record twice, and one with a hostile title and
+    scene name."""
+    pages = {"record": replay([record, record], html=workdir / f"{prefix}record.html", fps=10)}
+    result = load_run(record)
+    vis = replay_runs([Shown(result.controller, result.trace, result.config)],
+                      static_visualizer(HOSTILE_TITLE), fps=10)
+    vis["hydftc"][HOSTILE_NODE].set_object(mg.Sphere(0.01))
+    pages["title"] = write_atomic(workdir / f"{prefix}title.html", vis.static_html())
+    return {name: Path(page) for name, page in pages.items()}
+
+
+@pytest.fixture(scope="module")
+def hostile(tmp_path_factory):
+    """Pages of a record whose controller name and config text are `HOSTILE`: as exported, and
+    as they would be without escaping (the control: there the payloads run)."""
+    run = simulate(build_scenario(load_config(REPO / "configs" / "paper_fig.toml", SHORT_FAULT)),
+                   "proposed")
+    workdir = tmp_path_factory.mktemp("hostile")
+    record = run.save(workdir / "run.h5")
+    with h5py.File(record, "r+") as handle:  # what a record from someone else may hold
+        handle.attrs["controller"] = HOSTILE
+        config = json.loads(handle.attrs["config"])
+        config["note"] = HOSTILE
+        handle.attrs["config"] = json.dumps(config)
+    escaped = _hostile_pages(record, workdir, "")
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(hydftc.replay, "script_json", json.dumps)
+        patch.setattr(hydftc.replay, "html_text", str)
+        raw = _hostile_pages(record, workdir, "raw_")
+    return {"escaped": escaped, "raw": raw}
+
+
+def shown(browser: Chromium, page: Path) -> list:
+    """Title, payloads run, <img> count, overlay text and body text of `page` once loaded."""
+    try:
+        browser.open(page)
+        return browser.evaluate(SHOWN)
+    except BrowserError as error:
+        pytest.fail(f"{page.name}: {error}")
+
+
+def test_a_hostile_record_runs_no_script_in_its_page(browser, hostile):
+    title, ran, images, faults, text = shown(browser, hostile["escaped"]["record"])
+    assert (title, ran, images) == ("hydftc replay: record", [], 0)
+    # both runs' labels shown as text, the overlay's script working
+    assert f"{HOSTILE} [1]: hip_cylinder " in faults  # healthy or leaking: the clip plays
+    assert f"{HOSTILE} [2]: hip_cylinder " in faults
+    title, ran, images, faults, text = shown(browser, hostile["escaped"]["title"])
+    assert (title, ran, images) == (HOSTILE_TITLE, [], 0)
+    assert f"{HOSTILE}: hip_cylinder " in faults
+    assert HOSTILE_NODE in text  # meshcat's scene tree shows the node's name as text
+
+
+def test_the_same_page_without_escaping_runs_the_payloads(browser, hostile):
+    """The control: the hostile strings do run where a page inlines them raw."""
+    title, ran, _, _, _ = shown(browser, hostile["raw"]["record"])
+    assert title == "PWNED" and "script" in ran
+    title, ran, _, _, _ = shown(browser, hostile["raw"]["title"])
+    assert "title" in ran
+    assert "scene" not in ran  # meshcat writes scene names as text in either case

@@ -35,6 +35,7 @@ from hydftc.replay import (
     export_html,
     fault_state,
     frame_rows,
+    html_text,
     linkage_drawings,
     notebook_replay,
     pressure_bins,
@@ -43,6 +44,7 @@ from hydftc.replay import (
     replay_runs,
     replay_trace,
     rotary_drawings,
+    script_json,
     segment_transform,
     static_visualizer,
 )
@@ -508,6 +510,45 @@ def test_overlay_shows_time_fault_states_and_the_colour_legend(run, leg):
     assert set(hip[:5]) == {"0"} and set(hip[5:]) == {"1"}
     fault = replay_trace(run.trace, run.config, robot=leg, fps=10, color_by="fault")
     assert "healthy" in fault.window.overlay and "leaking" in fault.window.overlay
+
+
+# --------------------------------------------------------------------------- escaping
+HOSTILE = "</script><script>document.title='PWNED'</script><!--<script>&amp;\u2028\u2029\"'"
+"""What a robot file or a record may hold: it ends a script, opens a comment, breaks JS lines."""
+
+
+@pytest.mark.parametrize("value", [HOSTILE, {"label": HOSTILE, "runs": [HOSTILE, 1.5]},
+                                   "</SCRIPT >", "\u00e9\u2028", "a\\<b"])
+def test_script_json_has_nothing_a_script_element_reacts_to(value):
+    text = script_json(value)
+    assert json.loads(text) == value  # the same value to a JSON (and so a JavaScript) parser
+    for unsafe in ("<", ">", "&", "\u2028", "\u2029"):
+        assert unsafe not in text
+    assert text.isascii()
+
+
+def test_script_json_writes_the_unsafe_characters_as_u_escapes():
+    assert script_json("</script>&") == '"\\u003c/script\\u003e\\u0026"'
+    assert script_json("\u2028\u2029") == '"\\u2028\\u2029"'
+    assert script_json(["a", 1]) == json.dumps(["a", 1])  # nothing else changes
+
+
+def test_html_text_escapes_text_and_attribute_values():
+    assert html_text("<b a=\"1\" b='2'>&amp;</b>") == (
+        "&lt;b a=&quot;1&quot; b=&#x27;2&#x27;&gt;&amp;amp;&lt;/b&gt;")
+    assert html_text(3.5) == "3.5" and html_text("hip_cylinder") == "hip_cylinder"
+
+
+def test_a_hostile_label_and_title_reach_the_page_escaped(run, leg):
+    vis = replay_runs([Shown(HOSTILE, run.trace, run.config, leg)],
+                      static_visualizer(HOSTILE), fps=5)
+    page = vis.static_html()
+    plain = replay_trace(run.trace, run.config, robot=leg, fps=5).static_html()
+    assert HOSTILE not in page and "PWNED'</script>" not in page and "<!--<script>" not in page
+    assert page.count("</script>") == plain.count("</script>")  # no element ended early
+    assert f"<title>{html_text(HOSTILE)}</title>" in page
+    (blob,) = re.findall(r"const data = (\{.*?\});\n", page)
+    assert json.loads(blob)["runs"][0]["label"] == HOSTILE  # shown as it is, as text
 
 
 def camera_distance(html: str) -> float:
