@@ -33,6 +33,7 @@ from hydftc.visualisation.replay_meshes import SKINS, mesh_directory
 REPO = Path(__file__).resolve().parent.parent
 BROWSERS = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
 EARLY, LATE = 0.3, 1.3  # clip times of the two frames compared [s]
+CLIP = 2.0  # simulated duration of the replayed run [s]
 PLAYING = 30.0  # [s] of wall time the player may take to show a clip time above 0 after opening
 CHANGED = 30  # summed |RGB difference| above which a pixel counts as changed
 LEG_PIXELS = 0.01  # fraction of changed pixels the leg must make against the empty scene
@@ -87,7 +88,7 @@ def pages(tmp_path_factory):
     """A 2 s replay of the paper's figure scenario, the same scene without the leg, without
     its meshes, and without the overlay."""
     config = load_config(REPO / "configs" / "paper_fig.toml", {
-        "simulation.duration": 2.0,
+        "simulation.duration": CLIP,
         "metrics.healthy_window": [0.5, 1.0],
         "metrics.faulty_window": [1.0, 2.0],
         "faults": [],
@@ -137,7 +138,10 @@ def test_the_player_plays_on_open(browser, pages):
     first = shown_time(browser)
     assert first > 0.0, f"the overlay still shows t = 0 after {PLAYING:.0f} s"
     browser.evaluate("new Promise((done) => setTimeout(done, 300))")
-    assert shown_time(browser) != first, "the shown time does not advance"
+    # On a loaded machine the first read can come after the clip's last frame (t = 1.97 s of
+    # 2 s seen): it has then advanced from 0 to its end, and it stays there.
+    at_end = first >= CLIP - 0.1
+    assert at_end or shown_time(browser) != first, "the shown time does not advance"
 
 
 def test_the_overlay_shows_fault_states_and_legend(browser, pages):
