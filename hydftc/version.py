@@ -1,3 +1,3 @@
 """The version of hydftc (kept in one module that imports nothing, so any module may read it)."""
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
