@@ -39,7 +39,7 @@ plugins:
             docstring_options:
               warn_missing_types: false
             show_source: false
-            show_root_heading: true
+            show_root_heading: false
             show_root_toc_entry: false
             show_submodules: false
             members_order: source
