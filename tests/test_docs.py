@@ -37,3 +37,16 @@ def test_every_controller_and_valve_setting_is_on_the_actuator_page():
     missing = [key for key, _ in gen.schema_keys()
                if key.startswith(("controller.", "valve.")) and f"`{key}`" not in page]
     assert not missing
+
+
+def test_every_annotation_element_and_attribute_is_in_the_urdf_guide():
+    from hydftc.model import annotations
+
+    page = (DOCS / "guide" / "urdf.md").read_text(encoding="utf-8")
+    for element, attributes in annotations._SCHEMA.items():
+        assert f"<hydftc:{element}" in page, element  # shown in an example
+        for attribute in attributes:
+            assert f"{attribute}=" in page, (element, attribute)
+    for kind in ("cylinder", "rotary", "motor"):
+        assert f'type="{kind}"' in page
+    assert 'valve="boom_valve"' in page  # a valve group
