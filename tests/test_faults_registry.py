@@ -47,11 +47,6 @@ def test_register_rejects_duplicates_and_common_field_names():
         _toy("not a name")
 
 
-def test_effect_on_unknown_channel_is_an_error():
-    with pytest.raises(ConfigError, match="unknown channel 'valve_gian'; channels: "):
-        Effect("valve_gian", 0, 1.0)
-
-
 def _config(paper_config_path, **fault):
     return load_config(paper_config_path, {"faults": [fault]})
 

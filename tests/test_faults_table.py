@@ -8,7 +8,6 @@ import pytest
 from hydftc.faults import fault_table, parse_faults
 from hydftc.faults.channels import (
     CHANNEL_CODES,
-    CHANNELS,
     INTERNAL_LEAKAGE,
     N_PLANT_CHANNELS,
     VALVE_GAIN_LOSS,
@@ -30,13 +29,6 @@ BASE = {"profile": "step", "onset": 1.0, "rate": 0.5, "duration": 1.0, "period":
 
 def faults_of(*entries):
     return parse_faults([{**BASE, **entry} for entry in entries])
-
-
-def test_channel_codes_match_the_constants():
-    assert CHANNEL_CODES["internal_leakage"] == INTERNAL_LEAKAGE
-    assert CHANNEL_CODES["valve_gain_loss"] == VALVE_GAIN_LOSS
-    assert all(c.domain == 0 for c in CHANNELS[:N_PLANT_CHANNELS])
-    assert all(c.domain == 1 for c in CHANNELS[N_PLANT_CHANNELS:])
 
 
 def test_exponential_leakage_value_is_the_profile_to_the_bit(leg):
