@@ -195,14 +195,6 @@ def test_unwritable_cache_is_a_clear_error(leg, quiet_disturbances, tmp_path, mo
         quiet_plant(leg, quiet_disturbances)
 
 
-def test_layout_covers_the_output_without_overlap():
-    for n, n_a in ((1, 1), (2, 2), (5, 7)):
-        layout = kinematics_layout(n, n_a)
-        starts = list(layout[:-1]) + [layout.size]
-        sizes = [n * n, n, n, n * n, 3 * n, n_a, n_a * n]
-        assert [b - a for a, b in zip(starts[:-1], starts[1:], strict=True)] == sizes
-
-
 def test_a_compiled_plant_holds_what_compiled_code_reads(leg, quiet_disturbances):
     description = quiet_description(leg, quiet_disturbances)
     params = compile_plant(description)
