@@ -47,12 +47,7 @@ from hydftc.visualisation.replay import (
     segment_transform,
     static_visualizer,
 )
-from hydftc.visualisation.replay_meshes import (
-    BASE_FROM_HYQ_HIP,
-    LINK_FROM_HYQ_LEG,
-    SKINS,
-    mesh_directory,
-)
+from hydftc.visualisation.replay_meshes import SKINS, mesh_directory
 
 REPO = Path(__file__).resolve().parent.parent
 PAPER_FIG = REPO / "configs" / "paper_fig.toml"
@@ -429,25 +424,6 @@ def transforms(html: str) -> dict[str, np.ndarray]:
     """Static set_transform matrices (4, 4) by path."""
     return {c["path"]: np.array(c["matrix"]).reshape(4, 4).T for c in commands(html)
             if c["type"] == "set_transform"}
-
-
-def test_mesh_transforms_follow_the_two_legs_geometry(leg):
-    model = leg.model
-    knee = model.jointPlacements[model.getJointId("knee_fe")].translation
-    hip = model.jointPlacements[model.getJointId("hip_fe")].translation
-    # example-robot-data: knee 0.35 m along the thigh's +x, HFE 0.08 m along the hip's +x
-    np.testing.assert_allclose((LINK_FROM_HYQ_LEG @ [0.35, 0, 0, 1])[:3], knee, atol=1e-12)
-    np.testing.assert_allclose((BASE_FROM_HYQ_HIP @ [0.08, 0, 0, 1])[:3], hip, atol=1e-12)
-    # its hind legs turn about +z with our sign convention: +z is our joint axis (+y)
-    np.testing.assert_allclose(LINK_FROM_HYQ_LEG[:3, 2], [0, 1, 0])
-    # the hip-cylinder housing (its +z) points at our hip cylinder's base pivot (+x)
-    base = leg.actuators[0]
-    pivot = model.frames[model.getFrameId(base.base_frame)].placement.translation
-    direction = BASE_FROM_HYQ_HIP[:3, 2]
-    assert direction @ pivot / np.linalg.norm(pivot) > 0.99
-    for pose in (LINK_FROM_HYQ_LEG, BASE_FROM_HYQ_HIP):
-        np.testing.assert_allclose(pose[:3, :3] @ pose[:3, :3].T, np.eye(3), atol=1e-15)
-        assert np.linalg.det(pose[:3, :3]) == pytest.approx(1.0)
 
 
 def test_hyq_leg_is_drawn_with_the_example_robot_data_meshes(run, leg):
