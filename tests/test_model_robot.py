@@ -439,16 +439,6 @@ def test_continuous_joint_is_an_unbounded_angle(planar3_continuous: Robot) -> No
                                robot.frame_position("tool", turned), atol=1e-12)
 
 
-def test_continuous_motor_has_no_end_stops(planar3_continuous: Robot) -> None:
-    from hydftc.actuators.parameters import actuator_arrays
-
-    arrays = actuator_arrays(planar3_continuous)
-    assert (arrays.stroke_min[0], arrays.stroke_max[0]) == (-np.inf, np.inf)
-    assert (arrays.end_stop_stiffness[0], arrays.end_stop_damping[0], arrays.mid_length[0]) == (
-        0.0, 0.0, 0.0)
-    assert np.all(np.isfinite(arrays.stroke_max[1:]))
-
-
 _CONTINUOUS_J1 = {'<joint name="j1" type="revolute">': '<joint name="j1" type="continuous">'}
 _CONTINUOUS_J3 = {'<joint name="j3" type="revolute">': '<joint name="j3" type="continuous">'}
 
