@@ -60,3 +60,12 @@ def test_the_paper_tables_config_is_the_papers_scenario(paper_config_path):
     one_fault["faults"] = [f for f in config["faults"] if f["actuator"] != "knee_cylinder"]
     assert not is_paper_scenario(one_fault)
     assert {f["actuator"]: f["onset"] for f in config["faults"]} == FAULT_ONSETS
+
+
+@pytest.mark.xfail(strict=True, reason="is_paper_scenario reads faults[k]['actuator'], which a "
+                   "fault on a joint (position_sensor) does not have: KeyError after the run "
+                   "in `hydftc run` and `hydftc compare`")
+def test_a_fault_on_a_joint_is_simply_not_the_papers_scenario(paper_config_path):
+    config = load_config(paper_config_path, {"faults": [
+        {"type": "position_sensor", "joint": "hip_fe", "onset": 40.0, "magnitude": 0.01}]})
+    assert not is_paper_scenario(config)
