@@ -51,15 +51,10 @@ def test_per_joint_rejects_another_length_naming_the_key():
         per_joint("controller.k1", [1.0, 2.0], 3)
 
 
-@pytest.mark.xfail(strict=True, reason="Field.allowed formats bounds with :g, so the seed's "
-                   "upper bound 2**32 - 1 reads 4.29497e+09 (= 4294970000): a rejected seed "
-                   "4294967296 is shown as inside the allowed range")
 def test_allowed_range_shows_integer_bounds_exactly():
     assert Field("int", 0, "", 0, 2**32 - 1).allowed() == "[0, 4294967295]"
 
 
-@pytest.mark.xfail(strict=True, reason="per_joint accepts a nested list of n numbers and returns "
-                   "it 2-D (e.g. (2, 2) for n = 4) instead of refusing it")
 def test_per_joint_refuses_a_nested_list():
     with pytest.raises(ConfigError, match="a.b"):
         per_joint("a.b", [[1.0, 2.0], [3.0, 4.0]], 4)

@@ -48,9 +48,6 @@ def test_bounded_scalar_rejects(value, allow_zero, message):
         bounded_scalar("period", value, "s", allow_zero=allow_zero)
 
 
-@pytest.mark.xfail(strict=True, reason="positive_vector lets numpy's ValueError ('could not "
-                   "convert string to float') through instead of a ConfigError naming the "
-                   "parameter, as bounded_scalar does")
 @pytest.mark.parametrize("value", ["fast", [[1.0], [1.0, 2.0]]])
 def test_positive_vector_rejects_a_non_number_naming_the_parameter(value):
     with pytest.raises(ConfigError, match=r"^gain"):

@@ -45,7 +45,15 @@ class Field:
             return {"str": "a string", "path": "a path string", "bool": "true or false"}[self.kind]
         left = "(" if self.low_open else "["
         unit = f" {self.unit}" if self.unit else ""
-        return f"{left}{self.low:g}, {self.high:g}]{unit}"
+        return f"{left}{_bound(self.low)}, {_bound(self.high)}]{unit}"
+
+
+def _bound(value: float) -> str:
+    """A bound as :g where that is exact (1e+07), else in full (4294967295, not 4.29497e+09)."""
+    short = f"{value:g}"
+    if float(short) == value or not math.isfinite(value):
+        return short
+    return str(int(value)) if value == int(value) else repr(value)
 
 
 def positive(unit: str, default: Any = None, high: float = INF) -> Field:
@@ -69,7 +77,12 @@ def per_joint(key: str, value: Any, n: int) -> np.ndarray:
     Raises:
         ConfigError: If a list has another length than n.
     """
-    arr = np.atleast_1d(np.asarray(value, dtype=float))
+    try:
+        arr = np.atleast_1d(np.asarray(value, dtype=float))
+    except (TypeError, ValueError):
+        raise ConfigError(f"{key} = {value!r} must be a number or a list of {n} numbers") from None
+    if arr.ndim != 1:
+        raise ConfigError(f"{key} = {value!r} must be a number or a flat list of {n} numbers")
     if arr.size == 1:
         return np.full(n, arr[0])
     if arr.size != n:

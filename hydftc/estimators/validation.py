@@ -17,7 +17,11 @@ def positive_vector(name: str, value, unit: str) -> np.ndarray:
         value: The value given.
         unit: Unit for the message, e.g. "1/s".
     """
-    arr = np.atleast_1d(np.asarray(value, dtype=np.float64))
+    try:
+        arr = np.atleast_1d(np.asarray(value, dtype=np.float64))
+    except (TypeError, ValueError):
+        raise ConfigError(f"{name} = {value!r} must be a number or a list of numbers [{unit}]"
+                          ) from None
     if arr.ndim != 1 or arr.size == 0:
         raise ConfigError(
             f"{name} must be a scalar or a non-empty 1-D array (one per channel) [{unit}]; got "
