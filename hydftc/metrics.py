@@ -300,9 +300,10 @@ def window_stats(
     """
     mask = window_mask(time, window)
     if not mask.any():
+        span = (f"samples span [{np.nanmin(time):g}, {np.nanmax(time):g}] s"
+                if np.isfinite(time).any() else "the run has no sample")
         raise ConfigError(
-            f"metrics.{name} = [{window[0]}, {window[1]}] s holds no controller sample "
-            f"(samples span [{np.nanmin(time):g}, {np.nanmax(time):g}] s)"
+            f"metrics.{name} = [{window[0]}, {window[1]}] s holds no controller sample ({span})"
         )
     e = np.degrees(np.abs(error[mask]))  # (k, n)
     mean, std = e.mean(axis=0), e.std(axis=0)

@@ -19,6 +19,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+from hydftc.faults import upgraded_entry
+
 #: Table number of each metric.
 TABLE_NUMBERS = {"max": 3, "mean": 4, "std": 5, "rmse": 6}
 #: Table titles as printed.
@@ -60,6 +62,7 @@ DURATION = 100.0  # [s]
 HEALTHY_WINDOW = (10.0, 40.0)  # [s]
 FAULTY_WINDOW = (70.0, 100.0)  # [s]
 FAULT_ONSETS = {"hip_cylinder": 40.0, "knee_cylinder": 60.0}  # [s]
+PAPER_FAULT_TYPE = "internal_leakage"  # the only fault of the paper (its eq. 7)
 
 
 def paper_value(metric: str, controller: str, window: str, joint: int) -> float | None:
@@ -78,12 +81,19 @@ def paper_value(metric: str, controller: str, window: str, joint: int) -> float 
 
 
 def is_paper_scenario(config: Mapping[str, Any]) -> bool:
-    """Whether a resolved config has the duration, windows and fault onsets of Tables 3-6."""
+    """Whether a resolved config has the duration, windows and faults of Tables 3-6.
+
+    The faults are the paper's if they are internal leakage faults, one per cylinder of
+    `FAULT_ONSETS` at its onset; any other fault (a sensor fault, a second leakage fault on a
+    cylinder) makes a scenario the paper's tables do not describe.
+    """
     m = config["metrics"]
-    onsets = {f["actuator"]: f["onset"] for f in config["faults"]}
+    faults = [upgraded_entry(f) for f in config["faults"]]
+    onsets = sorted((str(f.get("actuator")), float(f["onset"])) for f in faults)
     return (
         config["simulation"]["duration"] == DURATION
         and tuple(m["healthy_window"]) == HEALTHY_WINDOW
         and tuple(m["faulty_window"]) == FAULTY_WINDOW
-        and onsets == FAULT_ONSETS
+        and all(f["type"] == PAPER_FAULT_TYPE for f in faults)
+        and onsets == sorted(FAULT_ONSETS.items())
     )

@@ -209,7 +209,9 @@ def versions() -> dict[str, str]:
 
 def _write_dataset(group: h5py.Group, name: str, data: np.ndarray,
                    attrs: Mapping[str, str]) -> None:
-    chunks = (min(len(data), CHUNK_ROWS),) + data.shape[1:] if len(data) else None
+    # Chunks (and so compression) need every dimension positive: an empty dataset, no rows or
+    # no columns (a run without faults has none in record/fault_value), is stored contiguous.
+    chunks = (min(len(data), CHUNK_ROWS),) + data.shape[1:] if data.size else None
     dataset = group.create_dataset(
         name, data=data, chunks=chunks, compression="gzip" if chunks else None,
         compression_opts=GZIP_LEVEL if chunks else None, shuffle=bool(chunks),

@@ -1,5 +1,6 @@
 """Short scenarios shared by test modules (importable: pytest puts tests/ on sys.path)."""
 
+import json
 from pathlib import Path
 
 PAPER_FIG = Path(__file__).parent.parent / "configs" / "paper_fig.toml"
@@ -14,3 +15,38 @@ SHORT_FIG = {
     "faults": [{"actuator": "hip_cylinder", "onset": 0.15, "final": 1.5e-9},
                {"actuator": "knee_cylinder", "onset": 0.25, "final": 0.7e-9}],
 }
+
+# One entry of every registered fault type on the leg of PAPER_FIG (sensor modes with a recorded
+# value of their own unit), its step onset inside SHORT_FIG after the healthy window. A new type
+# needs an entry here: the tests of compare and of the record's fault columns run each.
+_TARGETS = {
+    "internal_leakage": {"actuator": "hip_cylinder", "magnitude": 1.5e-9},
+    "external_leakage": {"actuator": "knee_cylinder", "chamber": "both", "magnitude": 4e-10},
+    "supply_pressure_drop": {"supply": "main", "magnitude": 2e6},
+    "valve_gain_loss": {"actuator": "hip_cylinder", "magnitude": 0.8},
+    "valve_bias": {"actuator": "knee_cylinder", "magnitude": 0.05},
+    "position_sensor": {"joint": "hip_fe", "mode": "bias", "magnitude": 0.004},
+    "pressure_sensor": {"actuator": "knee_cylinder", "chamber": "cap", "mode": "gain",
+                        "magnitude": 0.1},
+}
+FAULT_EXAMPLES = {name: {"type": name, "profile": "step", "onset": 0.2, **entry}
+                  for name, entry in _TARGETS.items()}
+
+
+def toml_value(value) -> str:
+    """`value` (bool, number, string, list or dict) as a TOML inline value."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k} = {toml_value(v)}" for k, v in value.items()) + "}"
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(toml_value(v) for v in value) + "]"
+    return repr(value)
+
+
+def cli_overrides(overrides: dict) -> list[str]:
+    """Overrides (dotted key -> value) as the command line's ``--set KEY=VALUE`` arguments."""
+    return [arg for key, value in overrides.items()
+            for arg in ("--set", f"{key}={toml_value(value)}")]

@@ -9,10 +9,12 @@ import sys
 from pathlib import Path
 
 import pytest
+from short_scenarios import FAULT_EXAMPLES, PAPER_FIG, SHORT_FIG, cli_overrides
 
 import hydftc
-from hydftc import cli, load_config
+from hydftc import cli, load_config, load_run
 from hydftc.errors import ConfigError, SimulationError
+from hydftc.faults import fault_types
 from hydftc.simulation import build_scenario
 
 REPO = Path(__file__).parent.parent
@@ -189,6 +191,53 @@ def test_run_one_controller(tmp_path):
     assert "real-time factor:" in out
     doc = json.loads(path.read_text())
     assert list(doc["controllers"]) == ["bc2"] and doc["orderings"] == []
+
+
+def test_run_without_faults_saves_its_record(tmp_path):
+    """``run --set 'faults=[]' --out DIR``: a record with no fault column, loaded back."""
+    code, out, err = run_main(["run", CONFIG, "--controller", "proposed", "--out",
+                               str(tmp_path), *TINY[:-2], "--set", "faults=[]"])
+    assert code == 0, err
+    assert f"wrote {tmp_path / 'proposed.h5'}" in out
+    loaded = load_run(tmp_path / "proposed.h5")
+    assert loaded.config["faults"] == []
+    assert loaded.trace.fault_value.shape == (len(loaded.trace.time), 0)
+    assert not [c for c in loaded.to_pandas().columns if c.startswith("fault[")]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["proposed.h5"]
+
+
+def test_run_without_samples_is_one_line(tmp_path):
+    """A run too short for one controller sample stops at its metrics windows, in one line."""
+    short = ["--set", "simulation.duration=5e-5", "--set", "metrics.healthy_window=[0.0, 1e-5]",
+             "--set", "metrics.faulty_window=[2e-5, 5e-5]", "--set", "faults=[]"]
+    code, out, err = run_main(["run", CONFIG, "--controller", "bc2", "--out", str(tmp_path),
+                               *short])
+    assert_one_line_error(code, out, err, 2, "metrics.healthy_window = [0.0, 1e-05] s holds "
+                          "no controller sample (the run has no sample)")
+
+
+def test_fault_examples_cover_every_registered_type():
+    assert sorted(FAULT_EXAMPLES) == sorted(fault_types.names())
+
+
+@pytest.mark.parametrize("fault_type", fault_types.names())
+def test_compare_runs_with_every_fault_type(fault_type, tmp_path):
+    """``compare`` with one fault of each registered type (sensor faults have no actuator)."""
+    entry = FAULT_EXAMPLES[fault_type]
+    path = tmp_path / "compare.json"
+    overrides = {**SHORT_FIG, "faults": [entry]}
+    code, out, err = run_main(["compare", str(PAPER_FIG), "--jobs", "1", "--json", str(path),
+                               *cli_overrides(overrides)])
+    assert code == 0, err
+    assert "Traceback" not in out + err
+    assert "differ from the paper's Tables 3-6 scenario" in out  # not the paper's faults
+    doc = json.loads(path.read_text())
+    assert list(doc["controllers"]) == ["proposed", "bc2", "bca"]
+    for metrics in doc["controllers"].values():
+        (outcome,) = metrics["fault_outcomes"]
+        assert outcome["type"] == fault_type and outcome["onset"] == entry["onset"]
+        if fault_type != "internal_leakage":  # the paper's fault has the tables above instead
+            assert f"{fault_type} {outcome['target']}" in out  # its row of the outcome table
 
 
 def test_compare_output(tiny_compare):

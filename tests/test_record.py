@@ -89,6 +89,35 @@ def test_metrics_null_when_windows_hold_no_sample(run, tmp_path):
         assert "holds no controller sample" in f.attrs["metrics_error"]
 
 
+@pytest.mark.parametrize(("duration", "rows"), [(0.05, 50), (5e-5, 0)],
+                         ids=["fifty_records", "no_record"])
+def test_a_run_without_faults_saves_and_loads(tmp_path, duration, rows):
+    """No fault: a zero-width fault dataset (h5py cannot chunk it); no sample: zero rows."""
+    windows = {"metrics.healthy_window": [0.0, duration / 3],
+               "metrics.faulty_window": [duration / 2, duration]}
+    config = load_config(CONFIG, {**SHORT, **windows, "simulation.duration": duration,
+                                  "faults": []})
+    result = simulate(build_scenario(config), "proposed")
+    assert result.trace.fault_value.shape == (rows, 0)
+    path = result.save(tmp_path / "healthy.h5")
+    loaded = load_run(path)
+    for name in Trace._fields:
+        np.testing.assert_array_equal(getattr(loaded.trace, name), getattr(result.trace, name),
+                                      err_msg=name)
+    assert loaded.config["faults"] == [] and len(loaded.trace.error_time) == 5 * rows
+    frame = loaded.to_pandas()
+    assert frame.shape == (rows, 14 * result.n)  # no fault column
+    assert list(frame.columns) == list(result.to_pandas().columns)
+    with h5py.File(path, "r") as f:
+        assert f["record/fault_value"].shape == (rows, 0)
+        assert f["record/position"].compression == ("gzip" if rows else None)
+    if not rows:  # no sample in the windows: the record says why it holds no metrics
+        assert loaded.stored_metrics is None
+        with h5py.File(path, "r") as f:
+            assert "(the run has no sample)" in f.attrs["metrics_error"]
+    assert load_run(loaded.save(tmp_path / "again.h5")).trace.fault_value.shape == (rows, 0)
+
+
 def test_to_pandas_names_columns_after_joints_and_actuators(saved):
     _, loaded = saved
     frame = loaded.to_pandas()
