@@ -30,7 +30,10 @@ Layout (format ``hydftc-run``, version `FORMAT_VERSION`)::
         time (R,) [s], position (R, n) [rad], desired [rad], velocity [rad/s],
         pressure_cap [Pa], pressure_rod [Pa], command [V], mismatched_estimate [rad/s^2],
         mismatched_true [rad/s^2], matched_estimate [N/s], matched_true [N/s],
-        leakage_estimate [m^3/(s sqrt(Pa))], leakage_true [m^3/(s sqrt(Pa))], switch [-]
+        leakage_estimate [m^3/(s sqrt(Pa))], leakage_true [m^3/(s sqrt(Pa))], switch [-],
+        fault_value (R, F): the true value of each faults[k], each column in the unit of its
+        fault type's value (attribute ``units``: JSON list, one per column, e.g.
+        "m^3/(s sqrt(Pa))" for a leakage, "Pa", "V", "rad", "-"; its ``unit`` says so)
     /full_rate/            one row per controller sample (what the metrics use)
         time (N,) [s], error (N, n) [rad]
     /signals/              (version 2) extra named signals, any number, e.g. a fault's true
@@ -43,7 +46,9 @@ actuator names of its columns. Dataset names are the `Trace` field names (``full
 ``error_time``).
 
 Versions: 1 had no ``signals`` group and no ``columns`` attributes; `read_record` migrates it
-in memory (no extra signal; column names from ``joint_names`` / ``actuator_names``).
+in memory (no extra signal; column names from ``joint_names`` / ``actuator_names``). Records of
+version 2 written before ``record/fault_value`` had its ``units`` attribute read without it
+(`RecordContents.fault_units` None: the units follow from the config's fault types).
 
 `read_record` checks what it reads, so that a damaged but valid HDF5 file is refused with the
 dataset or attribute at fault named: the JSON attributes have their types (``config`` an object
@@ -67,7 +72,7 @@ import numpy as np
 
 from hydftc.atomic import atomic_target
 from hydftc.errors import HydftcError, RecordError
-from hydftc.faults import fault_labels
+from hydftc.faults import fault_labels, fault_units
 from hydftc.simulation.runner import loop_settings
 from hydftc.simulation.trace import Trace
 from hydftc.version import __version__
@@ -84,6 +89,8 @@ CHUNK_ROWS = 4096
 #: Time axes a named signal can share: the record rows or the controller samples.
 RATES = ("record", "full_rate")
 SIGNALS_GROUP = "signals"
+#: The ``unit`` attribute of ``record/fault_value``, whose columns each have their own unit.
+FAULT_UNITS = "per column (attribute units)"
 
 
 class Field(NamedTuple):
@@ -131,13 +138,14 @@ FIELDS = (
     Field("leakage_true", "record/leakage_true", "C_t", "m^3/(s sqrt(Pa))",
           "true internal leakage coefficient", "actuator"),
     Field("switch", "record/switch", "s", "-", "fault detection switch (0/1)", "actuator"),
-    Field("fault_value", "record/fault_value", "fault", "channel unit",
+    Field("fault_value", "record/fault_value", "fault", FAULT_UNITS,
           "true value of each faults[k] on its first channel (hydftc.faults.channels)", "fault"),
     Field("error_time", "full_rate/time", "t", "s", "controller sample time", ""),
     Field("error", "full_rate/error", "e", "rad", "tracking error q - q_d"),
 )
 #: Fields with one row per record period, except time (the record-rate signals).
 SIGNALS = FIELDS[1:15]
+FAULT_VALUE = "record/fault_value"
 _ROOT_ATTRS = ("format", "format_version", "controller", "backend", "wall_time", "noise_seed",
                "config", "metrics", "joint_names", "actuator_names", "versions")
 
@@ -176,6 +184,8 @@ class RecordContents(NamedTuple):
         metrics_error: Why metrics is None (else None).
         signals: Extra named signals, name -> `Signal`.
         format_version: Version of the file it was read from (`FORMAT_VERSION` when writing).
+        fault_units: The unit of each ``faults[k]`` value column (None: from the config's
+            fault types, `hydftc.faults.fault_units`; so is a record that predates them read).
     """
 
     controller: str
@@ -190,6 +200,7 @@ class RecordContents(NamedTuple):
     metrics_error: str | None = None
     signals: Mapping[str, Signal] = {}
     format_version: int = FORMAT_VERSION
+    fault_units: tuple[str, ...] | None = None
 
 
 # --------------------------------------------------------------------------- writing
@@ -244,13 +255,16 @@ def _write(handle: h5py.File, contents: RecordContents) -> None:
     attrs["actuator_names"] = json.dumps(list(contents.actuator_names))
     attrs["versions"] = json.dumps(contents.versions)
     attrs["created"] = datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")
+    units = (fault_units(contents.config.get("faults", [])) if contents.fault_units is None
+             else list(contents.fault_units))
     for spec in FIELDS:
         group_name, name = spec.path.split("/")
+        attrs = {"unit": spec.unit, "symbol": spec.symbol, "description": spec.description,
+                 "columns": json.dumps(_column_names(spec, contents))}
+        if spec.columns == "fault":
+            attrs["units"] = json.dumps(units)
         _write_dataset(handle.require_group(group_name), name,
-                       np.ascontiguousarray(getattr(contents.trace, spec.name)),
-                       {"unit": spec.unit, "symbol": spec.symbol,
-                        "description": spec.description,
-                        "columns": json.dumps(_column_names(spec, contents))})
+                       np.ascontiguousarray(getattr(contents.trace, spec.name)), attrs)
     group = handle.require_group(SIGNALS_GROUP)
     for name, signal in contents.signals.items():
         _write_dataset(group, name, np.ascontiguousarray(signal.values, dtype=float),
@@ -379,6 +393,24 @@ def _read_trace(
     return Trace(**arrays)
 
 
+def _read_fault_units(handle: h5py.File, path: Path, faults: int) -> tuple[str, ...] | None:
+    """The ``units`` of ``record/fault_value`` (None if the record predates them)."""
+    dataset = handle.get(FAULT_VALUE)
+    raw = None if dataset is None else dataset.attrs.get("units")
+    if raw is None:
+        return None
+    where = f"attribute 'units' of {FAULT_VALUE}"
+    try:
+        units = json.loads(raw.decode() if isinstance(raw, bytes) else raw)
+    except (TypeError, ValueError) as err:
+        raise RecordError(f"{path}: {where} is not valid JSON ({err})") from None
+    if not (isinstance(units, list) and len(units) == faults
+            and all(isinstance(u, str) for u in units)):
+        raise RecordError(f"{path}: {where} = {units!r}; expected a list of {faults} unit "
+                          "strings, one per faults[k]")
+    return tuple(units)
+
+
 def _read_signals(handle: h5py.File, path: Path, rows: int, samples: int) -> dict[str, Signal]:
     group = handle.get(SIGNALS_GROUP)
     signals = {}
@@ -428,6 +460,7 @@ def _contents(handle: h5py.File, path: Path) -> RecordContents:
         # Version 1 had no signals group: migrated as a run with no extra signal.
         signals=_read_signals(handle, path, rows, samples) if version >= 2 else {},
         format_version=version,
+        fault_units=_read_fault_units(handle, path, len(config.get("faults", []))),
     )
 
 

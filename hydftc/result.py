@@ -25,7 +25,7 @@ import hydftc.progress as _progress
 from hydftc.controllers.registry import ControllerRegistry
 from hydftc.controllers.registry import registry as default_registry
 from hydftc.errors import ConfigError, RecordError
-from hydftc.faults import fault_labels
+from hydftc.faults import fault_labels, fault_units
 from hydftc.metrics import RunMetrics, run_metrics
 from hydftc.record import (
     FIELDS,
@@ -78,6 +78,8 @@ class RunResult:
             record keeps the positions they can be found from again).
         plant_steps: (accepted, rejected) plant integration steps [-] (simulated runs only;
             None for a loaded record).
+        stored_fault_units: The units of the fault columns as saved in its record (None if
+            simulated, or if its record predates them: then `fault_units` reads the config).
     """
 
     controller: str
@@ -94,6 +96,7 @@ class RunResult:
     stored_metrics: dict | None = None
     end_stops: tuple = ()
     plant_steps: tuple[int, int] | None = None
+    stored_fault_units: tuple[str, ...] | None = None
 
     # ----------------------------------------------------------------- construction
     @classmethod
@@ -110,10 +113,16 @@ class RunResult:
         return cls(contents.controller, contents.config, contents.trace, contents.wall_time,
                    contents.backend, contents.joint_names, contents.actuator_names,
                    contents.versions, dict(contents.signals), path, contents.format_version,
-                   contents.metrics)
+                   contents.metrics, stored_fault_units=contents.fault_units)
 
     def replace(self, **changes: Any) -> RunResult:
-        """A copy with some attributes changed (e.g. ``config=...``); metrics recomputed."""
+        """A copy with some attributes changed (e.g. ``config=...``); metrics recomputed.
+
+        A new config also drops the stored fault units (its faults may differ): they follow
+        from its fault types, unless ``stored_fault_units`` is given too.
+        """
+        if "config" in changes:
+            changes.setdefault("stored_fault_units", None)
         return dataclasses.replace(self, **changes)
 
     # ----------------------------------------------------------------- properties
@@ -148,6 +157,13 @@ class RunResult:
                            self.real_time_factor)
 
     @property
+    def fault_units(self) -> tuple[str, ...]:
+        """The unit of each ``faults[k]`` value column (`hydftc.faults.FaultType.unit`)."""
+        if self.stored_fault_units is not None:
+            return self.stored_fault_units
+        return tuple(fault_units(self.config.get("faults", [])))
+
+    @property
     def units(self) -> dict[str, str]:
         """Column of `to_pandas` (record rate) -> unit."""
         return {column: unit for column, unit, _ in self._columns()}
@@ -177,8 +193,10 @@ class RunResult:
         for spec in specs:
             values = getattr(self.trace, spec.name)
             values = values[rows] if spec is _ERROR else values
-            for j, name in enumerate(self._names_of(spec.columns)):
-                out.append((column_name(spec.symbol, name, spec.unit), spec.unit, values[:, j]))
+            names = self._names_of(spec.columns)
+            units = self.fault_units if spec.columns == "fault" else (spec.unit,) * len(names)
+            for j, (name, unit) in enumerate(zip(names, units, strict=True)):
+                out.append((column_name(spec.symbol, name, unit), unit, values[:, j]))
         wanted = "record" if rate == "record" else "full_rate"
         for name, signal in self.signals.items():
             if signal.rate == wanted:
@@ -237,7 +255,8 @@ class RunResult:
                 error = str(err)
         return RecordContents(self.controller, self.config, self.trace, self.wall_time,
                               self.backend, self.joint_names, self.actuator_names,
-                              self.versions, metrics, error, dict(self.signals))
+                              self.versions, metrics, error, dict(self.signals),
+                              fault_units=self.fault_units)
 
     def __repr__(self) -> str:
         where = f", path='{self.path}'" if self.path is not None else ""

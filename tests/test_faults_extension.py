@@ -5,6 +5,7 @@ import pytest
 
 from hydftc.config import load_config
 from hydftc.faults import Effect, FaultType, fault_types, supplies
+from hydftc.result import RunResult
 from hydftc.schema import Field
 from hydftc.simulation import build_scenario, simulate
 
@@ -24,6 +25,7 @@ PUMP_WEAR = FaultType(
     "pump_wear", "worn pump: the supply falls by a fraction of its nominal pressure",
     Field("float", None, "- (fraction of P_s)", 0.0, 0.5), {"supply": Field("str", "main")},
     _pump_wear, lambda entry: f"supply {entry['supply']}",
+    unit="Pa",  # its value is the supply drop its effects apply, not the fraction it is given in
 )
 
 
@@ -50,6 +52,8 @@ def test_toy_fault_type_runs_in_the_compiled_loop(paper_config_path, pump_wear):
     # the fault's true value is recorded, in its channel's unit [Pa]
     np.testing.assert_array_equal(worn.trace.fault_value[before, 0], 0.0)
     np.testing.assert_allclose(worn.trace.fault_value[after, 0], 0.25 * 16e6, rtol=1e-15)
+    columns = RunResult.from_output(worn).to_pandas().columns
+    assert "fault[faults[0] pump_wear supply main] [Pa]" in columns
     # nothing changes before the onset (to the bit), the pressures do after it
     worn_p, healthy_p = worn.trace.pressure_cap, healthy.trace.pressure_cap
     np.testing.assert_array_equal(worn_p[before], healthy_p[before])

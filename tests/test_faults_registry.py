@@ -1,6 +1,7 @@
 """The fault-type registry and the validation of `[[faults]]` entries in configs."""
 
 import pytest
+from short_scenarios import FAULT_EXAMPLES
 
 from hydftc.config import load_config
 from hydftc.errors import ConfigError, RegistryError
@@ -10,6 +11,7 @@ from hydftc.faults import (
     FaultType,
     FaultTypeRegistry,
     fault_types,
+    fault_units,
     parse_faults,
 )
 from hydftc.schema import nonnegative
@@ -29,10 +31,10 @@ def test_unknown_type_lists_known_with_nearest():
         fault_types.get("valve_bais")
 
 
-def _toy(name="toy", parameters=None):
+def _toy(name="toy", parameters=None, unit="Pa"):
     return FaultType(name, "toy", nonnegative("Pa"), parameters or {},
                      lambda fault, robot: (Effect("supply_drop", 0, fault.magnitude),),
-                     lambda entry: "toy target")
+                     lambda entry: "toy target", unit=unit)
 
 
 def test_register_rejects_duplicates_and_common_field_names():
@@ -45,6 +47,46 @@ def test_register_rejects_duplicates_and_common_field_names():
         registry.register(_toy("other", {"onset": nonnegative("s")}))
     with pytest.raises(ConfigError, match="Python identifier"):
         _toy("not a name")
+
+
+# The unit of each built-in type's value (the record's fault column), per mode where it has them.
+VALUE_UNITS = {
+    "internal_leakage": "m^3/(s sqrt(Pa))",
+    "external_leakage": "m^3/(s sqrt(Pa))",
+    "supply_pressure_drop": "Pa",
+    "valve_gain_loss": "-",
+    "valve_bias": "V",
+    "position_sensor": {"bias": "rad", "drift": "rad", "stuck": "-", "noise": "rad"},
+    "pressure_sensor": {"bias": "Pa", "stuck": "-", "gain": "-"},
+}
+
+
+@pytest.mark.parametrize("name", fault_types.names())
+def test_every_registered_type_declares_the_unit_of_its_value(paper_config_path, name):
+    """A unit for every mode of every type, the built-ins' as `VALUE_UNITS` lists them."""
+    fault_type = fault_types.get(name)
+    modes = fault_type.parameters["mode"].choices if "mode" in fault_type.parameters else (None,)
+    expected = VALUE_UNITS[name]
+    for mode in modes:
+        entry = {**FAULT_EXAMPLES[name], **({"mode": mode} if mode else {})}
+        (unit,) = fault_units(load_config(paper_config_path, {"faults": [entry]})["faults"])
+        assert unit, (name, mode)
+        assert unit == (expected[mode] if mode else expected), (name, mode)
+
+
+@pytest.mark.parametrize("unit", [None, ""])
+def test_a_type_without_a_unit_is_refused(unit):
+    with pytest.raises(RegistryError, match=rf"fault type 'toy': unit = {unit!r}; give the unit "
+                       r"of its value on its channels \(a string such as 'Pa' or '-', or a "
+                       r"function of the entry\), e.g. its magnitude's 'Pa'"):
+        FaultTypeRegistry().register(_toy(unit=unit))
+
+
+def test_a_unit_can_depend_on_the_entry():
+    registry = FaultTypeRegistry()
+    registry.register(_toy(unit=lambda entry: "Pa" if entry["magnitude"] > 1 else "-"))
+    entries = [{"type": "toy", "onset": 0.0, "magnitude": m} for m in (2.0, 0.5)]
+    assert fault_units(entries, registry) == ["Pa", "-"]
 
 
 def test_effect_on_unknown_channel_is_an_error():

@@ -7,13 +7,14 @@ import json
 import h5py
 import numpy as np
 import pytest
-from short_scenarios import PAPER_FIG, SHORT_FIG
+from short_scenarios import FAULT_EXAMPLES, PAPER_FIG, SHORT_FIG
 
 import hydftc
 import hydftc.cli
 from hydftc import RecordError, build_scenario, load_config, load_run, simulate
+from hydftc.faults import fault_types
 from hydftc.metrics import run_metrics
-from hydftc.record import FIELDS, FORMAT_NAME, FORMAT_VERSION, Signal
+from hydftc.record import FAULT_UNITS, FIELDS, FORMAT_NAME, FORMAT_VERSION, Signal
 from hydftc.simulation.trace import Trace
 
 CONFIG = PAPER_FIG
@@ -124,7 +125,7 @@ def test_to_pandas_names_columns_after_joints_and_actuators(saved):
     rows, n = loaded.trace.position.shape
     faults = len(loaded.config["faults"])  # one column per faults[k]: its true value
     assert frame.shape == (rows, 14 * n + faults)  # 13 record signals, the error, the faults
-    assert "fault[faults[0] internal_leakage hip_cylinder] [channel unit]" in frame.columns
+    assert "fault[faults[0] internal_leakage hip_cylinder] [m^3/(s sqrt(Pa))]" in frame.columns
     assert frame.index.name == "time"
     np.testing.assert_array_equal(frame.index.to_numpy(), loaded.trace.time)
     assert list(frame.columns[:4]) == ["q[hip_fe] [rad]", "q[knee_fe] [rad]",
@@ -146,6 +147,78 @@ def test_to_pandas_names_columns_after_joints_and_actuators(saved):
     assert len(full) == len(loaded.trace.error_time)
     with pytest.raises(hydftc.ConfigError, match="rate 'fast' is not one of record, full"):
         loaded.to_pandas("fast")
+
+
+@pytest.fixture(scope="module")
+def every_fault(tmp_path_factory):
+    """A short run with one fault of every registered type, saved: (RunResult, path)."""
+    faults = [FAULT_EXAMPLES[name] for name in fault_types.names()]
+    result = simulate(build_scenario(load_config(CONFIG, {**SHORT, "faults": faults})),
+                      "proposed")
+    return result, result.save(tmp_path_factory.mktemp("faults") / "every_fault.h5")
+
+
+def test_fault_columns_carry_the_unit_of_their_type(every_fault):
+    """Each fault[...] column has its type's unit, simulated, in the file and loaded back."""
+    result, path = every_fault
+    units = [fault_types.get(f["type"]).value_unit(f) for f in result.config["faults"]]
+    assert units == ["m^3/(s sqrt(Pa))", "m^3/(s sqrt(Pa))", "Pa", "-", "V", "rad", "-"]
+    labels = [f"faults[{k}] {name}" for k, name in enumerate(fault_types.names())]
+    for run in (result, load_run(path)):
+        frame = run.to_pandas()
+        columns = [c for c in frame.columns if c.startswith("fault[")]
+        assert len(columns) == len(units)
+        for column, label, unit in zip(columns, labels, units, strict=True):
+            assert column.startswith(f"fault[{label} ") and column.endswith(f"] [{unit}]")
+            assert frame.attrs["units"][column] == run.units[column] == unit
+    with h5py.File(path, "r") as f:
+        assert f["record/fault_value"].attrs["unit"] == FAULT_UNITS
+        assert json.loads(f["record/fault_value"].attrs["units"]) == units
+
+
+def test_a_loaded_run_shows_the_units_its_record_stores(every_fault, tmp_path):
+    """The units come from the file (as written), not from today's catalogue."""
+    _, path = every_fault
+    copy = tmp_path / "copy.h5"
+    copy.write_bytes(path.read_bytes())
+    stored = ["a", "b", "c", "d", "e", "f", "g"]
+    with h5py.File(copy, "a") as f:
+        f["record/fault_value"].attrs["units"] = json.dumps(stored)
+    loaded = load_run(copy)
+    assert loaded.fault_units == tuple(stored)
+    assert [c.rsplit(" [", 1)[1] for c in loaded.to_pandas().columns
+            if c.startswith("fault[")] == [f"{u}]" for u in stored]
+    with h5py.File(loaded.save(tmp_path / "resaved.h5"), "r") as f:
+        assert json.loads(f["record/fault_value"].attrs["units"]) == stored
+    # a new config (other faults) drops them: its own faults' units
+    assert loaded.replace(config=loaded.config).fault_units[0] == "m^3/(s sqrt(Pa))"
+
+
+def test_a_record_without_fault_units_reads_them_from_its_config(every_fault, tmp_path):
+    """A record written before the units were stored: its fault types give them."""
+    result, path = every_fault
+    copy = tmp_path / "old.h5"
+    copy.write_bytes(path.read_bytes())
+    with h5py.File(copy, "a") as f:
+        del f["record/fault_value"].attrs["units"]
+    loaded = load_run(copy)
+    assert loaded.stored_fault_units is None
+    assert loaded.fault_units == result.fault_units
+    assert list(loaded.to_pandas().columns) == list(result.to_pandas().columns)
+
+
+@pytest.mark.parametrize(("value", "match"), [
+    ('["Pa"]', r"attribute 'units' of record/fault_value = \['Pa'\]; expected a list of 7 "
+               r"unit strings, one per faults\[k\]"),
+    ("{not json", r"attribute 'units' of record/fault_value is not valid JSON"),
+])
+def test_damaged_fault_units_are_refused(every_fault, tmp_path, value, match):
+    copy = tmp_path / "bad.h5"
+    copy.write_bytes(every_fault[1].read_bytes())
+    with h5py.File(copy, "a") as f:
+        f["record/fault_value"].attrs["units"] = value
+    with pytest.raises(RecordError, match=match):
+        load_run(copy)
 
 
 def test_crash_mid_write_keeps_previous_file_and_leaves_no_temp(run, saved, tmp_path,

@@ -7,12 +7,13 @@ in `fault_types`; the built-in catalogue is `hydftc.faults.catalogue`. The confi
 evaluates. docs/developer-notes.md shows how to add a type.
 """
 
-from hydftc.faults.base import Effect, Fault, FaultType
+from hydftc.faults.base import Effect, Fault, FaultType, UnitFunction
 from hydftc.faults.catalogue import BUILTIN_TYPES, supplies
 from hydftc.faults.channels import CHANNELS, Channel
 from hydftc.faults.parse import DEFAULT_TYPE, parse_fault, upgraded_entry
 from hydftc.faults.parse import fault_actuators as _fault_actuators
 from hydftc.faults.parse import fault_labels as _fault_labels
+from hydftc.faults.parse import fault_units as _fault_units
 from hydftc.faults.parse import parse_faults as _parse_faults
 from hydftc.faults.registry import COMMON_FIELDS, FaultTypeRegistry
 from hydftc.faults.table import FaultTable, quiet_table
@@ -40,6 +41,11 @@ def fault_labels(entries, types: FaultTypeRegistry = fault_types) -> list[str]:
     return _fault_labels(entries, types)
 
 
+def fault_units(entries, types: FaultTypeRegistry = fault_types) -> list[str]:
+    """The unit of each resolved ``faults`` entry's value (`FaultType.unit`)."""
+    return _fault_units(entries, types)
+
+
 def fault_actuators(entries, actuator_names, joint_names,
                     types: FaultTypeRegistry = fault_types):
     """Which actuators each resolved ``faults`` entry concerns (F, n) [bool]."""
@@ -61,11 +67,13 @@ __all__ = [
     "FaultTable",
     "FaultType",
     "FaultTypeRegistry",
+    "UnitFunction",
     "default_fault_types",
     "fault_actuators",
     "fault_labels",
     "fault_table",
     "fault_types",
+    "fault_units",
     "parse_fault",
     "parse_faults",
     "quiet_table",

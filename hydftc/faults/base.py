@@ -1,10 +1,11 @@
 """What a fault type declares, and what a parsed fault is.
 
 A fault type is declared once (`FaultType`): its name, its own validated parameters (a schema of
-`hydftc.config.Field`s: units and bounds), the unit and bounds of its magnitude, and `effects`,
-the few lines saying where it acts: which channel rows (`hydftc.faults.channels`) it drives with
-which value. Register it in `hydftc.faults.fault_types`; the config, the plant, the measurement,
-the records, the metrics and the figures then know it.
+`hydftc.config.Field`s: units and bounds), the unit and bounds of its magnitude, `effects`, the
+few lines saying where it acts: which channel rows (`hydftc.faults.channels`) it drives with
+which value, and `unit`, the unit of that value (the record's ``fault[...]`` column). Register
+it in `hydftc.faults.fault_types`; the config, the plant, the measurement, the records, the
+metrics and the figures then know it.
 """
 
 from __future__ import annotations
@@ -90,6 +91,7 @@ class Fault:
 
 EffectsFunction = Callable[[Fault, Robot], tuple[Effect, ...]]
 TargetFunction = Callable[[Mapping[str, Any]], str]
+UnitFunction = Callable[[Mapping[str, Any]], str]
 
 
 @dataclass(frozen=True)
@@ -107,6 +109,13 @@ class FaultType:
         target: The human-readable target of a resolved entry (records, figures).
         leakage: Whether the paper's leakage detector (26) is meant to raise an alarm for it
             (an alarm for any other type is a misdiagnosis).
+        unit: Unit of the fault's value, the value its effects put on their channel rows
+            and the record keeps (``record/fault_value``, the ``fault[...]`` columns of
+            `to_pandas`): its magnitude's unit where an effect is the magnitude times the
+            profile, else the channel's (a pump wear given as a fraction of P_s acts as a
+            supply drop in "Pa"; a sensor drift given in rad/s offsets by "rad"). A string, or
+            a function of the resolved entry where the modes differ (a pressure sensor's bias
+            in "Pa", its gain error "-"). Required to register the type.
     """
 
     name: str
@@ -116,7 +125,13 @@ class FaultType:
     effects: EffectsFunction
     target: TargetFunction
     leakage: bool = False
+    unit: str | UnitFunction | None = None
 
     def __post_init__(self) -> None:
         if not self.name.isidentifier():
             raise ConfigError(f"fault type name {self.name!r} must be a Python identifier")
+
+    def value_unit(self, entry: Mapping[str, Any]) -> str:
+        """The unit of the value of a resolved ``[[faults]]`` entry of this type ("" if none)."""
+        unit = self.unit(entry) if callable(self.unit) else self.unit
+        return unit or ""

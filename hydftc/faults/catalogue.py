@@ -120,34 +120,53 @@ def _pressure_sensor(fault: Fault, robot: Robot) -> tuple[Effect, ...]:
     return _sensor_effect(fault, offset + i)
 
 
+def _sensor_unit(measured: str):
+    """The unit of a sensor fault's recorded value by its mode.
+
+    An offset (a drift's grown offset included) and a noise std are in the measured quantity's
+    `measured` unit; a gain error and the stuck-at flag (1 while stuck) are pure numbers.
+    """
+
+    def unit(entry: Mapping[str, Any]) -> str:
+        return measured if entry["mode"] in ("bias", "drift", "noise") else "-"
+
+    return unit
+
+
 _ACTUATOR = {"actuator": Field("str")}
+LEAKAGE_UNIT = "m^3/(s sqrt(Pa))"  # a leakage coefficient: flow per square root of pressure
+# The position sensor's unit is q's in the record: rad (a prismatic joint's m under that label).
+POSITION_UNIT = "rad"
 
 BUILTIN_TYPES = (
     FaultType(
         "internal_leakage", "cross-piston leakage C_t sqrt(P1 - P2), eq. (7) of the paper",
-        nonnegative("m^3/(s sqrt(Pa))", high=1e-6), _ACTUATOR,
-        _on_actuator("internal_leakage"), _actuator_target, leakage=True,
+        nonnegative(LEAKAGE_UNIT, high=1e-6), _ACTUATOR,
+        _on_actuator("internal_leakage"), _actuator_target, leakage=True, unit=LEAKAGE_UNIT,
     ),
     FaultType(
         "external_leakage", "leakage of a chamber to tank, C_e sqrt(P_i - P_r)",
-        nonnegative("m^3/(s sqrt(Pa))", high=1e-6),
+        nonnegative(LEAKAGE_UNIT, high=1e-6),
         {**_ACTUATOR, "chamber": Field("str", "cap", choices=(*CHAMBERS, "both"))},
-        _external_leakage, lambda e: f"{e['actuator']} {e['chamber']}",
+        _external_leakage, lambda e: f"{e['actuator']} {e['chamber']}", unit=LEAKAGE_UNIT,
     ),
     FaultType(
         "supply_pressure_drop", "supply pressure P_s falls (pump wear, relief valve fault)",
         nonnegative("Pa"),
         {"supply": Field("str", ""), "actuator": Field("str", "")},
         _supply_drop, lambda e: f"supply {e['supply']}" if e["supply"] else e["actuator"],
+        unit="Pa",
     ),
     FaultType(
         "valve_gain_loss", "valve flow gain k_q scaled by a factor (spool wear, contamination)",
         Field("float", None, "- (remaining factor on k_q)", 0.0, 1.0, low_open=True),
         _ACTUATOR, _valve_gain_loss, _actuator_target,
+        unit="-",  # the recorded value is the loss 1 - factor, a pure number as the factor
     ),
     FaultType(
         "valve_bias", "spool null shift: an offset voltage on the command",
         Field("float", None, "V", -INF, INF), _ACTUATOR, _valve_bias, _actuator_target,
+        unit="V",
     ),
     FaultType(
         "position_sensor", "joint position sensor: bias, drift, stuck-at or noise burst",
@@ -155,6 +174,7 @@ BUILTIN_TYPES = (
         {"joint": Field("str"),
          "mode": Field("str", "bias", choices=("bias", "drift", "stuck", "noise"))},
         _position_sensor, lambda e: f"{e['joint']} position sensor",
+        unit=_sensor_unit(POSITION_UNIT),
     ),
     FaultType(
         "pressure_sensor", "chamber pressure sensor: bias, stuck-at or gain error",
@@ -162,5 +182,6 @@ BUILTIN_TYPES = (
         {**_ACTUATOR, "chamber": Field("str", "cap", choices=CHAMBERS),
          "mode": Field("str", "bias", choices=("bias", "stuck", "gain"))},
         _pressure_sensor, lambda e: f"{e['actuator']} {e['chamber']} pressure sensor",
+        unit=_sensor_unit("Pa"),
     ),
 )

@@ -55,6 +55,12 @@ def fault_labels(entries: Sequence[Mapping[str, Any]], types: FaultTypeRegistry)
     return [fault.label for fault in parse_faults(entries, types)]
 
 
+def fault_units(entries: Sequence[Mapping[str, Any]], types: FaultTypeRegistry) -> list[str]:
+    """The unit of each entry's value (`FaultType.unit`; the record's fault columns)."""
+    return [types.get(fault.type).value_unit(fault.parameters)
+            for fault in parse_faults(entries, types)]
+
+
 def fault_actuators(
     entries: Sequence[Mapping[str, Any]], actuator_names: Sequence[str],
     joint_names: Sequence[str], types: FaultTypeRegistry,

@@ -41,6 +41,13 @@ class FaultTypeRegistry:
                 f"fault type {fault_type.name!r}: parameter {sorted(clash)[0]!r} is a common "
                 f"fault field; common fields: {', '.join(COMMON_FIELDS)}, magnitude"
             )
+        if not (callable(fault_type.unit) or fault_type.unit):
+            raise RegistryError(
+                f"fault type {fault_type.name!r}: unit = {fault_type.unit!r}; give the unit of "
+                "its value on its channels (a string such as 'Pa' or '-', or a function of the "
+                f"entry), e.g. its magnitude's {fault_type.magnitude.unit!r} if that is what "
+                "its effects apply"
+            )
         if fault_type.name in self._types and not replace:
             raise RegistryError(
                 f"fault type {fault_type.name!r} is already registered (use replace=True)"
