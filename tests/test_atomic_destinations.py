@@ -114,6 +114,18 @@ def test_only_our_stale_temporaries_are_removed(tmp_path):
     assert names(tmp_path) == sorted(p.name for p in (alive, remote, foreign))
 
 
+def test_a_reused_pid_keeps_a_temporary_until_it_is_stale(tmp_path):
+    """A dead writer's PID taken by a live process: its file stays, at most STALE_AGE."""
+    from hydftc.atomic import _host
+
+    reused = tmp_path / temporary_name("a.json", _host(), os.getpid())  # a live process
+    reused.write_text("half")
+    assert remove_stale_temporaries(tmp_path) == [] and reused.exists()
+    old = time.time() - STALE_AGE - 10.0
+    os.utime(reused, (old, old))
+    assert remove_stale_temporaries(tmp_path) == [reused] and names(tmp_path) == []
+
+
 def test_a_killed_writer_leaves_a_temporary_the_next_write_removes(tmp_path):
     target = tmp_path / "results.json"
     code = ("import sys, time; from hydftc.atomic import atomic_target\n"

@@ -1,10 +1,17 @@
-"""The console script's outputs: checked before any simulation; end stops on the command line."""
+"""The console script's outputs: checked before any simulation, no temporary left behind after a
+killed run; end stops on the command line."""
+
+import os
+import signal
+import subprocess
+import sys
 
 import pytest
 from short_scenarios import PAPER_FIG
 from test_cli import CONFIG, TINY, assert_one_line_error, run_main
 
 from hydftc import cli
+from hydftc.atomic import _host
 
 LIMIT = [  # a broken differentiator drives the knee onto its end stop at 1.35 s
     "--set", "controller.rate_differentiator.lipschitz=1e30",
@@ -55,3 +62,48 @@ def test_run_on_the_end_stop_warns():
     (line,) = err.strip().splitlines()
     assert line.startswith("hydftc: warning: proposed: 1 end-stop contact(s): first "
                            "'knee_cylinder' extended at t = 1.34")
+
+
+# A compare that blocks inside its first record's write, its temporary file half written.
+_BLOCKED_COMPARE = """
+import sys, time
+import hydftc.record
+from hydftc import cli
+
+original, written = hydftc.record._write_dataset, []
+
+def blocking(group, name, data, attrs):
+    original(group, name, data, attrs)
+    written.append(name)
+    if len(written) == 3:
+        group.file.flush()
+        print("ready", flush=True)
+        time.sleep(120)
+
+hydftc.record._write_dataset = blocking
+cli.main(sys.argv[1:])
+"""
+
+
+def test_compare_after_a_killed_compare_leaves_no_temporary(tmp_path):
+    """kill -9 mid-write leaves a temporary; the next compare into DIR removes it, and only it."""
+    out = tmp_path / "records"
+    args = ["compare", CONFIG, "--jobs", "1", "--quiet", "--out", str(out), *TINY]
+    writer = subprocess.Popen([sys.executable, "-c", _BLOCKED_COMPARE, *args],
+                              stdout=subprocess.PIPE, text=True)
+    try:
+        assert writer.stdout.readline() == "ready\n"
+    finally:
+        os.kill(writer.pid, signal.SIGKILL)  # no cleanup runs
+        writer.wait(timeout=30)
+    (stale,) = os.listdir(out)
+    assert stale.startswith(f".proposed.h5.hydftc-{_host()}-{writer.pid}-")
+    assert stale.endswith(".tmp") and (out / stale).stat().st_size > 0
+    kept = [f".bc2.h5.hydftc-{_host()}-{os.getpid()}-live_1.tmp",  # a live writer's
+            f".bca.h5.hydftc-elsewhere-{writer.pid}-remote_1.tmp",  # another machine's
+            ".proposed.h5.x7y8z9.tmp", "notes.tmp"]  # not ours
+    for name in kept:
+        (out / name).write_text("someone else's")
+    code, _, err = run_main(args)
+    assert code == 0, err
+    assert sorted(os.listdir(out)) == sorted(["bc2.h5", "bca.h5", "proposed.h5", *kept])
