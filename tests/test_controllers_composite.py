@@ -1,20 +1,24 @@
-"""The composite controller (beyond the paper) and the paper's three, unchanged to the bit.
+"""The composite controller (beyond the paper), and the paper's three against reference data.
 
 * Three-phase targets (`hydftc.targets`) met on a short scenario with two abrupt faults.
-* Without a detection, composite is BC2 to the bit (s = 0: same law, same observer input).
-* The paper's three give the same trajectories, to the bit, as before composite was added
-  (SHA-256 of the recorded error and command arrays; regenerate only for an intended change of
-  the paper's controllers or of the plant).
+* Without a detection, composite is BC2 to the bit (s = 0: same law, same observer input; two
+  code paths in one process).
+* The paper's three give the trajectories of the committed reference data
+  (`tests/data/paper_controllers.npz`: q, P1, P2, u and the estimates of a 0.4 s run each, every
+  2 ms) within what round-off alone moves (`POSITION_TOLERANCE`, `RELATIVE_TOLERANCE`), so that
+  another numpy, numba or machine passes and a change of the controllers or the plant does not.
+  Regenerate the data only for an intended change: ``python tests/paper_reference.py``
+  (`paper_reference`, which also holds the scenario).
 """
 
-import hashlib
-
 import numpy as np
+import paper_reference
 import pytest
 from short_scenarios import PAPER_FIG, SHORT_FIG
 
 from hydftc.config import load_config
 from hydftc.metrics import run_metrics
+from hydftc.record import FIELDS
 from hydftc.simulation import build_scenario, simulate
 from hydftc.targets import check_targets
 
@@ -28,26 +32,17 @@ SHORT_STEP = {
     "faults": [{"actuator": "hip_cylinder", "profile": "step", "onset": 2.0, "final": 1.5e-9},
                {"actuator": "knee_cylinder", "profile": "step", "onset": 3.0, "final": 0.7e-9}],
 }
-# SHA-256 (first 16 hex digits) of error + command bytes on SHORT_FIG, with the plant integration
-# of the composite controller's time (RK4 at 50 us; the default since issue 15 is A56's). First
-# measured before the composite controller existed (31a4e956..., 74f6fd83..., 42ef5f53...: the
-# same code gave identical 30 s runs of configs/paper_fig.toml, and the controller-side spool
-# model kept them); re-measured once when A96 computed three elementary functions in cheaper
-# forms (the last bits of every run change), the composite code unchanged.
-RK4_50US = {"simulation.integrator": "rk4", "simulation.plant_step": 5e-5}
-PAPER_BITS = {
-    "proposed": "1895a8379c17f203",
-    "bc2": "5d9854fe810bd7d0",
-    "bca": "f3f3f7d85d6a3d5c",
-}
-
-
-def digest(run) -> str:
-    """First 16 hex digits of the SHA-256 of a run's error and command arrays."""
-    data = run.trace.error.tobytes() + run.trace.command.tobytes()
-    return hashlib.sha256(data).hexdigest()[:16]
-
-
+# What round-off alone moves, from docs/convergence.md, "Yardstick: what round-off alone moves"
+# (its ensemble: the table scenario with one input changed by 1e-15 to 4e-15 relative).
+# q: "max abs(q - q_ref) over [0, horizon]" at 1 s, 5.58e-03 deg: 1 s is its shortest horizon
+# that covers these 0.4 s runs (over 0.3 s round-off has not grown yet: 3.97e-08 deg).
+POSITION_TOLERANCE = np.radians(5.58e-3)  # [rad]
+# P1, P2, u and the estimates, which the yardstick does not measure directly: its "largest cell
+# deviation of a member", 0.990 % (round-off's share of a value the study measures), of each
+# column's largest |value| in the reference. The same ensemble on these runs moved q by at most
+# 2.7e-10 rad and every other signal by at most 1.1e-8 of its range.
+RELATIVE_TOLERANCE = 0.990e-2  # [-]
+TIME_TOLERANCE = 1e-12  # [s] the record times are sample instants k * period, computed alike
 @pytest.fixture(scope="module")
 def step_runs():
     config = load_config(PAPER_FIG, SHORT_STEP)
@@ -82,7 +77,68 @@ def test_composite_is_bc2_without_detection(healthy_scenario):
     np.testing.assert_array_equal(composite.trace.command, bc2.trace.command)
 
 
-@pytest.mark.parametrize("name", sorted(PAPER_BITS))
-def test_paper_controllers_unchanged_to_the_bit(name):
-    run = simulate(build_scenario(load_config(PAPER_FIG, {**SHORT_FIG, **RK4_50US})), name)
-    assert digest(run) == PAPER_BITS[name]
+def largest_deviation(now, reference, names):
+    """(deviation / tolerance, description) of the worst sample of any signal of a run.
+
+    Args:
+        now: `paper_reference.samples` of the fresh run.
+        reference: The stored samples of the same controller.
+        names: Column names per column kind: {"joint": (...), "actuator": (...)}.
+    """
+    worst = (-1.0, "no sample")
+    for spec in FIELDS:
+        if spec.name not in paper_reference.SIGNALS:
+            continue
+        new, old = now[spec.name], reference[spec.name]
+        if new.shape != old.shape:
+            return np.inf, f"{spec.symbol}: shape {new.shape}, reference {old.shape}"
+        if spec.name == "position":
+            tolerance = np.full(old.shape[1], POSITION_TOLERANCE)
+        else:
+            scale = np.max(np.abs(np.nan_to_num(old)), axis=0)  # (columns,), 0 if all NaN
+            tolerance = RELATIVE_TOLERANCE * scale
+        both_nan = np.isnan(new) & np.isnan(old)  # a controller without that estimate
+        deviation = np.where(both_nan, 0.0, np.abs(new - old))  # NaN in one of them: NaN
+        deviation = np.where(np.isnan(deviation), np.inf, deviation)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.where(deviation == 0.0, 0.0, deviation / tolerance)
+        row, column = np.unravel_index(np.argmax(ratio), ratio.shape)
+        if ratio[row, column] > worst[0]:
+            worst = (float(ratio[row, column]), (
+                f"{spec.symbol}[{names[spec.columns][column]}] at t = "
+                f"{reference['time'][row]:.3f} s: {new[row, column]:.9g} {spec.unit}, reference "
+                f"{old[row, column]:.9g} (|difference| {deviation[row, column]:.3g}, "
+                f"tolerance {tolerance[column]:.3g})"))
+    return worst
+
+
+@pytest.fixture(scope="module")
+def reference():
+    return paper_reference.load()
+
+
+@pytest.mark.parametrize("name", paper_reference.CONTROLLERS)
+def test_paper_controllers_give_the_reference_trajectories(reference, name):
+    run = paper_reference.run(name)
+    now, stored = paper_reference.samples(run), reference[name]
+    np.testing.assert_allclose(now["time"], stored["time"], rtol=0.0, atol=TIME_TOLERANCE)
+    names = {"joint": run.joint_names, "actuator": run.actuator_names}
+    ratio, where = largest_deviation(now, stored, names)
+    assert ratio <= 1.0, (f"{name}: largest deviation from the reference data: {where}; "
+                          f"reference made with {paper_reference.made_with()}")
+
+
+def test_a_deviation_is_reported_with_its_signal_column_and_time(reference):
+    stored = reference["bc2"]
+    names = {"joint": ("hip_fe", "knee_fe"), "actuator": ("hip_cylinder", "knee_cylinder")}
+    assert largest_deviation(stored, stored, names)[0] == 0.0
+    moved = {**stored, "pressure_rod": stored["pressure_rod"].copy()}
+    moved["pressure_rod"][57, 1] += 2e5  # [Pa] above 0.990 % of about 1.2e7 Pa
+    ratio, where = largest_deviation(moved, stored, names)
+    assert ratio > 1.0
+    assert where.startswith(f"P2[knee_cylinder] at t = {stored['time'][57]:.3f} s: ")
+    assert "|difference| 2e+05" in where
+    lost = {**stored, "position": stored["position"].copy()}
+    lost["position"][3, 0] = np.nan  # a NaN where the reference has a value
+    ratio, where = largest_deviation(lost, stored, names)
+    assert ratio == np.inf and where.startswith("q[hip_fe] at t = 0.006 s: nan rad, reference")
