@@ -46,8 +46,8 @@ actuator names of its columns. Dataset names are the `Trace` field names (``full
 ``error_time``).
 
 Versions: 1 had no ``signals`` group and no ``columns`` attributes; `read_record` migrates it
-in memory (no extra signal; column names from ``joint_names`` / ``actuator_names``). Records of
-version 2 written before ``record/fault_value`` had its ``units`` attribute read without it
+in memory (no extra signal; column names from ``joint_names`` / ``actuator_names``). A version-2
+record written before ``record/fault_value`` had its ``units`` attribute is read without them
 (`RecordContents.fault_units` None: the units follow from the config's fault types).
 
 `read_record` checks what it reads, so that a damaged but valid HDF5 file is refused with the
@@ -89,6 +89,7 @@ CHUNK_ROWS = 4096
 #: Time axes a named signal can share: the record rows or the controller samples.
 RATES = ("record", "full_rate")
 SIGNALS_GROUP = "signals"
+FAULT_VALUE = "record/fault_value"
 #: The ``unit`` attribute of ``record/fault_value``, whose columns each have their own unit.
 FAULT_UNITS = "per column (attribute units)"
 
@@ -138,14 +139,13 @@ FIELDS = (
     Field("leakage_true", "record/leakage_true", "C_t", "m^3/(s sqrt(Pa))",
           "true internal leakage coefficient", "actuator"),
     Field("switch", "record/switch", "s", "-", "fault detection switch (0/1)", "actuator"),
-    Field("fault_value", "record/fault_value", "fault", FAULT_UNITS,
+    Field("fault_value", FAULT_VALUE, "fault", FAULT_UNITS,
           "true value of each faults[k] on its first channel (hydftc.faults.channels)", "fault"),
     Field("error_time", "full_rate/time", "t", "s", "controller sample time", ""),
     Field("error", "full_rate/error", "e", "rad", "tracking error q - q_d"),
 )
 #: Fields with one row per record period, except time (the record-rate signals).
 SIGNALS = FIELDS[1:15]
-FAULT_VALUE = "record/fault_value"
 _ROOT_ATTRS = ("format", "format_version", "controller", "backend", "wall_time", "noise_seed",
                "config", "metrics", "joint_names", "actuator_names", "versions")
 
@@ -259,12 +259,12 @@ def _write(handle: h5py.File, contents: RecordContents) -> None:
              else list(contents.fault_units))
     for spec in FIELDS:
         group_name, name = spec.path.split("/")
-        attrs = {"unit": spec.unit, "symbol": spec.symbol, "description": spec.description,
-                 "columns": json.dumps(_column_names(spec, contents))}
+        described = {"unit": spec.unit, "symbol": spec.symbol, "description": spec.description,
+                     "columns": json.dumps(_column_names(spec, contents))}
         if spec.columns == "fault":
-            attrs["units"] = json.dumps(units)
+            described["units"] = json.dumps(units)
         _write_dataset(handle.require_group(group_name), name,
-                       np.ascontiguousarray(getattr(contents.trace, spec.name)), attrs)
+                       np.ascontiguousarray(getattr(contents.trace, spec.name)), described)
     group = handle.require_group(SIGNALS_GROUP)
     for name, signal in contents.signals.items():
         _write_dataset(group, name, np.ascontiguousarray(signal.values, dtype=float),
