@@ -16,9 +16,9 @@ SHORT_FIG = {
                {"actuator": "knee_cylinder", "onset": 0.25, "final": 0.7e-9}],
 }
 
-# One entry of every registered fault type on the leg of PAPER_FIG (sensor modes with a recorded
-# value of their own unit), its step onset inside SHORT_FIG after the healthy window. A new type
-# needs an entry here: the tests of compare and of the record's fault columns run each.
+# One entry of every registered fault type on the leg of PAPER_FIG, a step at 0.2 s (inside
+# SHORT_FIG, after its healthy window). A new type needs an entry here: the tests of compare, of
+# the paper's scenario, of the fault units and of the record's fault columns use each.
 _TARGETS = {
     "internal_leakage": {"actuator": "hip_cylinder", "magnitude": 1.5e-9},
     "external_leakage": {"actuator": "knee_cylinder", "chamber": "both", "magnitude": 4e-10},
