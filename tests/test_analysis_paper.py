@@ -3,6 +3,7 @@
 import copy
 
 import pytest
+from short_scenarios import FAULT_EXAMPLES
 
 from hydftc.analysis.paper import (
     CONTROLLERS,
@@ -62,10 +63,38 @@ def test_the_paper_tables_config_is_the_papers_scenario(paper_config_path):
     assert {f["actuator"]: f["onset"] for f in config["faults"]} == FAULT_ONSETS
 
 
-@pytest.mark.xfail(strict=True, reason="is_paper_scenario reads faults[k]['actuator'], which a "
-                   "fault on a joint (position_sensor) does not have: KeyError after the run "
-                   "in `hydftc run` and `hydftc compare`")
 def test_a_fault_on_a_joint_is_simply_not_the_papers_scenario(paper_config_path):
     config = load_config(paper_config_path, {"faults": [
         {"type": "position_sensor", "joint": "hip_fe", "onset": 40.0, "magnitude": 0.01}]})
     assert not is_paper_scenario(config)
+
+
+def test_the_paper_config_is_the_paper_scenario(paper_config_path):
+    assert is_paper_scenario(load_config(paper_config_path))
+
+
+@pytest.mark.parametrize("fault_type", sorted(FAULT_EXAMPLES))
+def test_an_added_fault_of_any_type_is_not_the_paper_scenario(paper_config_path, fault_type):
+    """A fault besides the paper's two (a sensor fault has no actuator) is another scenario."""
+    config = load_config(paper_config_path)
+    extra = {**FAULT_EXAMPLES[fault_type], "onset": 50.0}
+    changed = load_config(paper_config_path, {"faults": [*config["faults"], extra]})
+    assert not is_paper_scenario(changed)
+
+
+def test_sensor_faults_alone_are_not_the_paper_scenario(paper_config_path):
+    sensor = {**FAULT_EXAMPLES["position_sensor"], "onset": 40.0}
+    assert not is_paper_scenario(load_config(paper_config_path, {"faults": [sensor]}))
+
+
+def test_the_paper_onsets_of_another_type_are_not_the_paper_scenario(paper_config_path):
+    faults = [{**FAULT_EXAMPLES["external_leakage"], "actuator": name, "onset": onset}
+              for name, onset in (("hip_cylinder", 40.0), ("knee_cylinder", 60.0))]
+    assert not is_paper_scenario(load_config(paper_config_path, {"faults": faults}))
+
+
+def test_old_form_leakage_faults_are_the_paper_scenario(paper_config_path):
+    """Entries without ``type`` and with ``final`` (the older form) are leakage faults."""
+    faults = [{"actuator": "hip_cylinder", "onset": 40.0, "final": 1.5e-9},
+              {"actuator": "knee_cylinder", "onset": 60.0, "final": 0.7e-9}]
+    assert is_paper_scenario(load_config(paper_config_path, {"faults": faults}))
