@@ -62,10 +62,11 @@ def test_simulate_progress_option(capsys):
 COMPILE_ONCE = """
 import json, sys
 from tqdm import tqdm
-from hydftc import cli, load_config
+from hydftc import load_config
+from hydftc.studies.comparison import run_outcomes
 config = load_config("paper_tables", {"simulation.duration": 0.05,
                      "metrics.healthy_window": [0.0, 0.02], "metrics.faulty_window": [0.02, 0.05]})
-outcomes = cli._outcomes(config, ["proposed", "bc2"], "compiled", 2, None, tqdm(disable=True))
+outcomes = run_outcomes(config, ["proposed", "bc2"], "compiled", 2, None, tqdm(disable=True))
 from hydftc.simulation import closed_loop as cl
 parts = {f.py_func.__name__: [sum(f.stats.cache_hits.values()), sum(f.stats.cache_misses.values())]
          for f in (cl.close_sample, cl.run_compiled)}

@@ -22,13 +22,13 @@ def fake_run(*args, **kwargs):  # stands for a long simulation
 '''
 
 PARENTS = {
-    # `compare`: cli.run_all's pool, its worker function replaced before the workers fork
+    # `compare`: comparison.run_all's pool, its worker function replaced before the workers fork
     "compare": FAKE_RUN + '''
-from hydftc import cli
-fake_run.__module__, fake_run.__qualname__ = "hydftc.cli", "_worker"
-cli._worker = fake_run
-cli.build_scenario = cli.compile_once = lambda *args: None  # nothing to compile for fake runs
-cli.run_all({"simulation": {"duration": 1.0}}, ["a", "b"], jobs=2, progress=False)
+from hydftc.studies import comparison
+fake_run.__module__, fake_run.__qualname__ = "hydftc.studies.comparison", "_worker"
+comparison._worker = fake_run
+comparison.build_scenario = comparison.compile_once = lambda *args: None  # nothing to compile
+comparison.run_all({"simulation": {"duration": 1.0}}, ["a", "b"], jobs=2, progress=False)
 ''',
     # `sweep`: its local engine, with the SIGTERM handler run_sweep installs (inherited by the
     # forked workers: why a SIGTERM parent-death signal did not stop them)

@@ -75,7 +75,8 @@ def scenario(title: str, config: dict, paper: Mapping[str, RunMetrics] | None,
         title: Heading of the scenario.
         config: Resolved configuration.
         paper: Metrics of the paper's three already run on `config`, or None.
-        run: Runs controllers on a config (e.g. `hydftc.cli.run_all` with its options bound).
+        run: Runs controllers on a config (e.g. `hydftc.studies.comparison.run_all` with its
+            options bound).
     """
     results = dict(paper) if paper is not None else dict(run(config, CONTROLLERS))
     results.update(run(config, [CANDIDATE]))

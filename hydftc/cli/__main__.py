@@ -1,0 +1,6 @@
+"""``python -m hydftc.cli``: the ``hydftc`` console script."""
+
+from hydftc.cli.main import entry_point
+
+if __name__ == "__main__":
+    entry_point()

@@ -1,0 +1,59 @@
+"""The ``hydftc run`` command (hydftc.cli.run): one controller, its tables, its end stops."""
+
+import json
+
+from command_line import CONFIG, REPO, TINY, assert_one_line_error, run_main
+from short_scenarios import PAPER_FIG
+
+import hydftc
+from hydftc import load_config
+from hydftc.cli import run
+
+LIMIT = [  # a broken differentiator drives the knee onto its end stop at 1.35 s
+    "--set", "controller.rate_differentiator.lipschitz=1e30",
+    "--set", "simulation.duration=1.5",
+    "--set", "metrics.healthy_window=[0.5, 1.0]",
+    "--set", "metrics.faulty_window=[1.0, 1.5]",
+]
+
+
+def test_run_one_controller(tmp_path):
+    path = tmp_path / "run.json"
+    code, out, err = run_main(["run", CONFIG, "--controller", "bc2", "--json", str(path), *TINY])
+    assert code == 0, err
+    assert "Table 3. Maximum of the tracking errors [deg]" in out
+    assert "cells: ours\n" in out  # not the paper's scenario: no paper column
+    assert "real-time factor:" in out
+    doc = json.loads(path.read_text())
+    assert list(doc["controllers"]) == ["bc2"] and doc["orderings"] == []
+
+
+def test_configs_and_robots_are_found_by_name(tmp_path):
+    code, out, err = run_main(["run", "paper_tables", "--controller", "bc2", *TINY])
+    assert code == 0, err
+    code, _, err = run_main(["run", "paper_table", "--controller", "bc2"])
+    assert code == 2 and "'paper_table' is neither a file nor a shipped config; shipped: " in err
+    assert "paper_fig, paper_sensitivity, paper_step, paper_tables" in err
+    assert hydftc.load_robot("hyq_leg").joint_names == ("hip_fe", "knee_fe")
+
+
+def test_run_names_the_cylinders_of_each_valve_group():
+    """`hydftc run` prints a valve group with its cylinders (one pressure pair, A104)."""
+    excavator = load_config(REPO / "configs" / "excavator.toml")
+    assert run.valve_groups_text(excavator).endswith(": boom_valve (boom_left, boom_right)")
+    assert run.valve_groups_text(load_config(CONFIG)) == ""  # the leg: a valve per cylinder
+
+
+def test_end_stop_stops_the_run_with_exit_1():
+    code, out, err = run_main(["run", str(PAPER_FIG), "--controller", "proposed", *LIMIT])
+    assert_one_line_error(code, out, err, 1, "proposed: simulation stopped at t = 1.34")
+    assert "actuator 'knee_cylinder' hit its extended end stop" in err
+
+
+def test_run_on_the_end_stop_warns():
+    code, out, err = run_main(["run", str(PAPER_FIG), "--controller", "proposed", *LIMIT,
+                               "--set", "simulation.on_limit=continue"])
+    assert code == 0, err
+    (line,) = err.strip().splitlines()
+    assert line.startswith("hydftc: warning: proposed: 1 end-stop contact(s): first "
+                           "'knee_cylinder' extended at t = 1.34")
