@@ -5,7 +5,8 @@ import argparse
 import pytest
 from command_line import CONFIG
 
-from hydftc.cli import args, main
+from hydftc.cli import args
+from hydftc.cli.main import build_parser
 from hydftc.core.errors import ConfigError, RegistryError
 
 
@@ -60,6 +61,6 @@ def test_stream_outputs_are_accepted():
 
 
 def test_quiet_option_silences_progress():
-    parsed = main.build_parser().parse_args(["compare", CONFIG, "--quiet"])
+    parsed = build_parser().parse_args(["compare", CONFIG, "--quiet"])
     assert args.progress_shown(parsed) is False
-    assert args.progress_shown(main.build_parser().parse_args(["compare", CONFIG])) is None
+    assert args.progress_shown(build_parser().parse_args(["compare", CONFIG])) is None

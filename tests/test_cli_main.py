@@ -8,14 +8,16 @@ import pytest
 from command_line import CONFIG, REPO, TINY, assert_one_line_error, run_main
 
 from hydftc import cli
-from hydftc.cli import exits, main
+from hydftc.cli import exits
+from hydftc.cli.main import REPLAY_HELP, build_parser, command_word, entry_point, main
 from hydftc.core.errors import SimulationError
 from hydftc.studies import comparison
 
 
 def test_the_package_exports_only_the_entry_points():
+    """`hydftc.cli.main` is the function (it shadows its module, hydftc/cli/main.py)."""
     assert cli.__all__ == ["entry_point", "main"]
-    assert cli.main is main.main and cli.entry_point is main.entry_point
+    assert cli.main is main and cli.entry_point is entry_point
 
 
 @pytest.mark.parametrize("command", [[], ["run"], ["compare"], ["reproduce"]])
@@ -91,18 +93,18 @@ def test_the_replay_command_is_listed_without_loading_it():
         (sub,) = (a for a in parser._actions if a.dest == "command")
         return next(c.help for c in sub._choices_actions if c.dest == "replay")
 
-    assert "meshcat" in main.REPLAY_HELP
-    assert replay_help(main.build_parser(None)) == replay_help(main.build_parser("replay"))
+    assert "meshcat" in REPLAY_HELP
+    assert replay_help(build_parser(None)) == replay_help(build_parser("replay"))
     code, out, _ = run_main(["replay", "--help"])
     assert code == 0 and "--html OUT.html" in out
     code, out, _ = run_main(["--help"])
-    assert code == 0 and main.REPLAY_HELP in out
+    assert code == 0 and REPLAY_HELP in out
 
 
 def test_command_word_is_the_first_word_that_is_not_an_option():
-    assert main.command_word(["--quiet", "compare", CONFIG]) == "compare"
-    assert main.command_word(["--help"]) is None
-    assert main.command_word(None) is None
+    assert command_word(["--quiet", "compare", CONFIG]) == "compare"
+    assert command_word(["--help"]) is None
+    assert command_word(None) is None
 
 
 @pytest.mark.parametrize("argv", [
