@@ -1,5 +1,6 @@
-"""``python -m hydftc.cli``: the ``hydftc`` command."""
+"""``python -m hydftc.cli``: the ``hydftc`` console script."""
 
-from hydftc.cli import entry_point
+from hydftc.cli.app import entry_point
 
-entry_point()
+if __name__ == "__main__":
+    entry_point()
