@@ -30,7 +30,7 @@ from pathlib import Path
 from hydftc.analysis.metrics import run_metrics
 from hydftc.analysis.targets import check_targets
 from hydftc.controllers.backstepping import SWITCH_COMPOSITE, SWITCH_ON_DETECTION
-from hydftc.controllers.builtin import BacksteppingController
+from hydftc.controllers.builtin import BacksteppingController, Variant
 from hydftc.controllers.registry import default_registry
 from hydftc.simulation import build_scenario, simulate
 from hydftc.simulation.config import load_config
@@ -53,9 +53,9 @@ def factory(switch: int, blend_time: float, warm: bool):
     """A controller factory of one candidate."""
 
     def make(context):
-        law = BacksteppingController(context, switch)
+        law = BacksteppingController(context, Variant("candidate", switch, warm, False, ""))
         blend = -math.expm1(-context.period / blend_time) if blend_time > 0.0 else 0.0
-        law.params = law.params._replace(blend=blend, warm_start=warm)
+        law.params = law.params._replace(blend=blend)
         law.reset()
         return law
 

@@ -167,11 +167,15 @@ def test_call_kernel_checks_memory(memory, found):
         call_kernel(pd_step, memory, 0.0, q, q, q)
 
 
-def test_a_kernel_is_refused_on_a_robot_with_a_valve_each(registry, paper_config_path):
-    """One size n cannot be both the joints (3) and the valves (4) of planar3_each."""
+def test_a_one_size_kernel_is_refused_on_a_robot_with_a_valve_each(registry, paper_config_path):
+    """One size n cannot be both the joints (3) and the valves (4) of planar3_each.
+
+    (A kernel of LAW_SIGNATURE receives both: tests/test_controllers_interface.py.)
+    """
     from test_simulation import planar3_scenario
 
     scenario = planar3_scenario(paper_config_path, "planar3_each", "cylinder2a")
-    with pytest.raises(ConfigError, match=r"a ControllerKernel runs robots with one valve per "
-                       r"joint; robot 'planar3_each' has 3 joints and 4 valves"):
+    with pytest.raises(ConfigError, match=r"robot 'planar3_each': a kernel of CONTROLLER_SIGNATURE "
+                       r"runs robots with one valve per joint; this robot has 3 joints and 4 "
+                       r"valves .*LAW_SIGNATURE"):
         simulate(scenario, "pd", "compiled", registry)

@@ -19,6 +19,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+from hydftc.controllers.names import BC2, BCA, PAPER_CONTROLLERS, PROPOSED
+
 #: Table number of each metric.
 TABLE_NUMBERS = {"max": 3, "mean": 4, "std": 5, "rmse": 6}
 #: Table titles as printed.
@@ -29,29 +31,29 @@ TABLE_TITLES = {
     "rmse": "RMSE of the tracking errors",
 }
 #: Controllers of the tables, in row order (registry names).
-CONTROLLERS = ("proposed", "bc2", "bca")
+CONTROLLERS = PAPER_CONTROLLERS
 
 #: metric -> controller -> window -> (joint 1, joint 2) [deg].
 TABLES: dict[str, dict[str, dict[str, tuple[float, float]]]] = {
     "max": {  # Table 3
-        "proposed": {"healthy": (0.2383, 0.3759), "faulty": (0.3877, 0.6513)},
-        "bc2": {"healthy": (0.2382, 0.3757), "faulty": (0.6270, 1.8136)},
-        "bca": {"healthy": (0.3694, 0.5921), "faulty": (0.3876, 0.6515)},
+        PROPOSED: {"healthy": (0.2383, 0.3759), "faulty": (0.3877, 0.6513)},
+        BC2: {"healthy": (0.2382, 0.3757), "faulty": (0.6270, 1.8136)},
+        BCA: {"healthy": (0.3694, 0.5921), "faulty": (0.3876, 0.6515)},
     },
     "mean": {  # Table 4
-        "proposed": {"healthy": (0.1343, 0.1948), "faulty": (0.1555, 0.2517)},
-        "bc2": {"healthy": (0.1342, 0.1954), "faulty": (0.2263, 0.5358)},
-        "bca": {"healthy": (0.1453, 0.2455), "faulty": (0.1555, 0.2516)},
+        PROPOSED: {"healthy": (0.1343, 0.1948), "faulty": (0.1555, 0.2517)},
+        BC2: {"healthy": (0.1342, 0.1954), "faulty": (0.2263, 0.5358)},
+        BCA: {"healthy": (0.1453, 0.2455), "faulty": (0.1555, 0.2516)},
     },
     "std": {  # Table 5
-        "proposed": {"healthy": (0.0646, 0.1002), "faulty": (0.0945, 0.1752)},
-        "bc2": {"healthy": (0.0646, 0.1004), "faulty": (0.1191, 0.5014)},
-        "bca": {"healthy": (0.0938, 0.1580), "faulty": (0.0945, 0.1752)},
+        PROPOSED: {"healthy": (0.0646, 0.1002), "faulty": (0.0945, 0.1752)},
+        BC2: {"healthy": (0.0646, 0.1004), "faulty": (0.1191, 0.5014)},
+        BCA: {"healthy": (0.0938, 0.1580), "faulty": (0.0945, 0.1752)},
     },
     "rmse": {  # Table 6
-        "proposed": {"healthy": (0.1490, 0.2191), "faulty": (0.1820, 0.3066)},
-        "bc2": {"healthy": (0.1490, 0.2196), "faulty": (0.2557, 0.7338)},
-        "bca": {"healthy": (0.1729, 0.2920), "faulty": (0.1820, 0.3066)},
+        PROPOSED: {"healthy": (0.1490, 0.2191), "faulty": (0.1820, 0.3066)},
+        BC2: {"healthy": (0.1490, 0.2196), "faulty": (0.2557, 0.7338)},
+        BCA: {"healthy": (0.1729, 0.2920), "faulty": (0.1820, 0.3066)},
     },
 }
 

@@ -25,7 +25,8 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from hydftc.analysis.metrics import METRICS, WINDOWS, RunMetrics
-from hydftc.analysis.paper import TABLE_NUMBERS, TABLE_TITLES, paper_value
+from hydftc.analysis.paper import TABLE_NUMBERS, TABLE_TITLES, is_paper_scenario, paper_value
+from hydftc.controllers.names import BC2, BCA, PROPOSED
 from hydftc.faults import parse_faults
 
 #: Tolerance of the paper's "equal" claims [-].
@@ -36,8 +37,8 @@ BEAT_MARGIN = 0.01
 DEVIATION_FACTOR = 2.0
 #: (window, equal pair a, equal pair b, the controller both must beat), Section V.C.
 CLAIMS = (
-    ("healthy", "proposed", "bc2", "bca"),
-    ("faulty", "proposed", "bca", "bc2"),
+    ("healthy", PROPOSED, BC2, BCA),
+    ("faulty", PROPOSED, BCA, BC2),
 )
 
 
@@ -305,6 +306,20 @@ def comparison_text(results: Results, with_paper: bool = True) -> str:
     if with_paper:
         parts.append(ratio_text(cells(results)))
     return "\n\n".join(parts)
+
+
+def scenario_comparison_text(config: Mapping[str, Any], results: Results) -> str:
+    """`comparison_text` for the scenario `config`: the paper's values only beside its own.
+
+    The paper's Tables 3-6 are shown (with the ratios to them) only when `config` is the paper's
+    scenario (`is_paper_scenario`); on any other scenario (another robot, other windows or
+    faults) the tables hold our values alone, after a one-line note saying why.
+    """
+    if is_paper_scenario(config):
+        return comparison_text(results, with_paper=True)
+    return ("note: not the paper's Tables 3-6 scenario (duration, windows or fault onsets "
+            "differ): the paper's values are not shown\n\n"
+            + comparison_text(results, with_paper=False))
 
 
 # --------------------------------------------------------------------------- markdown

@@ -20,6 +20,7 @@ from collections.abc import Mapping
 
 from hydftc.analysis.metrics import METRICS, RunMetrics
 from hydftc.analysis.report import OrderingCheck, joint_count
+from hydftc.controllers.names import BC2, BCA, PROPOSED
 
 #: T1: the candidate's healthy metrics may exceed BC2's by this fraction [-] (issue 11: 5 %).
 HEALTHY_TOLERANCE = 0.05
@@ -31,10 +32,10 @@ def healthy_checks(results: Mapping[str, RunMetrics], candidate: str) -> list[Or
     pct = f"{HEALTHY_TOLERANCE * 100:g}%"
     for metric in METRICS:
         for joint in range(joint_count(results)):
-            new, ref = (results[n].value(metric, "healthy", joint) for n in (candidate, "bc2"))
+            new, ref = (results[n].value(metric, "healthy", joint) for n in (candidate, BC2))
             checks.append(OrderingCheck(
                 f"T1 healthy {metric} joint {joint + 1}: {candidate} within {pct} of bc2",
-                {candidate: new, "bc2": ref}, new <= (1.0 + HEALTHY_TOLERANCE) * ref,
+                {candidate: new, BC2: ref}, new <= (1.0 + HEALTHY_TOLERANCE) * ref,
             ))
     return checks
 
@@ -45,10 +46,10 @@ def faulty_checks(results: Mapping[str, RunMetrics], candidate: str) -> list[Ord
     for metric in METRICS:
         for joint in range(joint_count(results)):
             new, p, a = (results[n].value(metric, "faulty", joint)
-                         for n in (candidate, "proposed", "bca"))
+                         for n in (candidate, PROPOSED, BCA))
             checks.append(OrderingCheck(
                 f"T2 faulty {metric} joint {joint + 1}: {candidate} <= min(proposed, bca)",
-                {candidate: new, "proposed": p, "bca": a}, new <= min(p, a),
+                {candidate: new, PROPOSED: p, BCA: a}, new <= min(p, a),
             ))
     return checks
 
@@ -56,7 +57,7 @@ def faulty_checks(results: Mapping[str, RunMetrics], candidate: str) -> list[Ord
 def transient_checks(results: Mapping[str, RunMetrics], candidate: str) -> list[OrderingCheck]:
     """T3 per fault onset and joint (an onset whose window holds no sample is skipped)."""
     checks = []
-    reference = {t.actuator: t for t in results["bc2"].faults.transient}
+    reference = {t.actuator: t for t in results[BC2].faults.transient}
     for mine in results[candidate].faults.transient:
         theirs = reference[mine.actuator]
         for joint, (new, ref) in enumerate(zip(mine.peaks, theirs.peaks, strict=True)):
@@ -65,7 +66,7 @@ def transient_checks(results: Mapping[str, RunMetrics], candidate: str) -> list[
             checks.append(OrderingCheck(
                 f"T3 transient peak after {mine.actuator} onset ({mine.onset:g} s) joint "
                 f"{joint + 1}: {candidate} <= bc2",
-                {candidate: new, "bc2": ref}, new <= ref,
+                {candidate: new, BC2: ref}, new <= ref,
             ))
     return checks
 
@@ -76,7 +77,7 @@ def check_targets(results: Mapping[str, RunMetrics], candidate: str) -> list[Ord
     Raises:
         KeyError: If a controller is missing from `results`.
     """
-    missing = [n for n in (candidate, "proposed", "bc2", "bca") if n not in results]
+    missing = [n for n in (candidate, PROPOSED, BC2, BCA) if n not in results]
     if missing:
         raise KeyError(f"target checks need {', '.join(missing)} in the results")
     return (healthy_checks(results, candidate) + faulty_checks(results, candidate)

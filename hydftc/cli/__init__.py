@@ -72,17 +72,18 @@ from hydftc import __version__
 from hydftc.actuators.end_stop import EndStopEvent
 from hydftc.analysis.beyond import beyond_json, beyond_the_paper, load_beyond
 from hydftc.analysis.metrics import RunMetrics
-from hydftc.analysis.paper import CONTROLLERS, is_paper_scenario
+from hydftc.analysis.paper import is_paper_scenario
 from hydftc.analysis.report import (
     cells,
     check_orderings,
-    comparison_text,
     faults_text,
     ratio_range,
     reproduction_markdown,
+    scenario_comparison_text,
     tables_text,
 )
 from hydftc.compiler import progress as progress_
+from hydftc.controllers.names import PAPER_CONTROLLERS as CONTROLLERS
 from hydftc.controllers.registry import registry
 from hydftc.core.atomic import check_writable, write_atomic
 from hydftc.core.errors import ConfigError, HydftcError, SimulationError
@@ -494,10 +495,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     controllers = parse_controllers(args.controllers)
     check_outputs([args.out], [args.json])
     results = run_all(config, controllers, args.backend, args.jobs, _shown(args), out=args.out)
-    if not is_paper_scenario(config):
-        print("note: duration, windows or fault onsets differ from the paper's Tables 3-6 "
-              "scenario; ratios to the paper are indicative only\n")
-    print(comparison_text(results))
+    print(scenario_comparison_text(config, results))
     print("\nreal-time factor: " + ", ".join(
         f"{n} {m.real_time_factor:.3g}" for n, m in results.items()))
     if args.json:

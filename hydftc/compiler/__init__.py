@@ -24,7 +24,14 @@ from hydftc.compiler.cfuncs import (
     load_kernel,
     traced_source,
 )
-from hydftc.compiler.pointers import call_from_python, call_kernel3, call_kernel5, data_pointer
+from hydftc.compiler.pointers import (
+    call_from_python,
+    call_kernel3,
+    call_kernel5,
+    call_law,
+    call_law_joints,
+    data_pointer,
+)
 
 __all__ = [
     "allocating",
@@ -32,6 +39,8 @@ __all__ = [
     "call_from_python",
     "call_kernel3",
     "call_kernel5",
+    "call_law",
+    "call_law_joints",
     "cfunc_source",
     "clear_kernel_cache",
     "data_pointer",

@@ -73,6 +73,54 @@ def _call_kernel5(typingctx, address, a, b, c, d, e):
     return None if signature is None else (signature, _call_codegen)
 
 
+def _law_codegen(context, builder, sig, args):
+    """Call ``void law(double t, int64 n[, int64 n_v], double *...)`` at the address args[0]."""
+    scalars = [a for kind, a in zip(sig.args[1:], args[1:], strict=True)
+               if not isinstance(kind, types.Array)]
+    pointers = [context.make_array(kind)(context, builder, value).data
+                for kind, value in zip(sig.args[1:], args[1:], strict=True)
+                if isinstance(kind, types.Array)]
+    arguments = [*scalars, *pointers]
+    function_type = ir.FunctionType(ir.VoidType(), [a.type for a in arguments])
+    function = builder.inttoptr(args[0], function_type.as_pointer())
+    builder.call(function, arguments)
+    return context.get_dummy_value()
+
+
+@intrinsic
+def _call_law(typingctx, address, t, n, n_v, q, p1, p2, u, memory):
+    """Call ``void law(double t, int64 n, int64 n_v, double *q, *p1, *p2, *u, *memory)``."""
+    arrays = (q, p1, p2, u, memory)
+    if not (isinstance(address, types.Integer) and all(map(_is_float_array, arrays))
+            and isinstance(n, types.Integer) and isinstance(n_v, types.Integer)):
+        return None
+    return types.void(address, types.float64, types.int64, types.int64, *arrays), _law_codegen
+
+
+@intrinsic
+def _call_law_joints(typingctx, address, t, n, q, p1, p2, u, memory):
+    """Call ``void law(double t, int64 n, double *q, *p1, *p2, *u, *memory)`` (n_v = n)."""
+    arrays = (q, p1, p2, u, memory)
+    if not (isinstance(address, types.Integer) and all(map(_is_float_array, arrays))
+            and isinstance(n, types.Integer)):
+        return None
+    return types.void(address, types.float64, types.int64, *arrays), _law_codegen
+
+
+def _python_call_law(address: int, t: float, n: int, n_v: int, *arrays: np.ndarray) -> None:
+    """`call_law` through ctypes (``NUMBA_DISABLE_JIT=1``)."""
+    law = ctypes.CFUNCTYPE(None, ctypes.c_double, ctypes.c_int64, ctypes.c_int64,
+                           *(_C_POINTER for _ in arrays))(address)
+    law(float(t), int(n), int(n_v), *(_python_data_pointer(a) for a in arrays))
+
+
+def _python_call_law_joints(address: int, t: float, n: int, *arrays: np.ndarray) -> None:
+    """`call_law_joints` through ctypes (``NUMBA_DISABLE_JIT=1``)."""
+    law = ctypes.CFUNCTYPE(None, ctypes.c_double, ctypes.c_int64,
+                           *(_C_POINTER for _ in arrays))(address)
+    law(float(t), int(n), *(_python_data_pointer(a) for a in arrays))
+
+
 def call_from_python(address: int, *arrays: np.ndarray) -> None:
     """Call ``void kernel(double *, ...)`` at `address` from Python, through ctypes.
 
@@ -113,3 +161,7 @@ _JIT_DISABLED = bool(getattr(config, "DISABLE_JIT"))
 data_pointer: Callable[..., Any] = _python_data_pointer if _JIT_DISABLED else _data_pointer
 call_kernel3: Callable[..., None] = _python_call_kernel3 if _JIT_DISABLED else _call_kernel3
 call_kernel5: Callable[..., None] = _python_call_kernel5 if _JIT_DISABLED else _call_kernel5
+# A controller's law by address: (t, n, n_v, q, p1, p2, u, memory), or (t, n, q, ...) with n_v = n.
+call_law: Callable[..., None] = _python_call_law if _JIT_DISABLED else _call_law
+call_law_joints: Callable[..., None] = (_python_call_law_joints if _JIT_DISABLED
+                                        else _call_law_joints)

@@ -1,6 +1,7 @@
-"""Controllers: the backstepping FTC law, its three configurations and the registry.
+"""Controllers: the compiled-controller interface, the backstepping FTC law and its variants.
 
 May import the layers up to `estimators`; a controller sees measurements, never the plant state.
+A new controller is one module and one registration (docs/recipes/controller.md).
 """
 
 from hydftc.controllers.backstepping import (
@@ -8,23 +9,37 @@ from hydftc.controllers.backstepping import (
     SWITCH_COMPOSITE,
     SWITCH_NEVER,
     SWITCH_ON_DETECTION,
+    BacksteppingLaw,
     BacksteppingParams,
     BacksteppingState,
     backstepping_step,
 )
 from hydftc.controllers.base import Controller, ControllerContext, Estimates
-from hydftc.controllers.builtin import BacksteppingController
+from hydftc.controllers.builtin import VARIANTS, BacksteppingController, Variant
 from hydftc.controllers.conformance import ConformanceError, check_controller
-from hydftc.controllers.kernel import CONTROLLER_SIGNATURE, ControllerKernel, call_kernel
+from hydftc.controllers.interface import Field, Layout
+from hydftc.controllers.kernel import (
+    CONTROLLER_SIGNATURE,
+    LAW_SIGNATURE,
+    ControllerKernel,
+    call_kernel,
+)
+from hydftc.controllers.names import BUILTIN_CONTROLLERS, CANDIDATE, PAPER_CONTROLLERS
 from hydftc.controllers.registry import ControllerRegistry, default_registry, registry
 
 __all__ = [
+    "BUILTIN_CONTROLLERS",
+    "CANDIDATE",
     "CONTROLLER_SIGNATURE",
+    "LAW_SIGNATURE",
+    "PAPER_CONTROLLERS",
     "SWITCH_ALWAYS",
     "SWITCH_COMPOSITE",
     "SWITCH_NEVER",
     "SWITCH_ON_DETECTION",
+    "VARIANTS",
     "BacksteppingController",
+    "BacksteppingLaw",
     "BacksteppingParams",
     "BacksteppingState",
     "ConformanceError",
@@ -33,6 +48,9 @@ __all__ = [
     "ControllerKernel",
     "ControllerRegistry",
     "Estimates",
+    "Field",
+    "Layout",
+    "Variant",
     "backstepping_step",
     "call_kernel",
     "check_controller",

@@ -41,6 +41,7 @@ from hydftc.actuators.force_dynamics import (
 from hydftc.actuators.valve import limited_command
 from hydftc.compiler.jit import allocating, per_sample, per_sample_inline
 from hydftc.controllers.allocation import allocate_forces
+from hydftc.controllers.base import Estimates
 from hydftc.controllers.spool import SpoolModel, spool_advance, spool_command, spool_seen
 from hydftc.estimators import (
     DetectorParams,
@@ -167,6 +168,34 @@ class BacksteppingWork(NamedTuple):
     z2: np.ndarray  # (n,)
     vector: np.ndarray  # (n,)
     matrix: np.ndarray  # (n, n)
+
+
+class BacksteppingLaw(NamedTuple):
+    """The built-in law as the compiled loop calls it (`Controller.compiled()` returns it).
+
+    Its step is `backstepping_step`, the estimates it declares `law_estimates` of its state.
+
+    Attributes:
+        params: Fixed for a run; its ``switch`` is the variant's (`hydftc.controllers.builtin`).
+        state: Updated in place every sample.
+        work: Scratch.
+    """
+
+    params: BacksteppingParams
+    state: BacksteppingState
+    work: BacksteppingWork
+
+
+@per_sample_inline
+def law_estimates(state: BacksteppingState) -> Estimates:
+    """The estimates the law declares, as views of `state`, in compiled code.
+
+    x4_hat (n,), x5_hat (composite: r_hat once s = 1), C_t_hat and s (n_v,). Taken in compiled
+    code (not as views made by Python) so that their types do not depend on the robot: numpy
+    calls a strided view of one element contiguous, which would compile the loop again for a
+    robot with one joint.
+    """
+    return Estimates(state.mismatched[:, 2], state.matched[:, 1], state.leakage, state.switch)
 
 
 @per_sample

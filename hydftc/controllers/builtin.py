@@ -1,11 +1,16 @@
-"""The built-in controllers, built from a config.
+"""The built-in controllers, built from a config: one backstepping law, four declared variants.
 
 The paper's three (Section V.B): proposed, BC2 and BCA; beyond the paper: composite, the
 proposed scheme with the matched observer kept on the residual of the identified leakage
-(docs/reconfiguration.md).
+(docs/reconfiguration.md). Each is a `Variant` in `VARIANTS`, keyed by its registry name
+(`hydftc.controllers.names`): the variant, not the caller, says how the law's switching term s
+is set and whether the identifier is warm-started at detection.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 
@@ -15,12 +20,14 @@ from hydftc.controllers.backstepping import (
     SWITCH_COMPOSITE,
     SWITCH_NEVER,
     SWITCH_ON_DETECTION,
+    BacksteppingLaw,
     BacksteppingParams,
     BacksteppingState,
     BacksteppingWork,
     backstepping_step,
 )
 from hydftc.controllers.base import Controller, ControllerContext, Estimates
+from hydftc.controllers.names import BC2, BCA, COMPOSITE, PROPOSED
 from hydftc.controllers.spool import make_spool_model
 from hydftc.core.errors import ConfigError
 from hydftc.core.schema import per_joint
@@ -36,6 +43,39 @@ from hydftc.estimators import (
     make_mismatched_observer,
 )
 from hydftc.plant.parameters import make_workspace
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One registered configuration of the backstepping law.
+
+    Attributes:
+        name: Registry name (`hydftc.controllers.names`).
+        switch: How the law sets s (`SWITCH_*` of `hydftc.controllers.backstepping`).
+        warm_start: Whether C_t_hat starts at detection from -x5_hat / f3.
+        paper: Whether the paper's Tables 3-6 report it.
+        summary: One line for help texts.
+    """
+
+    name: str
+    switch: int
+    warm_start: bool
+    paper: bool
+    summary: str
+
+
+#: The built-in controllers by registry name, in registration order.
+VARIANTS = MappingProxyType({v.name: v for v in (
+    Variant(PROPOSED, SWITCH_ON_DETECTION, False, True,
+            "the paper's active FTC: s from the fault detector (26)"),
+    Variant(BC2, SWITCH_NEVER, False, True,
+            "backstepping with two disturbance observers, no identification (s = 0)"),
+    Variant(BCA, SWITCH_ALWAYS, False, True,
+            "backstepping with the mismatched observer and always-on identification (s = 1)"),
+    Variant(COMPOSITE, SWITCH_COMPOSITE, True, False,
+            "proposed without the reconfiguration jump: the matched observer stays in the loop"),
+)})
+
 
 #: Unit of a force rate (the detector's threshold) per actuator kind: x3 is a force or a torque.
 RATE_UNITS = {"cylinder": "N/s", "rotary": "N m/s", "motor": "N m/s"}
@@ -181,14 +221,14 @@ class BacksteppingController(Controller):
 
     Args:
         context: What the factory was given.
-        switch: How the switching term s is set (see `hydftc.controllers.backstepping`).
-        warm_start: Whether C_t_hat starts at detection from -x5_hat / f3 (default False, as
-            in the paper).
+        variant: Which configuration of the law (`VARIANTS`), or its registry name.
     """
 
-    def __init__(self, context: ControllerContext, switch: int, warm_start: bool = False) -> None:
+    def __init__(self, context: ControllerContext, variant: Variant | str) -> None:
+        self.variant = VARIANTS[variant] if isinstance(variant, str) else variant
         self.n = context.robot.n
-        self.params = law_params(context, switch)._replace(warm_start=warm_start)
+        self.params = law_params(context, self.variant.switch)._replace(
+            warm_start=self.variant.warm_start)
         self.work = law_work(self.params, self.n)
         self.reset()
 
@@ -213,24 +253,24 @@ class BacksteppingController(Controller):
             st.switch.copy(),
         )
 
-    def compiled(self):
-        """The law's (params, state, work) for the compiled loop."""
-        return self.params, self.state, self.work
+    def compiled(self) -> BacksteppingLaw:
+        """The law for the compiled loop, its estimates declared as views of its state."""
+        return BacksteppingLaw(self.params, self.state, self.work)
 
 
 def proposed(context: ControllerContext) -> Controller:
     """The paper's active FTC: s from the fault detector (26)."""
-    return BacksteppingController(context, SWITCH_ON_DETECTION)
+    return BacksteppingController(context, VARIANTS[PROPOSED])
 
 
 def bc2(context: ControllerContext) -> Controller:
     """Backstepping with two disturbance observers, no identification (s = 0)."""
-    return BacksteppingController(context, SWITCH_NEVER)
+    return BacksteppingController(context, VARIANTS[BC2])
 
 
 def bca(context: ControllerContext) -> Controller:
     """Backstepping with the mismatched observer and always-on identification (s = 1)."""
-    return BacksteppingController(context, SWITCH_ALWAYS)
+    return BacksteppingController(context, VARIANTS[BCA])
 
 
 def composite(context: ControllerContext) -> Controller:
@@ -243,4 +283,4 @@ def composite(context: ControllerContext) -> Controller:
     compensation is continuous and the identifier starts near the leakage
     (docs/reconfiguration.md).
     """
-    return BacksteppingController(context, SWITCH_COMPOSITE, warm_start=True)
+    return BacksteppingController(context, VARIANTS[COMPOSITE])

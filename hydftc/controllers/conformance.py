@@ -11,14 +11,14 @@ and the broken rule if
 - `estimates()` is neither None nor an `Estimates` of four float arrays of shape (n,);
 - a controller with a compiled law (`compiled()` is not None) gives different outputs when its
   kernel is driven directly (a `ControllerKernel` through `call_kernel`; the built-in law on
-  the `(params, state, work)` it exposes, compiled and as plain Python) than through `step`.
+  the `BacksteppingLaw` it exposes, compiled and as plain Python) than through `step`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from hydftc.controllers.backstepping import backstepping_step
+from hydftc.controllers.backstepping import BacksteppingLaw, backstepping_step
 from hydftc.controllers.base import Controller, ControllerContext, Estimates
 from hydftc.controllers.kernel import ControllerKernel, call_kernel, compiled_law
 from hydftc.controllers.registry import ControllerRegistry
@@ -143,7 +143,7 @@ def _check_compiled(
         ("Python kernel (py_func) on compiled()", backstepping_step.py_func),
     ):
         law = compiled_law(name, factory(context))
-        if not isinstance(law, tuple):
+        if not isinstance(law, BacksteppingLaw):
             raise ConformanceError(f"controller {name!r}: compiled() changed kind between calls")
         params, state, work = law
         results = []

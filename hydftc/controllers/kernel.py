@@ -27,13 +27,19 @@ Arguments of the kernel: t (sample time [s]), n (joints), q (n,) [rad], p1, p2 (
 measurements Assumption 2 allows), u (n,) [V] (to be written; the loop saturates it to the valve
 limits afterwards) and memory (the kernel's own float64 array: gains, estimator states, anything
 it must keep between samples; it is updated in place, so the Python object sees the final state).
+
+A kernel of `LAW_SIGNATURE` also receives n_v, the number of valves, after n: ``law(t, n, n_v, q,
+p1, p2, u, memory)`` with p1, p2, u of n_v values; it runs on every robot, several valves per
+joint included (`CONTROLLER_SIGNATURE` kernels run only where n_v = n). A kernel may declare its
+memory with a `hydftc.controllers.interface.Layout` (``ControllerKernel(step, memory, layout)``):
+named parameters and state fields sized from n and n_v, and the state fields that are its
+estimates, which the loop then records (an undeclared estimate is recorded as NaN).
 The memory must be as long as the kernel indexes: nothing can check that, and a write past its end
 corrupts the process's memory. Its type is checked (`checked_kernel`) before any call.
 
 Every kernel of this signature shares one compiled loop (`run_kernel` in
 `hydftc.simulation.closed_loop`), compiled once and kept in numba's disk cache; with
-``cache=True`` the kernel itself is compiled once per machine too. A kernel has no estimates to
-record: the record's estimate columns are NaN (as for any controller without `estimates`).
+``cache=True`` the kernel itself is compiled once per machine too.
 See `tests/test_controllers_kernel.py` for a complete example run on both paths.
 """
 
@@ -46,25 +52,45 @@ import numpy as np
 from numba import types
 from numba.core.ccallback import CFunc
 
-from hydftc.controllers.backstepping import BacksteppingParams
+from hydftc.controllers.backstepping import BacksteppingLaw
+from hydftc.controllers.interface import UNDECLARED, Layout
 from hydftc.core.errors import ConfigError
 
 _POINTER = types.CPointer(types.float64)
+#: law(t, n, q, p1, p2, u, memory): one size n, for robots with one valve per joint.
 CONTROLLER_SIGNATURE = types.void(
     types.float64, types.int64, _POINTER, _POINTER, _POINTER, _POINTER, _POINTER
 )
+#: law(t, n, n_v, q, p1, p2, u, memory): n joints and n_v valves, for every robot.
+LAW_SIGNATURE = types.void(
+    types.float64, types.int64, types.int64, _POINTER, _POINTER, _POINTER, _POINTER, _POINTER
+)
+SIGNATURES = (CONTROLLER_SIGNATURE, LAW_SIGNATURE)
 
 
 class ControllerKernel(NamedTuple):
     """A compiled control law and its memory, as returned by `Controller.compiled()`.
 
     Attributes:
-        step: A numba cfunc of `CONTROLLER_SIGNATURE`.
+        step: A numba cfunc of `CONTROLLER_SIGNATURE` or `LAW_SIGNATURE`.
         memory: The kernel's state and parameters (m,), float64, C-contiguous; updated in place.
+        layout: What the memory holds (`hydftc.controllers.interface.Layout`): its estimates
+            are recorded; `UNDECLARED` (default): none are.
     """
 
     step: object
     memory: np.ndarray
+    layout: Layout = UNDECLARED
+
+    @property
+    def address(self) -> int:
+        """The step's address, by which the compiled loop calls it."""
+        return int(self.step.address)  # type: ignore[attr-defined]
+
+    @property
+    def per_valve(self) -> bool:
+        """Whether the step is of `LAW_SIGNATURE` (receives n_v; runs on every robot)."""
+        return getattr(self.step, "_sig", None) == LAW_SIGNATURE
 
 
 def call_kernel(
@@ -73,20 +99,20 @@ def call_kernel(
     """Run one sample of a compiled law from Python (for `Controller.step`); returns u (n,) [V].
 
     Args:
-        step: A numba cfunc of `CONTROLLER_SIGNATURE`.
+        step: A numba cfunc of `CONTROLLER_SIGNATURE` or `LAW_SIGNATURE`.
         memory: Its memory array (updated in place).
         t: Sample time [s].
         q: Measured joint positions (n,) [rad].
-        p1: Measured chamber-1 pressures (n,) [Pa].
-        p2: Measured chamber-2 pressures (n,) [Pa].
+        p1: Measured chamber-1 pressures (n_v,) [Pa].
+        p2: Measured chamber-2 pressures (n_v,) [Pa].
     """
-    checked_kernel(ControllerKernel(step, memory))
+    law = checked_kernel(ControllerKernel(step, memory))
     arrays = [np.ascontiguousarray(a, dtype=float) for a in (q, p1, p2)]
-    u = np.zeros(arrays[0].shape[0])
+    n, n_v = arrays[0].shape[0], arrays[1].shape[0]  # joints, valves
+    u = np.zeros(n_v)
     pointer = ctypes.POINTER(ctypes.c_double)
-    step.ctypes(
-        float(t), u.shape[0], *(a.ctypes.data_as(pointer) for a in (*arrays, u, memory))
-    )
+    sizes = (n, n_v) if law.per_valve else (n,)
+    step.ctypes(float(t), *sizes, *(a.ctypes.data_as(pointer) for a in (*arrays, u, memory)))
     return u
 
 
@@ -98,18 +124,22 @@ def checked_kernel(kernel: ControllerKernel, where: str = "ControllerKernel") ->
         where: How the error message names the kernel, e.g. "controller 'pd': ControllerKernel".
 
     Raises:
-        ConfigError: If step is not a cfunc of `CONTROLLER_SIGNATURE`, or memory is not a
+        ConfigError: If step is not a cfunc of `CONTROLLER_SIGNATURE` or `LAW_SIGNATURE`,
+            layout is not a `Layout`, or memory is not a
             writeable, C-contiguous 1-D float64 array. (That memory is as long as the kernel
             indexes cannot be checked: an index past its end corrupts the process's memory.)
     """
-    step, memory = kernel
+    step, memory, layout = kernel
     # a cfunc's signature is the private `_sig`, absent from numba's type hints
-    if not isinstance(step, CFunc) or step._sig != CONTROLLER_SIGNATURE:  # type: ignore[attr-defined]
+    if not isinstance(step, CFunc) or step._sig not in SIGNATURES:  # type: ignore[attr-defined]
         found = getattr(step, "_sig", type(step).__name__)
         raise ConfigError(
             f"{where}.step must be a numba cfunc of CONTROLLER_SIGNATURE "
-            f"{CONTROLLER_SIGNATURE}, got {found}"
+            f"{CONTROLLER_SIGNATURE} or LAW_SIGNATURE {LAW_SIGNATURE}, got {found}"
         )
+    if not isinstance(layout, Layout):
+        raise ConfigError(f"{where}.layout must be a hydftc.controllers.interface.Layout, got "
+                          f"{type(layout).__name__}")
     if not (isinstance(memory, np.ndarray) and memory.dtype == np.float64 and memory.ndim == 1
             and memory.flags.c_contiguous and memory.flags.writeable):
         raise ConfigError(
@@ -120,12 +150,32 @@ def checked_kernel(kernel: ControllerKernel, where: str = "ControllerKernel") ->
     return kernel
 
 
-def compiled_law(controller: str, law) -> ControllerKernel | tuple | None:
+def sized_kernel(kernel: ControllerKernel, n: int, n_v: int, where: str) -> ControllerKernel:
+    """`kernel`, checked against a robot of n joints and n_v valves.
+
+    Raises:
+        ConfigError: If its step has one size n and n_v != n, or its memory is shorter than its
+            layout declares.
+    """
+    if not kernel.per_valve and n_v != n:  # its one size n cannot be joints and valves
+        raise ConfigError(
+            f"{where}: a kernel of CONTROLLER_SIGNATURE runs robots with one valve per joint; "
+            f"this robot has {n} joints and {n_v} valves (docs/assumptions.md A116): write it "
+            "with LAW_SIGNATURE (it then receives n_v)"
+        )
+    needed = kernel.layout.size(n, n_v)
+    if kernel.memory.shape[0] < needed:
+        raise ConfigError(f"{where}: memory has {kernel.memory.shape[0]} values; its layout "
+                          f"declares {needed} for {n} joints and {n_v} valves")
+    return kernel
+
+
+def compiled_law(controller: str, law) -> ControllerKernel | BacksteppingLaw | None:
     """`law.compiled()` of the `Controller` registered as `controller`, checked.
 
     Returns:
         None (the law runs on the Python loop), a checked `ControllerKernel`, or the built-in
-        backstepping law's (params, state, work).
+        backstepping law (`BacksteppingLaw`).
 
     Raises:
         ConfigError: If it is anything else, or a `ControllerKernel` that fails `checked_kernel`.
@@ -135,10 +185,9 @@ def compiled_law(controller: str, law) -> ControllerKernel | tuple | None:
         return None
     if isinstance(compiled, ControllerKernel):
         return checked_kernel(compiled, f"controller {controller!r}: ControllerKernel")
-    if (isinstance(compiled, tuple) and len(compiled) == 3
-            and isinstance(compiled[0], BacksteppingParams)):
+    if isinstance(compiled, BacksteppingLaw):
         return compiled
     raise ConfigError(
         f"controller {controller!r}: compiled() returned {type(compiled).__name__}; allowed: "
-        "None, a ControllerKernel, or the built-in law's (params, state, work)"
+        "None, a ControllerKernel, or the built-in law's BacksteppingLaw"
     )

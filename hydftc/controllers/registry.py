@@ -21,6 +21,7 @@ from collections.abc import Callable
 from importlib.metadata import entry_points
 
 from hydftc.controllers.base import Controller, ControllerContext
+from hydftc.controllers.names import BUILTIN_CONTROLLERS
 from hydftc.core.errors import RegistryError
 
 Factory = Callable[[ControllerContext], Controller]
@@ -101,10 +102,8 @@ def _import(name: str, target: str) -> Factory:
 def default_registry() -> ControllerRegistry:
     """A registry holding the paper's controllers and `composite` (beyond the paper)."""
     reg = ControllerRegistry()
-    reg.register("proposed", "hydftc.controllers.builtin:proposed")
-    reg.register("bc2", "hydftc.controllers.builtin:bc2")
-    reg.register("bca", "hydftc.controllers.builtin:bca")
-    reg.register("composite", "hydftc.controllers.builtin:composite")
+    for name in BUILTIN_CONTROLLERS:  # each a factory of the same name in builtin
+        reg.register(name, f"hydftc.controllers.builtin:{name}")
     return reg
 
 

@@ -10,9 +10,11 @@ Per controller sample k at t_k = k T:
 5. the state is checked: a non-finite value or a pressure far outside [Pr, Ps] stops the run.
 
 Four loops share these pieces: `run_compiled` runs everything, the built-in backstepping law
-included, inside one numba function; `run_kernel` does the same with a user's compiled law (a
-`ControllerKernel`, called through its function pointer); `run_python` calls any
-`Controller.step` from Python and the compiled plant for the rest; `run_reference` is
+included (a `BacksteppingLaw`: its NamedTuples and the estimates it declares), inside one numba
+function; `run_kernel` does the same with any law kept in one flat memory (a `ControllerKernel`:
+called through its address, on n joints and n_v valves, recording the estimates its `Layout`
+declares); both record the estimates the law hands them and nothing else of it. `run_python`
+calls any `Controller.step` from Python and the compiled plant for the rest; `run_reference` is
 `run_python` with the plant integrated in Python from the Pinocchio-based `reference_derivative`
 (slow; the oracle for the compiled plant).
 """
@@ -26,15 +28,10 @@ import numpy as np
 from hydftc.actuators.valve import limited_command
 from hydftc.compiler.jit import kernel, loop, per_sample, per_sample_inline
 from hydftc.compiler.parallel import Call
-from hydftc.compiler.pointers import data_pointer
+from hydftc.compiler.pointers import call_law, call_law_joints
 from hydftc.compiler.references import by_reference
-from hydftc.controllers.backstepping import (
-    BacksteppingParams,
-    BacksteppingState,
-    BacksteppingWork,
-    backstepping_step,
-)
-from hydftc.controllers.base import Controller
+from hydftc.controllers.backstepping import BacksteppingLaw, backstepping_step, law_estimates
+from hydftc.controllers.base import Controller, Estimates
 from hydftc.faults.channels import INTERNAL_LEAKAGE
 from hydftc.faults.table import apply_sensor_faults, channel_value, record_fault_values
 from hydftc.model.robot import Robot
@@ -202,8 +199,8 @@ def close_sample(
 
 @loop
 def run_compiled(
-    truth: Truth, settings: LoopSettings, law: BacksteppingParams, state: BacksteppingState,
-    work: BacksteppingWork, x: np.ndarray, trace: Trace, buf: Buffers,
+    truth: Truth, settings: LoopSettings, law: BacksteppingLaw, x: np.ndarray, trace: Trace,
+    buf: Buffers,
 ) -> tuple[int, int, int]:
     """Run the whole closed loop with the built-in law; x is advanced in place.
 
@@ -211,13 +208,14 @@ def run_compiled(
         (status, state index, samples done): status STATUS_OK or the failed check's code.
     """
     seed_noise(settings.seed)
+    est = law_estimates(law.state)
     for k in range(settings.samples):
         t = k * settings.period
         measure(truth, settings, t, x, buf)
-        backstepping_step(law, state, work, t, buf.q, buf.p1, buf.p2, buf.u)
+        backstepping_step(law.params, law.state, law.work, t, buf.q, buf.p1, buf.p2, buf.u)
         status, index = close_sample(
-            truth, settings, trace, buf, k, t, x, state.mismatched[:, 2], state.matched[:, 1],
-            state.leakage, state.switch,
+            truth, settings, trace, buf, k, t, x, est.mismatched, est.matched, est.leakage,
+            est.switch,
         )
         if status != STATUS_OK:
             return status, index, k + 1
@@ -226,35 +224,39 @@ def run_compiled(
 
 @loop
 def run_kernel(
-    truth: Truth, settings: LoopSettings, step, memory: np.ndarray, x: np.ndarray,
-    trace: Trace, buf: Buffers, no_estimate: np.ndarray,
+    truth: Truth, settings: LoopSettings, address: int, per_valve: bool, memory: np.ndarray,
+    x: np.ndarray, trace: Trace, buf: Buffers, estimates: Estimates,
 ) -> tuple[int, int, int]:
-    """Run the whole closed loop with a user's compiled law (see `ControllerKernel`).
+    """Run the whole closed loop with a compiled law in one flat memory (`ControllerKernel`).
 
     Args:
         truth: Plant, nominal model and reference.
         settings: Timing and noise.
-        step: The law, a cfunc of `CONTROLLER_SIGNATURE`.
+        address: The law's address, a cfunc of `LAW_SIGNATURE` (per_valve) or of
+            `CONTROLLER_SIGNATURE` (n_v = n).
+        per_valve: Whether the law receives n_v after n.
         memory: The law's memory (m,), updated in place.
-        x: State (4n,), advanced in place.
+        x: State, advanced in place.
         trace: Where the run is recorded.
         buf: Per-sample scratch.
-        no_estimate: NaN (n,), recorded in the estimate columns.
+        estimates: What is recorded in the estimate columns: views of the memory the law
+            declares (`Layout.recorded`), NaN arrays for the others.
 
     Returns:
         (status, state index, samples done), as `run_compiled`.
     """
     seed_noise(settings.seed)
-    n = buf.u.shape[0]
-    q, p1, p2 = data_pointer(buf.q), data_pointer(buf.p1), data_pointer(buf.p2)
-    u = data_pointer(buf.u)
+    n, n_v = buf.q.shape[0], buf.u.shape[0]  # joints, valves
     for k in range(settings.samples):
         t = k * settings.period
         measure(truth, settings, t, x, buf)
-        step(t, n, q, p1, p2, u, data_pointer(memory))
+        if per_valve:
+            call_law(address, t, n, n_v, buf.q, buf.p1, buf.p2, buf.u, memory)
+        else:
+            call_law_joints(address, t, n, buf.q, buf.p1, buf.p2, buf.u, memory)
         status, index = close_sample(
-            truth, settings, trace, buf, k, t, x, no_estimate, no_estimate, no_estimate,
-            no_estimate,
+            truth, settings, trace, buf, k, t, x, estimates.mismatched, estimates.matched,
+            estimates.leakage, estimates.switch,
         )
         if status != STATUS_OK:
             return status, index, k + 1
@@ -271,14 +273,15 @@ def compile_jobs(compiled_loop, arguments: tuple) -> tuple[tuple[Call, ...], ...
     them.
     """
     if compiled_loop is run_compiled:
-        truth, settings, law, state, work, x, trace, buf = arguments
-        estimates = (state.mismatched[:, 2], state.matched[:, 1], state.leakage, state.switch)
+        truth, settings, law, x, trace, buf = arguments
+        estimates = law_estimates.py_func(law.state)  # the types the loop's call has
         law_job: tuple[Call, ...] = (
-            Call(backstepping_step, (law, state, work, 0.0, buf.q, buf.p1, buf.p2, buf.u)),
+            Call(backstepping_step,
+                 (law.params, law.state, law.work, 0.0, buf.q, buf.p1, buf.p2, buf.u)),
         )
     else:
-        truth, settings, _, _, x, trace, buf, no_estimate = arguments
-        estimates, law_job = (no_estimate,) * 4, ()
+        truth, settings, _, _, _, x, trace, buf, estimates = arguments
+        law_job = ()
     sample = (truth, settings, trace, buf, 0, 0.0, x, *estimates)
     plant_job = (
         Call(bookkeeping, sample),

@@ -12,7 +12,7 @@ from hydftc.actuators.end_stop import EndStopEvent
 from hydftc.compiler.parallel import compile_side_by_side
 from hydftc.compiler.references import by_reference
 from hydftc.controllers.base import ControllerContext
-from hydftc.controllers.kernel import ControllerKernel, compiled_law
+from hydftc.controllers.kernel import ControllerKernel, compiled_law, sized_kernel
 from hydftc.controllers.registry import ControllerRegistry
 from hydftc.controllers.registry import registry as default_registry
 from hydftc.core.errors import ConfigError, SimulationError
@@ -96,17 +96,13 @@ def _loop(backend: str, compiled, law, robot, truth: Truth, settings: LoopSettin
     Python loop, with the Pinocchio reference plant for backend "reference".
     """
     if isinstance(compiled, ControllerKernel):
-        if buf.u.shape[0] != buf.q.shape[0]:  # its one size n cannot be joints and valves
-            raise ConfigError(
-                f"a ControllerKernel runs robots with one valve per joint; robot "
-                f"'{robot.name}' has {buf.q.shape[0]} joints and {buf.u.shape[0]} valves "
-                "(docs/assumptions.md A116): use a Controller on the python backend"
-            )
-        no_estimate = np.full(buf.u.shape[0], np.nan)
-        return run_kernel, (truth, settings, compiled.step, compiled.memory, x, trace, buf,
-                            no_estimate), "compiled"
+        n, n_v = buf.q.shape[0], buf.u.shape[0]  # joints, valves
+        kernel = sized_kernel(compiled, n, n_v, f"robot '{robot.name}'")
+        estimates = kernel.layout.recorded(kernel.memory, n, n_v)
+        return run_kernel, (truth, settings, kernel.address, kernel.per_valve,
+                            kernel.memory, x, trace, buf, estimates), "compiled"
     if compiled is not None:
-        return run_compiled, (truth, settings, *compiled, x, trace, buf), "compiled"
+        return run_compiled, (truth, settings, compiled, x, trace, buf), "compiled"
     if backend == "reference":
         return run_reference, (truth, settings, law, robot, x, trace, buf), "reference"
     return run_python, (truth, settings, law, x, trace, buf), "python"

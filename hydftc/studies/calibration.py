@@ -34,6 +34,7 @@ from hydftc import __version__
 from hydftc.actuators.force_dynamics import leakage_regressor
 from hydftc.analysis.metrics import SWITCH_ON
 from hydftc.controllers.builtin import RATE_UNITS
+from hydftc.controllers.names import BC2, PROPOSED
 from hydftc.core.atomic import write_atomic
 from hydftc.core.errors import ConfigError, SimulationError
 from hydftc.core.schema import per_joint
@@ -228,7 +229,7 @@ def detection_delay(path: str, base: dict, robot: Robot, k: int, extra: dict[str
                       "metrics.faulty_window": [fault["onset"], end]})
     config = load_config(path, {**overrides, "faults": [fault], **extra})
     try:
-        result = simulate(build_scenario(config, robot), "proposed")
+        result = simulate(build_scenario(config, robot), PROPOSED)
     except SimulationError as err:
         raise SimulationError(f"{path}: reference fault run {k} diverged: {err}") from None
     i = list(names).index(fault["actuator"])
@@ -247,7 +248,7 @@ def healthy_statistics(path: str, base: dict, robot: Robot, runs: int,
     residual = np.full(len(robot.actuators), np.nan)  # (n_v,)
     squares = []
     for k in range(runs):
-        scenario, result = healthy_run(path, base, robot, k, seed, "bc2", {})
+        scenario, result = healthy_run(path, base, robot, k, seed, BC2, {})
         watched = np.abs(result.trace.matched_estimate[watched_rows(result)])  # (R, n)
         if watched.size:
             residual = np.fmax(residual, np.nanmax(watched, axis=0))
@@ -282,7 +283,7 @@ def calibrate(path: str | Path, runs: int = DEFAULT_RUNS, margin: float = DEFAUL
     extra = calibrated_overrides(thresholds, gains)
     alarms = np.zeros(len(names))
     for k in range(runs, runs + validation_runs):
-        _, result = healthy_run(path, base, robot, k, seed, "proposed", extra)
+        _, result = healthy_run(path, base, robot, k, seed, PROPOSED, extra)
         alarms += (result.trace.switch >= SWITCH_ON).any(axis=0)
     delays = dict(detection_delay(path, base, robot, k, extra, names)
                   for k, fault in enumerate(base["faults"])

@@ -41,6 +41,7 @@ from hydftc import __version__
 from hydftc.analysis.metrics import RunMetrics
 from hydftc.analysis.report import cells, markdown_table
 from hydftc.compiler import progress as progress_
+from hydftc.controllers.names import PAPER_CONTROLLERS, PROPOSED
 from hydftc.core.atomic import check_writable, write_atomic
 from hydftc.core.errors import SimulationError
 from hydftc.core.workers import worker_pool
@@ -54,7 +55,7 @@ from hydftc.studies.stiffness import (
     stiffest_mode,
 )
 
-CONTROLLERS = ("proposed", "bc2", "bca")
+CONTROLLERS = PAPER_CONTROLLERS
 #: RK4 step of the reference solution [s] (A51).
 REFERENCE_STEP = 1e-5
 #: RK4 candidate steps [s]: every divisor of the 0.2 ms controller period from 25 us.
@@ -371,7 +372,7 @@ def analyse(path: str, runs: Mapping[tuple[str, str], RunSummary]) -> dict:
             "bs3_early": observed_orders([candidates[k]["trajectory_early_max"] for k in bs3],
                                          BS3_TOLERANCES),
         },
-        "stability": stability(path, runs[("reference", "proposed")]),
+        "stability": stability(path, runs[("reference", PROPOSED)]),
         "chosen": chosen,
     }
 

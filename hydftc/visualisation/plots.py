@@ -39,7 +39,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from hydftc.analysis.paper import CONTROLLERS
+from hydftc.controllers.names import BC2, BCA, PROPOSED
+from hydftc.controllers.names import PAPER_CONTROLLERS as CONTROLLERS
 from hydftc.core.atomic import save_figure_atomic
 from hydftc.core.errors import RecordError
 from hydftc.faults import parse_faults
@@ -61,11 +62,11 @@ DPI = 150
 ONSET_STYLE = {"color": "0.45", "linestyle": "--", "linewidth": 0.9}
 SHARED_COLOR = "black"
 #: Colours of the paper's controllers (matplotlib's tab10 C0-C2), fixed wherever runs come from.
-PAPER_COLORS = {"proposed": "C0", "bc2": "C1", "bca": "C2"}
+PAPER_COLORS = {PROPOSED: "C0", BC2: "C1", BCA: "C2"}
 #: Colours of any other controller, picked by a stable hash of its name (C3-C9).
 OTHER_COLORS = tuple(f"C{k}" for k in range(3, 10))
 #: Whose internals Figures 8-13 show by default (the paper shows the proposed controller's).
-DETAIL_CONTROLLER = "proposed"
+DETAIL_CONTROLLER = PROPOSED
 
 
 class RunLike(Protocol):

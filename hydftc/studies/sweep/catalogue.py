@@ -10,6 +10,7 @@ from __future__ import annotations
 import pandas as pd
 
 from hydftc.analysis.metrics import VERDICTS
+from hydftc.controllers.names import CANDIDATE, PAPER_CONTROLLERS, PROPOSED
 
 #: Confusion-table columns: where the leakage detector raised its alarm after the onset.
 ALARM_COLUMNS = ("alarm on the faulty actuator", "alarm on another actuator only",
@@ -34,7 +35,7 @@ def _case(row: pd.Series) -> str:
 
 
 def _ordered_controllers(df: pd.DataFrame) -> list[str]:
-    paper = [c for c in ("proposed", "bc2", "bca") if c in set(df["controller"])]
+    paper = [c for c in PAPER_CONTROLLERS if c in set(df["controller"])]
     return paper + sorted(set(df["controller"]) - set(paper))
 
 
@@ -137,7 +138,7 @@ def catalogue_markdown(df: pd.DataFrame, joints: list[str], markdown_table) -> s
         "### Detector verdicts per controller", "", markdown_table(verdict_counts(df)), "",
     ]
     # only controllers whose detector switches: bc2 never reconfigures, bca always has
-    for ctrl in ("proposed", "composite"):
+    for ctrl in (PROPOSED, CANDIDATE):
         if ctrl in set(df["controller"]):
             lines += [f"### Confusion table, `{ctrl}` (runs)", "",
                       markdown_table(confusion_table(df, ctrl)), ""]

@@ -60,6 +60,7 @@ from typing import Any
 
 import numpy as np
 
+from hydftc.controllers.names import PROPOSED
 from hydftc.controllers.registry import registry
 from hydftc.core.errors import ConfigError, HydftcError
 from hydftc.simulation.config import (
@@ -76,7 +77,7 @@ from hydftc.simulation.config import (
 #: The axis key that varies the controller name instead of a config value.
 CONTROLLER_KEY = "controller"
 #: Controller of a study that neither names one nor sweeps them.
-DEFAULT_CONTROLLER = "proposed"
+DEFAULT_CONTROLLER = PROPOSED
 #: Characters of the hexadecimal sha256 digest kept as the run id (48 bits).
 ID_LENGTH = 12
 #: Random distributions of a ``random`` axis.
