@@ -18,6 +18,7 @@ from hydftc.analysis.report import (
     deviations,
     ratio_range,
     reproduction_markdown,
+    scenario_comparison_text,
 )
 
 CONFIG = {
@@ -112,6 +113,24 @@ def test_comparison_text(bad_results):
     assert "[FAIL] healthy max joint 1: proposed = bc2 within 5%" in text
     assert "16 cells outside a factor 2" in text
     assert "hip_cylinder" in text and "detected" in text
+
+
+def test_paper_values_only_beside_the_paper_scenario(bad_results):
+    """`hydftc compare` on another scenario (e.g. the excavator's slew and boom) shows ours only."""
+    paper = {**CONFIG, "faults": [
+        {"actuator": "hip_cylinder", "profile": "exponential", "onset": 40.0, "final": 1.5e-9},
+        {"actuator": "knee_cylinder", "profile": "exponential", "onset": 60.0, "final": 7e-10},
+    ]}
+    excavator = {**CONFIG, "faults": [
+        {"actuator": "slew_motor", "profile": "step", "onset": 40.0, "final": 1e-9},
+        {"actuator": "boom_cylinder", "profile": "step", "onset": 60.0, "final": 1e-9},
+    ]}
+    beside = scenario_comparison_text(paper, bad_results)
+    assert "0.7146  (0.2382, 3.00)" in beside and "16 cells outside a factor 2" in beside
+    alone = scenario_comparison_text(excavator, bad_results)
+    assert alone.startswith("note: not the paper's Tables 3-6 scenario")
+    assert "0.7146" in alone and "0.2382" not in alone  # ours, not the paper's Table 3
+    assert "(paper, ours/paper)" not in alone and "cells outside" not in alone
 
 
 def test_markdown_document(bad_results, paper_results):

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from short_scenarios import PAPER_FIG, SHORT_FIG
 
 from hydftc.controllers.backstepping import virtual_force
 from hydftc.controllers.base import ControllerContext
@@ -18,8 +19,8 @@ RTOL = 1e-9  # the compiled model against Pinocchio: round-off only
 
 
 @pytest.fixture(scope="module")
-def controller(paper_config_path):
-    scenario = build_scenario(load_config(paper_config_path, {"simulation.duration": 0.01}))
+def controller():
+    scenario = build_scenario(load_config(PAPER_FIG, SHORT_FIG))
     sim = scenario.config["simulation"]
     context = ControllerContext(scenario.robot, compile_plant(scenario.model),
                                 scenario.reference, sim["controller_period"],

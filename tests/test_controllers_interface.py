@@ -20,11 +20,15 @@ from hydftc.simulation.config import load_config
 from hydftc.simulation.runner import simulate
 from hydftc.simulation.setup import build_scenario
 
-KP, KI, KD = 40.0, 200.0, 2.0  # [V/rad], [V/(rad s)], [V s/rad]
-KF = 2e-7  # pressure feedback [V/Pa] on the load pressure's fast part
+KP, KI, KD = 200.0, 2000.0, 2.0  # [V/rad], [V/(rad s)], [V s/rad]
+# Pressure feedback [V/Pa] on the load pressure's fast part: the damping the leg needs (without
+# it, KF = 0, the HyQ run diverges within 5 ms).
+KF = 5e-7
 FILTER_TIME = 0.05  # [s] low-pass time constant of the load pressure the feedback keeps
 SETTLE = 0.1  # [s] start-up transient excluded from the tracking bound
-ERROR_BOUND = 0.05  # [rad] max |e| after SETTLE, both robots (measured in the test's message)
+# [rad] max |e| after SETTLE on both robots; measured 0.0086, 0.0151 (HyQ leg, two leakage
+# faults) and 0.0034, 0.0031, 0.0021 (planar3_each, one leakage fault).
+ERROR_BOUND = 0.03
 
 #: The PID's memory: scalars, per-joint, per-valve parameters, then its state.
 LAYOUT = Layout(
@@ -48,8 +52,9 @@ def pid_pressure_step(t, n, n_v, q, p1, p2, u, memory):
     memory: `LAYOUT` (offsets written out below, in its order).
     """
     period, blend = memory[0], memory[1]
-    kp, ki, kd, offset, amplitude, omega, phase = (2 + k * n for k in range(7))
-    kf, joint, direction = (2 + 7 * n + k * n_v for k in range(3))
+    kp, ki, kd = 2, 2 + n, 2 + 2 * n
+    offset, amplitude, omega, phase = 2 + 3 * n, 2 + 4 * n, 2 + 5 * n, 2 + 6 * n
+    kf, joint, direction = 2 + 7 * n, 2 + 7 * n + n_v, 2 + 7 * n + 2 * n_v
     started = 2 + 7 * n + 3 * n_v
     previous, integral, load = started + 1, started + 1 + n, started + 1 + 2 * n
     first = memory[started] == 0.0
@@ -62,7 +67,6 @@ def pid_pressure_step(t, n, n_v, q, p1, p2, u, memory):
         rate = (q[j] - memory[previous + j]) / period
         error = qd - q[j]
         memory[integral + j] += memory[ki + j] * error * period
-        # the joint's command, kept in `previous`'s slot after the rate is taken
         memory[previous + j] = q[j]
         u_joint = memory[kp + j] * error + memory[integral + j] + memory[kd + j] * (qd_dot - rate)
         for i in range(n_v):
@@ -119,7 +123,7 @@ def hyq_scenario():
 
 
 def planar3_each_scenario(paper_config_path, duration=0.3):
-    """planar3_each (joint 2 driven by two cylinders, a valve each), a leakage fault at 0.15 s."""
+    """planar3_each (joint 2 driven by two cylinders, a valve each), a leakage fault halfway."""
     urdf = paper_config_path.parent.parent / "tests" / "robots" / "planar3_each.urdf"
     return build_scenario(load_config(paper_config_path, {
         "robot.urdf": str(urdf), "simulation.duration": duration,
@@ -127,9 +131,11 @@ def planar3_each_scenario(paper_config_path, duration=0.3):
         "reference.offset": [0.0, 1.0, 0.0], "reference.amplitude": [0.05, 0.05, 0.05],
         "reference.period": [1.5, 1.5, 1.5],
         "disturbances.matched.amplitudes": [0.0], "disturbances.matched.periods": [1.0],
-        "metrics.healthy_window": [0.0, 0.15], "metrics.faulty_window": [0.15, 0.3],
-        "metrics.transient_window": 0.05, "controller.detection_ignore_until": 0.05,
-        "faults": [{"actuator": "cylinder2a", "profile": "step", "onset": 0.15,
+        "metrics.healthy_window": [0.0, duration / 2],
+        "metrics.faulty_window": [duration / 2, duration],
+        "metrics.transient_window": duration / 6,
+        "controller.detection_ignore_until": duration / 6,
+        "faults": [{"actuator": "cylinder2a", "profile": "step", "onset": duration / 2,
                     "final": 1e-9}],
     }))
 
