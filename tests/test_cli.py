@@ -196,7 +196,9 @@ def test_compare_output(tiny_compare):
     assert code == 0, err
     assert "Table 6. RMSE of the tracking errors [deg]" in out
     assert "Orderings claimed by the paper" in out and "ordering checks pass" in out
-    assert "ours/paper over 48 cells" in out
+    # not the paper's scenario (0.3 s): our values alone, no ratio to the paper's
+    assert "note: not the paper's Tables 3-6 scenario" in out and "cells: ours\n" in out
+    assert "ours/paper" not in out
     assert err == ""  # no progress when stderr is not a terminal
 
 

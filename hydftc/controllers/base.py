@@ -81,7 +81,8 @@ class Controller(ABC):
     def compiled(self) -> Any | None:
         """The law for the compiled loop, or None (the Python loop calls `step`).
 
-        Either a `hydftc.controllers.kernel.ControllerKernel` (your own compiled law, see that
-        module) or the built-in backstepping law's (params, state, work).
+        Either a `hydftc.controllers.kernel.ControllerKernel` (your own compiled law in one flat
+        memory, declared by a `hydftc.controllers.interface.Layout`: docs/recipes/controller.md)
+        or the built-in law's `hydftc.controllers.backstepping.BacksteppingLaw`.
         """
         return None

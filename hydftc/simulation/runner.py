@@ -86,6 +86,7 @@ class PreparedRun(NamedTuple):
     truth: Truth
     x: np.ndarray
     trace: Trace
+    controller: Any = None  # kept alive: a compiled law is called by its address
 
 
 def _loop(backend: str, compiled, law, robot, truth: Truth, settings: LoopSettings, x,
@@ -186,7 +187,7 @@ def prepare(
         compile_side_by_side(loop, arguments, jobs)  # a cold cache: its parts on every core
         # a run of no sample loads its cached machine code: start-up
         loop(arguments[0], by_reference(settings._replace(samples=0)), *arguments[2:])
-    return PreparedRun(loop, arguments, used, settings, scenario, plant, truth, x, trace)
+    return PreparedRun(loop, arguments, used, settings, scenario, plant, truth, x, trace, law)
 
 
 def _by_reference(arguments: tuple) -> tuple:
