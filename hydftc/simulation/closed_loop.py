@@ -274,7 +274,8 @@ def compile_jobs(compiled_loop, arguments: tuple) -> tuple[tuple[Call, ...], ...
     """
     if compiled_loop is run_compiled:
         truth, settings, law, x, trace, buf = arguments
-        estimates = law_estimates.py_func(law.state)  # the types the loop's call has
+        # the types the loop's call has; the Python body (plain already under NUMBA_DISABLE_JIT)
+        estimates = getattr(law_estimates, "py_func", law_estimates)(law.state)
         law_job: tuple[Call, ...] = (
             Call(backstepping_step,
                  (law.params, law.state, law.work, 0.0, buf.q, buf.p1, buf.p2, buf.u)),
