@@ -50,8 +50,10 @@ def test_compare_output(tiny_compare):
     assert code == 0, err
     assert "Table 6. RMSE of the tracking errors [deg]" in out
     assert "Orderings claimed by the paper" in out and "ordering checks pass" in out
-    assert "ours/paper over 48 cells" in out
-    assert out.startswith("note: duration, windows or fault onsets differ from the paper's")
+    # not the paper's scenario (0.3 s): our values alone, no ratio to the paper's
+    assert "note: not the paper's Tables 3-6 scenario" in out and "cells: ours\n" in out
+    assert "ours/paper" not in out
+    assert out.startswith("note: not the paper's Tables 3-6 scenario")
     assert err == ""  # no progress when stderr is not a terminal
 
 
@@ -96,7 +98,7 @@ def test_compare_runs_with_every_fault_type(fault_type, tmp_path):
                                *cli_overrides(overrides)])
     assert code == 0, err
     assert "Traceback" not in out + err
-    assert "differ from the paper's Tables 3-6 scenario" in out  # not the paper's faults
+    assert "note: not the paper's Tables 3-6 scenario" in out  # not the paper's faults
     doc = json.loads(path.read_text())
     assert list(doc["controllers"]) == ["proposed", "bc2", "bca"]
     for metrics in doc["controllers"].values():

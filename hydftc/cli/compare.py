@@ -11,8 +11,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from hydftc.analysis.paper import CONTROLLERS, is_paper_scenario
-from hydftc.analysis.report import comparison_text
+from hydftc.analysis.report import scenario_comparison_text
 from hydftc.cli.args import (
     JOBS_HELP,
     add_scenario_arguments,
@@ -23,6 +22,7 @@ from hydftc.cli.args import (
     progress_shown,
 )
 from hydftc.cli.exits import EXIT_OK
+from hydftc.controllers.names import PAPER_CONTROLLERS as CONTROLLERS
 from hydftc.simulation.config import load_config
 from hydftc.studies import comparison
 
@@ -33,10 +33,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     check_outputs([args.out], [args.json])
     results = comparison.run_all(config, controllers, args.backend, args.jobs,
                                  progress_shown(args), out=args.out)
-    if not is_paper_scenario(config):
-        print("note: duration, windows or fault onsets differ from the paper's Tables 3-6 "
-              "scenario; ratios to the paper are indicative only\n")
-    print(comparison_text(results))
+    print(scenario_comparison_text(config, results))
     print("\nreal-time factor: " + ", ".join(
         f"{n} {m.real_time_factor:.3g}" for n, m in results.items()))
     if args.json:

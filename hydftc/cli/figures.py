@@ -9,7 +9,6 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from hydftc.analysis.paper import CONTROLLERS
 from hydftc.cli.args import (
     JOBS_HELP,
     PLOT_FORMATS,
@@ -24,6 +23,7 @@ from hydftc.cli.args import (
     progress_shown,
 )
 from hydftc.cli.exits import EXIT_OK
+from hydftc.controllers.names import PAPER_CONTROLLERS as CONTROLLERS
 from hydftc.simulation.config import load_config
 from hydftc.studies import comparison
 

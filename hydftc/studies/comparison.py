@@ -39,9 +39,9 @@ from hydftc import __version__
 from hydftc.actuators.end_stop import EndStopEvent
 from hydftc.analysis.beyond import beyond_json, beyond_the_paper
 from hydftc.analysis.metrics import RunMetrics
-from hydftc.analysis.paper import CONTROLLERS
 from hydftc.analysis.report import cells, check_orderings, ratio_range, reproduction_markdown
 from hydftc.compiler import progress as progress_
+from hydftc.controllers.names import PAPER_CONTROLLERS as CONTROLLERS
 from hydftc.core.atomic import write_atomic
 from hydftc.core.errors import ConfigError, HydftcError
 from hydftc.core.workers import worker_pool

@@ -38,6 +38,7 @@ from hydftc import __version__
 from hydftc.analysis.metrics import RunMetrics
 from hydftc.analysis.report import cells, markdown_table
 from hydftc.compiler import progress as progress_
+from hydftc.controllers.names import PAPER_CONTROLLERS, PROPOSED
 from hydftc.core.errors import SimulationError
 from hydftc.core.workers import worker_pool
 from hydftc.results.run_result import compile_once, simulate
@@ -50,7 +51,7 @@ from hydftc.studies.stiffness import (
     stiffest_mode,
 )
 
-CONTROLLERS = ("proposed", "bc2", "bca")
+CONTROLLERS = PAPER_CONTROLLERS
 #: RK4 step of the reference solution [s] (A51).
 REFERENCE_STEP = 1e-5
 #: RK4 candidate steps [s]: every divisor of the 0.2 ms controller period from 25 us.
@@ -367,7 +368,7 @@ def analyse(path: str, runs: Mapping[tuple[str, str], RunSummary]) -> dict:
             "bs3_early": observed_orders([candidates[k]["trajectory_early_max"] for k in bs3],
                                          BS3_TOLERANCES),
         },
-        "stability": stability(path, runs[("reference", "proposed")]),
+        "stability": stability(path, runs[("reference", PROPOSED)]),
         "chosen": chosen,
     }
 
