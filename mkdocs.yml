@@ -83,3 +83,4 @@ nav:
   - Speed: speed.md
   - Assumptions: assumptions.md
   - Developer notes: developer-notes.md
+  - "Recipe: a new controller": recipes/controller.md
