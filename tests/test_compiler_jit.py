@@ -6,7 +6,6 @@ import subprocess
 import sys
 
 import numpy as np
-from numba.core import caching
 
 from hydftc.compiler import locator
 from hydftc.plant import dynamics
@@ -20,8 +19,9 @@ OVERRIDES = {"simulation.duration": DURATION, "metrics.healthy_window": [0.0, DU
 
 
 def test_hydftc_functions_are_keyed_on_the_whole_package():
-    impl = getattr(caching, "CacheImpl", None) or getattr(caching, "_CacheImpl")
-    assert impl._locator_classes[0] is locator.PackageStampedLocator
+    assert locator.PackageCacheImpl._locator_classes[0] is locator.PackageStampedLocator
+    assert isinstance(dynamics.plant_derivative._cache, locator.PackageCache)
+    assert isinstance(dynamics.plant_derivative._cache._impl.locator, locator.PackageStampedLocator)
     other = posixpath.join  # a function of another package's file: numba's own locators
     assert locator.PackageStampedLocator.from_function(other, other.__code__.co_filename) is None
 

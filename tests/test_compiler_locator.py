@@ -57,3 +57,23 @@ def test_an_index_naming_a_type_this_process_cannot_import_is_a_cache_miss(tmp_p
     second = _python(NATIVE, [], cache)  # foreign_types cannot be imported here
     assert second.returncode == 0, second.stderr
     assert float(second.stdout) == pytest.approx(1.0 + math.sin(1.5), rel=1e-15)
+
+
+def test_importing_hydftc_leaves_numbas_own_cache_classes_as_they_are():
+    """hydftc's cache is its functions' own: numba's loader and locators stay numba's."""
+    code = textwrap.dedent("""
+        from numba.core import caching
+        load_index = caching.IndexDataCacheFile._load_index
+        locators = list(caching.CacheImpl._locator_classes)
+        import hydftc
+        from hydftc.compiler import locator
+        from hydftc.plant import dynamics
+        assert caching.IndexDataCacheFile._load_index is load_index
+        assert caching.CacheImpl._locator_classes == locators
+        assert isinstance(dynamics.plant_derivative._cache._cache_file, locator.TolerantIndex)
+        print("ok")
+    """)
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            timeout=600, env={**os.environ, "PYTHONPATH": str(REPO)})
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == "ok"

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import numba as nb
+from hydftc.compiler.jit import kernel_inline
 
 
-@nb.njit(cache=True, inline="always")
+@kernel_inline
 def select(condition: bool, if_true: float, if_false: float) -> float:
     """`if_true` if `condition` else `if_false` (both already evaluated).
 

@@ -28,22 +28,40 @@ NamedTuple were ~80 % of the plant derivative's time before (4.0 -> 0.7 us at n 
 that would allocate fails to compile ("NRT required but not enabled") instead of slowing the
 loop down.
 
-numba's disk cache of these functions is keyed on the whole package (`hydftc.compiler.locator`).
+numba's disk cache of these functions is keyed on the whole package (`hydftc.compiler.locator`):
+each decorator compiles with numba's options and gives the function hydftc's own cache,
+`PackageCache`, leaving numba's global cache classes as they are.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import numba as nb
+from numba.core.dispatcher import Dispatcher
 
-from hydftc.compiler.locator import install_locator
+from hydftc.compiler.locator import PackageCache
 
-install_locator()
 
-# `_nrt` is a private option of numba's, which its type hints do not list (hence the ignores).
-per_sample = nb.njit(cache=True, _nrt=False)  # type: ignore[call-overload]
-per_sample_inline = nb.njit(cache=True, _nrt=False, inline="always")  # type: ignore[call-overload]
-per_sample_scalar = nb.njit(cache=True, inline="always")
-loop = nb.njit(cache=True, _nrt=False)  # type: ignore[call-overload]
-kernel = nb.njit(cache=True)
-kernel_inline = nb.njit(cache=True, inline="always")
-allocating = nb.njit(cache=True, _nrt=True)  # type: ignore[call-overload]
+def cached(**options: Any) -> Callable[[Callable], Any]:
+    """``numba.njit(cache=True, **options)``, cached by `PackageCache`, not numba's cache."""
+    compile_ = nb.njit(**options)
+
+    def decorate(py_func: Callable) -> Any:
+        dispatcher = compile_(py_func)
+        if isinstance(dispatcher, Dispatcher):  # not the function itself (NUMBA_DISABLE_JIT=1)
+            dispatcher._cache = PackageCache(py_func)  # type: ignore[attr-defined]
+        return dispatcher
+
+    return decorate
+
+
+# `_nrt` is a private option of numba's, which numba does not document.
+per_sample = cached(_nrt=False)
+per_sample_inline = cached(_nrt=False, inline="always")
+per_sample_scalar = cached(inline="always")
+loop = cached(_nrt=False)
+kernel = cached()
+kernel_inline = cached(inline="always")
+allocating = cached(_nrt=True)

@@ -4,16 +4,18 @@ numba's disk cache keys a function on the content of its own file only, which is
 code that inlines functions from other files (the loop inlines the plant, the faults, the law):
 an edit there would leave a stale loop in the cache. `PackageStampedLocator` therefore keys every
 hydftc function on the content of the whole package as well (`package_digest`), so an edit to
-any module is picked up by the next run, with no cache to delete by hand. It is installed into
-numba's list of cache locators when this module is imported, which ``hydftc/__init__.py`` does
-before anything is compiled; it applies to hydftc's own files only.
+any module is picked up by the next run, with no cache to delete by hand. It is the first
+locator of `PackageCache`, the disk cache of hydftc's own functions only (the decorators of
+`hydftc.compiler.jit` give it to every function they compile): numba's own cache classes and
+locator list are left as they are, for every other numba user in the process.
 
 numba's index of a cached function pickles the argument types of every signature it holds. A
 hydftc function called with a type defined elsewhere (a user's NamedTuple, a test module's) has
 that type's module in its index, and every later process that cannot import that module failed
 on the index (`ModuleNotFoundError` from numba's cache, for a run that never saw the type).
-`install_locator` therefore also makes an index that cannot be unpickled here count as empty:
-a cache miss, compiled and re-indexed, never an error.
+`PackageCache` therefore reads its index with `TolerantIndex`, for which an index that cannot be
+unpickled here counts as empty: a cache miss, compiled and re-indexed, never an error. numba's
+own `IndexDataCacheFile` is not touched.
 """
 
 from __future__ import annotations
@@ -78,25 +80,29 @@ class PackageStampedLocator(caching._CacheLocator):
         return None
 
 
-def _tolerant(load_index):
-    """The index loader of numba, with an index naming a type not importable here as empty."""
+class TolerantIndex(caching.IndexDataCacheFile):
+    """numba's index of one function; one naming a type not importable here is empty."""
 
-    @functools.wraps(load_index)
-    def load(self) -> dict:
+    def _load_index(self) -> dict:
         try:
-            return load_index(self)
+            return super()._load_index()
         except (ImportError, AttributeError):  # a module or a class of a signature is missing
             return {}
 
-    load.hydftc_tolerant = True  # type: ignore[attr-defined]
-    return load
+
+class PackageCacheImpl(caching.CompileResultCacheImpl):
+    """numba's cache of compiled functions, located by `PackageStampedLocator` first."""
+
+    _locator_classes = [PackageStampedLocator, *_standard_locators()]  # type: ignore[list-item]
 
 
-def install_locator() -> None:
-    """Put `PackageStampedLocator` first in numba's cache locators, index loads tolerant (once)."""
-    impl = getattr(caching, "CacheImpl", None) or getattr(caching, "_CacheImpl")
-    if PackageStampedLocator not in impl._locator_classes:
-        impl._locator_classes.insert(0, PackageStampedLocator)
-    index_file = caching.IndexDataCacheFile
-    if not getattr(index_file._load_index, "hydftc_tolerant", False):
-        setattr(index_file, "_load_index", _tolerant(index_file._load_index))
+class PackageCache(caching.FunctionCache):
+    """The disk cache of one hydftc function: package-stamped, its index read by `TolerantIndex`."""
+
+    _impl_class = PackageCacheImpl
+
+    def __init__(self, py_func) -> None:
+        super().__init__(py_func)
+        self._cache_file = TolerantIndex(cache_path=self._cache_path,
+                                         filename_base=self._impl.filename_base,
+                                         source_stamp=self._impl.locator.get_source_stamp())
