@@ -43,21 +43,21 @@ TARGETS = (
 PAPER_RUN = """
 import json, time
 from hydftc.simulation.config import load_config
-from hydftc.simulation.runner import simulate
+from hydftc.simulation.runner import run_scenario
 from hydftc.simulation.setup import build_scenario
 scenario = build_scenario(load_config("configs/paper_tables.toml", {overrides}))
 start = time.perf_counter()
-simulate(scenario, "proposed")
+run_scenario(scenario, "proposed")
 warm_up = time.perf_counter() - start
-walls = [simulate(scenario, "proposed").wall_time for _ in range({repeats})]
+walls = [run_scenario(scenario, "proposed").wall_time for _ in range({repeats})]
 duration = scenario.config["simulation"]["duration"]
 print(json.dumps({{"warm_up": warm_up, "rtf": duration / min(walls)}}))
 """
 COLD_RUN = """
 from hydftc.simulation.config import load_config
-from hydftc.simulation.runner import simulate
+from hydftc.simulation.runner import run_scenario
 from hydftc.simulation.setup import build_scenario
-simulate(build_scenario(load_config("configs/paper_tables.toml", {"simulation.duration": 0.01,
+run_scenario(build_scenario(load_config("configs/paper_tables.toml", {"simulation.duration": 0.01,
          "metrics.healthy_window": [0.0, 0.005], "metrics.faulty_window": [0.005, 0.01]})),
          "proposed")
 """

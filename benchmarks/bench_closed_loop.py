@@ -3,13 +3,13 @@
 For the HyQ leg (configs/paper_tables.toml, proposed controller), the same leg with one fault of
 every built-in type active at once (``hyq_faults``: the paper's two leakage faults replaced by
 `ALL_FAULTS`) and the 3-DOF test chain (benchmarks/planar3.toml) it prints, side by side per
-backend (compiled, python, reference): real-time factor, microseconds per controller step (loop
+backend (compiled, python, oracle): real-time factor, microseconds per controller step (loop
 wall time / samples), microseconds per plant-derivative evaluation (compiled: a compiled loop of
-`plant_derivative` calls; reference: `reference_derivative` called from Python), peak memory of the
+`plant_derivative` calls; oracle: `oracle_derivative` called from Python), peak memory of the
 process after the runs (before the derivative timing compiles its own loop) and, once per case, the
 first-run compile time (fresh, empty NUMBA_CACHE_DIR and HYDFTC_CACHE_DIR). Every measurement runs
 in its own subprocess, so peak memory (`ru_maxrss`) is that of one run with its record. The python
-and reference backends run a short duration and their real-time factors are extrapolated (they are
+and oracle backends run a short duration and their real-time factors are extrapolated (they are
 linear in the duration).
 """
 
@@ -43,11 +43,11 @@ PAPER = REPO / "configs" / "paper_tables.toml"
 # Today's integration before issue 15 (RK4 at 50 us): measured beside the default in one run.
 TODAY = {"simulation.integrator": "rk4", "simulation.plant_step": 5e-5}
 CASES = (  # (label, config, {backend: simulated duration [s]}, overrides)
-    ("hyq_leg", PAPER, {"compiled": 100.0, "python": 0.5, "reference": 0.1}, {}),
+    ("hyq_leg", PAPER, {"compiled": 100.0, "python": 0.5, "oracle": 0.1}, {}),
     ("hyq_today", PAPER, {"compiled": 100.0}, TODAY),
     ("hyq_faults", PAPER, {"compiled": 100.0}, ALL_FAULTS),
     ("planar3", REPO / "benchmarks" / "planar3.toml",
-     {"compiled": 10.0, "python": 0.5, "reference": 0.1}, {}),
+     {"compiled": 10.0, "python": 0.5, "oracle": 0.1}, {}),
     ("p3_today", REPO / "benchmarks" / "planar3.toml", {"compiled": 10.0}, TODAY),
     ("chain6", REPO / "benchmarks" / "chain6.toml", {"compiled": 10.0}, {}),
     ("c6_today", REPO / "benchmarks" / "chain6.toml", {"compiled": 10.0}, TODAY),
@@ -56,7 +56,7 @@ STUDY = REPO / "configs" / "sweep_leakage.toml"  # the example 378-run study (RE
 CONTROLLER = "proposed"
 HEALTHY_END = 4.0  # [s] latest end of the healthy window: the cases' first onset is at 4 s
 DERIVATIVE_CALLS = 1_000_000  # plant_derivative evaluations timed per case
-REFERENCE_CALLS = 2_000  # reference_derivative evaluations timed per case
+ORACLE_CALLS = 2_000  # oracle_derivative evaluations timed per case
 REPEATS = 3  # compiled and python runs per case; the fastest is reported (a shared VM)
 WARM_DURATION = 0.01  # [s] run that compiles (or loads) the kernels before timing
 
@@ -77,26 +77,26 @@ def _measure(config_path: str, backend: str, duration: float, extra: dict) -> di
     import numpy as np
 
     from hydftc.simulation.config import load_config
-    from hydftc.simulation.runner import loop_settings, simulate
+    from hydftc.simulation.runner import loop_settings, run_scenario
     from hydftc.simulation.setup import build_scenario
 
     start = time.perf_counter()
-    simulate(build_scenario(load_config(config_path, _overrides(WARM_DURATION, extra))),
+    run_scenario(build_scenario(load_config(config_path, _overrides(WARM_DURATION, extra))),
              CONTROLLER, backend)
     warm = time.perf_counter() - start
     own, workers = (resource.getrusage(who) for who in (resource.RUSAGE_SELF,
                                                         resource.RUSAGE_CHILDREN))
     config = load_config(config_path, _overrides(duration, extra))
     scenario = build_scenario(config)
-    repeats = 1 if backend == "reference" else REPEATS
+    repeats = 1 if backend == "oracle" else REPEATS
     # one run's record alive at a time, as in a user's run: peak memory is that of one run
-    walls, ran = zip(*(_wall_and_backend(simulate(scenario, CONTROLLER, backend))
+    walls, ran = zip(*(_wall_and_backend(run_scenario(scenario, CONTROLLER, backend))
                        for _ in range(repeats)))
     samples = loop_settings(config).samples
     n = scenario.robot.n
     x, u = scenario.initial_state.copy(), np.full(n, 0.5)
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # before the timing
-    timing = _reference_derivative_time if backend == "reference" else _derivative_time
+    timing = _oracle_derivative_time if backend == "oracle" else _derivative_time
     return {
         "warm_up_s": warm,
         "warm_up_cpu_s": own.ru_utime + own.ru_stime,  # imports included
@@ -138,15 +138,15 @@ def _derivative_time(scenario, x, u) -> float:
     return best
 
 
-def _reference_derivative_time(scenario, x, u) -> float:
-    """Seconds per Pinocchio reference-derivative evaluation, called from Python."""
-    from hydftc.plant import make_workspace, reference_derivative
+def _oracle_derivative_time(scenario, x, u) -> float:
+    """Seconds per Pinocchio oracle-derivative evaluation, called from Python."""
+    from hydftc.plant import make_workspace, oracle_derivative
 
     work = make_workspace(scenario.plant)
     start = time.perf_counter()
-    for k in range(REFERENCE_CALLS):
-        reference_derivative(scenario.robot, scenario.plant, work, k * 1e-7, x, u)
-    return (time.perf_counter() - start) / REFERENCE_CALLS
+    for k in range(ORACLE_CALLS):
+        oracle_derivative(scenario.robot, scenario.plant, work, k * 1e-7, x, u)
+    return (time.perf_counter() - start) / ORACLE_CALLS
 
 
 def _subprocess(config: Path, backend: str, duration: float, cache_dir: str | None,

@@ -2,6 +2,7 @@
 
 import hydftc.compiler  # noqa: F401  (first: keys numba's disk cache on the package)
 from hydftc.controllers import Controller, ControllerContext, registry
+from hydftc.core.deprecation import warn_renamed
 from hydftc.core.errors import (
     ConfigError,
     HydftcError,
@@ -11,7 +12,7 @@ from hydftc.core.errors import (
     SimulationError,
 )
 from hydftc.model import ActuatorSpec, Robot, load_robot
-from hydftc.results.run_result import LoadedRun, RunResult, load_run, simulate
+from hydftc.results.run_result import RunResult, load_run, simulate
 from hydftc.simulation import build_scenario
 from hydftc.simulation.config import load_config
 from hydftc.version import __version__
@@ -22,7 +23,6 @@ __all__ = [
     "Controller",
     "ControllerContext",
     "HydftcError",
-    "LoadedRun",
     "ModelError",
     "RecordError",
     "RegistryError",
@@ -37,3 +37,11 @@ __all__ = [
     "registry",
     "simulate",
 ]
+
+
+def __getattr__(name: str) -> type[RunResult]:
+    """Deprecated names of the package root (PEP 562): `LoadedRun` is `RunResult`."""
+    if name == "LoadedRun":
+        warn_renamed("hydftc.LoadedRun", "hydftc.RunResult")
+        return RunResult
+    raise AttributeError(f"module 'hydftc' has no attribute {name!r}")

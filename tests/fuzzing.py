@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 from hydftc.analysis.metrics import run_metrics
 from hydftc.core.errors import HydftcError
-from hydftc.simulation import build_scenario, loop_settings, simulate
+from hydftc.simulation import build_scenario, loop_settings, run_scenario
 from hydftc.simulation.config import resolve_config
 
 REPO = Path(__file__).parent.parent
@@ -96,7 +96,7 @@ def simulate_briefly(config: dict, controller: str, tally: Tally) -> None:
     """Build, simulate and evaluate `config` (a valid, short one); count the outcome."""
     try:
         scenario = build_scenario(config)
-        result = simulate(scenario, controller)
+        result = run_scenario(scenario, controller)
         run_metrics(result.trace, config, [a.name for a in scenario.robot.actuators])
     except HydftcError as err:
         tally.rejected(err, "sim_rejected")
@@ -106,7 +106,7 @@ def simulate_briefly(config: dict, controller: str, tally: Tally) -> None:
 
 def affordable(config: dict) -> bool:
     """Whether a run of `config` takes at most MAX_PLANT_STEPS (False if its timing is invalid:
-    `simulate` then refuses it, which `simulate_briefly` checks on other examples)."""
+    `run_scenario` then refuses it, which `simulate_briefly` checks on other examples)."""
     try:
         return plant_steps(config) <= MAX_PLANT_STEPS
     except HydftcError:

@@ -22,8 +22,8 @@ from hydftc.plant import (
     build_plant,
     compile_plant,
     make_workspace,
+    oracle_derivative,
     plant_derivative,
-    reference_derivative,
 )
 
 LOW, HIGH = 0.281, 0.361  # [m] the leg's stroke
@@ -149,8 +149,8 @@ def test_derivative_kernel_is_bit_identical_on_the_end_stop(leg, quiet_disturban
         generic_derivative(description, rb, positions, jacobians, generic_work, 0.0, x, u, expected)
         plant_derivative(params, work, 0.0, x, u, actual)
         assert np.array_equal(actual, expected)
-        # and the Pinocchio reference agrees on the contact force's effect
-        reference = reference_derivative(leg, params, make_workspace(params), 0.0, x, u)
+        # and the Pinocchio oracle agrees on the contact force's effect
+        reference = oracle_derivative(leg, params, make_workspace(params), 0.0, x, u)
         np.testing.assert_allclose(actual, reference, rtol=1e-9, atol=1e-6)
 
 

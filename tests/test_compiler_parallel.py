@@ -11,19 +11,19 @@ import pytest
 from numba import typeof, types
 
 from hydftc.compiler import parallel
+from hydftc.compiler.handles import HandleType, by_handle
 from hydftc.compiler.jit import kernel
-from hydftc.compiler.references import ReferenceType, by_reference
 from hydftc.core.errors import ConfigError
 from hydftc.scenario.reference import SinusoidReference
 
 REPO = Path(__file__).resolve().parent.parent
 
 
-def test_a_named_tuple_is_typed_as_the_reference_the_loops_receive():
+def test_a_named_tuple_is_typed_as_the_handle_the_loops_receive():
     reference = SinusoidReference(*(np.zeros(2) for _ in range(4)))
-    expected = ReferenceType(typeof(reference))
+    expected = HandleType(typeof(reference))
     assert parallel.numba_type(reference) == expected
-    assert parallel.numba_type(by_reference(reference)) == expected
+    assert parallel.numba_type(by_handle(reference)) == expected
     assert parallel.numba_type(np.zeros(3)) == types.float64[::1]
     assert parallel.numba_type(0) == types.int64 and parallel.numba_type(0.0) == types.float64
 

@@ -10,7 +10,7 @@ from hydftc.controllers import Controller, ControllerRegistry, default_registry
 from hydftc.controllers.builtin import bc2, proposed
 from hydftc.core.errors import RegistryError
 from hydftc.scenario import reference_at
-from hydftc.simulation import build_scenario, simulate
+from hydftc.simulation import build_scenario, run_scenario
 from hydftc.simulation.config import load_config
 
 # The package attribute `hydftc.controllers.registry` is the registry object, not the module.
@@ -128,13 +128,13 @@ def test_user_controller_runs_in_python_loop(paper_config_path):
     })
     reg = default_registry()
     reg.register("valve_pd", ValvePD)
-    result = simulate(build_scenario(config), "valve_pd", backend="python", registry=reg)
+    result = run_scenario(build_scenario(config), "valve_pd", backend="python", registry=reg)
     assert result.backend == "python"
     trace = result.trace
     assert np.all(np.isfinite(trace.error)) and trace.error.shape == (500, 2)
     assert np.all(np.isnan(trace.leakage_estimate))  # no estimates recorded
     assert np.max(np.abs(trace.error)) < np.deg2rad(10.0)
     # The compiled backend falls back to Python for a controller without a compiled law.
-    again = simulate(build_scenario(config), "valve_pd", registry=reg)
+    again = run_scenario(build_scenario(config), "valve_pd", registry=reg)
     assert again.backend == "python"
     np.testing.assert_array_equal(again.trace.error, trace.error)

@@ -5,7 +5,7 @@ import pytest
 
 from hydftc.core.schema import Field
 from hydftc.faults import Effect, FaultType, fault_types, supplies
-from hydftc.simulation import build_scenario, simulate
+from hydftc.simulation import build_scenario, run_scenario
 from hydftc.simulation.config import load_config
 
 ONSET = 0.3  # [s]
@@ -37,7 +37,7 @@ def pump_wear():
 def _run(paper_config_path, faults, duration=0.6):
     config = load_config(paper_config_path, {**SHORT, "simulation.duration": duration,
                                              "faults": faults})
-    return simulate(build_scenario(config), "proposed")
+    return run_scenario(build_scenario(config), "proposed")
 
 
 def test_toy_fault_type_runs_in_the_compiled_loop(paper_config_path, pump_wear):

@@ -49,9 +49,10 @@ def test_records_and_figures_do_not_import_the_result_type():
 
 
 def test_the_compiler_layer_sits_below_everything():
-    """hydftc.compiler is infrastructure: it imports only errors and atomic (and what they do)."""
+    """hydftc.compiler is infrastructure: it imports only errors, atomic, workers, deprecation."""
     graph = _graph()
-    allowed = {"hydftc.core.errors", "hydftc.core.atomic", "hydftc.core.workers"}
+    allowed = {"hydftc.core.errors", "hydftc.core.atomic", "hydftc.core.workers",
+               "hydftc.core.deprecation"}
     for module in (m for m in graph if m.startswith("hydftc.compiler")):
         outside = {m for m in _reaches(graph, module) if not m.startswith("hydftc.compiler")}
         assert outside <= allowed, (module, sorted(outside - allowed))

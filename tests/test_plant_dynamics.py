@@ -1,4 +1,4 @@
-"""The compiled plant derivative against the Pinocchio reference derivative."""
+"""The compiled plant derivative against the Pinocchio oracle derivative."""
 
 import numpy as np
 import pytest
@@ -11,8 +11,8 @@ from hydftc.plant import (
     build_plant,
     compile_plant,
     make_workspace,
+    oracle_derivative,
     plant_derivative,
-    reference_derivative,
 )
 from hydftc.scenario import PROFILE_CODES
 from hydftc.simulation.config import load_config
@@ -88,7 +88,7 @@ def max_block_error(robot, params, seed, samples=30):
         u = rng.uniform(-12.0, 12.0, n_v)
         t = rng.uniform(0.0, 3.0)
         plant_derivative(params, work, t, x, u, out)
-        expected = reference_derivative(robot, params, ref_work, t, x, u)
+        expected = oracle_derivative(robot, params, ref_work, t, x, u)
         for part in state_blocks(n, n_v):
             scale = np.max(np.abs(expected[part])) + 1e-12
             worst = max(worst, np.max(np.abs(out[part] - expected[part])) / scale)
@@ -102,7 +102,7 @@ def test_leg_paper_disturbances(leg, paper_config_path):
     faults = parse_faults(config["faults"])
     params = compile_plant(build_plant(leg, act, build_disturbances(config, leg, act, faults)))
     worst = max_block_error(leg, params, seed=0)
-    print(f"leg: max relative error compiled vs reference {worst:.2e}")
+    print(f"leg: max relative error compiled vs oracle {worst:.2e}")
     assert worst < RTOL
 
 
@@ -110,12 +110,12 @@ def test_leg_paper_disturbances(leg, paper_config_path):
     "name", ["leg", "planar3", "planar3_rotary", "planar3_across", "planar3_machine",
              "planar3_continuous", "excavator", "planar3_twin", "planar3_each"]
 )
-def test_compiled_matches_reference(request, quiet_disturbances, faults_table, name):
+def test_compiled_matches_the_oracle(request, quiet_disturbances, faults_table, name):
     robot = request.getfixturevalue(name)
     dist = disturbed(robot, quiet_disturbances, faults_table)
     params = compile_plant(build_plant(robot, actuator_arrays(robot), dist))
     worst = max_block_error(robot, params, seed=1)
-    print(f"{name}: max relative error compiled vs reference {worst:.2e}")
+    print(f"{name}: max relative error compiled vs oracle {worst:.2e}")
     assert worst < RTOL
 
 
@@ -191,8 +191,8 @@ def test_motor_chamber_volumes_do_not_follow_the_angle(planar3_machine, quiet_di
     assert rates[0] == pytest.approx(expected, rel=1e-4)  # regularised root: 2.5e-5 rel.
 
 
-def test_spool_states_match_the_reference(leg, quiet_disturbances, faults_table):
-    """With the second-order spool and a deadband, the kernel matches the reference in all six
+def test_spool_states_match_the_oracle(leg, quiet_disturbances, faults_table):
+    """With the second-order spool and a deadband, the kernel matches the oracle in all six
     blocks; the spool rows are the closed form of the spool's ODE."""
     dist = disturbed(leg, quiet_disturbances, faults_table)
     valves = ValveDynamics(True, np.array([1600.0, 1200.0]), np.array([0.5, 0.7]),
@@ -208,7 +208,7 @@ def test_spool_states_match_the_reference(leg, quiet_disturbances, faults_table)
         u = rng.uniform(-12.0, 12.0, n)
         out = np.zeros(6 * n)
         plant_derivative(params, work, 0.5, x, u, out)
-        expected = reference_derivative(leg, params, ref_work, 0.5, x, u)
+        expected = oracle_derivative(leg, params, ref_work, 0.5, x, u)
         for block in range(6):
             part = slice(block * n, (block + 1) * n)
             scale = np.max(np.abs(expected[part])) + 1e-12

@@ -19,7 +19,7 @@ from hydftc.plant import (
 )
 from hydftc.plant.checks import STATUS_STEP_SIZE, describe_failure
 from hydftc.plant.integrator import ACCEPTED, BS3, REJECTED, STEP_FAILED, make_bs3_sample
-from hydftc.simulation import build_scenario, simulate
+from hydftc.simulation import build_scenario, run_scenario
 from hydftc.simulation.config import load_config
 
 DURATION = 1.5  # [s] passive swing
@@ -188,7 +188,7 @@ def short_closed_loop(paper_config_path, **simulation):
         "simulation.duration": 0.05, "metrics.healthy_window": [0.0, 0.025],
         "metrics.faulty_window": [0.025, 0.05],
         **{f"simulation.{key}": value for key, value in simulation.items()}})
-    return simulate(build_scenario(config), "proposed")
+    return run_scenario(build_scenario(config), "proposed")
 
 
 def test_bs3_plant_against_fine_rk4(paper_config_path):

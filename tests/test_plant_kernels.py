@@ -263,7 +263,7 @@ def test_pickled_scenario_runs_in_another_process(paper_config_path, tmp_path):
     import subprocess
     import sys
 
-    from hydftc.simulation import build_scenario, simulate
+    from hydftc.simulation import build_scenario, run_scenario
     from hydftc.simulation.config import load_config
 
     overrides = {"simulation.duration": 0.02, "metrics.healthy_window": [0.0, 0.01],
@@ -274,16 +274,16 @@ def test_pickled_scenario_runs_in_another_process(paper_config_path, tmp_path):
     script = (
         "import pickle, sys, numpy as np\n"
         "from hydftc.plant import compile_plant, make_workspace, plant_derivative\n"
-        "from hydftc.simulation import simulate\n"
+        "from hydftc.simulation import run_scenario\n"
         "s, x, u = pickle.loads(open(sys.argv[1], 'rb').read())\n"
         "plant, out = compile_plant(s.plant), np.zeros(x.size)\n"
         "plant_derivative(plant, make_workspace(plant), 0.01, x, u, out)\n"
-        "run = simulate(s, 'proposed').trace.position.ravel()\n"
+        "run = run_scenario(s, 'proposed').trace.position.ravel()\n"
         "np.save(sys.argv[2], np.concatenate([out, run]))\n"
     )
     subprocess.run([sys.executable, "-c", script, str(tmp_path / "scenario.pkl"),
                     str(tmp_path / "there.npy")], check=True, timeout=600)
     plant, out = compile_plant(scenario.plant), np.zeros(x.size)
     plant_derivative(plant, make_workspace(plant), 0.01, x, u, out)
-    here = np.concatenate([out, simulate(scenario, "proposed").trace.position.ravel()])
+    here = np.concatenate([out, run_scenario(scenario, "proposed").trace.position.ravel()])
     assert np.array_equal(np.load(tmp_path / "there.npy"), here)

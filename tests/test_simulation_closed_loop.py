@@ -1,4 +1,4 @@
-"""The reference backend (Pinocchio plant, Python RK4) against the compiled closed loop."""
+"""The oracle backend (Pinocchio plant, Python RK4) against the compiled closed loop."""
 
 import numpy as np
 import pytest
@@ -6,7 +6,7 @@ import pytest
 from hydftc.controllers import Controller
 from hydftc.controllers.registry import ControllerRegistry
 from hydftc.simulation.config import load_config
-from hydftc.simulation.runner import BACKENDS, simulate
+from hydftc.simulation.runner import BACKENDS, run_scenario
 from hydftc.simulation.setup import build_scenario
 
 # [s] Pinocchio's Python path is slow (~1000 RK4 steps). Longer runs cannot agree to 1e-9:
@@ -19,24 +19,24 @@ RTOL = 1e-9
 
 @pytest.mark.parametrize("valves", [{}, {"valve.model": "second_order",
                                           "controller.valve_model": "lag"}])
-def test_reference_and_compiled_trajectories_agree(paper_config_path, valves):
-    assert "reference" in BACKENDS
+def test_oracle_and_compiled_trajectories_agree(paper_config_path, valves):
+    assert "oracle" in BACKENDS
     config = load_config(paper_config_path, {
         "simulation.duration": DURATION, "metrics.healthy_window": [0.0, DURATION / 2],
         "metrics.faulty_window": [DURATION / 2, DURATION], **valves,
     })
     scenario = build_scenario(config)
-    compiled = simulate(scenario, "proposed", backend="compiled")
-    reference = simulate(scenario, "proposed", backend="reference")
-    assert (compiled.backend, reference.backend) == ("compiled", "reference")
+    compiled = run_scenario(scenario, "proposed", backend="compiled")
+    oracle = run_scenario(scenario, "proposed", backend="oracle")
+    assert (compiled.backend, oracle.backend) == ("compiled", "oracle")
     for field in ("position", "velocity", "pressure_cap", "pressure_rod", "command"):
-        a, b = getattr(compiled.trace, field), getattr(reference.trace, field)
+        a, b = getattr(compiled.trace, field), getattr(oracle.trace, field)
         np.testing.assert_allclose(b, a, rtol=RTOL, atol=RTOL * np.max(np.abs(a)), err_msg=field)
-    np.testing.assert_allclose(reference.trace.error, compiled.trace.error, rtol=RTOL, atol=1e-12)
+    np.testing.assert_allclose(oracle.trace.error, compiled.trace.error, rtol=RTOL, atol=1e-12)
 
 
 # [s] The plant paths over one simulated second: the compiled closed loop's commands, played back
-# open loop through the Pinocchio reference plant, give the same trajectory (no controller to
+# open loop through the Pinocchio oracle plant, give the same trajectory (no controller to
 # amplify round-off). ~20 s of Pinocchio calls from Python. Measured: 5e-16 relative at most.
 PLAYBACK_DURATION = 1.0
 PLAYBACK_RTOL = 1e-12
@@ -57,22 +57,22 @@ class Playback(Controller):
         return self.commands[self.k - 1].copy()
 
 
-def test_reference_plant_follows_the_compiled_run_for_one_second(paper_config_path):
+def test_oracle_plant_follows_the_compiled_run_for_one_second(paper_config_path):
     config = load_config(paper_config_path, {
         "simulation.duration": PLAYBACK_DURATION, "simulation.record_period": 2.0e-4,
         "metrics.healthy_window": [0.0, 0.5], "metrics.faulty_window": [0.5, 1.0],
     })
     scenario = build_scenario(config)
-    compiled = simulate(scenario, "proposed", backend="compiled")
+    compiled = run_scenario(scenario, "proposed", backend="compiled")
     assert compiled.trace.command.shape[0] == round(PLAYBACK_DURATION / 2.0e-4)
     registry = ControllerRegistry()
     registry.register("playback", lambda context: Playback(compiled.trace.command))
-    reference = simulate(scenario, "playback", backend="reference", registry=registry)
-    replayed = simulate(scenario, "playback", backend="python", registry=registry)
-    assert (reference.backend, replayed.backend) == ("reference", "python")
-    np.testing.assert_array_equal(reference.trace.command, compiled.trace.command)
+    oracle = run_scenario(scenario, "playback", backend="oracle", registry=registry)
+    replayed = run_scenario(scenario, "playback", backend="python", registry=registry)
+    assert (oracle.backend, replayed.backend) == ("oracle", "python")
+    np.testing.assert_array_equal(oracle.trace.command, compiled.trace.command)
     for field in ("position", "velocity", "pressure_cap", "pressure_rod"):
-        a, b = getattr(compiled.trace, field), getattr(reference.trace, field)
+        a, b = getattr(compiled.trace, field), getattr(oracle.trace, field)
         scale = np.max(np.abs(a))
         np.testing.assert_allclose(b, a, rtol=0, atol=PLAYBACK_RTOL * scale, err_msg=field)
         # the compiled plant replays its own closed loop exactly
@@ -83,13 +83,13 @@ def test_reference_plant_follows_the_compiled_run_for_one_second(paper_config_pa
                                           ("planar3_each", "cylinder2a")])
 def test_the_three_backends_agree_on_twin_cylinders(paper_config_path, robot, valve):
     """Twin cylinders on a valve group (planar3_twin) or with a valve each (planar3_each):
-    python, reference and compiled loops."""
+    python, oracle and compiled loops."""
     from test_simulation import planar3_scenario
 
     scenario = planar3_scenario(paper_config_path, robot, valve)
-    compiled = simulate(scenario, "proposed", backend="compiled")
-    for backend in ("python", "reference"):
-        other = simulate(scenario, "proposed", backend=backend)
+    compiled = run_scenario(scenario, "proposed", backend="compiled")
+    for backend in ("python", "oracle"):
+        other = run_scenario(scenario, "proposed", backend=backend)
         for field in ("position", "velocity", "pressure_cap", "pressure_rod", "command"):
             a, b = getattr(compiled.trace, field), getattr(other.trace, field)
             np.testing.assert_allclose(b, a, rtol=RTOL, atol=RTOL * np.max(np.abs(a)),

@@ -9,8 +9,8 @@ from hydftc.analysis.metrics import RunMetrics
 from hydftc.simulation.config import load_config
 from hydftc.studies.convergence import (
     BS3_TOLERANCES,
+    CONVERGED_STEP,
     ENSEMBLE,
-    REFERENCE_STEP,
     RK4_STEPS,
     RunSummary,
     compare_variant,
@@ -22,11 +22,11 @@ from hydftc.studies.convergence import (
 )
 
 
-def test_variants_cover_reference_ensemble_and_candidates(paper_config_path):
+def test_variants_cover_converged_ensemble_and_candidates(paper_config_path):
     config = load_config(paper_config_path)
     found = variants(config)
     kinds = [v.kind for v in found]
-    assert kinds.count("reference") == 1
+    assert kinds.count("converged") == 1
     assert kinds.count("ensemble") == len(ENSEMBLE) >= 8
     assert kinds.count("rk4") == len(RK4_STEPS) and kinds.count("bs3") == len(BS3_TOLERANCES)
     forces = {v.overrides["disturbances.external_force"][0] for v in found
@@ -36,9 +36,9 @@ def test_variants_cover_reference_ensemble_and_candidates(paper_config_path):
     rk4 = variant_config(str(paper_config_path), found[-len(BS3_TOLERANCES) - 1])
     assert rk4["simulation"]["plant_step"] == RK4_STEPS[-1]
     assert rk4["simulation"]["record_period"] == rk4["simulation"]["controller_period"]
-    reference = variant_config(str(paper_config_path), found[0])
-    assert (reference["simulation"]["integrator"], reference["simulation"]["plant_step"]) == (
-        "rk4", REFERENCE_STEP)
+    converged = variant_config(str(paper_config_path), found[0])
+    assert (converged["simulation"]["integrator"], converged["simulation"]["plant_step"]) == (
+        "rk4", CONVERGED_STEP)
 
 
 def test_observed_order_and_cost():
@@ -71,17 +71,17 @@ def test_compare_variant_detection_and_trajectory():
     stats = (WindowStats(1.0, 0.5, 0.1, 0.6, 100), WindowStats(2.0, 1.0, 0.2, 1.1, 100))
     bigger = (WindowStats(1.01, 0.5, 0.1, 0.6, 100), WindowStats(2.0, 1.0, 0.2, 1.1, 100))
     empty = FaultFigures((Detection("a", None, None, None, False, "quiet"),), (None,), ())
-    ref_pos = np.zeros((2001, 2))
-    pos = ref_pos.copy()
+    converged_pos = np.zeros((2001, 2))
+    pos = converged_pos.copy()
     pos[10, 1] = 1e-6  # early (t = 10 ms)
     pos[1500, 0] = 1e-3  # late (t = 1.5 s)
-    refs = [_summary("proposed", RunMetrics(stats, stats, empty), (40.1,), ref_pos)]
+    converged = [_summary("proposed", RunMetrics(stats, stats, empty), (40.1,), converged_pos)]
     runs = [_summary("proposed", RunMetrics(bigger, stats, empty), (40.1004,), pos)]
-    figures = compare_variant(runs, refs, 2e-4)
+    figures = compare_variant(runs, converged, 2e-4)
     assert figures["cells"]["max_relative"] == pytest.approx(0.01)
     assert figures["cells"]["where"] == "proposed healthy max joint 1"
     assert figures["detection_difference"] == pytest.approx(4e-4)
     assert (figures["trajectory_max"], figures["trajectory_early_max"]) == (1e-3, 1e-6)
-    missing = [_summary("proposed", RunMetrics(stats, stats, empty), (None,), ref_pos)]
-    assert compare_variant(missing, refs, 2e-4)["detection_difference"] is None
+    missing = [_summary("proposed", RunMetrics(stats, stats, empty), (None,), converged_pos)]
+    assert compare_variant(missing, converged, 2e-4)["detection_difference"] is None
     assert not math.isnan(figures["wall_time"])

@@ -89,9 +89,9 @@ from hydftc.core.errors import ConfigError, HydftcError, SimulationError
 from hydftc.core.workers import worker_pool
 from hydftc.model import load_robot
 from hydftc.results.run_result import compile_once, load_run, simulate
-from hydftc.simulation import BACKENDS, Scenario, build_scenario
+from hydftc.simulation import Scenario, build_scenario
 from hydftc.simulation.config import load_config, read_toml
-from hydftc.simulation.runner import loop_compilations
+from hydftc.simulation.runner import BACKEND_CHOICES, DEPRECATED_BACKENDS, loop_compilations
 from hydftc.studies.calibration import add_calibrate_command
 from hydftc.studies.convergence import add_convergence_command
 
@@ -644,7 +644,7 @@ _positive_int = _positive(int, "integer")
 
 def _common(parser: argparse.ArgumentParser, json_help: str) -> None:
     parser.add_argument("config", metavar="CONFIG", help="scenario TOML file")
-    parser.add_argument("--backend", choices=BACKENDS, default="compiled",
+    parser.add_argument("--backend", choices=BACKEND_CHOICES, default="compiled",
                         help="closed-loop implementation (default: compiled)")
     parser.add_argument("--json", metavar="PATH", help=json_help)
     parser.add_argument("--set", metavar="KEY=VALUE", action="append", default=[],
@@ -731,7 +731,7 @@ def build_parser(command: str | None = REPLAY) -> argparse.ArgumentParser:
     figures.add_argument("--formats", default="png", metavar="F,...",
                          help=f"comma-separated, of {','.join(PLOT_FORMATS)} (default: png)")
     figures.add_argument("--jobs", type=_positive_int, metavar="N", help=jobs_help)
-    figures.add_argument("--backend", choices=BACKENDS, default="compiled",
+    figures.add_argument("--backend", choices=BACKEND_CHOICES, default="compiled",
                          help="closed-loop implementation (default: compiled)")
     figures.add_argument("--set", metavar="KEY=VALUE", action="append", default=[],
                          help="override a config value; VALUE is TOML (repeatable)")
@@ -761,7 +761,7 @@ def build_parser(command: str | None = REPLAY) -> argparse.ArgumentParser:
     sweep.add_argument("--jobs", type=_positive_int, metavar="N",
                        help="local worker processes (default: the CPU count); with --scheduler "
                        "the most runs in flight (default: twice the cluster's threads)")
-    sweep.add_argument("--backend", choices=BACKENDS, default="compiled",
+    sweep.add_argument("--backend", choices=BACKEND_CHOICES, default="compiled",
                        help="closed-loop implementation (default: compiled)")
     _quiet(sweep)
     sweep.add_argument("--dry-run", action="store_true",
@@ -804,6 +804,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as exit_:  # --help, --version, usage errors
         return exit_.code if isinstance(exit_.code, int) else EXIT_USAGE
     args.command_line = "hydftc " + shlex.join(argv)
+    if getattr(args, "backend", None) in DEPRECATED_BACKENDS:  # one release: a notice, then on
+        new = DEPRECATED_BACKENDS[args.backend]
+        print(f"hydftc: warning: --backend {args.backend} is deprecated; use --backend {new}",
+              file=sys.stderr)
+        args.backend = new
     try:
         return args.handler(args)
     except SimulationError as err:

@@ -2,7 +2,7 @@
 
 `per_sample` is for the steps the loop runs once per controller sample (the law and its
 estimators, the integration of a sample, the checks and the recording). Each is compiled once
-and called; the loops receive their NamedTuples by reference (`hydftc.compiler.references`), so
+and called; the loops receive their NamedTuples by handle (`hydftc.compiler.handles`), so
 a call passes a pointer per tuple, not its fields. `per_sample_inline` is for the few-line
 functions on the plant-derivative and per-joint paths (the derivative and its time terms, the
 fault-channel and profile lookups, the force-dynamics terms): inlined (numba IR) into their

@@ -31,7 +31,7 @@ from typing import Any, NamedTuple
 
 from numba import config, typeof, types
 
-from hydftc.compiler.references import Reference, ReferenceType
+from hydftc.compiler.handles import Handle, HandleType
 from hydftc.core.errors import ConfigError
 
 WORKERS_VARIABLE = "HYDFTC_COMPILE_WORKERS"
@@ -43,8 +43,8 @@ class Call(NamedTuple):
 
     Attributes:
         function: The numba dispatcher.
-        arguments: Example arguments: values, `Reference`s, or NamedTuples, which compiled
-            loops receive by reference (`hydftc.compiler.references`).
+        arguments: Example arguments: values, `Handle`s, or NamedTuples, which compiled
+            loops receive by handle (`hydftc.compiler.handles`).
     """
 
     function: Any
@@ -52,11 +52,11 @@ class Call(NamedTuple):
 
 
 def numba_type(value: Any) -> Any:
-    """The numba type of a loop argument; a NamedTuple is typed as a reference to it."""
-    if isinstance(value, Reference):
+    """The numba type of a loop argument; a NamedTuple is typed as a handle to it."""
+    if isinstance(value, Handle):
         return value.numba_type
     kind = typeof(value)
-    return ReferenceType(kind) if isinstance(kind, types.BaseNamedTuple) else kind
+    return HandleType(kind) if isinstance(kind, types.BaseNamedTuple) else kind
 
 
 def signature(call: Call) -> tuple:

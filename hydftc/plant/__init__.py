@@ -5,6 +5,7 @@ State [q (n), v (n), P1 (n_v), P2 (n_v), spool (2 n_v)] for n joints and n_v val
 May import the layers up to `scenario` and `faults`; nothing of the estimators or controllers.
 """
 
+from hydftc.core.deprecation import renamed_attributes
 from hydftc.plant.build import build_plant
 from hydftc.plant.checks import STATUS_OK, check_state, describe_failure
 from hydftc.plant.dynamics import plant_derivative, plant_kinematics
@@ -18,8 +19,8 @@ from hydftc.plant.integrator import (
     rk4_step,
 )
 from hydftc.plant.kernels import compile_plant
+from hydftc.plant.oracle import oracle_derivative
 from hydftc.plant.parameters import PlantDescription, PlantParams, PlantWorkspace, make_workspace
-from hydftc.plant.reference import reference_derivative
 
 __all__ = [
     "INTEGRATORS",
@@ -39,6 +40,10 @@ __all__ = [
     "make_workspace",
     "plant_derivative",
     "plant_kinematics",
-    "reference_derivative",
+    "oracle_derivative",
     "rk4_step",
 ]
+
+__getattr__ = renamed_attributes(__name__, {
+    "reference_derivative": "hydftc.plant.oracle:oracle_derivative",  # deprecated in 0.2.0
+})

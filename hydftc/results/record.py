@@ -17,7 +17,7 @@ Layout (format ``hydftc-run``, version `FORMAT_VERSION`)::
         format             "hydftc-run"
         format_version     2
         controller         registered controller name
-        backend            "compiled" | "python" | "reference"
+        backend            "compiled" | "python" | "oracle" ("reference" before 0.2.0)
         wall_time          wall-clock time of the simulation [s]
         noise_seed         config["noise"]["seed"]
         config             the resolved configuration (JSON object)
@@ -169,7 +169,7 @@ class RecordContents(NamedTuple):
         config: The resolved configuration of the run.
         trace: The recorded signals.
         wall_time: Wall-clock time of the simulation [s].
-        backend: "compiled", "python" or "reference".
+        backend: "compiled", "python" or "oracle" ("reference" before 0.2.0).
         joint_names: Joint names in q order.
         actuator_names: Actuator names in column order.
         versions: Package versions that produced the run.

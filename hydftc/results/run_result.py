@@ -27,6 +27,7 @@ import hydftc.compiler.progress as _progress
 from hydftc.analysis.metrics import RunMetrics, run_metrics
 from hydftc.controllers.registry import ControllerRegistry
 from hydftc.controllers.registry import registry as default_registry
+from hydftc.core.deprecation import renamed_attributes
 from hydftc.core.errors import ConfigError, RecordError
 from hydftc.faults import fault_labels
 from hydftc.results.record import (
@@ -39,8 +40,7 @@ from hydftc.results.record import (
     versions,
     write_record,
 )
-from hydftc.simulation.runner import SimulationOutput, prepare
-from hydftc.simulation.runner import simulate as _simulate
+from hydftc.simulation.runner import SimulationOutput, prepare, run_scenario
 from hydftc.simulation.setup import Scenario
 from hydftc.simulation.trace import Trace
 
@@ -67,7 +67,7 @@ class RunResult:
         config: The resolved configuration of the run (re-runnable as is).
         trace: The recorded signals (`Trace`; SI units, see `hydftc.results.record.FIELDS`).
         wall_time: Wall-clock time of the simulation [s].
-        backend: "compiled", "python" or "reference".
+        backend: "compiled", "python" or "oracle" ("reference" in records of before 0.2.0).
         joint_names: Joint names in q order (the trace's joint columns).
         actuator_names: Actuator names (the trace's actuator columns).
         versions: Package versions that produced the run.
@@ -250,10 +250,6 @@ class RunResult:
                 f"backend='{self.backend}', wall_time={self.wall_time:.2f} s{where})")
 
 
-#: The name of the loaded result before one type served both (kept for old imports).
-LoadedRun = RunResult
-
-
 def load_run(path: str | Path) -> RunResult:
     """Read a record written by `RunResult.save` (older format versions are migrated).
 
@@ -276,7 +272,7 @@ def simulate(
     Args:
         scenario: Built scenario (see `build_scenario`).
         controller: Registered controller name.
-        backend: "compiled", "python" or "reference" (see `hydftc.simulation.simulate`).
+        backend: "compiled", "python" or "oracle" (see `hydftc.simulation.run_scenario`).
         registry: Where controller names are looked up.
         progress: Show what happens (for notebooks and scripts): a notice while kernels compile
             on a first run, then a bar of simulated time (a widget in Jupyter). The compiled
@@ -288,13 +284,13 @@ def simulate(
     """
     show = True if progress is None and _progress.interactive() else progress
     if not show:
-        return RunResult.from_output(_simulate(scenario, controller, backend, registry))
+        return RunResult.from_output(run_scenario(scenario, controller, backend, registry))
     robot = Path(scenario.config["robot"]["urdf"]).stem
     with _progress.compile_notice(robot, True):
         prepare(scenario, controller, backend, registry)
     duration = float(scenario.config["simulation"]["duration"])
     with _progress.bar(duration, f"{controller} on {robot}", True, "s", notebook=True) as shown:
-        result = RunResult.from_output(_simulate(scenario, controller, backend, registry))
+        result = RunResult.from_output(run_scenario(scenario, controller, backend, registry))
         shown.update(duration)
         shown.set_postfix_str(f"real-time factor {result.real_time_factor:.3g}")
     return result
@@ -314,7 +310,7 @@ def compile_once(
         scenarios: One built scenario per distinct robot (the kernels are per robot).
         controllers: The controllers the runs use (a user's compiled law has its own loop).
         backend: The backend the runs use; nothing is compiled ahead for "python" or
-            "reference" beyond the robot's kernels.
+            "oracle" beyond the robot's kernels.
         enabled: Show the notice; None: only on a terminal.
         registry: Where controller names are looked up.
     """
@@ -335,3 +331,6 @@ def one_sample(scenario: Scenario) -> Scenario:
     config = {**scenario.config, "simulation": {**simulation,
                                                 "duration": simulation["controller_period"]}}
     return scenario._replace(config=config)
+
+
+__getattr__ = renamed_attributes(__name__, {"LoadedRun": f"{__name__}:RunResult"})  # 0.2.0

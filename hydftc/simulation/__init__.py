@@ -4,6 +4,7 @@ Owns the scenario config (`config`), the scenario built from it (`setup`), the l
 its trace. May import the layers up to `controllers`.
 """
 
+from hydftc.core.deprecation import renamed_attributes
 from hydftc.simulation.closed_loop import LoopSettings
 from hydftc.simulation.runner import (
     BACKENDS,
@@ -11,7 +12,7 @@ from hydftc.simulation.runner import (
     SimulationOutput,
     loop_settings,
     prepare,
-    simulate,
+    run_scenario,
 )
 from hydftc.simulation.setup import Scenario, build_scenario
 from hydftc.simulation.trace import Trace
@@ -26,5 +27,8 @@ __all__ = [
     "build_scenario",
     "loop_settings",
     "prepare",
-    "simulate",
+    "run_scenario",
 ]
+
+# `hydftc.simulate` is the one `simulate` (a RunResult); this one returned a SimulationOutput.
+__getattr__ = renamed_attributes(__name__, {"simulate": "hydftc.simulation.runner:run_scenario"})

@@ -12,8 +12,8 @@ Per controller sample k at t_k = k T:
 Four loops share these pieces: `run_compiled` runs everything, the built-in backstepping law
 included, inside one numba function; `run_kernel` does the same with a user's compiled law (a
 `ControllerKernel`, called through its function pointer); `run_python` calls any
-`Controller.step` from Python and the compiled plant for the rest; `run_reference` is
-`run_python` with the plant integrated in Python from the Pinocchio-based `reference_derivative`
+`Controller.step` from Python and the compiled plant for the rest; `run_oracle` is
+`run_python` with the plant integrated in Python from the Pinocchio-based `oracle_derivative`
 (slow; the oracle for the compiled plant).
 """
 
@@ -24,10 +24,10 @@ from typing import NamedTuple
 import numpy as np
 
 from hydftc.actuators.valve import limited_command
+from hydftc.compiler.handles import by_handle
 from hydftc.compiler.jit import kernel, loop, per_sample, per_sample_inline
 from hydftc.compiler.parallel import Call
 from hydftc.compiler.pointers import data_pointer
-from hydftc.compiler.references import by_reference
 from hydftc.controllers.backstepping import (
     BacksteppingParams,
     BacksteppingState,
@@ -40,8 +40,8 @@ from hydftc.faults.table import apply_sensor_faults, channel_value, record_fault
 from hydftc.model.robot import Robot
 from hydftc.plant.checks import STATUS_OK, check_state
 from hydftc.plant.integrator import StepControl, integrate_sample
+from hydftc.plant.oracle import oracle_derivative
 from hydftc.plant.parameters import Plant, PlantParams, PlantWorkspace
-from hydftc.plant.reference import reference_derivative
 from hydftc.scenario.reference import SinusoidReference, reference_position
 from hydftc.simulation.trace import Trace
 from hydftc.simulation.truth import lumped_disturbances
@@ -266,7 +266,7 @@ def compile_jobs(compiled_loop, arguments: tuple) -> tuple[tuple[Call, ...], ...
 
     For `hydftc.compiler.parallel.compile_side_by_side`, largest first: the law, the plant's
     sample (its two large callees first), the measurement. Each call is the loop's own, with
-    arguments of the same types (`arguments`: the loop's, NamedTuples not yet by reference);
+    arguments of the same types (`arguments`: the loop's, NamedTuples not yet by handle);
     `tests/test_compiler_progress.py` checks on an empty cache that the loop then compiles none of
     them.
     """
@@ -296,12 +296,12 @@ def run_python(
 ) -> tuple[int, int, int]:
     """Run the closed loop calling `controller.step` from Python (any controller).
 
-    The compiled steps get the tuples by reference, as in `run_compiled`: the same compiled
+    The compiled steps get the tuples by handle, as in `run_compiled`: the same compiled
     code, and no tuple typed and unboxed field by field at every call from Python.
     """
     seed_noise(settings.seed)
     nan = np.full(buf.u.shape[0], np.nan)
-    truth_r, settings_r, trace_r, buf_r = map(by_reference, (truth, settings, trace, buf))
+    truth_r, settings_r, trace_r, buf_r = map(by_handle, (truth, settings, trace, buf))
     for k in range(settings.samples):
         t = k * settings.period
         measure(truth_r, settings_r, t, x, buf_r)
@@ -316,32 +316,32 @@ def run_python(
     return STATUS_OK, -1, settings.samples
 
 
-def reference_rk4_step(
+def oracle_rk4_step(
     robot: Robot, params: Plant, work: PlantWorkspace, t: float, x: np.ndarray,
     u: np.ndarray, h: float,
 ) -> None:
-    """`rk4_step` in Python on `reference_derivative` (same stages and update formula)."""
-    k1 = reference_derivative(robot, params, work, t, x, u)
-    k2 = reference_derivative(robot, params, work, t + 0.5 * h, x + 0.5 * h * k1, u)
-    k3 = reference_derivative(robot, params, work, t + 0.5 * h, x + 0.5 * h * k2, u)
-    k4 = reference_derivative(robot, params, work, t + h, x + h * k3, u)
+    """`rk4_step` in Python on `oracle_derivative` (same stages and update formula)."""
+    k1 = oracle_derivative(robot, params, work, t, x, u)
+    k2 = oracle_derivative(robot, params, work, t + 0.5 * h, x + 0.5 * h * k1, u)
+    k3 = oracle_derivative(robot, params, work, t + 0.5 * h, x + 0.5 * h * k2, u)
+    k4 = oracle_derivative(robot, params, work, t + h, x + h * k3, u)
     x += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
 
-def run_reference(
+def run_oracle(
     truth: Truth, settings: LoopSettings, controller: Controller, robot: Robot, x: np.ndarray,
     trace: Trace, buf: Buffers,
 ) -> tuple[int, int, int]:
-    """`run_python` with the plant integrated from the Pinocchio reference derivative.
+    """`run_python` with the plant integrated from the Pinocchio oracle derivative.
 
-    The compiled steps get the tuples by reference, as in `run_python` (the same compiled code);
-    the reference plant reads them in Python.
+    The compiled steps get the tuples by handle, as in `run_python` (the same compiled code);
+    the oracle plant reads them in Python.
     """
     seed_noise(settings.seed)
     nan = np.full(buf.u.shape[0], np.nan)
     h = settings.plant_step
-    truth_r, settings_r, trace_r, buf_r = map(by_reference, (truth, settings, trace, buf))
-    plant_r, work_r = by_reference(truth.plant), by_reference(truth.plant_work)
+    truth_r, settings_r, trace_r, buf_r = map(by_handle, (truth, settings, trace, buf))
+    plant_r, work_r = by_handle(truth.plant), by_handle(truth.plant_work)
     for k in range(settings.samples):
         t = k * settings.period
         measure(truth_r, settings_r, t, x, buf_r)
@@ -351,7 +351,7 @@ def run_reference(
         x4_hat, x5_hat, c_hat, s = est if est is not None else (nan, nan, nan, nan)
         bookkeeping(truth_r, settings_r, trace_r, buf_r, k, t, x, x4_hat, x5_hat, c_hat, s)
         for j in range(settings.substeps):
-            reference_rk4_step(robot, truth.plant, truth.plant_work, t + j * h, x, buf.u, h)
+            oracle_rk4_step(robot, truth.plant, truth.plant_work, t + j * h, x, buf.u, h)
         status, index = check_state(plant_r, work_r, x)
         if status != STATUS_OK:
             return status, index, k + 1

@@ -9,12 +9,13 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from hydftc.actuators.end_stop import EndStopEvent
+from hydftc.compiler.handles import by_handle
 from hydftc.compiler.parallel import compile_side_by_side
-from hydftc.compiler.references import by_reference
 from hydftc.controllers.base import ControllerContext
 from hydftc.controllers.kernel import ControllerKernel, compiled_law
 from hydftc.controllers.registry import ControllerRegistry
 from hydftc.controllers.registry import registry as default_registry
+from hydftc.core.deprecation import renamed_attributes, warn_renamed
 from hydftc.core.errors import ConfigError, SimulationError
 from hydftc.plant.checks import STATUS_OK, describe_failure, recorded_end_stop_events
 from hydftc.plant.integrator import ACCEPTED, INTEGRATORS, REJECTED, RK4, StepControl
@@ -27,8 +28,8 @@ from hydftc.simulation.closed_loop import (
     make_buffers,
     run_compiled,
     run_kernel,
+    run_oracle,
     run_python,
-    run_reference,
 )
 from hydftc.simulation.setup import Scenario, build_valves
 from hydftc.simulation.trace import (
@@ -38,7 +39,11 @@ from hydftc.simulation.trace import (
     check_trace_memory,
 )
 
-BACKENDS = ("compiled", "python", "reference")
+BACKENDS = ("compiled", "python", "oracle")
+#: Backend names of before 0.2.0, still accepted with a DeprecationWarning (until 0.3.0).
+DEPRECATED_BACKENDS = {"reference": "oracle"}
+#: What a ``backend`` argument may be: a backend or a deprecated name of one.
+BACKEND_CHOICES = (*BACKENDS, *DEPRECATED_BACKENDS)
 
 
 class SimulationOutput(NamedTuple):
@@ -49,7 +54,7 @@ class SimulationOutput(NamedTuple):
         config: The resolved configuration of the scenario.
         trace: Recorded signals.
         wall_time: Wall-clock time of the simulation itself [s].
-        backend: "compiled", "python" or "reference".
+        backend: "compiled", "python" or "oracle".
         joint_names: The robot's joint names, q order.
         actuator_names: The robot's actuator names, column order of the actuator signals.
         end_stops: Contacts with the stroke ends, from the recorded positions (empty with
@@ -93,7 +98,7 @@ def _loop(backend: str, compiled, law, robot, truth: Truth, settings: LoopSettin
     """The loop that runs the law, its arguments and the backend used.
 
     `compiled` (see `compiled_law`) runs in its compiled loop; otherwise `law.step` runs on the
-    Python loop, with the Pinocchio reference plant for backend "reference".
+    Python loop, with the Pinocchio oracle plant for backend "oracle".
     """
     if isinstance(compiled, ControllerKernel):
         if buf.u.shape[0] != buf.q.shape[0]:  # its one size n cannot be joints and valves
@@ -107,8 +112,8 @@ def _loop(backend: str, compiled, law, robot, truth: Truth, settings: LoopSettin
                             no_estimate), "compiled"
     if compiled is not None:
         return run_compiled, (truth, settings, *compiled, x, trace, buf), "compiled"
-    if backend == "reference":
-        return run_reference, (truth, settings, law, robot, x, trace, buf), "reference"
+    if backend == "oracle":
+        return run_oracle, (truth, settings, law, robot, x, trace, buf), "oracle"
     return run_python, (truth, settings, law, x, trace, buf), "python"
 
 
@@ -150,18 +155,17 @@ def prepare(
     backend: str = "compiled",
     registry: ControllerRegistry = default_registry,
 ) -> PreparedRun:
-    """Everything `simulate` does before its timed loop, the loop's compilation included.
+    """Everything `run_scenario` does before its timed loop, the loop's compilation included.
 
     The compiled loop is called once with no sample: that loads its machine code from numba's
     disk cache, or compiles it (and caches it) on the first run on a machine. Calling this once
     in a parent process before handing runs to worker processes makes the workers load the
     cached code instead of compiling the same kernels side by side.
     """
-    if backend not in BACKENDS:
-        raise ConfigError(f"backend {backend!r} is not one of {', '.join(BACKENDS)}")
-    if backend == "reference" and scenario.config["simulation"]["integrator"] != "rk4":
+    backend = backend_name(backend)
+    if backend == "oracle" and scenario.config["simulation"]["integrator"] != "rk4":
         raise ConfigError(
-            f"backend 'reference' integrates with RK4 only; simulation.integrator = "
+            f"backend 'oracle' integrates with RK4 only; simulation.integrator = "
             f"{scenario.config['simulation']['integrator']!r} needs backend 'compiled' or 'python'"
         )
     plant, model = compile_plant(scenario.plant), compile_plant(scenario.model)
@@ -186,23 +190,38 @@ def prepare(
                                   trace, buf)
     if used == "compiled":
         jobs = compile_jobs(loop, arguments)
-        arguments = _by_reference(arguments)
+        arguments = _by_handle(arguments)
         compile_side_by_side(loop, arguments, jobs)  # a cold cache: its parts on every core
         # a run of no sample loads its cached machine code: start-up
-        loop(arguments[0], by_reference(settings._replace(samples=0)), *arguments[2:])
+        loop(arguments[0], by_handle(settings._replace(samples=0)), *arguments[2:])
     return PreparedRun(loop, arguments, used, settings, scenario, plant, truth, x, trace)
 
 
-def _by_reference(arguments: tuple) -> tuple:
-    """A compiled loop's arguments with every NamedTuple passed by reference.
+def _by_handle(arguments: tuple) -> tuple:
+    """A compiled loop's arguments with every NamedTuple passed by handle.
 
     The loop then compiles a pointer for each instead of every field at every inlined use: a
-    fraction of the compile time (`hydftc.compiler.references`, docs/assumptions.md A80).
+    fraction of the compile time (`hydftc.compiler.handles`, docs/assumptions.md A80).
     """
-    return tuple(by_reference(a) if hasattr(a, "_fields") else a for a in arguments)
+    return tuple(by_handle(a) if hasattr(a, "_fields") else a for a in arguments)
 
 
-def simulate(
+def backend_name(backend: str) -> str:
+    """`backend`, a deprecated name replaced by its new one (with a `DeprecationWarning`).
+
+    Raises:
+        ConfigError: If `backend` is neither in `BACKENDS` nor a deprecated name of one.
+    """
+    if backend in DEPRECATED_BACKENDS:
+        new = DEPRECATED_BACKENDS[backend]
+        warn_renamed(f"backend {backend!r}", f"backend {new!r}", stacklevel=4)
+        return new
+    if backend not in BACKENDS:
+        raise ConfigError(f"backend {backend!r} is not one of {', '.join(BACKENDS)}")
+    return backend
+
+
+def run_scenario(
     scenario: Scenario,
     controller: str,
     backend: str = "compiled",
@@ -215,7 +234,8 @@ def simulate(
         controller: Registered controller name.
         backend: "compiled" runs a compiled law inside the compiled loop (falls back to
             "python" for a controller without one); "python" calls `Controller.step` per sample;
-            "reference" does too and integrates the Pinocchio reference plant in Python (slow).
+            "oracle" does too and integrates the Pinocchio oracle plant in Python (slow;
+            "reference" before 0.2.0, deprecated).
         registry: Where controller names are looked up.
 
     Raises:
@@ -248,3 +268,6 @@ def plant_steps(settings: LoopSettings, truth: Truth, samples: int) -> tuple[int
         return samples * settings.substeps, 0
     state = truth.plant_work.step_state
     return int(state[ACCEPTED]), int(state[REJECTED])
+
+
+__getattr__ = renamed_attributes(__name__, {"simulate": f"{__name__}:run_scenario"})

@@ -39,7 +39,7 @@ from hydftc.core.errors import ConfigError, SimulationError
 from hydftc.core.schema import per_joint
 from hydftc.faults import fault_types
 from hydftc.model import Robot, load_robot
-from hydftc.simulation import Scenario, build_scenario, simulate
+from hydftc.simulation import Scenario, build_scenario, run_scenario
 from hydftc.simulation.config import load_config
 from hydftc.simulation.runner import SimulationOutput
 
@@ -160,7 +160,7 @@ def healthy_run(path: str, base: dict, robot: Robot, k: int, seed: int, controll
     config = load_config(path, overrides)
     scenario = build_scenario(config, robot)
     try:
-        return scenario, simulate(scenario, controller)
+        return scenario, run_scenario(scenario, controller)
     except SimulationError as err:
         raise SimulationError(
             f"{path}: healthy calibration run {k} (seed {seed}) diverged: {err}"
@@ -228,7 +228,7 @@ def detection_delay(path: str, base: dict, robot: Robot, k: int, extra: dict[str
                       "metrics.faulty_window": [fault["onset"], end]})
     config = load_config(path, {**overrides, "faults": [fault], **extra})
     try:
-        result = simulate(build_scenario(config, robot), "proposed")
+        result = run_scenario(build_scenario(config, robot), "proposed")
     except SimulationError as err:
         raise SimulationError(f"{path}: reference fault run {k} diverged: {err}") from None
     i = list(names).index(fault["actuator"])

@@ -1,25 +1,25 @@
-"""`hydftc convergence`: how accurate the plant integration is, against a reference solution.
+"""`hydftc convergence`: how accurate the plant integration is, against a converged solution.
 
 For one scenario (the paper's table scenario) and the paper's three controllers:
 
-- the *reference solution*: RK4 at `REFERENCE_STEP` (10 us, 20 times below the controller
+- the *converged solution*: RK4 at `CONVERGED_STEP` (10 us, 20 times below the controller
   period, 2.5 times below the finest candidate: its truncation error is (10/25)^4 = 2.6 % of
   the 25 us run's, A51);
-- the *round-off ensemble*: the reference with one input changed by 1e-15 relative
+- the *round-off ensemble*: the converged solution with one input changed by 1e-15 relative
   (`ENSEMBLE`, the external force's x-component, as in A21): the spread that round-off alone
   produces, the yardstick;
 - the *candidates*: RK4 at every step from 25 us to the controller period that divides it, and
   the BS3 pair at several tolerances (`hydftc.plant.integrator`).
 
-For every run: the Tables 3-6 cells against the reference's (largest relative deviation), the
-detection times (largest difference), the trajectory's max |q - q_ref| over growing horizons
-(`HORIZONS`; over the first `ORDER_HORIZON`, before the closed loop's round-off amplification
-sets in, the integration order shows), the plant's derivative evaluations (the cost) and the
-wall time. The recommendation: the cheapest candidate whose cells stay inside the ensemble's
-spread and whose detection times stay within one controller period of the reference's. The
-stiffest mode of the pressure dynamics and RK4's stability limit come from
-`hydftc.studies.stiffness`
-along the reference run. Runs are recorded at every controller sample (detection times at the
+For every run: the Tables 3-6 cells against the converged solution's (largest relative
+deviation), the detection times (largest difference), the trajectory's max |q - q_conv| (q_conv:
+the converged run's position) over growing horizons (`HORIZONS`; over the first
+`ORDER_HORIZON`, before the closed loop's round-off amplification sets in, the integration order
+shows), the plant's derivative evaluations (the cost) and the wall time. The recommendation: the
+cheapest candidate whose cells stay inside the ensemble's spread and whose detection times stay
+within one controller period of the converged solution's. The stiffest mode of the pressure
+dynamics and RK4's stability limit come from `hydftc.studies.stiffness` along the converged run.
+Runs are recorded at every controller sample (detection times at the
 sample's resolution).
 """
 
@@ -42,6 +42,7 @@ from hydftc.analysis.metrics import RunMetrics
 from hydftc.analysis.report import cells, markdown_table
 from hydftc.compiler import progress as progress_
 from hydftc.core.atomic import check_writable, write_atomic
+from hydftc.core.deprecation import renamed_attributes
 from hydftc.core.errors import SimulationError
 from hydftc.core.workers import worker_pool
 from hydftc.results.run_result import compile_once, simulate
@@ -55,8 +56,8 @@ from hydftc.studies.stiffness import (
 )
 
 CONTROLLERS = ("proposed", "bc2", "bca")
-#: RK4 step of the reference solution [s] (A51).
-REFERENCE_STEP = 1e-5
+#: RK4 step of the converged solution [s] (A51).
+CONVERGED_STEP = 1e-5
 #: RK4 candidate steps [s]: every divisor of the 0.2 ms controller period from 25 us.
 RK4_STEPS = (2.5e-5, 4e-5, 5e-5, 2e-4 / 3, 1e-4, 2e-4)
 #: BS3 candidate tolerances, rtol = atol [-] (at 1e-4 and above one step per sample passes).
@@ -68,7 +69,7 @@ PERTURBED = ("disturbances.external_force", 0)
 #: Relative slack on one controller period when detection times are compared [-]: their
 #: difference carries the round-off of subtracting two sample instants (about 1e-11 relative).
 SAMPLE_ROUNDING = 1e-6
-#: Horizons of the trajectory error max |q - q_ref| over [0, horizon] [s]: round-off
+#: Horizons of the trajectory error max |q - q_conv| over [0, horizon] [s]: round-off
 #: amplification by the closed loop reaches the integration error within the first second
 #: (smoke run: 1e-2 deg at 1 s), so the order shows only over the first milliseconds.
 HORIZONS = (0.01, 0.03, 0.1, 0.3, 1.0, 10.0, 100.0)
@@ -76,7 +77,7 @@ HORIZONS = (0.01, 0.03, 0.1, 0.3, 1.0, 10.0, 100.0)
 ORDER_HORIZON = 0.01
 #: Record rows kept per run for the trajectory comparison: every STRIDE-th (1 ms at 0.2 ms).
 STRIDE = 5
-#: States of the reference run screened by the hydraulic estimates: every ...-th kept row [-].
+#: States of the converged run screened by the hydraulic estimates: every ...-th kept row [-].
 SCREEN_STRIDE = 10
 #: States with the largest estimate that get the full eigen-analysis [-].
 STIFF_STATES = 12
@@ -88,8 +89,8 @@ class Variant(NamedTuple):
     """One integration setting of the study.
 
     Attributes:
-        label: Short name, e.g. "rk4 25us", "bs3 1e-05", "reference", "ensemble +1e-15".
-        kind: "reference", "ensemble", "rk4" or "bs3".
+        label: Short name, e.g. "rk4 25us", "bs3 1e-05", "converged", "ensemble +1e-15".
+        kind: "converged", "ensemble", "rk4" or "bs3".
         overrides: Config overrides of the variant (besides the study's own).
     """
 
@@ -107,7 +108,7 @@ class RunSummary(NamedTuple):
         metrics: The run's metrics.
         detection: Detection time per actuator [s] (None: none).
         position: Joint positions at every STRIDE-th record row (R, n) [rad].
-        states: For the reference only: (time (R,), x (R, 4n), u (R, n)) at the same rows.
+        states: For the converged solution only: (time (R,), x (R, 4n), u (R, n)) at the same rows.
         plant_steps: (accepted, rejected) plant steps [-].
         derivatives: Plant derivative evaluations of the run [-].
         wall_time: Simulation wall time [s] (on a loaded machine: indicative only).
@@ -125,11 +126,11 @@ class RunSummary(NamedTuple):
 
 
 def variants(config: Mapping[str, Any]) -> list[Variant]:
-    """The study's variants: reference, ensemble, RK4 steps, BS3 tolerances."""
+    """The study's variants: converged solution, ensemble, RK4 steps, BS3 tolerances."""
     key, index = PERTURBED
     section, field = key.split(".")
     base = list(config[section][field])
-    found = [Variant("reference", "reference", {})]
+    found = [Variant("converged", "converged", {})]
     for change in ENSEMBLE:
         value = base.copy()
         value[index] = base[index] * (1.0 + change)
@@ -145,10 +146,10 @@ def variants(config: Mapping[str, Any]) -> list[Variant]:
 
 
 def variant_config(path: str, variant: Variant) -> dict:
-    """The variant's resolved config: every sample recorded, the reference step unless set."""
+    """The variant's resolved config: every sample recorded, `CONVERGED_STEP` unless set."""
     period = load_config(path)["simulation"]["controller_period"]
     return load_config(path, {"simulation.record_period": period,
-                              "simulation.plant_step": REFERENCE_STEP, **variant.overrides})
+                              "simulation.plant_step": CONVERGED_STEP, **variant.overrides})
 
 
 def derivative_count(config: Mapping[str, Any], samples: int, steps: tuple[int, int]) -> int:
@@ -165,7 +166,7 @@ def run_variant(path: str, variant: Variant, controller: str) -> RunSummary:
     trace = result.trace
     rows = slice(None, None, STRIDE)
     states = None
-    if variant.kind == "reference":
+    if variant.kind == "converged":
         x = np.hstack([trace.position[rows], trace.velocity[rows], trace.pressure_cap[rows],
                        trace.pressure_rod[rows]])
         states = (trace.time[rows].copy(), x, trace.command[rows].copy())
@@ -203,16 +204,16 @@ def _finite(difference: float | None) -> float:
     return math.inf if difference is None else difference
 
 
-def _cell_deviation(run: Mapping[str, RunMetrics], ref: Mapping[str, RunMetrics]) -> dict:
-    """Largest |ours / reference - 1| over the table cells, and where."""
-    def reference(metric: str, name: str, window: str, joint: int) -> float:
-        return ref[name].value(metric, window, joint)
+def _cell_deviation(run: Mapping[str, RunMetrics], converged: Mapping[str, RunMetrics]) -> dict:
+    """Largest |ours / converged - 1| over the table cells, and where."""
+    def converged_value(metric: str, name: str, window: str, joint: int) -> float:
+        return converged[name].value(metric, window, joint)
 
-    compared = cells(run, reference)
+    compared = cells(run, converged_value)
     worst = max(compared, key=lambda c: abs(c.ratio - 1.0))
     return {"max_relative": abs(worst.ratio - 1.0), "cells": len(compared),
             "where": f"{worst.controller} {worst.window} {worst.metric} joint {worst.joint + 1}",
-            "value": worst.ours, "reference": worst.reference}
+            "value": worst.ours, "converged": worst.reference}
 
 
 def within_one_period(difference: float | None, period: float) -> bool:
@@ -227,11 +228,11 @@ def within_one_period(difference: float | None, period: float) -> bool:
 
 
 def _detection_difference(runs: Sequence[RunSummary],
-                          refs: Sequence[RunSummary]) -> float | None:
-    """Largest |t_detect - t_detect_ref| [s] over controllers and actuators (None: one missing)."""
+                          converged: Sequence[RunSummary]) -> float | None:
+    """Largest |t_detect - t_detect_conv| [s] over controllers and actuators (None: one missing)."""
     worst = 0.0
-    for run, ref in zip(runs, refs, strict=True):
-        for ours, theirs in zip(run.detection, ref.detection, strict=True):
+    for run, conv in zip(runs, converged, strict=True):
+        for ours, theirs in zip(run.detection, conv.detection, strict=True):
             if (ours is None) != (theirs is None):
                 return None
             if ours is not None and theirs is not None:
@@ -239,9 +240,9 @@ def _detection_difference(runs: Sequence[RunSummary],
     return worst
 
 
-def _trajectory_errors(runs: Sequence[RunSummary], refs: Sequence[RunSummary],
+def _trajectory_errors(runs: Sequence[RunSummary], converged: Sequence[RunSummary],
                        period: float) -> dict[str, float]:
-    """Max |q - q_ref| over [0, horizon] per horizon (key: "%g" s) [rad], controllers and joints.
+    """Max |q - q_conv| over [0, horizon] per horizon (key: "%g" s) [rad], controllers and joints.
 
     A horizon beyond the run is the whole run.
     """
@@ -249,18 +250,18 @@ def _trajectory_errors(runs: Sequence[RunSummary], refs: Sequence[RunSummary],
     for horizon in HORIZONS:
         rows = int(round(horizon / (period * STRIDE))) + 1
         out[f"{horizon:g}"] = max(float(np.max(np.abs(r.position[:rows] - f.position[:rows])))
-                                  for r, f in zip(runs, refs, strict=True))
+                                  for r, f in zip(runs, converged, strict=True))
     return out
 
 
-def compare_variant(runs: Sequence[RunSummary], refs: Sequence[RunSummary],
+def compare_variant(runs: Sequence[RunSummary], converged: Sequence[RunSummary],
                     period: float) -> dict:
-    """One variant's figures against the reference (runs and refs in CONTROLLERS order)."""
-    trajectory = _trajectory_errors(runs, refs, period)
+    """One variant's figures against the converged solution (both in CONTROLLERS order)."""
+    trajectory = _trajectory_errors(runs, converged, period)
     return {
         "cells": _cell_deviation({r.controller: r.metrics for r in runs},
-                                 {r.controller: r.metrics for r in refs}),
-        "detection_difference": _detection_difference(runs, refs),
+                                 {r.controller: r.metrics for r in converged}),
+        "detection_difference": _detection_difference(runs, converged),
         "detection_times": {r.controller: list(r.detection) for r in runs},
         "trajectory": trajectory,
         "trajectory_max": trajectory[f"{HORIZONS[-1]:g}"],
@@ -281,8 +282,8 @@ def observed_orders(errors: Sequence[float], sizes: Sequence[float]) -> list[flo
     return out
 
 
-def stability(path: str, reference: RunSummary) -> dict:
-    """The stiffest mode along the reference run and RK4's stability limit there.
+def stability(path: str, converged: RunSummary) -> dict:
+    """The stiffest mode along the converged run and RK4's stability limit there.
 
     Screens every SCREEN_STRIDE-th kept state by the hydraulic estimates, takes the full
     eigen-analysis at the STIFF_STATES largest, and measures the perturbation growth under
@@ -290,9 +291,9 @@ def stability(path: str, reference: RunSummary) -> dict:
     """
     scenario = build_scenario(load_config(path))
     robot, plant = scenario.robot, scenario.plant
-    if reference.states is None:
-        raise SimulationError(f"{reference.label}: a reference run keeps its states; this has none")
-    times, states, commands = reference.states
+    if converged.states is None:
+        raise SimulationError(f"{converged.label}: a converged run keeps its states; this has none")
+    times, states, commands = converged.states
     rows = range(0, len(times), SCREEN_STRIDE)
     screened = []
     for r in rows:
@@ -329,9 +330,9 @@ def analyse(path: str, runs: Mapping[tuple[str, str], RunSummary]) -> dict:
     def of(label: str) -> list[RunSummary]:
         return [runs[(label, c)] for c in CONTROLLERS]
 
-    refs = of("reference")
-    found = {v.label: {"kind": v.kind, **compare_variant(of(v.label), refs, period)}
-             for v in variants(config) if v.kind != "reference"}
+    converged = of("converged")
+    found = {v.label: {"kind": v.kind, **compare_variant(of(v.label), converged, period)}
+             for v in variants(config) if v.kind != "converged"}
     members = [v for v in found.values() if v["kind"] == "ensemble"]
     spread = {
         "cells_max_relative": max(m["cells"]["max_relative"] for m in members),
@@ -356,10 +357,10 @@ def analyse(path: str, runs: Mapping[tuple[str, str], RunSummary]) -> dict:
         "config": path,
         "controllers": list(CONTROLLERS),
         "controller_period": period,
-        "reference": {"integrator": "rk4", "plant_step": REFERENCE_STEP,
-                      "derivatives": sum(r.derivatives for r in refs),
-                      "wall_time": sum(r.wall_time for r in refs),
-                      "detection_times": {r.controller: list(r.detection) for r in refs}},
+        "converged": {"integrator": "rk4", "plant_step": CONVERGED_STEP,
+                      "derivatives": sum(r.derivatives for r in converged),
+                      "wall_time": sum(r.wall_time for r in converged),
+                      "detection_times": {r.controller: list(r.detection) for r in converged}},
         "ensemble": {"input": f"{PERTURBED[0]}[{PERTURBED[1]}]", "changes": list(ENSEMBLE),
                      "spread": spread},
         "variants": found,
@@ -371,17 +372,17 @@ def analyse(path: str, runs: Mapping[tuple[str, str], RunSummary]) -> dict:
             "bs3_early": observed_orders([candidates[k]["trajectory_early_max"] for k in bs3],
                                          BS3_TOLERANCES),
         },
-        "stability": stability(path, runs[("reference", "proposed")]),
+        "stability": stability(path, runs[("converged", "proposed")]),
         "chosen": chosen,
     }
 
 
 # --------------------------------------------------------------------------- markdown
-def _row(label: str, entry: Mapping[str, Any], reference_cost: int) -> list[str]:
+def _row(label: str, entry: Mapping[str, Any], converged_cost: int) -> list[str]:
     cells_ = entry["cells"]
     detect = entry["detection_difference"]
     return [
-        label, f"{entry['derivatives'] / reference_cost:.3f}",
+        label, f"{entry['derivatives'] / converged_cost:.3f}",
         f"{100 * cells_['max_relative']:.3f} ({cells_['where']})",
         "one run only" if detect is None else f"{1e3 * detect:.1f}",
         f"{math.degrees(entry['trajectory_early_max']):.2e}",
@@ -394,16 +395,17 @@ def _row(label: str, entry: Mapping[str, Any], reference_cost: int) -> list[str]
 
 def convergence_markdown(doc: Mapping[str, Any], command: str) -> str:
     """docs/convergence.md from the study's JSON document."""
-    ref = doc["reference"]
+    conv = doc["converged"]
     spread = doc["ensemble"]["spread"]
     stab = doc["stability"]
     stiff = stab["stiffest"]
     period_ms = 1e3 * doc["controller_period"]
-    header = ["variant", "cost (derivatives / reference's)", "max cell deviation [%] (where)",
+    header = ["variant", "cost (derivatives / converged solution's)",
+              "max cell deviation [%] (where)",
               "max detection-time difference [ms]",
-              f"max abs(q - q_ref), t < {ORDER_HORIZON:g} s [deg]",
-              "max abs(q - q_ref), whole run [deg]", "BS3 steps accepted/rejected", "inside"]
-    rows = [_row(k, v, ref["derivatives"]) for k, v in doc["variants"].items()]
+              f"max abs(q - q_conv), t < {ORDER_HORIZON:g} s [deg]",
+              "max abs(q - q_conv), whole run [deg]", "BS3 steps accepted/rejected", "inside"]
+    rows = [_row(k, v, conv["derivatives"]) for k, v in doc["variants"].items()]
     orders = doc["orders"]
 
     def fmt(values: Sequence[float | None]) -> str:
@@ -422,8 +424,8 @@ def convergence_markdown(doc: Mapping[str, Any], command: str) -> str:
         "the numbers are in `docs/convergence.json`. Do not edit by hand.",
         "",
         f"Scenario `{doc['config']}`, controllers {', '.join(doc['controllers'])}, every "
-        "controller sample recorded. Reference solution: RK4 at "
-        f"{1e6 * ref['plant_step']:g} us (A51). Round-off ensemble: the reference with "
+        "controller sample recorded. Converged solution: RK4 at "
+        f"{1e6 * conv['plant_step']:g} us (A51). Round-off ensemble: the converged solution with "
         f"`{doc['ensemble']['input']}` changed by "
         f"{', '.join(f'{c:+.0e}' for c in doc['ensemble']['changes'])} (relative).",
         "",
@@ -433,20 +435,20 @@ def convergence_markdown(doc: Mapping[str, Any], command: str) -> str:
         f"(members: {', '.join(f'{100 * v:.3f}' for v in spread['cells_members'])} %)",
         f"- largest detection-time difference: {1e3 * spread['detection_difference']:.1f} ms "
         f"(controller period {period_ms:g} ms)",
-        "- max abs(q - q_ref) over [0, horizon]: " + ", ".join(
+        "- max abs(q - q_conv) over [0, horizon]: " + ", ".join(
             f"{k} s: {math.degrees(v):.2e} deg" for k, v in spread["trajectory"].items()),
         "",
-        "## Every variant against the reference",
+        "## Every variant against the converged solution",
         "",
-        "Cost: plant derivative evaluations of the three runs over the reference's (RK4: 4 "
-        "per step; BS3: 1 per sample + 3 per attempted step). *Inside*: largest cell deviation "
-        "within the ensemble's largest and detection times within one controller period.",
+        "Cost: plant derivative evaluations of the three runs over the converged solution's "
+        "(RK4: 4 per step; BS3: 1 per sample + 3 per attempted step). *Inside*: largest cell "
+        "deviation within the ensemble's largest and detection times within one controller period.",
         "",
         markdown_table(header, rows),
         "",
         "## Observed order",
         "",
-        "Max abs(q - q_ref) [deg] over [0, horizon] of every candidate (the ensemble's row: "
+        "Max abs(q - q_conv) [deg] over [0, horizon] of every candidate (the ensemble's row: "
         "round-off alone):",
         "",
         markdown_table(["variant", *(f"{h:g} s" for h in HORIZONS)], [
@@ -464,7 +466,7 @@ def convergence_markdown(doc: Mapping[str, Any], command: str) -> str:
         "",
         "## Stiffest mode and where stability ends",
         "",
-        f"Screened {stab['screened_states']} states of the reference run (proposed) by the "
+        f"Screened {stab['screened_states']} states of the converged run (proposed) by the "
         f"hydraulic estimates (`hydftc.studies.stiffness`); eigenvalues of the linearised plant "
         f"at the "
         f"{len(stab['eigen_states'])} with the largest estimate. Stiffest: lambda = "
@@ -481,8 +483,8 @@ def convergence_markdown(doc: Mapping[str, Any], command: str) -> str:
         "## Choice",
         "",
         (f"The cheapest variant inside the yardstick: **{chosen}** "
-         f"(cost {doc['variants'][chosen]['derivatives'] / ref['derivatives']:.3f} of the "
-         f"reference's)." if chosen else "No candidate is inside the yardstick."),
+         f"(cost {doc['variants'][chosen]['derivatives'] / conv['derivatives']:.3f} of the "
+         f"converged solution's)." if chosen else "No candidate is inside the yardstick."),
         "",
     ]
     return "\n".join(lines)
@@ -513,7 +515,7 @@ def add_convergence_command(subparsers: Any) -> argparse.ArgumentParser:
     """Register ``convergence CONFIG [--out MD] [--json FILE] [--jobs N] [--quiet]``."""
     parser = subparsers.add_parser(
         "convergence", help="convergence study of the plant integration",
-        description="Run CONFIG's paper controllers with a reference solution (RK4 at 10 us), "
+        description="Run CONFIG's paper controllers with a converged solution (RK4 at 10 us), "
         "a round-off ensemble around it, RK4 at every step from 25 us to the controller period "
         "and BS3 at several tolerances; compare Tables 3-6, detection times and trajectories; "
         "estimate and measure the stiffest mode; write Markdown and JSON.")
@@ -531,3 +533,7 @@ def add_convergence_command(subparsers: Any) -> argparse.ArgumentParser:
 
 __all__ = ["CONTROLLERS", "RunSummary", "Variant", "add_convergence_command", "analyse",
            "convergence_markdown", "run_study", "run_variant", "variants"]
+
+
+# deprecated in 0.2.0
+__getattr__ = renamed_attributes(__name__, {"REFERENCE_STEP": f"{__name__}:CONVERGED_STEP"})

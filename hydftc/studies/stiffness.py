@@ -7,8 +7,8 @@ Three views of one question, for `hydftc.studies.convergence`:
    the mass the actuator sees, ``1 / (J_a M^-1 J_a^T)_ii``, and each chamber's pressure pole
    ``-beta / V_i * K_i`` with K_i = -dQ_i/dP_i the flow-pressure coefficient of the valve and
    the leakages (the linearised orifice laws);
-2. *Eigenvalues* of the linearised plant: the Jacobian of the Pinocchio reference derivative
-   (`hydftc.plant.reference_derivative`, no compilation) by central differences;
+2. *Eigenvalues* of the linearised plant: the Jacobian of the Pinocchio oracle derivative
+   (`hydftc.plant.oracle_derivative`, no compilation) by central differences;
 3. *Measurement*: the growth per step of a small perturbation along the stiffest eigenvector
    under RK4 steps of h on the nonlinear plant (u held); above 1 the step is unstable.
 
@@ -26,9 +26,9 @@ import numpy as np
 
 from hydftc.actuators.hydraulics import chamber_volumes, leakage_flow, valve_flows
 from hydftc.model.robot import Robot, StateShapeError
+from hydftc.plant.oracle import oracle_derivative
 from hydftc.plant.parameters import Plant, make_workspace
-from hydftc.plant.reference import reference_derivative
-from hydftc.simulation.closed_loop import reference_rk4_step
+from hydftc.simulation.closed_loop import oracle_rk4_step
 
 #: Taylor coefficients of the stability polynomials R(z) = sum c_k z^k of RK4 and BS3 (the
 #: third-order solution of the pair: any 4-stage order-4 / 3-stage order-3 method) [-].
@@ -76,7 +76,7 @@ def state_scale(params: Plant) -> np.ndarray:
 
 def jacobian(robot: Robot, params: Plant, t: float, x: np.ndarray,
              u: np.ndarray) -> np.ndarray:
-    """d(dx/dt)/dx (4n, 4n) of the reference plant at (t, x, u), in scaled units [1/s].
+    """d(dx/dt)/dx (4n, 4n) of the oracle plant at (t, x, u), in scaled units [1/s].
 
     Column j is the central difference over +-JACOBIAN_STEP scale_j; scaled units (x_j /
     scale_j) leave the eigenvalues unchanged and the eigenvectors comparable.
@@ -87,8 +87,8 @@ def jacobian(robot: Robot, params: Plant, t: float, x: np.ndarray,
     for j in range(x.shape[0]):
         dx = np.zeros_like(x)
         dx[j] = JACOBIAN_STEP * scale[j]
-        up = reference_derivative(robot, params, work, t, x + dx, u)
-        down = reference_derivative(robot, params, work, t, x - dx, u)
+        up = oracle_derivative(robot, params, work, t, x + dx, u)
+        down = oracle_derivative(robot, params, work, t, x - dx, u)
         columns.append((up - down) / (2.0 * JACOBIAN_STEP) / scale)
     return np.column_stack(columns)
 
@@ -173,7 +173,7 @@ def perturbation_growth(robot: Robot, params: Plant, mode: StiffestMode, x: np.n
                         u: np.ndarray, h: float) -> float:
     """Growth per RK4 step of h [s] of a perturbation along the stiffest eigenvector [-].
 
-    The nonlinear reference plant, u held, over GROWTH_STEPS steps from (mode.time, x) and from
+    The nonlinear oracle plant, u held, over GROWTH_STEPS steps from (mode.time, x) and from
     x plus PERTURBATION times the eigenvector's real part (scaled norm): (|d_N| / |d_0|)^(1/N);
     inf if the steps diverge (a non-finite state).
     """
@@ -185,8 +185,8 @@ def perturbation_growth(robot: Robot, params: Plant, mode: StiffestMode, x: np.n
     for k in range(GROWTH_STEPS):
         t = mode.time + k * h
         try:
-            reference_rk4_step(robot, params, work, t, base, u, h)
-            reference_rk4_step(robot, params, work, t, perturbed, u, h)
+            oracle_rk4_step(robot, params, work, t, base, u, h)
+            oracle_rk4_step(robot, params, work, t, perturbed, u, h)
         except StateShapeError:  # a non-finite state: the steps diverged
             return math.inf
     final = np.linalg.norm((perturbed - base) / scale)

@@ -1,4 +1,4 @@
-"""NamedTuples passed to compiled code by reference (`hydftc.compiler.references`)."""
+"""NamedTuples passed to compiled code by handle (`hydftc.compiler.handles`)."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ import pytest
 from numba import types
 from numba.extending import intrinsic
 
+from hydftc.compiler.handles import HandleType, by_handle
 from hydftc.compiler.jit import kernel, loop, per_sample
-from hydftc.compiler.references import ReferenceType, by_reference
 from hydftc.core.errors import CompiledCodeError
 
 
@@ -61,30 +61,30 @@ def _sum_with_reference_counting(o: Outer) -> float:
     return o.inner.values.sum() + o.inner.matrix.sum()  # arrays loaded in an NRT function
 
 
-def test_compiled_code_reads_a_reference_as_it_reads_the_tuple():
+def test_compiled_code_reads_a_handle_as_it_reads_the_tuple():
     by_value, out_value = _outer(1), np.zeros(2)
     shared, out_shared = _outer(1), np.zeros(2)
     _run(by_value, out_value)
-    _run(by_reference(shared), out_shared)
+    _run(by_handle(shared), out_shared)
     np.testing.assert_array_equal(out_shared, out_value)
     assert shared.inner.values[0] == -1.0  # the write reached the Python array
 
 
-def test_a_reference_in_code_with_reference_counting_borrows_its_arrays():
+def test_a_handle_in_code_with_reference_counting_borrows_its_arrays():
     o = _outer(2)
     expected = o.inner.values.sum() + o.inner.matrix.sum()
-    reference = by_reference(o)
+    handle = by_handle(o)
     for _ in range(3):  # a wrong reference count would free the arrays or crash here
-        assert _sum_with_reference_counting(reference) == pytest.approx(expected, rel=1e-15)
-    np.testing.assert_array_equal(o.inner.values, reference.value.inner.values)
+        assert _sum_with_reference_counting(handle) == pytest.approx(expected, rel=1e-15)
+    np.testing.assert_array_equal(o.inner.values, handle.value.inner.values)
 
 
-def test_references_to_tuples_of_one_structure_share_one_type():
-    first, second = by_reference(_outer(3)), by_reference(_outer(4))
+def test_handles_to_tuples_of_one_structure_share_one_type():
+    first, second = by_handle(_outer(3)), by_handle(_outer(4))
     assert first.numba_type == second.numba_type
-    assert isinstance(first.numba_type, ReferenceType)
+    assert isinstance(first.numba_type, HandleType)
     other = _outer(3)._replace(last=np.int64(1))
-    assert by_reference(other).numba_type != first.numba_type
+    assert by_handle(other).numba_type != first.numba_type
 
 
 @intrinsic
@@ -106,27 +106,27 @@ def _numba_layout(value, address):
 
 def test_the_buffer_holds_numba_s_own_layout_with_null_owners():
     o = _outer(5)
-    reference = by_reference(o)
-    expected = np.zeros_like(reference.buffer)
+    handle = by_handle(o)
+    expected = np.zeros_like(handle.buffer)
     _numba_layout(o, expected.ctypes.data)
-    words = reference.buffer.copy()
+    words = handle.buffer.copy()
     differ = np.flatnonzero(words != expected)
     # only owner words differ: numba's unboxed arrays carry a meminfo and a parent, ours null
     assert np.all(words[differ] == 0)
     assert differ.size == 2 * 4  # two owner words for each of the four arrays
 
 
-def test_only_named_tuples_of_arrays_and_numbers_are_passed_by_reference():
+def test_only_named_tuples_of_arrays_and_numbers_are_passed_by_handle():
     with pytest.raises(CompiledCodeError, match="NamedTuple of arrays and numbers, not tuple"):
-        by_reference((np.zeros(2), 1.0))
+        by_handle((np.zeros(2), 1.0))
 
     class WithText(NamedTuple):
         name: str
 
     with pytest.raises(CompiledCodeError, match="cannot pass a field of numba type unicode"):
-        by_reference(WithText("x"))
+        by_handle(WithText("x"))
 
 
-def test_a_reference_is_not_pickled():
+def test_a_handle_is_not_pickled():
     with pytest.raises(CompiledCodeError, match="valid in this process only"):
-        pickle.dumps(by_reference(_outer(6)))
+        pickle.dumps(by_handle(_outer(6)))
