@@ -43,23 +43,23 @@ TARGETS = (
 PAPER_RUN = """
 import json, time
 from hydftc.simulation.config import load_config
-from hydftc.simulation.runner import run_scenario
+from hydftc.simulation.runner import run_closed_loop
 from hydftc.simulation.setup import build_scenario
 scenario = build_scenario(load_config("configs/paper_tables.toml", {overrides}))
 start = time.perf_counter()
-run_scenario(scenario, "proposed")
+run_closed_loop(scenario, "proposed")
 warm_up = time.perf_counter() - start
-walls = [run_scenario(scenario, "proposed").wall_time for _ in range({repeats})]
+walls = [run_closed_loop(scenario, "proposed").wall_time for _ in range({repeats})]
 duration = scenario.config["simulation"]["duration"]
 print(json.dumps({{"warm_up": warm_up, "rtf": duration / min(walls)}}))
 """
 COLD_RUN = """
 from hydftc.simulation.config import load_config
-from hydftc.simulation.runner import run_scenario
+from hydftc.simulation.runner import run_closed_loop
 from hydftc.simulation.setup import build_scenario
-run_scenario(build_scenario(load_config("configs/paper_tables.toml", {"simulation.duration": 0.01,
-         "metrics.healthy_window": [0.0, 0.005], "metrics.faulty_window": [0.005, 0.01]})),
-         "proposed")
+run_closed_loop(build_scenario(load_config("configs/paper_tables.toml", {
+    "simulation.duration": 0.01, "metrics.healthy_window": [0.0, 0.005],
+    "metrics.faulty_window": [0.005, 0.01]})), "proposed")
 """
 
 

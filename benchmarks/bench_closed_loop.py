@@ -77,11 +77,11 @@ def _measure(config_path: str, backend: str, duration: float, extra: dict) -> di
     import numpy as np
 
     from hydftc.simulation.config import load_config
-    from hydftc.simulation.runner import loop_settings, run_scenario
+    from hydftc.simulation.runner import loop_settings, run_closed_loop
     from hydftc.simulation.setup import build_scenario
 
     start = time.perf_counter()
-    run_scenario(build_scenario(load_config(config_path, _overrides(WARM_DURATION, extra))),
+    run_closed_loop(build_scenario(load_config(config_path, _overrides(WARM_DURATION, extra))),
              CONTROLLER, backend)
     warm = time.perf_counter() - start
     own, workers = (resource.getrusage(who) for who in (resource.RUSAGE_SELF,
@@ -90,7 +90,7 @@ def _measure(config_path: str, backend: str, duration: float, extra: dict) -> di
     scenario = build_scenario(config)
     repeats = 1 if backend == "oracle" else REPEATS
     # one run's record alive at a time, as in a user's run: peak memory is that of one run
-    walls, ran = zip(*(_wall_and_backend(run_scenario(scenario, CONTROLLER, backend))
+    walls, ran = zip(*(_wall_and_backend(run_closed_loop(scenario, CONTROLLER, backend))
                        for _ in range(repeats)))
     samples = loop_settings(config).samples
     n = scenario.robot.n

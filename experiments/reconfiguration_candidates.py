@@ -32,7 +32,7 @@ from hydftc.analysis.targets import check_targets
 from hydftc.controllers.backstepping import SWITCH_COMPOSITE, SWITCH_ON_DETECTION
 from hydftc.controllers.builtin import BacksteppingController
 from hydftc.controllers.registry import default_registry
-from hydftc.simulation import build_scenario, run_scenario
+from hydftc.simulation import build_scenario, run_closed_loop
 from hydftc.simulation.config import load_config
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -70,10 +70,10 @@ def main() -> int:
     for path in SCENARIOS:
         config = load_config(ROOT / path)
         scenario = build_scenario(config)
-        names = tuple(a.name for a in scenario.robot.actuators)
+        names = tuple(a.name for a in scenario.robot.valve_actuators)
         results = {}
         for name in ("bc2", "bca", *[f"x_{c}" for c in CANDIDATES]):
-            run = run_scenario(scenario, name, registry=registry)
+            run = run_closed_loop(scenario, name, registry=registry)
             results[name.removeprefix("x_")] = run_metrics(run.trace, config, names)
             print(f"{path}: {name} done", file=sys.stderr, flush=True)
         print(f"\n#### {path}\n")

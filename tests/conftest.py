@@ -121,13 +121,13 @@ def _quiet_disturbances(robot: Robot, **changes):
     """Disturbances of `robot` with everything off; keyword arguments replace fields."""
     from hydftc.scenario import Disturbances
 
-    n, n_v = robot.n, len(robot.actuators)  # joints, valves
+    n, n_v = robot.n, len(robot.valve_actuators)  # joints, valves
     fields = {
         "joint_viscous": np.zeros(n),
         "joint_coulomb": np.zeros(n),
         "joint_velocity_scale": 1.0,
-        "actuator_viscous": np.zeros(len(robot.cylinders)),
-        "actuator_coulomb": np.zeros(len(robot.cylinders)),
+        "actuator_viscous": np.zeros(len(robot.all_actuators)),
+        "actuator_coulomb": np.zeros(len(robot.all_actuators)),
         "actuator_velocity_scale": 1.0,
         "force": np.zeros(3),
         "force_kind": 0,

@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 from hydftc.analysis.metrics import run_metrics
 from hydftc.core.errors import HydftcError
-from hydftc.simulation import build_scenario, loop_settings, run_scenario
+from hydftc.simulation import build_scenario, loop_settings, run_closed_loop
 from hydftc.simulation.config import resolve_config
 
 REPO = Path(__file__).parent.parent
@@ -96,8 +96,8 @@ def simulate_briefly(config: dict, controller: str, tally: Tally) -> None:
     """Build, simulate and evaluate `config` (a valid, short one); count the outcome."""
     try:
         scenario = build_scenario(config)
-        result = run_scenario(scenario, controller)
-        run_metrics(result.trace, config, [a.name for a in scenario.robot.actuators])
+        result = run_closed_loop(scenario, controller)
+        run_metrics(result.trace, config, [a.name for a in scenario.robot.valve_actuators])
     except HydftcError as err:
         tally.rejected(err, "sim_rejected")
         return
@@ -106,7 +106,7 @@ def simulate_briefly(config: dict, controller: str, tally: Tally) -> None:
 
 def affordable(config: dict) -> bool:
     """Whether a run of `config` takes at most MAX_PLANT_STEPS (False if its timing is invalid:
-    `run_scenario` then refuses it, which `simulate_briefly` checks on other examples)."""
+    `run_closed_loop` then refuses it, which `simulate_briefly` checks on other examples)."""
     try:
         return plant_steps(config) <= MAX_PLANT_STEPS
     except HydftcError:

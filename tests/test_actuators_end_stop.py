@@ -62,7 +62,7 @@ def test_force_never_pulls_when_leaving_fast():
 
 # --------------------------------------------------------------------------- defaults
 def test_leg_defaults_come_from_the_stroke_and_the_piston_mass(leg):
-    hip = leg.actuators[0]
+    hip = leg.valve_actuators[0]
     assert hip.end_stop_stiffness is None and hip.end_stop_damping is None  # not annotated
     mass = 7850.0 * (math.pi * 0.016**2 / 4 * 0.016 + math.pi * 0.010**2 / 4 * 0.080)
     assert piston_mass(hip) == pytest.approx(mass, rel=1e-9)
@@ -85,7 +85,7 @@ def test_arrays_carry_the_stroke_ends_in_plant_coordinates(leg, planar3_rotary):
     assert rotary.stroke_max[2] == planar3_rotary.q_max[2]
     assert rotary.end_stop_damping[2] == 0.0  # no piston: a pure spring by default
     assert rotary.end_stop_stiffness[2] == pytest.approx(
-        default_stiffness(planar3_rotary.actuators[2]), rel=1e-15)
+        default_stiffness(planar3_rotary.valve_actuators[2]), rel=1e-15)
 
 
 # --------------------------------------------------------------------------- annotation
@@ -124,11 +124,11 @@ def test_bad_end_stop_annotation(tmp_path, robots_dir, element, match):
 # --------------------------------------------------------------------------- derivative
 def knee_beyond_extended_end(leg, depth):
     """q with the knee cylinder `depth` [m] past its extended end (found by bisection)."""
-    high = leg.actuators[1].retracted_length + leg.actuators[1].stroke
+    high = leg.valve_actuators[1].retracted_length + leg.valve_actuators[1].stroke
     lo, hi = leg.q_min[1] - 0.5, leg.q_min[1]  # c2 grows as q2 shrinks
     for _ in range(60):
         mid = 0.5 * (lo + hi)
-        if leg.cylinder_lengths(np.array([-0.2, mid]))[1] > high + depth:
+        if leg.valve_positions(np.array([-0.2, mid]))[1] > high + depth:
             lo = mid
         else:
             hi = mid
@@ -167,10 +167,10 @@ def test_end_stop_adds_exactly_its_force_through_the_jacobian(leg, quiet_disturb
     a, b = np.zeros(8), np.zeros(8)
     plant_derivative(with_stops, make_workspace(with_stops), 0.0, x, u, a)
     plant_derivative(without, make_workspace(without), 0.0, x, u, b)
-    c = leg.cylinder_lengths(q)[1]
+    c = leg.valve_positions(q)[1]
     force = -act.end_stop_stiffness[1] * (c - act.stroke_max[1])  # [N], pushing back in
     assert force == pytest.approx(-act.end_stop_stiffness[1] * depth, rel=1e-6)
-    extra = np.linalg.solve(leg.mass_matrix(q), leg.actuator_jacobian(q)[1] * force)
+    extra = np.linalg.solve(leg.mass_matrix(q), leg.valve_jacobian(q)[1] * force)
     np.testing.assert_allclose(a[2:4] - b[2:4], extra, rtol=1e-6)
     np.testing.assert_array_equal(a[4:], b[4:])  # pressures: unaffected
 

@@ -77,7 +77,7 @@ def test_force_rate_consistent_with_plant(request, quiet_disturbances, faults_ta
     n = robot.n
     dist = quiet_disturbances(robot, faults=faults_table(robot, *(
         {"type": "internal_leakage", "actuator": a.name, "profile": "step", "onset": 0.0,
-         "magnitude": C_T} for a in robot.actuators)))
+         "magnitude": C_T} for a in robot.valve_actuators)))
     params = compile_plant(build_plant(robot, act, dist))
     work = make_workspace(params)
     rng = np.random.default_rng(7)

@@ -113,6 +113,21 @@ def test_simulation_error_exits_1(monkeypatch):
     assert "Traceback" not in err
 
 
+def test_the_reference_backend_runs_the_oracle_with_a_one_line_notice(monkeypatch):
+    seen = []
+
+    def record(config, controller, backend, **_):
+        seen.append(backend)
+        raise SimulationError(f"{controller}: stopped here")
+
+    monkeypatch.setattr(cli, "run_controller", record)
+    code, _, err = run_main(["run", CONFIG, "--controller", "proposed", "--backend",
+                             "reference", *TINY])
+    assert (code, seen) == (1, ["oracle"])
+    assert err.splitlines()[0] == (
+        "hydftc: warning: --backend reference is deprecated; use --backend oracle")
+
+
 def _tables(out: str) -> str:
     """A comparison's printed output without its real-time factors (wall-clock figures)."""
     return "\n".join(line for line in out.splitlines() if "real-time factor" not in line)

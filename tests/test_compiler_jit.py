@@ -11,7 +11,7 @@ from hydftc.compiler import locator
 from hydftc.plant import dynamics
 from hydftc.simulation import build_scenario
 from hydftc.simulation.config import load_config
-from hydftc.simulation.runner import run_scenario
+from hydftc.simulation.runner import run_closed_loop
 
 DURATION = 0.004  # [s] 20 controller samples: the plain-Python loop takes about a second
 OVERRIDES = {"simulation.duration": DURATION, "metrics.healthy_window": [0.0, DURATION / 2],
@@ -37,16 +37,16 @@ def test_a_run_with_numba_disabled_matches_the_compiled_run(paper_config_path, t
         "import sys, numpy as np\n"
         "from hydftc.simulation.config import load_config\n"
         "from hydftc.simulation import build_scenario\n"
-        "from hydftc.simulation.runner import run_scenario\n"
+        "from hydftc.simulation.runner import run_closed_loop\n"
         f"config = load_config(sys.argv[1], {OVERRIDES!r})\n"
-        "out = run_scenario(build_scenario(config), 'proposed')\n"
+        "out = run_closed_loop(build_scenario(config), 'proposed')\n"
         "np.save(sys.argv[2], np.concatenate([out.trace.position.ravel(), out.trace.command"
         ".ravel()]))\n"
     )
     env = {**os.environ, "NUMBA_DISABLE_JIT": "1"}
     subprocess.run([sys.executable, "-c", script, str(paper_config_path),
                     str(tmp_path / "python.npy")], check=True, timeout=600, env=env)
-    out = run_scenario(build_scenario(load_config(paper_config_path, OVERRIDES)), "proposed")
+    out = run_closed_loop(build_scenario(load_config(paper_config_path, OVERRIDES)), "proposed")
     compiled = np.concatenate([out.trace.position.ravel(), out.trace.command.ravel()])
     python = np.load(tmp_path / "python.npy")
     assert python.shape == compiled.shape and np.all(np.isfinite(python))

@@ -14,12 +14,12 @@ DURATION = 0.004  # [s] of the paper scenario, run with and without the JIT
 SCRIPT = """
 import sys, numpy as np
 from hydftc.simulation.config import load_config
-from hydftc.simulation import build_scenario, run_scenario
+from hydftc.simulation import build_scenario, run_closed_loop
 duration = float(sys.argv[4])
 config = load_config(sys.argv[1], {"simulation.duration": duration,
     "metrics.healthy_window": [0.0, duration / 2],
     "metrics.faulty_window": [duration / 2, duration]})
-result = run_scenario(build_scenario(config), "proposed", sys.argv[3])
+result = run_closed_loop(build_scenario(config), "proposed", sys.argv[3])
 np.save(sys.argv[2], np.concatenate([result.trace.position, result.trace.pressure_cap], axis=1))
 """
 

@@ -28,7 +28,7 @@ def test_two_identical_cylinders_take_half_the_force_each(planar3_each):
     tau gives both twins half of the force one cylinder on their row would need.
     """
     act = actuator_arrays(planar3_each)
-    jac = planar3_each.actuator_jacobian(Q)  # (4, 3)
+    jac = planar3_each.valve_jacobian(Q)  # (4, 3)
     single = np.linalg.solve(jac[[0, 1, 3]].T, TAU)  # (3,) one actuator per joint
     alpha = compiled(act, jac, TAU)  # (4,)
     np.testing.assert_allclose(alpha, [single[0], single[1] / 2, single[1] / 2, single[2]],
@@ -46,7 +46,7 @@ def test_unequal_cylinders_share_by_their_force_capacity(planar3_each):
     """
     act = actuator_arrays(planar3_each)
     act = act._replace(area_cap=act.area_cap * np.array([1.0, 1.0, 2.0, 1.0]))
-    column = planar3_each.actuator_jacobian(Q)[1:3, 1:2]  # (2, 1): the twins on j2
+    column = planar3_each.valve_jacobian(Q)[1:3, 1:2]  # (2, 1): the twins on j2
     capacity = (act.area_cap[1:3] * act.supply_pressure[1:3]) ** 2  # (2,) [N^2]
     expected = capacity * column[:, 0] * TAU[1] / np.sum(capacity * column[:, 0] ** 2)
     sub = act._replace(**{f: getattr(act, f)[1:3] for f in ("area_cap", "supply_pressure")})
@@ -58,7 +58,7 @@ def test_unequal_cylinders_share_by_their_force_capacity(planar3_each):
 def test_one_valve_per_joint_is_the_transposed_solve_bit_for_bit(planar3):
     """n_v = n: the paper's J_v^T alpha2 = tau_d by Gaussian elimination, unchanged."""
     act = actuator_arrays(planar3)
-    jac = planar3.actuator_jacobian(Q)  # (3, 3)
+    jac = planar3.valve_jacobian(Q)  # (3, 3)
     expected = np.zeros(3)
     solve_general(np.ascontiguousarray(jac.T), TAU.copy(), expected)
     np.testing.assert_array_equal(compiled(act, jac, TAU), expected)

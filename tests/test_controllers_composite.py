@@ -15,7 +15,7 @@ from short_scenarios import PAPER_FIG, SHORT_FIG
 
 from hydftc.analysis.metrics import run_metrics
 from hydftc.analysis.targets import check_targets
-from hydftc.simulation import build_scenario, run_scenario
+from hydftc.simulation import build_scenario, run_closed_loop
 from hydftc.simulation.config import load_config
 
 # 4 s: observers settled by 1 s, step faults at 2 s (hip) and 3 s (knee), 0.5 s transient windows.
@@ -52,8 +52,8 @@ def digest(run) -> str:
 def step_runs():
     config = load_config(PAPER_FIG, SHORT_STEP)
     scenario = build_scenario(config)
-    names = tuple(a.name for a in scenario.robot.actuators)
-    return {c: run_metrics(run_scenario(scenario, c).trace, config, names)
+    names = tuple(a.name for a in scenario.robot.valve_actuators)
+    return {c: run_metrics(run_closed_loop(scenario, c).trace, config, names)
             for c in ("proposed", "bc2", "bca", "composite")}
 
 
@@ -76,7 +76,7 @@ def healthy_scenario():
 
 
 def test_composite_is_bc2_without_detection(healthy_scenario):
-    composite, bc2 = (run_scenario(healthy_scenario, c) for c in ("composite", "bc2"))
+    composite, bc2 = (run_closed_loop(healthy_scenario, c) for c in ("composite", "bc2"))
     assert np.all(composite.trace.switch == 0.0)
     np.testing.assert_array_equal(composite.trace.error, bc2.trace.error)
     np.testing.assert_array_equal(composite.trace.command, bc2.trace.command)
@@ -84,5 +84,5 @@ def test_composite_is_bc2_without_detection(healthy_scenario):
 
 @pytest.mark.parametrize("name", sorted(PAPER_BITS))
 def test_paper_controllers_unchanged_to_the_bit(name):
-    run = run_scenario(build_scenario(load_config(PAPER_FIG, {**SHORT_FIG, **RK4_50US})), name)
+    run = run_closed_loop(build_scenario(load_config(PAPER_FIG, {**SHORT_FIG, **RK4_50US})), name)
     assert digest(run) == PAPER_BITS[name]

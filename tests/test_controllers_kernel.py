@@ -11,7 +11,7 @@ from hydftc.controllers.registry import ControllerRegistry
 from hydftc.core.errors import ConfigError
 from hydftc.plant import compile_plant
 from hydftc.simulation.config import load_config
-from hydftc.simulation.runner import run_scenario
+from hydftc.simulation.runner import run_closed_loop
 from hydftc.simulation.setup import build_scenario
 
 GAINS = (40.0, 2.0)  # proportional [V/rad], derivative [V s/rad]
@@ -39,7 +39,7 @@ class PD(Controller):
     def __init__(self, context, offset=SET_POINT_STEP):
         self.n = context.robot.n
         target = np.asarray(context.reference.offset) + offset
-        direction = np.sign(np.diag(context.robot.actuator_jacobian(target)))
+        direction = np.sign(np.diag(context.robot.valve_jacobian(target)))
         self.initial = np.concatenate(
             [[*GAINS, context.period, 0.0], target, direction, np.zeros(self.n)]
         )
@@ -108,8 +108,8 @@ def _returning(controller, compiled):
 
 
 def test_compiled_and_python_loops_give_the_same_run(short_scenario, registry):
-    compiled = run_scenario(short_scenario, "pd", "compiled", registry)
-    python = run_scenario(short_scenario, "pd", "python", registry)
+    compiled = run_closed_loop(short_scenario, "pd", "compiled", registry)
+    python = run_closed_loop(short_scenario, "pd", "python", registry)
     assert (compiled.backend, python.backend) == ("compiled", "python")
     for field in ("position", "velocity", "pressure_cap", "pressure_rod", "command"):
         np.testing.assert_array_equal(getattr(compiled.trace, field), getattr(python.trace, field))
@@ -117,7 +117,7 @@ def test_compiled_and_python_loops_give_the_same_run(short_scenario, registry):
 
 
 def test_pd_kernel_regulates(short_scenario, registry):
-    result = run_scenario(short_scenario, "pd", "compiled", registry)
+    result = run_closed_loop(short_scenario, "pd", "compiled", registry)
     target = np.asarray(short_scenario.reference.offset) + SET_POINT_STEP
     start, final = result.trace.position[0], result.trace.position[-1]
     assert np.all(np.abs(start - target) > 0.99 * SET_POINT_STEP)
@@ -145,7 +145,7 @@ BAD_KERNELS = [
 @pytest.mark.parametrize("name, pattern", BAD_KERNELS)
 def test_bad_kernel_is_a_clear_error(short_scenario, registry, name, pattern):
     with pytest.raises(ConfigError, match=pattern):
-        run_scenario(short_scenario, name, "compiled", registry)
+        run_closed_loop(short_scenario, name, "compiled", registry)
 
 
 @pytest.mark.parametrize("name, pattern", BAD_KERNELS)
@@ -174,4 +174,4 @@ def test_a_kernel_is_refused_on_a_robot_with_a_valve_each(registry, paper_config
     scenario = planar3_scenario(paper_config_path, "planar3_each", "cylinder2a")
     with pytest.raises(ConfigError, match=r"a ControllerKernel runs robots with one valve per "
                        r"joint; robot 'planar3_each' has 3 joints and 4 valves"):
-        run_scenario(scenario, "pd", "compiled", registry)
+        run_closed_loop(scenario, "pd", "compiled", registry)

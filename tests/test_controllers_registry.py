@@ -10,7 +10,7 @@ from hydftc.controllers import Controller, ControllerRegistry, default_registry
 from hydftc.controllers.builtin import bc2, proposed
 from hydftc.core.errors import RegistryError
 from hydftc.scenario import reference_at
-from hydftc.simulation import build_scenario, run_scenario
+from hydftc.simulation import build_scenario, run_closed_loop
 from hydftc.simulation.config import load_config
 
 # The package attribute `hydftc.controllers.registry` is the registry object, not the module.
@@ -117,7 +117,7 @@ class ValvePD(Controller):
         reference_at(self.reference, t, *self.qd)
         rate = np.zeros_like(q) if self.last_q is None else (q - self.last_q) / self.period
         self.last_q = q.copy()
-        ja = self.robot.actuator_jacobian(q)
+        ja = self.robot.valve_jacobian(q)
         return ja @ (self.KP * (self.qd[0] - q) + self.KD * (self.qd[1] - rate)) * 1e3
 
 
@@ -128,13 +128,13 @@ def test_user_controller_runs_in_python_loop(paper_config_path):
     })
     reg = default_registry()
     reg.register("valve_pd", ValvePD)
-    result = run_scenario(build_scenario(config), "valve_pd", backend="python", registry=reg)
+    result = run_closed_loop(build_scenario(config), "valve_pd", backend="python", registry=reg)
     assert result.backend == "python"
     trace = result.trace
     assert np.all(np.isfinite(trace.error)) and trace.error.shape == (500, 2)
     assert np.all(np.isnan(trace.leakage_estimate))  # no estimates recorded
     assert np.max(np.abs(trace.error)) < np.deg2rad(10.0)
     # The compiled backend falls back to Python for a controller without a compiled law.
-    again = run_scenario(build_scenario(config), "valve_pd", registry=reg)
+    again = run_closed_loop(build_scenario(config), "valve_pd", registry=reg)
     assert again.backend == "python"
     np.testing.assert_array_equal(again.trace.error, trace.error)

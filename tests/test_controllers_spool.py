@@ -21,7 +21,7 @@ from hydftc.controllers.spool import (
     spool_time_constants,
 )
 from hydftc.core.errors import ConfigError
-from hydftc.simulation import build_scenario, run_scenario
+from hydftc.simulation import build_scenario, run_closed_loop
 from hydftc.simulation.config import load_config
 
 PERIOD = 2e-4  # [s] the paper's controller period
@@ -126,7 +126,7 @@ def spool_runs(paper_config_path):
         scenario = build_scenario(config, robot)
         robot = scenario.robot
         for controller in ("proposed", "bca"):
-            runs[model, controller] = run_scenario(scenario, controller)
+            runs[model, controller] = run_closed_loop(scenario, controller)
     return runs
 
 

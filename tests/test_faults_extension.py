@@ -5,7 +5,7 @@ import pytest
 
 from hydftc.core.schema import Field
 from hydftc.faults import Effect, FaultType, fault_types, supplies
-from hydftc.simulation import build_scenario, run_scenario
+from hydftc.simulation import build_scenario, run_closed_loop
 from hydftc.simulation.config import load_config
 
 ONSET = 0.3  # [s]
@@ -16,7 +16,8 @@ SHORT = {"simulation.duration": 0.6, "metrics.healthy_window": [0.1, 0.3],
 def _pump_wear(fault, robot):
     """The supply falls by a fraction of its nominal pressure, on every actuator it feeds."""
     rows = supplies(robot)[fault.parameters["supply"]]
-    return tuple(Effect("supply_drop", i, fault.magnitude * robot.actuators[i].supply_pressure)
+    return tuple(Effect("supply_drop", i,
+                        fault.magnitude * robot.valve_actuators[i].supply_pressure)
                  for i in rows)
 
 
@@ -37,7 +38,7 @@ def pump_wear():
 def _run(paper_config_path, faults, duration=0.6):
     config = load_config(paper_config_path, {**SHORT, "simulation.duration": duration,
                                              "faults": faults})
-    return run_scenario(build_scenario(config), "proposed")
+    return run_closed_loop(build_scenario(config), "proposed")
 
 
 def test_toy_fault_type_runs_in_the_compiled_loop(paper_config_path, pump_wear):

@@ -15,7 +15,7 @@ HIP_END = "</hydftc:actuator>"
 
 # --------------------------------------------------------------------------- parsed values
 def test_leg_actuator_values_match_table2(leg: Robot) -> None:
-    for spec in leg.actuators:
+    for spec in leg.valve_actuators:
         assert isinstance(spec, ActuatorSpec) and spec.kind == "cylinder"
         assert spec.area_cap == pytest.approx(2.01e-4, rel=1e-3)  # Table 2: 2.01 cm^2
         assert spec.area_rod == pytest.approx(1.23e-4, rel=5e-3)  # Table 2: 1.23 cm^2
@@ -27,7 +27,7 @@ def test_leg_actuator_values_match_table2(leg: Robot) -> None:
         assert (spec.supply_pressure, spec.return_pressure) == (16e6, 3e5)
         assert (spec.bulk_modulus, spec.leakage_nominal) == (1.25e9, 1e-15)
         assert (spec.viscous_friction, spec.coulomb_friction) == (50.0, 5.0)
-    hip, knee = leg.actuators
+    hip, knee = leg.valve_actuators
     assert (hip.joint, hip.joint_index, hip.base_frame, hip.rod_frame) == (
         "hip_fe", 0, "hip_cylinder_base", "hip_cylinder_rod",
     )  # fmt: skip
@@ -35,7 +35,7 @@ def test_leg_actuator_values_match_table2(leg: Robot) -> None:
 
 
 def test_chamber_volumes_follow_mid_stroke_convention(leg: Robot) -> None:
-    spec = leg.actuators[0]
+    spec = leg.valve_actuators[0]
     assert spec.chamber_volumes(spec.mid_length) == (spec.volume_cap, spec.volume_rod)
     v1, v2 = spec.chamber_volumes(spec.mid_length + 0.01)
     assert v1 == pytest.approx(spec.volume_cap + 0.01 * spec.area_cap, rel=1e-12)
@@ -44,13 +44,13 @@ def test_chamber_volumes_follow_mid_stroke_convention(leg: Robot) -> None:
 
 def test_volumes_stay_positive_over_leg_range(leg: Robot) -> None:
     for q1, q2 in np.linspace([leg.q_min[0], leg.q_min[1]], [leg.q_max[0], leg.q_max[1]], 101):
-        c = leg.cylinder_lengths(np.array([q1, q2]))
-        for spec, ci in zip(leg.actuators, c, strict=True):
+        c = leg.valve_positions(np.array([q1, q2]))
+        for spec, ci in zip(leg.valve_actuators, c, strict=True):
             assert min(spec.chamber_volumes(ci)) > 0
 
 
 def test_rotary_spec(planar3_rotary: Robot) -> None:
-    spec = planar3_rotary.actuators[2]
+    spec = planar3_rotary.valve_actuators[2]
     assert spec.kind == "rotary" and spec.base_frame is None and spec.rod_frame is None
     assert spec.bore is None and spec.area_cap == spec.area_rod == 2e-5
     span = planar3_rotary.q_max[2] - planar3_rotary.q_min[2]
@@ -59,7 +59,7 @@ def test_rotary_spec(planar3_rotary: Robot) -> None:
 
 def test_spec_is_frozen(leg: Robot) -> None:
     with pytest.raises(AttributeError):
-        leg.actuators[0].bore = 0.02  # type: ignore[misc]
+        leg.valve_actuators[0].bore = 0.02  # type: ignore[misc]
 
 
 def test_any_namespace_prefix_works(tmp_path: Path, robots_dir: Path) -> None:

@@ -76,7 +76,7 @@ def test_closed_form_matches_numerical_loop_closure_on_pinocchio_frames(
     e = linkage_robot.frame_position("cyl3_base", q)
     d = numerical_pin(a, c, branch=-1.0)
     assert np.linalg.norm(d - a) == pytest.approx(ROCKER, abs=CLOSURE_TOL)
-    assert linkage_robot.cylinder_lengths(q)[2] == pytest.approx(np.linalg.norm(d - e),
+    assert linkage_robot.valve_positions(q)[2] == pytest.approx(np.linalg.norm(d - e),
                                                                  abs=CLOSURE_TOL)  # fmt: skip
 
 

@@ -96,12 +96,12 @@ def _child(robot: Robot, joint_id: int) -> str:
 
 
 def fd_lengths(robot: Robot, q: np.ndarray) -> np.ndarray:
-    """Central finite differences of cylinder_lengths (n_v, n) [m/rad]."""
-    jac = np.empty((len(robot.actuators), robot.n))
+    """Central finite differences of valve_positions (n_v, n) [m/rad]."""
+    jac = np.empty((len(robot.valve_actuators), robot.n))
     for k in range(robot.n):
         dq = np.zeros(robot.n)
         dq[k] = FD_STEP
-        jac[:, k] = (robot.cylinder_lengths(q + dq) - robot.cylinder_lengths(q - dq)) / (
+        jac[:, k] = (robot.valve_positions(q + dq) - robot.valve_positions(q - dq)) / (
             2 * FD_STEP
         )
     return jac
@@ -138,7 +138,7 @@ def test_leg_basic_attributes(leg: Robot) -> None:
     assert leg.n == 2 and leg.name == "hyq_leg"
     assert leg.joint_names == ("hip_fe", "knee_fe")
     assert leg.end_effector == "foot"
-    assert [a.name for a in leg.actuators] == ["hip_cylinder", "knee_cylinder"]
+    assert [a.name for a in leg.valve_actuators] == ["hip_cylinder", "knee_cylinder"]
     np.testing.assert_allclose(leg.q_min, np.array([-70, 20]) * DEG, rtol=1e-14)
     np.testing.assert_allclose(leg.q_max, np.array([50, 140]) * DEG, rtol=1e-14)
     np.testing.assert_array_equal(leg.joint_damping, [10.0, 10.0])
@@ -191,8 +191,8 @@ def test_leg_cylinders_match_triangle_model(leg: Robot) -> None:
     q2 = np.linspace(leg.q_min[1], leg.q_max[1], 241)
     c1, l1, c2, l2 = leg_triangle(q1, q2)
     qs = np.stack([q1, q2], axis=1)
-    c = np.array([leg.cylinder_lengths(q) for q in qs])  # (N, 2)
-    ja = np.array([np.diag(leg.actuator_jacobian(q)) for q in qs])  # (N, 2)
+    c = np.array([leg.valve_positions(q) for q in qs])  # (N, 2)
+    ja = np.array([np.diag(leg.valve_jacobian(q)) for q in qs])  # (N, 2)
     err_c = np.abs(c - np.stack([c1, c2], axis=1)).max()
     err_l = np.abs(ja - np.stack([l1, l2], axis=1)).max()
     print(f"max |c - c_triangle| = {1e3 * err_c:.3e} mm, max |J_a - L| = {1e3 * err_l:.3e} mm")
@@ -204,12 +204,12 @@ def test_leg_cylinders_match_triangle_model(leg: Robot) -> None:
 def test_leg_strokes_span_published_ranges(leg: Robot) -> None:
     q1 = np.linspace(leg.q_min[0], leg.q_max[0], 1201)
     q2 = np.linspace(leg.q_min[1], leg.q_max[1], 1201)
-    c = np.array([leg.cylinder_lengths(q) for q in np.stack([q1, q2], axis=1)])  # (N, 2)
+    c = np.array([leg.valve_positions(q) for q in np.stack([q1, q2], axis=1)])  # (N, 2)
     assert 1e3 * c[0, 0] == pytest.approx(282.2, abs=0.05)
     assert 1e3 * c[-1, 0] == pytest.approx(360.2, abs=0.05)
     assert 1e3 * c[0, 1] == pytest.approx(360.0, abs=0.05)
     assert 1e3 * c[-1, 1] == pytest.approx(282.0, abs=0.05)
-    for spec, col in zip(leg.actuators, c.T, strict=True):
+    for spec, col in zip(leg.valve_actuators, c.T, strict=True):
         assert (
             spec.retracted_length <= col.min() and col.max() <= spec.retracted_length + spec.stroke
         )
@@ -244,21 +244,22 @@ def robot(request: pytest.FixtureRequest) -> Robot:
 def test_actuator_jacobian_against_fd(robot: Robot, seed: int) -> None:
     q, _, _ = random_state(robot, seed)
     q = np.clip(q, robot.q_min + 2 * FD_STEP, robot.q_max - 2 * FD_STEP)
-    np.testing.assert_allclose(robot.actuator_jacobian(q), fd_lengths(robot, q), atol=FD_TOL)
+    np.testing.assert_allclose(robot.valve_jacobian(q), fd_lengths(robot, q), atol=FD_TOL)
 
 
 @pytest.mark.parametrize("seed", SEEDS)
 @pytest.mark.parametrize("name", ["planar3_twin", "excavator"])
-def test_member_jacobian_against_fd(request: pytest.FixtureRequest, name: str, seed: int) -> None:
+def test_all_actuator_jacobian_against_fd(request: pytest.FixtureRequest, name: str,
+                                          seed: int) -> None:
     """Each cylinder's row of J_a (n_a, n), twin cylinders of a valve group included."""
     robot = request.getfixturevalue(name)
     q, _, _ = random_state(robot, seed)
     q = np.clip(q, robot.q_min + 2 * FD_STEP, robot.q_max - 2 * FD_STEP)
     fd = np.column_stack([
-        (robot.member_lengths(q + FD_STEP * e) - robot.member_lengths(q - FD_STEP * e))
-        / (2 * FD_STEP) for e in np.eye(robot.n)
+        (robot.all_actuator_positions(q + FD_STEP * e)
+         - robot.all_actuator_positions(q - FD_STEP * e)) / (2 * FD_STEP) for e in np.eye(robot.n)
     ])  # (n_a, n) [m/rad]
-    np.testing.assert_allclose(robot.member_jacobian(q), fd, atol=FD_TOL)
+    np.testing.assert_allclose(robot.all_actuator_jacobian(q), fd, atol=FD_TOL)
 
 
 @pytest.mark.parametrize("seed", SEEDS)
@@ -267,7 +268,7 @@ def test_excavator_jacobians_against_fd(excavator: Robot, seed: int) -> None:
     robot = excavator
     q, _, _ = random_state(robot, seed)
     q = np.clip(q, robot.q_min + 2 * FD_STEP, robot.q_max - 2 * FD_STEP)
-    np.testing.assert_allclose(robot.actuator_jacobian(q), fd_lengths(robot, q), atol=FD_TOL)
+    np.testing.assert_allclose(robot.valve_jacobian(q), fd_lengths(robot, q), atol=FD_TOL)
     tip = np.column_stack([
         (robot.frame_position("bucket_tip", q + FD_STEP * e)
          - robot.frame_position("bucket_tip", q - FD_STEP * e)) / (2 * FD_STEP)
@@ -330,16 +331,17 @@ def test_gravity_matches_potential_energy_gradient(robot: Robot, seed: int) -> N
 
 def test_actuators_ordered_and_cover_joints(robot: Robot) -> None:
     """Valves in joint order, every joint driven (several valves on one with a valve each)."""
-    joints = [a.joint_index for a in robot.actuators]
+    joints = [a.joint_index for a in robot.valve_actuators]
     assert joints == sorted(joints) and sorted(set(joints)) == list(range(robot.n))
-    assert tuple(robot.joint_names[j] for j in joints) == tuple(a.joint for a in robot.actuators)
+    assert tuple(robot.joint_names[j] for j in joints) == tuple(
+        a.joint for a in robot.valve_actuators)
 
 
 def test_rotary_actuator_is_joint_angle_about_mid_range(planar3_rotary: Robot) -> None:
     q = np.array([0.3, 1.1, 0.7])
     mid = 0.5 * (planar3_rotary.q_min[2] + planar3_rotary.q_max[2])
-    assert planar3_rotary.cylinder_lengths(q)[2] == pytest.approx(q[2] - mid, abs=1e-15)
-    jac = planar3_rotary.actuator_jacobian(q)
+    assert planar3_rotary.valve_positions(q)[2] == pytest.approx(q[2] - mid, abs=1e-15)
+    jac = planar3_rotary.valve_jacobian(q)
     np.testing.assert_array_equal(jac[2], [0.0, 0.0, 1.0])
 
 
@@ -362,8 +364,8 @@ def test_annotated_files_are_plain_urdf(name: str) -> None:
         lambda r: r.mass_matrix(np.zeros(3)),
         lambda r: r.coriolis(np.zeros(2), np.zeros((2, 1))),
         lambda r: r.gravity([0.0]),
-        lambda r: r.cylinder_lengths(np.zeros((1, 2))),
-        lambda r: r.actuator_jacobian(np.zeros(4)),
+        lambda r: r.valve_positions(np.zeros((1, 2))),
+        lambda r: r.valve_jacobian(np.zeros(4)),
         lambda r: r.frame_position("foot", np.zeros(1)),
     ],
 )
@@ -409,11 +411,11 @@ def test_rotating_actuators_need_a_revolute_joint(
 
 
 def test_motor_is_joint_angle_with_constant_volumes(planar3_machine: Robot) -> None:
-    motor = planar3_machine.actuators[0]
+    motor = planar3_machine.valve_actuators[0]
     q = np.array([0.3, 1.1, 0.2])
     assert (motor.kind, motor.area_cap, motor.area_rod) == ("motor", 2.5e-5, 2.5e-5)
-    assert planar3_machine.cylinder_lengths(q)[0] == q[0]  # mid-range 0
-    np.testing.assert_array_equal(planar3_machine.actuator_jacobian(q)[0], [1.0, 0.0, 0.0])
+    assert planar3_machine.valve_positions(q)[0] == q[0]  # mid-range 0
+    np.testing.assert_array_equal(planar3_machine.valve_jacobian(q)[0], [1.0, 0.0, 0.0])
     assert motor.chamber_volumes(-1.0) == motor.chamber_volumes(1.0) == (2e-5, 2e-5)
 
 
@@ -430,9 +432,9 @@ def test_continuous_joint_is_an_unbounded_angle(planar3_continuous: Robot) -> No
     q = np.array([7.5, 1.1, 0.2])  # [rad], beyond 2 pi on j1
     ref = pin.integrate(robot.model, neutral, q)  # (nq,)
     np.testing.assert_allclose(robot.configuration(q), ref, rtol=0, atol=1e-14)
-    assert robot.cylinder_lengths(q)[0] == 7.5  # the motor's c is the angle (mid-range 0)
+    assert robot.valve_positions(q)[0] == 7.5  # the motor's c is the angle (mid-range 0)
     turned = q - np.array([4 * np.pi, 0.0, 0.0])
-    for what in ("mass_matrix", "gravity", "actuator_jacobian"):
+    for what in ("mass_matrix", "gravity", "valve_jacobian"):
         np.testing.assert_allclose(getattr(robot, what)(q), getattr(robot, what)(turned),
                                    rtol=1e-12, atol=1e-9, err_msg=what)
     np.testing.assert_allclose(robot.frame_position("tool", q),
@@ -525,8 +527,8 @@ def _across_length(q: np.ndarray) -> float:
 def test_cylinder_across_two_joints(planar3_across: Robot, seed: int) -> None:
     """c3 is the planar closed form of q2 and q3; its J_a row has two non-zeros."""
     q, _, _ = random_state(planar3_across, seed)
-    assert planar3_across.cylinder_lengths(q)[2] == pytest.approx(_across_length(q), abs=1e-12)
-    row = planar3_across.actuator_jacobian(q)[2]
+    assert planar3_across.valve_positions(q)[2] == pytest.approx(_across_length(q), abs=1e-12)
+    row = planar3_across.valve_jacobian(q)[2]
     assert row[0] == pytest.approx(0.0, abs=1e-15) and abs(row[1]) > 1e-3 and row[2] > 7e-3
 
 
@@ -568,11 +570,11 @@ def test_singular_actuator_jacobian_is_rejected_with_its_pose(
 def test_chain6_loads_with_strokes_inside_over_its_range(test_robots_dir: Path) -> None:
     """The 6-DOF scaling robot of the benchmark (docs/assumptions.md A57)."""
     robot = load_robot(test_robots_dir / "chain6.urdf")
-    assert robot.n == 6 and len(robot.actuators) == 6
+    assert robot.n == 6 and len(robot.valve_actuators) == 6
     lo, hi = np.asarray(robot.q_min), np.asarray(robot.q_max)
     rng = np.random.default_rng(6)
     for q in lo + rng.random((20, 6)) * (hi - lo):
-        lengths = robot.cylinder_lengths(q)
-        for spec, c in zip(robot.actuators, lengths, strict=True):
+        lengths = robot.valve_positions(q)
+        for spec, c in zip(robot.valve_actuators, lengths, strict=True):
             assert spec.retracted_length <= c <= spec.retracted_length + spec.stroke
         assert np.all(np.linalg.eigvalsh(robot.mass_matrix(q)) > 0.0)

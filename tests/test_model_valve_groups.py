@@ -20,28 +20,28 @@ SUPPLY = ('<hydftc:supply pressure="20e6" return_pressure="5e5"/>\n'  # cylinder
 
 def test_twin_cylinders_form_one_valve(planar3_twin, planar3):
     robot = planar3_twin
-    assert [c.name for c in robot.cylinders] == ["cylinder1", "cylinder2a", "cylinder2b",
+    assert [c.name for c in robot.all_actuators] == ["cylinder1", "cylinder2a", "cylinder2b",
                                                  "cylinder3"]
-    assert [a.name for a in robot.actuators] == ["cylinder1", "valve2", "cylinder3"]
-    assert robot.valves.valve_of == (0, 1, 1, 2)
-    assert robot.valves.members == ((0,), (1, 2), (3,))
-    assert robot.valves.weight == (1.0, 0.5, 0.5, 1.0)
-    assert robot.valves.labels(robot.cylinders) == ("cylinder1", "valve2 (cylinder2a, cylinder2b)",
-                                                    "cylinder3")
-    b = robot.cylinders[2]
+    assert [a.name for a in robot.valve_actuators] == ["cylinder1", "valve2", "cylinder3"]
+    assert robot.valve_groups.valve_of == (0, 1, 1, 2)
+    assert robot.valve_groups.members == ((0,), (1, 2), (3,))
+    assert robot.valve_groups.weight == (1.0, 0.5, 0.5, 1.0)
+    assert robot.valve_groups.labels(robot.all_actuators) == (
+        "cylinder1", "valve2 (cylinder2a, cylinder2b)", "cylinder3")
+    b = robot.all_actuators[2]
     assert (b.flow_gain, b.spool_gain, b.u_min, b.u_max) == (4.65e-4, 3e-6, -10.0, 10.0)
-    twin, single = robot.actuators[1], planar3.actuators[1]
+    twin, single = robot.valve_actuators[1], planar3.valve_actuators[1]
     for field in ("area_cap", "area_rod", "volume_cap", "volume_rod", "leakage_nominal",
                   "viscous_friction", "coulomb_friction", "mid_length", "stroke"):
         assert getattr(twin, field) == pytest.approx(getattr(single, field), rel=AREA_RTOL), field
     rng = np.random.default_rng(5)
     for _ in range(20):
         q = rng.uniform(robot.q_min, robot.q_max)
-        lengths = robot.member_lengths(q)  # (4,)
+        lengths = robot.all_actuator_positions(q)  # (4,)
         assert lengths[1] == lengths[2]  # mirrored pins
-        np.testing.assert_array_equal(robot.cylinder_lengths(q), planar3.cylinder_lengths(q))
-        np.testing.assert_array_equal(robot.actuator_jacobian(q), planar3.actuator_jacobian(q))
-        assert robot.member_jacobian(q).shape == (4, 3)
+        np.testing.assert_array_equal(robot.valve_positions(q), planar3.valve_positions(q))
+        np.testing.assert_array_equal(robot.valve_jacobian(q), planar3.valve_jacobian(q))
+        assert robot.all_actuator_jacobian(q).shape == (4, 3)
 
 
 BAD_GROUPS = {
@@ -109,19 +109,20 @@ def test_a_valve_for_each_twin_cylinder_loads(tmp_path, test_robots_dir, planar3
              PIVOTS_B: PIVOTS_B + VALVE}
     robot = load_robot(edited_copy(tmp_path, test_robots_dir / "planar3_twin.urdf", edits))
     for each in (robot, planar3_each):
-        assert each.n == 3 and len(each.actuators) == 4 and each.actuators == each.cylinders
-        assert [a.name for a in each.actuators] == ["cylinder1", "cylinder2a", "cylinder2b",
+        assert each.n == 3 and len(each.valve_actuators) == 4
+        assert each.valve_actuators == each.all_actuators
+        assert [a.name for a in each.valve_actuators] == ["cylinder1", "cylinder2a", "cylinder2b",
                                                     "cylinder3"]
-        assert each.valves.valve_of == (0, 1, 2, 3) and each.valves.weight == (1.0,) * 4
+        assert each.valve_groups.valve_of == (0, 1, 2, 3) and each.valve_groups.weight == (1.0,) * 4
         q = np.array([0.2, 1.1, -0.3])  # [rad]
-        jac = each.actuator_jacobian(q)  # (4, 3)
-        np.testing.assert_array_equal(jac, each.member_jacobian(q))
+        jac = each.valve_jacobian(q)  # (4, 3)
+        np.testing.assert_array_equal(jac, each.all_actuator_jacobian(q))
         np.testing.assert_array_equal(jac[1], jac[2])
 
 
 def test_a_robot_without_groups_has_one_cylinder_per_valve(leg):
-    assert leg.cylinders == leg.actuators
-    assert leg.valves.members == ((0,), (1,)) and leg.valves.weight == (1.0, 1.0)
+    assert leg.all_actuators == leg.valve_actuators
+    assert leg.valve_groups.members == ((0,), (1,)) and leg.valve_groups.weight == (1.0, 1.0)
 
 
 def test_a_valve_group_shares_its_force_equally(planar3_twin):
@@ -132,11 +133,11 @@ def test_a_valve_group_shares_its_force_equally(planar3_twin):
     """
     robot = planar3_twin
     q, p1, p2 = np.array([0.2, 1.1, -0.3]), 12e6, 4e6  # [rad], [Pa], [Pa]
-    virtual = robot.actuators[1]
+    virtual = robot.valve_actuators[1]
     force = virtual.area_cap * p1 - virtual.area_rod * p2  # [N]
-    shares = [c.area_cap * p1 - c.area_rod * p2 for c in robot.cylinders[1:3]]  # [N]
+    shares = [c.area_cap * p1 - c.area_rod * p2 for c in robot.all_actuators[1:3]]  # [N]
     assert shares[0] == shares[1] == pytest.approx(force / 2.0, rel=AREA_RTOL)
-    members, valves = robot.member_jacobian(q), robot.actuator_jacobian(q)
+    members, valves = robot.all_actuator_jacobian(q), robot.valve_jacobian(q)
     torque = members[1] * shares[0] + members[2] * shares[1]  # (3,) [N m]
     np.testing.assert_allclose(valves[1] * force, torque, rtol=1e-14, atol=0.0)
 

@@ -15,7 +15,7 @@ from hydftc.plant import (
     make_workspace,
 )
 from hydftc.plant.checks import STATUS_END_STOP, STATUS_NON_FINITE, STATUS_PRESSURE
-from hydftc.simulation import build_scenario, run_scenario
+from hydftc.simulation import build_scenario, run_closed_loop
 from hydftc.simulation.config import load_config
 
 TOL = 4e6  # pressure tolerance [Pa] (build_plant default)
@@ -32,7 +32,7 @@ def healthy_state(leg):
 
 
 def names(leg):
-    return tuple(a.name for a in leg.actuators), leg.joint_names
+    return tuple(a.name for a in leg.valve_actuators), leg.joint_names
 
 
 def test_healthy_state_ok(leg, leg_plant):
@@ -58,7 +58,7 @@ def test_pressure_out_of_range(leg, leg_plant):
     status, index = check_state(leg_plant, make_workspace(leg_plant), x)
     assert (status, index) == (STATUS_PRESSURE, 7)
     message = describe_failure(leg_plant, status, index, 0.5, x, *names(leg))
-    knee = leg.actuators[1].name
+    knee = leg.valve_actuators[1].name
     assert f"chamber-2 pressure of actuator '{knee}'" in message
     assert "t = 0.500000 s" in message and "Pa is outside the allowed" in message
     # Just inside the tolerance is accepted; below Pr - tol is not.
@@ -86,7 +86,7 @@ def test_diverging_run_raises(paper_config_path):
         match=r"^proposed: simulation diverged at t = \d+\.\d{6} s: chamber-[12] pressure of "
               r"actuator '\w+' = .* Pa is outside the allowed \[Pr - tol, Ps \+ tol\]",
     ):
-        run_scenario(build_scenario(config), "proposed")
+        run_closed_loop(build_scenario(config), "proposed")
 
 
 def test_stroke_end_stops_the_run_only_when_asked(leg, leg_plant, quiet_disturbances):
@@ -129,12 +129,12 @@ def test_stroke_end_stops_the_run_with_a_diagnosis():
               r"its extended end stop: position 0\.361\d* m is [\d.e-]+ m beyond the stroke end "
               r"0\.361 m",
     ):
-        run_scenario(build_scenario(config), "proposed")
+        run_closed_loop(build_scenario(config), "proposed")
 
 
 def test_run_continues_on_the_end_stop_and_records_it():
     config = load_config(PAPER_FIG, {**LIMIT_RUN, "simulation.on_limit": "continue"})
-    result = run_scenario(build_scenario(config), "proposed")
+    result = run_closed_loop(build_scenario(config), "proposed")
     (event,) = result.end_stops
     assert (event.actuator, event.end) == ("knee_cylinder", "extended")
     assert 1.34 <= event.time <= 1.35 and event.duration > 0.1  # rests on the stop to the end

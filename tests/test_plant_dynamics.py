@@ -48,7 +48,7 @@ PLANT_FAULTS = (  # one of every plant fault type, on every actuator, from t = 0
 def every_plant_fault(robot, faults_table):
     return faults_table(robot, *(
         {"actuator": a.name, "profile": "step", "onset": 0.0, **entry}
-        for a in robot.actuators for entry in PLANT_FAULTS))
+        for a in robot.valve_actuators for entry in PLANT_FAULTS))
 
 
 def disturbed(robot, quiet_disturbances, faults_table):
@@ -58,12 +58,12 @@ def disturbed(robot, quiet_disturbances, faults_table):
     return quiet_disturbances(
         robot,
         joint_viscous=np.full(n, 3.0), joint_coulomb=np.full(n, 2.0), joint_velocity_scale=0.5,
-        actuator_viscous=np.full(len(robot.cylinders), 40.0),
-        actuator_coulomb=np.full(len(robot.cylinders), 3.0),
+        actuator_viscous=np.full(len(robot.all_actuators), 40.0),
+        actuator_coulomb=np.full(len(robot.all_actuators), 3.0),
         actuator_velocity_scale=0.05,
         force=np.array([10.0, 5.0, -20.0]), force_kind=PROFILE_CODES["exponential"],
         force_rate=1.0,
-        matched_amplitude=np.tile([3.75e7, 1.25e7], (len(robot.actuators), 1)),
+        matched_amplitude=np.tile([3.75e7, 1.25e7], (len(robot.valve_actuators), 1)),
         matched_omega=np.array([2 * np.pi / 3, 4 * np.pi / 3]), matched_phase=np.zeros(2),
         matched_to_p1=0.5 / act.area_cap, matched_to_p2=-0.5 / act.area_rod,
         faults=every_plant_fault(robot, faults_table),
@@ -77,7 +77,7 @@ def state_blocks(n, n_v):
 
 
 def max_block_error(robot, params, seed, samples=30):
-    n, n_v = robot.n, len(robot.actuators)
+    n, n_v = robot.n, len(robot.valve_actuators)
     work = make_workspace(params)
     ref_work = make_workspace(params)
     rng = np.random.default_rng(seed)
@@ -293,7 +293,8 @@ def test_a_valve_each_with_equal_commands_equals_the_shared_valve(
             matched_amplitude=dist.matched_amplitude * share[:, None],
             faults=faults_table(robot, *({"actuator": a.name, "profile": "step", "onset": 0.0,
                                           "final": 2e-9 * s}
-                                         for a, s in zip(robot.actuators, share, strict=True))))
+                                         for a, s in zip(robot.valve_actuators, share,
+                                                         strict=True))))
         plants.append(compile_plant(build_plant(robot, actuator_arrays(robot), dist)))
     rng = np.random.default_rng(7)
     twin = [0, 1, 1, 2]  # valve of planar3_twin each valve of planar3_each copies

@@ -19,7 +19,7 @@ from hydftc.plant import (
 )
 from hydftc.plant.checks import STATUS_STEP_SIZE, describe_failure
 from hydftc.plant.integrator import ACCEPTED, BS3, REJECTED, STEP_FAILED, make_bs3_sample
-from hydftc.simulation import build_scenario, run_scenario
+from hydftc.simulation import build_scenario, run_closed_loop
 from hydftc.simulation.config import load_config
 
 DURATION = 1.5  # [s] passive swing
@@ -29,7 +29,7 @@ CONTINUOUS_START = 0.4  # [rad] planar3_machine's j1 start (range [-1, 1]), here
 
 def passive_energy_drift(robot, quiet_disturbances, h):
     """Max |E(t) - E(0)| / max KE along a frictionless swing with zero actuator force."""
-    n, n_a = robot.n, len(robot.cylinders)
+    n, n_a = robot.n, len(robot.all_actuators)
     # Zero piston areas and no end stops (the swing passes the stroke ends): the actuators
     # exert no force; all disturbances off.
     cylinders = cylinder_arrays(robot)._replace(
@@ -188,7 +188,7 @@ def short_closed_loop(paper_config_path, **simulation):
         "simulation.duration": 0.05, "metrics.healthy_window": [0.0, 0.025],
         "metrics.faulty_window": [0.025, 0.05],
         **{f"simulation.{key}": value for key, value in simulation.items()}})
-    return run_scenario(build_scenario(config), "proposed")
+    return run_closed_loop(build_scenario(config), "proposed")
 
 
 def test_bs3_plant_against_fine_rk4(paper_config_path):

@@ -107,11 +107,11 @@ def test_derivative_kernel_is_bit_identical_to_the_generic_derivative(
     rb, positions, jacobians, generic_work = generic_scratch(description)
     work = make_workspace(params)
     rng = np.random.default_rng(5)
-    size = 2 * robot.n + 2 * len(robot.actuators)  # the state [q, v, P1, P2]
+    size = 2 * robot.n + 2 * len(robot.valve_actuators)  # the state [q, v, P1, P2]
     expected, actual = np.zeros(size), np.zeros(size)
     for _ in range(SAMPLES):
         x = random_state(robot, params.actuators, rng)
-        u = rng.uniform(-12.0, 12.0, len(robot.actuators))  # both valve directions
+        u = rng.uniform(-12.0, 12.0, len(robot.valve_actuators))  # both valve directions
         t = rng.uniform(0.0, 3.0)
         generic_derivative(description, rb, positions, jacobians, generic_work, t, x, u, expected)
         plant_derivative(params, work, t, x, u, actual)
@@ -122,7 +122,7 @@ def test_derivative_kernel_is_bit_identical_to_the_generic_derivative(
 def test_kinematics_kernel_matches_pinocchio(name, request, quiet_disturbances):
     robot = request.getfixturevalue(name)
     params = quiet_plant(robot, quiet_disturbances)
-    n, n_a, n_v = robot.n, len(robot.cylinders), len(robot.actuators)
+    n, n_a, n_v = robot.n, len(robot.all_actuators), len(robot.valve_actuators)
     layout = kinematics_layout(n, n_a, n_v)
     rng = np.random.default_rng(11)
     for _ in range(50):
@@ -131,14 +131,15 @@ def test_kinematics_kernel_matches_pinocchio(name, request, quiet_disturbances):
         blocks = {
             "M": (out[layout.mass : layout.bias].reshape(n, n), robot.mass_matrix(q)),
             "Cv+G": (out[layout.bias : layout.length], robot.coriolis(q, v) + robot.gravity(q)),
-            "c": (out[layout.length : layout.jacobian], robot.cylinder_lengths(q)),
+            "c": (out[layout.length : layout.jacobian], robot.valve_positions(q)),
             "J_a": (out[layout.jacobian : layout.end_effector_jacobian].reshape(n_v, n),
-                    robot.actuator_jacobian(q)),
+                    robot.valve_jacobian(q)),
             "J_ee": (out[layout.end_effector_jacobian : layout.cylinder_length].reshape(3, n),
                      robot.frame_jacobian(robot.end_effector, q)[:3]),
             "c_k": (out[layout.cylinder_length : layout.cylinder_jacobian],
-                    robot.member_lengths(q)),
-            "J_a,k": (out[layout.cylinder_jacobian :].reshape(n_a, n), robot.member_jacobian(q)),
+                    robot.all_actuator_positions(q)),
+            "J_a,k": (out[layout.cylinder_jacobian :].reshape(n_a, n),
+                      robot.all_actuator_jacobian(q)),
         }
         for what, (actual, reference) in blocks.items():
             scale = np.max(np.abs(reference))
@@ -263,7 +264,7 @@ def test_pickled_scenario_runs_in_another_process(paper_config_path, tmp_path):
     import subprocess
     import sys
 
-    from hydftc.simulation import build_scenario, run_scenario
+    from hydftc.simulation import build_scenario, run_closed_loop
     from hydftc.simulation.config import load_config
 
     overrides = {"simulation.duration": 0.02, "metrics.healthy_window": [0.0, 0.01],
@@ -274,16 +275,16 @@ def test_pickled_scenario_runs_in_another_process(paper_config_path, tmp_path):
     script = (
         "import pickle, sys, numpy as np\n"
         "from hydftc.plant import compile_plant, make_workspace, plant_derivative\n"
-        "from hydftc.simulation import run_scenario\n"
+        "from hydftc.simulation import run_closed_loop\n"
         "s, x, u = pickle.loads(open(sys.argv[1], 'rb').read())\n"
         "plant, out = compile_plant(s.plant), np.zeros(x.size)\n"
         "plant_derivative(plant, make_workspace(plant), 0.01, x, u, out)\n"
-        "run = run_scenario(s, 'proposed').trace.position.ravel()\n"
+        "run = run_closed_loop(s, 'proposed').trace.position.ravel()\n"
         "np.save(sys.argv[2], np.concatenate([out, run]))\n"
     )
     subprocess.run([sys.executable, "-c", script, str(tmp_path / "scenario.pkl"),
                     str(tmp_path / "there.npy")], check=True, timeout=600)
     plant, out = compile_plant(scenario.plant), np.zeros(x.size)
     plant_derivative(plant, make_workspace(plant), 0.01, x, u, out)
-    here = np.concatenate([out, run_scenario(scenario, "proposed").trace.position.ravel()])
+    here = np.concatenate([out, run_closed_loop(scenario, "proposed").trace.position.ravel()])
     assert np.array_equal(np.load(tmp_path / "there.npy"), here)

@@ -45,7 +45,7 @@ def test_round_trip_is_exact(run, saved):
     assert loaded.config == result.config
     assert loaded.controller == "proposed" and loaded.backend == result.backend
     assert loaded.wall_time == result.wall_time
-    names = [a.name for a in scenario.robot.actuators]
+    names = [a.name for a in scenario.robot.valve_actuators]
     expected = run_metrics(result.trace, result.config, names, result.wall_time,
                            result.real_time_factor).to_dict()
     assert loaded.stored_metrics == json.loads(json.dumps(expected))

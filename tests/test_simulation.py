@@ -5,7 +5,7 @@ import pytest
 
 from hydftc.core.errors import ConfigError, RegistryError
 from hydftc.plant.integrator import RK4
-from hydftc.simulation import build_scenario, loop_settings, run_scenario
+from hydftc.simulation import build_scenario, loop_settings, run_closed_loop
 from hydftc.simulation.config import load_config
 
 SHORT = {
@@ -52,7 +52,7 @@ def short_scenario(paper_config_path):
 
 @pytest.fixture(scope="module")
 def short_runs(short_scenario):
-    return {name: run_scenario(short_scenario, name) for name in ("proposed", "bc2", "bca")}
+    return {name: run_closed_loop(short_scenario, name) for name in ("proposed", "bc2", "bca")}
 
 
 @pytest.fixture(scope="module")
@@ -65,7 +65,7 @@ def fault_run(paper_config_path):
                     "final": FAULT_FINAL}],
         "controller.detection_ignore_until": 0.5,
     })
-    return run_scenario(build_scenario(config), "proposed")
+    return run_closed_loop(build_scenario(config), "proposed")
 
 
 @pytest.mark.parametrize("name", ["proposed", "bc2", "bca"])
@@ -128,8 +128,8 @@ def test_compiled_and_python_backends_agree(paper_config_path, valves):
         "metrics.faulty_window": [0.1, 0.2], **valves,
     })
     scenario = build_scenario(config)
-    compiled = run_scenario(scenario, "proposed", backend="compiled")
-    python = run_scenario(scenario, "proposed", backend="python")
+    compiled = run_closed_loop(scenario, "proposed", backend="compiled")
+    python = run_closed_loop(scenario, "proposed", backend="python")
     assert (compiled.backend, python.backend) == ("compiled", "python")
     for field in ("position", "velocity", "pressure_cap", "pressure_rod", "command",
                   "matched_estimate", "leakage_estimate", "switch"):
@@ -140,9 +140,9 @@ def test_compiled_and_python_backends_agree(paper_config_path, valves):
 
 def test_simulate_rejects_bad_requests(short_scenario):
     with pytest.raises(ConfigError, match=r"backend 'gpu' is not one of compiled, python"):
-        run_scenario(short_scenario, "proposed", backend="gpu")
+        run_closed_loop(short_scenario, "proposed", backend="gpu")
     with pytest.raises(RegistryError, match=r"Unknown controller 'bc3'.*Did you mean 'bc2'\?"):
-        run_scenario(short_scenario, "bc3")
+        run_closed_loop(short_scenario, "bc3")
 
 
 def test_loop_settings_require_integer_substeps(paper_config_path):
@@ -161,7 +161,7 @@ def _noisy_run(paper_config_path, seed, position_std=1e-4, pressure_std=2e4):
         "metrics.faulty_window": [0.05, 0.1], "noise.seed": seed,
         "noise.position_std": position_std, "noise.pressure_std": pressure_std,
     })
-    return run_scenario(build_scenario(config), "proposed").trace
+    return run_closed_loop(build_scenario(config), "proposed").trace
 
 
 def test_measurement_noise_is_seeded(paper_config_path):
@@ -260,7 +260,7 @@ def test_a_leak_on_one_of_two_valve_each_twins_is_found_on_that_twin(paper_confi
                "metrics.faulty_window": [PLANAR3_ONSET, EACH_DURATION]}
     healthy_config = load_config(paper_config_path, {**changes, "faults": []})
     healthy_scenario = build_scenario(healthy_config)
-    trace = run_scenario(healthy_scenario, "bc2").trace
+    trace = run_closed_loop(healthy_scenario, "bc2").trace
     watched = trace.time >= healthy_config["controller"]["detection_ignore_until"]
     rho = DEFAULT_MARGIN * np.max(np.abs(trace.matched_estimate[watched]), axis=0)  # (4,)
     config = load_config(paper_config_path, {
@@ -281,8 +281,10 @@ def test_a_leak_on_one_of_two_valve_each_twins_is_found_on_that_twin(paper_confi
 
 def test_twin_cylinders_run_as_their_equivalent_cylinder(paper_config_path):
     """The closed loop on planar3_twin equals that on planar3 (its equivalent, A75) to 1e-12."""
-    twin = run_scenario(planar3_scenario(paper_config_path, "planar3_twin", "valve2"), "proposed")
-    single = run_scenario(planar3_scenario(paper_config_path, "planar3", "cylinder2"), "proposed")
+    twin = run_closed_loop(planar3_scenario(paper_config_path, "planar3_twin", "valve2"),
+                           "proposed")
+    single = run_closed_loop(planar3_scenario(paper_config_path, "planar3", "cylinder2"),
+                             "proposed")
     assert twin.actuator_names == ("cylinder1", "valve2", "cylinder3")
     for field in ("position", "velocity", "pressure_cap", "pressure_rod", "command",
                   "matched_estimate", "leakage_estimate", "switch"):
@@ -312,7 +314,7 @@ def test_excavator_slew_turns_past_two_pi(paper_config_path):
         "metrics.healthy_window": [TURN_SETTLE, duration],
         "metrics.faulty_window": [TURN_SETTLE, duration],
     })
-    run = run_scenario(build_scenario(config), "proposed")
+    run = run_closed_loop(build_scenario(config), "proposed")
     slew = run.trace.position[:, 0]  # (R,) [rad]
     assert slew[-1] > 2 * np.pi and np.all(np.isfinite(run.trace.position))
     late = run.trace.error_time >= TURN_SETTLE  # (N,) controller samples
@@ -336,7 +338,7 @@ def test_excavator_boom_group_leak_is_detected_on_the_group(paper_config_path):
         "faults": [{"actuator": "boom_valve", "profile": "step", "onset": BOOM_ONSET,
                     "final": BOOM_LEAK}],
     })
-    run = run_scenario(build_scenario(config), "proposed")
+    run = run_closed_loop(build_scenario(config), "proposed")
     assert run.actuator_names == ("slew_motor", "boom_valve", "stick_cylinder", "bucket_cylinder")
     switch = run.trace.switch  # (R, 4)
     assert not switch[:, [0, 2, 3]].any()  # no alarm on the other valves

@@ -6,7 +6,7 @@ import pytest
 from hydftc.controllers import Controller
 from hydftc.controllers.registry import ControllerRegistry
 from hydftc.simulation.config import load_config
-from hydftc.simulation.runner import BACKENDS, run_scenario
+from hydftc.simulation.runner import BACKENDS, run_closed_loop
 from hydftc.simulation.setup import build_scenario
 
 # [s] Pinocchio's Python path is slow (~1000 RK4 steps). Longer runs cannot agree to 1e-9:
@@ -26,8 +26,8 @@ def test_oracle_and_compiled_trajectories_agree(paper_config_path, valves):
         "metrics.faulty_window": [DURATION / 2, DURATION], **valves,
     })
     scenario = build_scenario(config)
-    compiled = run_scenario(scenario, "proposed", backend="compiled")
-    oracle = run_scenario(scenario, "proposed", backend="oracle")
+    compiled = run_closed_loop(scenario, "proposed", backend="compiled")
+    oracle = run_closed_loop(scenario, "proposed", backend="oracle")
     assert (compiled.backend, oracle.backend) == ("compiled", "oracle")
     for field in ("position", "velocity", "pressure_cap", "pressure_rod", "command"):
         a, b = getattr(compiled.trace, field), getattr(oracle.trace, field)
@@ -63,12 +63,12 @@ def test_oracle_plant_follows_the_compiled_run_for_one_second(paper_config_path)
         "metrics.healthy_window": [0.0, 0.5], "metrics.faulty_window": [0.5, 1.0],
     })
     scenario = build_scenario(config)
-    compiled = run_scenario(scenario, "proposed", backend="compiled")
+    compiled = run_closed_loop(scenario, "proposed", backend="compiled")
     assert compiled.trace.command.shape[0] == round(PLAYBACK_DURATION / 2.0e-4)
     registry = ControllerRegistry()
     registry.register("playback", lambda context: Playback(compiled.trace.command))
-    oracle = run_scenario(scenario, "playback", backend="oracle", registry=registry)
-    replayed = run_scenario(scenario, "playback", backend="python", registry=registry)
+    oracle = run_closed_loop(scenario, "playback", backend="oracle", registry=registry)
+    replayed = run_closed_loop(scenario, "playback", backend="python", registry=registry)
     assert (oracle.backend, replayed.backend) == ("oracle", "python")
     np.testing.assert_array_equal(oracle.trace.command, compiled.trace.command)
     for field in ("position", "velocity", "pressure_cap", "pressure_rod"):
@@ -87,9 +87,9 @@ def test_the_three_backends_agree_on_twin_cylinders(paper_config_path, robot, va
     from test_simulation import planar3_scenario
 
     scenario = planar3_scenario(paper_config_path, robot, valve)
-    compiled = run_scenario(scenario, "proposed", backend="compiled")
+    compiled = run_closed_loop(scenario, "proposed", backend="compiled")
     for backend in ("python", "oracle"):
-        other = run_scenario(scenario, "proposed", backend=backend)
+        other = run_closed_loop(scenario, "proposed", backend=backend)
         for field in ("position", "velocity", "pressure_cap", "pressure_rod", "command"):
             a, b = getattr(compiled.trace, field), getattr(other.trace, field)
             np.testing.assert_allclose(b, a, rtol=RTOL, atol=RTOL * np.max(np.abs(a)),

@@ -3,7 +3,7 @@
 import pytest
 
 from hydftc.core.errors import ConfigError
-from hydftc.simulation import build_scenario, run_scenario
+from hydftc.simulation import build_scenario, run_closed_loop
 from hydftc.simulation import runner as runner_module
 from hydftc.simulation.config import load_config
 from hydftc.simulation.trace import (
@@ -42,5 +42,5 @@ def test_long_run_refused_before_allocating(paper_config_path, monkeypatch):
     with pytest.raises(ConfigError, match=r"the trace would take 33\.6 GB \(100000000 record "
                        r"rows: 21\.6 GB, 500000000 controller samples: 12 GB\), more than 0\.5 "
                        r"of the available memory \(8 GB\)"):
-        run_scenario(scenario, "proposed")
+        run_closed_loop(scenario, "proposed")
     assert calls == []

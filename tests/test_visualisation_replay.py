@@ -154,7 +154,7 @@ def test_animation_frames_speed_and_cylinders_follow_the_pivots(run, leg):
     rows = frame_rows(run.trace.time, fps)
     assert len(rows) == round(DURATION * fps)  # 1 s at 20 fps: frames 0 ... 19 (t < 1 s)
     for cyl in cylinder_drawings(leg):
-        spec = leg.actuators[cyl.actuator]
+        spec = leg.valve_actuators[cyl.actuator]
         barrel = by_path[f"/meshcat/hydftc/hyq_leg/actuators/{cyl.name}/barrel"]
         rod = by_path[f"/meshcat/hydftc/hyq_leg/actuators/{cyl.name}/rod"]
         assert barrel["fps"] == pytest.approx(fps * speed)
@@ -395,7 +395,7 @@ def test_four_bar_is_drawn_closed_at_its_pins(planar3_machine):
     trace.desired[:] = trace.position
     trace.pressure_cap[:], trace.pressure_rod[:] = 8e6, 4e6
     (link,) = linkage_drawings(robot)
-    bar, spec = robot.four_bars[2], robot.actuators[2]
+    bar, spec = robot.four_bars[2], robot.valve_actuators[2]
     assert (link.name, link.actuator) == ("cylinder3", 2) and spec.linkage is not None
     assert not any(cyl.name == "cylinder3" for cyl in cylinder_drawings(robot))
     by_path = clips(replay_trace(trace, {}, robot=robot, fps=10).static_html())
@@ -441,7 +441,7 @@ def test_mesh_transforms_follow_the_two_legs_geometry(leg):
     # its hind legs turn about +z with our sign convention: +z is our joint axis (+y)
     np.testing.assert_allclose(LINK_FROM_HYQ_LEG[:3, 2], [0, 1, 0])
     # the hip-cylinder housing (its +z) points at our hip cylinder's base pivot (+x)
-    base = leg.actuators[0]
+    base = leg.valve_actuators[0]
     pivot = model.frames[model.getFrameId(base.base_frame)].placement.translation
     direction = BASE_FROM_HYQ_HIP[:3, 2]
     assert direction @ pivot / np.linalg.norm(pivot) > 0.99

@@ -101,7 +101,7 @@ def actuator_arrays(
     bulk_modulus_scale: float = 1.0,
     valve_gain_scale: float = 1.0,
 ) -> ActuatorArrays:
-    """Pack the robot's valves (its virtual actuators, `Robot.actuators`) into arrays.
+    """Pack the robot's valves (its virtual actuators, `Robot.valve_actuators`) into arrays.
 
     Args:
         robot: The loaded robot; its actuators are ordered by joint index.
@@ -112,17 +112,17 @@ def actuator_arrays(
         The parameters as float64 arrays (kind as int64), one entry per valve (n_v,).
     """
     bars = [robot.four_bars[group[0]] if len(group) == 1 else None
-            for group in robot.valves.members]
-    return _packed(robot, robot.actuators, bars, bulk_modulus_scale, valve_gain_scale)
+            for group in robot.valve_groups.members]
+    return _packed(robot, robot.valve_actuators, bars, bulk_modulus_scale, valve_gain_scale)
 
 
 def cylinder_arrays(robot: Robot) -> ActuatorArrays:
-    """Pack every actuator of the robot (`Robot.cylinders`, n_a entries) into arrays.
+    """Pack every actuator of the robot (`Robot.all_actuators`, n_a entries) into arrays.
 
     The plant's pins, chambers, frictions and end stops are per cylinder; its valve fields
     (gains, supply, oil) are the valves' (`actuator_arrays`), which the plant reads instead.
     """
-    return _packed(robot, robot.cylinders, robot.four_bars)
+    return _packed(robot, robot.all_actuators, robot.four_bars)
 
 
 def _packed(

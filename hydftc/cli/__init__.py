@@ -460,8 +460,9 @@ def valve_groups_text(config: dict) -> str:
     either is detected and identified on the group (docs/assumptions.md A102).
     """
     robot = load_robot(config["robot"]["urdf"])
-    labels = [label for label, group in zip(robot.valves.labels(robot.cylinders),
-                                            robot.valves.members, strict=True) if len(group) > 1]
+    groups = robot.valve_groups
+    labels = [label for label, group in zip(groups.labels(robot.all_actuators), groups.members,
+                                            strict=True) if len(group) > 1]
     if not labels:
         return ""
     return ("\nvalve groups (one pressure pair each: a fault of one of its cylinders is detected "

@@ -49,7 +49,7 @@ GAIN_UNITS = dict.fromkeys(RATE_UNITS, "m^6/(N^2 Pa s)")
 def per_valve(context: ControllerContext, key: str, units: dict[str, str]) -> np.ndarray:
     """``controller.<key>``, one value for all valves or one per valve, as an (n_v,) array.
 
-    The observers, the detector and the identifier run per valve (`Robot.actuators`): per
+    The observers, the detector and the identifier run per valve (`Robot.valve_actuators`): per
     cylinder where a cylinder has a valve of its own, per group for a valve group.
 
     Raises:
@@ -57,10 +57,10 @@ def per_valve(context: ControllerContext, key: str, units: dict[str, str]) -> np
             a group with its cylinders, and their units).
     """
     robot = context.robot
-    valves = robot.actuators
+    valves = robot.valve_actuators
     values = np.atleast_1d(np.asarray(context.settings[key], dtype=float))
     if values.size not in (1, len(valves)):
-        labels = robot.valves.labels(robot.cylinders)
+        labels = robot.valve_groups.labels(robot.all_actuators)
         listed = ", ".join(f"{label} [{units[a.kind]}]"
                            for label, a in zip(labels, valves, strict=True))
         raise ConfigError(
@@ -88,7 +88,7 @@ def per_joint_of_valve(context: ControllerContext, key: str, value) -> np.ndarra
     """
     robot = context.robot
     values = per_joint(key, value, robot.n)  # (n,)
-    return values[[valve.joint_index for valve in robot.actuators]]
+    return values[[valve.joint_index for valve in robot.valve_actuators]]
 
 
 def law_params(context: ControllerContext, switch: int) -> BacksteppingParams:
@@ -137,7 +137,7 @@ def law_params(context: ControllerContext, switch: int) -> BacksteppingParams:
         spool=make_spool_model(
             s["valve_model"],
             context.valves if context.valves is not None
-            else ideal_valves(len(context.robot.actuators)),
+            else ideal_valves(len(context.robot.valve_actuators)),
             period,
         ),
     )

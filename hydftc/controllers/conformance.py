@@ -62,7 +62,7 @@ def sample_measurements(context: ControllerContext, samples: int = SAMPLES) -> M
     for k in range(samples):
         t = k * context.period
         reference_at(context.reference, t, qd, qd_dot, qd_ddot)
-        force = np.linalg.solve(robot.actuator_jacobian(qd).T, robot.gravity(qd))  # (n,) [N]
+        force = np.linalg.solve(robot.valve_jacobian(qd).T, robot.gravity(qd))  # (n,) [N]
         p2 = 0.5 * (act.supply_pressure + act.return_pressure)
         p1 = np.clip((force + act.area_rod * p2) / act.area_cap, act.return_pressure,
                      act.supply_pressure)

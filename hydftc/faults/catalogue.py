@@ -19,11 +19,11 @@ DEFAULT_SUPPLY = "main"  # the supply of every actuator whose annotation names n
 
 def actuator_index(fault: Fault, robot: Robot, key: str = "actuator") -> int:
     """Index of the actuator (valve) named by the entry's field `key`."""
-    names = [spec.name for spec in robot.actuators]  # one per valve
+    names = [spec.name for spec in robot.valve_actuators]  # one per valve
     name = fault.parameters.get(key)
     if name not in names:
-        grouped = [names[robot.valves.valve_of[k]] for k, spec in enumerate(robot.cylinders)
-                   if spec.name == name]
+        grouped = [names[robot.valve_groups.valve_of[k]]
+                   for k, spec in enumerate(robot.all_actuators) if spec.name == name]
         group = (f" ('{name}' is a cylinder of valve group '{grouped[0]}', whose one pressure "
                  "pair makes its faults the group's, docs/assumptions.md A104)" if grouped else "")
         raise fault.fail(key, f"actuators of {robot.name}: {', '.join(names)}{group}")
@@ -33,7 +33,7 @@ def actuator_index(fault: Fault, robot: Robot, key: str = "actuator") -> int:
 def supplies(robot: Robot) -> dict[str, list[int]]:
     """Supply name -> indices of the actuators it feeds (`supply` of the annotation)."""
     groups: dict[str, list[int]] = {}
-    for i, spec in enumerate(robot.actuators):
+    for i, spec in enumerate(robot.valve_actuators):
         groups.setdefault(getattr(spec, "supply", None) or DEFAULT_SUPPLY, []).append(i)
     return groups
 
@@ -70,7 +70,7 @@ def _supply_drop(fault: Fault, robot: Robot) -> tuple[Effect, ...]:
     else:
         raise fault.fail("supply", f"supplies of {robot.name}: {', '.join(groups)}")
     for i in rows:
-        spec = robot.actuators[i]
+        spec = robot.valve_actuators[i]
         margin = spec.supply_pressure - spec.return_pressure
         if fault.magnitude >= margin:
             raise fault.fail(
@@ -86,7 +86,7 @@ def _valve_gain_loss(fault: Fault, robot: Robot) -> tuple[Effect, ...]:
 
 def _valve_bias(fault: Fault, robot: Robot) -> tuple[Effect, ...]:
     i = actuator_index(fault, robot)
-    spec = robot.actuators[i]
+    spec = robot.valve_actuators[i]
     span = spec.u_max - spec.u_min
     if abs(fault.magnitude) > span:
         raise fault.fail("magnitude", f"|bias| <= the valve's range u_max - u_min = {span:g} V")
@@ -116,7 +116,7 @@ def _position_sensor(fault: Fault, robot: Robot) -> tuple[Effect, ...]:
 
 def _pressure_sensor(fault: Fault, robot: Robot) -> tuple[Effect, ...]:
     i = actuator_index(fault, robot)
-    offset = robot.n + CHAMBERS.index(fault.parameters["chamber"]) * len(robot.actuators)
+    offset = robot.n + CHAMBERS.index(fault.parameters["chamber"]) * len(robot.valve_actuators)
     return _sensor_effect(fault, offset + i)
 
 

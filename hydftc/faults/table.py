@@ -75,7 +75,7 @@ class FaultTable(NamedTuple):
 
 def _rows(robot: Robot, code: int) -> int:
     """Number of rows of a channel: valves, or the n + 2n_v entries of y = [q, P1, P2]."""
-    n_v = len(robot.actuators)
+    n_v = len(robot.valve_actuators)
     return robot.n + 2 * n_v if CHANNELS[code].domain == DOMAIN_SENSOR else n_v
 
 

@@ -1,8 +1,20 @@
 """``load_robot(path) -> Robot``: a Pinocchio model with its hydraulic actuators.
 
 The :class:`Robot` is the public rigid-body API of hydftc: mass matrix, Coriolis and gravity
-vectors, actuator lengths and the actuator Jacobian J_a = dc/dq, frame kinematics. Everything is
-computed by Pinocchio from the URDF; nothing here assumes a particular number of joints.
+vectors, actuator positions and the actuator Jacobians J_a = dc/dq (per actuator) and J_v (per
+valve), frame kinematics. Everything is computed by Pinocchio from the URDF; nothing here assumes
+a particular number of joints.
+
+Words: an *actuator* is one ``<hydftc:actuator>`` of the file, a cylinder, a rotary actuator or
+a motor (`Robot.all_actuators`, n_a of them); a *valve* drives one actuator, or several (a valve
+group, `Robot.valve_groups`), and the controller sees one actuator per valve
+(`Robot.valve_actuators`, n_v: the actuator itself, or its group's equivalent actuator).
+
+An actuator's *position* c is its pin-to-pin length [m] for a cylinder (or a linkage-driven
+one) and, for a rotary actuator or a motor, its joint angle measured from the middle of the
+joint's range, c = q - q_mid [rad] (``ActuatorSpec`` holds that convention: mid_length 0,
+stroke ends -+ span / 2). The compiled plant (`hydftc.actuators.parameters`) evaluates the
+same c - mid_length as q - q_mid, storing q and mid_length = q_mid.
 """
 
 from __future__ import annotations
@@ -16,6 +28,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from hydftc.core.deprecation import warn_renamed
 from hydftc.core.errors import HydftcError, ModelError
 from hydftc.core.resources import ROBOTS, resolve
 from hydftc.model.annotations import (
@@ -168,13 +181,19 @@ class Robot:
         range_max: Upper end of that range (n,): q_max, +pi on a continuous joint [rad].
         joint_damping: Joint viscous friction from ``<dynamics damping>`` (n,) [N m s/rad].
         joint_coulomb: Joint Coulomb friction from ``<dynamics friction>`` (n,) [N m].
-        cylinders: Every actuator of the file (cylinders, rotary actuators, motors), ordered by
-            joint index (n_a,): what the plant's pins, chambers and end stops are.
-        actuators: One ActuatorSpec per valve, ordered by joint index (n_v >= n,): a cylinder
-            with a valve of its own, or the equivalent actuator of a valve group
+        all_actuators: Every actuator of the file (cylinders, rotary actuators, motors), ordered
+            by joint index (n_a,): what the plant's pins, chambers and end stops are.
+        valve_actuators: One ActuatorSpec per valve, ordered by joint index (n_v >= n,): an
+            actuator with a valve of its own, or the equivalent actuator of a valve group
             (`hydftc.model.valve_groups`); what the controller, the faults and the records see.
-        valves: The valve groups: the cylinders of each valve and their weights.
-        four_bars: Per cylinder (n_a,), the `FourBar` of a linkage-driven cylinder, else None.
+        valve_groups: The valves and the actuators each drives, with their weights.
+        four_bars: Per actuator of `all_actuators` (n_a,), the `FourBar` of a linkage-driven
+            cylinder, else None.
+
+    Deprecated (0.2.0, removed in 0.3.0): ``cylinders`` (`all_actuators`), ``actuators``
+    (`valve_actuators`), ``valves`` (`valve_groups`), ``cylinder_lengths`` (`valve_positions`),
+    ``actuator_jacobian`` (`valve_jacobian`), ``member_lengths`` (`all_actuator_positions`),
+    ``member_jacobian`` (`all_actuator_jacobian`).
         end_effector: Name of the end-effector frame.
     """
 
@@ -190,9 +209,10 @@ class Robot:
         infos, self._coordinates = _joint_infos(self.model, source)
         frames = [f.name for f in self.model.frames]
         annotations = parse_annotations(root, source, infos, frames)
-        self.cylinders: tuple[ActuatorSpec, ...] = resolve_valves(annotations.actuators, source)
-        self.valves: ValveGroups = valve_groups(self.cylinders)
-        self.actuators: tuple[ActuatorSpec, ...] = self.valves.valves
+        self.all_actuators: tuple[ActuatorSpec, ...] = resolve_valves(annotations.actuators,
+                                                                      source)
+        self.valve_groups: ValveGroups = valve_groups(self.all_actuators)
+        self.valve_actuators: tuple[ActuatorSpec, ...] = self.valve_groups.valves
         self.end_effector: str = annotations.end_effector
         self.n: int = self.model.nv
         self.joint_names: tuple[str, ...] = self._coordinates.names
@@ -293,11 +313,12 @@ class Robot:
         return pin.computeGeneralizedGravity(self.model, self._data, self.configuration(q)).copy()
 
     # ----------------------------------------------------------------- actuators
-    def cylinder_lengths(self, q: np.ndarray) -> np.ndarray:
+    def valve_positions(self, q: np.ndarray) -> np.ndarray:
         """Actuator positions c(q) per valve: pin-to-pin lengths, q - mid-range for rotaries.
 
         A valve group's entry is its virtual actuator's coordinate, the A1-weighted mean of
-        its members' (`hydftc.model.valve_groups`); `member_lengths` gives each cylinder's.
+        its members' (`hydftc.model.valve_groups`); `all_actuator_positions` gives each
+        actuator's.
 
         Args:
             q: Joint positions (n,) [rad].
@@ -305,41 +326,41 @@ class Robot:
         Returns:
             c (n_v,) [m] (rotary entries [rad]), in valve order (joint order).
         """
-        return self._per_valve(self.member_lengths(q))
+        return self._per_valve(self.all_actuator_positions(q))
 
-    def actuator_jacobian(self, q: np.ndarray) -> np.ndarray:
+    def valve_jacobian(self, q: np.ndarray) -> np.ndarray:
         """Actuator Jacobian per valve J_v = dc/dq (n_v, n) [m/rad] (rotary rows [-]).
 
-        A valve of its own has its cylinder's row of `member_jacobian`; a valve group the
+        A valve of its own has its actuator's row of `all_actuator_jacobian`; a valve group the
         A1-weighted mean of its members' rows (the equal force share of identical cylinders).
 
         Args:
             q: Joint positions (n,) [rad].
         """
-        return self._per_valve(self.member_jacobian(q))
+        return self._per_valve(self.all_actuator_jacobian(q))
 
     def _per_valve(self, rows: np.ndarray) -> np.ndarray:
         """Per-cylinder rows (n_a, ...) -> per-valve rows (n_v, ...): copies or weighted sums."""
-        out = np.empty((len(self.actuators), *rows.shape[1:]))
-        for v, group in enumerate(self.valves.members):
+        out = np.empty((len(self.valve_actuators), *rows.shape[1:]))
+        for v, group in enumerate(self.valve_groups.members):
             out[v] = rows[group[0]] if len(group) == 1 else sum(
-                self.valves.weight[k] * rows[k] for k in group)
+                self.valve_groups.weight[k] * rows[k] for k in group)
         return out
 
-    def member_lengths(self, q: np.ndarray) -> np.ndarray:
-        """Each cylinder's position c(q): pin-to-pin length, q - mid-range for a rotary one.
+    def all_actuator_positions(self, q: np.ndarray) -> np.ndarray:
+        """Each actuator's position c(q): pin-to-pin length, q - mid-range for a rotary one.
 
         Args:
             q: Joint positions (n,) [rad].
 
         Returns:
-            c (n_a,) [m] (rotary entries [rad]), in the order of `cylinders`.
+            c (n_a,) [m] (rotary entries [rad]), in the order of `all_actuators`.
         """
         q = self._vector(q, "q")
         pin.framesForwardKinematics(self.model, self._data, self.configuration(q))
-        c = np.empty(len(self.cylinders))  # (n_a,)
+        c = np.empty(len(self.all_actuators))  # (n_a,)
         for k, (spec, ids, bar) in enumerate(
-                zip(self.cylinders, self._pivot_ids, self.four_bars, strict=True)):
+                zip(self.all_actuators, self._pivot_ids, self.four_bars, strict=True)):
             i = spec.joint_index
             if bar is not None:
                 c[k] = four_bar_length(q[i], bar.vector())[0]
@@ -349,8 +370,8 @@ class Robot:
                 c[k] = np.linalg.norm(self._pivot_delta(ids))
         return c
 
-    def member_jacobian(self, q: np.ndarray) -> np.ndarray:
-        """Each cylinder's row of J_a = dc/dq from the pivot frames' linear Jacobians.
+    def all_actuator_jacobian(self, q: np.ndarray) -> np.ndarray:
+        """Each actuator's row of J_a = dc/dq from the pivot frames' linear Jacobians.
 
         Row k is dc_k/dq = e^T (J_rod - J_base), e the unit vector from base pin to rod pin.
 
@@ -363,9 +384,9 @@ class Robot:
         q = self._vector(q, "q")
         pin.computeJointJacobians(self.model, self._data, self.configuration(q))
         pin.updateFramePlacements(self.model, self._data)
-        jac = np.zeros((len(self.cylinders), self.n))  # (n_a, n)
+        jac = np.zeros((len(self.all_actuators), self.n))  # (n_a, n)
         for k, (spec, ids, bar) in enumerate(
-                zip(self.cylinders, self._pivot_ids, self.four_bars, strict=True)):
+                zip(self.all_actuators, self._pivot_ids, self.four_bars, strict=True)):
             i = spec.joint_index
             if ids is None:
                 jac[k, i] = 1.0 if bar is None else four_bar_length(q[i], bar.vector())[1]
@@ -375,6 +396,45 @@ class Robot:
             j_base, j_rod = (self._linear_jacobian(fid) for fid in ids)
             jac[k] = e @ (j_rod - j_base)
         return jac
+
+    # ----------------------------------------------------------------- deprecated (0.2.0)
+    @property
+    def cylinders(self) -> tuple[ActuatorSpec, ...]:
+        """Deprecated: `all_actuators` (it holds rotary actuators and motors too)."""
+        warn_renamed("Robot.cylinders", "Robot.all_actuators")
+        return self.all_actuators
+
+    @property
+    def actuators(self) -> tuple[ActuatorSpec, ...]:
+        """Deprecated: `valve_actuators` (one per valve, not one per actuator)."""
+        warn_renamed("Robot.actuators", "Robot.valve_actuators")
+        return self.valve_actuators
+
+    @property
+    def valves(self) -> ValveGroups:
+        """Deprecated: `valve_groups`."""
+        warn_renamed("Robot.valves", "Robot.valve_groups")
+        return self.valve_groups
+
+    def cylinder_lengths(self, q: np.ndarray) -> np.ndarray:
+        """Deprecated: `valve_positions` (per valve; rotary entries are angles)."""
+        warn_renamed("Robot.cylinder_lengths", "Robot.valve_positions")
+        return self.valve_positions(q)
+
+    def actuator_jacobian(self, q: np.ndarray) -> np.ndarray:
+        """Deprecated: `valve_jacobian` (J_v, per valve)."""
+        warn_renamed("Robot.actuator_jacobian", "Robot.valve_jacobian")
+        return self.valve_jacobian(q)
+
+    def member_lengths(self, q: np.ndarray) -> np.ndarray:
+        """Deprecated: `all_actuator_positions`."""
+        warn_renamed("Robot.member_lengths", "Robot.all_actuator_positions")
+        return self.all_actuator_positions(q)
+
+    def member_jacobian(self, q: np.ndarray) -> np.ndarray:
+        """Deprecated: `all_actuator_jacobian` (J_a, per actuator)."""
+        warn_renamed("Robot.member_jacobian", "Robot.all_actuator_jacobian")
+        return self.all_actuator_jacobian(q)
 
     def _pivot_delta(self, ids: tuple[int, int]) -> np.ndarray:
         """Rod pin minus base pin, world frame (3,) [m]; placements must be up to date."""
@@ -425,7 +485,7 @@ class Robot:
         ids: list[tuple[int, int] | None] = []
         chains: list[tuple[int, ...]] = []
         bars: list[FourBar | None] = []
-        for spec in self.cylinders:
+        for spec in self.all_actuators:
             bars.append(None)
             if spec.kind in ROTATING_KINDS or spec.linkage is not None:
                 _check_rotary_joint(self.model, spec, source)
@@ -469,7 +529,7 @@ class Robot:
         others at mid-range); one spanning several joints on a grid over their ranges.
         """
         for k, (spec, ids, chain) in enumerate(
-                zip(self.cylinders, self._pivot_ids, self._chains, strict=True)):
+                zip(self.all_actuators, self._pivot_ids, self._chains, strict=True)):
             i = spec.joint_index
             if len(chain) == 1:
                 qs = np.tile(self._q_mid, (RANGE_SAMPLES, 1))  # (N, n)
@@ -487,7 +547,7 @@ class Robot:
             _check_volumes(spec, c, pose, where)
             _check_lever(ja, pose, where)
         self._check_group_levers(source)
-        if len(self.cylinders) > self.n or any(len(chain) > 1 for chain in self._chains):
+        if len(self.all_actuators) > self.n or any(len(chain) > 1 for chain in self._chains):
             self._check_jacobian(source)
 
     def _check_group_levers(self, source: str) -> None:
@@ -496,13 +556,13 @@ class Robot:
         Each member's lever keeps one sign over the range (`_check_lever`); compared at
         mid-range, a member of the other sign would fight the others at every pressure.
         """
-        jac = self.member_jacobian(self._q_mid)  # (n_a, n)
-        for v, group in enumerate(self.valves.members):
-            joint = self.actuators[v].joint_index
-            first = self.cylinders[group[0]]
+        jac = self.all_actuator_jacobian(self._q_mid)  # (n_a, n)
+        for v, group in enumerate(self.valve_groups.members):
+            joint = self.valve_actuators[v].joint_index
+            first = self.all_actuators[group[0]]
             for k in group[1:]:
                 if np.sign(jac[k, joint]) != np.sign(jac[group[0], joint]):
-                    spec = self.cylinders[k]
+                    spec = self.all_actuators[k]
                     raise ModelError(
                         f"{source}: <hydftc:actuator> '{spec.name}': attribute 'valve' = "
                         f"'{spec.valve}' joins '{first.name}', whose lever arm on joint "
@@ -547,12 +607,13 @@ class Robot:
         bounded = tuple(int(j) for j in np.flatnonzero(~self.continuous))
         qs = self._grid(bounded, JACOBIAN_GRID_POSES)  # (N, n)
         pose = self._pose_label(qs, bounded)
-        members = np.array([self.member_jacobian(q) for q in qs])  # (N, n_a, n)
+        members = np.array([self.all_actuator_jacobian(q) for q in qs])  # (N, n_a, n)
         valves = np.array([self._per_valve(jac) for jac in members])  # (N, n_v, n)
-        joints = [spec.joint_index for spec in self.cylinders]
+        joints = [spec.joint_index for spec in self.all_actuators]
         grouped = {k for k, joint in enumerate(joints) if joints.count(joint) > 1}
         spanning = ", ".join(
-            s.name for k, (s, chain) in enumerate(zip(self.cylinders, self._chains, strict=True))
+            s.name
+            for k, (s, chain) in enumerate(zip(self.all_actuators, self._chains, strict=True))
             if len(chain) > 1 or k in grouped
         )  # fmt: skip
         for jac, name in ((members, "J_a"), (valves, "J_v of the valves")):
@@ -571,10 +632,10 @@ class Robot:
     ) -> tuple[np.ndarray, np.ndarray]:
         """Cylinder k's c_k [m] and dc_k/dq_i [m/rad] on its joint i at each row of qs (N, n).
 
-        The values of `member_lengths` and `member_jacobian`, for one cylinder, with one
-        kinematics pass per row; (N,) each.
+        The values of `all_actuator_positions` and `all_actuator_jacobian`, for one actuator,
+        with one kinematics pass per row; (N,) each.
         """
-        i = self.cylinders[k].joint_index
+        i = self.all_actuators[k].joint_index
         bar = self.four_bars[k]
         if bar is not None:
             c, ja = np.array([four_bar_length(q, bar.vector()) for q in qs[:, i]]).T

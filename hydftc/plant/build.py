@@ -39,7 +39,7 @@ def build_plant(
             reaches the plant's pistons as well), else the robot's `cylinder_arrays`.
     """
     if cylinders is None:
-        single = all(len(group) == 1 for group in robot.valves.members)
+        single = all(len(group) == 1 for group in robot.valve_groups.members)
         cylinders = actuators if single else cylinder_arrays(robot)
     names, base, rod, ee = pivot_frame_names(robot)
     tree = export_tree(robot.model, names)
@@ -49,14 +49,14 @@ def build_plant(
         tree=tree,
         actuators=actuators,
         cylinders=cylinders,
-        valve_of=np.array(robot.valves.valve_of, dtype=np.int64),
-        valve_weight=np.array(robot.valves.weight, dtype=float),
+        valve_of=np.array(robot.valve_groups.valve_of, dtype=np.int64),
+        valve_weight=np.array(robot.valve_groups.weight, dtype=float),
         base_frame=base,
         rod_frame=rod,
         end_effector_frame=ee,
         disturbances=disturbances,
         orifice_transition=float(orifice_transition),
         pressure_tolerance=float(pressure_tolerance),
-        valve=valves if valves is not None else ideal_valves(len(robot.actuators)),
+        valve=valves if valves is not None else ideal_valves(len(robot.valve_actuators)),
         stop_at_limit=bool(stop_at_limit),
     )

@@ -41,7 +41,7 @@ UNITS = ("rad", "rad/s", "Pa", "Pa")
 def check_state(params: PlantParams, work: PlantWorkspace, x: np.ndarray) -> tuple[int, int]:
     """Return (status, index) of the first problem found in x, or (STATUS_OK, -1).
 
-    The index is that of the state entry, or of the cylinder (`Robot.cylinders`) for
+    The index is that of the state entry, or of the cylinder (`Robot.all_actuators`) for
     STATUS_END_STOP (checked only if params.stop_at_limit; it overwrites work's kinematics with
     those at x).
     """
@@ -135,7 +135,7 @@ def recorded_end_stop_events(
 
     Args:
         params: The plant that ran.
-        names: Cylinder names (n_a,) (`Robot.cylinders`).
+        names: Cylinder names (n_a,) (`Robot.all_actuators`).
         time: Record times (R,) [s].
         position: Recorded joint positions (R, n) [rad].
     """

@@ -57,19 +57,20 @@ def oracle_derivative(
         x: State [q (n), v (n), P1 (n_v), P2 (n_v)] (2n + 2n_v,).
         u: Valve voltages (n_v,) [V].
     """
-    n, n_v = robot.n, len(robot.actuators)
+    n, n_v = robot.n, len(robot.valve_actuators)
     end = 2 * n + 2 * n_v  # the spool states follow
     q, v = x[:n], x[n : 2 * n]
     p1, p2 = x[2 * n : 2 * n + n_v], x[2 * n + n_v : end]
     out = np.zeros(x.shape[0])
     u = _valve_commands(params.valve, x, u, out, end)
     dist = params.disturbances
-    jac = robot.member_jacobian(q)  # (n_a, n)
+    jac = robot.all_actuator_jacobian(q)  # (n_a, n)
     # The plant's actuator coordinate is the joint angle itself for a rotary actuator (its
-    # mid_length is the mid-range angle); Robot.member_lengths measures it from mid-range.
+    # mid_length is the mid-range angle); Robot.all_actuator_positions measures it from mid-range.
     cyl = params.cylinders
     c = work.cylinder_length
-    c[:] = np.where(cyl.kind == KIND_ROTARY, q[cyl.joint], robot.member_lengths(q))  # (n_a,)
+    c[:] = np.where(cyl.kind == KIND_ROTARY, q[cyl.joint],
+                    robot.all_actuator_positions(q))  # (n_a,)
     c_dot = jac @ v  # (n_a,)
     force = dist.force * profile_value(dist.force_kind, dist.force_onset, 1.0, dist.force_rate, t)
     ee_jacobian = robot.frame_jacobian(robot.end_effector, q)[:3]
@@ -85,7 +86,7 @@ def oracle_derivative(
         end_stop_force(c[k], c_dot[k], cyl.stroke_min[k], cyl.stroke_max[k],
                        cyl.end_stop_stiffness[k], cyl.end_stop_damping[k]) for k in range(len(c))
     ])
-    valve = np.array(robot.valves.valve_of)  # (n_a,): each cylinder at its valve's pressures
+    valve = np.array(robot.valve_groups.valve_of)  # (n_a,): each cylinder at its valve's pressures
     piston = cyl.area_cap * p1[valve] - cyl.area_rod * p2[valve] - friction_act + stops
     tau = (jac.T @ piston + ee_jacobian.T @ force - friction_joint
            - robot.coriolis(q, v) - robot.gravity(q))

@@ -192,9 +192,9 @@ def pivot_frame_names(robot: Robot) -> tuple[list[str], np.ndarray, np.ndarray, 
         (names, base_index (n_a,), rod_index (n_a,), end_effector_index).
     """
     names: list[str] = []
-    base = np.full(len(robot.cylinders), -1, dtype=np.int64)
-    rod = np.full(len(robot.cylinders), -1, dtype=np.int64)
-    for i, spec in enumerate(robot.cylinders):
+    base = np.full(len(robot.all_actuators), -1, dtype=np.int64)
+    rod = np.full(len(robot.all_actuators), -1, dtype=np.int64)
+    for i, spec in enumerate(robot.all_actuators):
         if (spec.kind in ("rotary", "motor") or spec.linkage is not None
                 or spec.base_frame is None or spec.rod_frame is None):  # c from q alone
             continue

@@ -40,7 +40,7 @@ from hydftc.results.record import (
     versions,
     write_record,
 )
-from hydftc.simulation.runner import SimulationOutput, prepare, run_scenario
+from hydftc.simulation.runner import SimulationOutput, prepare, run_closed_loop
 from hydftc.simulation.setup import Scenario
 from hydftc.simulation.trace import Trace
 
@@ -272,7 +272,7 @@ def simulate(
     Args:
         scenario: Built scenario (see `build_scenario`).
         controller: Registered controller name.
-        backend: "compiled", "python" or "oracle" (see `hydftc.simulation.run_scenario`).
+        backend: "compiled", "python" or "oracle" (see `hydftc.simulation.run_closed_loop`).
         registry: Where controller names are looked up.
         progress: Show what happens (for notebooks and scripts): a notice while kernels compile
             on a first run, then a bar of simulated time (a widget in Jupyter). The compiled
@@ -284,13 +284,13 @@ def simulate(
     """
     show = True if progress is None and _progress.interactive() else progress
     if not show:
-        return RunResult.from_output(run_scenario(scenario, controller, backend, registry))
+        return RunResult.from_output(run_closed_loop(scenario, controller, backend, registry))
     robot = Path(scenario.config["robot"]["urdf"]).stem
     with _progress.compile_notice(robot, True):
         prepare(scenario, controller, backend, registry)
     duration = float(scenario.config["simulation"]["duration"])
     with _progress.bar(duration, f"{controller} on {robot}", True, "s", notebook=True) as shown:
-        result = RunResult.from_output(run_scenario(scenario, controller, backend, registry))
+        result = RunResult.from_output(run_closed_loop(scenario, controller, backend, registry))
         shown.update(duration)
         shown.set_postfix_str(f"real-time factor {result.real_time_factor:.3g}")
     return result

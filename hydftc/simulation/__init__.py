@@ -12,7 +12,7 @@ from hydftc.simulation.runner import (
     SimulationOutput,
     loop_settings,
     prepare,
-    run_scenario,
+    run_closed_loop,
 )
 from hydftc.simulation.setup import Scenario, build_scenario
 from hydftc.simulation.trace import Trace
@@ -27,8 +27,8 @@ __all__ = [
     "build_scenario",
     "loop_settings",
     "prepare",
-    "run_scenario",
+    "run_closed_loop",
 ]
 
 # `hydftc.simulate` is the one `simulate` (a RunResult); this one returned a SimulationOutput.
-__getattr__ = renamed_attributes(__name__, {"simulate": "hydftc.simulation.runner:run_scenario"})
+__getattr__ = renamed_attributes(__name__, {"simulate": "hydftc.simulation.runner:run_closed_loop"})

@@ -155,7 +155,7 @@ def prepare(
     backend: str = "compiled",
     registry: ControllerRegistry = default_registry,
 ) -> PreparedRun:
-    """Everything `run_scenario` does before its timed loop, the loop's compilation included.
+    """Everything `run_closed_loop` does before its timed loop, the loop's compilation included.
 
     The compiled loop is called once with no sample: that loads its machine code from numba's
     disk cache, or compiles it (and caches it) on the first run on a machine. Calling this once
@@ -173,10 +173,10 @@ def prepare(
     settings = loop_settings(config)
     context = ControllerContext(
         scenario.robot, model, scenario.reference, settings.period, config["controller"],
-        build_valves(config, len(scenario.robot.actuators)),
+        build_valves(config, len(scenario.robot.valve_actuators)),
     )
     law = registry.make(controller, context)
-    n, n_v = scenario.robot.n, len(scenario.robot.actuators)  # joints, valves
+    n, n_v = scenario.robot.n, len(scenario.robot.valve_actuators)  # joints, valves
     truth = Truth(
         plant, make_workspace(plant), model, make_workspace(model), scenario.reference,
     )
@@ -221,7 +221,7 @@ def backend_name(backend: str) -> str:
     return backend
 
 
-def run_scenario(
+def run_closed_loop(
     scenario: Scenario,
     controller: str,
     backend: str = "compiled",
@@ -247,8 +247,8 @@ def run_scenario(
     status, index, done = run.loop(*run.arguments)
     wall = time.perf_counter() - start
     robot = run.scenario.robot
-    actuators = tuple(a.name for a in robot.actuators)
-    cylinders = tuple(a.name for a in robot.cylinders)
+    actuators = tuple(a.name for a in robot.valve_actuators)
+    cylinders = tuple(a.name for a in robot.all_actuators)
     if status != STATUS_OK:
         message = describe_failure(
             run.plant, status, index, done * run.settings.period, run.x, actuators,
@@ -270,4 +270,4 @@ def plant_steps(settings: LoopSettings, truth: Truth, samples: int) -> tuple[int
     return int(state[ACCEPTED]), int(state[REJECTED])
 
 
-__getattr__ = renamed_attributes(__name__, {"simulate": f"{__name__}:run_scenario"})
+__getattr__ = renamed_attributes(__name__, {"simulate": f"{__name__}:run_closed_loop"})

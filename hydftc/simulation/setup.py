@@ -61,7 +61,7 @@ def build_disturbances(
 ) -> Disturbances:
     """The `[disturbances]` section and the parsed faults as compiled arrays."""
     d = config["disturbances"]
-    n_v = len(robot.actuators)
+    n_v = len(robot.valve_actuators)
     matched = d["matched"]
     amplitudes = np.atleast_1d(np.asarray(matched["amplitudes"], dtype=float))
     periods = np.atleast_1d(np.asarray(matched["periods"], dtype=float))
@@ -122,7 +122,7 @@ def initial_state(config: dict, robot: Robot, reference: SinusoidReference) -> n
     reference_at(reference, 0.0, qd, qd_dot, qd_ddot)
     v0 = qd_dot if config["simulation"]["initial_velocity"] == "reference" else np.zeros(n)
     act = actuator_arrays(robot)
-    force = allocated_forces(robot.actuator_jacobian(qd), act, robot.gravity(qd))
+    force = allocated_forces(robot.valve_jacobian(qd), act, robot.gravity(qd))
     p2 = 0.5 * (act.supply_pressure + act.return_pressure)
     p1 = np.clip((force + act.area_rod * p2) / act.area_cap, act.return_pressure,
                  act.supply_pressure)
@@ -158,16 +158,16 @@ def build_scenario(config: dict, robot: Robot | None = None) -> Scenario:
         "pressure_tolerance": sim["pressure_tolerance"],
         "stop_at_limit": sim["on_limit"] == "stop",
     }
-    valves = build_valves(config, len(robot.actuators))
+    valves = build_valves(config, len(robot.valve_actuators))
     plant = build_plant(
         robot, true_act, dist, per_joint("mismatch.mass_scale", mismatch["mass_scale"], robot.n),
         **common, valves=valves,
     )
     model = build_plant(robot, actuator_arrays(robot), quiet(dist), None, **common,
-                        valves=ideal_valves(len(robot.actuators)))  # the controller's static
+                        valves=ideal_valves(len(robot.valve_actuators)))  # the controller's static
     reference = build_reference(config, robot.n)
     x0 = initial_state(config, robot, reference)
     if valves.second_order:  # spool at rest at its null
-        x0 = np.concatenate([x0, np.zeros(2 * len(robot.actuators))])
+        x0 = np.concatenate([x0, np.zeros(2 * len(robot.valve_actuators))])
     check_reference_range(config, robot.joint_names, robot.q_min, robot.q_max, robot.path.name)
     return Scenario(config, robot, plant, model, reference, x0, faults)

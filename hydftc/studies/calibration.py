@@ -39,7 +39,7 @@ from hydftc.core.errors import ConfigError, SimulationError
 from hydftc.core.schema import per_joint
 from hydftc.faults import fault_types
 from hydftc.model import Robot, load_robot
-from hydftc.simulation import Scenario, build_scenario, run_scenario
+from hydftc.simulation import Scenario, build_scenario, run_closed_loop
 from hydftc.simulation.config import load_config
 from hydftc.simulation.runner import SimulationOutput
 
@@ -160,7 +160,7 @@ def healthy_run(path: str, base: dict, robot: Robot, k: int, seed: int, controll
     config = load_config(path, overrides)
     scenario = build_scenario(config, robot)
     try:
-        return scenario, run_scenario(scenario, controller)
+        return scenario, run_closed_loop(scenario, controller)
     except SimulationError as err:
         raise SimulationError(
             f"{path}: healthy calibration run {k} (seed {seed}) diverged: {err}"
@@ -177,9 +177,9 @@ def regressor_squares(scenario: Scenario, result: SimulationOutput) -> np.ndarra
     trace, act = result.trace, scenario.model.actuators
     stride = max(1, round(REGRESSOR_SAMPLE_PERIOD / result.config["simulation"]["record_period"]))
     rows = np.flatnonzero(watched_rows(result))[::stride]
-    out = np.empty((rows.size, len(scenario.robot.actuators)))
+    out = np.empty((rows.size, len(scenario.robot.valve_actuators)))
     for r, row in enumerate(rows):
-        c = scenario.robot.cylinder_lengths(trace.position[row])  # (n_v,)
+        c = scenario.robot.valve_positions(trace.position[row])  # (n_v,)
         for i in range(out.shape[1]):
             out[r, i] = leakage_regressor(act, i, c[i], trace.pressure_cap[row, i],
                                           trace.pressure_rod[row, i]) ** 2
@@ -228,7 +228,7 @@ def detection_delay(path: str, base: dict, robot: Robot, k: int, extra: dict[str
                       "metrics.faulty_window": [fault["onset"], end]})
     config = load_config(path, {**overrides, "faults": [fault], **extra})
     try:
-        result = run_scenario(build_scenario(config, robot), "proposed")
+        result = run_closed_loop(build_scenario(config, robot), "proposed")
     except SimulationError as err:
         raise SimulationError(f"{path}: reference fault run {k} diverged: {err}") from None
     i = list(names).index(fault["actuator"])
@@ -244,7 +244,7 @@ def healthy_statistics(path: str, base: dict, robot: Robot, runs: int,
 
     An actuator whose residual is never finite gets NaN (see `watchable`).
     """
-    residual = np.full(len(robot.actuators), np.nan)  # (n_v,)
+    residual = np.full(len(robot.valve_actuators), np.nan)  # (n_v,)
     squares = []
     for k in range(runs):
         scenario, result = healthy_run(path, base, robot, k, seed, "bc2", {})
@@ -275,7 +275,7 @@ def calibrate(path: str | Path, runs: int = DEFAULT_RUNS, margin: float = DEFAUL
     start = time.perf_counter()
     base = load_config(path)
     robot = load_robot(base["robot"]["urdf"])
-    names = tuple(a.name for a in robot.actuators)
+    names = tuple(a.name for a in robot.valve_actuators)
     residual, regressor_ms = healthy_statistics(path, base, robot, runs, seed)
     watchable(path, names, residual, regressor_ms)
     thresholds, gains = margin * residual, IDENTIFIER_RATE / regressor_ms  # (n,), (n,)
@@ -288,7 +288,7 @@ def calibrate(path: str | Path, runs: int = DEFAULT_RUNS, margin: float = DEFAUL
                   for k, fault in enumerate(base["faults"])
                   if fault_types.get(fault["type"]).leakage)  # what the detector watches
     return Calibration(
-        path, names, tuple(a.kind for a in robot.actuators), residual, thresholds,
+        path, names, tuple(a.kind for a in robot.valve_actuators), residual, thresholds,
         regressor_ms, gains, alarms, validation_runs, delays, runs, margin,
         base["controller"]["detection_ignore_until"] + watch_time(base),
         time.perf_counter() - start,

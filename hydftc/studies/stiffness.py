@@ -99,9 +99,9 @@ def actuator_estimates(robot: Robot, params: Plant, x: np.ndarray,
     n, act = robot.n, params.actuators
     n_v = act.kind.shape[0]
     q = x[:n]
-    jac = robot.actuator_jacobian(q)  # (n_v, n) [m/rad]
+    jac = robot.valve_jacobian(q)  # (n_v, n) [m/rad]
     inverse_mass = jac @ np.linalg.solve(robot.mass_matrix(q), jac.T)  # (n_v, n_v) [1/kg]
-    lengths = np.where(act.kind == 1, q[act.joint], robot.cylinder_lengths(q))  # (n_v,) [m]
+    lengths = np.where(act.kind == 1, q[act.joint], robot.valve_positions(q))  # (n_v,) [m]
     estimates = []
     for i in range(n_v):
         v1, v2 = chamber_volumes(lengths[i], act.mid_length[i], act.area_cap[i],

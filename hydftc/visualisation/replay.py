@@ -380,8 +380,8 @@ class CylinderDrawing(NamedTuple):
 
 
 def valve_column(robot: Robot, spec: ActuatorSpec) -> int:
-    """The column of a cylinder's signals: its valve's (`Robot.valves`; not its joint's)."""
-    return robot.valves.valve_of[robot.cylinders.index(spec)]
+    """The column of a cylinder's signals: its valve's (`Robot.valve_groups`; not its joint's)."""
+    return robot.valve_groups.valve_of[robot.all_actuators.index(spec)]
 
 
 def _cylinder_drawing(robot: Robot, spec: ActuatorSpec, rod_frame: int) -> CylinderDrawing:
@@ -404,7 +404,7 @@ def cylinder_drawings(robot: Robot) -> list[CylinderDrawing]:
     the linkage's, not a frame); see also `rotary_drawings`.
     """
     return [_cylinder_drawing(robot, spec, robot.model.getFrameId(spec.rod_frame))
-            for spec in robot.cylinders  # both cylinders of a valve group (twin cylinders)
+            for spec in robot.all_actuators  # both cylinders of a valve group (twin cylinders)
             if spec.kind == "cylinder" and spec.linkage is None and spec.rod_frame is not None]
 
 
@@ -439,7 +439,7 @@ def linkage_drawings(robot: Robot) -> list[LinkageDrawing]:
     """The cylinder and the two bars of every four-bar linkage (KIND_LINKAGE actuators)."""
     out = []
     model = robot.model
-    for spec, bar in zip(robot.cylinders, robot.four_bars, strict=True):
+    for spec, bar in zip(robot.all_actuators, robot.four_bars, strict=True):
         if bar is None or spec.linkage is None:
             continue
         joint_id = model.getJointId(robot.joint_names[spec.joint_index])
@@ -491,7 +491,7 @@ class RotaryDrawing(NamedTuple):
 def rotary_drawings(robot: Robot) -> list[RotaryDrawing]:
     """The housing disc of every rotary actuator (revolute joints only)."""
     out = []
-    for spec in robot.cylinders:
+    for spec in robot.all_actuators:
         if spec.kind not in ("rotary", "motor"):
             continue
         joint_id = robot.model.getJointId(robot.joint_names[spec.joint_index])
@@ -716,7 +716,7 @@ def _draw_run(
     # paths, lowest frames, and the base's frames (the hip and its cylinder's base pivot)
     fixed = [frames[k] for k, f in enumerate(model.frames) if f.parentJoint == 0]
     reach = np.vstack([foot, target, lows, np.zeros((1, 3)), *fixed])
-    actuators = tuple(a.name for a in robot.actuators)
+    actuators = tuple(a.name for a in robot.valve_actuators)
     return Drawn(shown.label, data, actuators, reach)
 
 
@@ -808,7 +808,7 @@ def replay_runs(
                 f"robot '{robot.name}' has {robot.n} joints")
     vis = static_visualizer() if vis is None else vis
     datas = [replay_data(r.trace, fps, fault_actuators(
-        r.config.get("faults", []), [a.name for a in robot.actuators], robot.joint_names))
+        r.config.get("faults", []), [a.name for a in robot.valve_actuators], robot.joint_names))
         for r, robot in zip(runs, robots, strict=True)]
     palette, colours, scale = _colours(datas, color_by, pressure_scale)
     anim = Animation(default_framerate=fps * speed)
