@@ -12,7 +12,7 @@ from numba import types
 from numba.extending import intrinsic
 
 from hydftc.compiler.handles import HandleType, by_handle
-from hydftc.compiler.jit import kernel, loop, per_sample
+from hydftc.compiler.jit import compiled, loop, per_sample
 from hydftc.core.errors import CompiledCodeError
 
 
@@ -56,7 +56,7 @@ def _run(o: Outer, out: np.ndarray) -> None:
     _weighted_sum(o, out)
 
 
-@kernel
+@compiled
 def _sum_with_reference_counting(o: Outer) -> float:
     return o.inner.values.sum() + o.inner.matrix.sum()  # arrays loaded in an NRT function
 

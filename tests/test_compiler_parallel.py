@@ -12,7 +12,7 @@ from numba import typeof, types
 
 from hydftc.compiler import parallel
 from hydftc.compiler.handles import HandleType, by_handle
-from hydftc.compiler.jit import kernel
+from hydftc.compiler.jit import compiled
 from hydftc.core.errors import ConfigError
 from hydftc.scenario.reference import SinusoidReference
 
@@ -60,7 +60,7 @@ def test_jobs_are_dealt_to_processes_in_turn():
 
 
 def test_a_local_function_cannot_be_sent_to_a_worker():
-    @kernel
+    @compiled
     def local(x):
         return x
 

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from hydftc.compiler.jit import kernel_inline
+from hydftc.compiler.jit import compiled_inline
 
 
-@kernel_inline
+@compiled_inline
 def select(condition: bool, if_true: float, if_false: float) -> float:
     """`if_true` if `condition` else `if_false` (both already evaluated).
 

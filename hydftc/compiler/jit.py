@@ -17,7 +17,7 @@ compilation keeps reference counting; inlined, they compile with their caller's 
 
 `loop` is for the loops themselves (`run_compiled`, `run_kernel`).
 
-`kernel` (and `kernel_inline`, inlined into its callers) is for compiled functions Python also
+`compiled` (and `compiled_inline`, inlined into its callers) is for compiled functions Python also
 calls: the generic tree passes, the actuator geometry, solvers, one-off set-ups; they keep
 reference counting. `allocating` is for a kernel that allocates and is called from the loop: its
 explicit reference counting keeps the caller's `_nrt=False` from passing down to it.
@@ -42,6 +42,7 @@ import numba as nb
 from numba.core.dispatcher import Dispatcher
 
 from hydftc.compiler.locator import PackageCache
+from hydftc.core.deprecation import renamed_attributes
 
 
 def cached(**options: Any) -> Callable[[Callable], Any]:
@@ -62,6 +63,10 @@ per_sample = cached(_nrt=False)
 per_sample_inline = cached(_nrt=False, inline="always")
 per_sample_scalar = cached(inline="always")
 loop = cached(_nrt=False)
-kernel = cached()
-kernel_inline = cached(inline="always")
+compiled = cached()
+compiled_inline = cached(inline="always")
 allocating = cached(_nrt=True)
+
+# "kernel" is the generated plant kernel's word (hydftc/compiler/NOTES.md, "Words").
+__getattr__ = renamed_attributes(__name__, {"kernel": f"{__name__}:compiled",
+                                            "kernel_inline": f"{__name__}:compiled_inline"})

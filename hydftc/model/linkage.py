@@ -32,7 +32,7 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from hydftc.compiler.jit import kernel
+from hydftc.compiler.jit import compiled
 from hydftc.core.errors import ModelError
 
 LINKAGE_SIZE = 9
@@ -75,7 +75,7 @@ class FourBar(NamedTuple):
                          self.branch])  # fmt: skip
 
 
-@kernel
+@compiled
 def four_bar_pin(q: float, p: np.ndarray) -> tuple[float, float, float, float, float]:
     """The closure of a four-bar at joint angle q [rad]: D, dD/dq and the closure margin.
 
@@ -112,7 +112,7 @@ def four_bar_pin(q: float, p: np.ndarray) -> tuple[float, float, float, float, f
     return px, py, dpx, dpy, h2
 
 
-@kernel
+@compiled
 def four_bar_length(q: float, p: np.ndarray) -> tuple[float, float]:
     """Cylinder length c = |D - E| [m] and lever arm dc/dq [m/rad] at joint angle q [rad].
 

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 
 from hydftc.actuators.parameters import KIND_LINKAGE, KIND_ROTARY
-from hydftc.compiler.jit import kernel
+from hydftc.compiler.jit import compiled
 from hydftc.model.linkage import four_bar_length
 
 
-@kernel
+@compiled
 def actuator_geometry(
     kind: np.ndarray, joint: np.ndarray, base_frame: np.ndarray, rod_frame: np.ndarray,
     linkage: np.ndarray, q: np.ndarray, frame_position: np.ndarray, frame_jacobian: np.ndarray,
@@ -60,7 +60,7 @@ def actuator_geometry(
             ) / c
 
 
-@kernel
+@compiled
 def valve_geometry(
     valve_of: np.ndarray, weight: np.ndarray, cylinder_length: np.ndarray,
     cylinder_jacobian: np.ndarray, length: np.ndarray, jacobian: np.ndarray,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hydftc.compiler.jit import kernel, per_sample
+from hydftc.compiler.jit import compiled, per_sample
 
 
 @per_sample
@@ -40,7 +40,7 @@ def solve_spd(a: np.ndarray, rhs: np.ndarray, work: np.ndarray, out: np.ndarray)
         out[i] = value / work[i, i]
 
 
-@kernel
+@compiled
 def solve_general(a: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> None:
     """Solve a x = rhs by Gaussian elimination with partial pivoting; a and rhs are overwritten.
 

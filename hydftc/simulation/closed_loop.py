@@ -25,7 +25,7 @@ import numpy as np
 
 from hydftc.actuators.valve import limited_command
 from hydftc.compiler.handles import by_handle
-from hydftc.compiler.jit import kernel, loop, per_sample, per_sample_inline
+from hydftc.compiler.jit import compiled, loop, per_sample, per_sample_inline
 from hydftc.compiler.parallel import Call
 from hydftc.compiler.pointers import data_pointer
 from hydftc.controllers.backstepping import (
@@ -130,7 +130,7 @@ def measure(truth: Truth, settings: LoopSettings, t: float, x: np.ndarray, buf: 
     apply_sensor_faults(truth.plant.disturbances.faults, t, buf.held, buf.measured)
 
 
-@kernel
+@compiled
 def seed_noise(seed: int) -> None:
     """Seed numba's generator used by `measure`."""
     np.random.seed(seed)
