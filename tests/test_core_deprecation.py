@@ -22,6 +22,7 @@ MODULE_RENAMES = [  # (module, old name, module of the new name, new name)
     ("hydftc.compiler.references", "by_reference", "hydftc.compiler.handles", "by_handle"),
     ("hydftc.compiler.references", "Reference", "hydftc.compiler.handles", "Handle"),
     ("hydftc.compiler.references", "ReferenceType", "hydftc.compiler.handles", "HandleType"),
+    ("hydftc.compiler", "kernel", "hydftc.compiler.jit", "compiled"),
     ("hydftc.compiler.jit", "kernel", "hydftc.compiler.jit", "compiled"),
     ("hydftc.compiler.jit", "kernel_inline", "hydftc.compiler.jit", "compiled_inline"),
     ("hydftc.studies.convergence", "REFERENCE_STEP", "hydftc.studies.convergence",

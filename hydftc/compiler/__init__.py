@@ -2,15 +2,15 @@
 
 Infrastructure below the model: it imports nothing of hydftc but `hydftc.core.errors` and
 `hydftc.core.atomic`, and the rest of the package knows only its decorators (`per_sample`,
-`per_sample_scalar`, `loop`, `kernel`, `allocating`), `select`, and the calls of
+`per_sample_scalar`, `loop`, `compiled`, `allocating`), `select`, and the calls of
 compiled kernels by address. How a kernel is traced, keyed, cached and debugged:
 `hydftc/compiler/NOTES.md`.
 """
 
-# first: installs the package-stamped cache locator before anything is compiled
+# first: the decorators, each giving its functions the package-stamped disk cache
 from hydftc.compiler.jit import (  # isort: skip
     allocating,
-    kernel,
+    compiled,
     loop,
     per_sample,
     per_sample_scalar,
@@ -25,6 +25,7 @@ from hydftc.compiler.cfuncs import (
     traced_source,
 )
 from hydftc.compiler.pointers import call_from_python, call_kernel3, call_kernel5, data_pointer
+from hydftc.core.deprecation import renamed_attributes
 
 __all__ = [
     "allocating",
@@ -34,8 +35,8 @@ __all__ = [
     "call_kernel5",
     "cfunc_source",
     "clear_kernel_cache",
+    "compiled",
     "data_pointer",
-    "kernel",
     "kernel_directory",
     "load_kernel",
     "loop",
@@ -44,3 +45,5 @@ __all__ = [
     "select",
     "traced_source",
 ]
+
+__getattr__ = renamed_attributes(__name__, {"kernel": "hydftc.compiler.jit:compiled"})  # 0.2.0

@@ -25,7 +25,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hydftc.compiler.jit import kernel, kernel_inline
+from hydftc.compiler.jit import compiled, compiled_inline
 from hydftc.model.tree import JOINT_REVOLUTE, KinematicTree
 
 __all__ = [
@@ -41,11 +41,11 @@ __all__ = [
     "rigid_body_terms_ws",
 ]
 
-_njit = kernel
+_njit = compiled
 # The passes are inlined (numba IR) into the public kernels, and `rigid_body_terms_ws` into its
 # callers: a non-inlined call passes the whole `KinematicTree` by value and reference-counts each
 # of its arrays (~0.2 us per call, measured at n = 3). Costs compile time only.
-_njit_inline = kernel_inline
+_njit_inline = compiled_inline
 
 
 # --- workspace --------------------------------------------------------------------------------

@@ -115,8 +115,9 @@ def _trace_kinematics(
     tree, cyl = params.tree, params.cylinders
     n, nf, n_a = q.shape[0], tree.frame_joint.shape[0], cyl.kind.shape[0]
     n_v = params.actuators.kind.shape[0]
-    # only the shapes matter: the Python body (compiling the allocator took 2.5 s of a cold start)
-    zeros = make_rigid_body_workspace.py_func(tree)
+    # only the shapes matter: the Python body (compiling the allocator took 2.5 s of a cold start;
+    # under NUMBA_DISABLE_JIT=1 the function is its Python body already)
+    zeros = getattr(make_rigid_body_workspace, "py_func", make_rigid_body_workspace)(tree)
     workspace = RigidBodyWorkspace(*(scratch_like(a) for a in zeros))
     mass, bias = scratch_like(np.zeros((n, n))), scratch_like(np.zeros(n))
     positions, jacobians = scratch_like(np.zeros((nf, 3))), scratch_like(np.zeros((nf, 3, n)))
