@@ -8,6 +8,8 @@ from short_scenarios import PAPER_FIG
 import hydftc
 from hydftc import load_config, load_run
 from hydftc.cli import run
+from hydftc.core.errors import SimulationError
+from hydftc.studies import comparison
 
 LIMIT = [  # a broken differentiator drives the knee onto its end stop at 1.35 s
     "--set", "controller.rate_differentiator.lipschitz=1e30",
@@ -80,3 +82,18 @@ def test_run_without_samples_is_one_line(tmp_path):
                                *short])
     assert_one_line_error(code, out, err, 2, "metrics.healthy_window = [0.0, 1e-05] s holds "
                           "no controller sample (the run has no sample)")
+
+
+def test_the_reference_backend_runs_the_oracle_with_a_one_line_notice(monkeypatch):
+    seen = []
+
+    def record(config, controller, backend, **_):
+        seen.append(backend)
+        raise SimulationError(f"{controller}: stopped here")
+
+    monkeypatch.setattr(comparison, "run_controller", record)
+    code, _, err = run_main(["run", CONFIG, "--controller", "proposed", "--backend",
+                             "reference", *TINY])
+    assert (code, seen) == (1, ["oracle"])
+    assert err.splitlines()[0] == (
+        "hydftc: warning: --backend reference is deprecated; use --backend oracle")

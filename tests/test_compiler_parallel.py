@@ -11,19 +11,19 @@ import pytest
 from numba import typeof, types
 
 from hydftc.compiler import parallel
-from hydftc.compiler.jit import kernel
-from hydftc.compiler.references import ReferenceType, by_reference
+from hydftc.compiler.handles import HandleType, by_handle
+from hydftc.compiler.jit import compiled
 from hydftc.core.errors import ConfigError
 from hydftc.scenario.reference import SinusoidReference
 
 REPO = Path(__file__).resolve().parent.parent
 
 
-def test_a_named_tuple_is_typed_as_the_reference_the_loops_receive():
+def test_a_named_tuple_is_typed_as_the_handle_the_loops_receive():
     reference = SinusoidReference(*(np.zeros(2) for _ in range(4)))
-    expected = ReferenceType(typeof(reference))
+    expected = HandleType(typeof(reference))
     assert parallel.numba_type(reference) == expected
-    assert parallel.numba_type(by_reference(reference)) == expected
+    assert parallel.numba_type(by_handle(reference)) == expected
     assert parallel.numba_type(np.zeros(3)) == types.float64[::1]
     assert parallel.numba_type(0) == types.int64 and parallel.numba_type(0.0) == types.float64
 
@@ -60,7 +60,7 @@ def test_jobs_are_dealt_to_processes_in_turn():
 
 
 def test_a_local_function_cannot_be_sent_to_a_worker():
-    @kernel
+    @compiled
     def local(x):
         return x
 

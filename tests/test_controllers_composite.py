@@ -19,7 +19,7 @@ from short_scenarios import PAPER_FIG, SHORT_FIG
 from hydftc.analysis.metrics import run_metrics
 from hydftc.analysis.targets import check_targets
 from hydftc.results.record import FIELDS
-from hydftc.simulation import build_scenario, simulate
+from hydftc.simulation import build_scenario, run_closed_loop
 from hydftc.simulation.config import load_config
 
 # 4 s: observers settled by 1 s, step faults at 2 s (hip) and 3 s (knee), 0.5 s transient windows.
@@ -47,8 +47,8 @@ TIME_TOLERANCE = 1e-12  # [s] the record times are sample instants k * period, c
 def step_runs():
     config = load_config(PAPER_FIG, SHORT_STEP)
     scenario = build_scenario(config)
-    names = tuple(a.name for a in scenario.robot.actuators)
-    return {c: run_metrics(simulate(scenario, c).trace, config, names)
+    names = tuple(a.name for a in scenario.robot.valve_actuators)
+    return {c: run_metrics(run_closed_loop(scenario, c).trace, config, names)
             for c in ("proposed", "bc2", "bca", "composite")}
 
 
@@ -71,7 +71,7 @@ def healthy_scenario():
 
 
 def test_composite_is_bc2_without_detection(healthy_scenario):
-    composite, bc2 = (simulate(healthy_scenario, c) for c in ("composite", "bc2"))
+    composite, bc2 = (run_closed_loop(healthy_scenario, c) for c in ("composite", "bc2"))
     assert np.all(composite.trace.switch == 0.0)
     np.testing.assert_array_equal(composite.trace.error, bc2.trace.error)
     np.testing.assert_array_equal(composite.trace.command, bc2.trace.command)

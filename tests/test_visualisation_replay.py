@@ -151,7 +151,7 @@ def test_animation_frames_speed_and_cylinders_follow_the_pivots(run, leg):
     rows = frame_rows(run.trace.time, fps)
     assert len(rows) == round(DURATION * fps)  # 1 s at 20 fps: frames 0 ... 19 (t < 1 s)
     for cyl in cylinder_drawings(leg):
-        spec = leg.actuators[cyl.actuator]
+        spec = leg.valve_actuators[cyl.actuator]
         barrel = by_path[f"/meshcat/hydftc/hyq_leg/actuators/{cyl.name}/barrel"]
         rod = by_path[f"/meshcat/hydftc/hyq_leg/actuators/{cyl.name}/rod"]
         assert barrel["fps"] == pytest.approx(fps * speed)
@@ -392,7 +392,7 @@ def test_four_bar_is_drawn_closed_at_its_pins(planar3_machine):
     trace.desired[:] = trace.position
     trace.pressure_cap[:], trace.pressure_rod[:] = 8e6, 4e6
     (link,) = linkage_drawings(robot)
-    bar, spec = robot.four_bars[2], robot.actuators[2]
+    bar, spec = robot.four_bars[2], robot.valve_actuators[2]
     assert (link.name, link.actuator) == ("cylinder3", 2) and spec.linkage is not None
     assert not any(cyl.name == "cylinder3" for cyl in cylinder_drawings(robot))
     by_path = clips(replay_trace(trace, {}, robot=robot, fps=10).static_html())

@@ -23,7 +23,7 @@ def test_mesh_transforms_follow_the_two_legs_geometry(leg):
     # its hind legs turn about +z with our sign convention: +z is our joint axis (+y)
     np.testing.assert_allclose(LINK_FROM_HYQ_LEG[:3, 2], [0, 1, 0])
     # the hip-cylinder housing (its +z) points at our hip cylinder's base pivot (+x)
-    base = leg.actuators[0]
+    base = leg.valve_actuators[0]
     pivot = model.frames[model.getFrameId(base.base_frame)].placement.translation
     direction = BASE_FROM_HYQ_HIP[:3, 2]
     assert direction @ pivot / np.linalg.norm(pivot) > 0.99

@@ -38,6 +38,7 @@ from hydftc.cli.reproduce import add_reproduce_command
 from hydftc.cli.run import add_run_command
 from hydftc.cli.sweep import add_sweep_command
 from hydftc.core.errors import HydftcError, SimulationError
+from hydftc.simulation.runner import DEPRECATED_BACKENDS
 
 #: The command whose module imports meshcat, and its line in ``hydftc --help``.
 REPLAY = "replay"
@@ -109,6 +110,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as exit_:  # --help, --version, usage errors
         return exit_.code if isinstance(exit_.code, int) else EXIT_USAGE
     args.command_line = "hydftc " + shlex.join(argv)
+    if getattr(args, "backend", None) in DEPRECATED_BACKENDS:  # one release: a notice, then on
+        new = DEPRECATED_BACKENDS[args.backend]
+        print(f"hydftc: warning: --backend {args.backend} is deprecated; use --backend {new}",
+              file=sys.stderr)
+        args.backend = new
     try:
         return args.handler(args)
     except SimulationError as err:

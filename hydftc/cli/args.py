@@ -16,7 +16,7 @@ from typing import Any
 from hydftc.controllers.registry import registry
 from hydftc.core.atomic import check_writable
 from hydftc.core.errors import ConfigError
-from hydftc.simulation import BACKENDS
+from hydftc.simulation.runner import BACKEND_CHOICES
 
 #: Figure file formats of ``plot`` / ``figures`` (matplotlib savefig formats).
 PLOT_FORMATS = ("png", "pdf", "svg")
@@ -139,7 +139,7 @@ def add_quiet(parser: argparse.ArgumentParser) -> None:
 
 def add_backend(parser: argparse.ArgumentParser) -> None:
     """``--backend compiled|python``."""
-    parser.add_argument("--backend", choices=BACKENDS, default="compiled",
+    parser.add_argument("--backend", choices=BACKEND_CHOICES, default="compiled",
                         help="closed-loop implementation (default: compiled)")
 
 

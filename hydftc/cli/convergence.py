@@ -42,7 +42,7 @@ def add_convergence_command(subparsers: Any) -> argparse.ArgumentParser:
     """Register ``convergence CONFIG [--out MD] [--json FILE] [--jobs N] [--quiet]``."""
     parser = subparsers.add_parser(
         "convergence", help="convergence study of the plant integration",
-        description="Run CONFIG's paper controllers with a reference solution (RK4 at 10 us), "
+        description="Run CONFIG's paper controllers with a converged solution (RK4 at 10 us), "
         "a round-off ensemble around it, RK4 at every step from 25 us to the controller period "
         "and BS3 at several tolerances; compare Tables 3-6, detection times and trajectories; "
         "estimate and measure the stiffest mode; write Markdown and JSON.")

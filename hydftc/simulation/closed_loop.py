@@ -14,8 +14,8 @@ included (a `BacksteppingLaw`: its NamedTuples and the estimates it declares), i
 function; `run_kernel` does the same with any law kept in one flat memory (a `ControllerKernel`:
 called through its address, on n joints and n_v valves, recording the estimates its `Layout`
 declares); both record the estimates the law hands them and nothing else of it. `run_python`
-calls any `Controller.step` from Python and the compiled plant for the rest; `run_reference` is
-`run_python` with the plant integrated in Python from the Pinocchio-based `reference_derivative`
+calls any `Controller.step` from Python and the compiled plant for the rest; `run_oracle` is
+`run_python` with the plant integrated in Python from the Pinocchio-based `oracle_derivative`
 (slow; the oracle for the compiled plant).
 """
 
@@ -26,10 +26,10 @@ from typing import NamedTuple
 import numpy as np
 
 from hydftc.actuators.valve import limited_command
-from hydftc.compiler.jit import kernel, loop, per_sample, per_sample_inline
+from hydftc.compiler.handles import by_handle
+from hydftc.compiler.jit import compiled, loop, per_sample, per_sample_inline
 from hydftc.compiler.parallel import Call
 from hydftc.compiler.pointers import call_law, call_law_joints
-from hydftc.compiler.references import by_reference
 from hydftc.controllers.backstepping import BacksteppingLaw, backstepping_step, law_estimates
 from hydftc.controllers.base import Controller, Estimates
 from hydftc.faults.channels import INTERNAL_LEAKAGE
@@ -37,8 +37,8 @@ from hydftc.faults.table import apply_sensor_faults, channel_value, record_fault
 from hydftc.model.robot import Robot
 from hydftc.plant.checks import STATUS_OK, check_state
 from hydftc.plant.integrator import StepControl, integrate_sample
+from hydftc.plant.oracle import oracle_derivative
 from hydftc.plant.parameters import Plant, PlantParams, PlantWorkspace
-from hydftc.plant.reference import reference_derivative
 from hydftc.scenario.reference import SinusoidReference, reference_position
 from hydftc.simulation.trace import Trace
 from hydftc.simulation.truth import lumped_disturbances
@@ -127,7 +127,7 @@ def measure(truth: Truth, settings: LoopSettings, t: float, x: np.ndarray, buf: 
     apply_sensor_faults(truth.plant.disturbances.faults, t, buf.held, buf.measured)
 
 
-@kernel
+@compiled
 def seed_noise(seed: int) -> None:
     """Seed numba's generator used by `measure`."""
     np.random.seed(seed)
@@ -268,7 +268,7 @@ def compile_jobs(compiled_loop, arguments: tuple) -> tuple[tuple[Call, ...], ...
 
     For `hydftc.compiler.parallel.compile_side_by_side`, largest first: the law, the plant's
     sample (its two large callees first), the measurement. Each call is the loop's own, with
-    arguments of the same types (`arguments`: the loop's, NamedTuples not yet by reference);
+    arguments of the same types (`arguments`: the loop's, NamedTuples not yet by handle);
     `tests/test_compiler_progress.py` checks on an empty cache that the loop then compiles none of
     them.
     """
@@ -300,12 +300,12 @@ def run_python(
 ) -> tuple[int, int, int]:
     """Run the closed loop calling `controller.step` from Python (any controller).
 
-    The compiled steps get the tuples by reference, as in `run_compiled`: the same compiled
+    The compiled steps get the tuples by handle, as in `run_compiled`: the same compiled
     code, and no tuple typed and unboxed field by field at every call from Python.
     """
     seed_noise(settings.seed)
     nan = np.full(buf.u.shape[0], np.nan)
-    truth_r, settings_r, trace_r, buf_r = map(by_reference, (truth, settings, trace, buf))
+    truth_r, settings_r, trace_r, buf_r = map(by_handle, (truth, settings, trace, buf))
     for k in range(settings.samples):
         t = k * settings.period
         measure(truth_r, settings_r, t, x, buf_r)
@@ -320,32 +320,32 @@ def run_python(
     return STATUS_OK, -1, settings.samples
 
 
-def reference_rk4_step(
+def oracle_rk4_step(
     robot: Robot, params: Plant, work: PlantWorkspace, t: float, x: np.ndarray,
     u: np.ndarray, h: float,
 ) -> None:
-    """`rk4_step` in Python on `reference_derivative` (same stages and update formula)."""
-    k1 = reference_derivative(robot, params, work, t, x, u)
-    k2 = reference_derivative(robot, params, work, t + 0.5 * h, x + 0.5 * h * k1, u)
-    k3 = reference_derivative(robot, params, work, t + 0.5 * h, x + 0.5 * h * k2, u)
-    k4 = reference_derivative(robot, params, work, t + h, x + h * k3, u)
+    """`rk4_step` in Python on `oracle_derivative` (same stages and update formula)."""
+    k1 = oracle_derivative(robot, params, work, t, x, u)
+    k2 = oracle_derivative(robot, params, work, t + 0.5 * h, x + 0.5 * h * k1, u)
+    k3 = oracle_derivative(robot, params, work, t + 0.5 * h, x + 0.5 * h * k2, u)
+    k4 = oracle_derivative(robot, params, work, t + h, x + h * k3, u)
     x += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
 
-def run_reference(
+def run_oracle(
     truth: Truth, settings: LoopSettings, controller: Controller, robot: Robot, x: np.ndarray,
     trace: Trace, buf: Buffers,
 ) -> tuple[int, int, int]:
-    """`run_python` with the plant integrated from the Pinocchio reference derivative.
+    """`run_python` with the plant integrated from the Pinocchio oracle derivative.
 
-    The compiled steps get the tuples by reference, as in `run_python` (the same compiled code);
-    the reference plant reads them in Python.
+    The compiled steps get the tuples by handle, as in `run_python` (the same compiled code);
+    the oracle plant reads them in Python.
     """
     seed_noise(settings.seed)
     nan = np.full(buf.u.shape[0], np.nan)
     h = settings.plant_step
-    truth_r, settings_r, trace_r, buf_r = map(by_reference, (truth, settings, trace, buf))
-    plant_r, work_r = by_reference(truth.plant), by_reference(truth.plant_work)
+    truth_r, settings_r, trace_r, buf_r = map(by_handle, (truth, settings, trace, buf))
+    plant_r, work_r = by_handle(truth.plant), by_handle(truth.plant_work)
     for k in range(settings.samples):
         t = k * settings.period
         measure(truth_r, settings_r, t, x, buf_r)
@@ -355,7 +355,7 @@ def run_reference(
         x4_hat, x5_hat, c_hat, s = est if est is not None else (nan, nan, nan, nan)
         bookkeeping(truth_r, settings_r, trace_r, buf_r, k, t, x, x4_hat, x5_hat, c_hat, s)
         for j in range(settings.substeps):
-            reference_rk4_step(robot, truth.plant, truth.plant_work, t + j * h, x, buf.u, h)
+            oracle_rk4_step(robot, truth.plant, truth.plant_work, t + j * h, x, buf.u, h)
         status, index = check_state(plant_r, work_r, x)
         if status != STATUS_OK:
             return status, index, k + 1
