@@ -168,8 +168,8 @@ BAD_EDITS = {
     "unsupported_joint": (
         'type="revolute"',
         'type="floating"',
-        r"joint 'hip_fe' has type JointModelFreeFlyer \(nq = 7, nv = 6\); only revolute \(with "
-        r"limits\), continuous \(driven by a motor\) and prismatic joints are allowed",
+        r"joint 'hip_fe' is of type 'floating' \(6 degrees of freedom\); allowed: revolute "
+        r"\(with limits\), continuous \(driven by a motor\) and prismatic joints$",
     ),
     "stroke_below": (
         'retracted_length="0.281"',

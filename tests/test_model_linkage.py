@@ -130,7 +130,7 @@ J3_LIMIT = '<limit lower="-1.0" upper="1.0" effort="500" velocity="10"/>\n    <d
          r"<hydftc:linkage> of actuator 'cylinder3': attribute 'output' = 'coupler_pin' moves "
          r"with joint j2; allowed: a frame on the child body of joint 'j3' \(j3\)"),
         ([('<joint name="j3" type="revolute">', '<joint name="j3" type="prismatic">')],
-         r"actuator 'cylinder3' with a <hydftc:linkage> is on joint 'j3', a JointModelPY; "
+         r"actuator 'cylinder3' with a <hydftc:linkage> is on joint 'j3', of type 'prismatic'; "
          r"allowed: a revolute joint \(use <hydftc:pivots> for a prismatic one\)"),
         ([('<hydftc:linkage base="cyl3_base"',
            '<hydftc:pivots base="cyl2_base" rod="cyl2_rod"/>\n    '

@@ -405,8 +405,8 @@ def test_rotating_actuators_need_a_revolute_joint(
     old = f'<joint name="{joint}" type="revolute">'
     path = edited_copy(tmp_path, test_robots_dir / f"{name}.urdf",
                        {old: old.replace("revolute", "prismatic")})  # fmt: skip
-    with pytest.raises(ModelError, match=rf"{name}.urdf: {message}, a JointModelPY; allowed: a "
-                       r"revolute joint \(use type=\"cylinder\" for a prismatic one\)"):
+    with pytest.raises(ModelError, match=rf"{name}.urdf: {message}, of type 'prismatic'; "
+                       r"allowed: a revolute joint \(use type=\"cylinder\" for a prismatic one\)"):
         load_robot(path)
 
 

@@ -23,6 +23,7 @@ from hydftc.model.tree import (
     coordinates,
     export_tree,
     scaled_masses,
+    urdf_joint_type,
 )
 
 
@@ -99,7 +100,7 @@ def test_continuous_joints_are_exported_as_revolute() -> None:
 @pytest.mark.parametrize(
     ("kind", "match"),
     [
-        ("floating", r"Joint 'j2' .*FreeFlyer"),
+        ("floating", r"joint 'j2' is of type 'floating'"),
     ],
 )
 def test_unsupported_joint_is_rejected(kind: str, match: str) -> None:
@@ -110,5 +111,14 @@ def test_unsupported_joint_is_rejected(kind: str, match: str) -> None:
 
 def test_floating_base_is_rejected() -> None:
     model = pin.buildModelFromXML(PLANAR3_URDF, pin.JointModelFreeFlyer())
-    with pytest.raises(ModelError, match=r"Joint 'root_joint' .*nq=7, nv=6"):
+    with pytest.raises(ModelError, match=r"joint 'root_joint' is of type 'floating' \(6 degrees"):
         export_tree(model, ["tool"])
+
+
+@pytest.mark.parametrize(("joint", "word"), [
+    (pin.JointModelRX(), "revolute"), (pin.JointModelRevoluteUnaligned(0.0, 0.6, 0.8), "revolute"),
+    (pin.JointModelPZ(), "prismatic"), (pin.JointModelRUBY(), "continuous"),
+    (pin.JointModelFreeFlyer(), "floating"), (pin.JointModelPlanar(), "planar"),
+])
+def test_errors_name_joints_by_their_urdf_type(joint, word):
+    assert urdf_joint_type(joint) == word

@@ -48,6 +48,7 @@ from hydftc.model.tree import (
     Coordinates,
     coordinates,
     joint_kind_and_axis,
+    urdf_joint_type,
 )
 from hydftc.model.urdfdom import build_model
 from hydftc.model.valve_groups import ValveGroups, resolve_valves, valve_groups
@@ -93,9 +94,9 @@ def _joint_infos(model: pin.Model, source: str) -> tuple[dict[str, JointInfo], C
         jid = bad[0]
         joint = model.joints[jid]
         raise ModelError(
-            f"{source}: joint '{model.names[jid]}' has type {joint.shortname()} (nq = "
-            f"{joint.nq}, nv = {joint.nv}); only revolute (with limits), continuous (driven by "
-            "a motor) and prismatic joints are allowed"
+            f"{source}: joint '{model.names[jid]}' is of type '{urdf_joint_type(joint)}' "
+            f"({joint.nv} degrees of freedom); allowed: revolute (with limits), continuous "
+            "(driven by a motor) and prismatic joints"
         ) from None
     infos = {}
     for i, name in enumerate(coords.names):
@@ -123,7 +124,8 @@ def _check_rotary_joint(model: pin.Model, spec: ActuatorSpec, source: str) -> No
             what, hint = "with a <hydftc:linkage>", "use <hydftc:pivots> for a prismatic one"
         raise ModelError(
             f"{source}: actuator '{spec.name}' {what} is on joint "
-            f"'{model.names[jid]}', a {model.joints[jid].shortname()}; allowed: a revolute joint "
+            f"'{model.names[jid]}', of type '{urdf_joint_type(model.joints[jid])}'; allowed: a "
+            "revolute joint "
             f"({hint})"
         )
 

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import difflib
 from collections.abc import Sequence
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -119,6 +119,20 @@ def _build_tree(**fields: np.ndarray) -> KinematicTree:
     )
 
 
+#: URDF's word for a Pinocchio joint model, by the prefix of its short name: errors speak URDF.
+_URDF_JOINT_WORDS = (("JointModelRUB", "continuous"), ("JointModelRevoluteUnbounded", "continuous"),
+                     ("JointModelR", "revolute"), ("JointModelPlanar", "planar"),
+                     ("JointModelP", "prismatic"), ("JointModelFreeFlyer", "floating"),
+                     ("JointModelSpherical", "spherical (not a URDF type)"),
+                     ("JointModelComposite", "composite (not a URDF type)"))
+
+
+def urdf_joint_type(joint: Any) -> str:
+    """The URDF type of a Pinocchio joint model ("revolute", "prismatic", "continuous", ...)."""
+    short = joint.shortname()
+    return next((word for prefix, word in _URDF_JOINT_WORDS if short.startswith(prefix)), short)
+
+
 def joint_kind_and_axis(model: pin.Model, joint_id: int) -> tuple[int, np.ndarray]:
     """Return the kind and unit axis of Pinocchio joint ``joint_id``, or raise `ModelError`."""
     joint = model.joints[joint_id]
@@ -127,9 +141,8 @@ def joint_kind_and_axis(model: pin.Model, joint_id: int) -> tuple[int, np.ndarra
     nq = 2 if kind_name in CONTINUOUS_JOINTS else 1
     if kind_name not in _SUPPORTED_JOINTS or joint.nq != nq or joint.nv != 1:
         raise ModelError(
-            f"Joint '{name}' (Pinocchio id {joint_id}) is a {kind_name} (nq={joint.nq}, "
-            f"nv={joint.nv}); supported: {', '.join(_SUPPORTED_JOINTS)} (URDF 'revolute', "
-            "'continuous' or 'prismatic', not 'floating' or 'planar')."
+            f"joint '{name}' is of type '{urdf_joint_type(joint)}' ({joint.nv} degrees of "
+            "freedom); allowed: 'revolute', 'continuous' or 'prismatic'"
         )
     kind, fixed_axis = _SUPPORTED_JOINTS[kind_name]
     axis = np.asarray(_unaligned_axis(model, joint_id) if fixed_axis is None else fixed_axis,
