@@ -77,3 +77,23 @@ def test_importing_hydftc_leaves_numbas_own_cache_classes_as_they_are():
                             timeout=600, env={**os.environ, "PYTHONPATH": str(REPO)})
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "ok"
+
+
+def test_an_index_naming_a_deprecated_alias_loads_silently(monkeypatch):
+    """A cache written before a rename unpickles through the alias, its warning not raised."""
+    import warnings
+
+    from numba.core import caching
+
+    from hydftc.compiler.locator import TolerantIndex
+
+    def old_index(self):
+        warnings.warn("hydftc.compiler.references.ReferenceType is deprecated",
+                      DeprecationWarning, stacklevel=1)
+        return {"signature": "entry"}
+
+    monkeypatch.setattr(caching.IndexDataCacheFile, "_load_index", old_index)
+    index = TolerantIndex.__new__(TolerantIndex)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert index._load_index() == {"signature": "entry"}

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import warnings
 from pathlib import Path
 
 from numba.core import caching
@@ -81,11 +82,18 @@ class PackageStampedLocator(caching._CacheLocator):
 
 
 class TolerantIndex(caching.IndexDataCacheFile):
-    """numba's index of one function; one naming a type not importable here is empty."""
+    """numba's index of one function; one naming a type not importable here is empty.
+
+    An index written before a rename names the old type: it unpickles through the deprecated
+    alias silently (the warning is for users' code, not for a cache), and one whose type is gone
+    reads as empty, so the function is compiled and re-indexed.
+    """
 
     def _load_index(self) -> dict:
         try:
-            return super()._load_index()
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", DeprecationWarning)
+                return super()._load_index()
         except (ImportError, AttributeError):  # a module or a class of a signature is missing
             return {}
 
