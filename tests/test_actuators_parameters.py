@@ -18,7 +18,7 @@ ROBOTS = ["leg", "planar3", "planar3_rotary", "planar3_machine", "planar3_twin",
 
 def test_leg_arrays_are_its_specs(leg):
     arrays = actuator_arrays(leg)
-    for i, spec in enumerate(leg.actuators):
+    for i, spec in enumerate(leg.valve_actuators):
         assert arrays.kind[i] == KIND_CYLINDER and arrays.joint[i] == spec.joint_index
         assert arrays.area_cap[i] == spec.area_cap and arrays.area_rod[i] == spec.area_rod
         assert arrays.valve_gain[i] == spec.flow_gain * spec.spool_gain
@@ -43,8 +43,8 @@ def test_mismatch_scales_only_bulk_modulus_and_valve_gain(leg):
 @pytest.mark.parametrize("name", ROBOTS)
 def test_arrays_have_one_contiguous_entry_per_valve_or_cylinder(name, request):
     robot = request.getfixturevalue(name)
-    for arrays, m in ((actuator_arrays(robot), len(robot.actuators)),
-                      (cylinder_arrays(robot), len(robot.cylinders))):
+    for arrays, m in ((actuator_arrays(robot), len(robot.valve_actuators)),
+                      (cylinder_arrays(robot), len(robot.all_actuators))):
         for field, value in arrays._asdict().items():
             assert value.shape[0] == m and value.flags.c_contiguous, field
         assert arrays.kind.dtype == arrays.joint.dtype == np.int64
@@ -67,7 +67,7 @@ def test_rotary_motor_and_four_bar_kinds(planar3_rotary, planar3_machine):
 def test_a_valve_group_packs_per_valve_and_per_cylinder(planar3_twin):
     valves, cylinders = actuator_arrays(planar3_twin), cylinder_arrays(planar3_twin)
     assert (valves.kind.shape[0], cylinders.kind.shape[0]) == (3, 4)
-    group = [k for k, v in enumerate(planar3_twin.valves.valve_of) if v == 1]
+    group = [k for k, v in enumerate(planar3_twin.valve_groups.valve_of) if v == 1]
     assert len(group) == 2
     np.testing.assert_allclose(valves.area_cap[1], cylinders.area_cap[group].sum(), rtol=1e-14)
     np.testing.assert_array_equal(cylinders.joint, [0, 1, 1, 2])

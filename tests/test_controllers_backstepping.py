@@ -54,7 +54,7 @@ def test_on_the_reference_the_virtual_force_is_the_inverse_dynamics(controller, 
     virtual_force(params, state, work, t, q)
     torque = (robot.mass_matrix(qd) @ qd_ddot + robot.coriolis(qd, qd_dot)
               + robot.gravity(qd))  # (n,) [N m]
-    expected = np.linalg.solve(robot.actuator_jacobian(qd).T, torque)  # (n_v,) [N]
+    expected = np.linalg.solve(robot.valve_jacobian(qd).T, torque)  # (n_v,) [N]
     np.testing.assert_allclose(work.z2, 0.0, atol=1e-12)
     np.testing.assert_allclose(work.alpha2, expected, rtol=RTOL)
 

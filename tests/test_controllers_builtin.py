@@ -44,7 +44,7 @@ def context(paper_config_path):
 
 
 def test_per_valve_broadcasts_one_value_and_keeps_one_per_valve(planar3_each):
-    assert len(planar3_each.actuators) == 4
+    assert len(planar3_each.valve_actuators) == 4
     values = per_valve(settings_context(planar3_each, gain=2.0), "gain", GAIN_UNITS)
     np.testing.assert_array_equal(values, [2.0] * 4)
     values = per_valve(settings_context(planar3_each, gain=[1, 2, 3, 4]), "gain", GAIN_UNITS)
@@ -89,13 +89,13 @@ def test_a_fresh_law_has_not_started_and_reset_forgets(context):
     law = bc2(context)
     n = context.robot.n
     state = law_state(law.params, n)
-    assert state.started[0] == 0.0 and state.switch.shape == (len(context.robot.actuators),)
+    assert state.started[0] == 0.0 and state.switch.shape == (len(context.robot.valve_actuators),)
     u = law.step(0.0, np.zeros(n), np.full(n, 5e6), np.full(n, 5e6))
     assert u.shape == (n,) and np.all(np.isfinite(u))
     assert law.state.started[0] != 0.0
     law.reset()
     assert law.state.started[0] == 0.0
     work = law_work(law.params, n)
-    assert work.matrix.shape == (n, n) and work.force.shape == (len(context.robot.actuators),)
+    assert work.matrix.shape == (n, n) and work.force.shape == (len(context.robot.valve_actuators),)
     estimates = law.estimates()
     assert all(value.shape == (n,) for value in estimates)

@@ -17,7 +17,7 @@ from hydftc.controllers.kernel import LAW_SIGNATURE, call_kernel
 from hydftc.controllers.registry import ControllerRegistry
 from hydftc.core.errors import ConfigError
 from hydftc.simulation.config import load_config
-from hydftc.simulation.runner import simulate
+from hydftc.simulation.runner import run_closed_loop
 from hydftc.simulation.setup import build_scenario
 
 KP, KI, KD = 200.0, 2000.0, 2.0  # [V/rad], [V/(rad s)], [V s/rad]
@@ -144,7 +144,7 @@ def planar3_each_scenario(paper_config_path, duration=0.3):
 def run(request, registry, paper_config_path):
     scenario = (hyq_scenario() if request.param == "hyq_leg"
                 else planar3_each_scenario(paper_config_path))
-    return scenario, simulate(scenario, "pid_pressure", "compiled", registry)
+    return scenario, run_closed_loop(scenario, "pid_pressure", "compiled", registry)
 
 
 def test_it_runs_in_the_compiled_loop_and_tracks(run):
@@ -180,8 +180,8 @@ def test_its_declared_estimates_are_recorded(run):
 def test_the_python_path_calls_the_same_law(registry, paper_config_path):
     """`step` (through `call_kernel`) and the compiled loop give one run, on n_v != n."""
     scenario = planar3_each_scenario(paper_config_path, duration=0.02)
-    compiled = simulate(scenario, "pid_pressure", "compiled", registry)
-    python = simulate(scenario, "pid_pressure", "python", registry)
+    compiled = run_closed_loop(scenario, "pid_pressure", "compiled", registry)
+    python = run_closed_loop(scenario, "pid_pressure", "python", registry)
     for field in ("position", "command", "mismatched_estimate", "matched_estimate"):
         np.testing.assert_array_equal(getattr(compiled.trace, field),
                                       getattr(python.trace, field))
@@ -231,4 +231,4 @@ def test_a_memory_shorter_than_its_layout_is_refused(paper_config_path):
     declared = LAYOUT.size(3, 4)
     with pytest.raises(ConfigError, match=f"memory has 5 values; its layout declares {declared} "
                        "for 3 joints and 4 valves"):
-        simulate(planar3_each_scenario(paper_config_path), "short", "compiled", reg)
+        run_closed_loop(planar3_each_scenario(paper_config_path), "short", "compiled", reg)

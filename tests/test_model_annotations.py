@@ -313,7 +313,7 @@ def test_a_name_outside_the_pattern_is_refused(
 def test_names_inside_the_pattern_load(tmp_path: Path, robots_dir: Path, name: str) -> None:
     assert re.fullmatch(NAME_PATTERN, name)
     path = write_edited(tmp_path, robots_dir, 'name="hip_cylinder"', f'name="{name}"')
-    assert load_robot(path).actuators[0].name == name
+    assert load_robot(path).valve_actuators[0].name == name
 
 
 @pytest.mark.parametrize("path", sorted(
@@ -321,7 +321,7 @@ def test_names_inside_the_pattern_load(tmp_path: Path, robots_dir: Path, name: s
      *(Path(__file__).parent / "robots").glob("*.urdf")]), ids=lambda p: p.name)
 def test_every_shipped_robot_has_names_inside_the_pattern(path: Path) -> None:
     robot = load_robot(path)
-    for spec in robot.actuators:
+    for spec in robot.all_actuators:
         names = [spec.name, spec.joint, spec.base_frame, spec.rod_frame, spec.valve]
         if spec.linkage is not None:
             names += [spec.linkage.base, spec.linkage.ground, spec.linkage.output]

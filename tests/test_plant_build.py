@@ -53,11 +53,11 @@ def test_a_valve_group_plant_packs_every_cylinder(planar3_twin, quiet_disturbanc
     arrays = actuator_arrays(planar3_twin)
     plant = build_plant(planar3_twin, arrays, quiet_disturbances(planar3_twin),
                         orifice_transition=2e4, pressure_tolerance=1e6, stop_at_limit=1)
-    n_a, n_v = len(planar3_twin.cylinders), len(planar3_twin.actuators)
+    n_a, n_v = len(planar3_twin.all_actuators), len(planar3_twin.valve_actuators)
     assert n_a > n_v
     assert plant.cylinders.area_cap.shape == (n_a,) and plant.actuators is arrays
     np.testing.assert_array_equal(plant.cylinders.area_cap, cylinder_arrays(planar3_twin).area_cap)
-    np.testing.assert_array_equal(plant.valve_of, planar3_twin.valves.valve_of)
+    np.testing.assert_array_equal(plant.valve_of, planar3_twin.valve_groups.valve_of)
     assert plant.valve_weight.sum() == pytest.approx(n_v)
     assert plant.stop_at_limit is True and plant.orifice_transition == 2e4
 

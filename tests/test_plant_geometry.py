@@ -27,7 +27,7 @@ class Geometry:
         names, self.base, self.rod, _ = pivot_frame_names(robot)
         self.tree = export_tree(robot.model, names)
         self.cyl = cylinder_arrays(robot)
-        self.nf, self.n, self.n_a = len(names), robot.n, len(robot.cylinders)
+        self.nf, self.n, self.n_a = len(names), robot.n, len(robot.all_actuators)
 
     def __call__(self, q):
         positions, jacobians = np.empty((self.nf, 3)), np.empty((self.nf, 3, self.n))
@@ -66,9 +66,9 @@ def test_lengths_are_the_robots_member_lengths(name, request):
         q = random_positions(robot, rng)
         length, jacobian = geometry(q)
         # The robot measures a rotary actuator from mid-range; the plant uses q itself.
-        expected = robot.member_lengths(q) + np.where(kind == KIND_ROTARY, mid[joint], 0.0)
+        expected = robot.all_actuator_positions(q) + np.where(kind == KIND_ROTARY, mid[joint], 0.0)
         np.testing.assert_allclose(length, expected, rtol=1e-12, atol=1e-14)
-        np.testing.assert_allclose(jacobian, robot.member_jacobian(q), rtol=1e-10, atol=1e-13)
+        np.testing.assert_allclose(jacobian, robot.all_actuator_jacobian(q), rtol=1e-10, atol=1e-13)
 
 
 def test_leg_cylinder_length_is_the_pin_to_pin_distance(leg):
@@ -76,7 +76,7 @@ def test_leg_cylinder_length_is_the_pin_to_pin_distance(leg):
     q = np.array([0.1, -1.2])  # [rad]
     length, jacobian = geometry(q)
     assert np.all(geometry.cyl.kind == KIND_CYLINDER)
-    for i, spec in enumerate(leg.cylinders):
+    for i, spec in enumerate(leg.all_actuators):
         gap = leg.frame_position(spec.rod_frame, q) - leg.frame_position(spec.base_frame, q)
         assert length[i] == pytest.approx(np.linalg.norm(gap), rel=1e-13)
     assert np.all(jacobian[np.arange(2), geometry.cyl.joint] != 0.0)
@@ -110,11 +110,11 @@ def test_valve_geometry_of_twin_cylinders_is_the_robots_per_valve_rows(planar3_t
     geometry = Geometry(planar3_twin)
     q = np.array([0.1, 0.2, -0.3])  # [rad]
     cyl_length, cyl_jacobian = geometry(q)
-    n_v = len(planar3_twin.actuators)
+    n_v = len(planar3_twin.valve_actuators)
     length, jacobian = np.empty(n_v), np.empty((n_v, 3))
-    valve_geometry(np.array(planar3_twin.valves.valve_of, dtype=np.int64),
-                   np.array(planar3_twin.valves.weight), cyl_length, cyl_jacobian, length,
+    valve_geometry(np.array(planar3_twin.valve_groups.valve_of, dtype=np.int64),
+                   np.array(planar3_twin.valve_groups.weight), cyl_length, cyl_jacobian, length,
                    jacobian)
-    np.testing.assert_allclose(length, planar3_twin.cylinder_lengths(q), rtol=1e-12)
-    np.testing.assert_allclose(jacobian, planar3_twin.actuator_jacobian(q), rtol=1e-10,
+    np.testing.assert_allclose(length, planar3_twin.valve_positions(q), rtol=1e-12)
+    np.testing.assert_allclose(jacobian, planar3_twin.valve_jacobian(q), rtol=1e-10,
                                atol=1e-13)

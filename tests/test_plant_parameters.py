@@ -65,11 +65,11 @@ def test_pivot_frames_of_the_leg(leg):
 def test_rotary_actuators_need_no_pivot_frames(planar3_rotary, planar3_machine):
     for robot in (planar3_rotary, planar3_machine):
         names, base, rod, end_effector = pivot_frame_names(robot)
-        no_pins = [i for i, spec in enumerate(robot.cylinders)
+        no_pins = [i for i, spec in enumerate(robot.all_actuators)
                    if spec.kind in ("rotary", "motor") or spec.linkage is not None]
         assert no_pins
         assert np.all(base[no_pins] == -1) and np.all(rod[no_pins] == -1)
-        assert len(names) == 2 * (len(robot.cylinders) - len(no_pins)) + 1
+        assert len(names) == 2 * (len(robot.all_actuators) - len(no_pins)) + 1
         assert names[end_effector] == robot.end_effector
 
 

@@ -94,7 +94,7 @@ def test_initial_state_holds_gravity_on_the_reference(config, leg, velocity):
     np.testing.assert_array_equal(p2, 0.5 * (act.supply_pressure + act.return_pressure))
     assert np.all((act.return_pressure <= p1) & (p1 <= act.supply_pressure))
     force = act.area_cap * p1 - act.area_rod * p2  # [N]
-    np.testing.assert_allclose(leg.actuator_jacobian(q).T @ force, leg.gravity(q), rtol=1e-10)
+    np.testing.assert_allclose(leg.valve_jacobian(q).T @ force, leg.gravity(q), rtol=1e-10)
 
 
 def test_valves_from_the_valve_section(config):

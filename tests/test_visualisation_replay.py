@@ -617,12 +617,13 @@ def test_live_server_listens_on_loopback_only_and_stops_on_sigterm(run, tmp_path
 
 
 def test_another_host_is_warned_about(run, tmp_path, capsys, monkeypatch):
-    import hydftc.visualisation.replay as module
+    import hydftc.cli.replay as module
 
     def interrupted(*args, **kwargs):
         assert kwargs["host"] == "0.0.0.0"
         raise KeyboardInterrupt
 
+    monkeypatch.setattr(module, "load_run", lambda path: path)
     monkeypatch.setattr(module, "replay", interrupted)
     args = _parser().parse_args(["replay", "run.h5", "--host", "0.0.0.0"])
     assert args.handler(args) == 0
