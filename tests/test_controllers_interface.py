@@ -86,9 +86,9 @@ class PidPressure(Controller):
 
     def __init__(self, context):
         robot, ref = context.robot, context.reference
-        self.n, self.n_v = robot.n, len(robot.actuators)
-        joints = [a.joint_index for a in robot.actuators]
-        jacobian = robot.actuator_jacobian(np.asarray(ref.offset))  # (n_v, n)
+        self.n, self.n_v = robot.n, len(robot.valve_actuators)
+        joints = [a.joint_index for a in robot.valve_actuators]
+        jacobian = robot.valve_jacobian(np.asarray(ref.offset))  # (n_v, n)
         self.initial = LAYOUT.allocate(
             self.n, self.n_v, period=context.period,
             filter=-np.expm1(-context.period / FILTER_TIME), kp=KP, ki=KI, kd=KD,
@@ -150,7 +150,7 @@ def run(request, registry, paper_config_path):
 def test_it_runs_in_the_compiled_loop_and_tracks(run):
     scenario, result = run
     assert result.backend == "compiled"
-    assert len(result.actuator_names) == len(scenario.robot.actuators)
+    assert len(result.actuator_names) == len(scenario.robot.valve_actuators)
     settled = result.trace.error_time >= SETTLE
     worst = np.abs(result.trace.error[settled]).max()
     assert worst < ERROR_BOUND, f"max |e| after {SETTLE} s: {worst:.4g} rad"
@@ -158,7 +158,7 @@ def test_it_runs_in_the_compiled_loop_and_tracks(run):
 
 def test_its_declared_estimates_are_recorded(run):
     scenario, result = run
-    n, n_v = scenario.robot.n, len(scenario.robot.actuators)
+    n, n_v = scenario.robot.n, len(scenario.robot.valve_actuators)
     trace = result.trace
     assert trace.mismatched_estimate.shape[1] == n and trace.matched_estimate.shape[1] == n_v
     # declared: recorded, finite and moving

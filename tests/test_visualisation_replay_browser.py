@@ -180,7 +180,8 @@ SHOWN = """[document.title, window.__ran || [], document.querySelectorAll("img")
 def _hostile_pages(record: Path, workdir: Path, prefix: str) -> dict[str, Path]:
     """The page `hydftc replay` writes for the record twice, and one with a hostile title and
     scene name."""
-    pages = {"record": replay([load_run(record), load_run(record)], html=workdir / f"{prefix}record.html", fps=10)}
+    twice = [load_run(record), load_run(record)]
+    pages = {"record": replay(twice, html=workdir / f"{prefix}record.html", fps=10)}
     result = load_run(record)
     vis = replay_runs([Shown(result.controller, result.trace, result.config)],
                       static_visualizer(HOSTILE_TITLE), fps=10)
