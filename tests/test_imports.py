@@ -74,10 +74,11 @@ def test_only_the_compiler_layer_imports_numba_internals():
 #: The layers in the order the data flows (docs/developer-notes.md gives the reason for each
 #: boundary). A module may import its own layer and the layers before it, never one after it.
 #: Scenario and faults share a level: a fault's time profile is a scenario profile, and the
-#: scenario's disturbances carry the fault table.
+#: scenario's disturbances carry the fault table. Controllers and diagnosers share a level: both
+#: see measurements and the declared model, neither the plant state.
 LEVELS = (("core",), ("compiler",), ("model",), ("actuators",), ("scenario", "faults"), ("plant",),
-          ("estimators",), ("controllers",), ("simulation",), ("analysis",), ("visualisation",),
-          ("results",), ("studies",), ("cli",))
+          ("estimators",), ("controllers", "diagnosers"), ("simulation",), ("analysis",),
+          ("visualisation",), ("results",), ("studies",), ("cli",))
 LAYERS = tuple(layer for level in LEVELS for layer in level)
 
 

@@ -94,7 +94,7 @@ def test_to_pandas_names_columns_after_joints_and_actuators(saved):
     frame = loaded.to_pandas()
     rows, n = loaded.trace.position.shape
     faults = len(loaded.config["faults"])  # one column per faults[k]: its true value
-    assert frame.shape == (rows, 14 * n + faults)  # 13 record signals, the error, the faults
+    assert frame.shape == (rows, 17 * n + faults)  # 16 record signals, the error, the faults
     assert "fault[faults[0] internal_leakage hip_cylinder] [channel unit]" in frame.columns
     assert frame.index.name == "time"
     np.testing.assert_array_equal(frame.index.to_numpy(), loaded.trace.time)

@@ -15,13 +15,12 @@ A factory is called with a `ControllerContext` and returns a `Controller`.
 
 from __future__ import annotations
 
-import difflib
-import importlib
 from collections.abc import Callable
 from importlib.metadata import entry_points
 
 from hydftc.controllers.base import Controller, ControllerContext
 from hydftc.core.errors import RegistryError
+from hydftc.core.registry import closest_name, import_target
 
 Factory = Callable[[ControllerContext], Controller]
 ENTRY_POINT_GROUP = "hydftc.controllers"
@@ -54,7 +53,7 @@ class ControllerRegistry:
             raise RegistryError(self._unknown(name))
         entry = self._entries[name]
         if isinstance(entry, str):
-            entry = _import(name, entry)
+            entry = import_target("controller", name, entry)
             self._entries[name] = entry
         return entry
 
@@ -70,11 +69,8 @@ class ControllerRegistry:
 
     def _unknown(self, name: str) -> str:
         names = sorted(self._entries)
-        # Closest name by difflib's ratio; among equally close names the first in sorted order
-        # (get_close_matches alone would prefer the largest string, 'bca' over 'bc2' for 'bc3').
-        close = difflib.get_close_matches(name, names, n=len(names), cutoff=0.4)
-        best = [c for c in close if _similarity(name, c) == _similarity(name, close[0])]
-        hint = f" Did you mean {min(best)!r}?" if close else ""
+        close = closest_name(name, names)
+        hint = f" Did you mean {close!r}?" if close else ""
         return f"Unknown controller {name!r}; registered: {', '.join(names)}.{hint}"
 
     def _load_plugins(self) -> None:
@@ -83,19 +79,6 @@ class ControllerRegistry:
         self._plugins_loaded = True
         for ep in entry_points(group=ENTRY_POINT_GROUP):
             self._entries.setdefault(ep.name, ep.value)
-
-
-def _similarity(a: str, b: str) -> float:
-    """Similarity ratio of two names by difflib [0, 1]."""
-    return difflib.SequenceMatcher(None, a, b).ratio()
-
-
-def _import(name: str, target: str) -> Factory:
-    module_name, _, attribute = target.partition(":")
-    try:
-        return getattr(importlib.import_module(module_name), attribute)
-    except (ImportError, AttributeError) as err:
-        raise RegistryError(f"controller {name!r}: cannot import {target!r} ({err})") from None
 
 
 def default_registry() -> ControllerRegistry:

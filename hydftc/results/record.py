@@ -31,7 +31,10 @@ Layout (format ``hydftc-run``, version `FORMAT_VERSION`)::
         time (R,) [s], position (R, n) [rad], desired [rad], velocity [rad/s],
         pressure_cap [Pa], pressure_rod [Pa], command [V], mismatched_estimate [rad/s^2],
         mismatched_true [rad/s^2], matched_estimate [N/s], matched_true [N/s],
-        leakage_estimate [m^3/(s sqrt(Pa))], leakage_true [m^3/(s sqrt(Pa))], switch [-]
+        leakage_estimate [m^3/(s sqrt(Pa))], leakage_true [m^3/(s sqrt(Pa))], switch [-],
+        fault_value, measured_position [rad], measured_pressure_cap [Pa],
+        measured_pressure_rod [Pa] (what the controller saw; optional: older records lack
+        them and read back NaN)
     /full_rate/            one row per controller sample (what the metrics use)
         time (N,) [s], error (N, n) [rad]
     /signals/              (version 2) extra named signals, any number, e.g. a fault's true
@@ -134,11 +137,19 @@ FIELDS = (
     Field("switch", "record/switch", "s", "-", "fault detection switch (0/1)", "actuator"),
     Field("fault_value", "record/fault_value", "fault", "channel unit",
           "true value of each faults[k] on its first channel (hydftc.faults.channels)", "fault"),
+    Field("measured_position", "record/measured_position", "q_meas", "rad",
+          "joint position as measured (noise and sensor faults)"),
+    Field("measured_pressure_cap", "record/measured_pressure_cap", "P1_meas", "Pa",
+          "chamber-1 pressure as measured", "actuator"),
+    Field("measured_pressure_rod", "record/measured_pressure_rod", "P2_meas", "Pa",
+          "chamber-2 pressure as measured", "actuator"),
     Field("error_time", "full_rate/time", "t", "s", "controller sample time", ""),
     Field("error", "full_rate/error", "e", "rad", "tracking error q - q_d"),
 )
 #: Fields with one row per record period, except time (the record-rate signals).
-SIGNALS = FIELDS[1:15]
+SIGNALS = FIELDS[1:18]
+#: Datasets a record written before they existed lacks (read back as NaN).
+OPTIONAL_PATHS = frozenset(f.path for f in FIELDS if f.name.startswith("measured_"))
 _ROOT_ATTRS = ("format", "format_version", "controller", "backend", "wall_time", "noise_seed",
                "config", "metrics", "joint_names", "actuator_names", "versions")
 
@@ -315,7 +326,7 @@ def _check_format(handle: h5py.File, path: Path) -> int:
                           f"(this hydftc reads 1..{FORMAT_VERSION})")
     missing = [a for a in _ROOT_ATTRS if a not in handle.attrs]
     missing += [f.path for f in FIELDS if f.path not in handle
-                and not (version == 1 and f.columns == "fault")]
+                and not (version == 1 and f.columns == "fault") and f.path not in OPTIONAL_PATHS]
     if missing:
         raise RecordError(f"{path}: incomplete hydftc run record; missing {', '.join(missing)}")
     return version

@@ -168,6 +168,7 @@ def bookkeeping(
         trace.velocity[r, j] = x[n + j]
         trace.mismatched_estimate[r, j] = x4_hat[j]
         trace.mismatched_true[r, j] = buf.x4[j]
+        trace.measured_position[r, j] = buf.q[j]
     for i in range(n_v):
         trace.pressure_cap[r, i] = x[2 * n + i]
         trace.pressure_rod[r, i] = x[2 * n + n_v + i]
@@ -179,6 +180,8 @@ def bookkeeping(
             truth.plant.disturbances.faults, INTERNAL_LEAKAGE, i, t
         )
         trace.switch[r, i] = s[i]
+        trace.measured_pressure_cap[r, i] = buf.p1[i]
+        trace.measured_pressure_rod[r, i] = buf.p2[i]
     record_fault_values(truth.plant.disturbances.faults, t, trace.fault_value[r])
 
 

@@ -40,6 +40,10 @@ class Trace(NamedTuple):
         switch: Switching term s (R, n_v) [0/1].
         fault_value: Each fault's true value (R, F): faults[k]'s value on its first channel
             [that channel's unit, `hydftc.faults.channels`].
+        measured_position: Joint positions as the controller measured them (R, n) [rad]: with
+            the measurement noise and the sensor faults (`position` is the true state).
+        measured_pressure_cap: P1 as measured (R, n_v) [Pa].
+        measured_pressure_rod: P2 as measured (R, n_v) [Pa].
         error_time: Controller sample times (N,) [s].
         error: Tracking error q - q_d at every controller sample (N, n) [rad].
     """
@@ -59,12 +63,17 @@ class Trace(NamedTuple):
     leakage_true: np.ndarray
     switch: np.ndarray
     fault_value: np.ndarray
+    measured_position: np.ndarray
+    measured_pressure_cap: np.ndarray
+    measured_pressure_rod: np.ndarray
     error_time: np.ndarray
     error: np.ndarray
 
 
 #: The record signals with one column per joint; the others have one per valve.
 JOINT_SIGNALS = ("position", "desired", "velocity", "mismatched_estimate", "mismatched_true")
+#: What the controller saw, recorded beside the true state (the diagnosers' input).
+MEASURED_SIGNALS = ("measured_position", "measured_pressure_cap", "measured_pressure_rod")
 
 
 def allocate_trace(
@@ -81,6 +90,9 @@ def allocate_trace(
         time=np.full(records, np.nan),
         **row,
         fault_value=np.full((records, faults), np.nan),
+        measured_position=np.full((records, n), np.nan),
+        measured_pressure_cap=np.full((records, n_v), np.nan),
+        measured_pressure_rod=np.full((records, n_v), np.nan),
         error_time=np.full(samples, np.nan),
         error=np.full((samples, n), np.nan),
     )
@@ -88,7 +100,7 @@ def allocate_trace(
 
 def truncate(trace: Trace, records: int, samples: int) -> Trace:
     """The first `records` rows and `samples` error samples (after an early stop)."""
-    parts = [a[:records] for a in trace[:15]]
+    parts = [a[:records] for a in trace[:-2]]
     return Trace._make([*parts, trace.error_time[:samples], trace.error[:samples]])
 
 
@@ -98,7 +110,9 @@ def trace_bytes(
     """Memory of `allocate_trace`'s arrays [bytes]: (record rows, controller samples)."""
     n_v = n if valves is None else valves
     signals = len(Trace._fields[1:14])
-    per_row = 1 + n * len(JOINT_SIGNALS) + n_v * (signals - len(JOINT_SIGNALS))
+    measured_valve = len(MEASURED_SIGNALS) - 1  # P1 and P2 per valve; q per joint
+    per_row = (1 + n * (len(JOINT_SIGNALS) + 1)
+               + n_v * (signals - len(JOINT_SIGNALS) + measured_valve))
     per_sample = 1 + n  # error_time + error
     return VALUE_BYTES * records * per_row, VALUE_BYTES * samples * per_sample
 

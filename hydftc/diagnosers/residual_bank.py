@@ -1,0 +1,267 @@
+"""`residual_bank`: structured residuals plus a windowed bank of fault hypotheses.
+
+The isolating diagnoser (docs/diagnosis.md). Offline over a recorded run (numpy), causal in
+every step, so that it can later run in the loop:
+
+1. Residuals r_A, r_B per valve and r_F per joint (`hydftc.diagnosers.residuals`), from the
+   measurements through one causal state-variable filter, at `residual_rate`.
+2. Their noise scale: the same pipeline on the measurements plus the stated sensor noise
+   (`position_noise`, `pressure_noise`, seeded) less the pipeline on the measurements: the
+   residuals' healthy statistics under that noise model, per channel and window.
+3. Every `step` seconds, over the last `window` seconds, normalised by that scale: the
+   bounded valve-gain nuisance (|delta| <= `gain_tolerance`, the declared model uncertainty)
+   is fitted and removed; a channel whose mean square is still above `detection_factor`^2
+   (the noise alone gives about 1) detects a fault.
+4. Signal checks for what no direction describes: a sensor whose samples stop changing
+   (stuck), a sensor whose sample-to-sample noise exceeds `noise_factor` times the stated noise
+   (a noise burst).
+5. Otherwise every hypothesis of the bank (`hydftc.diagnosers.hypotheses`) is fitted alone
+   (with the nuisance); the best is the verdict if it explains at least `explained_min` of the
+   energy and beats the best hypothesis of any other (type, location) by `margin_min`, else the
+   verdict is "unknown".
+6. A verdict holding over `confirm_windows` consecutive windows becomes an alarm (a new alarm
+   each time the confirmed verdict changes).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from hydftc.core.schema import Field, nonnegative, positive
+from hydftc.diagnosers.base import UNKNOWN, Alarm, Diagnoser, Measurements, check_measurements
+from hydftc.diagnosers.hypotheses import (
+    FACTORIES,
+    Hypothesis,
+    Pipeline,
+    WindowFit,
+    fit_window,
+    gain_nuisance,
+)
+from hydftc.diagnosers.residuals import residual_model
+from hydftc.diagnosers.state_variable_filter import make_filter, sample_period
+
+#: Stated noise model (standard deviations): the position and pressure noise of the issue's
+#: evaluation (docs/diagnosis.md), close to HyQ's encoders and pressure transducers.
+POSITION_NOISE = 1.0e-4  # [rad]
+PRESSURE_NOISE = 2.0e4  # [Pa]
+#: Stated model uncertainty: valve flow gain within +-15 % of its nominal value [-].
+GAIN_TOLERANCE = 0.15
+#: Decision constants of the diagnosis notes' logic (Blanke et al.; Gayaka & Yao 2008): a
+#: hypothesis is accepted if it explains at least 90 % of the residual energy above noise and
+#: beats the best other (type, location) by 0.2 of it; otherwise the answer is "unknown".
+EXPLAINED_MIN = 0.9
+MARGIN_MIN = 0.2
+#: A runner-up closer than MARGIN_MIN is still rejected when it leaves at least LEFTOVER_RATIO
+#: times the best's leftover energy and at least LEFTOVER_MIN times the stated noise's energy
+#: over the window: at a high signal-to-noise ratio a few per cent of unexplained fault energy
+#: are far above the noise (the notes' margin was set at a signal-to-noise ratio of ~35; the
+#: healthy model error of these residuals is about the stated noise, hence the ratio).
+LEFTOVER_RATIO = 10.0
+LEFTOVER_MIN = 1.0
+#: A channel detects when its windowed RMS after the nuisance exceeds 3x the stated noise's.
+DETECTION_FACTOR = 3.0
+#: A sensor burst: sample-to-sample noise above 5x the stated noise (3x the stated noise is a
+#: noisy but healthy sensor in the false-alarm study).
+NOISE_FACTOR = 5.0
+#: A stuck sensor: at least this share of a window's increments exactly zero (a noisy sensor
+#: never repeats a sample).
+STUCK_SHARE = 0.5
+#: State-variable filter: third order (q'' needed), 25 Hz: above the references (<= 1 Hz) and
+#: their harmonics, below the pressure noise's band.
+FILTER_ORDER = 3
+FILTER_BANDWIDTH = 2.0 * math.pi * 25.0  # [rad/s]
+#: Smallest noise scale of a channel (a noise-free run) [m^3/s, N m, Pa]: 1/700 of the smallest
+#: catalogue leak flow, a millinewton metre, a kilopascal.
+FLOW_FLOOR, TORQUE_FLOOR, PRESSURE_FLOOR = 1.0e-9, 1.0e-3, 1.0e3
+#: Var of a second difference of white noise / its variance [-] (1 + 4 + 1).
+SECOND_DIFFERENCE_GAIN = 6.0
+
+
+class Verdict(NamedTuple):
+    """One window's answer: type, location, mode, magnitude, explained, runner-up."""
+
+    fault_type: str
+    location: str
+    mode: str
+    magnitude: float
+    explained: float
+    runner_up: str
+    runner_up_explained: float
+
+    @property
+    def key(self) -> tuple[str, str, str]:
+        """What must hold over the confirming windows."""
+        return self.fault_type, self.location, self.mode
+
+
+class ResidualBank(Diagnoser):
+    """Isolating diagnoser: structured residuals and a hypothesis bank (module docstring)."""
+
+    name = "residual_bank"
+    description = "structured residuals r_A, r_B, r_F and a windowed least-squares hypothesis bank"
+    parameters = {
+        "filter_bandwidth": positive("rad/s", FILTER_BANDWIDTH),
+        "residual_rate": positive("Hz", 500.0),
+        "window": positive("s", 0.5),
+        "step": positive("s", 0.1),
+        "start": nonnegative("s", 0.5),
+        "position_noise": nonnegative("rad", POSITION_NOISE),
+        "pressure_noise": nonnegative("Pa", PRESSURE_NOISE),
+        "gain_tolerance": Field("float", GAIN_TOLERANCE, "-", 0.0, 1.0),
+        "detection_factor": positive("-", DETECTION_FACTOR),
+        "noise_factor": positive("-", NOISE_FACTOR),
+        "explained_min": Field("float", EXPLAINED_MIN, "-", 0.0, 1.0),
+        "margin_min": Field("float", MARGIN_MIN, "-", 0.0, 1.0),
+        "confirm_windows": Field("int", 2, "", 1, 100),
+        "force_balance": Field("bool", True),
+        "load_force": Field("floats", [0.0, 0.0, 0.0], "N", length=3),
+        "load_rate": nonnegative("1/s", 0.0),
+        "friction": Field("bool", True),
+        "joint_velocity_scale": positive("rad/s", 1.0),
+        "actuator_velocity_scale": positive("m/s", 1.0),
+        "orifice_transition": positive("Pa", 1.0e4),
+        "seed": Field("int", 0, "", 0, 2**32 - 1),
+    }
+
+    def analyse(self, measurements: Measurements) -> Analysis:
+        """Residuals, noise scales, hypotheses and the per-window fits (for reports, tests)."""
+        p = self.params
+        meas = check_measurements(measurements, self.robot)
+        period = sample_period(meas.time)
+        stride = max(1, round(1.0 / (p["residual_rate"] * period)))
+        rows = np.arange(0, meas.time.size, stride)
+        model = residual_model(self.robot, p["orifice_transition"], p["friction"],
+                               p["joint_velocity_scale"], p["actuator_velocity_scale"],
+                               np.asarray(p["load_force"]), p["load_rate"])
+        filt = make_filter(p["filter_bandwidth"], FILTER_ORDER, period)
+        pipe = Pipeline(self.robot, model, filt, meas, rows, p["force_balance"])
+        hypotheses = [h for factory in FACTORIES for h in factory(pipe)]
+        return Analysis(pipe, hypotheses, gain_nuisance(pipe), self._noise_scale(pipe))
+
+    def _noise_scale(self, pipe: Pipeline) -> np.ndarray:
+        """The stated noise's residual per row and channel (R, C), from a seeded noise draw."""
+        meas, p = pipe.meas, self.params
+        rng = np.random.default_rng(p["seed"])
+        noisy = meas._replace(
+            q=meas.q + rng.normal(0.0, p["position_noise"], meas.q.shape),
+            p1=meas.p1 + rng.normal(0.0, p["pressure_noise"], meas.p1.shape),
+            p2=meas.p2 + rng.normal(0.0, p["pressure_noise"], meas.p2.shape),
+            supply_pressure=None if meas.supply_pressure is None else meas.supply_pressure
+            + rng.normal(0.0, p["pressure_noise"], meas.supply_pressure.shape),
+        )
+        return pipe.rerun(noisy) - pipe.stacked(pipe.base)
+
+    def diagnose(self, measurements: Measurements) -> tuple[Alarm, ...]:
+        """Alarms over the run, in time order (module docstring)."""
+        analysis = self.analyse(measurements)
+        alarms: list[Alarm] = []
+        streak: list[Verdict] = []
+        last: tuple[str, str, str] | None = None
+        for end, verdict in self.verdicts(analysis):
+            if verdict is None:
+                streak = []
+                continue
+            streak = [v for v in streak if v.key == verdict.key] + [verdict]
+            if len(streak) >= self.params["confirm_windows"] and verdict.key != last:
+                last = verdict.key
+                alarms.append(Alarm(end, verdict.fault_type, verdict.location,
+                                    verdict.magnitude, verdict.explained, verdict.runner_up,
+                                    verdict.runner_up_explained, verdict.mode))
+        return tuple(alarms)
+
+    def verdicts(self, analysis: Analysis) -> list[tuple[float, Verdict | None]]:
+        """(window end [s], verdict or None for healthy) for every window."""
+        p, pipe = self.params, analysis.pipeline
+        time = pipe.base.time
+        z_all = pipe.stacked(pipe.base)
+        floors = self._floors(pipe)
+        out: list[tuple[float, Verdict | None]] = []
+        width = max(2, round(p["window"] * p["residual_rate"]))
+        hop = max(1, round(p["step"] * p["residual_rate"]))
+        first = int(np.searchsorted(time, p["start"])) + width
+        for end in range(first, time.size + 1, hop):
+            w = slice(end - width, end)
+            scale = np.maximum(np.sqrt(np.mean(analysis.noise[w] ** 2, axis=0)), floors)
+            fit = fit_window(z_all[w] / scale,
+                             [h.direction[w] / scale for h in analysis.hypotheses],
+                             analysis.nuisance[w] / scale[None, :, None],
+                             p["gain_tolerance"], analysis.hypotheses)
+            raw = pipe.rows[w.start], pipe.rows[end - 1] + 1
+            out.append((float(time[end - 1]), self._verdict(analysis, fit, raw)))
+        return out
+
+    def _floors(self, pipe: Pipeline) -> np.ndarray:
+        n, n_v = self.robot.n, len(self.robot.actuators)
+        floors = [FLOW_FLOOR] * (2 * n_v) + ([TORQUE_FLOOR] * n if pipe.force else [])
+        return np.array(floors + ([PRESSURE_FLOOR] * n_v
+                                  if pipe.meas.supply_pressure is not None else []))
+
+    def _verdict(self, analysis: Analysis, fit: WindowFit, raw: tuple[int, int]) \
+            -> Verdict | None:
+        """The window's verdict from its fit and the raw samples [raw[0], raw[1])."""
+        p = self.params
+        checked = self._signal_check(analysis.pipeline.meas, slice(*raw))
+        if checked is not None:
+            return checked
+        if not np.any(fit.unexplained > p["detection_factor"] ** 2):
+            return None
+        hyps = analysis.hypotheses
+        order = np.argsort(-fit.explained)
+        best = hyps[order[0]]
+        others = [k for k in order[1:] if (hyps[k].fault_type, hyps[k].location)
+                  != (best.fault_type, best.location)]
+        runner = hyps[others[0]] if others else None
+        second = float(fit.explained[others[0]]) if others else -math.inf
+        explained = float(fit.explained[order[0]])
+        runner_label = runner.label if runner is not None else ""
+        separated = explained - second >= p["margin_min"] or (
+            others and fit.leftover[others[0]] >= LEFTOVER_MIN
+            and fit.leftover[others[0]] >= LEFTOVER_RATIO * fit.leftover[order[0]])
+        if explained < p["explained_min"] or not separated:
+            return Verdict(UNKNOWN, "", "", math.nan, explained, runner_label, second)
+        return Verdict(best.fault_type, best.location, best.mode,
+                       best.magnitude(float(fit.parameters[order[0]])), explained,
+                       runner_label, second)
+
+    def _signal_check(self, meas: Measurements, raw: slice) -> Verdict | None:
+        """Stuck or noise-burst sensors over the raw samples of the window."""
+        p = self.params
+        robot = self.robot
+        sensors = [("position_sensor", j, meas.q[raw, k], p["position_noise"])
+                   for k, j in enumerate(robot.joint_names)]
+        for field, chamber in (("p1", "cap"), ("p2", "rod")):
+            sensors += [("pressure_sensor", f"{spec.name} {chamber}",
+                         getattr(meas, field)[raw, i], p["pressure_noise"])
+                        for i, spec in enumerate(robot.actuators)]
+        for fault_type, location, y, std in sensors:
+            steps = np.diff(y)
+            if steps.size and np.mean(steps == 0.0) >= STUCK_SHARE:
+                share = float(np.mean(steps == 0.0))
+                return Verdict(fault_type, location, "stuck", math.nan, share, "", math.nan)
+            if std > 0.0 and y.size > 2:
+                sigma = math.sqrt(np.mean(np.diff(y, 2) ** 2) / SECOND_DIFFERENCE_GAIN)
+                if sigma > p["noise_factor"] * std:
+                    extra = math.sqrt(max(sigma**2 - std**2, 0.0))
+                    return Verdict(fault_type, location, "noise", extra,
+                                   1.0 - (std / sigma) ** 2, "", math.nan)
+        return None
+
+
+class Analysis(NamedTuple):
+    """What `ResidualBank.analyse` computed once per run.
+
+    Attributes:
+        pipeline: The residual pipeline (its base residuals at the rows).
+        hypotheses: The bank.
+        nuisance: The valve-gain nuisance directions (R, C, n_v).
+        noise: The stated noise's residual (R, C).
+    """
+
+    pipeline: Pipeline
+    hypotheses: list[Hypothesis]
+    nuisance: np.ndarray
+    noise: np.ndarray
+
