@@ -9,7 +9,9 @@ values are never read.
 
 from __future__ import annotations
 
-from typing import Any
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -49,3 +51,90 @@ def diagnose_trace(
 ) -> tuple[Alarm, ...]:
     """Run the registered `diagnoser` with `params` on a recorded run's measurements."""
     return registry.make(diagnoser, robot, **params).diagnose(measurements_of(trace))
+
+
+class Truth(NamedTuple):
+    """What a scored run's fault was (for the evaluation only; a diagnoser never sees it).
+
+    Attributes:
+        fault_type: Fault type name, or "none" for a healthy run.
+        location: Its location as an `Alarm` names it.
+        mode: Sensor-fault mode, else "".
+        onset: Onset [s] (inf for a healthy run).
+    """
+
+    fault_type: str
+    location: str
+    mode: str
+    onset: float
+
+
+class Score(NamedTuple):
+    """A diagnoser's alarms on one run against its fault.
+
+    Attributes:
+        truth: The run's fault.
+        false_alarms: Alarms before the onset (all of a healthy run's).
+        detection_delay: First alarm at or after the onset, less the onset [s] (NaN: none).
+        isolation_delay: First alarm naming a type, less the onset [s] (NaN: none).
+        diagnosed: "type location (mode)" of that first isolating alarm, "unknown" if every
+            alarm after the onset was unknown, "none" if there was none.
+        correct: Whether it names the true type and location.
+        magnitude: Its estimated magnitude [type unit].
+        true_magnitude: The fault's true value then [type unit] (NaN if not comparable).
+    """
+
+    truth: Truth
+    false_alarms: int
+    detection_delay: float
+    isolation_delay: float
+    diagnosed: str
+    correct: bool
+    magnitude: float
+    true_magnitude: float
+
+
+def fault_truth(entry: Mapping[str, Any] | None) -> Truth:
+    """The `Truth` of one `[[faults]]` entry (None: healthy), locations named as alarms do."""
+    if not entry:
+        return Truth("none", "", "", math.inf)
+    kind = entry["type"]
+    if kind == "external_leakage" or kind == "pressure_sensor":
+        location = f"{entry['actuator']} {entry.get('chamber', 'cap')}"
+    elif kind == "supply_pressure_drop":
+        location = f"supply {entry['supply']}" if entry.get("supply") else entry["actuator"]
+    elif kind == "position_sensor":
+        location = entry["joint"]
+    else:
+        location = entry["actuator"]
+    mode = entry.get("mode", "bias") if kind.endswith("_sensor") else ""
+    return Truth(kind, location, mode, float(entry.get("onset", 0.0)))
+
+
+def true_magnitude(truth: Truth, trace: Trace, time: float) -> float:
+    """The fault's value at `time` in its type's unit, from the record (first fault)."""
+    if truth.fault_type == "none" or trace.fault_value.shape[1] == 0 or truth.mode in (
+            "stuck", "noise"):
+        return math.nan
+    row = min(int(np.searchsorted(trace.time, time)), trace.time.size - 1)
+    value = float(trace.fault_value[row, 0])
+    return 1.0 - value if truth.fault_type == "valve_gain_loss" else value
+
+
+def score(alarms: Sequence[Alarm], truth: Truth, trace: Trace) -> Score:
+    """The alarms of one run scored against its fault."""
+    before = [a for a in alarms if a.time < truth.onset]
+    after = [a for a in alarms if a.time >= truth.onset]
+    isolating = [a for a in after if a.isolated]
+    nan = math.nan
+    if not after:
+        return Score(truth, len(before), nan, nan, "none", False, nan, nan)
+    detected = after[0].time - truth.onset
+    if not isolating:
+        return Score(truth, len(before), detected, nan, "unknown", False, nan, nan)
+    first = isolating[0]
+    mode = f" ({first.mode})" if first.mode else ""
+    correct = (first.fault_type, first.location) == (truth.fault_type, truth.location)
+    return Score(truth, len(before), detected, first.time - truth.onset,
+                 f"{first.fault_type} {first.location}{mode}", correct, first.magnitude,
+                 true_magnitude(truth, trace, first.time))

@@ -11,6 +11,7 @@ Commands::
     hydftc figures CONFIG --out DIR [--controllers A,B] [--formats png] [--jobs N] [--set K=V ...]
     hydftc sweep STUDY --out DIR [--scheduler ADDRESS] [--jobs N] [--backend B] [--dry-run]
     hydftc report DIR [--out DIR/report] [--rmse-limit DEG]
+    hydftc isolability ROBOT [--config CONFIG] [--unknown-load] [--out FILE]
 
 ``run --out DIR`` and ``compare --out DIR`` also save each run as the HDF5 record
 ``DIR/<controller>.h5`` (layout in `hydftc.results.record`); ``plot`` draws Figures 6-14 from
@@ -82,6 +83,7 @@ from hydftc.analysis.report import (
     reproduction_markdown,
     tables_text,
 )
+from hydftc.cli.isolability import add_isolability_command
 from hydftc.compiler import progress as progress_
 from hydftc.controllers.registry import registry
 from hydftc.core.atomic import check_writable, write_atomic
@@ -788,6 +790,7 @@ def build_parser(command: str | None = REPLAY) -> argparse.ArgumentParser:
     _add_replay(sub, command)
     add_calibrate_command(sub)
     add_convergence_command(sub)
+    add_isolability_command(sub)
     return parser
 
 

@@ -53,6 +53,12 @@ STEP_BIAS = 0.1  # [V] (catalogue: 0.23 and 0.66 V)
 STEP_POSITION = 1.0e-3  # [rad] (catalogue: 5 and 20 mrad)
 STEP_PRESSURE = 1.0e5  # [Pa] (catalogue: 0.32 and 1.6 MPa)
 STEP_PRESSURE_GAIN = 0.01  # [-] (catalogue: -0.05 and -0.2)
+#: Range over which a sensor fault's first-order direction is trusted, |parameter| <= range:
+#: the residuals are nonlinear in q (gravity, levers) and a larger fitted bias is a linear
+#: model's extrapolation, not a plausible sensor fault (catalogue: up to 20 mrad, 1.6 MPa, 20 %).
+RANGE_POSITION = 0.05  # [rad]
+RANGE_PRESSURE = 4.0e6  # [Pa]
+RANGE_PRESSURE_GAIN = 0.5  # [-]
 
 
 @dataclass(frozen=True)
@@ -114,7 +120,7 @@ class Pipeline:
         valves = [spec.name for spec in self.robot.actuators]
         names = [f"r_A {v}" for v in valves] + [f"r_B {v}" for v in valves]
         names += [f"r_F {j}" for j in self.robot.joint_names] if self.force else []
-        return names + ([f"r_S {v}" for v in valves] if self.meas.supply_pressure is not None
+        return names + ([f"r_P {v}" for v in valves] if self.meas.supply_pressure is not None
                         else [])
 
     def rerun(self, meas: Measurements, kin: Kinematics | None = None) -> np.ndarray:
@@ -162,7 +168,7 @@ def plant_hypotheses(pipe: Pipeline) -> list[Hypothesis]:
         drop = np.zeros(n_v)
         drop[members] = STEP_SUPPLY
         direction = pipe.chamber_direction(STEP_SUPPLY, supply_drop=drop)
-        if pipe.meas.supply_pressure is not None:  # r_S = P_s,measured - P_s,nominal
+        if pipe.meas.supply_pressure is not None:  # r_P = P_s,measured - P_s,nominal
             direction[:, -n_v:][:, members] = -1.0
         out.append(Hypothesis("supply_pressure_drop", f"supply {supply}", "", direction,
                               0.0, np.inf))
@@ -180,16 +186,18 @@ def sensor_hypotheses(pipe: Pipeline) -> list[Hypothesis]:
         shifted[:, j] += STEP_POSITION  # H has unit DC gain: the filtered q shifts as much
         kin = kinematics(pipe.robot, shifted, pipe.signals.qd)
         direction = (pipe.rerun(meas._replace(q=q), kin) - base) / STEP_POSITION
-        out.append(Hypothesis("position_sensor", joint, "bias", direction, -np.inf, np.inf))
+        out.append(Hypothesis("position_sensor", joint, "bias", direction, -RANGE_POSITION,
+                              RANGE_POSITION))
     for i, spec in enumerate(pipe.robot.actuators):
         for chamber, field in zip(CHAMBERS, ("p1", "p2"), strict=True):
             location = f"{spec.name} {chamber}"
-            for mode, step in (("bias", STEP_PRESSURE), ("gain", STEP_PRESSURE_GAIN)):
+            for mode, step, bound in (("bias", STEP_PRESSURE, RANGE_PRESSURE),
+                                      ("gain", STEP_PRESSURE_GAIN, RANGE_PRESSURE_GAIN)):
                 p = getattr(meas, field).copy()
                 p[:, i] += step if mode == "bias" else step * p[:, i]
                 direction = (pipe.rerun(meas._replace(**{field: p}), pipe.kin) - base) / step
                 out.append(Hypothesis("pressure_sensor", location, mode, direction,
-                                      -np.inf if mode == "bias" else -1.0, np.inf))
+                                      -bound, bound))
     return out
 
 

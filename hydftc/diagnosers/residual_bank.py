@@ -76,6 +76,8 @@ FILTER_BANDWIDTH = 2.0 * math.pi * 25.0  # [rad/s]
 #: Smallest noise scale of a channel (a noise-free run) [m^3/s, N m, Pa]: 1/700 of the smallest
 #: catalogue leak flow, a millinewton metre, a kilopascal.
 FLOW_FLOOR, TORQUE_FLOOR, PRESSURE_FLOOR = 1.0e-9, 1.0e-3, 1.0e3
+#: Consecutive windows a verdict must hold (windows overlap: 3 of 0.5 s every 0.1 s span 0.7 s).
+CONFIRM_WINDOWS = 3
 #: Var of a second difference of white noise / its variance [-] (1 + 4 + 1).
 SECOND_DIFFERENCE_GAIN = 6.0
 
@@ -115,7 +117,7 @@ class ResidualBank(Diagnoser):
         "noise_factor": positive("-", NOISE_FACTOR),
         "explained_min": Field("float", EXPLAINED_MIN, "-", 0.0, 1.0),
         "margin_min": Field("float", MARGIN_MIN, "-", 0.0, 1.0),
-        "confirm_windows": Field("int", 2, "", 1, 100),
+        "confirm_windows": Field("int", CONFIRM_WINDOWS, "", 1, 100),
         "force_balance": Field("bool", True),
         "load_force": Field("floats", [0.0, 0.0, 0.0], "N", length=3),
         "load_rate": nonnegative("1/s", 0.0),

@@ -14,7 +14,7 @@ is known (a swing leg, an arm moving freely or carrying a known force F at its e
     r_F = J_v^T (A1 P1 - A2 P2 - f_a(c_dot)) + J_e^T F - M(q) q'' - C(q, q') q' - g(q) - f_j(q')
 
 [N m], from Pinocchio's M, C, g (`hydftc.model.Robot`) and the declared frictions. A supply
-pressure sensor adds r_S = H{P_s,measured} - P_s,nominal [Pa] per valve. In the healthy plant
+pressure sensor adds r_P = H{P_s,measured} - P_s,nominal [Pa] per valve. In the healthy plant
 each residual is zero up to noise and the filter's approximation (products of filtered
 signals stand for the filtered products); a fault moves them along its direction
 (`hydftc.diagnosers.hypotheses`). The structure follows the parity-relation literature:
@@ -39,15 +39,63 @@ from hydftc.actuators.hydraulics import (
     valve_flows,
 )
 from hydftc.actuators.parameters import ActuatorArrays, actuator_arrays
+from hydftc.compiler.jit import kernel
 from hydftc.diagnosers.base import Measurements
 from hydftc.diagnosers.state_variable_filter import StateVariableFilter, derivatives
 from hydftc.model.robot import Robot
 
-_flows = np.vectorize(valve_flows, otypes=[float, float])
-_leakage = np.vectorize(leakage_flow, otypes=[float])
-_root = np.vectorize(signed_root, otypes=[float])
-_friction = np.vectorize(smooth_friction, otypes=[float])
-_volumes = np.vectorize(chamber_volumes, otypes=[float, float])
+
+@kernel
+def _flows_kernel(u, p1, p2, gain, supply, ret, transition, out1, out2):  # pragma: no cover
+    for r in range(u.shape[0]):
+        for i in range(u.shape[1]):
+            out1[r, i], out2[r, i] = valve_flows(u[r, i], p1[r, i], p2[r, i], gain[i], supply[i],
+                                                 ret[i], transition)
+
+
+@kernel
+def _leak_kernel(p1, p2, nominal, fault, ret, transition, internal, cap, rod):  # pragma: no cover
+    for r in range(p1.shape[0]):
+        for i in range(p1.shape[1]):
+            internal[r, i] = leakage_flow(p1[r, i], p2[r, i], nominal[i], fault[i], transition)
+            cap[r, i] = signed_root(p1[r, i] - ret[i], transition)
+            rod[r, i] = signed_root(p2[r, i] - ret[i], transition)
+
+
+@kernel
+def _friction_kernel(velocity, viscous, coulomb, scale, out):  # pragma: no cover
+    for r in range(velocity.shape[0]):
+        for i in range(velocity.shape[1]):
+            out[r, i] = smooth_friction(velocity[r, i], viscous[i], coulomb[i], scale)
+
+
+def _flows(u: np.ndarray, p1: np.ndarray, p2: np.ndarray, gain: np.ndarray,
+           supply: np.ndarray, ret: np.ndarray, transition: float) \
+        -> tuple[np.ndarray, np.ndarray]:
+    """`valve_flows` at every sample (N, n_v), per-valve parameters (n_v,) [m^3/s]."""
+    out1, out2 = np.empty_like(u), np.empty_like(u)
+    n_v = u.shape[1]
+    _flows_kernel(u, p1, p2, np.broadcast_to(gain, n_v).astype(float),
+                  np.broadcast_to(supply, n_v).astype(float), ret, float(transition), out1, out2)
+    return out1, out2
+
+
+def _leakages(p1: np.ndarray, p2: np.ndarray, nominal: np.ndarray, fault: np.ndarray,
+              ret: np.ndarray, transition: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """`leakage_flow` 1 -> 2 and root(P1 - Pr), root(P2 - Pr) at every sample (N, n_v)."""
+    out = [np.empty_like(p1) for _ in range(3)]
+    n_v = p1.shape[1]
+    _leak_kernel(p1, p2, np.broadcast_to(nominal, n_v).astype(float),
+                 np.broadcast_to(fault, n_v).astype(float), ret, float(transition), *out)
+    return out[0], out[1], out[2]
+
+
+def _friction(velocity: np.ndarray, viscous: np.ndarray, coulomb: np.ndarray,
+              scale: float) -> np.ndarray:
+    """`smooth_friction` at every row and column (R, m), per-column coefficients (m,)."""
+    out = np.empty_like(velocity)
+    _friction_kernel(np.ascontiguousarray(velocity), viscous, coulomb, float(scale), out)
+    return out
 
 
 class ResidualModel(NamedTuple):
@@ -154,19 +202,19 @@ class Residuals(NamedTuple):
         r_a: Chamber-1 flow balance (R, n_v) [m^3/s].
         r_b: Chamber-2 flow balance (R, n_v) [m^3/s].
         r_f: Force balance (R, n) [N m].
-        r_s: Supply-pressure residual (R, n_v) [Pa], or None without the sensor.
+        r_p: Supply-pressure residual (R, n_v) [Pa], or None without the sensor.
     """
 
     time: np.ndarray
     r_a: np.ndarray
     r_b: np.ndarray
     r_f: np.ndarray
-    r_s: np.ndarray | None
+    r_p: np.ndarray | None
 
     def stacked(self, force: bool = True) -> np.ndarray:
-        """Columns [r_A (n_v), r_B (n_v), r_F (n, if force), r_S (n_v, if any)] (R, C)."""
+        """Columns [r_A (n_v), r_B (n_v), r_F (n, if force), r_P (n_v, if any)] (R, C)."""
         parts = [self.r_a, self.r_b] + ([self.r_f] if force else [])
-        return np.hstack(parts + ([] if self.r_s is None else [self.r_s]))
+        return np.hstack(parts + ([] if self.r_p is None else [self.r_p]))
 
 
 def raw_flows(model: ResidualModel, meas: Measurements) -> tuple[np.ndarray, np.ndarray]:
@@ -177,7 +225,8 @@ def raw_flows(model: ResidualModel, meas: Measurements) -> tuple[np.ndarray, np.
     act = model.actuators
     q1, q2 = _flows(meas.u, meas.p1, meas.p2, act.valve_gain, act.supply_pressure,
                     act.return_pressure, model.transition)
-    leak = _leakage(meas.p1, meas.p2, act.leakage_nominal, 0.0, model.transition)
+    leak = _leakages(meas.p1, meas.p2, act.leakage_nominal, np.zeros_like(act.leakage_nominal),
+                     act.return_pressure, model.transition)[0]
     return q1 - leak, q2 - leak
 
 
@@ -218,9 +267,9 @@ def residuals(
     """The structured residuals from the filtered signals and the kinematics at the rows."""
     act = model.actuators
     c_dot = np.einsum("rij,rj->ri", kin.jv, sig.qd)  # (R, n_v)
-    v1, v2 = _volumes(
-        kin.c, act.mid_length, act.volume_gain * act.area_cap, act.volume_gain * act.area_rod,
-        act.volume_cap, act.volume_rod,
+    v1, v2 = chamber_volumes.py_func(  # plain arithmetic: numpy broadcasts it
+        kin.c, act.mid_length, act.volume_gain * act.area_cap,  # type: ignore[arg-type]
+        act.volume_gain * act.area_rod, act.volume_cap, act.volume_rod,  # type: ignore[arg-type]
     )
     r_a = sig.flow1 - act.area_cap * c_dot - v1 * sig.p1d / act.bulk_modulus
     r_b = -sig.flow2 + act.area_rod * c_dot - v2 * sig.p2d / act.bulk_modulus
@@ -233,8 +282,8 @@ def residuals(
            - np.einsum("rjk,rk->rj", kin.mass, sig.qdd)
            - _friction(sig.qd, model.joint_viscous, model.joint_coulomb,
                        model.joint_velocity_scale))
-    r_s = None if sig.supply is None else sig.supply - act.supply_pressure
-    return Residuals(t, r_a, r_b, r_f, r_s)
+    r_p = None if sig.supply is None else sig.supply - act.supply_pressure
+    return Residuals(t, r_a, r_b, r_f, r_p)
 
 
 def chamber_faults(
@@ -265,7 +314,8 @@ def chamber_faults(
     q1, q2 = _flows(meas.u, meas.p1, meas.p2, act.valve_gain, act.supply_pressure, ret, tr)
     f1, f2 = _flows(meas.u + bias, meas.p1, meas.p2, act.valve_gain * gain_factor,
                     act.supply_pressure - supply_drop, ret, tr)
-    leak = _leakage(meas.p1, meas.p2, 0.0, internal, tr)
-    d_a = q1 - f1 + leak + external_cap * _root(meas.p1 - ret, tr)
-    d_b = f2 - q2 - leak + external_rod * _root(meas.p2 - ret, tr)
+    leak, root_cap, root_rod = _leakages(meas.p1, meas.p2, np.zeros_like(ret),
+                                         np.broadcast_to(internal, ret.shape), ret, tr)
+    d_a = q1 - f1 + leak + external_cap * root_cap
+    d_b = f2 - q2 - leak + external_rod * root_rod
     return d_a, d_b

@@ -1,0 +1,71 @@
+"""The structural isolability table (hydftc.diagnosers.isolability)."""
+
+import numpy as np
+import pytest
+
+from hydftc.core.errors import ConfigError
+from hydftc.diagnosers.isolability import (
+    Fault,
+    isolability,
+    markdown,
+    reference_motion,
+    signature,
+    structure,
+)
+
+
+def _rows(rows):
+    return {r.fault.label: r for r in rows}
+
+
+def test_leg_with_both_directions_and_a_known_load(leg):
+    rows = _rows(isolability(leg, [True, True]))
+    assert len(rows) == 2 * 8 + 1 and all(r.detectable for r in rows.values())
+    knee = rows["internal_leakage knee_cylinder"]
+    assert knee.confused == () and "r_sum" in knee.reason
+    assert "r_sum" not in knee.signature  # internal leakage cancels in r_A + r_B
+    # a gain loss and a bias enter the same residuals: only their time courses differ
+    assert rows["valve_gain_loss knee_cylinder"].confused == ("valve_bias knee_cylinder",)
+    assert "time course" in rows["valve_bias knee_cylinder"].reason
+    for label in ("external_leakage knee_cylinder cap", "pressure_sensor knee_cylinder cap",
+                  "position_sensor knee_fe", "supply_pressure_drop supply main"):
+        assert rows[label].confused == (), label
+
+
+def test_the_leg_structure_reads_levers_and_coupling(leg):
+    st = structure(leg, [True, True])
+    np.testing.assert_array_equal(st.drives, np.eye(2, dtype=bool))  # one cylinder per joint
+    assert st.coupled.all()  # M(q) and g(q) couple hip and knee
+    assert st.supply_of == ("main", "main")
+
+
+def test_one_valve_direction_on_its_own_supply_hides_a_supply_drop(leg):
+    """The notes' (f_el, f_ps) pair: in mode A the supply feeds chamber 1 only."""
+    st = structure(leg, [False, False])._replace(supply_of=("a", "b"))
+    drop = signature(Fault("supply_pressure_drop", "supply a", ""), leg, st)
+    leak = signature(Fault("external_leakage", "hip_cylinder cap", "hip_cylinder"), leg, st)
+    assert drop == leak
+    both = st._replace(modes=(("A", "B"), ("A",)))
+    assert signature(Fault("supply_pressure_drop", "supply a", ""), leg, both) != signature(
+        Fault("external_leakage", "hip_cylinder cap", "hip_cylinder"), leg, both)
+    sensed = signature(Fault("supply_pressure_drop", "supply a", ""), leg, st,
+                       supply_sensor=True)
+    assert sensed != leak and ("r_P hip_cylinder", "") in sensed
+
+
+def test_an_unknown_load_confuses_pressure_sensors_with_leaks(leg):
+    rows = _rows(isolability(leg, [True, True], load_known=False))
+    assert rows["pressure_sensor knee_cylinder cap"].confused == (
+        "external_leakage knee_cylinder cap",)
+    assert "position_sensor knee_fe" in rows["valve_bias knee_cylinder"].confused
+    assert rows["internal_leakage knee_cylinder"].confused == ()
+
+
+def test_reference_motion_and_the_markdown(leg):
+    assert reference_motion(leg, [0.5, 0.0]) == (True, False)
+    assert reference_motion(leg, 0.3) == (True, True)
+    with pytest.raises(ConfigError, match="reference amplitude has 3 values"):
+        reference_motion(leg, [1.0, 1.0, 1.0])
+    text = markdown(leg, [True, False])
+    assert "knee_cylinder: u > 0 only" in text
+    assert text.count("\n| ") == 2 * 8 + 1 + 1  # header and one row per fault
