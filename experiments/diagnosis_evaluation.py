@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from hydftc.analysis.diagnosis import Score, fault_truth, measurements_of, score
+from hydftc.core.errors import SimulationError
 from hydftc.diagnosers import registry
 from hydftc.model import load_robot
 from hydftc.simulation import build_scenario, simulate
@@ -106,7 +107,13 @@ def main() -> int:
     rows: list[dict[str, Any]] = []
     todo = cases()[: args.limit or None]
     for joint, fault in todo:
-        scores, wall = run_case(robot, fault)
+        try:
+            scores, wall = run_case(robot, fault)
+        except SimulationError as err:  # the closed loop itself fails (as in the catalogue)
+            rows.append({"joint": joint, "case": _label(fault), "fault": fault,
+                         "failed": str(err)})
+            print(f"{joint} {_label(fault)}: run failed ({err})", file=sys.stderr)
+            continue
         rows.append({"joint": joint, "case": _label(fault), "fault": fault, "wall": wall,
                      **{k: s._asdict() | {"truth": s.truth._asdict()} for k, s in
                         scores.items()}})
@@ -139,6 +146,10 @@ def markdown(rows: list[dict[str, Any]], healthy: list[dict[str, Any]]) -> str:
              "detection delay [s] | isolation delay [s] | estimate | true value then | "
              "leakage_only |", "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
+        if "failed" in r:
+            lines.append(f"| {r['joint']} | {r['case']} | closed loop failed: "
+                         f"{r['failed'].split(': ', 1)[-1][:60]} | | | | | | |")
+            continue
         b, lo = r["residual_bank"], r["leakage_only"]
         lines.append(f"| {r['joint']} | {r['case']} | {b['diagnosed']} | "
                      f"{'yes' if b['correct'] else 'no'} | {_fmt(b['detection_delay'])} | "
@@ -146,14 +157,15 @@ def markdown(rows: list[dict[str, Any]], healthy: list[dict[str, Any]]) -> str:
                      f"{_fmt(b['true_magnitude'], '.3g')} | {lo['diagnosed']} |")
     by_type: Counter[str] = Counter()
     right: Counter[str] = Counter()
-    for r in rows:
+    scored = [r for r in rows if "failed" not in r]
+    for r in scored:
         key = r["residual_bank"]["truth"]["fault_type"]
         by_type[key] += 1
         right[key] += bool(r["residual_bank"]["correct"])
     lines += ["", "| fault type | runs | isolated correctly (residual_bank) | "
               "leakage_only correct |", "|---|---|---|---|"]
     for key in by_type:
-        lo_right = sum(bool(r["leakage_only"]["correct"]) for r in rows
+        lo_right = sum(bool(r["leakage_only"]["correct"]) for r in scored
                        if r["leakage_only"]["truth"]["fault_type"] == key)
         lines.append(f"| {key} | {by_type[key]} | {right[key]} | {lo_right} |")
     lines += ["", "| noise (x stated) | matched disturbances | seed | residual_bank alarms | "
@@ -161,7 +173,7 @@ def markdown(rows: list[dict[str, Any]], healthy: list[dict[str, Any]]) -> str:
     for h in healthy:
         lines.append(f"| {h['noise']:g} | {'on' if h['matched'] else 'off'} | {h['seed']} | "
                      f"{h['residual_bank']} | {h['leakage_only']} |")
-    walls = [r["wall"] for r in rows]
+    walls = [r["wall"] for r in scored]
     if walls:
         lines += ["", f"Diagnosis wall time per {DURATION:g} s run: median "
                   f"{np.median(walls):.1f} s."]

@@ -13,8 +13,8 @@ every step, so that it can later run in the loop:
    is fitted and removed; a channel whose mean square is still above `detection_factor`^2
    (the noise alone gives about 1) detects a fault.
 4. Signal checks for what no direction describes: a sensor whose samples stop changing
-   (stuck), a sensor whose sample-to-sample noise exceeds `noise_factor` times the stated noise
-   (a noise burst).
+   over the last STUCK_TIME (stuck), a sensor whose sample-to-sample noise exceeds
+   `noise_factor` times the stated noise (a noise burst).
 5. Otherwise every hypothesis of the bank (`hydftc.diagnosers.hypotheses`) is fitted alone
    (with the nuisance); the best is the verdict if it explains at least `explained_min` of the
    energy and beats the best hypothesis of any other (type, location) by `margin_min`, else the
@@ -66,9 +66,9 @@ DETECTION_FACTOR = 3.0
 #: A sensor burst: sample-to-sample noise above 5x the stated noise (3x the stated noise is a
 #: noisy but healthy sensor in the false-alarm study).
 NOISE_FACTOR = 5.0
-#: A stuck sensor: at least this share of a window's increments exactly zero (a noisy sensor
-#: never repeats a sample).
-STUCK_SHARE = 0.5
+#: A stuck sensor: its samples exactly equal over the last STUCK_TIME of the window (a sensor
+#: with noise, or a moving joint's, never repeats a sample; 100 samples at 5 kHz).
+STUCK_TIME = 0.02  # [s]
 #: State-variable filter: third order (q'' needed), 25 Hz: above the references (<= 1 Hz) and
 #: their harmonics, below the pressure noise's band.
 FILTER_ORDER = 3
@@ -238,11 +238,11 @@ class ResidualBank(Diagnoser):
             sensors += [("pressure_sensor", f"{spec.name} {chamber}",
                          getattr(meas, field)[raw, i], p["pressure_noise"])
                         for i, spec in enumerate(robot.actuators)]
+        period = float(meas.time[1] - meas.time[0])
+        recent = max(2, round(STUCK_TIME / period))
         for fault_type, location, y, std in sensors:
-            steps = np.diff(y)
-            if steps.size and np.mean(steps == 0.0) >= STUCK_SHARE:
-                share = float(np.mean(steps == 0.0))
-                return Verdict(fault_type, location, "stuck", math.nan, share, "", math.nan)
+            if y.size >= recent and np.all(y[-recent:] == y[-1]):
+                return Verdict(fault_type, location, "stuck", math.nan, 1.0, "", math.nan)
             if std > 0.0 and y.size > 2:
                 sigma = math.sqrt(np.mean(np.diff(y, 2) ** 2) / SECOND_DIFFERENCE_GAIN)
                 if sigma > p["noise_factor"] * std:

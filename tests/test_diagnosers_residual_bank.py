@@ -1,0 +1,59 @@
+"""The isolating diagnoser end to end on short runs (hydftc.diagnosers.residual_bank)."""
+
+import math
+
+import numpy as np
+import pytest
+from diagnosis_runs import ONSET, SHORT_BANK, leak, short_run
+
+from hydftc.analysis.diagnosis import measurements_of
+from hydftc.core.errors import ConfigError
+from hydftc.diagnosers import registry
+
+
+def test_a_healthy_run_with_the_stated_noise_raises_no_alarm(leg):
+    bank = registry.make("residual_bank", leg, **SHORT_BANK)
+    assert bank.diagnose(measurements_of(short_run(noise=True).trace)) == ()
+
+
+def test_an_internal_leak_is_isolated_and_sized(leg):
+    bank = registry.make("residual_bank", leg, **SHORT_BANK)
+    alarms = bank.diagnose(measurements_of(short_run(leak(), noise=True).trace))
+    isolated = [a for a in alarms if a.isolated]
+    assert isolated, alarms
+    first = isolated[0]
+    assert (first.fault_type, first.location) == ("internal_leakage", "knee_cylinder")
+    assert ONSET < first.time < ONSET + 0.4
+    assert first.magnitude == pytest.approx(1.5e-9, rel=0.1)
+    assert first.explained >= 0.9 and first.runner_up != ""
+    assert all(a.time >= ONSET for a in alarms)  # nothing before the fault
+
+
+def test_a_stuck_pressure_sensor_is_caught_by_its_signal(leg):
+    fault = (("type", "pressure_sensor"), ("actuator", "hip_cylinder"), ("chamber", "rod"),
+             ("mode", "stuck"), ("profile", "step"), ("onset", ONSET))
+    bank = registry.make("residual_bank", leg, **SHORT_BANK)
+    alarms = bank.diagnose(measurements_of(short_run(fault, noise=True).trace))
+    assert [(a.fault_type, a.location, a.mode) for a in alarms][:1] == [
+        ("pressure_sensor", "hip_cylinder rod", "stuck")]
+    assert math.isnan(alarms[0].magnitude)
+
+
+def test_the_analysis_exposes_residuals_noise_and_channels(leg):
+    bank = registry.make("residual_bank", leg, **SHORT_BANK)
+    analysis = bank.analyse(measurements_of(short_run(noise=True).trace))
+    names = analysis.pipeline.channel_names()
+    assert names == ["r_A hip_cylinder", "r_A knee_cylinder", "r_B hip_cylinder",
+                     "r_B knee_cylinder", "r_F hip_fe", "r_F knee_fe"]
+    assert analysis.noise.shape == analysis.pipeline.stacked(analysis.pipeline.base).shape
+    assert (np.sqrt(np.mean(analysis.noise**2, axis=0)) > 0).all()
+    without = registry.make("residual_bank", leg, **{**SHORT_BANK, "force_balance": False})
+    assert len(without.analyse(measurements_of(short_run().trace)).pipeline.channel_names()) == 4
+
+
+def test_parameters_are_validated(leg):
+    with pytest.raises(ConfigError, match=r"residual_bank: unknown parameter 'windw'.*did you "
+                       r"mean 'window'\?"):
+        registry.make("residual_bank", leg, windw=1.0)
+    with pytest.raises(ConfigError, match=r"residual_bank\.explained_min = 1\.5 - is out of"):
+        registry.make("residual_bank", leg, explained_min=1.5)
