@@ -62,8 +62,8 @@ def cases() -> list[tuple[str, dict[str, Any] | None]]:
 
 
 def run_case(robot, fault: dict[str, Any] | None, noise: float = 1.0, seed: int = 0,
-             matched: bool = False) -> tuple[dict[str, Score], float]:
-    """Scores of both diagnosers on one run, and the diagnosis wall time [s]."""
+             matched: bool = False) -> tuple[dict[str, Score], float, tuple]:
+    """Scores of both diagnosers on one run, the diagnosis wall time [s], the bank's alarms."""
     overrides: dict[str, Any] = {
         "simulation.duration": DURATION, "simulation.record_period": 2.0e-4,
         "faults": [fault] if fault else [], "noise.position_std": noise * POSITION_NOISE,
@@ -81,11 +81,12 @@ def run_case(robot, fault: dict[str, Any] | None, noise: float = 1.0, seed: int 
     started = time.perf_counter()
     bank = registry.make("residual_bank", robot, load_force=list(dist["external_force"]),
                          load_rate=float(dist["external_force_rate"]))
-    scores = {"residual_bank": score(bank.diagnose(meas), truth, result.trace)}
+    alarms = bank.diagnose(meas)
+    scores = {"residual_bank": score(alarms, truth, result.trace, bank.params["window"])}
     wall = time.perf_counter() - started
     scores["leakage_only"] = score(registry.make("leakage_only", robot).diagnose(meas), truth,
                                    result.trace)
-    return scores, wall
+    return scores, wall, alarms
 
 
 def _label(fault: dict[str, Any] | None) -> str:
@@ -108,7 +109,7 @@ def main() -> int:
     todo = cases()[: args.limit or None]
     for joint, fault in todo:
         try:
-            scores, wall = run_case(robot, fault)
+            scores, wall, _ = run_case(robot, fault)
         except SimulationError as err:  # the closed loop itself fails (as in the catalogue)
             rows.append({"joint": joint, "case": _label(fault), "fault": fault,
                          "failed": str(err)})
@@ -121,12 +122,14 @@ def main() -> int:
     healthy = []
     for noise in (1.0, 3.0):
         for seed in HEALTHY_SEEDS:
-            scores, wall = run_case(robot, None, noise, seed)
-            healthy.append({"noise": noise, "seed": seed, "matched": False, **{
-                k: s.false_alarms for k, s in scores.items()}})
-    scores, _ = run_case(robot, None, 1.0, HEALTHY_SEEDS[0], matched=True)
-    healthy.append({"noise": 1.0, "seed": HEALTHY_SEEDS[0], "matched": True,
-                    **{k: s.false_alarms for k, s in scores.items()}})
+            scores, _, alarms = run_case(robot, None, noise, seed)
+            healthy.append({"noise": noise, "seed": seed, "matched": False, "alarms": [
+                f"{a.time:.1f} s {a.fault_type} {a.location} {a.mode}".strip()
+                for a in alarms], **{k: s.false_alarms for k, s in scores.items()}})
+    scores, _, alarms = run_case(robot, None, 1.0, HEALTHY_SEEDS[0], matched=True)
+    healthy.append({"noise": 1.0, "seed": HEALTHY_SEEDS[0], "matched": True, "alarms": [
+        f"{a.time:.1f} s {a.fault_type} {a.location} {a.mode}".strip() for a in alarms],
+        **{k: s.false_alarms for k, s in scores.items()}})
     if args.out:
         args.out.write_text(json.dumps({"cases": rows, "healthy": healthy}, indent=1,
                                        default=lambda x: None if isinstance(x, float)
@@ -143,18 +146,19 @@ def _fmt(x: Any, digits: str = ".2f") -> str:
 def markdown(rows: list[dict[str, Any]], healthy: list[dict[str, Any]]) -> str:
     """The evaluation's tables (confusion, delays, magnitudes, false alarms)."""
     lines = ["| joint | fault (size) | residual_bank: first isolating alarm | correct | "
-             "detection delay [s] | isolation delay [s] | estimate | true value then | "
-             "leakage_only |", "|---|---|---|---|---|---|---|---|---|"]
+             "detection delay [s] | isolation delay [s] | estimate | true value (window mean) "
+             "| last alarm | leakage_only |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if "failed" in r:
             lines.append(f"| {r['joint']} | {r['case']} | closed loop failed: "
-                         f"{r['failed'].split(': ', 1)[-1][:60]} | | | | | | |")
+                         f"{r['failed'].split(': ', 1)[-1][:60]} | | | | | | | |")
             continue
         b, lo = r["residual_bank"], r["leakage_only"]
         lines.append(f"| {r['joint']} | {r['case']} | {b['diagnosed']} | "
                      f"{'yes' if b['correct'] else 'no'} | {_fmt(b['detection_delay'])} | "
                      f"{_fmt(b['isolation_delay'])} | {_fmt(b['magnitude'], '.3g')} | "
-                     f"{_fmt(b['true_magnitude'], '.3g')} | {lo['diagnosed']} |")
+                     f"{_fmt(b['true_magnitude'], '.3g')} | {b['final']} | "
+                     f"{lo['diagnosed']} |")
     by_type: Counter[str] = Counter()
     right: Counter[str] = Counter()
     scored = [r for r in rows if "failed" not in r]
@@ -169,10 +173,11 @@ def markdown(rows: list[dict[str, Any]], healthy: list[dict[str, Any]]) -> str:
                        if r["leakage_only"]["truth"]["fault_type"] == key)
         lines.append(f"| {key} | {by_type[key]} | {right[key]} | {lo_right} |")
     lines += ["", "| noise (x stated) | matched disturbances | seed | residual_bank alarms | "
-              "leakage_only alarms |", "|---|---|---|---|---|"]
+              "which | leakage_only alarms |", "|---|---|---|---|---|---|"]
     for h in healthy:
         lines.append(f"| {h['noise']:g} | {'on' if h['matched'] else 'off'} | {h['seed']} | "
-                     f"{h['residual_bank']} | {h['leakage_only']} |")
+                     f"{h['residual_bank']} | {'; '.join(h['alarms']) or '-'} | "
+                     f"{h['leakage_only']} |")
     walls = [r["wall"] for r in scored]
     if walls:
         lines += ["", f"Diagnosis wall time per {DURATION:g} s run: median "

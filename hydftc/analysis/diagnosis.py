@@ -81,7 +81,9 @@ class Score(NamedTuple):
             alarm after the onset was unknown, "none" if there was none.
         correct: Whether it names the true type and location.
         magnitude: Its estimated magnitude [type unit].
-        true_magnitude: The fault's true value then [type unit] (NaN if not comparable).
+        true_magnitude: The fault's true value over the window the estimate rests on (its
+            mean) [type unit] (NaN if not comparable).
+        final: "type location (mode)" of the last alarm ("none" without alarms).
     """
 
     truth: Truth
@@ -92,6 +94,7 @@ class Score(NamedTuple):
     correct: bool
     magnitude: float
     true_magnitude: float
+    final: str = "none"
 
 
 def fault_truth(entry: Mapping[str, Any] | None) -> Truth:
@@ -111,30 +114,36 @@ def fault_truth(entry: Mapping[str, Any] | None) -> Truth:
     return Truth(kind, location, mode, float(entry.get("onset", 0.0)))
 
 
-def true_magnitude(truth: Truth, trace: Trace, time: float) -> float:
-    """The fault's value at `time` in its type's unit, from the record (first fault)."""
+def true_magnitude(truth: Truth, trace: Trace, time: float, window: float = 0.0) -> float:
+    """The fault's mean value over [time - window, time] in its type's unit (first fault)."""
     if truth.fault_type == "none" or trace.fault_value.shape[1] == 0 or truth.mode in (
             "stuck", "noise"):
         return math.nan
-    row = min(int(np.searchsorted(trace.time, time)), trace.time.size - 1)
-    value = float(trace.fault_value[row, 0])
+    last = min(int(np.searchsorted(trace.time, time)), trace.time.size - 1)
+    first = min(int(np.searchsorted(trace.time, time - window)), last)
+    value = float(np.mean(trace.fault_value[first:last + 1, 0]))
     return 1.0 - value if truth.fault_type == "valve_gain_loss" else value
 
 
-def score(alarms: Sequence[Alarm], truth: Truth, trace: Trace) -> Score:
-    """The alarms of one run scored against its fault."""
+def _label(alarm: Alarm) -> str:
+    mode = f" ({alarm.mode})" if alarm.mode else ""
+    return f"{alarm.fault_type} {alarm.location}{mode}".strip()
+
+
+def score(alarms: Sequence[Alarm], truth: Truth, trace: Trace, window: float = 0.0) -> Score:
+    """The alarms of one run scored against its fault (window: the diagnoser's [s])."""
     before = [a for a in alarms if a.time < truth.onset]
     after = [a for a in alarms if a.time >= truth.onset]
     isolating = [a for a in after if a.isolated]
     nan = math.nan
+    final = _label(alarms[-1]) if alarms else "none"
     if not after:
-        return Score(truth, len(before), nan, nan, "none", False, nan, nan)
+        return Score(truth, len(before), nan, nan, "none", False, nan, nan, final)
     detected = after[0].time - truth.onset
     if not isolating:
-        return Score(truth, len(before), detected, nan, "unknown", False, nan, nan)
+        return Score(truth, len(before), detected, nan, "unknown", False, nan, nan, final)
     first = isolating[0]
-    mode = f" ({first.mode})" if first.mode else ""
     correct = (first.fault_type, first.location) == (truth.fault_type, truth.location)
-    return Score(truth, len(before), detected, first.time - truth.onset,
-                 f"{first.fault_type} {first.location}{mode}", correct, first.magnitude,
-                 true_magnitude(truth, trace, first.time))
+    return Score(truth, len(before), detected, first.time - truth.onset, _label(first),
+                 correct, first.magnitude, true_magnitude(truth, trace, first.time, window),
+                 final)
