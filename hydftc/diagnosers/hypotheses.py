@@ -29,7 +29,6 @@ from scipy.optimize import lsq_linear
 
 from hydftc.diagnosers.base import Measurements
 from hydftc.diagnosers.residuals import (
-    Filtered,
     Kinematics,
     ResidualModel,
     Residuals,
@@ -284,5 +283,5 @@ def fit_window(
 HypothesisFactory = Callable[[Pipeline], list[Hypothesis]]
 FACTORIES: tuple[HypothesisFactory, ...] = (plant_hypotheses, sensor_hypotheses)
 
-__all__ = ["Filtered", "Hypothesis", "Pipeline", "WindowFit", "fit_window", "gain_nuisance",
+__all__ = ["FACTORIES", "Hypothesis", "Pipeline", "WindowFit", "fit_window", "gain_nuisance",
            "plant_hypotheses", "sensor_hypotheses"]
