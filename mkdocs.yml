@@ -79,6 +79,7 @@ nav:
   - Reproduction: reproduction.md
   - Fault catalogue: fault_catalogue/README.md
   - Reconfiguration: reconfiguration.md
+  - Diagnosis: diagnosis.md
   - Convergence: convergence.md
   - Speed: speed.md
   - Assumptions: assumptions.md

@@ -15,6 +15,7 @@ Commands::
     hydftc replay RECORD... [--html OUT.html]
     hydftc calibrate CONFIG [--runs N] [--margin X] [--seed S] [--out FILE]
     hydftc convergence CONFIG [--out MD] [--json FILE] [--jobs N]
+    hydftc isolability ROBOT [--config CONFIG] [--unknown-load] [--out FILE]
 
 The parser, its error handling and the exit codes are in `hydftc.cli.app`, the validators
 shared by the commands in `hydftc.cli.args`, each command in its module (`hydftc.cli.run`,

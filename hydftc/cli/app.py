@@ -32,6 +32,7 @@ from hydftc.cli.exits import (
     fail,
 )
 from hydftc.cli.figures import add_figures_command
+from hydftc.cli.isolability import add_isolability_command
 from hydftc.cli.plot import add_plot_command
 from hydftc.cli.report import add_report_command
 from hydftc.cli.reproduce import add_reproduce_command
@@ -95,6 +96,7 @@ def build_parser(command: str | None = REPLAY) -> argparse.ArgumentParser:
     _add_replay(sub, command)
     add_calibrate_command(sub)
     add_convergence_command(sub)
+    add_isolability_command(sub)
     return parser
 
 
