@@ -35,7 +35,7 @@ from hydftc.analysis.diagnosis import Score, fault_truth, measurements_of, score
 from hydftc.core.errors import SimulationError
 from hydftc.diagnosers import registry
 from hydftc.model import load_robot
-from hydftc.simulation import build_scenario, simulate
+from hydftc.simulation import build_scenario, run_closed_loop
 from hydftc.simulation.config import load_config
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -74,7 +74,7 @@ def run_case(robot, fault: dict[str, Any] | None, noise: float = 1.0, seed: int 
     if not matched:
         overrides["disturbances.matched.amplitudes"] = [0.0, 0.0]
     config = load_config(SCENARIO, overrides)
-    result = simulate(build_scenario(config, robot), "proposed")
+    result = run_closed_loop(build_scenario(config, robot), "proposed")
     meas = measurements_of(result.trace)
     dist = config["disturbances"]
     truth = fault_truth(fault)

@@ -8,7 +8,7 @@ end-effector force as the known load.
 from functools import cache
 from pathlib import Path
 
-from hydftc.simulation import build_scenario, simulate
+from hydftc.simulation import build_scenario, run_closed_loop
 from hydftc.simulation.config import load_config
 
 PAPER_TABLES = Path(__file__).parent.parent / "configs" / "paper_tables.toml"
@@ -36,7 +36,7 @@ def short_run(fault: tuple = (), noise: bool = False, seed: int = 0):
         "disturbances.matched.amplitudes": [0.0, 0.0],
     }
     config = load_config(PAPER_TABLES, overrides)
-    return simulate(build_scenario(config), "proposed")
+    return run_closed_loop(build_scenario(config), "proposed")
 
 
 def leak(size: float = 1.5e-9, actuator: str = "knee_cylinder") -> tuple:

@@ -107,7 +107,7 @@ def test_a_run_without_faults_saves_and_loads(tmp_path, duration, rows):
                                       err_msg=name)
     assert loaded.config["faults"] == [] and len(loaded.trace.error_time) == 5 * rows
     frame = loaded.to_pandas()
-    assert frame.shape == (rows, 14 * result.n)  # no fault column
+    assert frame.shape == (rows, 17 * result.n)  # 16 record signals, the error; no fault column
     assert list(frame.columns) == list(result.to_pandas().columns)
     with h5py.File(path, "r") as f:
         assert f["record/fault_value"].shape == (rows, 0)

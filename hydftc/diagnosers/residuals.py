@@ -39,13 +39,13 @@ from hydftc.actuators.hydraulics import (
     valve_flows,
 )
 from hydftc.actuators.parameters import ActuatorArrays, actuator_arrays
-from hydftc.compiler.jit import kernel
+from hydftc.compiler.jit import compiled
 from hydftc.diagnosers.base import Measurements
 from hydftc.diagnosers.state_variable_filter import StateVariableFilter, derivatives
 from hydftc.model.robot import Robot
 
 
-@kernel
+@compiled
 def _flows_kernel(u, p1, p2, gain, supply, ret, transition, out1, out2):  # pragma: no cover
     for r in range(u.shape[0]):
         for i in range(u.shape[1]):
@@ -53,7 +53,7 @@ def _flows_kernel(u, p1, p2, gain, supply, ret, transition, out1, out2):  # prag
                                                  ret[i], transition)
 
 
-@kernel
+@compiled
 def _leak_kernel(p1, p2, nominal, fault, ret, transition, internal, cap, rod):  # pragma: no cover
     for r in range(p1.shape[0]):
         for i in range(p1.shape[1]):
@@ -62,7 +62,7 @@ def _leak_kernel(p1, p2, nominal, fault, ret, transition, internal, cap, rod):  
             rod[r, i] = signed_root(p2[r, i] - ret[i], transition)
 
 
-@kernel
+@compiled
 def _friction_kernel(velocity, viscous, coulomb, scale, out):  # pragma: no cover
     for r in range(velocity.shape[0]):
         for i in range(velocity.shape[1]):
