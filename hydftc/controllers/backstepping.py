@@ -40,6 +40,7 @@ from hydftc.actuators.force_dynamics import (
 )
 from hydftc.actuators.valve import limited_command
 from hydftc.compiler.jit import allocating, per_sample, per_sample_inline
+from hydftc.compiler.laws import register_law
 from hydftc.controllers.allocation import allocate_forces
 from hydftc.controllers.base import Estimates
 from hydftc.controllers.spool import SpoolModel, spool_advance, spool_command, spool_seen
@@ -173,7 +174,8 @@ class BacksteppingWork(NamedTuple):
 class BacksteppingLaw(NamedTuple):
     """The built-in law as the compiled loop calls it (`Controller.compiled()` returns it).
 
-    Its step is `backstepping_step`, the estimates it declares `law_estimates` of its state.
+    A registered law (`hydftc.compiler.laws`): its step is `backstepping_law_step` (that is,
+    `backstepping_step`), the estimates it declares `backstepping_estimates` of its state.
 
     Attributes:
         params: Fixed for a run; its ``switch`` is the variant's (`hydftc.controllers.builtin`).
@@ -187,14 +189,15 @@ class BacksteppingLaw(NamedTuple):
 
 
 @per_sample_inline
-def law_estimates(state: BacksteppingState) -> Estimates:
-    """The estimates the law declares, as views of `state`, in compiled code.
+def backstepping_estimates(law: BacksteppingLaw) -> Estimates:
+    """The estimates the law declares, as views of its state, in compiled code.
 
     x4_hat (n,), x5_hat (composite: r_hat once s = 1), C_t_hat and s (n_v,). Taken in compiled
     code (not as views made by Python) so that their types do not depend on the robot: numpy
     calls a strided view of one element contiguous, which would compile the loop again for a
     robot with one joint.
     """
+    state = law.state
     return Estimates(state.mismatched[:, 2], state.matched[:, 1], state.leakage, state.switch)
 
 
@@ -428,3 +431,15 @@ def backstepping_step(
             state.alpha2_rate[0, i] = work.alpha2[i]
     control_law(params, state, work, u)
     advance_estimators(params, state, work, q, u)
+
+
+@per_sample
+def backstepping_law_step(
+    law: BacksteppingLaw, t: float, q: np.ndarray, p1: np.ndarray, p2: np.ndarray,
+    u: np.ndarray,
+) -> None:
+    """`backstepping_step` on the law's params, state and work: the step the loop calls."""
+    backstepping_step(law.params, law.state, law.work, t, q, p1, p2, u)
+
+
+register_law(BacksteppingLaw, backstepping_law_step, backstepping_estimates)

@@ -37,9 +37,11 @@ estimates, which the loop then records (an undeclared estimate is recorded as Na
 The memory must be as long as the kernel indexes: nothing can check that, and a write past its end
 corrupts the process's memory. Its type is checked (`checked_kernel`) before any call.
 
-Every kernel of this signature shares one compiled loop (`run_kernel` in
-`hydftc.simulation.closed_loop`), compiled once and kept in numba's disk cache; with
-``cache=True`` the kernel itself is compiled once per machine too.
+Every kernel of these signatures runs in the one compiled loop (`run_compiled` in
+`hydftc.simulation.closed_loop`) as a `KernelLaw`, a law registered with
+`hydftc.compiler.laws` whose step calls the kernel through its address: one compiled loop for
+all kernels, kept in numba's disk cache; with ``cache=True`` the kernel itself is compiled once
+per machine too.
 See `tests/test_controllers_kernel.py` for a complete example run on both paths.
 """
 
@@ -52,7 +54,10 @@ import numpy as np
 from numba import types
 from numba.core.ccallback import CFunc
 
-from hydftc.controllers.backstepping import BacksteppingLaw
+from hydftc.compiler.jit import per_sample, per_sample_inline
+from hydftc.compiler.laws import register_law, registered
+from hydftc.compiler.pointers import call_law, call_law_joints
+from hydftc.controllers.base import Estimates
 from hydftc.controllers.interface import UNDECLARED, Layout
 from hydftc.core.errors import ConfigError
 
@@ -170,12 +175,62 @@ def sized_kernel(kernel: ControllerKernel, n: int, n_v: int, where: str) -> Cont
     return kernel
 
 
-def compiled_law(controller: str, law) -> ControllerKernel | BacksteppingLaw | None:
+class KernelLaw(NamedTuple):
+    """A `ControllerKernel` as the compiled loop runs it (a law of `hydftc.compiler.laws`).
+
+    Attributes:
+        address: The kernel's address (`ControllerKernel.address`).
+        per_valve: Whether it is of `LAW_SIGNATURE` (receives n_v after n).
+        memory: Its memory (m,), updated in place.
+        estimates: What the loop records: views of the memory its `Layout` declares, NaN
+            arrays for the others (`Layout.recorded`).
+    """
+
+    address: int
+    per_valve: bool
+    memory: np.ndarray
+    estimates: Estimates
+
+
+def kernel_law(kernel: ControllerKernel, n: int, n_v: int, where: str) -> KernelLaw:
+    """The law the loop runs for `kernel` on a robot of n joints and n_v valves.
+
+    Raises:
+        ConfigError: As `sized_kernel`.
+    """
+    kernel = sized_kernel(kernel, n, n_v, where)
+    return KernelLaw(kernel.address, kernel.per_valve, kernel.memory,
+                     kernel.layout.recorded(kernel.memory, n, n_v))
+
+
+@per_sample
+def kernel_law_step(
+    law: KernelLaw, t: float, q: np.ndarray, p1: np.ndarray, p2: np.ndarray, u: np.ndarray,
+) -> None:
+    """Call the kernel at `law.address` on this sample (n from q, n_v from u)."""
+    n, n_v = q.shape[0], u.shape[0]  # joints, valves
+    if law.per_valve:
+        call_law(law.address, t, n, n_v, q, p1, p2, u, law.memory)
+    else:
+        call_law_joints(law.address, t, n, q, p1, p2, u, law.memory)
+
+
+@per_sample_inline
+def kernel_law_estimates(law: KernelLaw) -> Estimates:
+    """The estimates the kernel's layout declares (views of its memory, NaN for the others)."""
+    e = law.estimates
+    return Estimates(e.mismatched, e.matched, e.leakage, e.switch)
+
+
+register_law(KernelLaw, kernel_law_step, kernel_law_estimates)
+
+
+def compiled_law(controller: str, law) -> ControllerKernel | tuple | None:
     """`law.compiled()` of the `Controller` registered as `controller`, checked.
 
     Returns:
-        None (the law runs on the Python loop), a checked `ControllerKernel`, or the built-in
-        backstepping law (`BacksteppingLaw`).
+        None (the law runs on the Python loop), a checked `ControllerKernel`, or a law of the
+        package registered with `hydftc.compiler.laws` (the built-in `BacksteppingLaw`).
 
     Raises:
         ConfigError: If it is anything else, or a `ControllerKernel` that fails `checked_kernel`.
@@ -185,9 +240,10 @@ def compiled_law(controller: str, law) -> ControllerKernel | BacksteppingLaw | N
         return None
     if isinstance(compiled, ControllerKernel):
         return checked_kernel(compiled, f"controller {controller!r}: ControllerKernel")
-    if isinstance(compiled, BacksteppingLaw):
+    if registered(compiled) is not None:
         return compiled
     raise ConfigError(
         f"controller {controller!r}: compiled() returned {type(compiled).__name__}; allowed: "
-        "None, a ControllerKernel, or the built-in law's BacksteppingLaw"
+        "None, a ControllerKernel, or a law registered with hydftc.compiler.laws (the built-in "
+        "law's BacksteppingLaw)"
     )

@@ -9,14 +9,15 @@ Per controller sample k at t_k = k T:
    error-controlled Bogacki-Shampine steps ending exactly at t + T (`simulation.integrator`);
 5. the state is checked: a non-finite value or a pressure far outside [Pr, Ps] stops the run.
 
-Four loops share these pieces: `run_compiled` runs everything, the built-in backstepping law
-included (a `BacksteppingLaw`: its NamedTuples and the estimates it declares), inside one numba
-function; `run_kernel` does the same with any law kept in one flat memory (a `ControllerKernel`:
-called through its address, on n joints and n_v valves, recording the estimates its `Layout`
-declares); both record the estimates the law hands them and nothing else of it. `run_python`
-calls any `Controller.step` from Python and the compiled plant for the rest; `run_reference` is
-`run_python` with the plant integrated in Python from the Pinocchio-based `reference_derivative`
-(slow; the oracle for the compiled plant).
+Three loops share these pieces: `run_compiled` runs everything inside one numba function, with
+any compiled law: it calls the law through the interface of `hydftc.compiler.laws` (`law_step`,
+`law_estimates`), which numba resolves from the law's type, and records the estimates the law
+declares and nothing else of it. The built-in backstepping law (a `BacksteppingLaw`: its
+NamedTuples) and any law kept in one flat memory (a `KernelLaw` of a `ControllerKernel`: called
+through its address, on n joints and n_v valves) are two such laws; a law of another structure
+is a registration, not a new loop. `run_python` calls any `Controller.step` from Python and the
+compiled plant for the rest; `run_reference` is `run_python` with the plant integrated in Python
+from the Pinocchio-based `reference_derivative` (slow; the oracle for the compiled plant).
 """
 
 from __future__ import annotations
@@ -27,11 +28,10 @@ import numpy as np
 
 from hydftc.actuators.valve import limited_command
 from hydftc.compiler.jit import kernel, loop, per_sample, per_sample_inline
+from hydftc.compiler.laws import law_estimates, law_step, registered
 from hydftc.compiler.parallel import Call
-from hydftc.compiler.pointers import call_law, call_law_joints
 from hydftc.compiler.references import by_reference
-from hydftc.controllers.backstepping import BacksteppingLaw, backstepping_step, law_estimates
-from hydftc.controllers.base import Controller, Estimates
+from hydftc.controllers.base import Controller
 from hydftc.faults.channels import INTERNAL_LEAKAGE
 from hydftc.faults.table import apply_sensor_faults, channel_value, record_fault_values
 from hydftc.model.robot import Robot
@@ -199,20 +199,28 @@ def close_sample(
 
 @loop
 def run_compiled(
-    truth: Truth, settings: LoopSettings, law: BacksteppingLaw, x: np.ndarray, trace: Trace,
-    buf: Buffers,
+    truth: Truth, settings: LoopSettings, law: tuple, x: np.ndarray, trace: Trace, buf: Buffers,
 ) -> tuple[int, int, int]:
-    """Run the whole closed loop with the built-in law; x is advanced in place.
+    """Run the whole closed loop with a compiled law; x is advanced in place.
+
+    Args:
+        truth: Plant, nominal model and reference.
+        settings: Timing and noise.
+        law: A law registered with `hydftc.compiler.laws` (the built-in `BacksteppingLaw`, a
+            `KernelLaw`), called through `law_step`; its declared estimates are recorded.
+        x: State, advanced in place.
+        trace: Where the run is recorded.
+        buf: Per-sample scratch.
 
     Returns:
         (status, state index, samples done): status STATUS_OK or the failed check's code.
     """
     seed_noise(settings.seed)
-    est = law_estimates(law.state)
+    est = law_estimates(law)
     for k in range(settings.samples):
         t = k * settings.period
         measure(truth, settings, t, x, buf)
-        backstepping_step(law.params, law.state, law.work, t, buf.q, buf.p1, buf.p2, buf.u)
+        law_step(law, t, buf.q, buf.p1, buf.p2, buf.u)
         status, index = close_sample(
             truth, settings, trace, buf, k, t, x, est.mismatched, est.matched, est.leakage,
             est.switch,
@@ -222,67 +230,22 @@ def run_compiled(
     return STATUS_OK, -1, settings.samples
 
 
-@loop
-def run_kernel(
-    truth: Truth, settings: LoopSettings, address: int, per_valve: bool, memory: np.ndarray,
-    x: np.ndarray, trace: Trace, buf: Buffers, estimates: Estimates,
-) -> tuple[int, int, int]:
-    """Run the whole closed loop with a compiled law in one flat memory (`ControllerKernel`).
-
-    Args:
-        truth: Plant, nominal model and reference.
-        settings: Timing and noise.
-        address: The law's address, a cfunc of `LAW_SIGNATURE` (per_valve) or of
-            `CONTROLLER_SIGNATURE` (n_v = n).
-        per_valve: Whether the law receives n_v after n.
-        memory: The law's memory (m,), updated in place.
-        x: State, advanced in place.
-        trace: Where the run is recorded.
-        buf: Per-sample scratch.
-        estimates: What is recorded in the estimate columns: views of the memory the law
-            declares (`Layout.recorded`), NaN arrays for the others.
-
-    Returns:
-        (status, state index, samples done), as `run_compiled`.
-    """
-    seed_noise(settings.seed)
-    n, n_v = buf.q.shape[0], buf.u.shape[0]  # joints, valves
-    for k in range(settings.samples):
-        t = k * settings.period
-        measure(truth, settings, t, x, buf)
-        if per_valve:
-            call_law(address, t, n, n_v, buf.q, buf.p1, buf.p2, buf.u, memory)
-        else:
-            call_law_joints(address, t, n, buf.q, buf.p1, buf.p2, buf.u, memory)
-        status, index = close_sample(
-            truth, settings, trace, buf, k, t, x, estimates.mismatched, estimates.matched,
-            estimates.leakage, estimates.switch,
-        )
-        if status != STATUS_OK:
-            return status, index, k + 1
-    return STATUS_OK, -1, settings.samples
-
-
 def compile_jobs(compiled_loop, arguments: tuple) -> tuple[tuple[Call, ...], ...]:
-    """The large parts `run_compiled` or `run_kernel` calls, as jobs that compile side by side.
+    """The large parts `run_compiled` calls, as jobs that compile side by side.
 
-    For `hydftc.compiler.parallel.compile_side_by_side`, largest first: the law, the plant's
-    sample (its two large callees first), the measurement. Each call is the loop's own, with
-    arguments of the same types (`arguments`: the loop's, NamedTuples not yet by reference);
-    `tests/test_compiler_progress.py` checks on an empty cache that the loop then compiles none of
-    them.
+    For `hydftc.compiler.parallel.compile_side_by_side`, largest first: the law's step, the
+    plant's sample (its two large callees first), the measurement. Each call is the loop's own,
+    with arguments of the same types (`arguments`: the loop's, NamedTuples not yet by
+    reference); `tests/test_compiler_progress.py` checks on an empty cache that the loop then
+    compiles none of them.
     """
-    if compiled_loop is run_compiled:
-        truth, settings, law, x, trace, buf = arguments
-        # the types the loop's call has; the Python body (plain already under NUMBA_DISABLE_JIT)
-        estimates = getattr(law_estimates, "py_func", law_estimates)(law.state)
-        law_job: tuple[Call, ...] = (
-            Call(backstepping_step,
-                 (law.params, law.state, law.work, 0.0, buf.q, buf.p1, buf.p2, buf.u)),
-        )
-    else:
-        truth, settings, _, _, _, x, trace, buf, estimates = arguments
-        law_job = ()
+    truth, settings, law, x, trace, buf = arguments
+    found = registered(law)
+    if found is None:
+        raise TypeError(f"{type(law).__name__} is not a law registered with hydftc.compiler.laws")
+    # the types the loop's call has; the Python body (plain already under NUMBA_DISABLE_JIT)
+    estimates = getattr(found.estimates, "py_func", found.estimates)(law)
+    law_job = (Call(found.step, (law, 0.0, buf.q, buf.p1, buf.p2, buf.u)),)
     sample = (truth, settings, trace, buf, 0, 0.0, x, *estimates)
     plant_job = (
         Call(bookkeeping, sample),
@@ -291,7 +254,7 @@ def compile_jobs(compiled_loop, arguments: tuple) -> tuple[tuple[Call, ...], ...
         Call(close_sample, sample),
     )
     measure_job = (Call(measure, (truth, settings, 0.0, x, buf)),)
-    return tuple(job for job in (law_job, plant_job, measure_job) if job)
+    return law_job, plant_job, measure_job
 
 
 def run_python(

@@ -12,7 +12,7 @@ from hydftc.actuators.end_stop import EndStopEvent
 from hydftc.compiler.parallel import compile_side_by_side
 from hydftc.compiler.references import by_reference
 from hydftc.controllers.base import ControllerContext
-from hydftc.controllers.kernel import ControllerKernel, compiled_law, sized_kernel
+from hydftc.controllers.kernel import ControllerKernel, compiled_law, kernel_law
 from hydftc.controllers.registry import ControllerRegistry
 from hydftc.controllers.registry import registry as default_registry
 from hydftc.core.errors import ConfigError, SimulationError
@@ -26,7 +26,6 @@ from hydftc.simulation.closed_loop import (
     compile_jobs,
     make_buffers,
     run_compiled,
-    run_kernel,
     run_python,
     run_reference,
 )
@@ -93,15 +92,13 @@ def _loop(backend: str, compiled, law, robot, truth: Truth, settings: LoopSettin
           trace: Trace, buf) -> tuple:
     """The loop that runs the law, its arguments and the backend used.
 
-    `compiled` (see `compiled_law`) runs in its compiled loop; otherwise `law.step` runs on the
-    Python loop, with the Pinocchio reference plant for backend "reference".
+    `compiled` (see `compiled_law`) runs in the compiled loop (a `ControllerKernel` as its
+    `KernelLaw`); otherwise `law.step` runs on the Python loop, with the Pinocchio reference
+    plant for backend "reference".
     """
     if isinstance(compiled, ControllerKernel):
         n, n_v = buf.q.shape[0], buf.u.shape[0]  # joints, valves
-        kernel = sized_kernel(compiled, n, n_v, f"robot '{robot.name}'")
-        estimates = kernel.layout.recorded(kernel.memory, n, n_v)
-        return run_kernel, (truth, settings, kernel.address, kernel.per_valve,
-                            kernel.memory, x, trace, buf, estimates), "compiled"
+        compiled = kernel_law(compiled, n, n_v, f"robot '{robot.name}'")
     if compiled is not None:
         return run_compiled, (truth, settings, compiled, x, trace, buf), "compiled"
     if backend == "reference":
@@ -111,7 +108,7 @@ def _loop(backend: str, compiled, law, robot, truth: Truth, settings: LoopSettin
 
 def loop_compilations() -> int:
     """How many times this process compiled a closed loop instead of loading it from cache."""
-    return sum(sum(loop.stats.cache_misses.values()) for loop in (run_compiled, run_kernel))
+    return sum(run_compiled.stats.cache_misses.values())
 
 
 def loop_settings(config: dict) -> LoopSettings:
