@@ -2,8 +2,9 @@
 
 Infrastructure below the model: it imports nothing of hydftc but `hydftc.core.errors` and
 `hydftc.core.atomic`, and the rest of the package knows only its decorators (`per_sample`,
-`per_sample_scalar`, `loop`, `kernel`, `allocating`), `select`, and the calls of
-compiled kernels by address. How a kernel is traced, keyed, cached and debugged:
+`per_sample_scalar`, `loop`, `kernel`, `allocating`), `select`, the calls of
+compiled kernels by address, and the interface through which the loop calls a law
+(`register_law`, `law_step`, `law_estimates`). How a kernel is traced, keyed, cached and debugged:
 `hydftc/compiler/NOTES.md`.
 """
 
@@ -24,6 +25,7 @@ from hydftc.compiler.cfuncs import (
     load_kernel,
     traced_source,
 )
+from hydftc.compiler.laws import law_estimates, law_step, register_law
 from hydftc.compiler.pointers import (
     call_from_python,
     call_kernel3,
@@ -46,10 +48,13 @@ __all__ = [
     "data_pointer",
     "kernel",
     "kernel_directory",
+    "law_estimates",
+    "law_step",
     "load_kernel",
     "loop",
     "per_sample",
     "per_sample_scalar",
+    "register_law",
     "select",
     "traced_source",
 ]

@@ -15,7 +15,8 @@ changes any arithmetic: results are bit-identical either way.
 hydraulics laws in tests and notebooks: numba broadcasts them, which allocates). Their own
 compilation keeps reference counting; inlined, they compile with their caller's settings.
 
-`loop` is for the loops themselves (`run_compiled`, `run_kernel`).
+`loop` is for the loop itself (`run_compiled`, which calls any law through
+`hydftc.compiler.laws`).
 
 `kernel` (and `kernel_inline`, inlined into its callers) is for compiled functions Python also
 calls: the generic tree passes, the actuator geometry, solvers, one-off set-ups; they keep

@@ -22,6 +22,7 @@ from hydftc.controllers.kernel import (
     CONTROLLER_SIGNATURE,
     LAW_SIGNATURE,
     ControllerKernel,
+    KernelLaw,
     call_kernel,
 )
 from hydftc.controllers.names import BUILTIN_CONTROLLERS, CANDIDATE, PAPER_CONTROLLERS
@@ -49,6 +50,7 @@ __all__ = [
     "ControllerRegistry",
     "Estimates",
     "Field",
+    "KernelLaw",
     "Layout",
     "Variant",
     "backstepping_step",

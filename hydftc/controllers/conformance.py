@@ -11,13 +11,17 @@ and the broken rule if
 - `estimates()` is neither None nor an `Estimates` of four float arrays of shape (n,);
 - a controller with a compiled law (`compiled()` is not None) gives different outputs when its
   kernel is driven directly (a `ControllerKernel` through `call_kernel`; the built-in law on
-  the `BacksteppingLaw` it exposes, compiled and as plain Python) than through `step`.
+  the `BacksteppingLaw` it exposes, compiled and as plain Python; another law registered with
+  `hydftc.compiler.laws` through its registered step) than through `step`.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
+from hydftc.compiler.laws import registered
 from hydftc.controllers.backstepping import BacksteppingLaw, backstepping_step
 from hydftc.controllers.base import Controller, ControllerContext, Estimates
 from hydftc.controllers.kernel import ControllerKernel, call_kernel, compiled_law
@@ -138,20 +142,30 @@ def _check_compiled(
                    for t, q, p1, p2 in data[:COMPILED_SAMPLES]]
         _compare(name, "ControllerKernel of compiled()", outputs[:COMPILED_SAMPLES], results)
         return
-    for path, kernel in (
-        ("compiled kernel on compiled()", backstepping_step),
-        ("Python kernel (py_func) on compiled()", backstepping_step.py_func),
-    ):
+    for path, step in _law_paths(kernel):
         law = compiled_law(name, factory(context))
-        if not isinstance(law, BacksteppingLaw):
+        if type(law) is not type(kernel):
             raise ConformanceError(f"controller {name!r}: compiled() changed kind between calls")
-        params, state, work = law
         results = []
         for t, q, p1, p2 in data[:COMPILED_SAMPLES]:
             u = np.zeros(n)
-            kernel(params, state, work, float(t), q.copy(), p1.copy(), p2.copy(), u)
+            step(law, float(t), q.copy(), p1.copy(), p2.copy(), u)
             results.append(u)
         _compare(name, path, outputs[:COMPILED_SAMPLES], results)
+
+
+def _law_paths(law) -> tuple[tuple[str, Callable[..., None]], ...]:
+    """How a registered law is driven from Python: (path, step(law, t, q, p1, p2, u))."""
+    if isinstance(law, BacksteppingLaw):  # its kernel, compiled and as plain Python
+        return (
+            ("compiled kernel on compiled()",
+             lambda law, *sample: backstepping_step(*law, *sample)),
+            ("Python kernel (py_func) on compiled()",
+             lambda law, *sample: backstepping_step.py_func(*law, *sample)),
+        )
+    found = registered(law)
+    assert found is not None  # compiled_law returns registered laws only
+    return (("registered step on compiled()", found.step),)
 
 
 def check_controller(

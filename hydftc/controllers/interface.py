@@ -5,8 +5,9 @@ parts of that memory, each a `Field` whose shape is sized from the robot's n joi
 valves (``("n_v",)``, ``("n", 3)``, ``(2,)``), parameters first, then state, in declaration
 order; and it says which state fields are the law's `Estimates`, recorded by the loop beside
 the truth (the others are NaN). The loop never needs to know more: it calls the law through its
-address with the measurements and the memory (`hydftc.simulation.closed_loop.run_kernel`) and
-records the declared estimates, which are views into the memory.
+address with the measurements and the memory (a `hydftc.controllers.kernel.KernelLaw` in
+`hydftc.simulation.closed_loop.run_compiled`) and records the declared estimates, which are
+views into the memory.
 
 Example, a PI law with one integral state per valve::
 
@@ -20,7 +21,8 @@ Example, a PI law with one integral state per valve::
 
 The built-in backstepping law is the other kind of compiled controller: its parameters and state
 are NamedTuples (`hydftc.controllers.backstepping`) and it declares its estimates as views of its
-state (`BacksteppingLaw`).
+state (`BacksteppingLaw`). Both are laws registered with `hydftc.compiler.laws`, through which
+the one compiled loop calls them.
 """
 
 from __future__ import annotations
