@@ -11,7 +11,7 @@ from hydftc.compiler.references import by_reference
 from hydftc.controllers.backstepping import (
     BacksteppingLaw,
     backstepping_estimates,
-    backstepping_law_step,
+    backstepping_step,
 )
 from hydftc.controllers.base import Estimates
 from hydftc.controllers.kernel import LAW_SIGNATURE, KernelLaw, kernel_law_step
@@ -41,7 +41,7 @@ def _kernel_law() -> KernelLaw:
 
 
 def test_the_built_in_law_and_the_kernels_are_registered_laws():
-    assert registered(BacksteppingLaw(None, None, None)) == (backstepping_law_step,
+    assert registered(BacksteppingLaw(None, None, None)) == (backstepping_step,
                                                              backstepping_estimates)
     assert registered(_kernel_law()).step is kernel_law_step
     assert registered((1, 2)) is None
@@ -84,5 +84,5 @@ def test_register_law_refuses_what_the_loop_cache_cannot_stamp():
                        r"of your own runs by address"):
         register_law(Mine, step, backstepping_estimates)
     with pytest.raises(CompiledCodeError, match="register_law takes a NamedTuple class"):
-        register_law(tuple, backstepping_law_step, backstepping_estimates)
+        register_law(tuple, backstepping_step, backstepping_estimates)
     assert registered(Mine(1.0)) is None

@@ -1,13 +1,13 @@
 """One closed loop for every compiled control law: the law's step chosen by its type, statically.
 
-A compiled law is a NamedTuple registered with `register_law(cls, step, estimates)`: `step(law,
-t, q, p1, p2, u)` runs one sample (writes u in place) and `estimates(law)` returns the views of
-the law's memory the loop records. The loop calls `law_step(law, ...)` and `law_estimates(law)`;
-numba resolves them when it types the loop, from the law's NamedTuple class (passed by
-reference or not, `hydftc.compiler.references`), to a direct call of the registered functions:
-no function pointer, no indirection at run time, and one compiled loop (one signature in numba's
-disk cache) per kind of law, for every robot. A law of a new structure is a new registration,
-not a new loop.
+A compiled law is a NamedTuple registered with `register_law(cls, step, estimates)`: `step(*law,
+t, q, p1, p2, u)` (the law's fields, then the sample) runs one sample (writes u in place) and
+`estimates(law)` returns the views of the law's memory the loop records. The loop calls
+`law_step(law, t, q, p1, p2, u)` and `law_estimates(law)`; numba resolves them when it types the
+loop, from the law's NamedTuple class (passed by reference or not,
+`hydftc.compiler.references`), to a direct call of the registered functions: no function
+pointer, no wrapper, and one compiled loop (one signature in numba's disk cache) per kind of
+law, for every robot. A law of a new structure is a new registration, not a new loop.
 
 The registered functions are compiled into the loop, whose disk cache is stamped with hydftc's
 source only (`hydftc.compiler.locator`): a law registered from outside the package would be
@@ -24,9 +24,11 @@ from collections.abc import Callable
 from typing import Any, NamedTuple
 
 from numba import types
+from numba.core.imputils import lower_builtin
+from numba.core.typing.templates import AbstractTemplate, infer_global, signature
 from numba.extending import overload
 
-from hydftc.compiler.references import ReferenceType
+from hydftc.compiler.references import ReferenceType, _field_type
 from hydftc.core.errors import CompiledCodeError
 
 #: The package whose functions may be compiled into the loop (its source stamps the cache).
@@ -37,8 +39,8 @@ class RegisteredLaw(NamedTuple):
     """How the loop runs one kind of law.
 
     Attributes:
-        step: Compiled ``step(law, t, q, p1, p2, u)``: one sample at t [s] from q (n,) [rad],
-            p1, p2 (n_v,) [Pa]; writes u (n_v,) [V].
+        step: Compiled ``step(*law, t, q, p1, p2, u)`` (the law's fields first): one sample at
+            t [s] from q (n,) [rad], p1, p2 (n_v,) [Pa]; writes u (n_v,) [V].
         estimates: Compiled ``estimates(law)``: the law's `Estimates` (views of its memory).
     """
 
@@ -54,8 +56,8 @@ def register_law(cls: type, step: Any, estimates: Any) -> type:
 
     Args:
         cls: The law's NamedTuple class (its fields: the law's parameters, state, scratch).
-        step: A compiled function (``hydftc.compiler.jit.per_sample``) ``step(law, t, q, p1,
-            p2, u)``.
+        step: A compiled function (``hydftc.compiler.jit.per_sample``) ``step(*law, t, q,
+            p1, p2, u)``: the law's fields (a NamedTuple field as a reference), then the sample.
         estimates: A compiled function ``estimates(law)`` returning the recorded estimates.
 
     Returns:
@@ -94,8 +96,11 @@ def _numba_registered(law: Any) -> RegisteredLaw | None:
 
 
 def law_step(law: Any, t: float, q: Any, p1: Any, p2: Any, u: Any) -> None:
-    """One sample of `law` at t [s]: writes u (n_v,) [V] from q (n,) [rad], p1, p2 (n_v,) [Pa]."""
-    _python_registered(law).step(law, t, q, p1, p2, u)
+    """One sample of `law` at t [s]: writes u (n_v,) [V] from q (n,) [rad], p1, p2 (n_v,) [Pa].
+
+    That is ``step(*law, t, q, p1, p2, u)`` of the registered step: it receives the law's fields.
+    """
+    _python_registered(law).step(*law, t, q, p1, p2, u)
 
 
 def law_estimates(law: Any) -> Any:
@@ -113,21 +118,52 @@ def _python_registered(law: Any) -> RegisteredLaw:
     return found
 
 
-# Inlined into the loop (numba IR): the loop then calls the registered function directly.
-# `_nrt` is a private option of numba's, which its type hints do not list (hence the ignores).
+# How numba types and lowers `law_step`: a direct call of the registered step on the law's fields
+# (as numba lowers a call of a dispatcher), not an overload: numba compiles an overload's body
+# on its own to type it, and that body, linking the whole law, cost ~2 s of a cold start.
 
 
-@overload(law_step, inline="always", jit_options={"_nrt": False})  # type: ignore[typeddict-unknown-key]
-def _law_step(law, t, q, p1, p2, u) -> Callable | None:
+def _fields(law: Any) -> tuple[tuple[str, ...], tuple[Any, ...]]:
+    """Names and numba types of the law's fields as the step receives them."""
+    kind = law.tuple_type if isinstance(law, ReferenceType) else law
+    names = tuple(kind.fields)
+    if isinstance(law, ReferenceType):
+        return names, tuple(_field_type(kind, name) for name in names)
+    return names, tuple(kind.types)
+
+
+def _step_signature(context: Any, law: Any, rest: tuple) -> Any:
+    """The registered step's signature for this law and the other arguments, or None."""
     found = _numba_registered(law)
     if found is None:
         return None
-    step = found.step
+    return context.resolve_function_type(types.Dispatcher(found.step),
+                                         (*_fields(law)[1], *rest), {})
 
-    def implementation(law, t, q, p1, p2, u):
-        step(law, t, q, p1, p2, u)
 
-    return implementation
+@infer_global(law_step)
+class _LawStepTyping(AbstractTemplate):
+    def generic(self, args, kws):
+        if kws or len(args) != 6:
+            return None
+        step = _step_signature(self.context, args[0], tuple(args[1:]))
+        return None if step is None else signature(step.return_type, *args)
+
+
+@lower_builtin(law_step, types.VarArg(types.Any))
+def _lower_law_step(context, builder, sig, args):
+    law_type, law = sig.args[0], args[0]
+    names, kinds = _fields(law_type)
+    if isinstance(law_type, ReferenceType):
+        values = [context.get_getattr(law_type, name)(context, builder, law_type, law, name)
+                  for name in names]
+    else:
+        values = [builder.extract_value(law, i) for i in range(len(names))]
+    found = _numba_registered(law_type)
+    assert found is not None  # typed by _LawStepTyping
+    function = types.Dispatcher(found.step)
+    step = function.get_call_type(context.typing_context, (*kinds, *sig.args[1:]), {})
+    return context.get_function(function, step)(builder, (*values, *args[1:]))
 
 
 @overload(law_estimates, inline="always", jit_options={"_nrt": False})  # type: ignore[typeddict-unknown-key]

@@ -174,8 +174,8 @@ class BacksteppingWork(NamedTuple):
 class BacksteppingLaw(NamedTuple):
     """The built-in law as the compiled loop calls it (`Controller.compiled()` returns it).
 
-    A registered law (`hydftc.compiler.laws`): its step is `backstepping_law_step` (that is,
-    `backstepping_step`), the estimates it declares `backstepping_estimates` of its state.
+    A registered law (`hydftc.compiler.laws`): its step is `backstepping_step` (on its three
+    fields), the estimates it declares `backstepping_estimates` of its state.
 
     Attributes:
         params: Fixed for a run; its ``switch`` is the variant's (`hydftc.controllers.builtin`).
@@ -433,13 +433,5 @@ def backstepping_step(
     advance_estimators(params, state, work, q, u)
 
 
-@per_sample
-def backstepping_law_step(
-    law: BacksteppingLaw, t: float, q: np.ndarray, p1: np.ndarray, p2: np.ndarray,
-    u: np.ndarray,
-) -> None:
-    """`backstepping_step` on the law's params, state and work: the step the loop calls."""
-    backstepping_step(law.params, law.state, law.work, t, q, p1, p2, u)
-
-
-register_law(BacksteppingLaw, backstepping_law_step, backstepping_estimates)
+# the loop calls backstepping_step(law.params, law.state, law.work, t, q, p1, p2, u)
+register_law(BacksteppingLaw, backstepping_step, backstepping_estimates)

@@ -165,7 +165,8 @@ def _law_paths(law) -> tuple[tuple[str, Callable[..., None]], ...]:
         )
     found = registered(law)
     assert found is not None  # compiled_law returns registered laws only
-    return (("registered step on compiled()", found.step),)
+    return (("registered step on compiled()",
+             lambda law, *sample: found.step(*law, *sample)),)
 
 
 def check_controller(

@@ -205,14 +205,27 @@ def kernel_law(kernel: ControllerKernel, n: int, n_v: int, where: str) -> Kernel
 
 @per_sample
 def kernel_law_step(
-    law: KernelLaw, t: float, q: np.ndarray, p1: np.ndarray, p2: np.ndarray, u: np.ndarray,
+    address: int, per_valve: bool, memory: np.ndarray, estimates: Estimates, t: float,
+    q: np.ndarray, p1: np.ndarray, p2: np.ndarray, u: np.ndarray,
 ) -> None:
-    """Call the kernel at `law.address` on this sample (n from q, n_v from u)."""
+    """Call the kernel at `address` on this sample (n from q, n_v from u): a `KernelLaw`'s step.
+
+    Args:
+        address: The kernel's address.
+        per_valve: Whether it receives n_v after n (`LAW_SIGNATURE`).
+        memory: Its memory (m,), updated in place.
+        estimates: The recorded estimates (unused here: the loop reads them).
+        t: Sample time [s].
+        q: Measured joint positions (n,) [rad].
+        p1: Measured chamber-1 pressures (n_v,) [Pa].
+        p2: Measured chamber-2 pressures (n_v,) [Pa].
+        u: Valve voltages (n_v,) [V], written.
+    """
     n, n_v = q.shape[0], u.shape[0]  # joints, valves
-    if law.per_valve:
-        call_law(law.address, t, n, n_v, q, p1, p2, u, law.memory)
+    if per_valve:
+        call_law(address, t, n, n_v, q, p1, p2, u, memory)
     else:
-        call_law_joints(law.address, t, n, q, p1, p2, u, law.memory)
+        call_law_joints(address, t, n, q, p1, p2, u, memory)
 
 
 @per_sample_inline

@@ -245,7 +245,7 @@ def compile_jobs(compiled_loop, arguments: tuple) -> tuple[tuple[Call, ...], ...
         raise TypeError(f"{type(law).__name__} is not a law registered with hydftc.compiler.laws")
     # the types the loop's call has; the Python body (plain already under NUMBA_DISABLE_JIT)
     estimates = getattr(found.estimates, "py_func", found.estimates)(law)
-    law_job = (Call(found.step, (law, 0.0, buf.q, buf.p1, buf.p2, buf.u)),)
+    law_job = (Call(found.step, (*law, 0.0, buf.q, buf.p1, buf.p2, buf.u)),)
     sample = (truth, settings, trace, buf, 0, 0.0, x, *estimates)
     plant_job = (
         Call(bookkeeping, sample),
