@@ -76,7 +76,8 @@ def test_entry_point_plugins(monkeypatch):
             EntryPoint("bc2", "hydftc.controllers.builtin:proposed", group),  # cannot shadow
         ]
 
-    monkeypatch.setattr(registry_module, "entry_points", fake_entry_points)
+    monkeypatch.setattr(importlib.import_module("hydftc.core.registry"), "entry_points",
+                        fake_entry_points)  # the registries share their discovery
     reg = default_registry()
     assert reg.names() == ["bc2", "bca", "composite", "plugin_law", "proposed"]
     assert calls == ["hydftc.controllers"]

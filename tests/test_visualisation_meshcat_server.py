@@ -3,36 +3,17 @@
 Only 127.0.0.1 is ever bound here.
 """
 
-import contextlib
-import os
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
+from sockets import listening
 
 from hydftc.core.errors import HydftcError
 from hydftc.visualisation import meshcat_server
 from hydftc.visualisation.meshcat_server import LOOPBACK, main, start_server
 
 LOOPBACK_HEX = "0100007F"  # 127.0.0.1 as /proc/net/tcp writes it
-
-
-def listening(pid: int) -> list[str]:
-    """Local addresses (hex ip:port) of the TCP sockets process `pid` listens on."""
-    inodes = set()
-    for fd in Path(f"/proc/{pid}/fd").iterdir():
-        with contextlib.suppress(OSError):
-            target = os.readlink(fd)
-            if target.startswith("socket:["):
-                inodes.add(target[8:-1])
-    found = []
-    for table in ("tcp", "tcp6"):
-        for line in Path(f"/proc/{pid}/net/{table}").read_text().splitlines()[1:]:
-            fields = line.split()
-            if fields[3] == "0A" and fields[9] in inodes:  # LISTEN
-                found.append(fields[1])
-    return found
 
 
 def test_loopback_is_the_default():

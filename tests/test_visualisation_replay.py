@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import base64
-import contextlib
 import json
 import os
 import re
@@ -18,6 +17,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import umsgpack
+from sockets import listening
 
 import hydftc
 from hydftc import ConfigError, build_scenario, load_config, load_robot, simulate
@@ -563,23 +563,6 @@ def test_replay_of_a_plain_position_array(tmp_path):
 
 
 # --------------------------------------------------------------------------- live server
-def _listening(pid: int) -> list[str]:
-    """Local addresses of the TCP sockets process `pid` listens on (from /proc)."""
-    inodes = set()
-    for fd in Path(f"/proc/{pid}/fd").iterdir():
-        with contextlib.suppress(OSError):
-            target = os.readlink(fd)
-            if target.startswith("socket:["):
-                inodes.add(target[8:-1])
-    found = []
-    for table in ("tcp", "tcp6"):
-        for line in Path(f"/proc/{pid}/net/{table}").read_text().splitlines()[1:]:
-            fields = line.split()
-            if fields[3] == "0A" and fields[9] in inodes:  # LISTEN
-                found.append(fields[1])
-    return found
-
-
 def _children(pid: int) -> list[int]:
     return [int(c) for c in Path(f"/proc/{pid}/task/{pid}/children").read_text().split()]
 
@@ -598,7 +581,7 @@ def test_live_server_listens_on_loopback_only_and_stops_on_sigterm(run, tmp_path
                 break
         assert "serving the replay" in line, proc.stderr.read()
         (server,) = _children(proc.pid)
-        addresses = _listening(server)
+        addresses = listening(server)
         assert len(addresses) == 2  # the web server and the ZeroMQ socket
         assert all(a.split(":")[0] == "0100007F" for a in addresses), addresses  # 127.0.0.1
         proc.send_signal(SIGTERM)
