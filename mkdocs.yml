@@ -71,6 +71,7 @@ nav:
       - hydftc.plant: api/plant.md
       - hydftc.estimators: api/estimators.md
       - hydftc.controllers: api/controllers.md
+      - hydftc.diagnosers: api/diagnosers.md
       - hydftc.simulation: api/simulation.md
       - hydftc.analysis: api/analysis.md
       - hydftc.visualisation: api/visualisation.md
