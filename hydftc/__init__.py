@@ -2,7 +2,7 @@
 
 import hydftc.compiler  # noqa: F401  (first: keys numba's disk cache on the package)
 from hydftc.controllers import Controller, ControllerContext, registry
-from hydftc.core.deprecation import warn_renamed
+from hydftc.core.deprecation import renamed_attributes
 from hydftc.core.errors import (
     ConfigError,
     HydftcError,
@@ -39,9 +39,5 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> type[RunResult]:
-    """Deprecated names of the package root (PEP 562): `LoadedRun` is `RunResult`."""
-    if name == "LoadedRun":
-        warn_renamed("hydftc.LoadedRun", "hydftc.RunResult")
-        return RunResult
-    raise AttributeError(f"module 'hydftc' has no attribute {name!r}")
+#: Deprecated names of the package root (PEP 562), warned when used.
+__getattr__ = renamed_attributes(__name__, {"LoadedRun": "hydftc:RunResult"})
