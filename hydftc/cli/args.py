@@ -94,19 +94,31 @@ def parse_formats(text: str) -> tuple[str, ...]:
 
 
 # --------------------------------------------------------------------------- numbers
-def positive(cast: Callable[[str], Any], what: str) -> Callable[[str], Any]:
-    """An argparse type: `cast` the text and require a value > 0, else name what is allowed."""
+def bounded(cast: Callable[[str], Any], accept: Callable[[Any], bool],
+            allowed: str) -> Callable[[str], Any]:
+    """An argparse type: `cast` the text and require `accept(value)`, else name what is allowed.
+
+    Args:
+        cast: ``int`` or ``float``.
+        accept: Whether a cast value is allowed.
+        allowed: What is allowed, for the message (e.g. "an integer >= 1").
+    """
 
     def parse(text: str) -> Any:
         try:
             value = cast(text)
         except ValueError:
-            value = 0
-        if not value > 0:
-            raise argparse.ArgumentTypeError(f"{text!r} must be a positive {what}")
+            value = None
+        if value is None or not accept(value):
+            raise argparse.ArgumentTypeError(f"{text!r} must be {allowed}")
         return value
 
     return parse
+
+
+def positive(cast: Callable[[str], Any], what: str) -> Callable[[str], Any]:
+    """An argparse type: `cast` the text and require a value > 0 (`what`: "number", ...)."""
+    return bounded(cast, lambda value: value > 0, f"a positive {what}")
 
 
 positive_float = positive(float, "number")

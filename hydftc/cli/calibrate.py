@@ -11,6 +11,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from hydftc.cli.args import bounded
 from hydftc.studies.calibration import (
     DEFAULT_MARGIN,
     DEFAULT_RUNS,
@@ -19,25 +20,8 @@ from hydftc.studies.calibration import (
     write_fragment,
 )
 
-
-def _margin(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not (math.isfinite(value) and value > 1.0):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a number > 1")
-    return value
-
-
-def _count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} must be an integer >= 1")
-    return value
+_margin = bounded(float, lambda value: math.isfinite(value) and value > 1.0, "a number > 1")
+_count = bounded(int, lambda value: value >= 1, "an integer >= 1")
 
 
 def _cmd_calibrate(args: argparse.Namespace) -> int:

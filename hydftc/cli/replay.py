@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from hydftc.cli.args import bounded
 from hydftc.results.run_result import load_run
 from hydftc.visualisation.replay import (
     COLOR_MODES,
@@ -23,25 +24,8 @@ from hydftc.visualisation.replay import (
     replay,
 )
 
-
-def _fps(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if not 1 <= value <= MAX_FPS:
-        raise argparse.ArgumentTypeError(f"{text!r} must be an integer in [1, {MAX_FPS}]")
-    return value
-
-
-def _speed(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a number > 0")
-    return value
+_fps = bounded(int, lambda value: 1 <= value <= MAX_FPS, f"an integer in [1, {MAX_FPS}]")
+_speed = bounded(float, lambda value: math.isfinite(value) and value > 0, "a number > 0")
 
 
 def _stop(signum: int, frame: Any) -> None:
