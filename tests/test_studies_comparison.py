@@ -65,11 +65,15 @@ def test_run_all_saves_records_and_matches_a_single_run(tiny_config, tmp_path):
     assert single["faulty"] == results["bc2"].to_dict()["faulty"]  # same numbers, same loop
 
 
-def test_comparison_json_document(tiny_config, tmp_path):
+def test_comparison_json_document(tiny_config, tmp_path, monkeypatch):
     results = comparison.run_all(tiny_config, ["bc2"], jobs=1, progress=False)
     document = comparison.comparison_json(tiny_config, results)
     assert set(document) == {"config", "hydftc_version", "controllers", "orderings",
                              "ratio_range"}
+    assert document["ratio_range"] is None and document["orderings"] == []  # not the paper's
+    monkeypatch.setattr(comparison, "is_paper_scenario", lambda config: True)
+    as_paper = comparison.comparison_json(tiny_config, results)
+    assert as_paper["ratio_range"] is not None  # one controller: no ordering claim applies
     path = tmp_path / "doc.json"
     comparison.write_json(str(path), document)
     assert json.loads(path.read_text())["controllers"]["bc2"]["faulty"]["joint1"]["rmse"] >= 0

@@ -39,6 +39,7 @@ from hydftc import __version__
 from hydftc.actuators.end_stop import EndStopEvent
 from hydftc.analysis.beyond import beyond_json, beyond_the_paper
 from hydftc.analysis.metrics import RunMetrics
+from hydftc.analysis.paper import is_paper_scenario
 from hydftc.analysis.report import cells, check_orderings, ratio_range, reproduction_markdown
 from hydftc.compiler import progress as progress_
 from hydftc.controllers.names import PAPER_CONTROLLERS as CONTROLLERS
@@ -271,13 +272,18 @@ def _metrics(outcome: RunOutcome) -> RunMetrics:
 
 
 def comparison_json(config: Mapping[str, Any], results: Mapping[str, RunMetrics]) -> dict:
-    """The JSON document of a comparison (layout in the module docstring)."""
-    span = ratio_range(cells(results))
+    """The JSON document of a comparison (layout in the module docstring).
+
+    The paper's orderings and the ratio to its tables are given on the paper's scenario only
+    (`is_paper_scenario`): elsewhere they would compare with numbers of another experiment.
+    """
+    paper = is_paper_scenario(config)
+    span = ratio_range(cells(results)) if paper else None
     return {
         "config": config,
         "hydftc_version": __version__,
         "controllers": {name: m.to_dict() for name, m in results.items()},
-        "orderings": [c.to_dict() for c in check_orderings(results)],
+        "orderings": [c.to_dict() for c in check_orderings(results)] if paper else [],
         "ratio_range": None if span is None else list(span),
     }
 
