@@ -45,6 +45,23 @@ def test_bars_are_quiet_off_a_terminal(capsys):
     assert "runs" in capsys.readouterr().err
 
 
+def test_a_notebook_widget_gets_its_description_escaped(monkeypatch):
+    import types
+
+    seen = {}
+
+    class Widget:  # stands in for tqdm.notebook.tqdm, which renders desc as HTML
+        def __init__(self, **kwargs):
+            seen.update(kwargs)
+
+    Widget.__module__ = "tqdm.notebook"
+    monkeypatch.setitem(sys.modules, "tqdm.auto", types.SimpleNamespace(tqdm=Widget))
+    progress.bar(1, "<b>x</b> on leg", notebook=True)
+    assert seen["desc"] == "&lt;b&gt;x&lt;/b&gt; on leg"
+    monkeypatch.setitem(sys.modules, "tqdm.auto", types.SimpleNamespace(tqdm=dict))
+    assert progress.bar(1, "<b>x</b>", notebook=True)["desc"] == "<b>x</b>"  # a text bar
+
+
 def test_simulate_progress_option(capsys):
     from short_scenarios import PAPER_FIG, SHORT_FIG
 

@@ -12,6 +12,7 @@ otherwise, and always with ``enabled=False`` (``--quiet``).
 from __future__ import annotations
 
 import contextlib
+import html
 import sys
 import threading
 import time
@@ -53,11 +54,15 @@ def bar(total: int | float, description: str, enabled: bool | None = None,
         description: Text before the bar.
         enabled: Show it; None: only on a terminal (or in a notebook with `notebook`).
         unit: Name of one step.
-        notebook: Use ``tqdm.auto`` (a Jupyter widget when running in a notebook).
+        notebook: Use ``tqdm.auto`` (a Jupyter widget when running in a notebook). The widget
+            shows `description` as HTML, so it is escaped there (names come from configs); the
+            text bar it falls back to outside Jupyter shows it as given.
     """
     if notebook:
         from tqdm.auto import tqdm
         show = True if enabled is None else bool(enabled)
+        if any(base.__module__ == "tqdm.notebook" for base in tqdm.__mro__):  # the widget
+            description = html.escape(description)
     else:
         from tqdm import tqdm
         show = resolve(enabled)
