@@ -271,6 +271,21 @@ class Robot:
         """
         return self._coordinates.configuration(self._vector(q, "q"))
 
+    def joint_positions(self, configuration: np.ndarray) -> np.ndarray:
+        """Joint positions q (n,) of a Pinocchio configuration (nq,): `configuration` inverted.
+
+        Args:
+            configuration: Pinocchio's q (nq,): (cos, sin) on continuous joints.
+
+        Returns:
+            q (n,) [rad] (prismatic: [m]); a continuous joint's angle in (-pi, pi].
+        """
+        return self._coordinates.joint_positions(np.asarray(configuration, dtype=float))
+
+    def frame_id(self, frame: str) -> int:
+        """Pinocchio's id of a frame (ModelError listing the frames if there is none)."""
+        return int(self._frame_id(frame))
+
     def _frame_id(self, frame: str) -> int:
         if not self.model.existFrame(frame):
             names = ", ".join(f.name for f in self.model.frames)

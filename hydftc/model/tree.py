@@ -200,6 +200,16 @@ class Coordinates(NamedTuple):
         out[self.q_index[self.continuous] + 1] = np.sin(angle)
         return out
 
+    def joint_positions(self, configuration: np.ndarray) -> np.ndarray:
+        """The coordinates q (n,) of a Pinocchio configuration (nq,): `configuration` inverted.
+
+        A continuous joint's angle is atan2(sin, cos), in (-pi, pi] [rad].
+        """
+        q = configuration[self.q_index].copy()  # (n,)
+        turning = self.q_index[self.continuous]
+        q[self.continuous] = np.arctan2(configuration[turning + 1], configuration[turning])
+        return q
+
 
 def coordinates(model: pin.Model) -> Coordinates:
     """The `Coordinates` of a model whose joints are all supported (`joint_kind_and_axis`).
