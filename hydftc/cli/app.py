@@ -38,6 +38,7 @@ from hydftc.cli.report import add_report_command
 from hydftc.cli.reproduce import add_reproduce_command
 from hydftc.cli.run import add_run_command
 from hydftc.cli.sweep import add_sweep_command
+from hydftc.cli.task import add_task_command
 from hydftc.core.errors import HydftcError, SimulationError
 from hydftc.simulation.runner import DEPRECATED_BACKENDS
 
@@ -97,6 +98,7 @@ def build_parser(command: str | None = REPLAY) -> argparse.ArgumentParser:
     add_calibrate_command(sub)
     add_convergence_command(sub)
     add_isolability_command(sub)
+    add_task_command(sub)
     return parser
 
 

@@ -1,4 +1,7 @@
-"""Scenario elements: reference trajectory, disturbances and time profiles.
+"""Scenario elements: reference trajectory, disturbances, time profiles, tasks in the workspace.
+
+A task (`hydftc.scenario.task`) is a frame's path turned into a joint trajectory by inverse
+kinematics (`hydftc.scenario.ik`, with pink, imported only when a task is solved).
 
 Shares its level with `faults` (a fault's time profile is a scenario profile, and the
 disturbances carry the fault table). May import `core`, `compiler`, `model`, `actuators`
@@ -14,17 +17,29 @@ from hydftc.scenario.disturbances import (
 )
 from hydftc.scenario.profiles import PROFILE_CODES, SATURATED_EXPONENT, profile_value
 from hydftc.scenario.reference import SinusoidReference, reference_at, reference_position
+from hydftc.scenario.task import (
+    JointTrajectory,
+    UnreachablePointError,
+    WorkspacePath,
+    default_start,
+    solve_task,
+)
 
 __all__ = [
     "MATCHED_INTERPRETATIONS",
     "PROFILE_CODES",
     "SATURATED_EXPONENT",
     "Disturbances",
+    "JointTrajectory",
     "SinusoidReference",
+    "UnreachablePointError",
+    "WorkspacePath",
+    "default_start",
     "external_force",
     "matched_coupling",
     "matched_disturbances",
     "profile_value",
     "reference_at",
     "reference_position",
+    "solve_task",
 ]

@@ -227,6 +227,22 @@ def _resolve(where: str, schema: Any, data: Any, base: Path) -> Any:
     return resolved
 
 
+def resolve_table(where: str, schema: Mapping[str, Any], data: Any, base: Path) -> dict:
+    """Validate one table of a file against a schema of `Field`s, as the scenario's are.
+
+    Args:
+        where: Dotted key of the table, for messages ("task"; "" for a whole file).
+        schema: Key -> `Field` (or a nested schema).
+        data: The parsed table.
+        base: Directory that relative paths are resolved against.
+
+    Raises:
+        ConfigError: On an unknown key (with the nearest valid one), a wrong type, a missing
+            required key or a value out of range.
+    """
+    return _resolve(where, schema, data, base)
+
+
 def _resolve_tagged(where: str, schema: Tagged, data: Any, base: Path) -> dict:
     """A table validated against the schema its ``schema.key`` names."""
     if not isinstance(data, Mapping):
