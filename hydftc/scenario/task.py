@@ -15,7 +15,7 @@ one column per joint by joint name [rad] (prismatic: [m]), continuous joints unw
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -29,6 +29,20 @@ TIME_COLUMN = "time"
 """Name of the time column of a joint-trajectory table [s]."""
 TABLE_DIGITS = 12
 """Significant digits of the values in a joint-trajectory table (about 1e-12 relative)."""
+
+
+class PathSamples(NamedTuple):
+    """The samples of a path the IK solves.
+
+    Attributes:
+        times: Sample times (N_s,) [s].
+        points: World positions of the frame's origin (N_s, 3) [m].
+        point_index: Per sample, the index of the path point at or before it (N_s,).
+    """
+
+    times: np.ndarray
+    points: np.ndarray
+    point_index: np.ndarray
 
 
 class UnreachablePointError(ConfigError):
@@ -88,15 +102,15 @@ class WorkspacePath:
         object.__setattr__(self, "times", _readonly(times))
         object.__setattr__(self, "points", _readonly(points))
 
-    def samples(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The times (N_s,) [s], the points (N_s, 3) [m] the IK solves, and per sample the index
-        of the path point at or before it (N_s,).
+    def samples(self) -> PathSamples:
+        """The samples the IK solves.
 
-        With a sample period, every multiple of it within the path's span and every point's own
-        time; the positions are interpolated linearly between the points.
+        Without a sample period, the points themselves; with one, every multiple of it within
+        the path's span and every point's own time, the positions interpolated linearly
+        between the points.
         """
         if self.sample_period is None or self.times.size == 1:
-            return self.times, self.points, np.arange(self.times.size)
+            return PathSamples(self.times, self.points, np.arange(self.times.size))
         start, end = self.times[0], self.times[-1]
         grid = start + self.sample_period * np.arange(int(np.floor((end - start)
                                                                    / self.sample_period)) + 1)
@@ -104,7 +118,7 @@ class WorkspacePath:
         points = np.column_stack([np.interp(times, self.times, self.points[:, axis])
                                   for axis in range(3)])  # (N_s, 3) [m]
         index = np.searchsorted(self.times, times, side="right") - 1  # (N_s,)
-        return times, points, index
+        return PathSamples(times, points, index)
 
 
 @dataclass(frozen=True, eq=False)
@@ -142,7 +156,7 @@ class JointTrajectory:
 
 
 def default_start(robot: Robot) -> np.ndarray:
-    """The IK's default start pose (n,): the middle of every joint's range, 0 on a continuous one."""
+    """The IK's default start pose (n,): each joint's mid-range, 0 on a continuous one [rad]."""
     return 0.5 * (robot.range_min + robot.range_max)
 
 
