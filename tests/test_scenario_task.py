@@ -77,3 +77,10 @@ def test_a_sample_out_of_reach_names_the_points_around_it(leg):
     with pytest.raises(UnreachablePointError,
                        match=r"the sample at t = 0.25 s between points 0 and 1"):
         solve_task(leg, path)
+
+
+def test_a_sample_at_a_point_time_up_to_round_off_is_the_point():
+    path = WorkspacePath("foot", [0.0, 0.15, 0.3], np.zeros((3, 3)), 1e-3, sample_period=0.01)
+    times = path.samples().times
+    assert times.size == 31 and np.all(np.diff(times) > 0.009)
+    assert 0.15 in times

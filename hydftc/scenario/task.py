@@ -27,6 +27,9 @@ if TYPE_CHECKING:
 
 TIME_COLUMN = "time"
 """Name of the time column of a joint-trajectory table [s]."""
+SAMPLE_MERGE = 1e-6
+"""A sample closer to a path point than this share of the sample period is the point itself
+(0.05 s written in a CSV and 3 x 0.01 + ... differ by round-off)."""
 TABLE_DIGITS = 12
 """Significant digits of the values in a joint-trajectory table (about 1e-12 relative)."""
 
@@ -114,6 +117,8 @@ class WorkspacePath:
         start, end = self.times[0], self.times[-1]
         grid = start + self.sample_period * np.arange(int(np.floor((end - start)
                                                                    / self.sample_period)) + 1)
+        nearest = np.abs(grid[:, None] - self.times[None, :]).min(axis=1)  # (N_grid,) [s]
+        grid = grid[nearest > SAMPLE_MERGE * self.sample_period]  # a point's time is kept as is
         times = np.union1d(grid, self.times)  # (N_s,) [s]
         points = np.column_stack([np.interp(times, self.times, self.points[:, axis])
                                   for axis in range(3)])  # (N_s, 3) [m]
