@@ -62,6 +62,7 @@ nav:
       - Results and records: guide/results.md
       - Command line: guide/cli.md
       - Studies: guide/studies.md
+      - Tasks in the workspace: guide/tasks.md
   - API reference:
       - hydftc: api/hydftc.md
       - hydftc.model: api/model.md
