@@ -95,7 +95,8 @@ def test_an_unknown_frame_is_refused(leg):
 
 
 @pytest.mark.parametrize(("name", "value", "allowed"), [
-    ("max_iterations", 0, ">= 1"), ("convergence", 0.0, "> 0 m"), ("limit_gain", 1.5, r"in \(0, 1\]"),
+    ("max_iterations", 0, ">= 1"), ("convergence", 0.0, "> 0 m"),
+    ("limit_gain", 1.5, r"in \(0, 1\]"),
 ])
 def test_bad_settings_are_refused(name, value, allowed):
     with pytest.raises(ConfigError, match=f"IkSettings.{name} = {value}; allowed {allowed}"):

@@ -50,7 +50,8 @@ def test_csv_columns_may_come_in_any_order_and_comments_are_skipped(tmp_path):
     file = write_task(tmp_path, [*FOOT, 'path = "path.csv"'],
                       "# a comment\nz,x,y,time\n-0.6,0.1,0,0\n-0.6,-0.1,0,1\n")
     task = load_task(file)
-    assert np.allclose(task.path.times, [0, 1]) and np.allclose(task.path.points[1], [-0.1, 0, -0.6])
+    assert np.allclose(task.path.times, [0, 1])
+    assert np.allclose(task.path.points[1], [-0.1, 0, -0.6])
 
 
 @pytest.mark.parametrize(("lines", "csv", "match"), [
