@@ -138,7 +138,7 @@ def solve_positions(
     """Joint positions bringing frame `frame` to each of `points` in turn.
 
     Args:
-        robot: The robot (its Pinocchio model; the Robot's own data are not touched).
+        robot: The robot (a copy of its Pinocchio model is used; the Robot is not touched).
         frame: Name of the frame whose origin follows the points.
         points: World positions (N, 3) [m].
         start: Joint positions the first point's iterations start from and the posture task
@@ -156,11 +156,12 @@ def solve_positions(
     frame_id = robot.frame_id(frame)
     q0 = robot.configuration(start)  # (nq,)
     _check_start(robot, np.asarray(start, dtype=float))
-    configuration = pink.Configuration(robot.model, robot.model.createData(), q0)
+    model = robot.model.copy()  # pink caches its limits and tangent space on the model it gets
+    configuration = pink.Configuration(model, model.createData(), q0)
     task = PositionTask(frame_id, settings.lm_damping)
     posture = PostureTask(cost=settings.posture_cost)
     posture.set_target(q0)
-    limits = [ConfigurationLimit(robot.model, settings.limit_gain)]
+    limits = [ConfigurationLimit(model, settings.limit_gain)]
     count = len(points)
     q = np.empty((count, robot.n))  # (N, n)
     residual = np.empty(count)  # (N,) [m]
