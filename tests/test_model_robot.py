@@ -568,3 +568,13 @@ def test_chain6_loads_with_strokes_inside_over_its_range(test_robots_dir: Path) 
         for spec, c in zip(robot.valve_actuators, lengths, strict=True):
             assert spec.retracted_length <= c <= spec.retracted_length + spec.stroke
         assert np.all(np.linalg.eigvalsh(robot.mass_matrix(q)) > 0.0)
+
+
+def test_joint_positions_and_frame_id(robots_dir):
+    robot = load_robot(robots_dir / "excavator.urdf")
+    q = np.array([2.5, 0.3, -1.5, -0.6])  # [rad]
+    np.testing.assert_allclose(robot.joint_positions(robot.configuration(q)), q, rtol=0,
+                               atol=1e-15)
+    assert robot.model.frames[robot.frame_id("bucket_tip")].name == "bucket_tip"
+    with pytest.raises(ModelError, match="unknown frame 'bucket_lip'"):
+        robot.frame_id("bucket_lip")

@@ -97,6 +97,15 @@ def test_continuous_joints_are_exported_as_revolute() -> None:
                                pin.integrate(model, pin.neutral(model), q), rtol=0, atol=1e-14)
 
 
+def test_joint_positions_invert_the_configuration() -> None:
+    """Continuous joints come back wrapped to (-pi, pi]; the others as they were."""
+    coords = coordinates(pin.buildModelFromXML(MIXED_CONTINUOUS_URDF))
+    q = np.array([-7.0, 0.1, -0.2, 4.0])  # [rad, m, m, rad]
+    wrapped = np.array([-7.0 + 2 * np.pi, 0.1, -0.2, 4.0 - 2 * np.pi])
+    np.testing.assert_allclose(coords.joint_positions(coords.configuration(q)), wrapped,
+                               rtol=0, atol=1e-14)
+
+
 @pytest.mark.parametrize(
     ("kind", "match"),
     [
