@@ -84,6 +84,18 @@ def test_the_excavator_slew_unwraps_past_half_a_turn(excavator):
     assert np.allclose(reached, points, atol=1e-9, rtol=0.0)
 
 
+def test_the_slew_continues_from_a_start_beyond_half_a_turn(excavator):
+    start = np.array([2 * np.pi + 0.5, 0.3, -1.5, -0.6])  # [rad]: one turn and 0.5 rad
+    points = excavator.frame_position("bucket_tip", start)[None]
+    solution = solve_positions(excavator, "bucket_tip", points, start)
+    assert solution.q[0, 0] == pytest.approx(start[0], abs=1e-9)
+
+
+def test_points_must_be_rows_of_three(leg):
+    with pytest.raises(ConfigError, match=r"IK points must be finite rows of \(x, y, z\)"):
+        solve_positions(leg, "foot", np.zeros((2, 2)), np.array([0.0, 1.0]))
+
+
 def test_a_start_outside_the_limits_is_refused(leg):
     with pytest.raises(ConfigError, match=r"joint 'knee_fe' = 3 is outside its limits"):
         solve_positions(leg, "foot", np.zeros((1, 3)), np.array([0.0, 3.0]))

@@ -150,9 +150,13 @@ def solve_positions(
 
     Raises:
         ModelError: If the frame does not exist (the message lists the frames).
-        ConfigError: If `start` is outside the joint limits.
+        ConfigError: If `start` is outside the joint limits, or `points` is not (N, 3).
     """
     settings = settings or IkSettings()
+    points = np.asarray(points, dtype=float)
+    if points.ndim != 2 or points.shape[1] != 3 or not np.isfinite(points).all():
+        raise ConfigError(f"IK points must be finite rows of (x, y, z) [m]; got shape "
+                          f"{points.shape}")
     frame_id = robot.frame_id(frame)
     q0 = robot.configuration(start)  # (nq,)
     _check_start(robot, np.asarray(start, dtype=float))
@@ -166,13 +170,14 @@ def solve_positions(
     q = np.empty((count, robot.n))  # (N, n)
     residual = np.empty(count)  # (N,) [m]
     iterations = np.zeros(count, dtype=np.int64)  # (N,)
-    for k, point in enumerate(np.asarray(points, dtype=float)):
+    for k, point in enumerate(points):
         task.set_target(point)
         iterations[k] = _converge(configuration, task, posture, limits, settings)
         residual[k] = float(np.linalg.norm(task.compute_error(configuration)))
         q[k] = robot.joint_positions(configuration.q)
-    turning = robot.continuous
-    q[:, turning] = np.unwrap(q[:, turning], axis=0)
+    turning = robot.continuous  # unwrapped from the start's angle, which may exceed pi
+    angles = np.vstack([np.asarray(start, dtype=float)[turning], q[:, turning]])  # (N + 1, k)
+    q[:, turning] = np.unwrap(angles, axis=0)[1:]
     return IkSolution(q, residual, iterations)
 
 
