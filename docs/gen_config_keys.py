@@ -90,6 +90,8 @@ SCOPES: dict[str, tuple[str, str]] = {
              "or a motor, whose f1 may be far from a cylinder's; check it against each "
              "actuator's f1"),
     "controller.valve_model": (ONE, "what the controller assumes of the spool"),
+    "controller.params": ("one table", "a `hydftc.controllers.law` law's parameters, each of "
+                                       "the shape it declares (`n`, `n_v`, ...)"),
     "controller.*_differentiator.order": (ONE, "Levant differentiator order"),
     "controller.rate_differentiator.lipschitz": (
         JOINT, "on q: rad/s^(order+1) (m/s^(order+1) on a prismatic joint)"),
@@ -150,6 +152,8 @@ def _default(field: Field) -> str:
         return f'`"{field.default}"`' if field.default else '`""`'
     if isinstance(field.default, bool):
         return f"`{str(field.default).lower()}`"
+    if isinstance(field.default, dict):
+        return "`{}`"
     if isinstance(field.default, list | tuple):
         return "`[" + ", ".join(_number(float(v)) for v in field.default) + "]`"
     return f"`{_number(float(field.default))}`"
@@ -158,8 +162,9 @@ def _default(field: Field) -> str:
 def _allowed(field: Field) -> str:
     if field.choices:
         return ", ".join(f"`{c}`" for c in field.choices)
-    if field.kind in ("str", "path", "bool"):
-        return {"str": "a string", "path": "a path", "bool": "true or false"}[field.kind]
+    if field.kind in ("str", "path", "bool", "table"):
+        return {"str": "a string", "path": "a path", "bool": "true or false",
+                "table": "name = number or array"}[field.kind]
     left = "(" if field.low_open else "["
     text = f"{left}{_number(field.low)}, {_number(field.high)}]"
     if field.length is not None:

@@ -25,12 +25,14 @@ from hydftc.controllers.kernel import (
     KernelLaw,
     call_kernel,
 )
+from hydftc.controllers.law import CONSTANTS, Law, LawController, law
 from hydftc.controllers.names import BUILTIN_CONTROLLERS, CANDIDATE, PAPER_CONTROLLERS
 from hydftc.controllers.registry import ControllerRegistry, default_registry, registry
 
 __all__ = [
     "BUILTIN_CONTROLLERS",
     "CANDIDATE",
+    "CONSTANTS",
     "CONTROLLER_SIGNATURE",
     "LAW_SIGNATURE",
     "PAPER_CONTROLLERS",
@@ -51,11 +53,14 @@ __all__ = [
     "Estimates",
     "Field",
     "KernelLaw",
+    "Law",
+    "LawController",
     "Layout",
     "Variant",
     "backstepping_step",
     "call_kernel",
     "check_controller",
     "default_registry",
+    "law",
     "registry",
 ]

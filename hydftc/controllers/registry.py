@@ -33,7 +33,13 @@ class ControllerRegistry(EntryPointRegistry[Factory]):
     group = ENTRY_POINT_GROUP
 
     def factory(self, name: str) -> Factory:
-        """The factory registered under `name`, imported on first use."""
+        """The factory registered under `name`, imported on first use.
+
+        A name "module:attribute" that is not registered is imported as such (a `Law` or any
+        factory in an importable module: ``--controller my_module:my_law``).
+        """
+        if ":" in name and name not in self._entries:
+            self._entries[name] = name  # imported and checked by `entry`, as an entry point
         return self.entry(name)
 
     def make(self, name: str, context: ControllerContext) -> Controller:

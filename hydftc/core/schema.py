@@ -18,7 +18,8 @@ class Field:
     """One configuration value.
 
     Attributes:
-        kind: "float", "int", "bool", "str", "floats" (a scalar or a list of floats), "path".
+        kind: "float", "int", "bool", "str", "floats" (a scalar or a list of floats), "path",
+            "table" (name -> number or array of numbers, the names checked by its reader).
         default: Value used when the key is absent (None: required).
         unit: Unit shown in messages ("" for none).
         low: Lower bound (inclusive unless low_open).
@@ -41,8 +42,9 @@ class Field:
         """Human-readable allowed range."""
         if self.choices:
             return "one of " + ", ".join(repr(c) for c in self.choices)
-        if self.kind in ("str", "path", "bool"):
-            return {"str": "a string", "path": "a path string", "bool": "true or false"}[self.kind]
+        if self.kind in ("str", "path", "bool", "table"):
+            return {"str": "a string", "path": "a path string", "bool": "true or false",
+                    "table": "a table of name = number or array"}[self.kind]
         left = "(" if self.low_open else "["
         unit = f" {self.unit}" if self.unit else ""
         return f"{left}{_bound(self.low)}, {_bound(self.high)}]{unit}"

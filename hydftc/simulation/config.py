@@ -138,6 +138,8 @@ SCHEMA: dict[str, Any] = {
         "rate_differentiator": DIFFERENTIATOR_SCHEMA,
         "force_differentiator": DIFFERENTIATOR_SCHEMA,
         "alpha2_differentiator": DIFFERENTIATOR_SCHEMA,
+        # a `hydftc.controllers.law.Law`'s parameters: names and shapes checked by the law
+        "params": Field("table", {}),
     },
     "noise": {
         "position_std": nonnegative("rad", 0.0),
@@ -189,11 +191,32 @@ def _check_value(where: str, field: Field, value: Any, base: Path) -> Any:
         return int(_check_number(where, field, value))
     if kind == "float":
         return _check_number(where, field, value)
+    if kind == "table":
+        return _check_table(where, value)
     values = value if isinstance(value, list) else [value]
     if field.length is not None and (not isinstance(value, list) or len(values) != field.length):
         raise ConfigError(f"{where} = {value!r} must be a list of {field.length} numbers")
     checked = [_check_number(f"{where}[{i}]", field, v) for i, v in enumerate(values)]
     return checked if isinstance(value, list) else checked[0]
+
+
+def _check_table(where: str, value: Any) -> dict:
+    """A table of name -> number or (nested) array of numbers; what the names mean is checked
+    by whoever reads it (a law's declared parameters)."""
+    if not isinstance(value, Mapping):
+        raise ConfigError(f"{where} must be a table of name = number or array of numbers")
+    checked = {}
+    for name, item in value.items():
+        try:
+            array = np.asarray(item, dtype=float)
+        except (TypeError, ValueError):
+            array = np.array([np.nan])
+        if (not str(name).isidentifier() or isinstance(item, bool) or array.dtype != float
+                or not np.all(np.isfinite(array))):
+            raise ConfigError(f"{where}.{name} = {item!r} must be a finite number or an array "
+                              "of finite numbers, under an identifier")
+        checked[str(name)] = copy.deepcopy(item)
+    return checked
 
 
 def _resolve(where: str, schema: Any, data: Any, base: Path) -> Any:
