@@ -10,7 +10,9 @@ process after the runs (before the derivative timing compiles its own loop) and,
 first-run compile time (fresh, empty NUMBA_CACHE_DIR and HYDFTC_CACHE_DIR). Every measurement runs
 in its own subprocess, so peak memory (`ru_maxrss`) is that of one run with its record. The python
 and oracle backends run a short duration and their real-time factors are extrapolated (they are
-linear in the duration).
+linear in the duration). ``fig_bc2`` and ``fig_law`` run the paper's figure scenario
+(configs/paper_fig.toml) with ``bc2`` and with the example law written in plain Python
+(examples/pd_pressure.py, `hydftc.controllers.law`): the law's real-time factor beside bc2's.
 """
 
 from __future__ import annotations
@@ -40,6 +42,8 @@ ALL_FAULTS = {"faults": [
      "profile": "step", "onset": 45.0, "magnitude": -0.05},
 ]}
 PAPER = REPO / "configs" / "paper_tables.toml"
+FIGURE = REPO / "configs" / "paper_fig.toml"  # the paper run of the example law (issue 24)
+EXAMPLES = REPO / "examples"  # examples/pd_pressure.py, put on the subprocesses' PYTHONPATH
 # Today's integration before issue 15 (RK4 at 50 us): measured beside the default in one run.
 TODAY = {"simulation.integrator": "rk4", "simulation.plant_step": 5e-5}
 CASES = (  # (label, config, {backend: simulated duration [s]}, overrides)
@@ -50,10 +54,15 @@ CASES = (  # (label, config, {backend: simulated duration [s]}, overrides)
      {"compiled": 10.0, "python": 0.5, "oracle": 0.1}, {}),
     ("p3_today", REPO / "benchmarks" / "planar3.toml", {"compiled": 10.0}, TODAY),
     ("chain6", REPO / "benchmarks" / "chain6.toml", {"compiled": 10.0}, {}),
+    ("fig_bc2", FIGURE, {"compiled": 30.0}, {}),
+    ("fig_law", FIGURE, {"compiled": 30.0, "python": 0.5}, {}),
     ("c6_today", REPO / "benchmarks" / "chain6.toml", {"compiled": 10.0}, TODAY),
 )
 STUDY = REPO / "configs" / "sweep_leakage.toml"  # the example 378-run study (README)
 CONTROLLER = "proposed"
+#: Cases of another controller than CONTROLLER: bc2, and the README's example law written in
+#: plain Python (examples/pd_pressure.py), compiled into the loop by hydftc.controllers.law.
+CASE_CONTROLLERS = {"fig_bc2": "bc2", "fig_law": "pd_pressure:pd_pressure"}
 HEALTHY_END = 4.0  # [s] latest end of the healthy window: the cases' first onset is at 4 s
 DERIVATIVE_CALLS = 1_000_000  # plant_derivative evaluations timed per case
 ORACLE_CALLS = 2_000  # oracle_derivative evaluations timed per case
@@ -72,7 +81,8 @@ def _overrides(duration: float, extra: dict) -> dict:
     }
 
 
-def _measure(config_path: str, backend: str, duration: float, extra: dict) -> dict:
+def _measure(config_path: str, backend: str, duration: float, extra: dict,
+             controller: str = CONTROLLER) -> dict:
     """One case in this process: compile / warm-up time, loop timing, derivative timing."""
     import numpy as np
 
@@ -82,7 +92,7 @@ def _measure(config_path: str, backend: str, duration: float, extra: dict) -> di
 
     start = time.perf_counter()
     run_closed_loop(build_scenario(load_config(config_path, _overrides(WARM_DURATION, extra))),
-             CONTROLLER, backend)
+             controller, backend)
     warm = time.perf_counter() - start
     own, workers = (resource.getrusage(who) for who in (resource.RUSAGE_SELF,
                                                         resource.RUSAGE_CHILDREN))
@@ -90,7 +100,7 @@ def _measure(config_path: str, backend: str, duration: float, extra: dict) -> di
     scenario = build_scenario(config)
     repeats = 1 if backend == "oracle" else REPEATS
     # one run's record alive at a time, as in a user's run: peak memory is that of one run
-    walls, ran = zip(*(_wall_and_backend(run_closed_loop(scenario, CONTROLLER, backend))
+    walls, ran = zip(*(_wall_and_backend(run_closed_loop(scenario, controller, backend))
                        for _ in range(repeats)))
     samples = loop_settings(config).samples
     n = scenario.robot.n
@@ -150,13 +160,14 @@ def _oracle_derivative_time(scenario, x, u) -> float:
 
 
 def _subprocess(config: Path, backend: str, duration: float, cache_dir: str | None,
-                extra: dict) -> dict:
+                extra: dict, controller: str = CONTROLLER) -> dict:
     env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(EXAMPLES), env.get("PYTHONPATH")) if p)
     if cache_dir is not None:
         env["NUMBA_CACHE_DIR"] = cache_dir
         env["HYDFTC_CACHE_DIR"] = cache_dir
     cmd = [sys.executable, __file__, "--one", str(config), backend, str(duration),
-           json.dumps(extra)]
+           json.dumps(extra), controller]
     done = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
     return json.loads(done.stdout.strip().splitlines()[-1])
 
@@ -238,10 +249,12 @@ def main(sections: list[str], repeats: int, cases: list[str],
             continue
         if "cold" in sections:
             with tempfile.TemporaryDirectory() as empty_cache:  # first run: compile everything
-                first = _subprocess(config, "compiled", WARM_DURATION, empty_cache, extra)
+                first = _subprocess(config, "compiled", WARM_DURATION, empty_cache, extra,
+                                    CASE_CONTROLLERS.get(label, CONTROLLER))
             compile_times[label] = first
         for backend, duration in durations.items():
-            r = _subprocess(config, backend, duration, None, extra)
+            r = _subprocess(config, backend, duration, None, extra,
+                            CASE_CONTROLLERS.get(label, CONTROLLER))
             note = "" if backend == "compiled" else "  (RTF extrapolated from the short run)"
             print(f"{label:<10} {r['backend']:<9} {duration:>8.1f} {r['wall_s']:>9.3f} "
                   f"{r['rtf']:>8.2f} {r['us_per_step']:>9.2f} {r['us_per_derivative']:>9.3f} "
@@ -256,7 +269,8 @@ def main(sections: list[str], repeats: int, cases: list[str],
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--one", nargs=4, metavar=("CONFIG", "BACKEND", "DURATION", "OVERRIDES"),
+    parser.add_argument("--one", nargs=5,
+                        metavar=("CONFIG", "BACKEND", "DURATION", "OVERRIDES", "CONTROLLER"),
                         help=argparse.SUPPRESS)
     parser.add_argument("--sections", default="cases,compare,sweep",
                         help="comma-separated: cases, compare, sweep, cold (first-run compile "
@@ -268,8 +282,9 @@ if __name__ == "__main__":
                         help="which of default, today the sweep section runs (default: both)")
     args = parser.parse_args()
     if args.one:
-        config, backend, duration, extra = args.one
-        print(json.dumps(_measure(config, backend, float(duration), json.loads(extra))))
+        config, backend, duration, extra, controller = args.one
+        print(json.dumps(_measure(config, backend, float(duration), json.loads(extra),
+                                  controller)))
     else:
         main(args.sections.split(","), args.repeats, [c for c in args.cases.split(",") if c],
              args.sweep_settings.split(","))
