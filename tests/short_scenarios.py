@@ -3,6 +3,9 @@
 import json
 from pathlib import Path
 
+from hydftc.simulation.config import load_config
+from hydftc.simulation.setup import build_scenario
+
 PAPER_FIG = Path(__file__).parent.parent / "configs" / "paper_fig.toml"
 
 # 0.4 s of configs/paper_fig.toml with both windows and both fault onsets inside.
@@ -50,3 +53,21 @@ def cli_overrides(overrides: dict) -> list[str]:
     """Overrides (dotted key -> value) as the command line's ``--set KEY=VALUE`` arguments."""
     return [arg for key, value in overrides.items()
             for arg in ("--set", f"{key}={toml_value(value)}")]
+
+
+def planar3_each_scenario(paper_config_path, duration=0.3):
+    """planar3_each (joint 2 driven by two cylinders, a valve each), a leakage fault halfway."""
+    urdf = paper_config_path.parent.parent / "tests" / "robots" / "planar3_each.urdf"
+    return build_scenario(load_config(paper_config_path, {
+        "robot.urdf": str(urdf), "simulation.duration": duration,
+        "simulation.record_period": 2e-4, "simulation.initial_velocity": "rest",
+        "reference.offset": [0.0, 1.0, 0.0], "reference.amplitude": [0.05, 0.05, 0.05],
+        "reference.period": [1.5, 1.5, 1.5],
+        "disturbances.matched.amplitudes": [0.0], "disturbances.matched.periods": [1.0],
+        "metrics.healthy_window": [0.0, duration / 2],
+        "metrics.faulty_window": [duration / 2, duration],
+        "metrics.transient_window": duration / 6,
+        "controller.detection_ignore_until": duration / 6,
+        "faults": [{"actuator": "cylinder2a", "profile": "step", "onset": duration / 2,
+                    "final": 1e-9}],
+    }))

@@ -9,7 +9,7 @@ This module is that module: a PID law with a pressure-feedback term, written as 
 import numba
 import numpy as np
 import pytest
-from short_scenarios import PAPER_FIG, SHORT_FIG
+from short_scenarios import PAPER_FIG, SHORT_FIG, planar3_each_scenario
 
 from hydftc.controllers import Controller, ControllerKernel, Field, Layout
 from hydftc.controllers.base import Estimates
@@ -120,24 +120,6 @@ def registry():
 def hyq_scenario():
     """The HyQ leg's short figure scenario (two leakage faults), every sample recorded."""
     return build_scenario(load_config(PAPER_FIG, {**SHORT_FIG, "simulation.record_period": 2e-4}))
-
-
-def planar3_each_scenario(paper_config_path, duration=0.3):
-    """planar3_each (joint 2 driven by two cylinders, a valve each), a leakage fault halfway."""
-    urdf = paper_config_path.parent.parent / "tests" / "robots" / "planar3_each.urdf"
-    return build_scenario(load_config(paper_config_path, {
-        "robot.urdf": str(urdf), "simulation.duration": duration,
-        "simulation.record_period": 2e-4, "simulation.initial_velocity": "rest",
-        "reference.offset": [0.0, 1.0, 0.0], "reference.amplitude": [0.05, 0.05, 0.05],
-        "reference.period": [1.5, 1.5, 1.5],
-        "disturbances.matched.amplitudes": [0.0], "disturbances.matched.periods": [1.0],
-        "metrics.healthy_window": [0.0, duration / 2],
-        "metrics.faulty_window": [duration / 2, duration],
-        "metrics.transient_window": duration / 6,
-        "controller.detection_ignore_until": duration / 6,
-        "faults": [{"actuator": "cylinder2a", "profile": "step", "onset": duration / 2,
-                    "final": 1e-9}],
-    }))
 
 
 @pytest.fixture(scope="module", params=["hyq_leg", "planar3_each"])

@@ -202,14 +202,16 @@ _LOCATION = re.compile(r'File "(?P<file>[^"]+)", line (?P<line>\d+)')
 def compile_failure(error: Exception, function: Callable) -> str:
     """One line from numba's error: where in `function`'s file, and numba's reason.
 
-    The reason is the first line of numba's message (e.g. "Unknown attribute 'foo' of type
-    ..."); the place is the last location numba names in the step's file (numba lists the
-    call chain from the wrapper down to the failing line), else the step's first line.
+    The reason is the first line of numba's message that is not its "Failed in ... pipeline"
+    header (e.g. "Unknown attribute 'foo' of type Params()"); the place is the first location
+    numba names in the step's file (numba lists the failing line first, then its callers out to
+    the wrapper), else the step's first line.
     """
-    text = str(error)
-    reason = next((line.strip() for line in text.splitlines() if line.strip()), type(error).__name__)
-    reason = re.sub(r"\x1b\[[0-9;]*m", "", reason)  # numba colours its messages on a terminal
+    text = re.sub(r"\x1b\[[0-9;]*m", "", str(error))  # numba colours its messages on a terminal
+    lines = [line.strip() for line in text.splitlines()]
+    reason = next((line for line in lines if line and not line.startswith("Failed in ")),
+                  type(error).__name__).rstrip(":")
     path = inspect.getsourcefile(function) or "<unknown>"
     places = [m for m in _LOCATION.finditer(text) if Path(m["file"]).name == Path(path).name]
-    line = int(places[-1]["line"]) if places else function.__code__.co_firstlineno
+    line = int(places[0]["line"]) if places else function.__code__.co_firstlineno
     return f"{path}, line {line}: {reason}"

@@ -181,7 +181,7 @@ class Law:
             try:
                 self._compiled["kernel"] = load_wrapper(self.name, self.function, self.groups(),
                                                         order)
-            except NumbaError as err:
+            except (NumbaError, AttributeError, TypeError, NameError) as err:  # numba's typing
                 raise CompiledCodeError(
                     f"law {self.name!r} cannot be compiled: {compile_failure(err, self.function)}"
                     "; --backend python runs it uncompiled"
