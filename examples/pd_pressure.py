@@ -25,7 +25,7 @@ DEFAULTS = {"kp": 200.0, "kd": 2.0, "kf": 5e-7, "filter_time": 0.05}
     estimates={"matched": "load"},
 )
 def step(t, q, p1, p2, u, state, params, constants):
-    """u (n_v,) [V] for the sample at t [s] from q (n,) [rad], p1, p2 (n_v,) [Pa]."""
+    """Write the commands u (n_v,) [V] at t [s] from q (n,) [rad], p1, p2 (n_v,) [Pa]."""
     first = state.started[0] == 0.0
     blend = -np.expm1(-constants.period / params.filter_time)  # low-pass weight per sample [-]
     for i in range(u.shape[0]):

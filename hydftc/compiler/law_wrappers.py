@@ -190,8 +190,8 @@ def load_wrapper(label: str, function: Callable, groups: Sequence[Group],
     """
     if importable(function) is None:  # no file numba could cache: compiled in memory
         namespace: dict[str, Any] = {"_step": numba.njit(function, error_model="numpy")}
-        exec(_HEADER.format(label=label, source_of_step="") + wrapper_body(groups, order, cache=False),
-             namespace)
+        source = _HEADER.format(label=label, source_of_step="")
+        exec(source + wrapper_body(groups, order, cache=False), namespace)
         return namespace["kernel"]
     return load_kernel(f"law_{label}", wrapper_source(function, groups, order))
 

@@ -201,8 +201,10 @@ def _check_value(where: str, field: Field, value: Any, base: Path) -> Any:
 
 
 def _check_table(where: str, value: Any) -> dict:
-    """A table of name -> number or (nested) array of numbers; what the names mean is checked
-    by whoever reads it (a law's declared parameters)."""
+    """A table of name -> number or (nested) array of numbers.
+
+    What the names mean is checked by whoever reads the table (a law's declared parameters).
+    """
     if not isinstance(value, Mapping):
         raise ConfigError(f"{where} must be a table of name = number or array of numbers")
     checked = {}
