@@ -197,3 +197,9 @@ def test_a_step_of_other_arguments_is_refused():
 def test_the_registry_imports_module_attribute_names(example):
     registry = ControllerRegistry()
     assert registry.factory(NAME) is example.pd_pressure
+
+
+def test_it_passes_the_conformance_check(example):
+    from hydftc.controllers.conformance import check_controller
+
+    check_controller(NAME, _context(hyq_scenario(0.02)), ControllerRegistry())
