@@ -82,7 +82,8 @@ class Controller(ABC):
         """The law for the compiled loop, or None (the Python loop calls `step`).
 
         Either a `hydftc.controllers.kernel.ControllerKernel` (your own compiled law in one flat
-        memory, declared by a `hydftc.controllers.interface.Layout`: docs/recipes/controller.md)
-        or the built-in law's `hydftc.controllers.backstepping.BacksteppingLaw`.
+        memory, declared by a `hydftc.controllers.interface.Layout`; a step written in plain
+        Python with `hydftc.controllers.law` returns one: docs/recipes/controller.md) or the
+        built-in law's `hydftc.controllers.backstepping.BacksteppingLaw`.
         """
         return None

@@ -1,5 +1,9 @@
 """Your own controller on the compiled path: a numba ``cfunc`` of one fixed signature.
 
+The simpler way to write one is `hydftc.controllers.law`: a plain-Python step over named state
+and parameters, which hydftc wraps into a cfunc of `LAW_SIGNATURE` and runs as a
+`ControllerKernel` (the form below, by hand, stays supported).
+
 A plain-Python `Controller` runs on the Python loop (`Controller.step` per sample, about 55 us
 of Python overhead each: 59 us per step against 5 us compiled in the README's speed table). To
 run inside the compiled loop instead, write the law as a numba ``cfunc`` of

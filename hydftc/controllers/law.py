@@ -137,6 +137,11 @@ class Law:
         """Whether the step takes the eighth argument, `CONSTANTS`."""
         return len(inspect.signature(self.function).parameters) == 8
 
+    @property
+    def order(self) -> tuple[str, ...]:
+        """The names of the step's NamedTuple arguments after u, in its argument order."""
+        return ("state", "params", "constants") if self.takes_constants else ("state", "params")
+
     def _constants(self) -> tuple[Field, ...]:
         """The constants' fields in the layout (prefixed apart from the user's names)."""
         if not self.takes_constants:
@@ -176,11 +181,9 @@ class Law:
                 and numba's reason, and that ``--backend python`` runs it uncompiled.
         """
         if "kernel" not in self._compiled:
-            order = ("state", "params", "constants") if self.takes_constants else (
-                "state", "params")
             try:
                 self._compiled["kernel"] = load_wrapper(self.name, self.function, self.groups(),
-                                                        order)
+                                                        self.order)
             except (NumbaError, AttributeError, TypeError, NameError) as err:  # numba's typing
                 raise CompiledCodeError(
                     f"law {self.name!r} cannot be compiled: {compile_failure(err, self.function)}"
@@ -346,13 +349,12 @@ def _views(law: Law, layout: Layout, memory: np.ndarray, sized: Sized) -> tuple:
         prefix = _CONSTANT_PREFIX if group.name == "constants" else ""
         items = []
         for part in group.parts:
+            shape = Field(part.name, part.shape).sized(sized.n, sized.n_v)
             start = layout.offset(prefix + part.name, sized.n, sized.n_v)
-            size = math.prod(Field(part.name, part.shape).sized(sized.n, sized.n_v))
-            view = memory[start:start + size]
-            if not part.shape:
+            view = memory[start:start + math.prod(shape)]
+            if shape:
+                items.append(view.reshape(shape))
+            else:  # a number: a state's one-element view (writable), a parameter's float
                 items.append(view if group.writable else float(view[0]))
-            else:
-                items.append(view.reshape(Field(part.name, part.shape).sized(sized.n, sized.n_v)))
         groups[group.name] = cls(*items)
-    order = ("state", "params", "constants") if law.takes_constants else ("state", "params")
-    return tuple(groups[name] for name in order)
+    return tuple(groups[name] for name in law.order)
