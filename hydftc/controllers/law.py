@@ -347,7 +347,7 @@ def _views(law: Law, layout: Layout, memory: np.ndarray, sized: Sized) -> tuple:
     for group in law.groups():
         cls = NamedTuple(group.name.title(), [(p.name, Any) for p in group.parts])  # type: ignore[misc]
         prefix = _CONSTANT_PREFIX if group.name == "constants" else ""
-        items = []
+        items: list[Any] = []
         for part in group.parts:
             shape = Field(part.name, part.shape).sized(sized.n, sized.n_v)
             start = layout.offset(prefix + part.name, sized.n, sized.n_v)
