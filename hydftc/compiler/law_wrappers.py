@@ -15,7 +15,8 @@ can write it. The shapes' symbols ``n`` (joints) and ``n_v`` (valves) are the wr
 named by the hash of its source, which holds the SHA-256 of the step's own file: the cfunc is
 compiled with ``cache=True`` and numba's cache beside the file is reused until the step's file
 (or the declaration) changes. A step numba cannot import by name (defined in ``__main__``, a
-notebook or a function) is wrapped in memory instead and compiled on every process start.
+notebook or a function) is wrapped in memory instead and compiled on every process start
+(docs/assumptions.md A183).
 `compile_failure` turns numba's error into one line naming the step's file and line.
 """
 

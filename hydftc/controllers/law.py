@@ -52,7 +52,8 @@ from hydftc.controllers.kernel import ControllerKernel
 from hydftc.core.errors import CompiledCodeError, ConfigError
 from hydftc.core.registry import closest_name
 
-#: What hydftc fills in for a step of eight arguments, in this order (the `constants` argument).
+#: What hydftc fills in for a step of eight arguments, in this order (the `constants` argument;
+#: docs/assumptions.md A182).
 CONSTANTS = (
     Field("period"),  # controller sample period [s]
     Field("offset", ("n",)),  # reference: q_d = offset + amplitude sin(omega t + phase) [rad]
@@ -327,7 +328,7 @@ class LawController(Controller):
 
 
 def check_commands(law: Law, u: np.ndarray, sized: Sized) -> None:
-    """Raise if the step left a command unwritten (u starts as NaN) [one line].
+    """Raise if the step left a command unwritten (u starts as NaN; docs/assumptions.md A181).
 
     Raises:
         ConfigError: Naming how many of the n_v commands it wrote.
