@@ -203,3 +203,20 @@ def test_it_passes_the_conformance_check(example):
     from hydftc.controllers.conformance import check_controller
 
     check_controller(NAME, _context(hyq_scenario(0.02)), ControllerRegistry())
+
+
+def test_the_recipe_shows_the_example_law(example, paper_config_path):
+    """docs/recipes/controller.md's code is examples/pd_pressure.py's, docstrings aside."""
+    import ast
+
+    def steps(source):
+        tree = ast.parse(source)
+        for node in ast.walk(tree):
+            if isinstance(node, ast.FunctionDef | ast.Module) and ast.get_docstring(node):
+                node.body = node.body[1:]  # the docstring
+        return [ast.dump(n) for n in tree.body if not isinstance(n, ast.Import | ast.ImportFrom)]
+
+    recipe = (paper_config_path.parent.parent / "docs" / "recipes" / "controller.md").read_text()
+    block = recipe.split("## 2. Write the law in plain Python")[1].split("```python\n")[1]
+    example_source = (paper_config_path.parent.parent / "examples" / "pd_pressure.py").read_text()
+    assert steps(block.split("```")[0]) == steps(example_source)
