@@ -80,10 +80,18 @@ def test_its_named_estimate_is_recorded(run, example):
         assert np.all(np.isnan(undeclared))
 
 
-@pytest.mark.parametrize("robot", ["hyq_leg", "planar3_each"])
+def excavator_scenario(paper_config_path, duration):
+    """The excavator (its boom: two cylinders on one valve), no fault."""
+    return build_scenario(load_config(paper_config_path.parent / "excavator.toml", {
+        "simulation.duration": duration, "metrics.healthy_window": [0.0, duration / 2],
+        "metrics.faulty_window": [duration / 2, duration], "faults": []}))
+
+
+@pytest.mark.parametrize("robot", ["hyq_leg", "planar3_each", "excavator"])
 def test_the_python_loop_runs_the_same_function(robot, example, paper_config_path):
-    scenario = (hyq_scenario(0.02) if robot == "hyq_leg"
-                else planar3_each_scenario(paper_config_path, duration=0.02))
+    scenario = {"hyq_leg": lambda: hyq_scenario(0.02),
+                "planar3_each": lambda: planar3_each_scenario(paper_config_path, duration=0.02),
+                "excavator": lambda: excavator_scenario(paper_config_path, 0.05)}[robot]()
     compiled = run_closed_loop(scenario, NAME, "compiled")
     python = run_closed_loop(scenario, NAME, "python")
     assert (compiled.backend, python.backend) == ("compiled", "python")
