@@ -97,3 +97,31 @@ def test_the_reference_backend_runs_the_oracle_with_a_one_line_notice(monkeypatc
     assert (code, seen) == (1, ["oracle"])
     assert err.splitlines()[0] == (
         "hydftc: warning: --backend reference is deprecated; use --backend oracle")
+
+
+def test_run_a_law_by_module_and_attribute(monkeypatch):
+    """``--controller module:attribute`` runs a plain-Python law (examples/pd_pressure.py)."""
+    monkeypatch.syspath_prepend(str(REPO / "examples"))
+    for backend in ("compiled", "python"):
+        code, out, err = run_main(["run", CONFIG, "--controller", "pd_pressure:pd_pressure",
+                                   "--backend", backend, "--set", "simulation.duration=0.02",
+                                   "--set", "metrics.healthy_window=[0.0, 0.01]",
+                                   "--set", "metrics.faulty_window=[0.01, 0.02]", "--set",
+                                   "faults=[]", "--set", "controller.params.kp=150.0"])
+        assert code == 0, err
+        assert "real-time factor:" in out
+
+
+@hydftc.controllers.law(params={"gain": ()})
+def uncompilable(t, q, p1, p2, u, state, params):
+    """Writes its commands, then calls what numba cannot type."""
+    u[:] = params.gain
+    print(object())
+
+
+def test_a_law_numba_cannot_compile_is_one_line():
+    code, out, err = run_main(["run", CONFIG, "--controller", "test_cli_run:uncompilable",
+                               "--set", "controller.params.gain=1.0", *TINY])
+    line = uncompilable.function.__code__.co_firstlineno + 4  # counted from the decorator
+    assert_one_line_error(code, out, err, 2, f"test_cli_run.py, line {line}: ")
+    assert err.strip().endswith("; --backend python runs it uncompiled")
