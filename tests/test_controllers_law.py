@@ -184,6 +184,9 @@ def test_the_compiled_form_is_a_kernel_of_the_law_signature(example):
      r"law 'f': Layout field 'x' must be a unique identifier"),
     (lambda: law(state={"x": ()}, estimates={"matched": "x"}),
      r"law 'f': Layout estimate 'matched': 'x' must be a state field"),
+    (lambda: law(state={"x": "n"}, estimates=("x",)),
+     r"law 'f': estimates = \('x',\) must map a recorded column \(mismatched, matched, "
+     r"leakage, switch\) to a state name"),
 ])
 def test_a_bad_declaration_is_one_line(declare, match):
     def f(t, q, p1, p2, u, state, params):

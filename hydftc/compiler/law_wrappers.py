@@ -32,8 +32,10 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 import numba
+from numba.core.errors import NumbaError
 
 from hydftc.compiler.cfuncs import load_kernel
+from hydftc.core.errors import CompiledCodeError
 
 #: The sizes a part's shape may name: joints and valves.
 SIZES = ("n", "n_v")
@@ -187,14 +189,17 @@ def load_wrapper(label: str, function: Callable, groups: Sequence[Group],
         order: Their names in the step's argument order.
 
     Raises:
-        numba.core.errors.NumbaError: If numba cannot compile it (see `compile_failure`).
+        CompiledCodeError: If numba cannot compile it: `compile_failure`'s line.
     """
-    if importable(function) is None:  # no file numba could cache: compiled in memory
-        namespace: dict[str, Any] = {"_step": numba.njit(function, error_model="numpy")}
-        source = _HEADER.format(label=label, source_of_step="")
-        exec(source + wrapper_body(groups, order, cache=False), namespace)
-        return namespace["kernel"]
-    return load_kernel(f"law_{label}", wrapper_source(function, groups, order))
+    try:
+        if importable(function) is None:  # no file numba could cache: compiled in memory
+            namespace: dict[str, Any] = {"_step": numba.njit(function, error_model="numpy")}
+            source = _HEADER.format(label=label, source_of_step="")
+            exec(source + wrapper_body(groups, order, cache=False), namespace)
+            return namespace["kernel"]
+        return load_kernel(f"law_{label}", wrapper_source(function, groups, order))
+    except (NumbaError, AttributeError, TypeError, NameError) as err:  # raised while typing
+        raise CompiledCodeError(compile_failure(err, function)) from None
 
 
 _LOCATION = re.compile(r'File "(?P<file>[^"]+)", line (?P<line>\d+)')

@@ -43,9 +43,8 @@ from types import MappingProxyType
 from typing import Any, NamedTuple
 
 import numpy as np
-from numba.core.errors import NumbaError
 
-from hydftc.compiler.law_wrappers import Group, Part, compile_failure, load_wrapper
+from hydftc.compiler.law_wrappers import Group, Part, load_wrapper
 from hydftc.controllers.base import Controller, ControllerContext, Estimates
 from hydftc.controllers.interface import SIZES, Field, Layout
 from hydftc.controllers.kernel import ControllerKernel
@@ -124,6 +123,10 @@ class Law:
                 f"law {self.name!r}: its step takes ({', '.join(arguments)}); allowed: "
                 f"({', '.join(_ARGUMENTS)}) and optionally constants"
             )
+        if not isinstance(self.estimates, Mapping):
+            raise ConfigError(
+                f"law {self.name!r}: estimates = {self.estimates!r} must map a recorded column "
+                f"({', '.join(Estimates._fields)}) to a state name, e.g. {{'matched': 'load'}}")
         self.layout()  # raises on a repeated name or an estimate that is no state part
         object.__setattr__(self, "estimates", MappingProxyType(dict(self.estimates)))
         object.__setattr__(self, "values", MappingProxyType(dict(self.values)))
@@ -185,11 +188,9 @@ class Law:
             try:
                 self._compiled["kernel"] = load_wrapper(self.name, self.function, self.groups(),
                                                         self.order)
-            except (NumbaError, AttributeError, TypeError, NameError) as err:  # numba's typing
-                raise CompiledCodeError(
-                    f"law {self.name!r} cannot be compiled: {compile_failure(err, self.function)}"
-                    "; --backend python runs it uncompiled"
-                ) from None
+            except CompiledCodeError as err:
+                raise CompiledCodeError(f"law {self.name!r} cannot be compiled: {err}; --backend "
+                                        "python runs it uncompiled") from None
         return self._compiled["kernel"]
 
 
