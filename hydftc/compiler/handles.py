@@ -47,6 +47,15 @@ class HandleType(types.Type):
         """Two handles are of one type when their tuples are."""
         return self.tuple_type
 
+    def __hash__(self) -> int:
+        """The hash of the name, which Python caches with the string.
+
+        numba's dispatcher hashes an argument's type at every call from Python; its default,
+        the hash of `key`, walks the whole nested tuple type (about 140 types for the loop's
+        truth: ~100 us per call). Equal keys give equal names, so equal handles hash alike.
+        """
+        return hash(self.name)
+
 
 @register_model(HandleType)
 class _HandleModel(models.PrimitiveModel):

@@ -15,9 +15,10 @@ any compiled law: it calls the law through the interface of `hydftc.compiler.law
 declares and nothing else of it. The built-in backstepping law (a `BacksteppingLaw`: its
 NamedTuples) and any law kept in one flat memory (a `KernelLaw` of a `ControllerKernel`: called
 through its address, on n joints and n_v valves) are two such laws; a law of another structure
-is a registration, not a new loop. `run_python` calls any `Controller.step` from Python and the
-compiled plant for the rest; `run_oracle` is `run_python` with the plant integrated in Python
-from the Pinocchio-based `oracle_derivative` (slow; the oracle for the compiled plant).
+is a registration, not a new loop. `hydftc.simulation.stepper.run_python` calls any
+`Controller.step` from Python and one compiled call per sample for the rest; `run_oracle` calls
+it too, with the plant integrated in Python from the Pinocchio-based `oracle_derivative` (slow;
+the oracle for the compiled plant).
 """
 
 from __future__ import annotations
@@ -258,32 +259,6 @@ def compile_jobs(compiled_loop, arguments: tuple) -> tuple[tuple[Call, ...], ...
     )
     measure_job = (Call(measure, (truth, settings, 0.0, x, buf)),)
     return law_job, plant_job, measure_job
-
-
-def run_python(
-    truth: Truth, settings: LoopSettings, controller: Controller, x: np.ndarray, trace: Trace,
-    buf: Buffers,
-) -> tuple[int, int, int]:
-    """Run the closed loop calling `controller.step` from Python (any controller).
-
-    The compiled steps get the tuples by handle, as in `run_compiled`: the same compiled
-    code, and no tuple typed and unboxed field by field at every call from Python.
-    """
-    seed_noise(settings.seed)
-    nan = np.full(buf.u.shape[0], np.nan)
-    truth_r, settings_r, trace_r, buf_r = map(by_handle, (truth, settings, trace, buf))
-    for k in range(settings.samples):
-        t = k * settings.period
-        measure(truth_r, settings_r, t, x, buf_r)
-        buf.u[:] = controller.step(t, buf.q.copy(), buf.p1.copy(), buf.p2.copy())
-        est = controller.estimates()
-        x4_hat, x5_hat, c_hat, s = est if est is not None else (nan, nan, nan, nan)
-        status, index = close_sample(
-            truth_r, settings_r, trace_r, buf_r, k, t, x, x4_hat, x5_hat, c_hat, s
-        )
-        if status != STATUS_OK:
-            return status, index, k + 1
-    return STATUS_OK, -1, settings.samples
 
 
 def oracle_rk4_step(

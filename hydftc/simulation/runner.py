@@ -28,9 +28,9 @@ from hydftc.simulation.closed_loop import (
     make_buffers,
     run_compiled,
     run_oracle,
-    run_python,
 )
 from hydftc.simulation.setup import Scenario, build_valves
+from hydftc.simulation.stepper import run_python
 from hydftc.simulation.trace import (
     Trace,
     allocate_trace,
