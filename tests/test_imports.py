@@ -79,7 +79,7 @@ def test_only_the_compiler_layer_imports_numba_internals():
 #: see measurements and the declared model, neither the plant state.
 LEVELS = (("core",), ("compiler",), ("model",), ("actuators",), ("scenario", "faults"), ("plant",),
           ("estimators",), ("controllers", "diagnosers"), ("simulation",), ("analysis",),
-          ("visualisation",), ("results",), ("studies",), ("cli",))
+          ("visualisation",), ("results",), ("envs",), ("studies",), ("cli",))
 LAYERS = tuple(layer for level in LEVELS for layer in level)
 
 

@@ -261,6 +261,21 @@ def resolve_config(data: Mapping[str, Any], base: Path, source: str = "<config>"
     return resolved
 
 
+def resolve_faults(entries: list, source: str = "<faults>") -> list[dict]:
+    """A ``faults`` list validated and filled in as `resolve_config` does it.
+
+    For a run whose faults change and whose metric windows are not used (the episodes of
+    `hydftc.envs`): the windows are not checked against the onsets.
+
+    Raises:
+        ConfigError: As `resolve_config`, for the entries; the message starts with `source`.
+    """
+    try:
+        return _resolve("faults", SCHEMA["faults"], entries, Path("."))
+    except ConfigError as err:
+        raise ConfigError(f"{source}: {err}") from None
+
+
 def _check_windows(resolved: dict) -> None:
     sim = resolved["simulation"]
     if sim["plant_step"] > sim["controller_period"]:

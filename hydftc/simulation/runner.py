@@ -22,6 +22,7 @@ from hydftc.plant.integrator import ACCEPTED, INTEGRATORS, REJECTED, RK4, StepCo
 from hydftc.plant.kernels import compile_plant
 from hydftc.plant.parameters import PlantParams, make_workspace
 from hydftc.simulation.closed_loop import (
+    Buffers,
     LoopSettings,
     Truth,
     compile_jobs,
@@ -162,23 +163,13 @@ def prepare(
             f"backend 'oracle' integrates with RK4 only; simulation.integrator = "
             f"{scenario.config['simulation']['integrator']!r} needs backend 'compiled' or 'python'"
         )
-    plant, model = compile_plant(scenario.plant), compile_plant(scenario.model)
-    config = scenario.config
-    settings = loop_settings(config)
+    settings, truth, trace, buf, x = loop_parts(scenario)
     context = ControllerContext(
-        scenario.robot, model, scenario.reference, settings.period, config["controller"],
-        build_valves(config, len(scenario.robot.valve_actuators)),
+        scenario.robot, truth.model, scenario.reference, settings.period,
+        scenario.config["controller"],
+        build_valves(scenario.config, len(scenario.robot.valve_actuators)),
     )
     law = registry.make(controller, context)
-    n, n_v = scenario.robot.n, len(scenario.robot.valve_actuators)  # joints, valves
-    truth = Truth(
-        plant, make_workspace(plant), model, make_workspace(model), scenario.reference,
-    )
-    records = (settings.samples - 1) // settings.record_every + 1
-    check_trace_memory(n, records, settings.samples, available_memory(), n_v)
-    trace = allocate_trace(n, records, settings.samples, len(scenario.faults), n_v)
-    buf = make_buffers(n, scenario.initial_state.shape[0], n_v)
-    x = scenario.initial_state.copy()
     compiled = compiled_law(controller, law) if backend == "compiled" else None
     loop, arguments, used = _loop(backend, compiled, law, scenario.robot, truth, settings, x,
                                   trace, buf)
@@ -188,7 +179,45 @@ def prepare(
         compile_side_by_side(loop, arguments, jobs)  # a cold cache: its parts on every core
         # a run of no sample loads its cached machine code: start-up
         loop(arguments[0], by_handle(settings._replace(samples=0)), *arguments[2:])
-    return PreparedRun(loop, arguments, used, settings, scenario, plant, truth, x, trace, law)
+    return PreparedRun(loop, arguments, used, settings, scenario, truth.plant, truth, x, trace,
+                       law)
+
+
+class LoopParts(NamedTuple):
+    """What every loop runs on, made from a scenario in this process (`loop_parts`).
+
+    Attributes:
+        settings: Timing and noise.
+        truth: The compiled plant and nominal model, their workspaces, the reference.
+        trace: The record, allocated for the run.
+        buf: The loop's per-sample scratch.
+        x: The initial state, a copy (advanced in place by the loop) (m,).
+    """
+
+    settings: LoopSettings
+    truth: Truth
+    trace: Trace
+    buf: Buffers
+    x: np.ndarray
+
+
+def loop_parts(scenario: Scenario) -> LoopParts:
+    """Compile the scenario's plant and model, allocate the record and the scratch.
+
+    Raises:
+        ConfigError: If the record would not fit in memory (`check_trace_memory`).
+    """
+    plant, model = compile_plant(scenario.plant), compile_plant(scenario.model)
+    settings = loop_settings(scenario.config)
+    n, n_v = scenario.robot.n, len(scenario.robot.valve_actuators)  # joints, valves
+    truth = Truth(
+        plant, make_workspace(plant), model, make_workspace(model), scenario.reference,
+    )
+    records = (settings.samples - 1) // settings.record_every + 1
+    check_trace_memory(n, records, settings.samples, available_memory(), n_v)
+    trace = allocate_trace(n, records, settings.samples, len(scenario.faults), n_v)
+    buf = make_buffers(n, scenario.initial_state.shape[0], n_v)
+    return LoopParts(settings, truth, trace, buf, scenario.initial_state.copy())
 
 
 def _by_handle(arguments: tuple) -> tuple:
