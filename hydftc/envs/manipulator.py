@@ -30,6 +30,9 @@ import numpy as np
 
 from hydftc.compiler.handles import by_handle
 from hydftc.compiler.jit import per_sample
+from hydftc.controllers.base import Controller
+from hydftc.controllers.registry import ControllerRegistry
+from hydftc.controllers.registry import registry as default_registry
 from hydftc.core.errors import ConfigError
 from hydftc.envs.faults import FaultDraw, draw_faults
 from hydftc.faults.table import record_fault_values
@@ -37,7 +40,7 @@ from hydftc.model.robot import load_robot
 from hydftc.plant.checks import STATUS_OK, describe_failure
 from hydftc.scenario.reference import reference_at
 from hydftc.simulation.config import load_config, resolve_faults
-from hydftc.simulation.runner import loop_parts
+from hydftc.simulation.runner import controller_context, loop_parts
 from hydftc.simulation.setup import build_scenario
 from hydftc.simulation.stepper import LoopState, advance, first_sample, loop_state
 
@@ -198,7 +201,7 @@ class HydraulicManipulatorEnv(gym.Env):
         settings, truth, trace, buf, x = loop_parts(scenario)
         n = self.robot.n
         state = EnvState(loop_state(truth, settings, trace, buf, x),
-                         np.zeros(self.observation_space.shape[0]), np.zeros(n), np.zeros(n),
+                         np.zeros(4 * n + 2 * buf.u.shape[0]), np.zeros(n), np.zeros(n),
                          np.zeros(n), np.zeros(len(scenario.faults)))
         self._state, self._handle, self._k = state, by_handle(state), 0
         self._scenario = scenario
@@ -238,6 +241,20 @@ class HydraulicManipulatorEnv(gym.Env):
             tuple(a.name for a in robot.valve_actuators), robot.joint_names,
             tuple(a.name for a in robot.all_actuators),
         )
+
+    def controller(self, name: str, registry: ControllerRegistry = default_registry) -> Controller:
+        """A registered controller for this episode, to drive the environment from Python.
+
+        It is made as `hydftc run` makes it (the episode's nominal model, reference, period
+        and ``[controller]`` section); with an action period of one controller period,
+        ``action = controller.step(t, q, P1, P2)`` runs the loop of ``hydftc run --backend
+        python``. Call after `reset`.
+        """
+        scenario, state = self._scenario, self._state
+        if state is None:
+            raise gym.error.ResetNeeded("call reset() before controller()")
+        return registry.make(name, controller_context(scenario, state.loop.truth,
+                                                      state.loop.settings))
 
     @property
     def scenario(self):

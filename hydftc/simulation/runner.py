@@ -164,12 +164,7 @@ def prepare(
             f"{scenario.config['simulation']['integrator']!r} needs backend 'compiled' or 'python'"
         )
     settings, truth, trace, buf, x = loop_parts(scenario)
-    context = ControllerContext(
-        scenario.robot, truth.model, scenario.reference, settings.period,
-        scenario.config["controller"],
-        build_valves(scenario.config, len(scenario.robot.valve_actuators)),
-    )
-    law = registry.make(controller, context)
+    law = registry.make(controller, controller_context(scenario, truth, settings))
     compiled = compiled_law(controller, law) if backend == "compiled" else None
     loop, arguments, used = _loop(backend, compiled, law, scenario.robot, truth, settings, x,
                                   trace, buf)
@@ -181,6 +176,16 @@ def prepare(
         loop(arguments[0], by_handle(settings._replace(samples=0)), *arguments[2:])
     return PreparedRun(loop, arguments, used, settings, scenario, truth.plant, truth, x, trace,
                        law)
+
+
+def controller_context(scenario: Scenario, truth: Truth, settings: LoopSettings
+                       ) -> ControllerContext:
+    """What a controller of `scenario` is made from: robot, nominal model, reference, period."""
+    return ControllerContext(
+        scenario.robot, truth.model, scenario.reference, settings.period,
+        scenario.config["controller"],
+        build_valves(scenario.config, len(scenario.robot.valve_actuators)),
+    )
 
 
 class LoopParts(NamedTuple):
