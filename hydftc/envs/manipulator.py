@@ -41,8 +41,9 @@ from hydftc.plant.checks import STATUS_OK, describe_failure
 from hydftc.scenario.reference import reference_at
 from hydftc.simulation.config import load_config, resolve_faults
 from hydftc.simulation.runner import controller_context, loop_parts
-from hydftc.simulation.setup import build_scenario
+from hydftc.simulation.setup import Scenario, build_scenario
 from hydftc.simulation.stepper import LoopState, advance, first_sample, loop_state
+from hydftc.simulation.trace import Trace
 
 
 class Transition(NamedTuple):
@@ -257,6 +258,13 @@ class HydraulicManipulatorEnv(gym.Env):
                                                       state.loop.settings))
 
     @property
-    def scenario(self):
+    def scenario(self) -> Scenario:
         """The current episode's scenario (its config, faults, plant description)."""
         return self._scenario
+
+    @property
+    def trace(self) -> Trace:
+        """The current episode's record, as `hydftc run` keeps it (estimates NaN)."""
+        if self._state is None:
+            raise gym.error.ResetNeeded("call reset() before reading the trace")
+        return self._state.loop.trace
