@@ -62,6 +62,7 @@ nav:
       - Results and records: guide/results.md
       - Command line: guide/cli.md
       - Studies: guide/studies.md
+      - Gymnasium environment: guide/gymnasium.md
   - API reference:
       - hydftc: api/hydftc.md
       - hydftc.model: api/model.md
@@ -76,6 +77,7 @@ nav:
       - hydftc.analysis: api/analysis.md
       - hydftc.visualisation: api/visualisation.md
       - hydftc.results: api/results.md
+      - hydftc.envs: api/envs.md
       - hydftc.studies: api/studies.md
   - Reproduction: reproduction.md
   - Fault catalogue: fault_catalogue/README.md

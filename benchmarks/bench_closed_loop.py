@@ -10,7 +10,9 @@ process after the runs (before the derivative timing compiles its own loop) and,
 first-run compile time (fresh, empty NUMBA_CACHE_DIR and HYDFTC_CACHE_DIR). Every measurement runs
 in its own subprocess, so peak memory (`ru_maxrss`) is that of one run with its record. The python
 and oracle backends run a short duration and their real-time factors are extrapolated (they are
-linear in the duration).
+linear in the duration). ``--sections python,env`` times the Python loop with a law returning a
+constant (microseconds per controller sample) and the Gymnasium environment (steps per second at
+a 1 ms action period), both on the leg of configs/paper_fig.toml at rest.
 """
 
 from __future__ import annotations
@@ -59,6 +61,13 @@ DERIVATIVE_CALLS = 1_000_000  # plant_derivative evaluations timed per case
 ORACLE_CALLS = 2_000  # oracle_derivative evaluations timed per case
 REPEATS = 3  # compiled and python runs per case; the fastest is reported (a shared VM)
 WARM_DURATION = 0.01  # [s] run that compiles (or loads) the kernels before timing
+# The leg at rest, without external force or matched disturbance: a constant command (zero)
+# holds it, so the Python loop's overhead and the environment's steps can be timed without a law.
+AT_REST = {"simulation.initial_velocity": "rest", "disturbances.external_force": [0.0, 0.0, 0.0],
+           "disturbances.matched.amplitudes": [0.0, 0.0]}
+PAPER_FIG = REPO / "configs" / "paper_fig.toml"
+PYTHON_DURATION = 2.0  # [s] simulated by the constant law on the Python loop (10,000 samples)
+ENV_STEPS = 20_000  # environment steps of 1 ms timed
 
 
 def _overrides(duration: float, extra: dict) -> dict:
@@ -200,6 +209,73 @@ _PREPARE = ("from hydftc.simulation.runner import prepare\n"
             "[prepare(s, c) for c in ('proposed', 'bc2', 'bca')]")
 
 
+def _constant_registry(valves: int):
+    """A registry holding "constant": a Python law returning zero volts (no estimates)."""
+    import numpy as np
+
+    from hydftc.controllers import Controller, ControllerRegistry
+
+    class Constant(Controller):
+        def __init__(self) -> None:
+            self.u = np.zeros(valves)
+
+        def reset(self) -> None:
+            pass
+
+        def step(self, t, q, p1, p2):
+            return self.u
+
+    registry = ControllerRegistry()
+    registry.register("constant", lambda context: Constant())
+    return registry
+
+
+def python_section(repeats: int) -> None:
+    """The Python loop's cost per controller sample with a law returning a constant (the leg).
+
+    Wall time and this process's CPU time per sample (on a shared machine the CPU time is the
+    one-core figure); both include the compiled plant's own work per sample.
+    """
+    from hydftc.simulation.config import load_config
+    from hydftc.simulation.runner import prepare
+    from hydftc.simulation.setup import build_scenario
+
+    scenario = build_scenario(load_config(PAPER_FIG, _overrides(PYTHON_DURATION, AT_REST)))
+    registry = _constant_registry(len(scenario.robot.valve_actuators))
+    walls, cpus = [], []
+    for _ in range(repeats):
+        run = prepare(scenario, "constant", "python", registry)
+        wall, cpu = time.perf_counter(), time.process_time()
+        run.loop(*run.arguments)
+        walls.append(time.perf_counter() - wall)
+        cpus.append(time.process_time() - cpu)
+    samples = run.settings.samples
+    print(f"python loop, constant law, hyq leg: {min(walls) / samples * 1e6:.1f} us per sample "
+          f"wall, {min(cpus) / samples * 1e6:.1f} us CPU (best of {repeats}, {samples} samples)")
+
+
+def env_section(repeats: int) -> None:
+    """Gymnasium environment steps per second, 1 ms action period, the leg (paper_fig), u = 0."""
+    import numpy as np
+
+    from hydftc.envs import HydraulicManipulatorEnv
+
+    duration = ENV_STEPS * 1e-3
+    env = HydraulicManipulatorEnv(PAPER_FIG, overrides=_overrides(duration, AT_REST),
+                                  action_period=1e-3)
+    action = np.zeros(env.action_space.shape)
+    walls, cpus = [], []
+    for seed in range(repeats):
+        env.reset(seed=seed)
+        wall, cpu = time.perf_counter(), time.process_time()
+        for _ in range(ENV_STEPS):
+            env.step(action)
+        walls.append(time.perf_counter() - wall)
+        cpus.append(time.process_time() - cpu)
+    print(f"environment, 1 ms action period, hyq leg: {ENV_STEPS / min(walls):,.0f} steps/s wall, "
+          f"{ENV_STEPS / min(cpus):,.0f} steps/s CPU (best of {repeats}, {ENV_STEPS} steps)")
+
+
 def sweep_section(repeats: int, settings: list[str]) -> None:
     """The example study (configs/sweep_leakage.toml), runs per minute on the cores, warm."""
     text = STUDY.read_text().replace('base = "paper_tables.toml"', f'base = "{PAPER}"')
@@ -224,6 +300,10 @@ def sweep_section(repeats: int, settings: list[str]) -> None:
 def main(sections: list[str], repeats: int, cases: list[str],
          sweep_settings: list[str]) -> None:
     """Print the table of every case and backend, then the first-run compile times."""
+    if "python" in sections:
+        python_section(repeats)
+    if "env" in sections:
+        env_section(repeats)
     if "compare" in sections:
         compare_section(repeats)
     if "sweep" in sections:
@@ -260,7 +340,8 @@ if __name__ == "__main__":
                         help=argparse.SUPPRESS)
     parser.add_argument("--sections", default="cases,compare,sweep",
                         help="comma-separated: cases, compare, sweep, cold (first-run compile "
-                        "times; default: cases,compare,sweep)")
+                        "times), python (the Python loop's cost with a constant law), env (the "
+                        "Gymnasium environment's steps per second); default: cases,compare,sweep")
     parser.add_argument("--repeats", type=int, default=REPEATS,
                         help=f"repeats of compare and sweep, the best reported ({REPEATS})")
     parser.add_argument("--cases", default="", help="comma-separated case labels (default: all)")

@@ -6,7 +6,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 from hydftc.core.errors import ConfigError
-from hydftc.envs import ENV_ID, FaultDraw, HydraulicManipulatorEnv, Transition
+from hydftc.envs import ENV_ID, FaultDraw, HydraulicManipulatorEnv, Transition, tracking_reward
 from hydftc.simulation.config import load_config
 from hydftc.simulation.runner import run_closed_loop
 from hydftc.simulation.setup import build_scenario
@@ -58,6 +58,11 @@ def test_the_reward_hook_sees_the_true_error_of_every_sample():
     _, r, *_ = env.step(np.zeros(2))
     assert r == 1.0 and seen[0].error.shape == (5, 2)  # 1 ms / 0.2 ms samples, 2 joints
     np.testing.assert_array_equal(seen[0].error, env.trace.error[:5])
+    assert seen[0].mean_square_error == pytest.approx(np.mean(env.trace.error[:5] ** 2),
+                                                      rel=1e-12)
+    env.reward_hook = tracking_reward
+    _, r, *_ = env.step(np.zeros(2))
+    assert r == pytest.approx(-np.mean(env.trace.error[5:10] ** 2), rel=1e-12)
     assert seen[0].time == pytest.approx(1e-3, rel=1e-12)
 
 

@@ -67,6 +67,10 @@ class Controller(ABC):
     def step(self, t: float, q: np.ndarray, p1: np.ndarray, p2: np.ndarray) -> np.ndarray:
         """Valve voltages u (n,) [V] for the sample at t [s].
 
+        On the Python loop q, p1 and p2 are views of one array that the loop overwrites at
+        the next sample (a copy of the measurements: writing into them changes no record);
+        copy what the law keeps across samples (docs/assumptions.md A190).
+
         Args:
             t: Sample time [s].
             q: Measured joint positions (n,) [rad].

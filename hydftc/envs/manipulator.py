@@ -47,11 +47,13 @@ from hydftc.simulation.trace import Trace
 
 
 class Transition(NamedTuple):
-    """What a reward hook is given after each step.
+    """What a reward hook is given after each step (its arrays are the environment's: copy
+    what you keep; `error` is a view of the episode's record).
 
     Attributes:
         time: Time at the end of the step [s].
         error: True tracking error q - q_d at each controller sample of the step (m, n) [rad].
+        mean_square_error: Its mean over the samples and joints [rad^2].
         action: The command held over the step, saturated to the valve limits (n_v,) [V].
         observation: The observation returned with the step.
         fault_values: The true value of each fault at `time` (F,) [its unit].
@@ -59,6 +61,7 @@ class Transition(NamedTuple):
 
     time: float
     error: np.ndarray
+    mean_square_error: float
     action: np.ndarray
     observation: np.ndarray
     fault_values: np.ndarray
@@ -69,7 +72,7 @@ RewardHook = Callable[[Transition], float]
 
 def tracking_reward(transition: Transition) -> float:
     """The default reward: minus the mean squared true tracking error of the step [rad^2]."""
-    return -float(np.mean(np.square(transition.error)))
+    return -transition.mean_square_error
 
 
 class EnvState(NamedTuple):
@@ -82,6 +85,7 @@ class EnvState(NamedTuple):
         qd_dot: Its rate (n,) [rad/s].
         qd_ddot: Its acceleration (n,) [rad/s^2].
         fault_values: Each fault's true value at the next sample (F,).
+        mean_square_error: The step's mean squared true tracking error (1,) [rad^2].
     """
 
     loop: LoopState
@@ -90,6 +94,7 @@ class EnvState(NamedTuple):
     qd_dot: np.ndarray
     qd_ddot: np.ndarray
     fault_values: np.ndarray
+    mean_square_error: np.ndarray
 
 
 @per_sample
@@ -123,6 +128,11 @@ def env_step(state: EnvState, k: int, count: int) -> tuple[int, int, int]:
     """
     status, index, done = advance(state.loop, k, count)
     observe(state, done * state.loop.settings.period)
+    error, total = state.loop.trace.error, 0.0
+    for j in range(k, done):
+        for i in range(error.shape[1]):
+            total += error[j, i] * error[j, i]
+    state.mean_square_error[0] = total / max(1, (done - k) * error.shape[1])
     return status, index, done
 
 
@@ -203,7 +213,7 @@ class HydraulicManipulatorEnv(gym.Env):
         n = self.robot.n
         state = EnvState(loop_state(truth, settings, trace, buf, x),
                          np.zeros(4 * n + 2 * buf.u.shape[0]), np.zeros(n), np.zeros(n),
-                         np.zeros(n), np.zeros(len(scenario.faults)))
+                         np.zeros(n), np.zeros(len(scenario.faults)), np.zeros(1))
         self._state, self._handle, self._k = state, by_handle(state), 0
         self._scenario = scenario
         env_reset(self._handle)
@@ -221,8 +231,9 @@ class HydraulicManipulatorEnv(gym.Env):
         self._k = done
         t = done * loop.settings.period
         observation = self._state.observation.copy()
-        transition = Transition(t, loop.trace.error[k:done], loop.buf.u.copy(), observation,
-                                self._state.fault_values)
+        transition = Transition(t, loop.trace.error[k:done],
+                                float(self._state.mean_square_error[0]), loop.buf.u,
+                                observation, self._state.fault_values)
         reward = self.reward_hook(transition)
         info = self._info(t, self._state.fault_values)
         terminated = status != STATUS_OK
