@@ -12,10 +12,10 @@ NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("
 CELL_TIMEOUT = 900  # [s] per cell: a hang, not a speed target (a cold first run compiles)
 
 
-def test_the_five_notebooks_are_there():
+def test_the_notebooks_are_there():
     assert [p.stem for p in NOTEBOOKS] == [
         "01_quickstart", "02_model_exploration", "03_custom_controller", "04_custom_urdf",
-        "05_excavator"]
+        "05_excavator", "08_gymnasium"]
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
