@@ -130,3 +130,18 @@ def test_only_named_tuples_of_arrays_and_numbers_are_passed_by_handle():
 def test_a_handle_is_not_pickled():
     with pytest.raises(CompiledCodeError, match="valid in this process only"):
         pickle.dumps(by_handle(_outer(6)))
+
+
+def test_a_handle_type_hashes_its_name_and_equal_types_hash_alike():
+    """numba's dispatcher hashes an argument's type at every call (docs/assumptions.md A191)."""
+    from typing import NamedTuple
+
+    class Inner(NamedTuple):
+        a: np.ndarray
+
+    class Outer(NamedTuple):
+        inner: Inner
+        x: float
+
+    first, second = (HandleType(nb.typeof(Outer(Inner(np.zeros(2)), 1.0))) for _ in range(2))
+    assert first == second and hash(first) == hash(second) == hash(first.name)
