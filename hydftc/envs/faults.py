@@ -111,3 +111,22 @@ def draw_faults(draw: FaultDraw, robot: Robot, rng: np.random.Generator) -> list
             entry["magnitude"] = float(rng.uniform(*draw.size_range(key)))
         entries.append(entry)
     return entries
+
+
+def inert_faults(robot: Robot) -> list[dict]:
+    """Faults of size zero on every plant channel (on the first valve): no effect on the plant.
+
+    Appended to every drawn episode, they keep each plant fault channel in the plant's traced
+    kernel (a channel no fault acts on is folded out: `hydftc.plant.kernels`), so that every
+    episode of a robot runs one kernel, compiled once, whatever faults it draws. A channel at
+    its identity value adds zero or multiplies by one: the arithmetic is exact
+    (docs/assumptions.md A196).
+    """
+    first = {"actuator": robot.valve_actuators[0].name, "onset": 0.0, "profile": "step"}
+    return [
+        {"type": "internal_leakage", **first, "magnitude": 0.0},
+        {"type": "external_leakage", **first, "chamber": "both", "magnitude": 0.0},
+        {"type": "supply_pressure_drop", **first, "magnitude": 0.0},
+        {"type": "valve_gain_loss", **first, "magnitude": 1.0},  # the remaining factor
+        {"type": "valve_bias", **first, "magnitude": 0.0},
+    ]

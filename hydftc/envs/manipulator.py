@@ -34,7 +34,7 @@ from hydftc.controllers.base import Controller
 from hydftc.controllers.registry import ControllerRegistry
 from hydftc.controllers.registry import registry as default_registry
 from hydftc.core.errors import ConfigError
-from hydftc.envs.faults import FaultDraw, draw_faults
+from hydftc.envs.faults import FaultDraw, draw_faults, inert_faults
 from hydftc.faults.table import record_fault_values
 from hydftc.model.robot import load_robot
 from hydftc.plant.checks import STATUS_OK, describe_failure
@@ -47,8 +47,10 @@ from hydftc.simulation.trace import Trace
 
 
 class Transition(NamedTuple):
-    """What a reward hook is given after each step (its arrays are the environment's: copy
-    what you keep; `error` is a view of the episode's record).
+    """What a reward hook is given after each step.
+
+    Its arrays are the environment's own: copy what you keep (`error` is a view of the
+    episode's record).
 
     Attributes:
         time: Time at the end of the step [s].
@@ -203,7 +205,8 @@ class HydraulicManipulatorEnv(gym.Env):
         if self.fault_draw is None:
             return self.config
         self.fault_entries = draw_faults(self.fault_draw, self.robot, self.np_random)
-        return {**self.config, "faults": resolve_faults(self.fault_entries, "episode faults")}
+        entries = self.fault_entries + inert_faults(self.robot)  # one kernel for all episodes
+        return {**self.config, "faults": resolve_faults(entries, "episode faults")}
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         """Start an episode: draw its faults, build the plant, observe sample 0."""
@@ -214,10 +217,11 @@ class HydraulicManipulatorEnv(gym.Env):
         state = EnvState(loop_state(truth, settings, trace, buf, x),
                          np.zeros(4 * n + 2 * buf.u.shape[0]), np.zeros(n), np.zeros(n),
                          np.zeros(n), np.zeros(len(scenario.faults)), np.zeros(1))
+        self._faults = state.fault_values[: len(self.fault_entries)]  # the inert ones left out
         self._state, self._handle, self._k = state, by_handle(state), 0
         self._scenario = scenario
         env_reset(self._handle)
-        return state.observation.copy(), self._info(0.0, state.fault_values)
+        return state.observation.copy(), self._info(0.0, self._faults)
 
     def step(self, action):
         """Hold `action` [V] over the action period; observation, reward, flags, info."""
@@ -233,9 +237,9 @@ class HydraulicManipulatorEnv(gym.Env):
         observation = self._state.observation.copy()
         transition = Transition(t, loop.trace.error[k:done],
                                 float(self._state.mean_square_error[0]), loop.buf.u,
-                                observation, self._state.fault_values)
+                                observation, self._faults)
         reward = self.reward_hook(transition)
-        info = self._info(t, self._state.fault_values)
+        info = self._info(t, self._faults)
         terminated = status != STATUS_OK
         if terminated:
             info["failure"] = self._failure(loop, status, index, t)
