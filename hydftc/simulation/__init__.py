@@ -1,7 +1,8 @@
 """The sampled-data closed loop and what it records.
 
 Owns the scenario config (`config`), the scenario built from it (`setup`), the loop and
-its trace. May import the layers up to `controllers`.
+its trace, and the compiled half of a loop driven from Python (`stepper`: the Python backend
+and the Gymnasium environment). May import the layers up to `controllers`.
 """
 
 from hydftc.core.deprecation import renamed_attributes
