@@ -127,3 +127,14 @@ def test_driving_it_with_bc2_reproduces_hydftc_run(paper_config_path):
         a, b = getattr(run.trace, field), getattr(env.trace, field)
         np.testing.assert_allclose(b, a, rtol=CROSS_RTOL, atol=CROSS_RTOL * np.max(np.abs(a)),
                                    err_msg=field)
+
+
+def test_any_robot_that_hydftc_run_takes_is_an_environment():
+    """The excavator: a valve group of two cylinders, a motor on a continuous joint."""
+    env = HydraulicManipulatorEnv("excavator", episode_duration=0.01)
+    n, n_v = env.robot.n, len(env.robot.valve_actuators)
+    assert (n, n_v) == (4, 4) and len(env.robot.all_actuators) == 5
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (4 * n + 2 * n_v,) and env.action_space.shape == (n_v,)
+    obs, reward, terminated, truncated, _ = env.step(np.zeros(n_v))
+    assert np.all(np.isfinite(obs)) and reward <= 0.0 and not terminated and not truncated
