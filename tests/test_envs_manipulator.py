@@ -96,6 +96,13 @@ def test_bad_options_name_the_argument():
         FaultDraw(types=("valve_leak",))
     with pytest.raises(ConfigError, match=r"FaultDraw.onset"):
         FaultDraw(onset=(2.0, 1.0))
+    env = HydraulicManipulatorEnv("paper_fig", episode_duration=DURATION)
+    with pytest.raises(gymnasium.error.ResetNeeded, match="reset"):
+        env.step(np.zeros(2))
+    env.reset(seed=0)
+    with pytest.raises(ConfigError, match=r"action of shape \(3,\): the environment takes 2 "
+                                          r"valve commands \[V\]"):
+        env.step(np.zeros(3))
 
 
 def test_a_vector_of_environments_steps_together():

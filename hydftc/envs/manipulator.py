@@ -228,6 +228,9 @@ class HydraulicManipulatorEnv(gym.Env):
         if self._state is None:
             raise gym.error.ResetNeeded("call reset() before step()")
         loop = self._state.loop
+        if np.shape(action) != loop.buf.u.shape:
+            raise ConfigError(f"action of shape {np.shape(action)}: the environment takes "
+                              f"{loop.buf.u.shape[0]} valve commands [V] (action_space)")
         loop.buf.u[:] = action
         k, samples = self._k, loop.settings.samples
         count = min(self.samples_per_action, samples - k)
@@ -266,15 +269,17 @@ class HydraulicManipulatorEnv(gym.Env):
         ``action = controller.step(t, q, P1, P2)`` runs the loop of ``hydftc run --backend
         python``. Call after `reset`.
         """
-        scenario, state = self._scenario, self._state
+        state = self._state
         if state is None:
             raise gym.error.ResetNeeded("call reset() before controller()")
-        return registry.make(name, controller_context(scenario, state.loop.truth,
+        return registry.make(name, controller_context(self._scenario, state.loop.truth,
                                                       state.loop.settings))
 
     @property
     def scenario(self) -> Scenario:
         """The current episode's scenario (its config, faults, plant description)."""
+        if self._state is None:
+            raise gym.error.ResetNeeded("call reset() before reading the scenario")
         return self._scenario
 
     @property
