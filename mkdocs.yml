@@ -63,6 +63,7 @@ nav:
       - Command line: guide/cli.md
       - Studies: guide/studies.md
       - Tasks in the workspace: guide/tasks.md
+      - Gymnasium environment: guide/gymnasium.md
   - API reference:
       - hydftc: api/hydftc.md
       - hydftc.model: api/model.md
@@ -77,6 +78,7 @@ nav:
       - hydftc.analysis: api/analysis.md
       - hydftc.visualisation: api/visualisation.md
       - hydftc.results: api/results.md
+      - hydftc.envs: api/envs.md
       - hydftc.studies: api/studies.md
   - Reproduction: reproduction.md
   - Fault catalogue: fault_catalogue/README.md
