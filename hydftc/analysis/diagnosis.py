@@ -1,8 +1,9 @@
 """Diagnosis of recorded runs: the measurements a run's controller saw, and diagnosers on them.
 
 `measurements_of` turns a run's `Trace` into the diagnosers' input: the *measured* channels
-(`measured_position`, `measured_pressure_cap`, `measured_pressure_rod`: with the sensor noise
-and the sensor faults the controller saw), the applied commands, the record times and the
+(`measured_position`, `measured_pressure_cap`, `measured_pressure_rod` and, where the robot
+declares a supply-pressure sensor, `measured_supply_pressure`: with the sensor noise and the
+sensor faults the controller saw), the applied commands, the record times and the
 controller's detector flags. The true state (`position`, `pressure_cap`, ...) and the true fault
 values are never read.
 """
@@ -22,7 +23,7 @@ from hydftc.simulation.trace import Trace
 
 #: The Trace fields a diagnoser's input is made of (and nothing else).
 MEASURED_FIELDS = ("time", "measured_position", "measured_pressure_cap",
-                   "measured_pressure_rod", "command", "switch")
+                   "measured_pressure_rod", "measured_supply_pressure", "command", "switch")
 
 
 def measurements_of(trace: Trace, start: float = 0.0) -> Measurements:
@@ -38,10 +39,13 @@ def measurements_of(trace: Trace, start: float = 0.0) -> Measurements:
         raise ConfigError("trace: no measured channels recorded (measured_position is NaN); "
                           "re-run the scenario with this hydftc to record them")
     switch = values["switch"][keep]
+    supply = values["measured_supply_pressure"][keep]
     return Measurements(
         time=values["time"][keep], q=values["measured_position"][keep],
         p1=values["measured_pressure_cap"][keep], p2=values["measured_pressure_rod"][keep],
-        u=values["command"][keep], supply_pressure=None,
+        u=values["command"][keep],
+        # every valve's port measured (a supply sensor on each valve's supply), else none
+        supply_pressure=supply if supply.size and np.isfinite(supply).all() else None,
         switch=None if np.isnan(switch).all() else np.nan_to_num(switch),
     )
 

@@ -26,7 +26,7 @@ class Effect:
 
     Attributes:
         channel: Channel name (`hydftc.faults.channels.CHANNELS`).
-        row: Actuator index (plant channels) or index in y = [q, P1, P2] (sensor channels).
+        row: Actuator index (plant channels) or index in y = [q, P1, P2, Ps] (sensor channels).
         magnitude: Value on the channel when the fault's profile is at 1 [channel unit].
         drift: Whether the value grows as magnitude * (t - onset) (magnitude per second) instead
             of following the fault's profile.

@@ -14,7 +14,6 @@ from hydftc.faults.base import Effect, Fault, FaultType
 from hydftc.model.robot import Robot
 
 CHAMBERS = ("cap", "rod")
-DEFAULT_SUPPLY = "main"  # the supply of every actuator whose annotation names none
 
 
 def actuator_index(fault: Fault, robot: Robot, key: str = "actuator") -> int:
@@ -33,8 +32,8 @@ def actuator_index(fault: Fault, robot: Robot, key: str = "actuator") -> int:
 def supplies(robot: Robot) -> dict[str, list[int]]:
     """Supply name -> indices of the actuators it feeds (`supply` of the annotation)."""
     groups: dict[str, list[int]] = {}
-    for i, spec in enumerate(robot.valve_actuators):
-        groups.setdefault(getattr(spec, "supply", None) or DEFAULT_SUPPLY, []).append(i)
+    for i in range(len(robot.valve_actuators)):
+        groups.setdefault(robot.valve_supply(i), []).append(i)
     return groups
 
 
@@ -120,6 +119,18 @@ def _pressure_sensor(fault: Fault, robot: Robot) -> tuple[Effect, ...]:
     return _sensor_effect(fault, offset + i)
 
 
+def _supply_sensor(fault: Fault, robot: Robot) -> tuple[Effect, ...]:
+    i = actuator_index(fault, robot)
+    if not robot.supply_sensed[i]:
+        sensed = [spec.name for spec, s in zip(robot.valve_actuators, robot.supply_sensed,
+                                               strict=True) if s]
+        raise fault.fail("actuator", f"{robot.path.name} declares a supply-pressure sensor "
+                         f"(<hydftc:supply_sensor supply=...>) on "
+                         f"{', '.join(robot.supply_sensors) or 'no supply'}; actuators with "
+                         f"one: {', '.join(sensed) or 'none'}")
+    return _sensor_effect(fault, robot.n + 2 * len(robot.valve_actuators) + i)
+
+
 def _sensor_unit(measured: str):
     """The unit of a sensor fault's recorded value by its mode.
 
@@ -182,6 +193,14 @@ BUILTIN_TYPES = (
         {**_ACTUATOR, "chamber": Field("str", "cap", choices=CHAMBERS),
          "mode": Field("str", "bias", choices=("bias", "stuck", "gain"))},
         _pressure_sensor, lambda e: f"{e['actuator']} {e['chamber']} pressure sensor",
+        unit=_sensor_unit("Pa"),
+    ),
+    FaultType(
+        "supply_sensor", "supply-pressure sensor at a valve's supply port: bias, stuck-at or "
+        "gain error (only where the robot declares <hydftc:supply_sensor>)",
+        Field("float", 0.0, "Pa (bias), - (gain error)", -INF, INF),
+        {**_ACTUATOR, "mode": Field("str", "bias", choices=("bias", "stuck", "gain"))},
+        _supply_sensor, lambda e: f"{e['actuator']} supply pressure sensor",
         unit=_sensor_unit("Pa"),
     ),
 )

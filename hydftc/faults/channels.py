@@ -11,7 +11,8 @@ loss [-] (the valve gain is multiplied by prod(1 - loss)) and spool null bias [V
 no fault acts on is folded out of the generated derivative kernel, so an unused channel costs
 nothing.
 
-Sensor channels (rows: the measurement vector y = [q (n), P1 (n), P2 (n)]) act in the closed
+Sensor channels (rows: the measurement vector y = [q (n), P1 (n_v), P2 (n_v), Ps (n_v)], Ps
+the supply-pressure sensors a robot may declare, NaN where it declares none) act in the closed
 loop's measurement: y = (1 + gain error) x + offset + noise std * N(0, 1), or the value held at
 the last sample before a stuck-at fault.
 """
@@ -34,7 +35,7 @@ class Channel(NamedTuple):
     Attributes:
         name: Channel name (records, messages).
         domain: DOMAIN_PLANT (a time term of the plant derivative, one row per actuator) or
-            DOMAIN_SENSOR (the measurement, one row per entry of y = [q, P1, P2]).
+            DOMAIN_SENSOR (the measurement, one row per entry of y = [q, P1, P2, Ps]).
         compose: How the values of several effects on one row combine (COMPOSE_*).
         unit: Unit of an effect's value on this channel.
     """

@@ -44,7 +44,7 @@ class FaultTable(NamedTuple):
 
     Attributes:
         channel: Channel code (`hydftc.faults.channels`).
-        row: Actuator index (plant channels) or index in y = [q, P1, P2] (sensor channels).
+        row: Actuator index (plant channels) or index in y = [q, P1, P2, Ps] (sensor channels).
         fault: Index k of the ``faults[k]`` entry the effect belongs to.
         kind: Profile code (`hydftc.scenario.profiles`, plus intermittent and drift).
         onset: Onset [s].
@@ -74,9 +74,9 @@ class FaultTable(NamedTuple):
 
 
 def _rows(robot: Robot, code: int) -> int:
-    """Number of rows of a channel: valves, or the n + 2n_v entries of y = [q, P1, P2]."""
+    """Number of rows of a channel: valves, or the n + 3n_v entries of y = [q, P1, P2, Ps]."""
     n_v = len(robot.valve_actuators)
-    return robot.n + 2 * n_v if CHANNELS[code].domain == DOMAIN_SENSOR else n_v
+    return robot.n + 3 * n_v if CHANNELS[code].domain == DOMAIN_SENSOR else n_v
 
 
 def fault_table(faults: Sequence[Fault], robot: Robot, types) -> FaultTable:
@@ -207,10 +207,11 @@ def channel_value(table: FaultTable, code: int, row: int, t: float) -> float:
 
 @per_sample
 def apply_sensor_faults(table: FaultTable, t: float, held: np.ndarray, y: np.ndarray) -> None:
-    """Corrupt the measurement y = [q, P1, P2] (3n,) in place by the sensor faults at t.
+    """Corrupt the measurement y = [q, P1, P2, Ps] (n + 3n_v,) in place by the sensor faults at t.
 
     y = (1 + gain error) y + offset + noise std * N(0, 1) (numba's seeded generator), or the
-    value held from the last sample before a stuck-at fault; held (3n,) is that memory.
+    value held from the last sample before a stuck-at fault; held (n + 3n_v,) is that memory.
+    A row no sensor measures (NaN: Ps of a valve without a supply sensor) stays NaN.
     """
     if table.sensor_effects == 0:
         return

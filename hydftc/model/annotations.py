@@ -26,6 +26,12 @@ The namespace URI is ``https://github.com/hydftc/hydftc/urdf``; the prefix used 
 
 ``<hydftc:end_effector frame>`` (exactly one): name of the frame (link) that is the end effector.
 
+``<hydftc:supply_sensor supply>`` (optional, at most one per supply): a supply-pressure
+transducer at the supply port of every valve on that supply (docs/assumptions.md A130). Every
+actuator is on the supply ``main`` (`DEFAULT_SUPPLY`), the one name ``supply`` may take.
+It adds the measured supply pressure to what the controller and the diagnosers see, and the
+fault type ``supply_sensor`` (bias, gain, stuck) to the catalogue.
+
 ``<hydftc:actuator name joint type [valve]>`` (at least one per non-fixed joint): ``name``
 unique, ``joint`` the URDF joint it drives, ``type`` = ``cylinder``, ``rotary`` (a vane actuator
 whose chambers change with the angle) or ``motor``; the optional ``valve`` names a valve group:
@@ -135,6 +141,7 @@ _CHILDREN = {"cylinder": (*_TRANSMISSIONS, "cylinder", *_COMMON, *_OPTIONAL),
 # "real"}: a "name" matches NAME_PATTERN, a "word" is one of a fixed list (checked by its reader)
 _SCHEMA: dict[str, dict[str, tuple[str, str]]] = {
     "end_effector": {"frame": ("", "name")},
+    "supply_sensor": {"supply": ("", "name")},
     "actuator": {"name": ("", "name"), "joint": ("", "name"), "type": ("", "word"),
                  "valve": ("", "name")},
     "pivots": {"base": ("", "name"), "rod": ("", "name")},
@@ -288,6 +295,11 @@ class Annotations(NamedTuple):
 
     end_effector: str
     actuators: tuple[ParsedActuator, ...]  # every actuator, ordered by joint index
+    supply_sensors: tuple[str, ...] = ()  # supplies with a supply-pressure sensor, file order
+
+
+DEFAULT_SUPPLY = "main"
+"""The supply of every actuator (the annotation names none: one pump feeds the machine)."""
 
 
 def read_xml(path: Path) -> ET.Element:
@@ -617,10 +629,10 @@ def parse_annotations(
     parsed = []
     for elem in root:
         tag = _local(elem.tag)
-        if tag is None or tag == "end_effector":
+        if tag in (None, "end_effector", "supply_sensor"):
             continue
         if tag != "actuator":
-            allowed = ("actuator", "end_effector")
+            allowed = ("actuator", "end_effector", "supply_sensor")
             raise ModelError(
                 f"{source}: unknown element <hydftc:{tag}> under <robot>; allowed: "
                 f"{', '.join(allowed)}.{_nearest(tag, allowed)}"
@@ -628,4 +640,23 @@ def parse_annotations(
         parsed.append(_actuator(elem, source, joints, frames))
     _check_coverage([p.spec for p in parsed], source, joints)
     end_effector = _end_effector(root, source, frames)
-    return Annotations(end_effector, tuple(sorted(parsed, key=lambda p: p.spec.joint_index)))
+    return Annotations(end_effector, tuple(sorted(parsed, key=lambda p: p.spec.joint_index)),
+                       _supply_sensors(root, source))
+
+
+def _supply_sensors(root: ET.Element, source: str) -> tuple[str, ...]:
+    """The supplies named by ``<hydftc:supply_sensor supply>`` (each at most once).
+
+    Every actuator is on `DEFAULT_SUPPLY` (the annotation names no other supply), so that is
+    the one supply a sensor may name.
+    """
+    names: list[str] = []
+    for elem in (e for e in root if _local(e.tag) == "supply_sensor"):
+        el = _Element(elem, source, "")
+        supply = el.text("supply")
+        if supply != DEFAULT_SUPPLY:
+            raise el.fail("supply", supply, "", f"a supply of the robot: {DEFAULT_SUPPLY}")
+        if supply in names:
+            raise ModelError(f"{el.where}: supply '{supply}' has a supply sensor already")
+        names.append(supply)
+    return tuple(names)

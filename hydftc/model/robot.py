@@ -32,6 +32,7 @@ from hydftc.core.deprecation import warn_renamed
 from hydftc.core.errors import HydftcError, ModelError
 from hydftc.core.resources import ROBOTS, resolve
 from hydftc.model.annotations import (
+    DEFAULT_SUPPLY,
     ROTATING_KINDS,
     ActuatorSpec,
     JointInfo,
@@ -197,6 +198,8 @@ class Robot:
     ``actuator_jacobian`` (`valve_jacobian`), ``member_lengths`` (`all_actuator_positions`),
     ``member_jacobian`` (`all_actuator_jacobian`).
         end_effector: Name of the end-effector frame.
+        supply_sensors: The supplies with a supply-pressure sensor (``<hydftc:supply_sensor>``;
+            empty: none, as on the paper's leg).
     """
 
     def __init__(self, path: Path) -> None:
@@ -216,6 +219,7 @@ class Robot:
         self.valve_groups: ValveGroups = valve_groups(self.all_actuators)
         self.valve_actuators: tuple[ActuatorSpec, ...] = self.valve_groups.valves
         self.end_effector: str = annotations.end_effector
+        self.supply_sensors: tuple[str, ...] = annotations.supply_sensors
         self.n: int = self.model.nv
         self.joint_names: tuple[str, ...] = self._coordinates.names
         self.continuous = _readonly(self._coordinates.continuous, bool)  # (n,)
@@ -398,6 +402,16 @@ class Robot:
             j_base, j_rod = (self._linear_jacobian(fid) for fid in ids)
             jac[k] = e @ (j_rod - j_base)
         return jac
+
+    def valve_supply(self, i: int) -> str:
+        """The supply name of valve i (`DEFAULT_SUPPLY` unless its annotation names one)."""
+        return getattr(self.valve_actuators[i], "supply", None) or DEFAULT_SUPPLY
+
+    @property
+    def supply_sensed(self) -> tuple[bool, ...]:
+        """Per valve (n_v,), whether a supply-pressure sensor measures its supply port."""
+        return tuple(self.valve_supply(i) in self.supply_sensors
+                     for i in range(len(self.valve_actuators)))
 
     # ----------------------------------------------------------------- deprecated (0.2.0)
     @property

@@ -36,8 +36,8 @@ Layout (format ``hydftc-run``, version `FORMAT_VERSION`)::
         fault type's value (attribute ``units``: JSON list, one per column, e.g.
         "m^3/(s sqrt(Pa))" for a leakage, "Pa", "V", "rad", "-"; its ``unit`` says so);
         measured_position [rad], measured_pressure_cap [Pa],
-        measured_pressure_rod [Pa] (what the controller saw; optional: older records lack
-        them and read back NaN)
+        measured_pressure_rod [Pa], measured_supply_pressure [Pa] (NaN without a supply
+        sensor) (what the controller saw; optional: older records lack them and read back NaN)
     /full_rate/            one row per controller sample (what the metrics use)
         time (N,) [s], error (N, n) [rad]
     /signals/              (version 2) extra named signals, any number, e.g. a fault's true
@@ -151,11 +151,14 @@ FIELDS = (
           "chamber-1 pressure as measured", "actuator"),
     Field("measured_pressure_rod", "record/measured_pressure_rod", "P2_meas", "Pa",
           "chamber-2 pressure as measured", "actuator"),
+    Field("measured_supply_pressure", "record/measured_supply_pressure", "Ps_meas", "Pa",
+          "supply pressure at the valve's port as measured (NaN: no supply sensor)",
+          "actuator"),
     Field("error_time", "full_rate/time", "t", "s", "controller sample time", ""),
     Field("error", "full_rate/error", "e", "rad", "tracking error q - q_d"),
 )
 #: Fields with one row per record period, except time (the record-rate signals).
-SIGNALS = FIELDS[1:18]
+SIGNALS = FIELDS[1:19]
 #: Datasets a record written before they existed lacks (read back as NaN).
 OPTIONAL_PATHS = frozenset(f.path for f in FIELDS if f.name.startswith("measured_"))
 _ROOT_ATTRS = ("format", "format_version", "controller", "backend", "wall_time", "noise_seed",

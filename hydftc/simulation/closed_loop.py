@@ -32,7 +32,7 @@ from hydftc.compiler.jit import compiled, loop, per_sample, per_sample_inline
 from hydftc.compiler.laws import law_estimates, law_step, registered
 from hydftc.compiler.parallel import Call
 from hydftc.controllers.base import Controller
-from hydftc.faults.channels import INTERNAL_LEAKAGE
+from hydftc.faults.channels import INTERNAL_LEAKAGE, SUPPLY_DROP
 from hydftc.faults.table import apply_sensor_faults, channel_value, record_fault_values
 from hydftc.model.robot import Robot
 from hydftc.plant.checks import STATUS_OK, check_state
@@ -83,8 +83,8 @@ class Truth(NamedTuple):
 class Buffers(NamedTuple):
     """Per-sample scratch of the loop."""
 
-    measured: np.ndarray  # (n + 2n_v,) y = [q, P1, P2] as measured; q, p1, p2 are views of it
-    held: np.ndarray  # (n + 2n_v,) last y before a stuck-at sensor fault (NaN: none yet)
+    measured: np.ndarray  # (n + 3n_v,) y = [q, P1, P2, Ps] as measured; q, p1, p2, ps views
+    held: np.ndarray  # (n + 3n_v,) last y before a stuck-at sensor fault (NaN: none yet)
     q: np.ndarray  # (n,) measured positions [rad]
     p1: np.ndarray  # (n_v,) measured P1 [Pa]
     p2: np.ndarray  # (n_v,) measured P2 [Pa]
@@ -93,25 +93,36 @@ class Buffers(NamedTuple):
     x4: np.ndarray  # (n,)
     x5: np.ndarray  # (n_v,)
     xdot: np.ndarray  # (m,) m = the plant state's size, 2n + 2n_v (+ 2n_v spool states)
+    ps: np.ndarray  # (n_v,) measured supply pressure at each valve's port [Pa] (NaN: no sensor)
+    supply_sensed: np.ndarray  # (n_v,) 1 where a supply-pressure sensor measures the port [-]
 
 
-def make_buffers(n: int, size: int | None = None, valves: int | None = None) -> Buffers:
-    """The loop's scratch arrays for n joints, `valves` valves (None: n), a state of `size`."""
+def make_buffers(n: int, size: int | None = None, valves: int | None = None,
+                 supply_sensed: tuple[bool, ...] | None = None) -> Buffers:
+    """The loop's scratch arrays for n joints, `valves` valves (None: n), a state of `size`.
+
+    `supply_sensed` (n_v,): which valves' supply ports a sensor measures (None: none).
+    """
     n_v = n if valves is None else valves
-    measured = np.zeros(n + 2 * n_v)
+    measured = np.zeros(n + 3 * n_v)
+    measured[n + 2 * n_v :] = np.nan  # Ps: NaN where no sensor measures it
+    sensed = np.zeros(n_v) if supply_sensed is None else np.asarray(supply_sensed, dtype=float)
     return Buffers(
-        measured, np.full(n + 2 * n_v, np.nan), measured[:n], measured[n : n + n_v],
-        measured[n + n_v :], u=np.zeros(n_v), qd=np.zeros(n), x4=np.zeros(n), x5=np.zeros(n_v),
-        xdot=np.zeros(2 * n + 2 * n_v if size is None else size),
+        measured, np.full(n + 3 * n_v, np.nan), measured[:n], measured[n : n + n_v],
+        measured[n + n_v : n + 2 * n_v], u=np.zeros(n_v), qd=np.zeros(n), x4=np.zeros(n),
+        x5=np.zeros(n_v), xdot=np.zeros(2 * n + 2 * n_v if size is None else size),
+        ps=measured[n + 2 * n_v :], supply_sensed=sensed,
     )
 
 
 @per_sample
 def measure(truth: Truth, settings: LoopSettings, t: float, x: np.ndarray, buf: Buffers) -> None:
-    """Sample q, P1, P2 from the state at t [s], with noise and sensor faults.
+    """Sample q, P1, P2 (and Ps where sensed) from the state at t [s], with noise and faults.
 
-    Noise if configured (numba's generator), then the sensor faults
-    (`hydftc.faults.table.apply_sensor_faults`).
+    Ps at a valve's supply port is its nominal supply pressure less the supply drop acting on
+    it (the plant's own, `hydftc.plant.dynamics`). Noise if configured (numba's generator; the
+    pressure noise on Ps too, drawn after P1, P2, so a robot without a supply sensor draws as
+    before), then the sensor faults (`hydftc.faults.table.apply_sensor_faults`).
     """
     n, n_v = buf.q.shape[0], buf.p1.shape[0]  # joints, valves
     for j in range(n):
@@ -124,6 +135,12 @@ def measure(truth: Truth, settings: LoopSettings, t: float, x: np.ndarray, buf: 
         if settings.pressure_std > 0.0:
             buf.p1[i] += np.random.normal(0.0, settings.pressure_std)
             buf.p2[i] += np.random.normal(0.0, settings.pressure_std)
+    for i in range(n_v):
+        if buf.supply_sensed[i] != 0.0:
+            buf.ps[i] = truth.plant.actuators.supply_pressure[i] - channel_value(
+                truth.plant.disturbances.faults, SUPPLY_DROP, i, t)
+            if settings.pressure_std > 0.0:
+                buf.ps[i] += np.random.normal(0.0, settings.pressure_std)
     apply_sensor_faults(truth.plant.disturbances.faults, t, buf.held, buf.measured)
 
 
@@ -179,6 +196,7 @@ def bookkeeping(
         trace.switch[r, i] = s[i]
         trace.measured_pressure_cap[r, i] = buf.p1[i]
         trace.measured_pressure_rod[r, i] = buf.p2[i]
+        trace.measured_supply_pressure[r, i] = buf.ps[i]
     record_fault_values(truth.plant.disturbances.faults, t, trace.fault_value[r])
 
 

@@ -177,7 +177,7 @@ def prepare(
     records = (settings.samples - 1) // settings.record_every + 1
     check_trace_memory(n, records, settings.samples, available_memory(), n_v)
     trace = allocate_trace(n, records, settings.samples, len(scenario.faults), n_v)
-    buf = make_buffers(n, scenario.initial_state.shape[0], n_v)
+    buf = make_buffers(n, scenario.initial_state.shape[0], n_v, scenario.robot.supply_sensed)
     x = scenario.initial_state.copy()
     compiled = compiled_law(controller, law) if backend == "compiled" else None
     loop, arguments, used = _loop(backend, compiled, law, scenario.robot, truth, settings, x,

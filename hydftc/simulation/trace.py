@@ -44,6 +44,8 @@ class Trace(NamedTuple):
             the measurement noise and the sensor faults (`position` is the true state).
         measured_pressure_cap: P1 as measured (R, n_v) [Pa].
         measured_pressure_rod: P2 as measured (R, n_v) [Pa].
+        measured_supply_pressure: Supply pressure at each valve's port as measured (R, n_v)
+            [Pa]; NaN where the robot declares no supply-pressure sensor.
         error_time: Controller sample times (N,) [s].
         error: Tracking error q - q_d at every controller sample (N, n) [rad].
     """
@@ -66,6 +68,7 @@ class Trace(NamedTuple):
     measured_position: np.ndarray
     measured_pressure_cap: np.ndarray
     measured_pressure_rod: np.ndarray
+    measured_supply_pressure: np.ndarray
     error_time: np.ndarray
     error: np.ndarray
 
@@ -73,7 +76,8 @@ class Trace(NamedTuple):
 #: The record signals with one column per joint; the others have one per valve.
 JOINT_SIGNALS = ("position", "desired", "velocity", "mismatched_estimate", "mismatched_true")
 #: What the controller saw, recorded beside the true state (the diagnosers' input).
-MEASURED_SIGNALS = ("measured_position", "measured_pressure_cap", "measured_pressure_rod")
+MEASURED_SIGNALS = ("measured_position", "measured_pressure_cap", "measured_pressure_rod",
+                    "measured_supply_pressure")
 
 
 def allocate_trace(
@@ -93,6 +97,7 @@ def allocate_trace(
         measured_position=np.full((records, n), np.nan),
         measured_pressure_cap=np.full((records, n_v), np.nan),
         measured_pressure_rod=np.full((records, n_v), np.nan),
+        measured_supply_pressure=np.full((records, n_v), np.nan),
         error_time=np.full(samples, np.nan),
         error=np.full((samples, n), np.nan),
     )
@@ -110,7 +115,7 @@ def trace_bytes(
     """Memory of `allocate_trace`'s arrays [bytes]: (record rows, controller samples)."""
     n_v = n if valves is None else valves
     signals = len(Trace._fields[1:14])
-    measured_valve = len(MEASURED_SIGNALS) - 1  # P1 and P2 per valve; q per joint
+    measured_valve = len(MEASURED_SIGNALS) - 1  # P1, P2 and Ps per valve; q per joint
     per_row = (1 + n * (len(JOINT_SIGNALS) + 1)
                + n_v * (signals - len(JOINT_SIGNALS) + measured_valve))
     per_sample = 1 + n  # error_time + error
