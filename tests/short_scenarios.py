@@ -4,6 +4,8 @@ import json
 from pathlib import Path
 
 PAPER_FIG = Path(__file__).parent.parent / "configs" / "paper_fig.toml"
+#: The leg with a supply-pressure sensor (the robot a `supply_sensor` fault needs).
+SENSED_LEG = Path(__file__).parent / "robots" / "hyq_leg_supply_sensor.urdf"
 
 # 0.4 s of configs/paper_fig.toml with both windows and both fault onsets inside.
 SHORT_FIG = {
@@ -28,7 +30,10 @@ _TARGETS = {
     "position_sensor": {"joint": "hip_fe", "mode": "bias", "magnitude": 0.004},
     "pressure_sensor": {"actuator": "knee_cylinder", "chamber": "cap", "mode": "gain",
                         "magnitude": 0.1},
+    "supply_sensor": {"actuator": "knee_cylinder", "mode": "bias", "magnitude": 5e5},
 }
+#: Fault types whose example needs a robot other than the paper's leg, and that robot.
+EXAMPLE_ROBOT = {"supply_sensor": str(SENSED_LEG)}
 FAULT_EXAMPLES = {name: {"type": name, "profile": "step", "onset": 0.2, **entry}
                   for name, entry in _TARGETS.items()}
 

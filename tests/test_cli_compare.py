@@ -8,7 +8,7 @@ import sys
 
 import pytest
 from command_line import CONFIG, TINY, run_main
-from short_scenarios import FAULT_EXAMPLES, PAPER_FIG, SHORT_FIG, cli_overrides
+from short_scenarios import EXAMPLE_ROBOT, FAULT_EXAMPLES, PAPER_FIG, SHORT_FIG, cli_overrides
 
 from hydftc.core.atomic import _host
 from hydftc.faults import fault_types
@@ -94,6 +94,8 @@ def test_compare_runs_with_every_fault_type(fault_type, tmp_path):
     entry = FAULT_EXAMPLES[fault_type]
     path = tmp_path / "compare.json"
     overrides = {**SHORT_FIG, "faults": [entry]}
+    if fault_type in EXAMPLE_ROBOT:
+        overrides["robot.urdf"] = EXAMPLE_ROBOT[fault_type]
     code, out, err = run_main(["compare", str(PAPER_FIG), "--jobs", "1", "--json", str(path),
                                *cli_overrides(overrides)])
     assert code == 0, err

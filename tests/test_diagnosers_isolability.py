@@ -7,6 +7,7 @@ from hydftc.core.errors import ConfigError
 from hydftc.diagnosers.isolability import (
     Fault,
     isolability,
+    isolable_types,
     markdown,
     reference_motion,
     signature,
@@ -24,12 +25,35 @@ def test_leg_with_both_directions_and_a_known_load(leg):
     knee = rows["internal_leakage knee_cylinder"]
     assert knee.confused == () and "r_sum" in knee.reason
     assert "r_sum" not in knee.signature  # internal leakage cancels in r_A + r_B
-    # a gain loss and a bias enter the same residuals: only their time courses differ
+    # the notes' analysis: with both directions every one of the seven types is isolable
+    assert all(r.confused == () for r in rows.values())
+    assert isolable_types(list(rows.values())) == dict.fromkeys(
+        ("internal_leakage", "external_leakage", "valve_gain_loss", "valve_bias",
+         "pressure_sensor", "position_sensor", "supply_pressure_drop"), True)
+    # a gain loss and a bias differ at the valve's null (mode 0) only
+    assert "(A, B)" in rows["valve_gain_loss knee_cylinder"].signature
+    assert "mode 0" in rows["valve_bias knee_cylinder"].reason
+
+
+def test_a_joint_held_on_one_side_merges_gain_loss_and_bias(leg):
+    rows = _rows(isolability(leg, [True, False]))
     assert rows["valve_gain_loss knee_cylinder"].confused == ("valve_bias knee_cylinder",)
-    assert "time course" in rows["valve_bias knee_cylinder"].reason
-    for label in ("external_leakage knee_cylinder cap", "pressure_sensor knee_cylinder cap",
-                  "position_sensor knee_fe", "supply_pressure_drop supply main"):
-        assert rows[label].confused == (), label
+    assert "never passes its null" in rows["valve_bias knee_cylinder"].reason
+    assert rows["valve_gain_loss hip_cylinder"].confused == ()
+
+
+def test_a_supply_sensor_adds_its_residual_and_its_own_faults(leg):
+    plain = _rows(isolability(leg, [True, True], supply_sensor=False))
+    sensed = _rows(isolability(leg, [True, True], supply_sensor=True))
+    assert "supply_sensor knee_cylinder" not in plain
+    assert sensed["supply_sensor knee_cylinder"].signature == "r_P knee_cylinder"
+    assert sensed["supply_sensor knee_cylinder"].confused == ()
+    assert "r_P hip_cylinder" in sensed["supply_pressure_drop supply main"].signature
+    assert "r_P" not in plain["supply_pressure_drop supply main"].signature
+    # with an unknown load the supply sensor separates no pressure-sensor fault from a leak
+    blind = _rows(isolability(leg, [True, True], load_known=False, supply_sensor=True))
+    assert blind["pressure_sensor knee_cylinder cap"].confused == (
+        "external_leakage knee_cylinder cap",)
 
 
 def test_the_leg_structure_reads_levers_and_coupling(leg):
@@ -68,4 +92,5 @@ def test_reference_motion_and_the_markdown(leg):
         reference_motion(leg, [1.0, 1.0, 1.0])
     text = markdown(leg, [True, False])
     assert "knee_cylinder: u > 0 only" in text
-    assert text.count("\n| ") == 2 * 8 + 1 + 1  # header and one row per fault
+    # declared sensors: header and one row per fault; with a supply sensor: two more faults
+    assert text.count("\n| ") == (2 * 8 + 1 + 1) + (2 * 9 + 1 + 1)

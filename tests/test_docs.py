@@ -50,3 +50,12 @@ def test_every_annotation_element_and_attribute_is_in_the_urdf_guide():
     for kind in ("cylinder", "rotary", "motor"):
         assert f'type="{kind}"' in page
     assert 'valve="boom_valve"' in page  # a valve group
+
+
+def test_isolability_page_is_up_to_date():
+    spec = importlib.util.spec_from_file_location("gen_isolability", DOCS / "gen_isolability.py")
+    gen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gen)
+    assert gen.PAGE.read_text(encoding="utf-8") == gen.render(), (
+        "docs/isolability.md is stale: run python docs/gen_isolability.py"
+    )

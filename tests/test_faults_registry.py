@@ -17,7 +17,7 @@ from hydftc.faults import (
 from hydftc.simulation.config import load_config
 
 CATALOGUE = ("internal_leakage", "external_leakage", "supply_pressure_drop", "valve_gain_loss",
-             "valve_bias", "position_sensor", "pressure_sensor")
+             "valve_bias", "position_sensor", "pressure_sensor", "supply_sensor")
 
 
 def test_catalogue_holds_the_issue_types():
@@ -58,6 +58,7 @@ VALUE_UNITS = {
     "valve_bias": "V",
     "position_sensor": {"bias": "rad", "drift": "rad", "stuck": "-", "noise": "rad"},
     "pressure_sensor": {"bias": "Pa", "stuck": "-", "gain": "-"},
+    "supply_sensor": {"bias": "Pa", "stuck": "-", "gain": "-"},
 }
 
 

@@ -327,3 +327,28 @@ def test_every_shipped_robot_has_names_inside_the_pattern(path: Path) -> None:
             names += [spec.linkage.base, spec.linkage.ground, spec.linkage.output]
         for name in [*names, robot.end_effector]:
             assert name is None or re.fullmatch(NAME_PATTERN, name), name
+
+
+# --------------------------------------------------------------------------- supply sensor
+def test_a_supply_sensor_measures_every_port_of_its_supply(tmp_path: Path,
+                                                          robots_dir: Path) -> None:
+    from urdf_edits import with_supply_sensor
+
+    robot = load_robot(with_supply_sensor(tmp_path, robots_dir))
+    assert robot.supply_sensors == ("main",)
+    assert robot.supply_sensed == (True, True)
+    assert load_robot(robots_dir / "hyq_leg.urdf").supply_sensed == (False, False)
+
+
+def test_a_supply_sensor_on_a_supply_the_robot_lacks_is_one_line(tmp_path: Path,
+                                                                 robots_dir: Path) -> None:
+    from urdf_edits import with_supply_sensor
+
+    with pytest.raises(ModelError, match=r"^hyq_leg\.urdf: <hydftc:supply_sensor>: attribute "
+                       r"'supply' = 'aux' must be a supply of the robot: main$"):
+        load_robot(with_supply_sensor(tmp_path, robots_dir, "aux"))
+    twice = write_edited(tmp_path, robots_dir, '<hydftc:end_effector frame="foot"/>',
+                         '<hydftc:end_effector frame="foot"/><hydftc:supply_sensor '
+                         'supply="main"/><hydftc:supply_sensor supply="main"/>')
+    with pytest.raises(ModelError, match="supply 'main' has a supply sensor already"):
+        load_robot(twice)

@@ -7,7 +7,7 @@ import json
 import h5py
 import numpy as np
 import pytest
-from short_scenarios import FAULT_EXAMPLES, PAPER_FIG, SHORT_FIG
+from short_scenarios import FAULT_EXAMPLES, PAPER_FIG, SENSED_LEG, SHORT_FIG
 
 import hydftc
 import hydftc.cli
@@ -107,7 +107,7 @@ def test_a_run_without_faults_saves_and_loads(tmp_path, duration, rows):
                                       err_msg=name)
     assert loaded.config["faults"] == [] and len(loaded.trace.error_time) == 5 * rows
     frame = loaded.to_pandas()
-    assert frame.shape == (rows, 17 * result.n)  # 16 record signals, the error; no fault column
+    assert frame.shape == (rows, 18 * result.n)  # 17 record signals, the error; no fault column
     assert list(frame.columns) == list(result.to_pandas().columns)
     with h5py.File(path, "r") as f:
         assert f["record/fault_value"].shape == (rows, 0)
@@ -124,7 +124,7 @@ def test_to_pandas_names_columns_after_joints_and_actuators(saved):
     frame = loaded.to_pandas()
     rows, n = loaded.trace.position.shape
     faults = len(loaded.config["faults"])  # one column per faults[k]: its true value
-    assert frame.shape == (rows, 17 * n + faults)  # 16 record signals, the error, the faults
+    assert frame.shape == (rows, 18 * n + faults)  # 17 record signals, the error, the faults
     assert "fault[faults[0] internal_leakage hip_cylinder] [m^3/(s sqrt(Pa))]" in frame.columns
     assert frame.index.name == "time"
     np.testing.assert_array_equal(frame.index.to_numpy(), loaded.trace.time)
@@ -153,8 +153,8 @@ def test_to_pandas_names_columns_after_joints_and_actuators(saved):
 def every_fault(tmp_path_factory):
     """A short run with one fault of every registered type, saved: (RunResult, path)."""
     faults = [FAULT_EXAMPLES[name] for name in fault_types.names()]
-    result = simulate(build_scenario(load_config(CONFIG, {**SHORT, "faults": faults})),
-                      "proposed")
+    overrides = {**SHORT, "faults": faults, "robot.urdf": str(SENSED_LEG)}  # supply_sensor's
+    result = simulate(build_scenario(load_config(CONFIG, overrides)), "proposed")
     return result, result.save(tmp_path_factory.mktemp("faults") / "every_fault.h5")
 
 
@@ -162,7 +162,7 @@ def test_fault_columns_carry_the_unit_of_their_type(every_fault):
     """Each fault[...] column has its type's unit, simulated, in the file and loaded back."""
     result, path = every_fault
     units = [fault_types.get(f["type"]).value_unit(f) for f in result.config["faults"]]
-    assert units == ["m^3/(s sqrt(Pa))", "m^3/(s sqrt(Pa))", "Pa", "-", "V", "rad", "-"]
+    assert units == ["m^3/(s sqrt(Pa))", "m^3/(s sqrt(Pa))", "Pa", "-", "V", "rad", "-", "Pa"]
     labels = [f"faults[{k}] {name}" for k, name in enumerate(fault_types.names())]
     for run in (result, load_run(path)):
         frame = run.to_pandas()

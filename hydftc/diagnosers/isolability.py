@@ -7,17 +7,21 @@ Fault-Tolerant Control", Springer; Gertler 1998) over the structured residuals o
 * r_A,i, r_B,i: the chamber flow balances; r_sum,i = r_A,i + r_B,i, in which internal leakage
   cancels (it leaves chamber 1 into chamber 2);
 * r_F,j: the force balance of joint j, when the load is known;
-* r_P,i: a supply-pressure sensor's residual (the what-if sensor).
+* r_P,i = Ps_meas,i - Ps_nom,i: the residual of a supply-pressure sensor at valve i's supply
+  port, where the robot declares one (``<hydftc:supply_sensor>``) or in the what-if table.
 
 A fault enters a residual if its term appears in that residual's equation. Valve-side faults
-depend on the valve's direction: the supply feeds chamber 1 when u > 0 (mode A) and chamber 2
-when u < 0 (mode B), so a supply drop enters r_A in mode A and r_B in mode B. A fault's
+depend on the valve's mode: the supply feeds chamber 1 when u > 0 (mode A) and chamber 2 when
+u < 0 (mode B), so a supply drop enters r_A in mode A and r_B in mode B; at the valve's null
+(mode 0, u = 0, passed whenever a joint reverses) a critically lapped valve passes no flow, so
+a supply drop and a gain loss (both proportional to the valve flow) enter nothing there, while a
+null bias (an opening at u = 0) does: the two are told apart by mode 0 (docs/assumptions.md
+A131). A fault's
 signature is the set of (residual, mode) it enters over the modes that occur; two faults whose
 signatures are equal cannot be told apart by any residual of this set in any of those modes
 (structurally not isolable); a fault with an empty signature is not detectable. Structural
-isolability is necessary, not sufficient: faults with equal signatures may still be separated
-by their time courses (a valve bias shows at u = 0, a gain loss is proportional to u), which
-the hypothesis bank (`hydftc.diagnosers.hypotheses`) uses and this table states as a remark.
+isolability is necessary, not sufficient: it says a difference exists in some mode, not that
+it is large against the noise in the time the run spends there.
 
 Which joint's force balance a position sensor or a pressure sensor enters, and which valve's
 chamber balances a position sensor enters, is read from the robot: the sparsity of the actuator
@@ -35,7 +39,9 @@ from hydftc.core.errors import ConfigError
 from hydftc.faults.catalogue import supplies
 from hydftc.model.robot import Robot
 
-MODES = ("A", "B")
+MODES = ("A", "B", "0")
+#: The modes in which the valve passes flow (u != 0): where a supply drop and a gain loss act.
+FLOW_MODES = ("A", "B")
 #: Relative size below which a Jacobian or dynamics entry counts as structurally zero [-].
 STRUCTURAL_ZERO = 1e-9
 #: Configurations the sparsity is read at (seeded draws within the joint ranges) [-].
@@ -87,18 +93,20 @@ class Structure(NamedTuple):
     Attributes:
         drives: drives[i, j]: valve i's cylinders move joint j (J_v sparsity) (n_v, n).
         coupled: coupled[j, k]: joint j's force balance depends on q_k (M, g sparsity) (n, n).
-        modes: Valve directions that occur, per valve (a subset of MODES).
+        modes: Valve modes that occur, per valve (a subset of MODES).
         supply_of: Supply name of each valve.
+        sensed: Whether a supply-pressure sensor measures each valve's supply port.
     """
 
     drives: np.ndarray
     coupled: np.ndarray
     modes: tuple[tuple[str, ...], ...]
     supply_of: tuple[str, ...]
+    sensed: tuple[bool, ...] = ()
 
 
 def motion_modes(moving: Sequence[bool]) -> tuple[tuple[str, ...], ...]:
-    """Valve directions per valve: both where its joint moves both ways, else one (A)."""
+    """Valve modes per valve: A, B and the null 0 where its joint moves both ways, else A."""
     return tuple(MODES if m else MODES[:1] for m in moving)
 
 
@@ -116,8 +124,13 @@ def reference_motion(robot: Robot, amplitude: Sequence[float] | float) -> tuple[
     return tuple(bool(amp[spec.joint_index] != 0.0) for spec in robot.valve_actuators)
 
 
-def structure(robot: Robot, moving: Sequence[bool]) -> Structure:
-    """The robot's structural facts (module docstring) with the valves' motion."""
+def structure(robot: Robot, moving: Sequence[bool], supply_sensor: bool | None = None) \
+        -> Structure:
+    """The robot's structural facts (module docstring) with the valves' motion.
+
+    `supply_sensor`: None for the sensors the robot declares, True for a supply-pressure
+    sensor at every valve's supply port (the what-if), False for none.
+    """
     if len(moving) != len(robot.valve_actuators):
         raise ConfigError(f"motion: {len(moving)} values; {robot.name} has "
                           f"{len(robot.valve_actuators)} valves")
@@ -142,12 +155,15 @@ def structure(robot: Robot, moving: Sequence[bool]) -> Structure:
     for name, members in supplies(robot).items():
         for i in members:
             supply_of[i] = name
-    return Structure(drives, coupled, motion_modes(moving), tuple(supply_of))
+    sensed = robot.supply_sensed if supply_sensor is None else \
+        (bool(supply_sensor),) * len(robot.valve_actuators)
+    return Structure(drives, coupled, motion_modes(moving), tuple(supply_of), tuple(sensed))
 
 
-def catalogue_faults(robot: Robot) -> list[Fault]:
-    """Every (type, location) of the built-in catalogue on `robot`."""
+def catalogue_faults(robot: Robot, st: Structure | None = None) -> list[Fault]:
+    """Every (type, location) of the built-in catalogue on `robot` (and `st`'s supply sensors)."""
     out = []
+    sensed = robot.supply_sensed if st is None else st.sensed
     for i, spec in enumerate(robot.valve_actuators):
         name = spec.name
         out += [Fault("internal_leakage", name, name),
@@ -157,15 +173,20 @@ def catalogue_faults(robot: Robot) -> list[Fault]:
                 Fault("pressure_sensor", f"{name} cap", name),
                 Fault("pressure_sensor", f"{name} rod", name),
                 Fault("position_sensor", robot.joint_names[spec.joint_index], name)]
-        del i
+        if sensed[i]:
+            out.append(Fault("supply_sensor", name, name))
     out += [Fault("supply_pressure_drop", f"supply {s}", "") for s in supplies(robot)]
     return out
 
 
 def signature(fault: Fault, robot: Robot, st: Structure, load_known: bool = True,
-              supply_sensor: bool = False) -> frozenset[tuple[str, str]]:
-    """The (residual, mode) pairs `fault` enters (module docstring); mode "" for any."""
+              supply_sensor: bool | None = None) -> frozenset[tuple[str, str]]:
+    """The (residual, mode) pairs `fault` enters (module docstring); mode "" for any.
+
+    `supply_sensor` overrides `st.sensed` (True: every port sensed; False: none).
+    """
     valves = [spec.name for spec in robot.valve_actuators]
+    sensed = st.sensed if supply_sensor is None else (bool(supply_sensor),) * len(valves)
     out: set[tuple[str, str]] = set()
 
     def chamber(i: int, which: str, modes: Sequence[str] | None = None) -> None:
@@ -182,9 +203,12 @@ def signature(fault: Fault, robot: Robot, st: Structure, load_known: bool = True
         for i in (k for k, s in enumerate(st.supply_of) if s == name):
             chamber(i, "A", ["A"])
             chamber(i, "B", ["B"])
-            chamber(i, "sum", MODES)
-            if supply_sensor:
+            chamber(i, "sum", FLOW_MODES)
+            if sensed[i]:
                 out.add((f"r_P {valves[i]}", ""))
+        return frozenset(out)
+    if kind == "supply_sensor":  # the flow residuals use the nominal Ps: r_P only
+        out.add((f"r_P {location}", ""))
         return frozenset(out)
     if kind == "position_sensor":
         j = robot.joint_names.index(location)
@@ -203,33 +227,34 @@ def signature(fault: Fault, robot: Robot, st: Structure, load_known: bool = True
         chamber(i, "sum")
         if kind == "pressure_sensor":
             force(st.drives[i])
-    else:  # valve_gain_loss, valve_bias: both chambers through the valve's flows
+    else:  # valve_gain_loss (flow modes only), valve_bias (at the null too): both chambers
         for which in ("A", "B", "sum"):
-            chamber(i, which)
+            chamber(i, which, FLOW_MODES if kind == "valve_gain_loss" else None)
     return frozenset(out)
 
 
-#: What the structure cannot see but the time courses can (the bank's remarks).
+#: Why two types merge where the valve never reaches its null (a joint held on one side).
 TIME_COURSE = {
     frozenset({"valve_gain_loss", "valve_bias"}):
-        "separable by the time course only: a bias acts at u = 0, a gain loss is "
-        "proportional to u (needs u to cross zero)",
+        "the valve never passes its null (mode 0), where a bias opens it and a gain loss "
+        "does nothing",
 }
 
 
 def isolability(robot: Robot, moving: Sequence[bool], load_known: bool = True,
-                supply_sensor: bool = False) -> list[Row]:
+                supply_sensor: bool | None = None) -> list[Row]:
     """The isolability table of the catalogue's faults on `robot` (module docstring).
 
     Args:
         robot: The robot.
         moving: Per valve, whether its joint moves both ways (both valve directions occur).
         load_known: Whether the force balances r_F are available (known load).
-        supply_sensor: Whether a supply-pressure sensor is fitted (the what-if column).
+        supply_sensor: None: the supply-pressure sensors the robot declares; True: one at every
+            valve's supply port (the what-if); False: none.
     """
-    st = structure(robot, moving)
-    faults = catalogue_faults(robot)
-    sigs = {f: signature(f, robot, st, load_known, supply_sensor) for f in faults}
+    st = structure(robot, moving, supply_sensor)
+    faults = catalogue_faults(robot, st)
+    sigs = {f: signature(f, robot, st, load_known) for f in faults}
     rows = []
     for f in faults:
         same = sorted(g.label for g in faults if g != f and sigs[g] == sigs[f])
@@ -244,6 +269,7 @@ def _text(sig: frozenset[tuple[str, str]]) -> str:
         by_residual.setdefault(residual, []).append(mode)
     parts = []
     for residual, modes in by_residual.items():
+        modes = sorted(modes, key=lambda m: MODES.index(m) if m in MODES else -1)
         suffix = "" if modes == [""] or modes == list(MODES) else f" ({', '.join(modes)})"
         parts.append(residual + suffix)
     return ", ".join(parts) or "none"
@@ -256,6 +282,8 @@ def _reason(f: Fault, same: Sequence[str], sig: frozenset[tuple[str, str]],
     if not same:
         if f.fault_type == "internal_leakage":
             return "the only fault that leaves r_sum = r_A + r_B at zero"
+        if f.fault_type == "valve_bias" and any(mode == "0" for _, mode in sig):
+            return "signature unique: the only valve-side fault acting at the null (mode 0)"
         return "signature unique"
     types = {g.fault_type for g in faults if g.label in same} | {f.fault_type}
     remark = TIME_COURSE.get(frozenset(types))
@@ -265,25 +293,53 @@ def _reason(f: Fault, same: Sequence[str], sig: frozenset[tuple[str, str]],
     return f"{words}; {remark}" if remark else words
 
 
-def markdown(robot: Robot, moving: Sequence[bool], load_known: bool = True) -> str:
-    """The table for `robot` with today's sensors and with a supply-pressure sensor."""
-    today = isolability(robot, moving, load_known, supply_sensor=False)
-    with_ps = {r.fault.label: r for r in isolability(robot, moving, load_known, True)}
-    st = structure(robot, moving)
-    modes = ", ".join(f"{spec.name}: {'both' if len(m) == 2 else 'u > 0 only'}"
-                      for spec, m in zip(robot.valve_actuators, st.modes, strict=True))
-    lines = [f"Robot `{robot.name}` ({robot.path.name}); sensors q, P1, P2 per valve; load "
-             f"{'known (r_F used)' if load_known else 'unknown (no r_F)'}; valve directions: "
-             f"{modes}.", "",
+def isolable_types(rows: Sequence[Row]) -> dict[str, bool]:
+    """Per fault type of `rows`: whether every location of it is detectable and isolable."""
+    out: dict[str, bool] = {}
+    for r in rows:
+        ok = r.detectable and not r.confused
+        out[r.fault.fault_type] = out.get(r.fault.fault_type, True) and ok
+    return out
+
+
+def _sensor_text(robot: Robot, st: Structure) -> str:
+    sensed = [spec.name for spec, s in zip(robot.valve_actuators, st.sensed, strict=True) if s]
+    ps = f", Ps at the supply port of {', '.join(sensed)}" if sensed else ""
+    return f"q per joint, P1, P2 per valve{ps}"
+
+
+def _table(robot: Robot, moving: Sequence[bool], load_known: bool,
+           supply_sensor: bool | None) -> list[str]:
+    rows = isolability(robot, moving, load_known, supply_sensor)
+    st = structure(robot, moving, supply_sensor)
+    types = isolable_types(rows)
+    isolable = [t for t, ok in types.items() if ok]
+    lines = [f"Sensors: {_sensor_text(robot, st)}. Types isolable at every location: "
+             f"{len(isolable)} of {len(types)} ({', '.join(isolable) or 'none'}).", "",
              "| actuator | fault | detectable | residuals it enters | cannot be told apart "
-             "from (q, P1, P2) | structural reason | with a P_s sensor |",
-             "|---|---|---|---|---|---|---|"]
-    for r in today:
-        ps = with_ps[r.fault.label]
+             "from | structural reason |",
+             "|---|---|---|---|---|---|"]
+    for r in rows:
         lines.append(
             f"| {r.fault.actuator or '(supply)'} | {r.fault.label} | "
             f"{'yes' if r.detectable else 'no'} | {r.signature} | "
-            f"{', '.join(r.confused) or '-'} | {r.reason} | {', '.join(ps.confused) or '-'} |")
+            f"{', '.join(r.confused) or '-'} | {r.reason} |")
+    return lines
+
+
+def markdown(robot: Robot, moving: Sequence[bool], load_known: bool = True) -> str:
+    """The table for `robot` with its declared sensors, then with a supply-pressure sensor."""
+    st = structure(robot, moving)
+    modes = ", ".join(f"{spec.name}: {'A, B and 0' if len(m) == 3 else 'u > 0 only'}"
+                      for spec, m in zip(robot.valve_actuators, st.modes, strict=True))
+    lines = [f"Robot `{robot.name}` ({robot.path.name}); load "
+             f"{'known (r_F used)' if load_known else 'unknown (no r_F)'}; valve modes: "
+             f"{modes}.", "", "With the sensors the robot declares:", "",
+             *_table(robot, moving, load_known, None)]
+    if not all(st.sensed):
+        lines += ["", "With a supply-pressure sensor at every valve's supply port "
+                  "(`<hydftc:supply_sensor supply=\"main\"/>`):", "",
+                  *_table(robot, moving, load_known, True)]
     return "\n".join(lines)
 
 
