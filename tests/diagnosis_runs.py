@@ -24,17 +24,23 @@ SHORT_BANK = {**LOAD, "start": 0.2, "window": 0.2, "step": 0.05, "confirm_window
 
 
 @cache
-def short_run(fault: tuple = (), noise: bool = False, seed: int = 0):
-    """`SimulationOutput` of a short run with one fault (a tuple of (key, value) pairs)."""
+def short_run(fault: tuple = (), noise: bool = False, seed: int = 0, urdf: str = "",
+              faults: tuple = ()):
+    """`SimulationOutput` of a short run with one fault (a tuple of (key, value) pairs).
+
+    `urdf`: another robot file (default: the config's leg); `faults`: more fault tuples.
+    """
     overrides = {
         "simulation.duration": DURATION, "simulation.record_period": 2.0e-4,
-        "faults": [dict(fault)] if fault else [],
+        "faults": [dict(f) for f in ((fault,) if fault else ()) + faults],
         "noise.position_std": POSITION_NOISE if noise else 0.0,
         "noise.pressure_std": PRESSURE_NOISE if noise else 0.0, "noise.seed": seed,
         "metrics.healthy_window": [0.05, ONSET], "metrics.faulty_window": [ONSET, DURATION],
         "controller.detection_ignore_until": 0.05,
         "disturbances.matched.amplitudes": [0.0, 0.0],
     }
+    if urdf:
+        overrides["robot.urdf"] = urdf
     config = load_config(PAPER_TABLES, overrides)
     return run_closed_loop(build_scenario(config), "proposed")
 

@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from diagnosis_runs import ONSET, short_run
+from diagnosis_runs import ONSET, PRESSURE_NOISE, short_run
 
 from hydftc.analysis.diagnosis import (
     MEASURED_FIELDS,
@@ -44,6 +44,28 @@ def test_the_adapter_reads_nothing_but_the_measured_fields(leg):
     for a, b in zip(measurements_of(trace), measurements_of(poisoned), strict=True):
         if a is not None:
             np.testing.assert_array_equal(a, b)
+
+
+def test_the_supply_sensor_reads_the_drop_and_its_own_bias_and_noise():
+    """Ps at each port: nominal less the supply drop, plus the sensor's bias and noise."""
+    from short_scenarios import SENSED_LEG
+
+    drop = (("type", "supply_pressure_drop"), ("supply", "main"), ("profile", "step"),
+            ("onset", ONSET), ("magnitude", 2.0e6))
+    bias = (("type", "supply_sensor"), ("actuator", "knee_cylinder"), ("mode", "bias"),
+            ("profile", "step"), ("onset", ONSET), ("magnitude", 5.0e5))
+    trace = short_run(drop, urdf=str(SENSED_LEG), faults=(bias,)).trace
+    after = trace.time >= ONSET - 1e-9
+    ps = trace.measured_supply_pressure  # (R, 2) [Pa]
+    np.testing.assert_allclose(ps[~after], 16e6, rtol=1e-15)
+    np.testing.assert_allclose(ps[after, 0], 14e6, rtol=1e-15)
+    np.testing.assert_allclose(ps[after, 1], 14.5e6, rtol=1e-15)
+    np.testing.assert_array_equal(measurements_of(trace).supply_pressure, ps)
+    noisy = short_run(urdf=str(SENSED_LEG), noise=True).trace.measured_supply_pressure
+    assert np.std(noisy - 16e6) == pytest.approx(PRESSURE_NOISE, rel=0.1)
+    plain = short_run().trace  # the paper's leg: no sensor, no column, no diagnoser input
+    assert np.isnan(plain.measured_supply_pressure).all()
+    assert measurements_of(plain).supply_pressure is None
 
 
 def test_a_record_without_measured_channels_is_refused(leg):

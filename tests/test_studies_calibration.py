@@ -13,6 +13,7 @@ from hydftc.simulation.config import load_config
 from hydftc.studies.calibration import (
     RANGE_MARGIN,
     calibrate,
+    fault_run,
     fragment_text,
     random_reference,
     watchable,
@@ -46,7 +47,23 @@ def test_random_reference_stays_in_the_ranges(leg):
         offset, amplitude = np.array(ref["reference.offset"]), np.array(ref["reference.amplitude"])
         assert np.all(offset - amplitude >= leg.q_min + RANGE_MARGIN * span - 1e-12)
         assert np.all(offset + amplitude <= leg.q_max - RANGE_MARGIN * span + 1e-12)
-        assert np.all(np.array(ref["reference.period"]) >= 1.5)  # never faster than the config
+        # the config's own motion, never a gentler one: its period, its amplitude (0.5 rad
+        # fits the leg's ranges)
+        np.testing.assert_array_equal(ref["reference.period"], config["reference"]["period"])
+        np.testing.assert_array_equal(amplitude, config["reference"]["amplitude"])
+
+
+def test_a_fault_run_counts_the_alarms_of_every_valve():
+    """An alarm on another valve, or on the faulty one before the onset, is a false alarm."""
+    time = np.arange(6) * 0.1  # [s]
+    switch = np.zeros((6, 3))
+    switch[4:, 0] = 1.0  # the faulty valve, after the onset at 0.25 s
+    switch[5, 2] = 1.0  # another valve: the crane's tilt motor on a lift leak
+    run = fault_run("lift", 0, time, switch, 0.25)
+    assert run.delay == pytest.approx(0.15) and list(run.false_alarms) == [False, False, True]
+    switch[1, 0] = 1.0  # the faulty valve before its onset
+    assert list(fault_run("lift", 0, time, switch, 0.25).false_alarms) == [True, False, True]
+    assert fault_run("lift", 1, time, np.zeros((6, 3)), 0.25).delay is None
 
 
 @pytest.fixture(scope="module")
@@ -63,6 +80,7 @@ def test_leg_calibration(leg_calibration):
     # the rule gives the paper's order of magnitude on the paper's robot (A48)
     assert np.all((cal.gains > 0.2 * PAPER_GAIN) & (cal.gains < 5.0 * PAPER_GAIN))
     assert list(cal.false_alarms) == [0.0, 0.0]
+    assert cal.fault_runs == 2 and cal.fault_run_alarms.shape == (2,)
     assert set(cal.delays) == {"hip_cylinder", "knee_cylinder"}
     assert all(d is not None and 0.0 <= d < 1.0 for d in cal.delays.values())  # [s]
 

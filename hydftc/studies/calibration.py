@@ -3,8 +3,10 @@
 `calibrate(path)` runs short healthy scenarios of a config and writes a TOML fragment the config
 can include (``include = ["fragment.toml"]``, see `hydftc.simulation.config.load_config`):
 
-1. ``runs`` healthy runs (no fault; the config's disturbances; measurement noise seeded per run;
-   a reference drawn per run within the joint ranges, see `random_reference`) of BC2, whose
+1. ``runs`` healthy runs (no fault; the config's disturbances; measurement noise seeded per run)
+   of BC2 on the config's own reference: the first run exactly as configured, the others with
+   its amplitude and period (never gentler) about an offset drawn within the joint ranges
+   (`random_reference`, docs/assumptions.md A132), whose
    matched observer gives the detector's input x5_hat without ever switching. Each lasts
    ``controller.detection_ignore_until`` plus `watch_time`, recorded at every controller sample.
 2. Threshold of actuator i: ``margin`` times the largest |x5_hat_i| over every run after the
@@ -13,9 +15,11 @@ can include (``include = ["fragment.toml"]``, see `hydftc.simulation.config.load
    ``Gamma_i = IDENTIFIER_RATE / mean(f3_i^2)`` over the same runs, so that the identifier's
    rate Gamma f3^2 of eq. (24) is the paper's ~1 1/s whatever the actuator's size.
 4. Checks on fresh data: the false-alarm rate of `proposed` with the calibrated settings on
-   ``validation_runs`` new healthy runs (new seeds and references), and the detection delay of
-   each of the config's faults (the reference faults), moved to `FAULT_AFTER_START` after the
-   start-up window, one run per fault.
+   ``validation_runs`` new healthy runs (new seeds and offsets, the first on the configured
+   reference), and the detection delay of each of the config's faults (the reference faults),
+   moved to `FAULT_AFTER_START` after the start-up window, one run per fault, with the alarms
+   of every valve in that run: an alarm on another valve than the faulty one, or on any valve
+   before the onset, is a false alarm of that valve (`Calibration.fault_run_alarms`).
 """
 
 from __future__ import annotations
@@ -59,10 +63,6 @@ IDENTIFIER_RATE = 1.0
 FAULT_AFTER_START = 0.5
 #: Drawn references keep this fraction of each joint's range clear at both ends [-].
 RANGE_MARGIN = 0.1
-#: Drawn amplitude as a fraction of the config's amplitude (capped by the range) [-].
-AMPLITUDE_SCALE = (0.5, 1.0)
-#: Drawn period as a multiple of the config's period (never faster than the config's) [-].
-PERIOD_SCALE = (1.0, 2.0)
 #: Time between the f3 samples of the gain rule [s] (150 per reference period of 1.5 s).
 REGRESSOR_SAMPLE_PERIOD = 0.01
 
@@ -81,6 +81,10 @@ class Calibration(NamedTuple):
         false_alarms: Fresh healthy runs with a detection, per actuator (n,) [-].
         validation_runs: Number of fresh healthy runs [-].
         delays: Actuator -> detection delay of its reference fault [s] (None: missed).
+        fault_run_alarms: Per actuator (n,), the reference-fault runs in which it raised a
+            false alarm: its switch on while the fault was on another actuator, or before the
+            onset [-].
+        fault_runs: Number of reference-fault runs [-].
         runs: Number of calibration runs [-].
         margin: Threshold margin [-].
         run_time: Simulated time of each run [s].
@@ -97,6 +101,8 @@ class Calibration(NamedTuple):
     false_alarms: np.ndarray
     validation_runs: int
     delays: dict[str, float | None]
+    fault_run_alarms: np.ndarray
+    fault_runs: int
     runs: int
     margin: float
     run_time: float
@@ -105,11 +111,12 @@ class Calibration(NamedTuple):
 
 def random_reference(config: dict, lower: np.ndarray, upper: np.ndarray,
                      rng: np.random.Generator) -> dict[str, list[float]]:
-    """A reference within the joint ranges, as overrides of ``[reference]``.
+    """The config's reference about a drawn offset within the joint ranges, as overrides.
 
-    Per joint: amplitude = config amplitude x U(AMPLITUDE_SCALE), capped at half the range left
-    by RANGE_MARGIN; offset uniform where offset +- amplitude fits; period = config period x
-    U(PERIOD_SCALE); phase 0 (the run starts on the reference).
+    Per joint: the config's amplitude (capped only where the range left by RANGE_MARGIN is
+    narrower than twice it) and period, never a gentler motion than the one the thresholds are
+    for; offset uniform where offset +- amplitude fits; phase 0 (the run starts on the
+    reference).
 
     Args:
         config: Resolved configuration (its ``[reference]``).
@@ -122,10 +129,10 @@ def random_reference(config: dict, lower: np.ndarray, upper: np.ndarray,
     ref = config["reference"]
     span = upper - lower  # (n,)
     lo, hi = lower + RANGE_MARGIN * span, upper - RANGE_MARGIN * span  # (n,)
-    amplitude = np.minimum(per_joint("reference.amplitude", ref["amplitude"], n)
-                           * rng.uniform(*AMPLITUDE_SCALE, n), 0.5 * (hi - lo))
+    amplitude = np.minimum(np.abs(per_joint("reference.amplitude", ref["amplitude"], n)),
+                           0.5 * (hi - lo))
     offset = rng.uniform(lo + amplitude, hi - amplitude)
-    period = per_joint("reference.period", ref["period"], n) * rng.uniform(*PERIOD_SCALE, n)
+    period = per_joint("reference.period", ref["period"], n)
     return {"reference.offset": offset.tolist(), "reference.amplitude": amplitude.tolist(),
             "reference.period": period.tolist(), "reference.phase": 0.0}
 
@@ -147,15 +154,18 @@ def short_run_overrides(config: dict) -> dict[str, Any]:
 
 
 def healthy_run(path: str, base: dict, robot: Robot, k: int, seed: int, controller: str,
-                extra: dict[str, Any]) -> tuple[Scenario, SimulationOutput]:
-    """Healthy run number k (seeded noise and reference) of `controller`.
+                extra: dict[str, Any], configured: bool = False) \
+        -> tuple[Scenario, SimulationOutput]:
+    """Healthy run number k (seeded noise, drawn offset) of `controller`.
+
+    `configured`: on the config's reference exactly as given (no drawn offset).
 
     Raises:
         SimulationError: If the run diverges; the message names the run and its seed.
     """
     rng = np.random.default_rng([seed, k])
-    overrides = {**short_run_overrides(base), "faults": [],
-                 **random_reference(base, robot.range_min, robot.range_max, rng),
+    drawn = random_reference(base, robot.range_min, robot.range_max, rng)
+    overrides = {**short_run_overrides(base), "faults": [], **({} if configured else drawn),
                  "noise.seed": int(rng.integers(2**32)), **extra}
     config = load_config(path, overrides)
     scenario = build_scenario(config, robot)
@@ -213,9 +223,24 @@ def calibrated_overrides(cal_thresholds: np.ndarray, gains: np.ndarray) -> dict[
             "controller.identifier_gain": gains.tolist()}
 
 
+class FaultRun(NamedTuple):
+    """What one reference-fault run showed.
+
+    Attributes:
+        actuator: The faulty actuator.
+        delay: Its detection delay [s] (None: missed).
+        false_alarms: Per actuator (n,): whether it alarmed though the fault was elsewhere, or
+            before the onset [bool].
+    """
+
+    actuator: str
+    delay: float | None
+    false_alarms: np.ndarray
+
+
 def detection_delay(path: str, base: dict, robot: Robot, k: int, extra: dict[str, Any],
-                    names: Sequence[str]) -> tuple[str, float | None]:
-    """Detection delay of the config's fault k alone, moved after the start-up window [s].
+                    names: Sequence[str]) -> FaultRun:
+    """The config's fault k alone, moved after the start-up window: delay and every alarm.
 
     Raises:
         SimulationError: If the run diverges.
@@ -232,10 +257,28 @@ def detection_delay(path: str, base: dict, robot: Robot, k: int, extra: dict[str
     except SimulationError as err:
         raise SimulationError(f"{path}: reference fault run {k} diverged: {err}") from None
     i = list(names).index(fault["actuator"])
-    on = result.trace.switch[:, i] >= SWITCH_ON
-    if not on.any():
-        return fault["actuator"], None
-    return fault["actuator"], float(result.trace.time[np.argmax(on)] - fault["onset"])
+    return fault_run(fault["actuator"], i, result.trace.time, result.trace.switch,
+                     fault["onset"])
+
+
+def fault_run(actuator: str, i: int, time: np.ndarray, switch: np.ndarray,
+              onset: float) -> FaultRun:
+    """The delay of actuator i's alarm after `onset` [s] and every valve's false alarm.
+
+    Args:
+        actuator: The faulty actuator's name.
+        i: Its index.
+        time: Record times (R,) [s].
+        switch: The detector's flags (R, n_v) [0/1].
+        onset: The fault's onset [s].
+    """
+    on = switch >= SWITCH_ON  # (R, n_v)
+    before = time < onset  # (R,)
+    elsewhere = np.arange(on.shape[1]) != i  # (n_v,)
+    false_alarms = on[before].any(axis=0) | (on.any(axis=0) & elsewhere)
+    mine = on[:, i] & ~before
+    delay = float(time[np.argmax(mine)] - onset) if mine.any() else None
+    return FaultRun(actuator, delay, false_alarms)
 
 
 def healthy_statistics(path: str, base: dict, robot: Robot, runs: int,
@@ -247,7 +290,7 @@ def healthy_statistics(path: str, base: dict, robot: Robot, runs: int,
     residual = np.full(len(robot.valve_actuators), np.nan)  # (n_v,)
     squares = []
     for k in range(runs):
-        scenario, result = healthy_run(path, base, robot, k, seed, BC2, {})
+        scenario, result = healthy_run(path, base, robot, k, seed, BC2, {}, configured=k == 0)
         watched = np.abs(result.trace.matched_estimate[watched_rows(result)])  # (R, n)
         if watched.size:
             residual = np.fmax(residual, np.nanmax(watched, axis=0))
@@ -282,14 +325,19 @@ def calibrate(path: str | Path, runs: int = DEFAULT_RUNS, margin: float = DEFAUL
     extra = calibrated_overrides(thresholds, gains)
     alarms = np.zeros(len(names))
     for k in range(runs, runs + validation_runs):
-        _, result = healthy_run(path, base, robot, k, seed, PROPOSED, extra)
+        _, result = healthy_run(path, base, robot, k, seed, PROPOSED, extra,
+                                configured=k == runs)
         alarms += (result.trace.switch >= SWITCH_ON).any(axis=0)
-    delays = dict(detection_delay(path, base, robot, k, extra, names)
+    fault_runs = [detection_delay(path, base, robot, k, extra, names)
                   for k, fault in enumerate(base["faults"])
-                  if fault_types.get(fault["type"]).leakage)  # what the detector watches
+                  if fault_types.get(fault["type"]).leakage]  # what the detector watches
+    delays = {f.actuator: f.delay for f in fault_runs}
+    misplaced = np.sum([f.false_alarms for f in fault_runs], axis=0) if fault_runs \
+        else np.zeros(len(names))
     return Calibration(
         path, names, tuple(a.kind for a in robot.valve_actuators), residual, thresholds,
-        regressor_ms, gains, alarms, validation_runs, delays, runs, margin,
+        regressor_ms, gains, alarms, validation_runs, delays, misplaced, len(fault_runs),
+        runs, margin,
         base["controller"]["detection_ignore_until"] + watch_time(base),
         time.perf_counter() - start,
     )
@@ -313,6 +361,8 @@ def fragment_text(cal: Calibration) -> str:
                                                            strict=True))
     alarms = ", ".join(f"{n} {int(a)}/{cal.validation_runs}"
                        for n, a in zip(cal.actuators, cal.false_alarms, strict=True))
+    misplaced = ", ".join(f"{n} {int(a)}/{cal.fault_runs}"
+                          for n, a in zip(cal.actuators, cal.fault_run_alarms, strict=True))
     delays = ", ".join(f"{n} {'missed' if d is None else f'{d:.3f} s'}"
                        for n, d in cal.delays.items()) or "none (the config has no fault)"
     thresholds = ", ".join(f"{t:.6g}" for t in cal.thresholds)
@@ -323,12 +373,14 @@ def fragment_text(cal: Calibration) -> str:
         f"--margin {cal.margin:g}` (hydftc {__version__}, {datetime.date.today().isoformat()}).",
         "# Include it from the scenario: include = [\"<this file>\"] (its values override the",
         "# scenario's). Evidence:",
-        f"# - {cal.runs} healthy runs of {cal.run_time:g} s (BC2, drawn references, seeded noise); "
-        "largest |x5_hat|",
+        f"# - {cal.runs} healthy runs of {cal.run_time:g} s (BC2, the config's reference, the "
+        "first as given, the others about drawn offsets; seeded noise); largest |x5_hat|",
         f"#   after the start-up window: {per}",
         f"# - threshold = {cal.margin:g} x that; identifier gain = {IDENTIFIER_RATE:g} 1/s / "
         "mean f3^2 (docs/assumptions.md)",
         f"# - false alarms of `proposed` on {cal.validation_runs} fresh healthy runs: {alarms}",
+        f"# - false alarms in the {cal.fault_runs} reference-fault runs (another valve's fault, "
+        f"or before the onset): {misplaced}",
         f"# - detection delay of the config's faults (onset {FAULT_AFTER_START:g} s after the "
         f"start-up window): {delays}",
         f"# - wall time {cal.wall_time:.1f} s",
@@ -357,7 +409,8 @@ def summary_lines(cal: Calibration) -> list[str]:
         lines.append(
             f"{name} ({cal.kinds[i]}): healthy |x5_hat| max {cal.residual_max[i]:.4g} {unit}, "
             f"threshold {cal.thresholds[i]:.4g} {unit}, identifier gain {cal.gains[i]:.4g} "
-            f"m^6/(N^2 Pa s), false alarms {int(cal.false_alarms[i])}/{cal.validation_runs}, "
+            f"m^6/(N^2 Pa s), false alarms {int(cal.false_alarms[i])}/{cal.validation_runs} "
+            f"healthy and {int(cal.fault_run_alarms[i])}/{cal.fault_runs} fault runs, "
             f"detection delay {delay}"
         )
     lines.append(f"calibration took {cal.wall_time:.1f} s ({cal.runs} + {cal.validation_runs} "
