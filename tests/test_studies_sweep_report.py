@@ -15,9 +15,9 @@ from hydftc.studies.sweep.study import load_study
 SMOKE = Path(__file__).parent.parent / "configs" / "sweep_smoke.toml"
 
 
-def frame():
+def frame(other="bc2"):
     rows = []
-    for ctrl, rmse, status in (("proposed", 0.2, "ok"), ("bc2", 0.9, "ok"), ("bc2", 0.1, "failed")):
+    for ctrl, rmse, status in (("proposed", 0.2, "ok"), (other, 0.9, "ok"), (other, 0.1, "failed")):
         for final, det in ((0.0, "false_alarm"), (1e-9, "detected")):
             rows.append({
                 "run_id": f"{ctrl}{final}{status}", "status": status, "controller": ctrl,
@@ -32,10 +32,12 @@ def frame():
 
 
 def test_detection_rates():
-    rates = detection_rates(frame()).set_index("controller")
+    rates = detection_rates(frame("mine")).set_index("controller")
     assert rates.loc["proposed", "detection_rate"] == 1.0
     assert rates.loc["proposed", "false_alarm_rate"] == 0.5
-    assert rates.loc["bc2", "runs"] == 2  # the failed runs are left out
+    assert rates.loc["mine", "runs"] == 2  # the failed runs are left out
+    # bc2 has no detector (s = 0): not a point of the ROC, whatever its table says
+    assert set(detection_rates(frame()).controller) == {"proposed"}
 
 
 def test_failure_table_counts_failed_and_over_limit_runs():

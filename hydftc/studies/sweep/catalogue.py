@@ -24,7 +24,8 @@ def is_catalogue(df: pd.DataFrame) -> bool:
     return bool(set(df["fault_type"].dropna()) - {"none", "internal_leakage"})
 
 
-def _case(row: pd.Series) -> str:
+def case_label(row: pd.Series) -> str:
+    """A run's fault case: "type mode, target size" ("no fault" for none or size 0)."""
     if row["fault_type"] == "none" or (row["fault_magnitude"] == 0.0
                                        and row.get("fault_mode") != "stuck"):
         return "no fault"
@@ -54,7 +55,7 @@ def _case_table(df: pd.DataFrame, columns_of) -> pd.DataFrame:
     `columns_of(controller, runs)` gives a controller's columns: name -> Series by case.
     """
     ok = df[df["status"] == "ok"].copy()
-    ok["case"] = ok.apply(_case, axis=1)
+    ok["case"] = ok.apply(case_label, axis=1)
     columns = {}
     for ctrl in _ordered_controllers(ok):
         columns.update(columns_of(ctrl, ok[ok["controller"] == ctrl].set_index("case")))
@@ -104,7 +105,7 @@ def confusion_table(df: pd.DataFrame, controller: str) -> pd.DataFrame:
     """
     ok = df[(df["status"] == "ok") & (df["controller"] == controller)
             & (df["fault_type"] != "none") & (df["fault_verdict"] != "not_reached")].copy()
-    ok = ok[ok.apply(_case, axis=1) != "no fault"]
+    ok = ok[ok.apply(case_label, axis=1) != "no fault"]
     actuators = {c.removeprefix("detection_status_") for c in df.columns
                  if c.startswith("detection_status_")}
     ok["alarm"] = ok.apply(_alarm_column, axis=1, actuators=actuators)

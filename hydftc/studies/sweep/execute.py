@@ -34,6 +34,7 @@ from hydftc import __version__
 from hydftc.compiler.progress import bar, resolve
 from hydftc.core.errors import ConfigError, HydftcError
 from hydftc.core.workers import worker_pool
+from hydftc.studies.sweep.diagnosis import diagnose_run
 from hydftc.studies.sweep.results import (
     STATUS_FAILED,
     STATUS_OK,
@@ -103,7 +104,13 @@ def _simulate_metrics(run: Run, backend: str) -> dict[str, Any]:
 
     if run.config is None:  # not reached: execute_run records such a run's error
         raise ConfigError(f"run {run.id} has no valid configuration: {run.error}")
-    return simulate(build_scenario(run.config), run.controller, backend).metrics.to_dict()
+    scenario = build_scenario(run.config)
+    result = simulate(scenario, run.controller, backend)
+    metrics = result.metrics.to_dict()
+    if run.diagnosers:
+        metrics["diagnosis"] = diagnose_run(result.trace, scenario.robot, run.config,
+                                            run.diagnosers)
+    return metrics
 
 
 def compile_before_workers(runs: Sequence[Run], backend: str, enabled: bool | None) -> None:
@@ -288,6 +295,7 @@ def study_document(study: Study, runs: Sequence[Run]) -> dict[str, Any]:
         "name": study.name, "description": study.description, "study_file": str(study.path),
         "base": str(study.base), "seed": study.seed, "overrides": dict(study.overrides),
         "axes": [{"key": a.key, "values": list(a.values), "group": a.group} for a in study.axes],
+        "diagnosers": {name: dict(params) for name, params in study.diagnosers.items()},
         "runs": [{"id": r.id, "index": r.index, "controller": r.controller,
                   "values": dict(r.values), "invalid": r.error} for r in runs],
         "hydftc_version": __version__,

@@ -15,7 +15,13 @@ Figures (each answers one question):
 Rates: the detection rate is the share of faulty actuator channels (fault size > 0) detected
 after the onset; the false-alarm rate is the share of runs with at least one false alarm (a
 detection before the onset or on an actuator without a fault, see `hydftc.studies.sweep.results`).
-Controllers without a detection event (switch always on, e.g. BCA) are left out of both.
+Controllers without a detector (a built-in whose switch is never or always on: BC2, BCA) are
+left out of both.
+
+A study over fault types (`hydftc.studies.sweep.catalogue.is_catalogue`) names its cases by
+type, mode, target and size in the failure table, and adds the catalogue's and the diagnosis
+sections (`hydftc.studies.sweep.verdicts`: confusion per diagnoser, do no harm and help against
+BC2).
 """
 
 from __future__ import annotations
@@ -28,9 +34,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from hydftc.controllers.backstepping import SWITCH_ALWAYS, SWITCH_NEVER
+from hydftc.controllers.builtin import VARIANTS
 from hydftc.core.atomic import save_figure_atomic
 from hydftc.core.errors import RecordError
-from hydftc.studies.sweep.catalogue import catalogue_markdown, is_catalogue
+from hydftc.studies.sweep.catalogue import case_label, catalogue_markdown, is_catalogue
 from hydftc.studies.sweep.results import (
     STATUS_OK,
     STUDY_FILE,
@@ -39,6 +47,7 @@ from hydftc.studies.sweep.results import (
     load_table,
     write_bytes_atomic,
 )
+from hydftc.studies.sweep.verdicts import diagnosis_markdown
 
 #: Columns of the results table the report cannot do without.
 REQUIRED_COLUMNS = ("controller", "status")
@@ -73,6 +82,12 @@ def _controllers(df: pd.DataFrame) -> list[str]:
 
 def _ok(df: pd.DataFrame) -> pd.DataFrame:
     return df[df["status"] == STATUS_OK]
+
+
+def has_detector(controller: str) -> bool:
+    """Whether a controller's switch comes from a detector (not a built-in's constant s)."""
+    variant = VARIANTS.get(controller)
+    return variant is None or variant.switch not in (SWITCH_NEVER, SWITCH_ALWAYS)
 
 
 def _empty(ax, text: str = "no data") -> None:
@@ -111,6 +126,7 @@ def detection_rates(df: pd.DataFrame) -> pd.DataFrame:
     actuators = [c.removeprefix("fault_final_") for c in df.columns if c.startswith("fault_final_")]
     rows = []
     ok = _ok(df)
+    ok = ok[ok["controller"].map(has_detector)]
     for (ctrl, noise, threshold), group in ok.groupby(
         ["controller", "position_std", "detection_threshold"], dropna=False
     ):
@@ -137,8 +153,9 @@ def failure_table(df: pd.DataFrame, rmse_limit: float = RMSE_LIMIT) -> pd.DataFr
     """Failures per scenario (rows) and controller (columns) as "failed/runs" strings.
 
     A run fails if its status is not "ok" or its faulty-window RMSE on any joint exceeds
-    `rmse_limit` [deg]. Rows: fault actuator, profile and size ("invalid" for runs whose
-    configuration did not resolve).
+    `rmse_limit` [deg]. Rows: fault actuator, profile and size of the leakage fault, or in a
+    study over fault types the case (type, mode, target, size: `case_label`); "invalid" for
+    runs whose configuration did not resolve.
     """
     joints = _joints(df)
     rmse = df[[f"faulty_{j}_rmse" for j in joints]].max(axis=1) if joints else np.nan
@@ -146,6 +163,10 @@ def failure_table(df: pd.DataFrame, rmse_limit: float = RMSE_LIMIT) -> pd.DataFr
     size = df["fault_size"].map(lambda s: "invalid" if pd.isna(s) else f"{s * SIZE_SCALE:.3g}")
     scenario = (df["fault_actuator"].fillna("invalid").astype(str) + " / "
                 + df["fault_profile"].fillna("invalid").astype(str) + " / " + size)
+    typed = is_catalogue(df)
+    if typed:
+        valid = df["fault_size"].notna()
+        scenario = df.apply(case_label, axis=1).where(valid, "invalid")
     frame = pd.DataFrame({"scenario": scenario, "controller": df["controller"],
                           "failed": failed.astype(int)})
     counts = frame.pivot_table(index="scenario", columns="controller", values="failed",
@@ -155,7 +176,8 @@ def failure_table(df: pd.DataFrame, rmse_limit: float = RMSE_LIMIT) -> pd.DataFr
         if ("sum", ctrl) in counts:
             table[ctrl] = [f"{s}/{n}" for s, n in zip(counts[("sum", ctrl)],
                                                       counts[("count", ctrl)], strict=True)]
-    table.index.name = "fault actuator / profile / size [1e-9 m^3/(s sqrt(Pa))]"
+    table.index.name = ("fault case (type mode, target size [its unit])" if typed else
+                        "fault actuator / profile / size [1e-9 m^3/(s sqrt(Pa))]")
     return table
 
 
@@ -361,6 +383,10 @@ def write_report(
     text = report_markdown(df, study, failures, rmse_limit, command)
     if is_catalogue(df):
         text += "\n" + catalogue_markdown(df, _joints(df), _markdown_table)
+    keys = [a["key"] for a in study.get("axes", []) if a["key"] != "controller"]
+    extra = diagnosis_markdown(df, keys, _markdown_table)
+    if extra:
+        text += "\n" + extra
     written.append(write_bytes_atomic(out / README, text.encode()))
     return written
 
@@ -447,8 +473,8 @@ def report_markdown(
               "## False alarms, threshold and noise", "",
               "Detection rate: share of faulty actuators (size > 0) detected after the onset; "
               "false-alarm rate: share of runs with a detection before the onset or on a "
-              "healthy actuator (size 0 counts as healthy). Controllers with the identifier "
-              "always on (BCA) have no detection event and are not shown.", "",
+              "healthy actuator (size 0 counts as healthy). Controllers without a detector "
+              "(BC2: never switches; BCA: always on) are not shown.", "",
               f"![roc]({FIGURES['roc']})", ""]
     rates = detection_rates(df)
     if not rates.empty:

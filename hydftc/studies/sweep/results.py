@@ -27,7 +27,12 @@ rmse), ``detection_status_<a>``, ``detection_time_<a>`` [s], ``detection_delay_<
 ``fault_verdict`` and ``fault_alarms`` (`hydftc.analysis.metrics.fault_outcomes`),
 ``fault_alarm_delay`` [s]
 (first alarm after the onset) and ``fault_peak_<joint>`` [deg] (peak |e| in the transient window
-after it).
+after it); ``fault_label``, the fault as a diagnoser names it ("type location (mode)"; "none"
+for a healthy run, a fault of size 0 included); per diagnoser of the study
+(`hydftc.studies.sweep.diagnosis`), ``diagnosis_<name>_<field>`` for the fields of
+`hydftc.analysis.diagnosis.Score` (``diagnosed``, ``correct``, ``detection_delay`` [s],
+``isolation_delay`` [s], ``magnitude`` and ``true_magnitude`` [the type's unit],
+``false_alarms``, ``final``) and ``diagnosis_<name>_error``.
 
 A fault of size 0 is a healthy actuator in the table: a detection on it is a false alarm
 (``false_alarm_<a>``, ``detection_status_<a>`` "false_alarm") and no detection is "quiet",
@@ -46,8 +51,10 @@ from typing import Any
 
 import pandas as pd
 
+from hydftc.analysis.diagnosis import fault_truth
 from hydftc.analysis.metrics import METRICS, WINDOWS
 from hydftc.faults import fault_types, upgraded_entry
+from hydftc.studies.sweep.diagnosis import SCORE_FIELDS
 
 RUNS_DIR = "runs"
 STUDY_FILE = "study.json"
@@ -171,6 +178,32 @@ def _fault_columns(config: Mapping[str, Any] | None, metrics: Mapping[str, Any] 
     }
 
 
+def _diagnosis_columns(metrics: Mapping[str, Any] | None) -> dict[str, Any]:
+    """The ``diagnosis_<name>_<field>`` columns of each diagnoser the run was given."""
+    row: dict[str, Any] = {}
+    for name, result in ((metrics or {}).get("diagnosis") or {}).items():
+        for key in SCORE_FIELDS:
+            value = result.get(key)
+            row[f"diagnosis_{name}_{key}"] = math.nan if value is None and key not in (
+                "diagnosed", "final", "correct") else value
+        row[f"diagnosis_{name}_error"] = result.get("error")
+    return row
+
+
+def _fault_label(config: Mapping[str, Any] | None) -> str | None:
+    """The first fault as a diagnoser names it; "none" for a healthy run (or size 0)."""
+    if config is None:
+        return None
+    faults = [upgraded_entry(f) for f in config.get("faults", [])]
+    acting = faults and (faults[0].get("mode") == "stuck"
+                         or float(faults[0].get("magnitude") or 0.0) != 0.0)
+    truth = fault_truth(faults[0] if acting else None)
+    if truth.fault_type == "none":
+        return "none"
+    mode = f" ({truth.mode})" if truth.mode else ""
+    return f"{truth.fault_type} {truth.location}{mode}"
+
+
 def _scenario_columns(config: Mapping[str, Any] | None, actuators: list[str]) -> dict[str, Any]:
     row: dict[str, Any] = {}
     faults = {f["actuator"]: f for f in map(upgraded_entry, (config or {}).get("faults", []))
@@ -264,6 +297,8 @@ def results_table(records: Sequence[Mapping[str, Any]]) -> pd.DataFrame:
         scenario = _scenario_columns(record.get("config"), actuators)
         row.update(scenario)
         row.update(_fault_columns(record.get("config"), record.get("metrics")))
+        row["fault_label"] = _fault_label(record.get("config"))
+        row.update(_diagnosis_columns(record.get("metrics")))
         sizes = {a: scenario[f"fault_final_{a}"] for a in actuators}
         row.update(_metric_columns(record.get("metrics"), actuators, list(joints), sizes))
         row["wall_time"] = _number(record.get("wall_time"))

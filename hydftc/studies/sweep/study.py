@@ -73,6 +73,7 @@ from hydftc.simulation.config import (
     resolve_config,
     split_key,
 )
+from hydftc.studies.sweep.diagnosis import check_diagnosers
 
 #: The axis key that varies the controller name instead of a config value.
 CONTROLLER_KEY = "controller"
@@ -83,7 +84,7 @@ ID_LENGTH = 12
 #: Random distributions of a ``random`` axis.
 DISTRIBUTIONS = ("uniform", "loguniform")
 
-_STUDY_KEYS = ("name", "description", "base", "seed", "controller")
+_STUDY_KEYS = ("name", "description", "base", "seed", "controller", "diagnosers")
 _TOP_KEYS = ("study", "overrides", "axis")
 _AXIS_KEYS = ("key", "values", "range", "random", "group")
 _RANGE_KEYS = ("start", "stop", "num")
@@ -116,6 +117,8 @@ class Run:
         values: Swept key -> value of this run, in axis order.
         config: Resolved configuration (None when the combination is invalid).
         error: Why the combination is invalid (None when valid).
+        diagnosers: The study's diagnosers (name -> parameters), run offline on the run's
+            recorded measurements (`hydftc.studies.sweep.diagnosis`); not part of the id.
     """
 
     id: str
@@ -124,6 +127,7 @@ class Run:
     values: Mapping[str, Any]
     config: dict | None
     error: str | None = None
+    diagnosers: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
 
     def label(self) -> str:
         """``key=value`` pairs of the swept values, for listings."""
@@ -143,6 +147,7 @@ class Study:
         overrides: Dotted key -> value applied to every run.
         axes: The axes, in file order.
         description: Free text shown in the report.
+        diagnosers: ``[study.diagnosers]``: registered diagnoser name -> its parameters.
     """
 
     name: str
@@ -153,6 +158,7 @@ class Study:
     overrides: Mapping[str, Any]
     axes: tuple[Axis, ...]
     description: str = ""
+    diagnosers: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     _base_data: dict = field(default_factory=dict, repr=False, compare=False)
 
     def expand(self) -> tuple[Run, ...]:
@@ -190,6 +196,7 @@ def _parse_study(path: Path, data: dict) -> Study:
         raise ConfigError(f"study.seed = {seed!r} must be a non-negative integer")
     controller = head.get("controller", DEFAULT_CONTROLLER)
     _check_controller("study.controller", controller)
+    diagnosers = check_diagnosers("study.diagnosers", head.get("diagnosers", {}))
 
     overrides = data.get("overrides", {})
     if not isinstance(overrides, dict):
@@ -225,7 +232,8 @@ def _parse_study(path: Path, data: dict) -> Study:
     return Study(
         name=str(head.get("name", path.stem)), path=path.resolve(), base=base, seed=seed,
         controller=controller, overrides=overrides, axes=axes,
-        description=str(head.get("description", "")), _base_data=base_data,
+        description=str(head.get("description", "")), diagnosers=diagnosers,
+        _base_data=base_data,
     )
 
 
@@ -447,7 +455,8 @@ def expand_study(study: Study) -> tuple[Run, ...]:
         if run_id in ids:
             continue
         ids.add(run_id)
-        runs.append(Run(run_id, len(runs), controller, values, config, error))
+        runs.append(Run(run_id, len(runs), controller, values, config, error,
+                        study.diagnosers))
     return tuple(runs)
 
 
