@@ -81,6 +81,7 @@ nav:
   - Fault catalogue: fault_catalogue/README.md
   - Reconfiguration: reconfiguration.md
   - Diagnosis: diagnosis.md
+  - Isolability tables: isolability.md
   - Convergence: convergence.md
   - Speed: speed.md
   - Assumptions: assumptions.md

@@ -181,7 +181,7 @@ def test_a_loaded_run_shows_the_units_its_record_stores(every_fault, tmp_path):
     _, path = every_fault
     copy = tmp_path / "copy.h5"
     copy.write_bytes(path.read_bytes())
-    stored = ["a", "b", "c", "d", "e", "f", "g"]
+    stored = ["a", "b", "c", "d", "e", "f", "g", "h"]
     with h5py.File(copy, "a") as f:
         f["record/fault_value"].attrs["units"] = json.dumps(stored)
     loaded = load_run(copy)
@@ -208,7 +208,7 @@ def test_a_record_without_fault_units_reads_them_from_its_config(every_fault, tm
 
 
 @pytest.mark.parametrize(("value", "match"), [
-    ('["Pa"]', r"attribute 'units' of record/fault_value = \['Pa'\]; expected a list of 7 "
+    ('["Pa"]', r"attribute 'units' of record/fault_value = \['Pa'\]; expected a list of 8 "
                r"unit strings, one per faults\[k\]"),
     ("{not json", r"attribute 'units' of record/fault_value is not valid JSON"),
 ])

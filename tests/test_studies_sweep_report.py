@@ -96,3 +96,34 @@ def test_damaged_study_file_is_one_line(tmp_path, capsys, data):
     assert cli.main(["report", str(tmp_path), "--out", str(tmp_path / "rep")]) == 2
     err = capsys.readouterr().err
     assert len(err.splitlines()) == 1 and "study.json: damaged study file" in err, err
+
+
+DIAGNOSIS_SMOKE = Path(__file__).parent.parent / "configs" / "sweep_diagnosis_smoke.toml"
+
+
+@pytest.fixture(scope="module")
+def diagnosis_report(tmp_path_factory):
+    """The small study over fault types with diagnosers, swept and reported: README text."""
+    out = tmp_path_factory.mktemp("diagnosis")
+    run_sweep(load_study(DIAGNOSIS_SMOKE), out, jobs=1, stream=io.StringIO())
+    assert cli.main(["report", str(out), "--out", str(out / "rep")]) == 0
+    return (out / "rep" / "README.md").read_text(), pd.read_csv(out / "rep" / "results.csv")
+
+
+def test_the_report_of_typed_faults_speaks_diagnosis(diagnosis_report):
+    text, df = diagnosis_report
+    assert (df["status"] == "ok").all()
+    # the generic sections name the typed cases, not "none / none / 0"
+    assert "| pressure_sensor bias, knee_cylinder cap 1.6e+06 |" in text
+    assert "none / none / 0" not in text
+    roc = text.split("## False alarms, threshold and noise")[1].split("## Which")[0]
+    assert "| bc2 |" not in roc  # bc2 has no detector
+    # the confusion per diagnoser: the paper's detector calls the pressure-sensor bias a leak
+    confusion = df.groupby("fault_label")["diagnosis_leakage_only_diagnosed"].agg(set)
+    assert confusion["internal_leakage knee_cylinder"] == {"internal_leakage knee_cylinder"}
+    assert "### Confusion, `residual_bank` (runs of every controller)" in text
+    assert (df.loc[df.fault_label == "pressure_sensor knee_cylinder cap (bias)",
+                   "diagnosis_residual_bank_diagnosed"]
+            == "pressure_sensor knee_cylinder cap (bias)").all()
+    assert "## Do no harm and help, against bc2" in text
+    assert "| proposed | " in text.split("## Do no harm and help, against bc2")[1]
