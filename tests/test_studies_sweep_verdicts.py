@@ -23,7 +23,8 @@ CASES = {  # case -> (fault_type, fault_mode, label)
 VERDICTS = {"healthy": ("none", False, 1, "unknown"),
             "leak": ("internal_leakage knee_cylinder", True, 0, "internal_leakage knee_cylinder"),
             "bias": ("internal_leakage knee_cylinder", False, 0, "unknown"),
-            "stuck": ("position_sensor knee_fe (stuck)", True, 0, "position_sensor knee_fe (stuck)")}
+            "stuck": ("position_sensor knee_fe (stuck)", True, 0,
+                      "position_sensor knee_fe (stuck)")}
 #: (case, controller) -> (faulty RMSE joint1, joint2, peak joint1, peak joint2) [deg]
 TRACKING = {("leak", "bc2"): (1.0, 2.0, 1.0, 1.0), ("leak", "mine"): (0.4, 0.9, 1.0, 1.05),
             ("bias", "bc2"): (1.0, 1.0, 1.0, 1.0), ("bias", "mine"): (1.0, 1.2, 1.0, 1.0),
