@@ -57,3 +57,44 @@ def test_parameters_are_validated(leg):
         registry.make("residual_bank", leg, windw=1.0)
     with pytest.raises(ConfigError, match=r"residual_bank\.explained_min = 1\.5 - is out of"):
         registry.make("residual_bank", leg, explained_min=1.5)
+
+
+@pytest.fixture(scope="module")
+def sensed_leg():
+    from short_scenarios import SENSED_LEG
+
+    from hydftc.model import load_robot
+
+    return load_robot(SENSED_LEG)
+
+
+@pytest.mark.parametrize(("fault", "expected"), [
+    ((("type", "supply_sensor"), ("actuator", "knee_cylinder"), ("mode", "bias"),
+      ("profile", "step"), ("onset", ONSET), ("magnitude", 1.0e6)),
+     ("supply_sensor", "knee_cylinder", "bias", 1.0e6)),
+    ((("type", "supply_sensor"), ("actuator", "hip_cylinder"), ("mode", "stuck"),
+      ("profile", "step"), ("onset", ONSET)), ("supply_sensor", "hip_cylinder", "stuck", None)),
+    ((("type", "supply_pressure_drop"), ("supply", "main"), ("profile", "step"),
+      ("onset", ONSET), ("magnitude", 2.0e6)), ("supply_pressure_drop", "supply main", "", 2e6)),
+])
+def test_a_supply_sensor_tells_its_own_faults_from_a_supply_drop(sensed_leg, fault, expected):
+    """With the supply read at both ports, its faults and a real drop have their own names."""
+    from short_scenarios import SENSED_LEG
+
+    bank = registry.make("residual_bank", sensed_leg, **SHORT_BANK)
+    meas = measurements_of(short_run(fault, noise=True, urdf=str(SENSED_LEG)).trace)
+    assert meas.supply_pressure is not None
+    isolated = [a for a in bank.diagnose(meas) if a.isolated]
+    assert isolated
+    first = isolated[0]
+    assert (first.fault_type, first.location, first.mode) == expected[:3]
+    if expected[3] is not None:
+        assert first.magnitude == pytest.approx(expected[3], rel=0.2)
+
+
+def test_a_healthy_run_with_a_supply_sensor_raises_no_alarm(sensed_leg):
+    from short_scenarios import SENSED_LEG
+
+    bank = registry.make("residual_bank", sensed_leg, **SHORT_BANK)
+    meas = measurements_of(short_run(noise=True, urdf=str(SENSED_LEG)).trace)
+    assert bank.diagnose(meas) == ()

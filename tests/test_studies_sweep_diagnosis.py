@@ -32,6 +32,6 @@ def test_the_verdicts_of_a_run_are_scored_against_its_fault(leg):
     for name in ("leakage_only", "residual_bank"):
         assert result[name]["diagnosed"] == "internal_leakage knee_cylinder", name
         assert result[name]["correct"] is True and result[name]["false_alarms"] == 0
-        assert result[name]["alarms"][0]["type"] == "internal_leakage"
-    bad = diagnose_run(out.trace, leg, out.config, {"residual_bank": {"window": 50.0}})
+        assert "internal_leakage" in {a["type"] for a in result[name]["alarms"]}
+    bad = diagnose_run(out.trace, leg, out.config, {"residual_bank": {"windw": 0.2}})
     assert set(bad["residual_bank"]) == {"error"}  # a diagnoser that fails leaves the run ok

@@ -175,7 +175,7 @@ def plant_hypotheses(pipe: Pipeline) -> list[Hypothesis]:
 
 
 def sensor_hypotheses(pipe: Pipeline) -> list[Hypothesis]:
-    """Position bias per joint; pressure bias and gain error per chamber sensor."""
+    """Position bias per joint; pressure bias and gain error per chamber (and supply) sensor."""
     meas, base = pipe.meas, pipe.stacked(pipe.base)
     out = []
     for j, joint in enumerate(pipe.robot.joint_names):
@@ -189,14 +189,24 @@ def sensor_hypotheses(pipe: Pipeline) -> list[Hypothesis]:
                               RANGE_POSITION))
     for i, spec in enumerate(pipe.robot.valve_actuators):
         for chamber, field in zip(CHAMBERS, ("p1", "p2"), strict=True):
-            location = f"{spec.name} {chamber}"
-            for mode, step, bound in (("bias", STEP_PRESSURE, RANGE_PRESSURE),
-                                      ("gain", STEP_PRESSURE_GAIN, RANGE_PRESSURE_GAIN)):
-                p = getattr(meas, field).copy()
-                p[:, i] += step if mode == "bias" else step * p[:, i]
-                direction = (pipe.rerun(meas._replace(**{field: p}), pipe.kin) - base) / step
-                out.append(Hypothesis("pressure_sensor", location, mode, direction,
-                                      -bound, bound))
+            out += _pressure_hypotheses(pipe, base, "pressure_sensor", f"{spec.name} {chamber}",
+                                        field, i)
+        if meas.supply_pressure is not None:  # its port's r_P only
+            out += _pressure_hypotheses(pipe, base, "supply_sensor", spec.name,
+                                        "supply_pressure", i)
+    return out
+
+
+def _pressure_hypotheses(pipe: Pipeline, base: np.ndarray, fault_type: str, location: str,
+                         field: str, i: int) -> list[Hypothesis]:
+    """Bias and gain error of the pressure sensor `field` (a Measurements field), column i."""
+    out = []
+    for mode, step, bound in (("bias", STEP_PRESSURE, RANGE_PRESSURE),
+                              ("gain", STEP_PRESSURE_GAIN, RANGE_PRESSURE_GAIN)):
+        p = getattr(pipe.meas, field).copy()
+        p[:, i] += step if mode == "bias" else step * p[:, i]
+        direction = (pipe.rerun(pipe.meas._replace(**{field: p}), pipe.kin) - base) / step
+        out.append(Hypothesis(fault_type, location, mode, direction, -bound, bound))
     return out
 
 

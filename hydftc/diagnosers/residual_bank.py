@@ -240,10 +240,14 @@ class ResidualBank(Diagnoser):
                         for i, spec in enumerate(robot.valve_actuators)]
         period = float(meas.time[1] - meas.time[0])
         recent = max(2, round(STUCK_TIME / period))
+        if meas.supply_pressure is not None:  # a constant signal: stuck once it stops moving
+            sensors += [("supply_sensor", spec.name, meas.supply_pressure[raw, i],
+                         p["pressure_noise"]) for i, spec in enumerate(robot.valve_actuators)]
         for fault_type, location, y, std in sensors:
-            if y.size >= recent and np.all(y[-recent:] == y[-1]):
+            frozen = y.size >= recent and np.all(y[-recent:] == y[-1])
+            if frozen and (fault_type != "supply_sensor" or np.any(y[:-recent] != y[-1])):
                 return Verdict(fault_type, location, "stuck", math.nan, 1.0, "", math.nan)
-            if std > 0.0 and y.size > 2:
+            if std > 0.0 and y.size > 2 and fault_type != "supply_sensor":  # no noise mode
                 sigma = math.sqrt(np.mean(np.diff(y, 2) ** 2) / SECOND_DIFFERENCE_GAIN)
                 if sigma > p["noise_factor"] * std:
                     extra = math.sqrt(max(sigma**2 - std**2, 0.0))
