@@ -98,3 +98,18 @@ def test_a_healthy_run_with_a_supply_sensor_raises_no_alarm(sensed_leg):
     bank = registry.make("residual_bank", sensed_leg, **SHORT_BANK)
     meas = measurements_of(short_run(noise=True, urdf=str(SENSED_LEG)).trace)
     assert bank.diagnose(meas) == ()
+
+
+def test_the_runs_own_noise_is_read_from_second_differences():
+    from hydftc.diagnosers.residual_bank import measured_noise
+
+    rng = np.random.default_rng(0)
+    t = np.arange(5000) * 2.0e-4  # [s], 1 s at the controller rate
+    y = np.c_[0.5 * np.sin(2 * np.pi * t) + rng.normal(0.0, 1e-4, t.size),  # [rad]
+              1e7 + 1e6 * np.sin(6 * t) + rng.normal(0.0, 6e4, t.size),  # [Pa]
+              np.full(t.size, 1.6e7)]  # a noise-free constant
+    burst = y.copy()
+    burst[:1000, 0] += rng.normal(0.0, 5e-3, 1000)  # a burst over a fifth of the run
+    np.testing.assert_allclose(measured_noise(y, t)[:2], [1e-4, 6e4], rtol=0.05)
+    assert measured_noise(y, t)[2] == 0.0
+    assert measured_noise(burst, t)[0] == pytest.approx(1e-4, rel=0.05)

@@ -82,6 +82,26 @@ CONFIRM_WINDOWS = 3
 SECOND_DIFFERENCE_GAIN = 6.0
 
 
+#: Blocks the run's own noise is estimated over (the median of their estimates) [s].
+NOISE_BLOCK = 0.1
+
+
+def measured_noise(y: np.ndarray, time: np.ndarray) -> np.ndarray:
+    """Each column's white-noise standard deviation (k,), from its second differences.
+
+    The median over blocks of NOISE_BLOCK of sqrt(mean(d2^2) / 6): the motion's own second
+    difference is far below the sensors' noise at the controller rate, and the median ignores
+    bursts covering less than half of the run (docs/assumptions.md A133).
+    """
+    period = float(time[1] - time[0])
+    block = max(3, round(NOISE_BLOCK / period))
+    d2 = np.diff(y, 2, axis=0)  # (N - 2, k)
+    blocks = max(1, d2.shape[0] // block)
+    parts = d2[: blocks * block].reshape(blocks, -1, d2.shape[1]) if d2.shape[0] >= block \
+        else d2[None]
+    return np.median(np.sqrt(np.mean(parts**2, axis=1) / SECOND_DIFFERENCE_GAIN), axis=0)
+
+
 class Verdict(NamedTuple):
     """One window's answer: type, location, mode, magnitude, explained, runner-up."""
 
@@ -144,15 +164,23 @@ class ResidualBank(Diagnoser):
         return Analysis(pipe, hypotheses, gain_nuisance(pipe), self._noise_scale(pipe))
 
     def _noise_scale(self, pipe: Pipeline) -> np.ndarray:
-        """The stated noise's residual per row and channel (R, C), from a seeded noise draw."""
+        """The noise's residual per row and channel (R, C), from a seeded noise draw.
+
+        Each sensor's noise is the stated one, or the run's own where that is larger
+        (`measured_noise`: a noisier machine than stated is not a fault).
+        """
         meas, p = pipe.meas, self.params
         rng = np.random.default_rng(p["seed"])
+
+        def draw(y: np.ndarray, stated: float) -> np.ndarray:
+            std = np.maximum(stated, measured_noise(y, meas.time))  # (k,)
+            return y + rng.normal(0.0, 1.0, y.shape) * std[None, :]
+
         noisy = meas._replace(
-            q=meas.q + rng.normal(0.0, p["position_noise"], meas.q.shape),
-            p1=meas.p1 + rng.normal(0.0, p["pressure_noise"], meas.p1.shape),
-            p2=meas.p2 + rng.normal(0.0, p["pressure_noise"], meas.p2.shape),
-            supply_pressure=None if meas.supply_pressure is None else meas.supply_pressure
-            + rng.normal(0.0, p["pressure_noise"], meas.supply_pressure.shape),
+            q=draw(meas.q, p["position_noise"]), p1=draw(meas.p1, p["pressure_noise"]),
+            p2=draw(meas.p2, p["pressure_noise"]),
+            supply_pressure=None if meas.supply_pressure is None
+            else draw(meas.supply_pressure, p["pressure_noise"]),
         )
         return pipe.rerun(noisy) - pipe.stacked(pipe.base)
 
