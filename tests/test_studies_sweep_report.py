@@ -114,7 +114,7 @@ def test_the_report_of_typed_faults_speaks_diagnosis(diagnosis_report):
     text, df = diagnosis_report
     assert (df["status"] == "ok").all()
     # the generic sections name the typed cases, not "none / none / 0"
-    assert "| pressure_sensor bias, knee_cylinder cap 1.6e+06 |" in text
+    assert "| pressure_sensor bias, knee_cylinder cap pressure sensor 1.6e+06 |" in text
     assert "none / none / 0" not in text
     roc = text.split("## False alarms, threshold and noise")[1].split("## Which")[0]
     assert "| bc2 |" not in roc  # bc2 has no detector

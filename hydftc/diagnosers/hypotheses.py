@@ -191,18 +191,21 @@ def sensor_hypotheses(pipe: Pipeline) -> list[Hypothesis]:
         for chamber, field in zip(CHAMBERS, ("p1", "p2"), strict=True):
             out += _pressure_hypotheses(pipe, base, "pressure_sensor", f"{spec.name} {chamber}",
                                         field, i)
-        if meas.supply_pressure is not None:  # its port's r_P only
+        if meas.supply_pressure is not None:  # its port's r_P only; bias alone (A130)
             out += _pressure_hypotheses(pipe, base, "supply_sensor", spec.name,
-                                        "supply_pressure", i)
+                                        "supply_pressure", i, modes=("bias",))
     return out
 
 
 def _pressure_hypotheses(pipe: Pipeline, base: np.ndarray, fault_type: str, location: str,
-                         field: str, i: int) -> list[Hypothesis]:
+                         field: str, i: int, modes: tuple[str, ...] = ("bias", "gain")) \
+        -> list[Hypothesis]:
     """Bias and gain error of the pressure sensor `field` (a Measurements field), column i."""
     out = []
     for mode, step, bound in (("bias", STEP_PRESSURE, RANGE_PRESSURE),
                               ("gain", STEP_PRESSURE_GAIN, RANGE_PRESSURE_GAIN)):
+        if mode not in modes:
+            continue
         p = getattr(pipe.meas, field).copy()
         p[:, i] += step if mode == "bias" else step * p[:, i]
         direction = (pipe.rerun(pipe.meas._replace(**{field: p}), pipe.kin) - base) / step
