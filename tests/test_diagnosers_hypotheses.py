@@ -49,7 +49,7 @@ def test_synthetic_residuals_along_each_direction_pick_that_hypothesis(analysis)
             theta += 0.15
         theta = min(theta, 0.8 * hyp.upper)  # within the direction's trusted range
         z = theta * phi + rng.normal(size=phi.shape)
-        fit = fit_window(z, directions, nuisance, 0.15, hyps)
+        fit = fit_window(z, directions, nuisance, analysis.bounds, hyps)
         best = hyps[int(np.argmax(fit.explained))]
         assert (best.fault_type, best.location) == (hyp.fault_type, hyp.location), hyp.label
         assert fit.explained.max() > 0.9, hyp.label
@@ -61,6 +61,7 @@ def test_pure_noise_leaves_nothing_to_detect(analysis):
     w, scale = _window(analysis)
     z = analysis.noise[w] / scale  # the stated noise's own residual: mean square 1 a channel
     fit = fit_window(z, [h.direction[w] / scale for h in analysis.hypotheses],
-                     analysis.nuisance[w] / scale[None, :, None], 0.15, analysis.hypotheses)
+                     analysis.nuisance[w] / scale[None, :, None], analysis.bounds,
+                     analysis.hypotheses)
     np.testing.assert_allclose(fit.unexplained, 1.0, atol=0.1)
     assert (fit.leftover == 0.0).all()  # nothing beyond noise for any hypothesis to explain

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import lsq_linear
 
+from hydftc.actuators.hydraulics import chamber_volumes
 from hydftc.diagnosers.base import Measurements
 from hydftc.diagnosers.residuals import (
     Kinematics,
@@ -222,6 +223,46 @@ def gain_nuisance(pipe: Pipeline) -> np.ndarray:
     return np.stack(columns, axis=-1)
 
 
+def model_nuisance(pipe: Pipeline) -> np.ndarray:
+    """The bulk-modulus and link-mass uncertainty's directions (R, C, n_v + n).
+
+    Per valve, a relative error of 1/beta: r_A = V1 P1' / beta and r_B = V2 P2' / beta per unit
+    (beta_true = s beta: r_A, r_B change by (1/s - 1) times these). Per joint, a relative error
+    of its inertial terms: r_F of the joint changes by M q'' + C q' + g of that row per unit (a
+    link mass scales its rows' terms; one scale per row bounds them, A134). With r_F dropped
+    (an unknown load) the joint columns are zero.
+    """
+    act, sig, kin = pipe.model.actuators, pipe.signals, pipe.kin
+    v1, v2 = chamber_volumes.py_func(
+        kin.c, act.mid_length, act.volume_gain * act.area_cap, act.volume_gain * act.area_rod,
+        act.volume_cap, act.volume_rod)
+    base = pipe.stacked(pipe.base)
+    rows, channels = base.shape
+    n_v, n = v1.shape[1], pipe.robot.n
+    out = np.zeros((rows, channels, n_v + n))
+    for i in range(n_v):
+        out[:, i, i] = v1[:, i] * sig.p1d[:, i] / act.bulk_modulus[i]
+        out[:, n_v + i, i] = v2[:, i] * sig.p2d[:, i] / act.bulk_modulus[i]
+    if pipe.force:
+        inertial = np.einsum("rjk,rk->rj", kin.mass, sig.qdd) + kin.bias  # (R, n)
+        for j in range(n):
+            out[:, 2 * n_v + j, n_v + j] = inertial[:, j]
+    return out
+
+
+def nuisance_bounds(n_v: int, n: int, gain: float, bulk: float, mass: float) \
+        -> tuple[np.ndarray, np.ndarray]:
+    """Bounds of the nuisance parameters [gain (n_v), 1/beta (n_v), inertia (n)] [-].
+
+    A gain within +-gain, a bulk modulus within a factor 1 +- bulk (so 1/s - 1 within
+    [1/(1 + bulk) - 1, 1/(1 - bulk) - 1]), inertial terms within +-mass.
+    """
+    high_bulk = 1.0 / (1.0 - bulk) - 1.0 if bulk < 1.0 else np.inf
+    lower = np.r_[np.full(n_v, -gain), np.full(n_v, 1.0 / (1.0 + bulk) - 1.0), np.full(n, -mass)]
+    upper = np.r_[np.full(n_v, gain), np.full(n_v, high_bulk), np.full(n, mass)]
+    return lower, upper
+
+
 @dataclass(frozen=True)
 class WindowFit:
     """The bank's fit over one window.
@@ -253,16 +294,18 @@ def _bounded_fit(columns: np.ndarray, target: np.ndarray, lower: np.ndarray,
 
 
 def fit_window(
-    z: np.ndarray, directions: list[np.ndarray], nuisance: np.ndarray, bound: float,
-    hypotheses: list[Hypothesis],
+    z: np.ndarray, directions: list[np.ndarray], nuisance: np.ndarray,
+    bound: float | tuple[np.ndarray, np.ndarray], hypotheses: list[Hypothesis],
 ) -> WindowFit:
     """Fit every hypothesis over one window of normalised residuals.
 
     Args:
         z: Residuals over the window divided by their noise scale (W, C) [-].
         directions: Each hypothesis' direction over the window, normalised alike (W, C).
-        nuisance: The gain nuisance over the window, normalised alike (W, C, n_v).
-        bound: The nuisance's bound |delta| <= bound [-] (the valve-gain tolerance).
+        nuisance: The nuisance over the window, normalised alike (W, C, m): the valve gains
+            first (n_v columns), then any other (`model_nuisance`).
+        bound: The nuisance's bounds: |delta| <= bound [-] for every column, or (lower,
+            upper) per column (`nuisance_bounds`).
         hypotheses: The hypotheses (their bounds and nuisance valve).
 
     Returns:
@@ -273,9 +316,9 @@ def fit_window(
     """
     target = z.reshape(-1)
     rows, channels = z.shape
-    n_v = nuisance.shape[-1]
-    nus = nuisance.reshape(rows * channels, n_v)
-    lo, hi = np.full(n_v, -bound), np.full(n_v, bound)
+    m = nuisance.shape[-1]
+    nus = nuisance.reshape(rows * channels, m)
+    lo, hi = (np.full(m, -bound), np.full(m, bound)) if np.ndim(bound) == 0 else bound
     theta0, e0 = _bounded_fit(nus, target, lo, hi)
     left0 = (target - nus @ theta0).reshape(rows, channels)
     noise = float(rows * channels)
@@ -283,7 +326,7 @@ def fit_window(
     leftover = np.empty(len(hypotheses))
     denominator = max(e0 - noise, 1e-12 * noise)
     for k, (hyp, direction) in enumerate(zip(hypotheses, directions, strict=True)):
-        keep = [i for i in range(n_v) if i != hyp.valve]
+        keep = [i for i in range(m) if i != hyp.valve]  # a gain loss replaces its gain
         columns = np.column_stack([direction.reshape(-1), nus[:, keep]])
         theta, energy = _bounded_fit(columns, target, np.r_[hyp.lower, lo[keep]],
                                      np.r_[hyp.upper, hi[keep]])
@@ -297,4 +340,5 @@ HypothesisFactory = Callable[[Pipeline], list[Hypothesis]]
 FACTORIES: tuple[HypothesisFactory, ...] = (plant_hypotheses, sensor_hypotheses)
 
 __all__ = ["FACTORIES", "Hypothesis", "Pipeline", "WindowFit", "fit_window", "gain_nuisance",
+           "model_nuisance", "nuisance_bounds",
            "plant_hypotheses", "sensor_hypotheses"]

@@ -9,9 +9,10 @@ every step, so that it can later run in the loop:
    (`position_noise`, `pressure_noise`, seeded) less the pipeline on the measurements: the
    residuals' healthy statistics under that noise model, per channel and window.
 3. Every `step` seconds, over the last `window` seconds, normalised by that scale: the
-   bounded valve-gain nuisance (|delta| <= `gain_tolerance`, the declared model uncertainty)
-   is fitted and removed; a channel whose mean square is still above `detection_factor`^2
-   (the noise alone gives about 1) detects a fault.
+   bounded model-uncertainty nuisance (valve gain within `gain_tolerance`, bulk modulus within
+   `bulk_modulus_tolerance`, each joint's inertial terms within `mass_tolerance`: the declared
+   model uncertainty, A134) is fitted and removed; a channel whose mean square is still above
+   `detection_factor`^2 (the noise alone gives about 1) detects a fault.
 4. Signal checks for what no direction describes: a sensor whose samples stop changing
    over the last STUCK_TIME (stuck), a sensor whose sample-to-sample noise exceeds
    `noise_factor` times the stated noise (a noise burst).
@@ -39,6 +40,8 @@ from hydftc.diagnosers.hypotheses import (
     WindowFit,
     fit_window,
     gain_nuisance,
+    model_nuisance,
+    nuisance_bounds,
 )
 from hydftc.diagnosers.residuals import residual_model
 from hydftc.diagnosers.state_variable_filter import make_filter, sample_period
@@ -47,8 +50,11 @@ from hydftc.diagnosers.state_variable_filter import make_filter, sample_period
 #: evaluation (docs/diagnosis.md), close to HyQ's encoders and pressure transducers.
 POSITION_NOISE = 1.0e-4  # [rad]
 PRESSURE_NOISE = 2.0e4  # [Pa]
-#: Stated model uncertainty: valve flow gain within +-15 % of its nominal value [-].
+#: Stated model uncertainty (diagnosis notes, adaptive robust detection): valve flow gain
+#: within +-15 %, bulk modulus within +-30 %, link masses within +-25 % of nominal [-].
 GAIN_TOLERANCE = 0.15
+BULK_MODULUS_TOLERANCE = 0.3
+MASS_TOLERANCE = 0.25
 #: Decision constants of the diagnosis notes' logic (Blanke et al.; Gayaka & Yao 2008): a
 #: hypothesis is accepted if it explains at least 90 % of the residual energy above noise and
 #: beats the best other (type, location) by 0.2 of it; otherwise the answer is "unknown".
@@ -133,6 +139,8 @@ class ResidualBank(Diagnoser):
         "position_noise": nonnegative("rad", POSITION_NOISE),
         "pressure_noise": nonnegative("Pa", PRESSURE_NOISE),
         "gain_tolerance": Field("float", GAIN_TOLERANCE, "-", 0.0, 1.0),
+        "bulk_modulus_tolerance": Field("float", BULK_MODULUS_TOLERANCE, "-", 0.0, 0.9),
+        "mass_tolerance": Field("float", MASS_TOLERANCE, "-", 0.0, 1.0),
         "detection_factor": positive("-", DETECTION_FACTOR),
         "noise_factor": positive("-", NOISE_FACTOR),
         "explained_min": Field("float", EXPLAINED_MIN, "-", 0.0, 1.0),
@@ -161,7 +169,11 @@ class ResidualBank(Diagnoser):
         filt = make_filter(p["filter_bandwidth"], FILTER_ORDER, period)
         pipe = Pipeline(self.robot, model, filt, meas, rows, p["force_balance"])
         hypotheses = [h for factory in FACTORIES for h in factory(pipe)]
-        return Analysis(pipe, hypotheses, gain_nuisance(pipe), self._noise_scale(pipe))
+        nuisance = np.concatenate([gain_nuisance(pipe), model_nuisance(pipe)], axis=-1)
+        bounds = nuisance_bounds(len(self.robot.valve_actuators), self.robot.n,
+                                 p["gain_tolerance"], p["bulk_modulus_tolerance"],
+                                 p["mass_tolerance"])
+        return Analysis(pipe, hypotheses, nuisance, self._noise_scale(pipe), bounds)
 
     def _noise_scale(self, pipe: Pipeline) -> np.ndarray:
         """The noise's residual per row and channel (R, C), from a seeded noise draw.
@@ -218,7 +230,7 @@ class ResidualBank(Diagnoser):
             fit = fit_window(z_all[w] / scale,
                              [h.direction[w] / scale for h in analysis.hypotheses],
                              analysis.nuisance[w] / scale[None, :, None],
-                             p["gain_tolerance"], analysis.hypotheses)
+                             analysis.bounds, analysis.hypotheses)
             raw = pipe.rows[w.start], pipe.rows[end - 1] + 1
             out.append((float(time[end - 1]), self._verdict(analysis, fit, raw)))
         return out
@@ -290,7 +302,8 @@ class Analysis(NamedTuple):
     Attributes:
         pipeline: The residual pipeline (its base residuals at the rows).
         hypotheses: The bank.
-        nuisance: The valve-gain nuisance directions (R, C, n_v).
+        nuisance: The model-uncertainty nuisance directions (R, C, 2 n_v + n): valve gains,
+            bulk moduli, joints' inertial terms (`hydftc.diagnosers.hypotheses`).
         noise: The stated noise's residual (R, C).
     """
 
@@ -298,4 +311,5 @@ class Analysis(NamedTuple):
     hypotheses: list[Hypothesis]
     nuisance: np.ndarray
     noise: np.ndarray
+    bounds: tuple[np.ndarray, np.ndarray]  # the nuisance's (lower, upper) (2 n_v + n,)
 
