@@ -119,8 +119,10 @@ def test_the_report_of_typed_faults_speaks_diagnosis(diagnosis_report):
     roc = text.split("## False alarms, threshold and noise")[1].split("## Which")[0]
     assert "| bc2 |" not in roc  # bc2 has no detector
     # the confusion per diagnoser: the paper's detector calls the pressure-sensor bias a leak
-    confusion = df.groupby("fault_label")["diagnosis_leakage_only_diagnosed"].agg(set)
-    assert confusion["internal_leakage knee_cylinder"] == {"internal_leakage knee_cylinder"}
+    proposed = df[df.controller == "proposed"].set_index("fault_label")
+    leak, bias = "internal_leakage knee_cylinder", "pressure_sensor knee_cylinder cap (bias)"
+    assert proposed.loc[leak, "diagnosis_leakage_only_diagnosed"] == leak
+    assert proposed.loc[bias, "diagnosis_leakage_only_diagnosed"] == leak  # a misdiagnosis
     assert "### Confusion, `residual_bank` (runs of every controller)" in text
     assert (df.loc[df.fault_label == "pressure_sensor knee_cylinder cap (bias)",
                    "diagnosis_residual_bank_diagnosed"]
