@@ -318,7 +318,10 @@ def fit_window(
     rows, channels = z.shape
     m = nuisance.shape[-1]
     nus = nuisance.reshape(rows * channels, m)
-    lo, hi = (np.full(m, -bound), np.full(m, bound)) if np.ndim(bound) == 0 else bound
+    if isinstance(bound, tuple):
+        lo, hi = bound
+    else:
+        lo, hi = np.full(m, -bound), np.full(m, bound)
     theta0, e0 = _bounded_fit(nus, target, lo, hi)
     left0 = (target - nus @ theta0).reshape(rows, channels)
     noise = float(rows * channels)
