@@ -15,9 +15,9 @@ from hydftc.studies.sweep.study import load_study
 SMOKE = Path(__file__).parent.parent / "configs" / "sweep_smoke.toml"
 
 
-def frame():
+def frame(other="bc2"):
     rows = []
-    for ctrl, rmse, status in (("proposed", 0.2, "ok"), ("bc2", 0.9, "ok"), ("bc2", 0.1, "failed")):
+    for ctrl, rmse, status in (("proposed", 0.2, "ok"), (other, 0.9, "ok"), (other, 0.1, "failed")):
         for final, det in ((0.0, "false_alarm"), (1e-9, "detected")):
             rows.append({
                 "run_id": f"{ctrl}{final}{status}", "status": status, "controller": ctrl,
@@ -32,10 +32,12 @@ def frame():
 
 
 def test_detection_rates():
-    rates = detection_rates(frame()).set_index("controller")
+    rates = detection_rates(frame("mine")).set_index("controller")
     assert rates.loc["proposed", "detection_rate"] == 1.0
     assert rates.loc["proposed", "false_alarm_rate"] == 0.5
-    assert rates.loc["bc2", "runs"] == 2  # the failed runs are left out
+    assert rates.loc["mine", "runs"] == 2  # the failed runs are left out
+    # bc2 has no detector (s = 0): not a point of the ROC, whatever its table says
+    assert set(detection_rates(frame()).controller) == {"proposed"}
 
 
 def test_failure_table_counts_failed_and_over_limit_runs():
@@ -94,3 +96,36 @@ def test_damaged_study_file_is_one_line(tmp_path, capsys, data):
     assert cli.main(["report", str(tmp_path), "--out", str(tmp_path / "rep")]) == 2
     err = capsys.readouterr().err
     assert len(err.splitlines()) == 1 and "study.json: damaged study file" in err, err
+
+
+DIAGNOSIS_SMOKE = Path(__file__).parent.parent / "configs" / "sweep_diagnosis_smoke.toml"
+
+
+@pytest.fixture(scope="module")
+def diagnosis_report(tmp_path_factory):
+    """The small study over fault types with diagnosers, swept and reported: README text."""
+    out = tmp_path_factory.mktemp("diagnosis")
+    run_sweep(load_study(DIAGNOSIS_SMOKE), out, jobs=1, stream=io.StringIO())
+    assert cli.main(["report", str(out), "--out", str(out / "rep")]) == 0
+    return (out / "rep" / "README.md").read_text(), pd.read_csv(out / "rep" / "results.csv")
+
+
+def test_the_report_of_typed_faults_speaks_diagnosis(diagnosis_report):
+    text, df = diagnosis_report
+    assert (df["status"] == "ok").all()
+    # the generic sections name the typed cases, not "none / none / 0"
+    assert "| pressure_sensor bias, knee_cylinder cap pressure sensor 1.6e+06 |" in text
+    assert "none / none / 0" not in text
+    roc = text.split("## False alarms, threshold and noise")[1].split("## Which")[0]
+    assert "| bc2 |" not in roc  # bc2 has no detector
+    # the confusion per diagnoser: the paper's detector calls the pressure-sensor bias a leak
+    proposed = df[df.controller == "proposed"].set_index("fault_label")
+    leak, bias = "internal_leakage knee_cylinder", "pressure_sensor knee_cylinder cap (bias)"
+    assert proposed.loc[leak, "diagnosis_leakage_only_diagnosed"] == leak
+    assert proposed.loc[bias, "diagnosis_leakage_only_diagnosed"] == leak  # a misdiagnosis
+    assert "### Confusion, `residual_bank` (runs of every controller)" in text
+    assert (df.loc[df.fault_label == "pressure_sensor knee_cylinder cap (bias)",
+                   "diagnosis_residual_bank_diagnosed"]
+            == "pressure_sensor knee_cylinder cap (bias)").all()
+    assert "## Do no harm and help, against bc2" in text
+    assert "| proposed | " in text.split("## Do no harm and help, against bc2")[1]

@@ -104,7 +104,8 @@ def observe(state: EnvState, t: float) -> None:
     """The observation at t [s]: the measurements of the sample, the reference, the faults."""
     seen, obs = state.loop.seen, state.observation
     reference_at(state.loop.truth.reference, t, state.qd, state.qd_dot, state.qd_ddot)
-    n, m = state.qd.shape[0], seen.shape[0]
+    n = state.qd.shape[0]
+    m = n + 2 * state.loop.buf.u.shape[0]  # q, P1, P2 (a supply-pressure sensor is not observed)
     for i in range(m):
         obs[i] = seen[i]
     for j in range(n):

@@ -221,7 +221,7 @@ def loop_parts(scenario: Scenario) -> LoopParts:
     records = (settings.samples - 1) // settings.record_every + 1
     check_trace_memory(n, records, settings.samples, available_memory(), n_v)
     trace = allocate_trace(n, records, settings.samples, len(scenario.faults), n_v)
-    buf = make_buffers(n, scenario.initial_state.shape[0], n_v)
+    buf = make_buffers(n, scenario.initial_state.shape[0], n_v, scenario.robot.supply_sensed)
     return LoopParts(settings, truth, trace, buf, scenario.initial_state.copy())
 
 

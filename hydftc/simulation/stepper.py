@@ -134,7 +134,7 @@ def run_python(
     state = loop_state(truth, settings, trace, buf, x)
     handle = by_handle(state)
     n, n_v = buf.q.shape[0], buf.u.shape[0]  # joints, valves
-    q, p1, p2 = state.seen[:n], state.seen[n : n + n_v], state.seen[n + n_v :]
+    q, p1, p2 = state.seen[:n], state.seen[n : n + n_v], state.seen[n + n_v : n + 2 * n_v]
     step, u, period = controller.step, buf.u, settings.period
     estimates = state.estimates if has_estimates(controller) else None
     if settings.samples > 0:
