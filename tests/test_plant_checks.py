@@ -60,12 +60,27 @@ def test_pressure_out_of_range(leg, leg_plant):
     message = describe_failure(leg_plant, status, index, 0.5, x, *names(leg))
     knee = leg.valve_actuators[1].name
     assert f"chamber-2 pressure of actuator '{knee}'" in message
-    assert "t = 0.500000 s" in message and "Pa is outside the allowed" in message
-    # Just inside the tolerance is accepted; below Pr - tol is not.
+    assert "t = 0.500000 s" in message and "Pa is outside its physical range" in message
+    # Just inside the tolerance is accepted; below the cavitation floor's band is not.
     x[7] = ps + TOL - 1.0
     assert check_state(leg_plant, make_workspace(leg_plant), x) == (STATUS_OK, -1)
-    x[4] = leg_plant.actuators.return_pressure[0] - TOL - 1.0
+    floor = leg_plant.vapour_pressure - leg_plant.cavitation_band
+    x[4] = floor + 1.0
+    assert check_state(leg_plant, make_workspace(leg_plant), x) == (STATUS_OK, -1)
+    x[4] = floor - 1.0
     assert check_state(leg_plant, make_workspace(leg_plant), x) == (STATUS_PRESSURE, 4)
+
+
+def test_negative_pressure_is_refused_whatever_the_tolerance(leg, leg_plant):
+    """-0.25 MPa (a 4-DOF arm's start-up before cavitation): inside the old [Pr - tol, ...]."""
+    x = healthy_state(leg)
+    x[4] = -0.25e6
+    assert check_state(leg_plant, make_workspace(leg_plant), x) == (STATUS_PRESSURE, 4)
+    message = describe_failure(leg_plant, STATUS_PRESSURE, 4, 1.5, x, *names(leg))
+    assert message.startswith(
+        f"simulation stopped at t = 1.500000 s: chamber-1 pressure of actuator "
+        f"'{leg.valve_actuators[0].name}' = -250000 Pa is outside its physical range "
+        f"[p_v - band, Ps + tol] = [-48000, ")
 
 
 def test_infinite_pressure_is_non_finite(leg, leg_plant):
@@ -83,8 +98,8 @@ def test_diverging_run_raises(paper_config_path):
     })
     with pytest.raises(
         SimulationError,
-        match=r"^proposed: simulation diverged at t = \d+\.\d{6} s: chamber-[12] pressure of "
-              r"actuator '\w+' = .* Pa is outside the allowed \[Pr - tol, Ps \+ tol\]",
+        match=r"^proposed: simulation stopped at t = \d+\.\d{6} s: chamber-[12] pressure of "
+              r"actuator '\w+' = .* Pa is outside its physical range \[p_v - band, Ps \+ tol\]",
     ):
         run_closed_loop(build_scenario(config), "proposed")
 

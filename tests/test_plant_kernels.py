@@ -118,6 +118,32 @@ def test_derivative_kernel_is_bit_identical_to_the_generic_derivative(
         assert np.array_equal(actual, expected), np.max(np.abs(actual - expected))
 
 
+@pytest.mark.parametrize("name", ["leg", "planar3_twin"])
+def test_derivative_kernel_is_bit_identical_when_chambers_cavitate(
+    name, request, quiet_disturbances
+):
+    """Pressures around and below the vapour floor, with entrained air: the cavitation branches."""
+    robot = request.getfixturevalue(name)
+    description = build_plant(robot, actuator_arrays(robot), quiet_disturbances(robot),
+                              air_fraction=1e-3)
+    params = compile_plant(description)
+    rb, positions, jacobians, generic_work = generic_scratch(description)
+    work = make_workspace(params)
+    rng = np.random.default_rng(11)
+    n_v = len(robot.valve_actuators)
+    size = 2 * robot.n + 2 * n_v
+    expected, actual = np.zeros(size), np.zeros(size)
+    floor, band = description.vapour_pressure, description.cavitation_band
+    for _ in range(SAMPLES):
+        x = random_state(robot, params.actuators, rng)
+        x[2 * robot.n :] = rng.uniform(floor - band, floor + 3 * band, 2 * n_v)
+        u = rng.uniform(-12.0, 12.0, n_v)
+        generic_derivative(description, rb, positions, jacobians, generic_work, 0.1, x, u,
+                           expected)
+        plant_derivative(params, work, 0.1, x, u, actual)
+        assert np.array_equal(actual, expected), np.max(np.abs(actual - expected))
+
+
 @pytest.mark.parametrize("name", ROBOTS)
 def test_kinematics_kernel_matches_pinocchio(name, request, quiet_disturbances):
     robot = request.getfixturevalue(name)
@@ -201,9 +227,10 @@ def test_a_compiled_plant_holds_what_compiled_code_reads(leg, quiet_disturbances
     params = compile_plant(description)
     shared = set(PlantParams._fields) & set(PlantDescription._fields)
     # valve: the workspace's state size and the Pinocchio reference plant's spool read it
-    # cylinders: the end-stop check reads their strokes
+    # cylinders: the end-stop check reads their strokes; the pressure check the cavitation floor
     assert shared == {"actuators", "cylinders", "disturbances", "orifice_transition",
-                      "pressure_tolerance", "stop_at_limit", "valve"}
+                      "pressure_tolerance", "stop_at_limit", "valve", "vapour_pressure",
+                      "cavitation_band", "air_fraction"}
     assert all(getattr(params, f) is getattr(description, f) for f in shared)
     again = compile_plant(description)  # same process: the same kernels
     assert (again.kinematics, again.derivative) == (params.kinematics, params.derivative)

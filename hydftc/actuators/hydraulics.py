@@ -12,6 +12,7 @@ for |dp| << dp_t, and keeps its sign: a chamber above supply pressure pushes oil
 supply line, a chamber below return pressure draws oil from the return line. Pressures are thus
 kept near [Pr, Ps] by the physics itself; they are not clamped. The controller side uses the
 paper's plain roots with their arguments clipped at zero (see `controllers`).
+The true plant's chambers cavitate: their bulk modulus is `hydftc.actuators.cavitation`'s.
 """
 
 from __future__ import annotations
@@ -163,9 +164,24 @@ def displacement_pressure_rates(
         q_leak: Internal leakage 1 -> 2 [m^3/s].
         bulk_modulus: beta_e [Pa].
     """
-    dp1 = bulk_modulus / v1 * (-flow_cap - q_leak + q1)
-    dp2 = bulk_modulus / v2 * (flow_rod + q_leak - q2)
-    return dp1, dp2
+    net1, net2 = net_chamber_flows(flow_cap, flow_rod, q1, q2, q_leak)
+    return bulk_modulus / v1 * net1, bulk_modulus / v2 * net2
+
+
+@per_sample_scalar
+def net_chamber_flows(
+    flow_cap: float, flow_rod: float, q1: float, q2: float, q_leak: float
+) -> tuple[float, float]:
+    """Net flows into chambers 1 and 2 [m^3/s]: what compresses their oil in eq. (6).
+
+    Args:
+        flow_cap: The pistons' cap-side displacement flow (positive extends) [m^3/s].
+        flow_rod: Their rod-side displacement flow [m^3/s].
+        q1: Flow into chamber 1 [m^3/s].
+        q2: Flow out of chamber 2 [m^3/s].
+        q_leak: Internal leakage 1 -> 2 [m^3/s].
+    """
+    return -flow_cap - q_leak + q1, flow_rod + q_leak - q2
 
 
 SIGN_SATURATION = 20.0  # |z| beyond which tanh(z) rounds to +-1 (no overflow in exp(-2 |z|))

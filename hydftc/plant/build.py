@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from hydftc.actuators.cavitation import AIR_FRACTION, CAVITATION_BAND, VAPOUR_PRESSURE
 from hydftc.actuators.parameters import ActuatorArrays, cylinder_arrays
 from hydftc.actuators.valve import ValveDynamics, ideal_valves
 from hydftc.model.robot import Robot
@@ -22,6 +23,9 @@ def build_plant(
     stop_at_limit: bool = False,
     valves: ValveDynamics | None = None,
     cylinders: ActuatorArrays | None = None,
+    vapour_pressure: float = VAPOUR_PRESSURE,
+    cavitation_band: float = CAVITATION_BAND,
+    air_fraction: float = AIR_FRACTION,
 ) -> PlantDescription:
     """Assemble the plant's description from a loaded robot (`compile_plant` compiles it).
 
@@ -31,12 +35,15 @@ def build_plant(
         disturbances: Disturbances and faults acting on the plant.
         mass_scale: Factor on each body's mass and inertia (n,) [-]; None for 1.
         orifice_transition: Regularisation pressure of the orifice roots [Pa].
-        pressure_tolerance: Allowed excursion outside [Pr, Ps] before the run stops [Pa].
+        pressure_tolerance: Allowed excursion above Ps before the run stops [Pa].
         stop_at_limit: Stop the run when an actuator passes an end of its stroke.
         valves: Valve dynamics (`hydftc.actuators.valve`); None for the paper's ideal valves.
         cylinders: Arrays of every cylinder (`cylinder_arrays`, n_a entries); None: `actuators`
             itself where every valve has one cylinder (so that a change made to `actuators`
             reaches the plant's pistons as well), else the robot's `cylinder_arrays`.
+        vapour_pressure: The chambers' pressure floor, absolute [Pa] (`actuators.cavitation`).
+        cavitation_band: Width of the floor's transition [Pa].
+        air_fraction: Entrained air volume fraction at atmospheric pressure [-].
     """
     if cylinders is None:
         single = all(len(group) == 1 for group in robot.valve_groups.members)
@@ -57,6 +64,9 @@ def build_plant(
         disturbances=disturbances,
         orifice_transition=float(orifice_transition),
         pressure_tolerance=float(pressure_tolerance),
+        vapour_pressure=float(vapour_pressure),
+        cavitation_band=float(cavitation_band),
+        air_fraction=float(air_fraction),
         valve=valves if valves is not None else ideal_valves(len(robot.valve_actuators)),
         stop_at_limit=bool(stop_at_limit),
     )

@@ -1,6 +1,9 @@
-"""State checks: a non-finite state, a pressure far outside [Pr, Ps] or a stroke end stops the run.
+"""State checks: a non-finite state, a pressure out of its physical range or a stroke end.
 
-The stroke ends stop it only with `simulation.on_limit = "stop"` (`stop_at_limit` of the plant).
+A chamber pressure's physical range is [p_v - band, Ps + tol]: the cavitating chambers cannot
+fall below the vapour pressure p_v (`hydftc.actuators.cavitation`), band being the floor's
+transition width, and none rises far above the supply (`simulation.pressure_tolerance`). The
+stroke ends stop the run only with `simulation.on_limit = "stop"` (`stop_at_limit` of the plant).
 """
 
 from __future__ import annotations
@@ -38,6 +41,13 @@ UNITS = ("rad", "rad/s", "Pa", "Pa")
 
 
 @per_sample
+def pressure_range(params: PlantParams, i: int) -> tuple[float, float]:
+    """The physical range (low, high) [Pa] of valve i's chamber pressures (module docstring)."""
+    low = params.vapour_pressure - params.cavitation_band
+    return low, params.actuators.supply_pressure[i] + params.pressure_tolerance
+
+
+@per_sample
 def check_state(params: PlantParams, work: PlantWorkspace, x: np.ndarray) -> tuple[int, int]:
     """Return (status, index) of the first problem found in x, or (STATUS_OK, -1).
 
@@ -51,11 +61,8 @@ def check_state(params: PlantParams, work: PlantWorkspace, x: np.ndarray) -> tup
     for j in range(x.shape[0]):
         if not np.isfinite(x[j]):
             return STATUS_NON_FINITE, j
-    act = params.actuators
     for j in range(2 * n, 2 * n + 2 * n_v):
-        i = (j - 2 * n) % n_v
-        low = act.return_pressure[i] - params.pressure_tolerance
-        high = act.supply_pressure[i] + params.pressure_tolerance
+        low, high = pressure_range(params, (j - 2 * n) % n_v)
         if x[j] < low or x[j] > high:
             return STATUS_PRESSURE, j
     if params.stop_at_limit:
@@ -92,11 +99,11 @@ def describe_failure(
         return (f"simulation stopped at t = {t:.6f} s: the bs3 integrator's step fell below "
                 f"its minimum (simulation.rtol / simulation.atol cannot be met); largest error "
                 f"in the {what}")
-    low = params.actuators.return_pressure[i] - params.pressure_tolerance
-    high = params.actuators.supply_pressure[i] + params.pressure_tolerance
+    low, high = pressure_range(params, i)
     return (
-        f"simulation diverged at t = {t:.6f} s: {what} is outside the allowed "
-        f"[Pr - tol, Ps + tol] = [{low:.6g}, {high:.6g}] Pa"
+        f"simulation stopped at t = {t:.6f} s: {what} is outside its physical range "
+        f"[p_v - band, Ps + tol] = [{low:.6g}, {high:.6g}] Pa (p_v: simulation.vapour_pressure, "
+        f"band: simulation.cavitation_band, tol: simulation.pressure_tolerance)"
     )
 
 

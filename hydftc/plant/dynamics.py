@@ -10,11 +10,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from hydftc.actuators.cavitation import cavitating_pressure_rate
 from hydftc.actuators.end_stop import end_stop_force
 from hydftc.actuators.hydraulics import (
     actuator_volumes,
-    displacement_pressure_rates,
     leakage_flow,
+    net_chamber_flows,
     signed_root,
     smooth_friction,
     valve_flows,
@@ -132,6 +133,7 @@ def derivative_from_kinematics(
             _valve_command(params, x, u, i, 2 * n + 2 * n_v, out),
             params.orifice_transition, work.plant_faults,
             dist.matched_to_p1[i], dist.matched_to_p2[i], work.matched[i],
+            params.vapour_pressure, params.cavitation_band, params.air_fraction,
         )
     for j in range(n):
         out[j] = v[j]
@@ -214,7 +216,7 @@ def _valve_command(
 def _chamber_rates(
     act: ActuatorArrays, i: int, v1: float, v2: float, p1: float, p2: float, flow_cap: float,
     flow_rod: float, u: float, transition: float, faults: np.ndarray, to_p1: float,
-    to_p2: float, matched: float,
+    to_p2: float, matched: float, vapour: float, band: float, air: float,
 ) -> tuple[float, float]:
     """Pressure rates of valve i [Pa/s] with the time terms given.
 
@@ -225,7 +227,9 @@ def _chamber_rates(
     C_t and external leakage C_e of each chamber [m^3/(s sqrt(Pa))], supply drop [Pa], the
     remaining factor on the valve gain [-] and the spool null bias [V]. matched is the
     disturbance f and to_p1, to_p2 its couplings. A channel no fault acts on holds its identity
-    (0, or 1 for the gain factor) and is folded out of the generated kernel.
+    (0, or 1 for the gain factor) and is folded out of the generated kernel. vapour, band and
+    air are the cavitation parameters of each chamber's bulk modulus (vapour pressure [Pa],
+    floor transition [Pa], air fraction [-], `hydftc.actuators.cavitation`).
     """
     ret = act.return_pressure[i]
     q1, q2 = valve_flows(
@@ -236,7 +240,8 @@ def _chamber_rates(
     # external leakage: out of a chamber into the tank (return line), C_e root(P_i - P_r)
     q1 -= faults[EXTERNAL_LEAKAGE_CAP, i] * signed_root(p1 - ret, transition)
     q2 += faults[EXTERNAL_LEAKAGE_ROD, i] * signed_root(p2 - ret, transition)
-    dp1, dp2 = displacement_pressure_rates(
-        flow_cap, flow_rod, v1, v2, q1, q2, q_leak, act.bulk_modulus[i]
-    )
+    net1, net2 = net_chamber_flows(flow_cap, flow_rod, q1, q2, q_leak)
+    beta = act.bulk_modulus[i]
+    dp1 = cavitating_pressure_rate(p1, net1, v1, beta, vapour, band, air)
+    dp2 = cavitating_pressure_rate(p2, net2, v2, beta, vapour, band, air)
     return dp1 + to_p1 * matched, dp2 + to_p2 * matched

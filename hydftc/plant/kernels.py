@@ -73,7 +73,7 @@ PARAMETER_FIELDS = (
     ("disturbances", ("joint_viscous", "joint_coulomb", "joint_velocity_scale",
                       "actuator_viscous", "actuator_coulomb", "actuator_velocity_scale",
                       "matched_to_p1", "matched_to_p2")),
-    ("plant", ("orifice_transition",)),
+    ("plant", ("orifice_transition", "vapour_pressure", "cavitation_band", "air_fraction")),
 )
 
 
@@ -94,7 +94,10 @@ def compile_plant(description: PlantDescription) -> PlantParams:
         actuators=description.actuators, cylinders=description.cylinders,
         disturbances=description.disturbances,
         orifice_transition=description.orifice_transition,
-        pressure_tolerance=description.pressure_tolerance, valve=description.valve,
+        pressure_tolerance=description.pressure_tolerance,
+        vapour_pressure=description.vapour_pressure,
+        cavitation_band=description.cavitation_band, air_fraction=description.air_fraction,
+        valve=description.valve,
         stop_at_limit=description.stop_at_limit, kinematics=kinematics.address,
         derivative=derivative.address, parameters=parameter_vector(description),
     )

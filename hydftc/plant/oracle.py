@@ -8,10 +8,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from hydftc.actuators.cavitation import cavitating_pressure_rate
 from hydftc.actuators.end_stop import end_stop_force
 from hydftc.actuators.hydraulics import (
-    displacement_pressure_rates,
     leakage_flow,
+    net_chamber_flows,
     signed_root,
     smooth_friction,
     valve_flows,
@@ -132,6 +133,9 @@ def _pressure_rates(
     q_leak = leakage_flow(p1, p2, act.leakage_nominal[i], leak, transition)
     q1 -= leak_cap * signed_root(p1 - ret, transition)
     q2 += leak_rod * signed_root(p2 - ret, transition)
-    dp1, dp2 = displacement_pressure_rates(flow_cap, flow_rod, v1, v2, q1, q2, q_leak,
-                                           act.bulk_modulus[i])
+    cavitation = (act.bulk_modulus[i], params.vapour_pressure, params.cavitation_band,
+                  params.air_fraction)
+    net1, net2 = net_chamber_flows(flow_cap, flow_rod, q1, q2, q_leak)
+    dp1 = cavitating_pressure_rate(p1, net1, v1, *cavitation)
+    dp2 = cavitating_pressure_rate(p2, net2, v2, *cavitation)
     return dp1 + dist.matched_to_p1[i] * matched, dp2 + dist.matched_to_p2[i] * matched

@@ -40,7 +40,13 @@ class PlantDescription(NamedTuple):
         end_effector_frame: Tree-frame index of the end effector (external force point).
         disturbances: Friction, external force, matched disturbance, leakage faults.
         orifice_transition: Laminar transition pressure of the regularised orifice roots [Pa].
-        pressure_tolerance: How far outside [Pr, Ps] a pressure may go before the run stops [Pa].
+        pressure_tolerance: How far above Ps a pressure may go before the run stops [Pa].
+        vapour_pressure: Vapour pressure, the chambers' pressure floor (absolute) [Pa]
+            (`hydftc.actuators.cavitation`).
+        cavitation_band: Width of the floor's transition [Pa]; a pressure below
+            vapour_pressure - cavitation_band stops the run.
+        air_fraction: Entrained air volume fraction at atmospheric pressure [-] (0: the
+            paper's constant bulk modulus above the floor).
         valve: Valve dynamics of the true plant (`hydftc.actuators.valve`); with the second-order
             spool the state is [q (n), v (n), P1, P2, x_s, x_s' (n_v each)] (2n + 4n_v,).
         stop_at_limit: Whether an actuator beyond an end of its stroke stops the run
@@ -58,6 +64,9 @@ class PlantDescription(NamedTuple):
     disturbances: Disturbances
     orifice_transition: float
     pressure_tolerance: float
+    vapour_pressure: float
+    cavitation_band: float
+    air_fraction: float
     valve: ValveDynamics
     stop_at_limit: bool = False
 
@@ -70,6 +79,9 @@ class _CompiledPlantFields(NamedTuple):
     disturbances: Disturbances
     orifice_transition: float  # [Pa]
     pressure_tolerance: float  # [Pa]
+    vapour_pressure: float  # [Pa]
+    cavitation_band: float  # [Pa]
+    air_fraction: float  # [-]
     valve: ValveDynamics
     stop_at_limit: bool
     kinematics: int  # address of the kinematics kernel (this process only)

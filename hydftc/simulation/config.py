@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from hydftc.actuators.cavitation import AIR_FRACTION, CAVITATION_BAND, VAPOUR_PRESSURE
 from hydftc.actuators.valve import (
     CONTROLLER_VALVE_MODELS,
     DEFAULT_DAMPING_RATIO,
@@ -78,6 +79,10 @@ SCHEMA: dict[str, Any] = {
         "record_period": positive("s", 1e-3, high=10.0),
         "orifice_transition": positive("Pa", 1e4, high=1e6),
         "pressure_tolerance": positive("Pa", 4e6),
+        # the true plant's cavitation (hydftc.actuators.cavitation, docs/assumptions.md A150-A153)
+        "vapour_pressure": positive("Pa", VAPOUR_PRESSURE, high=1e5),
+        "cavitation_band": positive("Pa", CAVITATION_BAND, high=1e6),
+        "air_fraction": Field("float", AIR_FRACTION, "- (volume at 101325 Pa)", 0.0, 0.1),
         "initial_velocity": Field("str", "reference", choices=("reference", "rest")),
         "on_limit": Field("str", "stop", choices=("stop", "continue")),
     },

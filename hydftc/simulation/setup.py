@@ -156,6 +156,9 @@ def build_scenario(config: dict, robot: Robot | None = None) -> Scenario:
     common = {
         "orifice_transition": sim["orifice_transition"],
         "pressure_tolerance": sim["pressure_tolerance"],
+        "vapour_pressure": sim["vapour_pressure"],
+        "cavitation_band": sim["cavitation_band"],
+        "air_fraction": sim["air_fraction"],
         "stop_at_limit": sim["on_limit"] == "stop",
     }
     valves = build_valves(config, len(robot.valve_actuators))
