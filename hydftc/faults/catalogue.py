@@ -79,6 +79,24 @@ def _supply_drop(fault: Fault, robot: Robot) -> tuple[Effect, ...]:
     return tuple(Effect("supply_drop", i, fault.magnitude) for i in rows)
 
 
+def _supply_rows(fault: Fault, robot: Robot) -> list[int]:
+    """The valves of the entry's supply (the supply model reads its first valve's row)."""
+    groups = supplies(robot)
+    if fault.parameters["supply"] not in groups:
+        raise fault.fail("supply", f"supplies of {robot.name}: {', '.join(groups)}")
+    return groups[fault.parameters["supply"]]
+
+
+def _pump_wear(fault: Fault, robot: Robot) -> tuple[Effect, ...]:
+    # magnitude is the delivered fraction of the pump's flow; the channel holds the loss
+    return tuple(Effect("pump_wear", i, 1.0 - fault.magnitude) for i in _supply_rows(fault, robot))
+
+
+def _relief_stuck_open(fault: Fault, robot: Robot) -> tuple[Effect, ...]:
+    return tuple(Effect("relief_stuck_open", i, fault.magnitude)
+                 for i in _supply_rows(fault, robot))
+
+
 def _valve_gain_loss(fault: Fault, robot: Robot) -> tuple[Effect, ...]:
     # magnitude is the remaining factor on k_q; the channel holds the loss 1 - factor
     return (Effect("valve_gain_loss", actuator_index(fault, robot), 1.0 - fault.magnitude),)
@@ -167,6 +185,20 @@ BUILTIN_TYPES = (
         "valve_bias", "spool null shift: an offset voltage on the command",
         Field("float", None, "V", -INF, INF), _ACTUATOR, _valve_bias, _actuator_target,
         unit="V",
+    ),
+    FaultType(
+        "pump_wear", "worn pump: it delivers a fraction of its flow D omega (supply model only)",
+        Field("float", None, "- (delivered fraction of the pump's flow)", 0.0, 1.0,
+              low_open=True),
+        {"supply": Field("str", DEFAULT_SUPPLY)}, _pump_wear,
+        lambda e: f"supply {e['supply']}", unit="-",  # recorded: the lost fraction
+    ),
+    FaultType(
+        "relief_stuck_open", "relief valve stuck open: it passes f k_r (Ps - Pr) at any Ps "
+        "(supply model only)",
+        Field("float", None, "- (opening f of the relief valve)", 0.0, 1.0, low_open=True),
+        {"supply": Field("str", DEFAULT_SUPPLY)}, _relief_stuck_open,
+        lambda e: f"supply {e['supply']}", unit="-",
     ),
     FaultType(
         "position_sensor", "joint position sensor: bias, drift, stuck-at or noise burst",

@@ -7,7 +7,9 @@ can act; several effects on one channel row compose (`Channel.compose`).
 Plant channels (rows: actuators) are time terms of the plant derivative
 (`hydftc.plant.dynamics`): internal leakage C_t [m^3/(s sqrt(Pa))] (eq. 7), external leakage of
 the cap and rod chambers to tank C_e [m^3/(s sqrt(Pa))], supply-pressure drop [Pa], flow-gain
-loss [-] (the valve gain is multiplied by prod(1 - loss)) and spool null bias [V]. A plant channel
+loss [-] (the valve gain is multiplied by prod(1 - loss)), spool null bias [V], and the supply
+model's pump wear (lost fraction of the pump's flow [-], as the gain loss) and relief valve stuck
+open (its opening [-], `hydftc.actuators.supply`). A plant channel
 no fault acts on is folded out of the generated derivative kernel, so an unused channel costs
 nothing.
 
@@ -52,6 +54,8 @@ CHANNELS: tuple[Channel, ...] = (
     Channel("supply_drop", DOMAIN_PLANT, COMPOSE_ADD, "Pa"),
     Channel("valve_gain_loss", DOMAIN_PLANT, COMPOSE_LOSS, "-"),
     Channel("valve_bias", DOMAIN_PLANT, COMPOSE_ADD, "V"),
+    Channel("pump_wear", DOMAIN_PLANT, COMPOSE_LOSS, "-"),
+    Channel("relief_stuck_open", DOMAIN_PLANT, COMPOSE_ADD, "-"),
     Channel("sensor_offset", DOMAIN_SENSOR, COMPOSE_ADD, "rad, m or Pa"),
     Channel("sensor_gain_error", DOMAIN_SENSOR, COMPOSE_ADD, "-"),
     Channel("sensor_noise", DOMAIN_SENSOR, COMPOSE_ADD, "rad, m or Pa (std)"),
@@ -69,10 +73,12 @@ EXTERNAL_LEAKAGE_ROD = 2
 SUPPLY_DROP = 3
 VALVE_GAIN_LOSS = 4
 VALVE_BIAS = 5
-SENSOR_OFFSET = 6
-SENSOR_GAIN_ERROR = 7
-SENSOR_NOISE = 8
-SENSOR_STUCK = 9
+PUMP_WEAR = 6  # rows: the valves of the supply; the supply model reads its first valve's
+RELIEF_STUCK_OPEN = 7
+SENSOR_OFFSET = 8
+SENSOR_GAIN_ERROR = 9
+SENSOR_NOISE = 10
+SENSOR_STUCK = 11
 
 
 def identity(code: int) -> float:

@@ -6,6 +6,7 @@ import numpy as np
 
 from hydftc.actuators.cavitation import AIR_FRACTION, CAVITATION_BAND, VAPOUR_PRESSURE
 from hydftc.actuators.parameters import ActuatorArrays, cylinder_arrays
+from hydftc.actuators.supply import SupplyModel, ideal_supply
 from hydftc.actuators.valve import ValveDynamics, ideal_valves
 from hydftc.model.robot import Robot
 from hydftc.model.tree import export_tree, scaled_masses
@@ -26,6 +27,7 @@ def build_plant(
     vapour_pressure: float = VAPOUR_PRESSURE,
     cavitation_band: float = CAVITATION_BAND,
     air_fraction: float = AIR_FRACTION,
+    supply: SupplyModel | None = None,
 ) -> PlantDescription:
     """Assemble the plant's description from a loaded robot (`compile_plant` compiles it).
 
@@ -44,6 +46,7 @@ def build_plant(
         vapour_pressure: The chambers' pressure floor, absolute [Pa] (`actuators.cavitation`).
         cavitation_band: Width of the floor's transition [Pa].
         air_fraction: Entrained air volume fraction at atmospheric pressure [-].
+        supply: The supply model (`hydftc.actuators.supply`); None for the paper's ideal one.
     """
     if cylinders is None:
         single = all(len(group) == 1 for group in robot.valve_groups.members)
@@ -68,5 +71,6 @@ def build_plant(
         cavitation_band=float(cavitation_band),
         air_fraction=float(air_fraction),
         valve=valves if valves is not None else ideal_valves(len(robot.valve_actuators)),
+        supply=supply if supply is not None else ideal_supply(),
         stop_at_limit=bool(stop_at_limit),
     )

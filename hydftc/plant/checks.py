@@ -42,9 +42,17 @@ UNITS = ("rad", "rad/s", "Pa", "Pa")
 
 @per_sample
 def pressure_range(params: PlantParams, i: int) -> tuple[float, float]:
-    """The physical range (low, high) [Pa] of valve i's chamber pressures (module docstring)."""
+    """The physical range (low, high) [Pa] of valve i's chamber pressures (module docstring).
+
+    With the supply model the supply's bound is the highest pressure it holds, the relief valve
+    passing all of the pump's flow, P_crack + Q_p / k_r, if that is above the nominal Ps.
+    """
     low = params.vapour_pressure - params.cavitation_band
-    return low, params.actuators.supply_pressure[i] + params.pressure_tolerance
+    supply = params.supply
+    bound = params.actuators.supply_pressure[i]
+    if supply.enabled:
+        bound = max(bound, supply.relief_pressure + supply.pump_flow / supply.relief_gain)
+    return low, bound + params.pressure_tolerance
 
 
 @per_sample
@@ -65,6 +73,10 @@ def check_state(params: PlantParams, work: PlantWorkspace, x: np.ndarray) -> tup
         low, high = pressure_range(params, (j - 2 * n) % n_v)
         if x[j] < low or x[j] > high:
             return STATUS_PRESSURE, j
+    if params.supply.enabled:  # the supply pressure, the state's last entry
+        low, high = pressure_range(params, 0)
+        if x[x.shape[0] - 1] < low or x[x.shape[0] - 1] > high:
+            return STATUS_PRESSURE, x.shape[0] - 1
     if params.stop_at_limit:
         plant_kinematics(params, work, x[:n], x[n : 2 * n])
         cyl = params.cylinders
@@ -88,11 +100,15 @@ def describe_failure(
     if status == STATUS_END_STOP:
         names = actuator_names if cylinder_names is None else cylinder_names
         return _describe_end_stop(params, index, t, x, names[index])
-    block, i = divmod(index, n) if index < 2 * n else (2 + (index - 2 * n) // n_v,
-                                                        (index - 2 * n) % n_v)
-    owner = f"joint '{joint_names[i]}'" if block < 2 else f"actuator '{actuator_names[i]}'"
     value = x[index]
-    what = f"{QUANTITIES[block]} of {owner} = {value:.6g} {UNITS[block]}"
+    if params.supply.enabled and index == x.shape[0] - 1:
+        block, i = 4, 0
+        what = f"supply pressure = {value:.6g} Pa"
+    else:
+        block, i = divmod(index, n) if index < 2 * n else (2 + (index - 2 * n) // n_v,
+                                                            (index - 2 * n) % n_v)
+        owner = f"joint '{joint_names[i]}'" if block < 2 else f"actuator '{actuator_names[i]}'"
+        what = f"{QUANTITIES[block]} of {owner} = {value:.6g} {UNITS[block]}"
     if status == STATUS_NON_FINITE:
         return f"simulation diverged at t = {t:.6f} s: {what} is not finite"
     if status == STATUS_STEP_SIZE:
@@ -102,7 +118,8 @@ def describe_failure(
     low, high = pressure_range(params, i)
     return (
         f"simulation stopped at t = {t:.6f} s: {what} is outside its physical range "
-        f"[p_v - band, Ps + tol] = [{low:.6g}, {high:.6g}] Pa (p_v: simulation.vapour_pressure, "
+        f"[p_v - band, {'P_relief' if params.supply.enabled else 'Ps'} + tol] = "
+        f"[{low:.6g}, {high:.6g}] Pa (p_v: simulation.vapour_pressure, "
         f"band: simulation.cavitation_band, tol: simulation.pressure_tolerance)"
     )
 

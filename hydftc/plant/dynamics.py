@@ -1,7 +1,8 @@
 """The plant's state derivative: rigid bodies (4) driven by hydraulic actuators (5)-(9).
 
 State layout x = [q (n), v (n), P1 (n_v), P2 (n_v)]: joint positions [rad], joint velocities
-[rad/s], chamber pressures [Pa] of each valve (then the spool states, 2 n_v, if any). Valve i
+[rad/s], chamber pressures [Pa] of each valve (then the spool states, 2 n_v, if any, then the
+supply pressure Ps [Pa] with the supply model, `hydftc.actuators.supply`). Valve i
 drives its cylinders (one, or a valve group of several sharing its pressure pair,
 `hydftc.model.valve_groups`); a joint has one valve or several (a valve each, n_v > n).
 """
@@ -21,13 +22,17 @@ from hydftc.actuators.hydraulics import (
     valve_flows,
 )
 from hydftc.actuators.parameters import ActuatorArrays
+from hydftc.actuators.supply import supply_pressure_rate
 from hydftc.actuators.valve import deadband_command, spool_acceleration
+from hydftc.compiler.branchless import select
 from hydftc.compiler.jit import per_sample, per_sample_inline
 from hydftc.compiler.pointers import call_kernel3, call_kernel5
 from hydftc.faults.channels import (
     EXTERNAL_LEAKAGE_CAP,
     EXTERNAL_LEAKAGE_ROD,
     INTERNAL_LEAKAGE,
+    PUMP_WEAR,
+    RELIEF_STUCK_OPEN,
     SUPPLY_DROP,
     VALVE_BIAS,
     VALVE_GAIN_LOSS,
@@ -124,17 +129,25 @@ def derivative_from_kinematics(
         tau[j] -= work.bias[j] + smooth_friction(
             v[j], dist.joint_viscous[j], dist.joint_coulomb[j], dist.joint_velocity_scale
         )
+    supply = params.supply
+    ps = 2 * n + 2 * n_v + (2 * n_v if params.valve.second_order else 0)  # Ps's index, if any
+    demand = 0.0
     for i in range(n_v):
         p1 = x[2 * n + i]
         p2 = x[2 * n + n_v + i]
         v1, v2, flow_cap, flow_rod = _valve_cylinders(params, work, i, v, p1, p2, tau)
-        out[2 * n + i], out[2 * n + n_v + i] = _chamber_rates(
+        out[2 * n + i], out[2 * n + n_v + i], drawn = _chamber_rates(
             act, i, v1, v2, p1, p2, flow_cap, flow_rod,
             _valve_command(params, x, u, i, 2 * n + 2 * n_v, out),
             params.orifice_transition, work.plant_faults,
             dist.matched_to_p1[i], dist.matched_to_p2[i], work.matched[i],
             params.vapour_pressure, params.cavitation_band, params.air_fraction,
+            x[ps] if supply.enabled else act.supply_pressure[i],
         )
+        demand += drawn
+    if supply.enabled:  # structure: the ideal supply has no state
+        out[ps] = supply_pressure_rate(x[ps], demand, supply, work.plant_faults[PUMP_WEAR, 0],
+                                       work.plant_faults[RELIEF_STUCK_OPEN, 0])
     for j in range(n):
         out[j] = v[j]
     solve_spd(work.mass, tau, work.cholesky, out[n : 2 * n])
@@ -216,8 +229,8 @@ def _valve_command(
 def _chamber_rates(
     act: ActuatorArrays, i: int, v1: float, v2: float, p1: float, p2: float, flow_cap: float,
     flow_rod: float, u: float, transition: float, faults: np.ndarray, to_p1: float,
-    to_p2: float, matched: float, vapour: float, band: float, air: float,
-) -> tuple[float, float]:
+    to_p2: float, matched: float, vapour: float, band: float, air: float, supply: float,
+) -> tuple[float, float, float]:
     """Pressure rates of valve i [Pa/s] with the time terms given.
 
     v1, v2 are its chamber volumes [m^3], flow_cap, flow_rod its cylinders' displacement flows
@@ -229,13 +242,20 @@ def _chamber_rates(
     disturbance f and to_p1, to_p2 its couplings. A channel no fault acts on holds its identity
     (0, or 1 for the gain factor) and is folded out of the generated kernel. vapour, band and
     air are the cavitation parameters of each chamber's bulk modulus (vapour pressure [Pa],
-    floor transition [Pa], air fraction [-], `hydftc.actuators.cavitation`).
+    floor transition [Pa], air fraction [-], `hydftc.actuators.cavitation`). supply is the
+    pressure at the valve's supply port before a supply-drop fault [Pa]: its nominal Ps, or the
+    supply model's state.
+
+    Returns:
+        (dP1/dt, dP2/dt) [Pa/s] and the flow the valve draws from its supply port [m^3/s].
     """
     ret = act.return_pressure[i]
+    command = u + faults[VALVE_BIAS, i]
     q1, q2 = valve_flows(
-        u + faults[VALVE_BIAS, i], p1, p2, act.valve_gain[i] * faults[VALVE_GAIN_LOSS, i],
-        act.supply_pressure[i] - faults[SUPPLY_DROP, i], ret, transition,
+        command, p1, p2, act.valve_gain[i] * faults[VALVE_GAIN_LOSS, i],
+        supply - faults[SUPPLY_DROP, i], ret, transition,
     )
+    drawn = select(command >= 0.0, q1, -q2)  # through the supply port: P -> A, or P -> B
     q_leak = leakage_flow(p1, p2, act.leakage_nominal[i], faults[INTERNAL_LEAKAGE, i], transition)
     # external leakage: out of a chamber into the tank (return line), C_e root(P_i - P_r)
     q1 -= faults[EXTERNAL_LEAKAGE_CAP, i] * signed_root(p1 - ret, transition)
@@ -244,4 +264,4 @@ def _chamber_rates(
     beta = act.bulk_modulus[i]
     dp1 = cavitating_pressure_rate(p1, net1, v1, beta, vapour, band, air)
     dp2 = cavitating_pressure_rate(p2, net2, v2, beta, vapour, band, air)
-    return dp1 + to_p1 * matched, dp2 + to_p2 * matched
+    return dp1 + to_p1 * matched, dp2 + to_p2 * matched, drawn

@@ -36,7 +36,6 @@ from typing import Any
 
 import numpy as np
 
-from hydftc.actuators.valve import state_size
 from hydftc.compiler.cfuncs import cfunc_source, load_kernel, traced_source
 from hydftc.compiler.pointers import call_from_python
 from hydftc.compiler.tracer import Tape, pure_python, scratch_like, store_lines, symbolic_array
@@ -58,6 +57,7 @@ from hydftc.plant.parameters import (
     layout_size,
     layout_views,
     make_workspace,
+    plant_state_size,
     time_term_shapes,
 )
 
@@ -97,7 +97,7 @@ def compile_plant(description: PlantDescription) -> PlantParams:
         pressure_tolerance=description.pressure_tolerance,
         vapour_pressure=description.vapour_pressure,
         cavitation_band=description.cavitation_band, air_fraction=description.air_fraction,
-        valve=description.valve,
+        valve=description.valve, supply=description.supply,
         stop_at_limit=description.stop_at_limit, kinematics=kinematics.address,
         derivative=derivative.address, parameters=parameter_vector(description),
     )
@@ -152,13 +152,13 @@ def derivative_source(params: PlantDescription) -> str:
     """Python source of the plant's derivative kernel, ``kernel(x, u, tt, p, out)``."""
     n, n_v = joint_count(params), params.actuators.kind.shape[0]
     tape = Tape()
-    x = symbolic_array(tape, "x", state_size(params.valve, n))
+    x = symbolic_array(tape, "x", plant_state_size(params))
     u = symbolic_array(tape, "u", n_v)
     time_terms = symbolic_array(tape, "tt", layout_size(time_term_shapes(n_v)))
     symbolic = _symbolic_parameters(tape, params)
     terms = _trace_kinematics(params, x[:n], x[n : 2 * n])
     work = _symbolic_workspace(params, terms, time_terms)
-    out = scratch_like(np.zeros(state_size(params.valve, n)))
+    out = scratch_like(np.zeros(plant_state_size(params)))
     pure_python(derivative_from_kinematics)(symbolic, work, x, u, out)
     return _source("derivative", n, "x, u, tt, p, out", store_lines(tape, "out", out))
 

@@ -18,8 +18,9 @@ from hydftc.actuators.hydraulics import (
     valve_flows,
 )
 from hydftc.actuators.parameters import KIND_ROTARY
+from hydftc.actuators.supply import supply_pressure_rate
 from hydftc.actuators.valve import deadband_command, spool_acceleration
-from hydftc.faults.channels import N_PLANT_CHANNELS
+from hydftc.faults.channels import PUMP_WEAR, RELIEF_STUCK_OPEN, VALVE_BIAS
 from hydftc.faults.table import channel_value
 from hydftc.model.robot import Robot
 from hydftc.plant.parameters import Plant, PlantWorkspace
@@ -34,8 +35,8 @@ def _valve_commands(
     command = np.array(u, dtype=float)
     if valves.second_order:
         command = x[spools : spools + n].copy()
-        out[spools : spools + n] = x[spools + n :]
-        out[spools + n :] = [
+        out[spools : spools + n] = x[spools + n : spools + 2 * n]
+        out[spools + n : spools + 2 * n] = [
             spool_acceleration(u[i], x[spools + i], x[spools + n + i],
                                valves.natural_frequency[i], valves.damping_ratio[i])
             for i in range(n)
@@ -97,21 +98,31 @@ def oracle_derivative(
     v2 = np.bincount(valve, cyl.volume_rod - cyl.area_rod * gain, minlength=n_v)  # (n_v,)
     flow_cap = np.bincount(valve, cyl.area_cap * c_dot, minlength=n_v)  # (n_v,)
     flow_rod = np.bincount(valve, cyl.area_rod * c_dot, minlength=n_v)  # (n_v,)
+    supply = params.supply
+    ps = end + (2 * n_v if params.valve.second_order else 0)  # the supply pressure's index
+    port = np.full(n_v, x[ps]) if supply.enabled else params.actuators.supply_pressure
     rates = np.array([
         _pressure_rates(params, i, t, v1[i], v2[i], p1[i], p2[i], flow_cap[i], flow_rod[i],
-                        u[i])
+                        u[i], port[i])
         for i in range(n_v)
-    ])
+    ])  # (n_v, 3): dP1, dP2, the flow drawn from the supply
     qdd = np.linalg.solve(robot.mass_matrix(q), tau)
     out[:end] = np.concatenate([v, qdd, rates[:, 0], rates[:, 1]])
+    if supply.enabled:
+        wear, stuck = (channel_value(dist.faults, code, 0, t)
+                       for code in (PUMP_WEAR, RELIEF_STUCK_OPEN))
+        out[ps] = supply_pressure_rate(x[ps], float(np.sum(rates[:, 2])), supply, wear, stuck)
     return out
 
 
 def _pressure_rates(
     params: Plant, i: int, t: float, v1: float, v2: float, p1: float, p2: float,
-    flow_cap: float, flow_rod: float, u: float,
-) -> tuple[float, float]:
+    flow_cap: float, flow_rod: float, u: float, supply: float,
+) -> tuple[float, float, float]:
     """Chamber pressure rates of valve i [Pa/s], eqs. (5)-(9), faults and matched term.
+
+    supply is the pressure at its supply port [Pa] (nominal Ps, or the supply model's state); the
+    third value returned is the flow the valve draws from that port [m^3/s].
 
     v1, v2 are its chamber volumes [m^3], flow_cap, flow_rod its pistons' displacement flows
     [m^3/s].
@@ -123,13 +134,14 @@ def _pressure_rates(
     act, dist = params.actuators, params.disturbances
     transition = params.orifice_transition
     leak, leak_cap, leak_rod, drop, gain_factor, bias = (
-        channel_value(dist.faults, code, i, t) for code in range(N_PLANT_CHANNELS)
+        channel_value(dist.faults, code, i, t) for code in range(VALVE_BIAS + 1)
     )
     ret = act.return_pressure[i]
     matched = float(np.sum(dist.matched_amplitude[i] * np.sin(
         dist.matched_omega * t + dist.matched_phase)))
-    q1, q2 = valve_flows(u + bias, p1, p2, act.valve_gain[i] * gain_factor,
-                         act.supply_pressure[i] - drop, ret, transition)
+    q1, q2 = valve_flows(u + bias, p1, p2, act.valve_gain[i] * gain_factor, supply - drop, ret,
+                         transition)
+    drawn = q1 if u + bias >= 0.0 else -q2
     q_leak = leakage_flow(p1, p2, act.leakage_nominal[i], leak, transition)
     q1 -= leak_cap * signed_root(p1 - ret, transition)
     q2 += leak_rod * signed_root(p2 - ret, transition)
@@ -138,4 +150,4 @@ def _pressure_rates(
     net1, net2 = net_chamber_flows(flow_cap, flow_rod, q1, q2, q_leak)
     dp1 = cavitating_pressure_rate(p1, net1, v1, *cavitation)
     dp2 = cavitating_pressure_rate(p2, net2, v2, *cavitation)
-    return dp1 + dist.matched_to_p1[i] * matched, dp2 + dist.matched_to_p2[i] * matched
+    return dp1 + dist.matched_to_p1[i] * matched, dp2 + dist.matched_to_p2[i] * matched, drawn

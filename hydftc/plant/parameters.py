@@ -9,6 +9,7 @@ from typing import Any, NamedTuple, NoReturn
 import numpy as np
 
 from hydftc.actuators.parameters import ActuatorArrays
+from hydftc.actuators.supply import SupplyModel, supply_state_count
 from hydftc.actuators.valve import ValveDynamics, state_size
 from hydftc.core.errors import CompiledCodeError
 from hydftc.faults.channels import N_PLANT_CHANNELS
@@ -49,6 +50,8 @@ class PlantDescription(NamedTuple):
             paper's constant bulk modulus above the floor).
         valve: Valve dynamics of the true plant (`hydftc.actuators.valve`); with the second-order
             spool the state is [q (n), v (n), P1, P2, x_s, x_s' (n_v each)] (2n + 4n_v,).
+        supply: The supply (`hydftc.actuators.supply`): ideal (constant Ps), or a pump, relief
+            valve and accumulator whose pressure is the state's last entry (`supply_index`).
         stop_at_limit: Whether an actuator beyond an end of its stroke stops the run
             (`simulation.on_limit = "stop"`) rather than running on its end stop.
     """
@@ -68,6 +71,7 @@ class PlantDescription(NamedTuple):
     cavitation_band: float
     air_fraction: float
     valve: ValveDynamics
+    supply: SupplyModel
     stop_at_limit: bool = False
 
 
@@ -83,6 +87,7 @@ class _CompiledPlantFields(NamedTuple):
     cavitation_band: float  # [Pa]
     air_fraction: float  # [-]
     valve: ValveDynamics
+    supply: SupplyModel
     stop_at_limit: bool
     kinematics: int  # address of the kinematics kernel (this process only)
     derivative: int  # address of the derivative kernel (this process only)
@@ -236,13 +241,25 @@ def error_scale(params: Plant) -> np.ndarray:
     """BS3's absolute-error scale of each state entry (m,) [SI].
 
     1 for q [rad] and v [rad/s], P_s for P1 and P2 [Pa]; with spool states, u_max for the spool
-    position [V] and u_max omega_n for its rate [V/s].
+    position [V] and u_max omega_n for its rate [V/s]; the relief pressure for Ps [Pa].
     """
     act = params.actuators
     parts = [np.ones(2 * joint_count(params)), np.tile(act.supply_pressure, 2)]
     if params.valve.second_order:
         parts += [act.u_max, act.u_max * params.valve.natural_frequency]
+    if params.supply.enabled:
+        parts.append(np.array([params.supply.relief_pressure]))
     return np.concatenate(parts)
+
+
+def plant_state_size(params: Plant) -> int:
+    """Length of the plant state: [q, v, P1, P2] (2n + 2n_v), the spool states, then Ps if any."""
+    return state_size(params.valve, joint_count(params)) + supply_state_count(params.supply)
+
+
+def supply_index(params: Plant) -> int:
+    """Index of the supply pressure in the plant state (meaningful with the supply model)."""
+    return state_size(params.valve, joint_count(params))
 
 
 def joint_count(params: Plant) -> int:
@@ -256,7 +273,7 @@ def make_workspace(params: Plant) -> PlantWorkspace:
     shapes = kinematics_shapes(n, params.cylinders.area_cap.shape[0], n_v)
     kinematics = np.zeros(layout_size(shapes))
     time_terms = np.zeros(layout_size(time_term_shapes(n_v)))
-    size = state_size(params.valve, n)
+    size = plant_state_size(params)
     return PlantWorkspace(
         kinematics=kinematics,
         **layout_views(kinematics, shapes),

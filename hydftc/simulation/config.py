@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from hydftc.actuators.cavitation import AIR_FRACTION, CAVITATION_BAND, VAPOUR_PRESSURE
+from hydftc.actuators.supply import SUPPLY_MODELS
 from hydftc.actuators.valve import (
     CONTROLLER_VALVE_MODELS,
     DEFAULT_DAMPING_RATIO,
@@ -119,6 +120,18 @@ SCHEMA: dict[str, Any] = {
                                    low_open=True),
         "damping_ratio": Field("floats", DEFAULT_DAMPING_RATIO, "", 0.0, 10.0, low_open=True),
         "deadband": Field("floats", 0.0, "V", 0.0, 1e3),
+    },
+    "supply": {  # the true plant's supply (hydftc.actuators.supply, docs/assumptions.md A154-A157)
+        "model": Field("str", "ideal", choices=SUPPLY_MODELS),
+        # with model = "pump" (0: not given; these four and line_volume must then be > 0)
+        "pump_displacement": nonnegative("m^3/rad", 0.0, high=1.0),
+        "pump_speed": nonnegative("rad/s", 0.0, high=1e4),
+        "relief_pressure": nonnegative("Pa", 0.0, high=1e9),
+        "relief_gain": nonnegative("m^3/(s Pa)", 0.0, high=1.0),
+        "line_volume": nonnegative("m^3", 0.0, high=10.0),
+        "accumulator_volume": nonnegative("m^3", 0.0, high=10.0),  # 0: no accumulator
+        "accumulator_precharge": nonnegative("Pa", 0.0, high=1e9),
+        "polytropic_exponent": Field("float", 1.4, "-", 1.0, 1.67),
     },
     "mismatch": {
         "mass_scale": Field("floats", 1.0, "", 0.0, 10.0, low_open=True),
@@ -331,8 +344,36 @@ def load_config(path: str | Path, overrides: Mapping[str, Any] | None = None) ->
     except ConfigError as err:
         raise ConfigError(f"{path}: {err}") from None
     resolved = resolve_config(data, path.parent, str(path))
+    check_supply(resolved["supply"], str(path))
     check_reference_against_urdf(resolved, str(path))
     return resolved
+
+
+PUMP_KEYS = ("pump_displacement", "pump_speed", "relief_pressure", "relief_gain", "line_volume")
+"""The `[supply]` keys the pump model needs (> 0)."""
+
+
+def check_supply(supply: Mapping[str, Any], source: str) -> None:
+    """The `[supply]` section's values fit together (the pump model only).
+
+    Raises:
+        ConfigError: One line naming the file, the key, its value and what is allowed: a
+            pump key not given, or an accumulator pre-charge not below the relief pressure.
+    """
+    if supply["model"] != "pump":
+        return
+    for key in PUMP_KEYS:
+        if supply[key] <= 0.0:
+            raise ConfigError(f"{source}: supply.{key} = {supply[key]:g} must be > 0 with "
+                              'supply.model = "pump"')
+    relief = supply["relief_pressure"]
+    precharge = supply["accumulator_precharge"]
+    if supply["accumulator_volume"] > 0.0 and not 0.0 < precharge < relief:
+        raise ConfigError(
+            f"{source}: supply.accumulator_precharge = {precharge:g} Pa is outside the allowed "
+            f"(0, {relief:g}) Pa: an accumulator charges only below the relief pressure "
+            f"(supply.relief_pressure = {relief:g} Pa)"
+        )
 
 
 def read_toml(path: str | Path, what: str) -> dict:

@@ -7,6 +7,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from hydftc.actuators.parameters import ActuatorArrays, actuator_arrays, cylinder_arrays
+from hydftc.actuators.supply import SupplyModel, ideal_supply
 from hydftc.actuators.valve import ValveDynamics, ideal_valves
 from hydftc.controllers.allocation import allocated_forces
 from hydftc.core.errors import ConfigError
@@ -140,6 +141,41 @@ def build_valves(config: dict, n: int) -> ValveDynamics:
     )
 
 
+SUPPLY_FAULTS = ("pump_wear", "relief_stuck_open")
+"""Fault types that act on the supply model (refused with the ideal supply)."""
+
+
+def build_supply(config: dict, robot: Robot, faults: tuple[Fault, ...]) -> SupplyModel:
+    """The `[supply]` section: the ideal supply, or the pump model of every valve's supply.
+
+    The pump model starts at the nominal Ps; all valves must share one Ps (one supply).
+    """
+    supply = config["supply"]
+    used = sorted({f.type for f in faults} & set(SUPPLY_FAULTS))
+    if supply["model"] == "ideal":
+        if used:
+            raise ConfigError(f"faults of type {', '.join(used)} act on the supply model: set "
+                              'supply.model = "pump" (the ideal supply has no pump or relief)')
+        return ideal_supply()
+    pressures = {spec.supply_pressure for spec in robot.valve_actuators}
+    returns = {spec.return_pressure for spec in robot.valve_actuators}
+    if len(pressures) > 1 or len(returns) > 1:
+        shown = ", ".join(f"{p:g}" for p in sorted(pressures | returns))
+        raise ConfigError(
+            f'supply.model = "pump" feeds every valve of {robot.path.name} from one supply, '
+            f"but their <hydftc:supply> pressures differ ({shown} Pa)"
+        )
+    bulk = robot.valve_actuators[0].bulk_modulus
+    return SupplyModel(
+        enabled=True, pump_flow=supply["pump_displacement"] * supply["pump_speed"],
+        relief_pressure=supply["relief_pressure"], relief_gain=supply["relief_gain"],
+        precharge=supply["accumulator_precharge"],
+        accumulator_volume=supply["accumulator_volume"],
+        polytropic_exponent=supply["polytropic_exponent"], line_volume=supply["line_volume"],
+        bulk_modulus=bulk, return_pressure=returns.pop(), initial_pressure=pressures.pop(),
+    )
+
+
 def build_scenario(config: dict, robot: Robot | None = None) -> Scenario:
     """Assemble plant, nominal model, reference and x0 from a config.
 
@@ -164,7 +200,7 @@ def build_scenario(config: dict, robot: Robot | None = None) -> Scenario:
     valves = build_valves(config, len(robot.valve_actuators))
     plant = build_plant(
         robot, true_act, dist, per_joint("mismatch.mass_scale", mismatch["mass_scale"], robot.n),
-        **common, valves=valves,
+        **common, valves=valves, supply=build_supply(config, robot, faults),
     )
     model = build_plant(robot, actuator_arrays(robot), quiet(dist), None, **common,
                         valves=ideal_valves(len(robot.valve_actuators)))  # the controller's static
@@ -172,5 +208,7 @@ def build_scenario(config: dict, robot: Robot | None = None) -> Scenario:
     x0 = initial_state(config, robot, reference)
     if valves.second_order:  # spool at rest at its null
         x0 = np.concatenate([x0, np.zeros(2 * len(robot.valve_actuators))])
+    if plant.supply.enabled:  # the supply starts at its nominal pressure
+        x0 = np.concatenate([x0, [plant.supply.initial_pressure]])
     check_reference_range(config, robot.joint_names, robot.q_min, robot.q_max, robot.path.name)
     return Scenario(config, robot, plant, model, reference, x0, faults)
