@@ -39,8 +39,14 @@ SCOPES: dict[str, tuple[str, str]] = {
     "simulation.record_period": (ONE, "the record's sample period"),
     "simulation.orifice_transition": (ONE, "laminar transition pressure of the "
                                            "regularised orifice roots"),
-    "simulation.pressure_tolerance": (ONE, "how far outside [P_r, P_s] a pressure may go "
-                                           "before the run stops"),
+    "simulation.pressure_tolerance": (ONE, "how far above P_s (the relief bound with the "
+                                      "supply model) a pressure may go before the run stops"),
+    "simulation.vapour_pressure": (ONE, "the chambers' cavitation floor, absolute "
+                                   "(docs/assumptions.md A151)"),
+    "simulation.cavitation_band": (ONE, "width of the floor's transition; below p_v - band "
+                                   "the run stops (A151, A153)"),
+    "simulation.air_fraction": (ONE, "entrained air by volume at 101325 Pa: the effective "
+                                "bulk modulus falls with pressure (A150)"),
     "simulation.initial_velocity": (ONE, "start at the reference's velocity or at rest"),
     "simulation.on_limit": (ONE, "stop at an end stop, or run on it and report the contacts"),
     "reference.offset": (JOINT, "rad on a revolute or continuous joint (m on a prismatic one)"),
@@ -63,6 +69,16 @@ SCOPES: dict[str, tuple[str, str]] = {
     "disturbances.matched.amplitudes": ("one per sinusoid, on every valve",
                                         "Pa/s (`pressure_rate`) or N/s (`force_rate`)"),
     "disturbances.matched.periods": ("one per sinusoid", "as many as amplitudes"),
+    "supply.model": (ONE, "the true plant's supply: `ideal` (constant P_s) or `pump` (A154)"),
+    "supply.pump_displacement": (ONE, "fixed-displacement pump D (pump model)"),
+    "supply.pump_speed": (ONE, "pump speed omega; its flow is D omega"),
+    "supply.relief_pressure": (ONE, "relief valve's cracking pressure"),
+    "supply.relief_gain": (ONE, "relief valve's flow per pressure above cracking k_r"),
+    "supply.line_volume": (ONE, "oil volume of pump, lines and manifold"),
+    "supply.accumulator_volume": (ONE, "accumulator gas volume at pre-charge (0: none)"),
+    "supply.accumulator_precharge": (ONE, "accumulator gas pre-charge, below the relief "
+                                     "pressure"),
+    "supply.polytropic_exponent": (ONE, "n of the accumulator gas, p V^n = const"),
     "valve.model": (ONE, "the true plant's valves"),
     "valve.natural_frequency": (VALVE, "spool w_n of `second_order`"),
     "valve.damping_ratio": (VALVE, "spool zeta of `second_order`"),

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from hydftc.actuators import actuator_arrays, cylinder_arrays
+from hydftc.actuators import actuator_arrays, cylinder_arrays, valve_flows
 from hydftc.actuators.valve import ValveDynamics
 from hydftc.faults import parse_faults
 from hydftc.model import load_robot
@@ -217,6 +217,55 @@ def test_spool_states_match_the_oracle(leg, quiet_disturbances, faults_table):
         np.testing.assert_allclose(out[5 * n :], valves.natural_frequency**2 * (u - spool)
                                    - 2 * valves.damping_ratio * valves.natural_frequency * rate,
                                    rtol=1e-12)  # fmt: skip
+
+
+SUPPLY_FAULTS = ({"type": "pump_wear", "magnitude": 0.7, "profile": "step", "onset": 0.0},
+                 {"type": "relief_stuck_open", "magnitude": 0.3, "profile": "step",
+                  "onset": 0.0})
+
+
+@pytest.mark.parametrize("second_order", [False, True])
+def test_supply_model_matches_the_oracle(leg, quiet_disturbances, faults_table, second_order):
+    """Ps as the state's last entry, with a worn pump and a relief valve stuck open, chamber
+    pressures around the cavitation floor and entrained air: kernel = oracle, and the supply
+    row is the closed form of the supply's balance."""
+    from test_actuators_supply import pump_supply
+
+    from hydftc.actuators.supply import supply_pressure_rate
+
+    dist = quiet_disturbances(leg, faults=faults_table(leg, *SUPPLY_FAULTS))
+    valves = ValveDynamics(second_order, np.array([1600.0, 1200.0]), np.array([0.5, 0.7]),
+                           np.zeros(2))
+    supply = pump_supply()
+    params = compile_plant(build_plant(leg, actuator_arrays(leg), dist, valves=valves,
+                                       supply=supply, air_fraction=1e-3))
+    work, ref_work = make_workspace(params), make_workspace(params)
+    rng = np.random.default_rng(4)
+    n = leg.n
+    spools = 2 * n if second_order else 0
+    for k in range(20):
+        x = random_state(leg, params.actuators, rng)
+        if k % 2:  # the cavitation floor's band and below
+            x[2 * n :] = rng.uniform(-5e4, 2e5, 2 * n)
+        ps = rng.uniform(8e6, 18e6)
+        x = np.concatenate([x, rng.uniform(-1.0, 1.0, spools), [ps]])
+        u = rng.uniform(-12.0, 12.0, n)
+        out = np.zeros(x.shape[0])
+        plant_derivative(params, work, 0.5, x, u, out)
+        expected = oracle_derivative(leg, params, ref_work, 0.5, x, u)
+        for part in (*state_blocks(n, n), slice(4 * n, x.shape[0])):
+            scale = np.max(np.abs(expected[part])) + 1e-12
+            assert np.max(np.abs(out[part] - expected[part])) / scale < RTOL
+        # the valves draw from the supply port: P -> A for u >= 0, P -> B below
+        act = params.actuators
+        drawn = 0.0
+        for i in range(n):
+            command = x[4 * n + i] if second_order else u[i]  # what the orifices see [V]
+            q1, q2 = valve_flows(command, x[2 * n + i], x[3 * n + i], act.valve_gain[i], ps,
+                                 act.return_pressure[i], params.orifice_transition)
+            drawn += q1 if command >= 0.0 else -q2
+        assert out[-1] == pytest.approx(supply_pressure_rate(ps, drawn, supply, 0.7, 0.3),
+                                        rel=1e-12, abs=1e-3)
 
 
 def test_ideal_valve_keeps_the_four_block_kernel(leg, quiet_disturbances):

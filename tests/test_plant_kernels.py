@@ -144,6 +144,29 @@ def test_derivative_kernel_is_bit_identical_when_chambers_cavitate(
         assert np.array_equal(actual, expected), np.max(np.abs(actual - expected))
 
 
+def test_derivative_kernel_is_bit_identical_with_the_supply_model(leg, quiet_disturbances,
+                                                                   faults_table):
+    """Ps a state, a worn pump and a stuck relief valve: the supply's traced arithmetic."""
+    from test_actuators_supply import pump_supply
+    from test_plant_dynamics import SUPPLY_FAULTS
+
+    dist = quiet_disturbances(leg, faults=faults_table(leg, *SUPPLY_FAULTS))
+    description = build_plant(leg, actuator_arrays(leg), dist, supply=pump_supply())
+    params = compile_plant(description)
+    rb, positions, jacobians, generic_work = generic_scratch(description)
+    work = make_workspace(params)
+    rng = np.random.default_rng(12)
+    size = 4 * leg.n + 1
+    expected, actual = np.zeros(size), np.zeros(size)
+    for _ in range(SAMPLES):
+        x = np.concatenate([random_state(leg, params.actuators, rng), [rng.uniform(5e6, 2e7)]])
+        u = rng.uniform(-12.0, 12.0, leg.n)
+        generic_derivative(description, rb, positions, jacobians, generic_work, 0.1, x, u,
+                           expected)
+        plant_derivative(params, work, 0.1, x, u, actual)
+        assert np.array_equal(actual, expected), np.max(np.abs(actual - expected))
+
+
 @pytest.mark.parametrize("name", ROBOTS)
 def test_kinematics_kernel_matches_pinocchio(name, request, quiet_disturbances):
     robot = request.getfixturevalue(name)
