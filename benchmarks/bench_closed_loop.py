@@ -42,8 +42,15 @@ ALL_FAULTS = {"faults": [
 PAPER = REPO / "configs" / "paper_tables.toml"
 # Today's integration before issue 15 (RK4 at 50 us): measured beside the default in one run.
 TODAY = {"simulation.integrator": "rk4", "simulation.plant_step": 5e-5}
+# The supply model of configs/supply_limited.toml (issue 23): Ps a plant state, the leg's
+# chambers cavitating as they do by default; per-step cost against hyq_leg's.
+SUPPLY = {"supply.model": "pump", "supply.pump_displacement": 1.5915e-7,
+          "supply.pump_speed": 157.08, "supply.relief_pressure": 15.5e6,
+          "supply.relief_gain": 5.0e-11, "supply.accumulator_volume": 7.5e-5,
+          "supply.accumulator_precharge": 10.0e6, "supply.line_volume": 1.0e-4}
 CASES = (  # (label, config, {backend: simulated duration [s]}, overrides)
     ("hyq_leg", PAPER, {"compiled": 100.0, "python": 0.5, "oracle": 0.1}, {}),
+    ("hyq_supply", PAPER, {"compiled": 100.0}, SUPPLY),
     ("hyq_today", PAPER, {"compiled": 100.0}, TODAY),
     ("hyq_faults", PAPER, {"compiled": 100.0}, ALL_FAULTS),
     ("planar3", REPO / "benchmarks" / "planar3.toml",

@@ -41,6 +41,8 @@ SCOPES: dict[str, tuple[str, str]] = {
                                            "regularised orifice roots"),
     "simulation.pressure_tolerance": (ONE, "how far above P_s (the relief bound with the "
                                       "supply model) a pressure may go before the run stops"),
+    "simulation.cavitation": (ONE, "whether the true plant's chambers cavitate; false: the "
+                              "paper's, which may go below zero absolute (A158)"),
     "simulation.vapour_pressure": (ONE, "the chambers' cavitation floor, absolute "
                                    "(docs/assumptions.md A151)"),
     "simulation.cavitation_band": (ONE, "width of the floor's transition; below p_v - band "

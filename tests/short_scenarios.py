@@ -25,12 +25,21 @@ _TARGETS = {
     "supply_pressure_drop": {"supply": "main", "magnitude": 2e6},
     "valve_gain_loss": {"actuator": "hip_cylinder", "magnitude": 0.8},
     "valve_bias": {"actuator": "knee_cylinder", "magnitude": 0.05},
+    "pump_wear": {"supply": "main", "magnitude": 0.8},
+    "relief_stuck_open": {"supply": "main", "magnitude": 0.02},
     "position_sensor": {"joint": "hip_fe", "mode": "bias", "magnitude": 0.004},
     "pressure_sensor": {"actuator": "knee_cylinder", "chamber": "cap", "mode": "gain",
                         "magnitude": 0.1},
 }
 FAULT_EXAMPLES = {name: {"type": name, "profile": "step", "onset": 0.2, **entry}
                   for name, entry in _TARGETS.items()}
+# The supply model the supply faults need (configs/supply_limited.toml's): add it to a scenario
+# with one of SUPPLY_FAULT_TYPES.
+PUMP_SUPPLY = {"supply.model": "pump", "supply.pump_displacement": 1.5915e-7,
+               "supply.pump_speed": 157.08, "supply.relief_pressure": 15.5e6,
+               "supply.relief_gain": 5.0e-11, "supply.accumulator_volume": 7.5e-5,
+               "supply.accumulator_precharge": 10.0e6, "supply.line_volume": 1.0e-4}
+SUPPLY_FAULT_TYPES = ("pump_wear", "relief_stuck_open")
 
 
 def toml_value(value) -> str:

@@ -8,7 +8,14 @@ import sys
 
 import pytest
 from command_line import CONFIG, TINY, run_main
-from short_scenarios import FAULT_EXAMPLES, PAPER_FIG, SHORT_FIG, cli_overrides
+from short_scenarios import (
+    FAULT_EXAMPLES,
+    PAPER_FIG,
+    PUMP_SUPPLY,
+    SHORT_FIG,
+    SUPPLY_FAULT_TYPES,
+    cli_overrides,
+)
 
 from hydftc.core.atomic import _host
 from hydftc.faults import fault_types
@@ -93,7 +100,8 @@ def test_compare_runs_with_every_fault_type(fault_type, tmp_path):
     """``compare`` with one fault of each registered type (sensor faults have no actuator)."""
     entry = FAULT_EXAMPLES[fault_type]
     path = tmp_path / "compare.json"
-    overrides = {**SHORT_FIG, "faults": [entry]}
+    supply = PUMP_SUPPLY if fault_type in SUPPLY_FAULT_TYPES else {}
+    overrides = {**SHORT_FIG, **supply, "faults": [entry]}
     code, out, err = run_main(["compare", str(PAPER_FIG), "--jobs", "1", "--json", str(path),
                                *cli_overrides(overrides)])
     assert code == 0, err

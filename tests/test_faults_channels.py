@@ -46,6 +46,7 @@ def test_identity_is_the_value_no_effect_changes(channel):
     assert channel.unit
 
 
-def test_only_the_gain_loss_multiplies_and_only_stuck_holds():
-    assert [c.name for c in CHANNELS if c.compose == COMPOSE_LOSS] == ["valve_gain_loss"]
+def test_only_the_gain_and_pump_losses_multiply_and_only_stuck_holds():
+    assert [c.name for c in CHANNELS if c.compose == COMPOSE_LOSS] == ["valve_gain_loss",
+                                                                       "pump_wear"]
     assert [c.name for c in CHANNELS if c.compose == COMPOSE_ANY] == ["sensor_stuck"]

@@ -17,7 +17,7 @@ from hydftc.faults import (
 from hydftc.simulation.config import load_config
 
 CATALOGUE = ("internal_leakage", "external_leakage", "supply_pressure_drop", "valve_gain_loss",
-             "valve_bias", "position_sensor", "pressure_sensor")
+             "valve_bias", "pump_wear", "relief_stuck_open", "position_sensor", "pressure_sensor")
 
 
 def test_catalogue_holds_the_issue_types():
@@ -56,6 +56,8 @@ VALUE_UNITS = {
     "supply_pressure_drop": "Pa",
     "valve_gain_loss": "-",
     "valve_bias": "V",
+    "pump_wear": "-",
+    "relief_stuck_open": "-",
     "position_sensor": {"bias": "rad", "drift": "rad", "stuck": "-", "noise": "rad"},
     "pressure_sensor": {"bias": "Pa", "stuck": "-", "gain": "-"},
 }

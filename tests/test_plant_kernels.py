@@ -253,7 +253,7 @@ def test_a_compiled_plant_holds_what_compiled_code_reads(leg, quiet_disturbances
     # cylinders: the end-stop check reads their strokes; the pressure check the cavitation floor
     assert shared == {"actuators", "cylinders", "disturbances", "orifice_transition",
                       "pressure_tolerance", "stop_at_limit", "valve", "vapour_pressure",
-                      "cavitation_band", "air_fraction"}
+                      "cavitation_band", "air_fraction", "supply"}
     assert all(getattr(params, f) is getattr(description, f) for f in shared)
     again = compile_plant(description)  # same process: the same kernels
     assert (again.kinematics, again.derivative) == (params.kinematics, params.derivative)

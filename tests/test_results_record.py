@@ -7,7 +7,7 @@ import json
 import h5py
 import numpy as np
 import pytest
-from short_scenarios import FAULT_EXAMPLES, PAPER_FIG, SHORT_FIG
+from short_scenarios import FAULT_EXAMPLES, PAPER_FIG, PUMP_SUPPLY, SHORT_FIG
 
 import hydftc
 import hydftc.cli
@@ -153,7 +153,8 @@ def test_to_pandas_names_columns_after_joints_and_actuators(saved):
 def every_fault(tmp_path_factory):
     """A short run with one fault of every registered type, saved: (RunResult, path)."""
     faults = [FAULT_EXAMPLES[name] for name in fault_types.names()]
-    result = simulate(build_scenario(load_config(CONFIG, {**SHORT, "faults": faults})),
+    result = simulate(build_scenario(load_config(CONFIG, {**SHORT, **PUMP_SUPPLY,
+                                                          "faults": faults})),
                       "proposed")
     return result, result.save(tmp_path_factory.mktemp("faults") / "every_fault.h5")
 
@@ -162,7 +163,8 @@ def test_fault_columns_carry_the_unit_of_their_type(every_fault):
     """Each fault[...] column has its type's unit, simulated, in the file and loaded back."""
     result, path = every_fault
     units = [fault_types.get(f["type"]).value_unit(f) for f in result.config["faults"]]
-    assert units == ["m^3/(s sqrt(Pa))", "m^3/(s sqrt(Pa))", "Pa", "-", "V", "rad", "-"]
+    assert units == ["m^3/(s sqrt(Pa))", "m^3/(s sqrt(Pa))", "Pa", "-", "V", "-", "-", "rad",
+                     "-"]
     labels = [f"faults[{k}] {name}" for k, name in enumerate(fault_types.names())]
     for run in (result, load_run(path)):
         frame = run.to_pandas()
@@ -181,7 +183,7 @@ def test_a_loaded_run_shows_the_units_its_record_stores(every_fault, tmp_path):
     _, path = every_fault
     copy = tmp_path / "copy.h5"
     copy.write_bytes(path.read_bytes())
-    stored = ["a", "b", "c", "d", "e", "f", "g"]
+    stored = ["a", "b", "c", "d", "e", "f", "g", "h", "i"]
     with h5py.File(copy, "a") as f:
         f["record/fault_value"].attrs["units"] = json.dumps(stored)
     loaded = load_run(copy)

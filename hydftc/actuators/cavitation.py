@@ -16,6 +16,7 @@ REFERENCE_PRESSURE = 101325.0  # [Pa] atmospheric: the air fraction is given at 
 VAPOUR_PRESSURE = 2.0e3  # [Pa] absolute, mineral oil near 40 C: below the gas-release range
 CAVITATION_BAND = 1.0e5  # [Pa] below every chamber pressure of the paper's runs after start-up
 AIR_FRACTION = 0.0  # [-] the paper's constant beta_e above the floor
+GAS_PRESSURE_MIN = 1.0  # [Pa] the gas law's pressure never below this (no division by 0)
 # [s] a pressure below the floor returns to it with this time constant (A152): a numerical
 # device only (the continuous-time pressure never crosses the floor; an explicit step can), a
 # fifth of it per 0.2 ms plant step, well inside RK4's and BS3's stability limits
@@ -47,7 +48,8 @@ def effective_bulk_modulus(
         air_fraction: Entrained air volume fraction alpha at p_0 [-] (>= 0).
     """
     above = p > vapour_pressure  # branch-free: traced into the plant's derivative
-    pressure = select(above, p, vapour_pressure)  # the gas law's p, kept > 0
+    pressure = select(above, p, vapour_pressure)  # the gas law's p, kept > 0 (also without
+    pressure = select(pressure > GAS_PRESSURE_MIN, pressure, GAS_PRESSURE_MIN)  # a floor, A158)
     gas = air_fraction * REFERENCE_PRESSURE / pressure
     mixture = bulk_modulus * (1.0 + gas) / (1.0 + gas * bulk_modulus / pressure)
     s = (p - vapour_pressure) / band

@@ -28,6 +28,7 @@ def build_plant(
     cavitation_band: float = CAVITATION_BAND,
     air_fraction: float = AIR_FRACTION,
     supply: SupplyModel | None = None,
+    cavitation: bool = True,
 ) -> PlantDescription:
     """Assemble the plant's description from a loaded robot (`compile_plant` compiles it).
 
@@ -47,6 +48,8 @@ def build_plant(
         cavitation_band: Width of the floor's transition [Pa].
         air_fraction: Entrained air volume fraction at atmospheric pressure [-].
         supply: The supply model (`hydftc.actuators.supply`); None for the paper's ideal one.
+        cavitation: False: the paper's chambers, which do not cavitate (their floor at -inf,
+            docs/assumptions.md A158); the pressure check's lower bound is then Pr - tol.
     """
     if cylinders is None:
         single = all(len(group) == 1 for group in robot.valve_groups.members)
@@ -67,7 +70,7 @@ def build_plant(
         disturbances=disturbances,
         orifice_transition=float(orifice_transition),
         pressure_tolerance=float(pressure_tolerance),
-        vapour_pressure=float(vapour_pressure),
+        vapour_pressure=float(vapour_pressure) if cavitation else -np.inf,
         cavitation_band=float(cavitation_band),
         air_fraction=float(air_fraction),
         valve=valves if valves is not None else ideal_valves(len(robot.valve_actuators)),

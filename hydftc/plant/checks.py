@@ -48,6 +48,8 @@ def pressure_range(params: PlantParams, i: int) -> tuple[float, float]:
     passing all of the pump's flow, P_crack + Q_p / k_r, if that is above the nominal Ps.
     """
     low = params.vapour_pressure - params.cavitation_band
+    if not np.isfinite(low):  # without cavitation (A158): A7's bound
+        low = params.actuators.return_pressure[i] - params.pressure_tolerance
     supply = params.supply
     bound = params.actuators.supply_pressure[i]
     if supply.enabled:
@@ -118,7 +120,8 @@ def describe_failure(
     low, high = pressure_range(params, i)
     return (
         f"simulation stopped at t = {t:.6f} s: {what} is outside its physical range "
-        f"[p_v - band, {'P_relief' if params.supply.enabled else 'Ps'} + tol] = "
+        f"[{'p_v - band' if np.isfinite(params.vapour_pressure) else 'Pr - tol'}, "
+        f"{'P_relief' if params.supply.enabled else 'Ps'} + tol] = "
         f"[{low:.6g}, {high:.6g}] Pa (p_v: simulation.vapour_pressure, "
         f"band: simulation.cavitation_band, tol: simulation.pressure_tolerance)"
     )

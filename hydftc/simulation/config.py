@@ -80,7 +80,9 @@ SCHEMA: dict[str, Any] = {
         "record_period": positive("s", 1e-3, high=10.0),
         "orifice_transition": positive("Pa", 1e4, high=1e6),
         "pressure_tolerance": positive("Pa", 4e6),
-        # the true plant's cavitation (hydftc.actuators.cavitation, docs/assumptions.md A150-A153)
+        # the true plant's cavitation (hydftc.actuators.cavitation, docs/assumptions.md A150-A153,
+        # A158: false is the paper's chambers, which go below zero absolute)
+        "cavitation": Field("bool", True),
         "vapour_pressure": positive("Pa", VAPOUR_PRESSURE, high=1e5),
         "cavitation_band": positive("Pa", CAVITATION_BAND, high=1e6),
         "air_fraction": Field("float", AIR_FRACTION, "- (volume at 101325 Pa)", 0.0, 0.1),
@@ -345,6 +347,10 @@ def load_config(path: str | Path, overrides: Mapping[str, Any] | None = None) ->
         raise ConfigError(f"{path}: {err}") from None
     resolved = resolve_config(data, path.parent, str(path))
     check_supply(resolved["supply"], str(path))
+    sim = resolved["simulation"]
+    if sim["air_fraction"] > 0.0 and not sim["cavitation"]:
+        raise ConfigError(f"{path}: simulation.air_fraction = {sim['air_fraction']:g} needs "
+                          "simulation.cavitation = true (the air's gas law needs p > 0)")
     check_reference_against_urdf(resolved, str(path))
     return resolved
 

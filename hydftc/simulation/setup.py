@@ -195,6 +195,7 @@ def build_scenario(config: dict, robot: Robot | None = None) -> Scenario:
         "vapour_pressure": sim["vapour_pressure"],
         "cavitation_band": sim["cavitation_band"],
         "air_fraction": sim["air_fraction"],
+        "cavitation": sim["cavitation"],
         "stop_at_limit": sim["on_limit"] == "stop",
     }
     valves = build_valves(config, len(robot.valve_actuators))
