@@ -307,3 +307,35 @@ def test_overrides_are_not_modified(paper_config_path):
     faults = [{"actuator": "hip_cylinder", "onset": 40.0, "final": 1e-9}]
     load_config(paper_config_path, {"faults": faults, "faults[0].onset": 45.0})
     assert faults == [{"actuator": "hip_cylinder", "onset": 40.0, "final": 1e-9}]
+
+
+PUMP = {"supply.model": "pump", "supply.pump_displacement": 1.5915e-7,
+        "supply.pump_speed": 157.08, "supply.relief_pressure": 15.5e6,
+        "supply.relief_gain": 5.0e-11, "supply.line_volume": 1.0e-4,
+        "supply.accumulator_volume": 7.5e-5, "supply.accumulator_precharge": 10.0e6}
+
+
+def test_supply_model_resolves(paper_config_path):
+    supply = load_config(paper_config_path, PUMP)["supply"]
+    assert supply["model"] == "pump" and supply["polytropic_exponent"] == 1.4
+
+
+def test_accumulator_precharge_above_the_relief_pressure_is_one_line(paper_config_path):
+    with pytest.raises(ConfigError, match=(
+            r"^.*paper_tables\.toml: supply\.accumulator_precharge = 1\.6e\+07 Pa is outside "
+            r"the allowed \(0, 1\.55e\+07\) Pa: an accumulator charges only below the relief "
+            r"pressure \(supply\.relief_pressure = 1\.55e\+07 Pa\)$")):
+        load_config(paper_config_path, {**PUMP, "supply.accumulator_precharge": 16e6})
+
+
+def test_pump_model_needs_its_pump(paper_config_path):
+    with pytest.raises(ConfigError, match=r"paper_tables\.toml: supply\.pump_speed = 0 must be "
+                       r'> 0 with supply\.model = "pump"$'):
+        load_config(paper_config_path, {**PUMP, "supply.pump_speed": 0.0})
+
+
+def test_air_needs_cavitation(paper_config_path):
+    with pytest.raises(ConfigError, match=r"simulation\.air_fraction = 0\.01 needs "
+                       r"simulation\.cavitation = true"):
+        load_config(paper_config_path, {"simulation.air_fraction": 0.01,
+                                        "simulation.cavitation": False})

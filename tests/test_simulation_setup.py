@@ -116,3 +116,26 @@ def test_scenario_has_a_faulty_plant_and_a_quiet_nominal_model(config, leg):
                                   initial_state(config, leg, scenario.reference))
     spools = build_scenario(changed(config, "valve", model="second_order"), leg)
     assert spools.initial_state.shape == (12,) and not spools.initial_state[8:].any()
+
+
+def test_supply_faults_need_the_supply_model(paper_config_path):
+    from hydftc.simulation.setup import build_scenario
+
+    config = load_config(paper_config_path, {"faults": [
+        {"type": "pump_wear", "supply": "main", "onset": 1.0, "magnitude": 0.7}]})
+    with pytest.raises(ConfigError, match=r"^faults of type pump_wear act on the supply model: "
+                       r'set supply\.model = "pump"'):
+        build_scenario(config)
+
+
+def test_supply_model_appends_its_pressure_to_the_state(paper_config_path):
+    from test_simulation_config import PUMP
+
+    from hydftc.simulation.setup import build_scenario
+
+    scenario = build_scenario(load_config(paper_config_path, PUMP))
+    assert scenario.plant.supply.enabled
+    x0 = scenario.initial_state
+    assert x0.shape == (9,) and x0[-1] == 16e6  # nominal Ps at t = 0
+    assert scenario.plant.supply.pump_flow == pytest.approx(2.5e-5, rel=1e-4)
+    assert not scenario.model.supply.enabled  # the controller's model: the ideal supply
