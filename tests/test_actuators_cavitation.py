@@ -98,7 +98,7 @@ def test_chamber_emptied_against_vacuum_settles_at_the_floor(speed):
     step's fall h beta A1 c_dot / V exceeds the floor's band, a step may overshoot below the
     floor (A152); it stays inside the physical range and returns to the floor.
     """
-    h, pull = 2e-4, 0.2  # the paper's plant step [s]; pulled for 0.2 s, then pushed back
+    h, pull = 2e-4, 0.4  # the paper's plant step [s]; pulled for 0.4 s, then pushed back
 
     def pulled_out(t, y):
         sign = 1.0 if t < pull else -1.0  # pull out (chamber 1 grows), then push back in

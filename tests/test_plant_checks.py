@@ -80,7 +80,7 @@ def test_negative_pressure_is_refused_whatever_the_tolerance(leg, leg_plant):
     assert message.startswith(
         f"simulation stopped at t = 1.500000 s: chamber-1 pressure of actuator "
         f"'{leg.valve_actuators[0].name}' = -250000 Pa is outside its physical range "
-        f"[p_v - band, Ps + tol] = [-48000, ")
+        f"[p_v - band, Ps + tol] = [-98000, ")
 
 
 def test_infinite_pressure_is_non_finite(leg, leg_plant):
@@ -90,7 +90,8 @@ def test_infinite_pressure_is_non_finite(leg, leg_plant):
 
 
 def test_diverging_run_raises(paper_config_path):
-    """A 10 ms plant step is far beyond RK4's stability limit of the hydraulic mode."""
+    """A 10 ms plant step is far beyond RK4's stability limit of the hydraulic mode (the paper's
+    config: no cavitation, A158, so the lower bound is Pr - tol)."""
     config = load_config(paper_config_path, {
         "simulation.duration": 0.5, "simulation.plant_step": 1e-2,
         "simulation.controller_period": 1e-2, "metrics.healthy_window": [0.1, 0.2],
@@ -99,7 +100,7 @@ def test_diverging_run_raises(paper_config_path):
     with pytest.raises(
         SimulationError,
         match=r"^proposed: simulation stopped at t = \d+\.\d{6} s: chamber-[12] pressure of "
-              r"actuator '\w+' = .* Pa is outside its physical range \[p_v - band, Ps \+ tol\]",
+              r"actuator '\w+' = .* Pa is outside its physical range \[Pr - tol, Ps \+ tol\]",
     ):
         run_closed_loop(build_scenario(config), "proposed")
 
@@ -163,3 +164,18 @@ def test_on_limit_choices_are_checked(paper_config_path):
 
     with pytest.raises(ConfigError, match=r"simulation\.on_limit.*'halt'.*stop.*continue"):
         load_config(paper_config_path, {"simulation.on_limit": "halt"})
+
+
+def test_without_cavitation_the_lower_bound_is_return_pressure_less_tolerance(
+    leg, quiet_disturbances
+):
+    """The paper's chambers (A158): no floor, A7's bound Pr - tol."""
+    plant = compile_plant(build_plant(leg, actuator_arrays(leg), quiet_disturbances(leg),
+                                      pressure_tolerance=TOL, cavitation=False))
+    x = healthy_state(leg)
+    x[4] = plant.actuators.return_pressure[0] - TOL + 1.0
+    assert check_state(plant, make_workspace(plant), x) == (STATUS_OK, -1)
+    x[4] -= 2.0
+    assert check_state(plant, make_workspace(plant), x) == (STATUS_PRESSURE, 4)
+    message = describe_failure(plant, STATUS_PRESSURE, 4, 0.5, x, *names(leg))
+    assert "outside its physical range [Pr - tol, Ps + tol] = [-3.7e+06, 2e+07] Pa" in message
