@@ -33,7 +33,8 @@ class Scenario(NamedTuple):
         model: The controller's nominal plant (no disturbances, no faults), as data.
         reference: Desired joint trajectory.
         initial_state: x0 = [q, v, P1, P2] (4n,), then x_s = x_s' = 0 (2n) with the
-            second-order spool (`hydftc.actuators.valve`).
+            second-order spool (`hydftc.actuators.valve`), then the nominal Ps with the supply
+            model (`hydftc.actuators.supply`).
         faults: The parsed `[[faults]]` (what the plant and the sensors carry).
     """
 
