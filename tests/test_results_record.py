@@ -210,7 +210,7 @@ def test_a_record_without_fault_units_reads_them_from_its_config(every_fault, tm
 
 
 @pytest.mark.parametrize(("value", "match"), [
-    ('["Pa"]', r"attribute 'units' of record/fault_value = \['Pa'\]; expected a list of 7 "
+    ('["Pa"]', r"attribute 'units' of record/fault_value = \['Pa'\]; expected a list of 9 "
                r"unit strings, one per faults\[k\]"),
     ("{not json", r"attribute 'units' of record/fault_value is not valid JSON"),
 ])
