@@ -46,7 +46,8 @@ TODAY = {"simulation.integrator": "rk4", "simulation.plant_step": 5e-5}
 # chambers cavitating (the default; the paper's config switches it off); per-step cost against
 # hyq_leg's.
 SUPPLY = {"simulation.cavitation": True, "supply.model": "pump",
-          "supply.pump_displacement": 1.5915e-7, "supply.pump_speed": 157.08, "supply.relief_pressure": 15.5e6,
+          "supply.pump_displacement": 1.5915e-7, "supply.pump_speed": 157.08,
+          "supply.relief_pressure": 15.5e6,
           "supply.relief_gain": 5.0e-11, "supply.accumulator_volume": 7.5e-5,
           "supply.accumulator_precharge": 10.0e6, "supply.line_volume": 1.0e-4}
 CASES = (  # (label, config, {backend: simulated duration [s]}, overrides)
