@@ -14,7 +14,7 @@ SHORT = {"simulation.duration": 0.6, "metrics.healthy_window": [0.1, 0.3],
          "metrics.faulty_window": [0.3, 0.6], "controller.detection_ignore_until": 0.05}
 
 
-def _pump_wear(fault, robot):
+def _supply_sag(fault, robot):
     """The supply falls by a fraction of its nominal pressure, on every actuator it feeds."""
     rows = supplies(robot)[fault.parameters["supply"]]
     return tuple(Effect("supply_drop", i,
@@ -22,19 +22,19 @@ def _pump_wear(fault, robot):
                  for i in rows)
 
 
-PUMP_WEAR = FaultType(
-    "pump_wear", "worn pump: the supply falls by a fraction of its nominal pressure",
+SUPPLY_SAG = FaultType(
+    "supply_sag", "sagging supply: it falls by a fraction of its nominal pressure",
     Field("float", None, "- (fraction of P_s)", 0.0, 0.5), {"supply": Field("str", "main")},
-    _pump_wear, lambda entry: f"supply {entry['supply']}",
+    _supply_sag, lambda entry: f"supply {entry['supply']}",
     unit="Pa",  # its value is the supply drop its effects apply, not the fraction it is given in
 )
 
 
 @pytest.fixture
-def pump_wear():
-    fault_types.register(PUMP_WEAR)
-    yield PUMP_WEAR
-    fault_types.unregister("pump_wear")
+def supply_sag():
+    fault_types.register(SUPPLY_SAG)
+    yield SUPPLY_SAG
+    fault_types.unregister("supply_sag")
 
 
 def _run(paper_config_path, faults, duration=0.6):
@@ -43,8 +43,8 @@ def _run(paper_config_path, faults, duration=0.6):
     return run_closed_loop(build_scenario(config), "proposed")
 
 
-def test_toy_fault_type_runs_in_the_compiled_loop(paper_config_path, pump_wear):
-    worn = _run(paper_config_path, [{"type": "pump_wear", "onset": ONSET, "magnitude": 0.25,
+def test_toy_fault_type_runs_in_the_compiled_loop(paper_config_path, supply_sag):
+    worn = _run(paper_config_path, [{"type": "supply_sag", "onset": ONSET, "magnitude": 0.25,
                                      "profile": "step"}])
     healthy = _run(paper_config_path, [])
     assert worn.backend == "compiled"
@@ -54,17 +54,17 @@ def test_toy_fault_type_runs_in_the_compiled_loop(paper_config_path, pump_wear):
     np.testing.assert_array_equal(worn.trace.fault_value[before, 0], 0.0)
     np.testing.assert_allclose(worn.trace.fault_value[after, 0], 0.25 * 16e6, rtol=1e-15)
     columns = RunResult.from_output(worn).to_pandas().columns
-    assert "fault[faults[0] pump_wear supply main] [Pa]" in columns
+    assert "fault[faults[0] supply_sag supply main] [Pa]" in columns
     # nothing changes before the onset (to the bit), the pressures do after it
     worn_p, healthy_p = worn.trace.pressure_cap, healthy.trace.pressure_cap
     np.testing.assert_array_equal(worn_p[before], healthy_p[before])
     assert np.max(np.abs(worn_p[after] - healthy_p[after])) > 1e4
 
 
-def test_toy_type_is_validated_like_a_builtin(paper_config_path, pump_wear):
+def test_toy_type_is_validated_like_a_builtin(paper_config_path, supply_sag):
     with pytest.raises(ValueError, match=r"faults\[0\]\.magnitude = 0\.9 - \(fraction of P_s\) "
                        r"is out of range; allowed \[0, 0\.5\]"):
-        _run(paper_config_path, [{"type": "pump_wear", "onset": ONSET, "magnitude": 0.9}])
+        _run(paper_config_path, [{"type": "supply_sag", "onset": ONSET, "magnitude": 0.9}])
 
 
 def test_position_sensor_bias_moves_the_true_position(paper_config_path):
