@@ -14,7 +14,7 @@ from hydftc.compiler.jit import per_sample_scalar
 REFERENCE_PRESSURE = 101325.0  # [Pa] atmospheric: the air fraction is given at this pressure
 # Defaults of `simulation.vapour_pressure`, `cavitation_band`, `air_fraction` (A151-A152):
 VAPOUR_PRESSURE = 2.0e3  # [Pa] absolute, mineral oil near 40 C: below the gas-release range
-CAVITATION_BAND = 1.0e5  # [Pa] below every chamber pressure of the paper's runs after start-up
+CAVITATION_BAND = 1.0e5  # [Pa] below the paper's healthy chamber pressures after start-up
 AIR_FRACTION = 0.0  # [-] the paper's constant beta_e above the floor
 GAS_PRESSURE_MIN = 1.0  # [Pa] the gas law's pressure never below this (no division by 0)
 # [s] a pressure below the floor returns to it with this time constant (A152): a numerical
