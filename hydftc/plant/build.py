@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from hydftc.actuators.cavitation import AIR_FRACTION, CAVITATION_BAND, VAPOUR_PRESSURE
 from hydftc.actuators.parameters import ActuatorArrays, cylinder_arrays
+from hydftc.actuators.supply import SupplyModel, ideal_supply
 from hydftc.actuators.valve import ValveDynamics, ideal_valves
 from hydftc.model.robot import Robot
 from hydftc.model.tree import export_tree, scaled_masses
@@ -22,6 +24,11 @@ def build_plant(
     stop_at_limit: bool = False,
     valves: ValveDynamics | None = None,
     cylinders: ActuatorArrays | None = None,
+    vapour_pressure: float = VAPOUR_PRESSURE,
+    cavitation_band: float = CAVITATION_BAND,
+    air_fraction: float = AIR_FRACTION,
+    supply: SupplyModel | None = None,
+    cavitation: bool = True,
 ) -> PlantDescription:
     """Assemble the plant's description from a loaded robot (`compile_plant` compiles it).
 
@@ -31,12 +38,18 @@ def build_plant(
         disturbances: Disturbances and faults acting on the plant.
         mass_scale: Factor on each body's mass and inertia (n,) [-]; None for 1.
         orifice_transition: Regularisation pressure of the orifice roots [Pa].
-        pressure_tolerance: Allowed excursion outside [Pr, Ps] before the run stops [Pa].
+        pressure_tolerance: Allowed excursion above Ps before the run stops [Pa].
         stop_at_limit: Stop the run when an actuator passes an end of its stroke.
         valves: Valve dynamics (`hydftc.actuators.valve`); None for the paper's ideal valves.
         cylinders: Arrays of every cylinder (`cylinder_arrays`, n_a entries); None: `actuators`
             itself where every valve has one cylinder (so that a change made to `actuators`
             reaches the plant's pistons as well), else the robot's `cylinder_arrays`.
+        vapour_pressure: The chambers' pressure floor, absolute [Pa] (`actuators.cavitation`).
+        cavitation_band: Width of the floor's transition [Pa].
+        air_fraction: Entrained air volume fraction at atmospheric pressure [-].
+        supply: The supply model (`hydftc.actuators.supply`); None for the paper's ideal one.
+        cavitation: False: the paper's chambers, which do not cavitate (their floor at -inf,
+            docs/assumptions.md A158); the pressure check's lower bound is then Pr - tol.
     """
     if cylinders is None:
         single = all(len(group) == 1 for group in robot.valve_groups.members)
@@ -57,6 +70,10 @@ def build_plant(
         disturbances=disturbances,
         orifice_transition=float(orifice_transition),
         pressure_tolerance=float(pressure_tolerance),
+        vapour_pressure=float(vapour_pressure) if cavitation else -np.inf,
+        cavitation_band=float(cavitation_band),
+        air_fraction=float(air_fraction),
         valve=valves if valves is not None else ideal_valves(len(robot.valve_actuators)),
+        supply=supply if supply is not None else ideal_supply(),
         stop_at_limit=bool(stop_at_limit),
     )

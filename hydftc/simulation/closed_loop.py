@@ -120,8 +120,9 @@ def make_buffers(n: int, size: int | None = None, valves: int | None = None,
 def measure(truth: Truth, settings: LoopSettings, t: float, x: np.ndarray, buf: Buffers) -> None:
     """Sample q, P1, P2 (and Ps where sensed) from the state at t [s], with noise and faults.
 
-    Ps at a valve's supply port is its nominal supply pressure less the supply drop acting on
-    it (the plant's own, `hydftc.plant.dynamics`). Noise if configured (numba's generator; the
+    Ps at a valve's supply port is its nominal supply pressure (with the supply model: the
+    supply's pressure state) less the supply drop acting on it (the plant's own,
+    `hydftc.plant.dynamics`). Noise if configured (numba's generator; the
     pressure noise on Ps too, drawn after P1, P2, so a robot without a supply sensor draws as
     before), then the sensor faults (`hydftc.faults.table.apply_sensor_faults`).
     """
@@ -136,10 +137,11 @@ def measure(truth: Truth, settings: LoopSettings, t: float, x: np.ndarray, buf: 
         if settings.pressure_std > 0.0:
             buf.p1[i] += np.random.normal(0.0, settings.pressure_std)
             buf.p2[i] += np.random.normal(0.0, settings.pressure_std)
+    modelled = truth.plant.supply.enabled  # the supply model's Ps: the state's last entry
     for i in range(n_v):
         if buf.supply_sensed[i] != 0.0:
-            buf.ps[i] = truth.plant.actuators.supply_pressure[i] - channel_value(
-                truth.plant.disturbances.faults, SUPPLY_DROP, i, t)
+            port = x[x.shape[0] - 1] if modelled else truth.plant.actuators.supply_pressure[i]
+            buf.ps[i] = port - channel_value(truth.plant.disturbances.faults, SUPPLY_DROP, i, t)
             if settings.pressure_std > 0.0:
                 buf.ps[i] += np.random.normal(0.0, settings.pressure_std)
     apply_sensor_faults(truth.plant.disturbances.faults, t, buf.held, buf.measured)
