@@ -85,10 +85,8 @@ def test_compare_json_layout(tiny_compare):
     assert bc2["detection"]["hip_cylinder"]["status"] == "missed"
     assert bc2["identification"]["hip_cylinder"] is None
     assert bca["identification"]["hip_cylinder"]["relative"] >= 0
-    assert len(doc["orderings"]) == 32
-    assert set(doc["orderings"][0]) == {"claim", "measured", "passed"}
-    lo, hi = doc["ratio_range"]
-    assert 0 < lo <= hi
+    # 0.3 s is not the paper's scenario: no ordering claims, no ratios to its tables
+    assert doc["orderings"] == [] and doc["ratio_range"] is None
     assert [p.name for p in path.parent.iterdir()] == ["compare.json"]  # atomic, no temp files
 
 
