@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
+from typing import Any
+
 import numpy as np
 
 from hydftc.actuators.parameters import ActuatorArrays, cylinder_arrays
@@ -9,6 +12,7 @@ from hydftc.actuators.valve import ValveDynamics, ideal_valves
 from hydftc.model.robot import Robot
 from hydftc.model.tree import export_tree, scaled_masses
 from hydftc.plant.parameters import PlantDescription, pivot_frame_names
+from hydftc.scenario.contact import make_contacts
 from hydftc.scenario.disturbances import Disturbances
 
 
@@ -22,6 +26,7 @@ def build_plant(
     stop_at_limit: bool = False,
     valves: ValveDynamics | None = None,
     cylinders: ActuatorArrays | None = None,
+    contacts: Sequence[Mapping[str, Any]] = (),
 ) -> PlantDescription:
     """Assemble the plant's description from a loaded robot (`compile_plant` compiles it).
 
@@ -37,12 +42,16 @@ def build_plant(
         cylinders: Arrays of every cylinder (`cylinder_arrays`, n_a entries); None: `actuators`
             itself where every valve has one cylinder (so that a change made to `actuators`
             reaches the plant's pistons as well), else the robot's `cylinder_arrays`.
+        contacts: Resolved `[[contact]]` entries (`hydftc.scenario.contact`); their frames
+            must exist (`check_contact_frames` says which do).
     """
     if cylinders is None:
         single = all(len(group) == 1 for group in robot.valve_groups.members)
         cylinders = actuators if single else cylinder_arrays(robot)
     names, base, rod, ee = pivot_frame_names(robot)
-    tree = export_tree(robot.model, names)
+    frames = [entry["frame"] for entry in contacts]
+    contact_frame = np.arange(len(names), len(names) + len(frames), dtype=np.int64)
+    tree = export_tree(robot.model, names + frames)
     if mass_scale is not None:
         tree = scaled_masses(tree, np.asarray(mass_scale, dtype=float))
     return PlantDescription(
@@ -58,5 +67,8 @@ def build_plant(
         orifice_transition=float(orifice_transition),
         pressure_tolerance=float(pressure_tolerance),
         valve=valves if valves is not None else ideal_valves(len(robot.valve_actuators)),
+        contacts=make_contacts(list(contacts), contact_frame,
+                               np.array([robot.model.getFrameId(f) for f in frames],
+                                        dtype=np.int64)),
         stop_at_limit=bool(stop_at_limit),
     )

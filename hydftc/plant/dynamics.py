@@ -34,6 +34,7 @@ from hydftc.faults.channels import (
 from hydftc.faults.table import plant_fault_terms
 from hydftc.plant.linalg import solve_spd
 from hydftc.plant.parameters import PlantDescription, PlantParams, PlantWorkspace
+from hydftc.scenario.contact import contact_force
 from hydftc.scenario.disturbances import external_force, matched_disturbances
 
 # `derivative_from_kinematics` and what it calls are also traced into the generated derivative
@@ -78,6 +79,25 @@ def external_torque(work: PlantWorkspace, out: np.ndarray) -> None:
         )
 
 
+@per_sample
+def contact_torque(
+    params: PlantDescription, work: PlantWorkspace, v: np.ndarray, tau: np.ndarray
+) -> None:
+    """Add J_p^T F of every contact (`hydftc.scenario.contact`) to tau (n,) [N m].
+
+    Each contact's force (3,) [N] is left in work.contact_force; the contact frames' positions
+    and Jacobians are the workspace's kinematics. Without contact this adds nothing.
+    """
+    contacts = params.contacts
+    for c in range(contacts.kind.shape[0]):
+        force = work.contact_force[c]
+        jacobian = work.contact_jacobian[c]
+        contact_force(contacts, c, work.contact_position[c], jacobian, v, force)
+        for j in range(tau.shape[0]):
+            tau[j] += (jacobian[0, j] * force[0] + jacobian[1, j] * force[1]
+                       + jacobian[2, j] * force[2])
+
+
 @per_sample_inline
 def plant_derivative(
     params: PlantParams, work: PlantWorkspace, t: float, x: np.ndarray, u: np.ndarray,
@@ -119,6 +139,7 @@ def derivative_from_kinematics(
     dist = params.disturbances
     tau = work.torque
     external_torque(work, tau)
+    contact_torque(params, work, v, tau)
     for j in range(n):
         tau[j] -= work.bias[j] + smooth_friction(
             v[j], dist.joint_viscous[j], dist.joint_coulomb[j], dist.joint_velocity_scale

@@ -60,6 +60,7 @@ from hydftc.plant.parameters import (
     make_workspace,
     time_term_shapes,
 )
+from hydftc.scenario.contact import contact_count
 
 # Runtime parameters of the derivative kernel: (part of PlantDescription, fields). Anything else the
 # traced code reads is folded in as a constant (and so part of the kernel's source and hash).
@@ -97,6 +98,7 @@ def compile_plant(description: PlantDescription) -> PlantParams:
         pressure_tolerance=description.pressure_tolerance, valve=description.valve,
         stop_at_limit=description.stop_at_limit, kinematics=kinematics.address,
         derivative=derivative.address, parameters=parameter_vector(description),
+        contacts=description.contacts,
     )
 
 
@@ -115,6 +117,7 @@ def _trace_kinematics(
     tree, cyl = params.tree, params.cylinders
     n, nf, n_a = q.shape[0], tree.frame_joint.shape[0], cyl.kind.shape[0]
     n_v = params.actuators.kind.shape[0]
+    contacts = params.contacts.frame  # (k,) tree-frame indices
     # only the shapes matter: the Python body (compiling the allocator took 2.5 s of a cold start;
     # under NUMBA_DISABLE_JIT=1 the function is its Python body already)
     zeros = getattr(make_rigid_body_workspace, "py_func", make_rigid_body_workspace)(tree)
@@ -132,8 +135,10 @@ def _trace_kinematics(
                                 jacobian)
     traced = dict(mass=mass, bias=bias, length=length, jacobian=jacobian,
                   end_effector_jacobian=jacobians[params.end_effector_frame],
-                  cylinder_length=lengths, cylinder_jacobian=rows)
-    return {name: traced[name] for name in kinematics_shapes(n, n_a, n_v)}
+                  cylinder_length=lengths, cylinder_jacobian=rows,
+                  contact_position=positions[contacts].reshape(contacts.shape[0], 3),
+                  contact_jacobian=jacobians[contacts].reshape(contacts.shape[0], 3, n))
+    return {name: traced[name] for name in kinematics_shapes(n, n_a, n_v, contacts.shape[0])}
 
 
 def kinematics_source(params: PlantDescription) -> str:
@@ -221,6 +226,7 @@ def _source(name: str, n: int, arguments: str, lines: list[str]) -> str:
 def evaluate_kinematics(params: PlantParams, q: np.ndarray, v: np.ndarray) -> np.ndarray:
     """The kinematics kernel's output at (q, v), laid out as `kinematics_layout`."""
     out = np.zeros(kinematics_layout(joint_count(params), params.cylinders.kind.shape[0],
-                                     params.actuators.kind.shape[0]).size)
+                                     params.actuators.kind.shape[0],
+                                     contact_count(params.contacts)).size)
     call_from_python(params.kinematics, np.array(q, dtype=float), np.array(v, dtype=float), out)
     return out

@@ -14,6 +14,7 @@ from hydftc.core.errors import CompiledCodeError
 from hydftc.faults.channels import N_PLANT_CHANNELS
 from hydftc.model.robot import Robot
 from hydftc.model.tree import KinematicTree
+from hydftc.scenario.contact import Contacts, contact_count
 from hydftc.scenario.disturbances import Disturbances
 
 
@@ -43,6 +44,8 @@ class PlantDescription(NamedTuple):
         pressure_tolerance: How far outside [Pr, Ps] a pressure may go before the run stops [Pa].
         valve: Valve dynamics of the true plant (`hydftc.actuators.valve`); with the second-order
             spool the state is [q (n), v (n), P1, P2, x_s, x_s' (n_v each)] (2n + 4n_v,).
+        contacts: Contacts with the ground or soil at named frames (`hydftc.scenario.contact`),
+            true plant only (the controller's nominal model has none).
         stop_at_limit: Whether an actuator beyond an end of its stroke stops the run
             (`simulation.on_limit = "stop"`) rather than running on its end stop.
     """
@@ -59,6 +62,7 @@ class PlantDescription(NamedTuple):
     orifice_transition: float
     pressure_tolerance: float
     valve: ValveDynamics
+    contacts: Contacts
     stop_at_limit: bool = False
 
 
@@ -75,6 +79,7 @@ class _CompiledPlantFields(NamedTuple):
     kinematics: int  # address of the kinematics kernel (this process only)
     derivative: int  # address of the derivative kernel (this process only)
     parameters: np.ndarray  # (m,) the derivative kernel's runtime parameters
+    contacts: Contacts  # (k,) entries: sizes the workspace, recorded contact forces
 
 
 class PlantParams(_CompiledPlantFields):
@@ -122,22 +127,26 @@ class KinematicsLayout(NamedTuple):
     end_effector_jacobian: int
     cylinder_length: int
     cylinder_jacobian: int
+    contact_position: int
+    contact_jacobian: int
     size: int
 
 
 def kinematics_shapes(
-    n: int, cylinders: int, valves: int | None = None
+    n: int, cylinders: int, valves: int | None = None, contacts: int = 0
 ) -> dict[str, tuple[int, ...]]:
     """Parts of the kinematics kernel's output of a plant, in order, and their shapes.
 
     M, C v + G (n joints), c and J_v per valve (`valves` of them, None: n), the end-effector
-    linear Jacobian, then c and J_a per cylinder (`cylinders` of them), each row-major; the
-    names are the `PlantWorkspace` views into it.
+    linear Jacobian, c and J_a per cylinder (`cylinders` of them), then the position and linear
+    Jacobian of each contact frame (`contacts` of them: none, and nothing changes, without
+    contact), each row-major; the names are the `PlantWorkspace` views into it.
     """
     n_v = n if valves is None else valves
     return {"mass": (n, n), "bias": (n,), "length": (n_v,), "jacobian": (n_v, n),
             "end_effector_jacobian": (3, n), "cylinder_length": (cylinders,),
-            "cylinder_jacobian": (cylinders, n)}
+            "cylinder_jacobian": (cylinders, n), "contact_position": (contacts, 3),
+            "contact_jacobian": (contacts, 3, n)}
 
 
 def time_term_shapes(n: int) -> dict[str, tuple[int, ...]]:
@@ -149,16 +158,20 @@ def time_term_shapes(n: int) -> dict[str, tuple[int, ...]]:
     return {"force": (3,), "plant_faults": (N_PLANT_CHANNELS, n), "matched": (n,)}
 
 
-def kinematics_layout(n: int, cylinders: int, valves: int | None = None) -> KinematicsLayout:
+def kinematics_layout(
+    n: int, cylinders: int, valves: int | None = None, contacts: int = 0
+) -> KinematicsLayout:
     """Offsets of the parts of the kinematics output of a plant (`kinematics_shapes`)."""
-    sizes = [math.prod(shape) for shape in kinematics_shapes(n, cylinders, valves).values()]
+    sizes = [math.prod(shape)
+             for shape in kinematics_shapes(n, cylinders, valves, contacts).values()]
     return KinematicsLayout(*itertools.accumulate(sizes, initial=0))
 
 
 class PlantWorkspace(NamedTuple):
     """Scratch arrays reused by every derivative evaluation (no allocation in the hot path).
 
-    mass, bias, length, jacobian and end_effector_jacobian are views into `kinematics` (the
+    mass, bias, length, jacobian, end_effector_jacobian, the cylinders' and the contacts' parts
+    are views into `kinematics` (the
     kinematics kernel's output); force, plant_faults and matched are views into `time_terms` (an
     input of the derivative kernel).
     """
@@ -171,6 +184,8 @@ class PlantWorkspace(NamedTuple):
     end_effector_jacobian: np.ndarray  # (3, n) [m/rad]
     cylinder_length: np.ndarray  # (n_a,) cylinder coordinates c_k [m]
     cylinder_jacobian: np.ndarray  # (n_a, n) J_a = dc_k/dq [m/rad]
+    contact_position: np.ndarray  # (k, 3) world position of each contact frame [m]
+    contact_jacobian: np.ndarray  # (k, 3, n) its linear Jacobian [m/rad]
     time_terms: np.ndarray  # (3 + (C + 1) n_v,) force, plant_faults, matched at time_terms_at
     force: np.ndarray  # (3,) external force F_d(t) [N]
     plant_faults: np.ndarray  # (C, n_v) plant fault channels at t [channel units]
@@ -183,6 +198,7 @@ class PlantWorkspace(NamedTuple):
     stage: np.ndarray  # (m,) RK4 / BS3 stage state
     step_state: np.ndarray  # (5,) BS3: next step [s], accepted, rejected, failed, worst index
     error_scale: np.ndarray  # (m,) BS3 absolute-error scale (`error_scale`) [SI]
+    contact_force: np.ndarray  # (k, 3) scratch: each contact's world-frame force [N]
 
 
 def pivot_frame_names(robot: Robot) -> tuple[list[str], np.ndarray, np.ndarray, int]:
@@ -241,7 +257,8 @@ def joint_count(params: Plant) -> int:
 def make_workspace(params: Plant) -> PlantWorkspace:
     """Allocate the scratch arrays for a plant once."""
     n, n_v = joint_count(params), params.actuators.area_cap.shape[0]
-    shapes = kinematics_shapes(n, params.cylinders.area_cap.shape[0], n_v)
+    k = contact_count(params.contacts)
+    shapes = kinematics_shapes(n, params.cylinders.area_cap.shape[0], n_v, k)
     kinematics = np.zeros(layout_size(shapes))
     time_terms = np.zeros(layout_size(time_term_shapes(n_v)))
     size = state_size(params.valve, n)
@@ -258,4 +275,5 @@ def make_workspace(params: Plant) -> PlantWorkspace:
         stage=np.zeros(size),
         step_state=np.zeros(5),
         error_scale=error_scale(params),
+        contact_force=np.zeros((k, 3)),
     )

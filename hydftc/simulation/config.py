@@ -31,6 +31,7 @@ from hydftc.core.resources import CONFIGS, resolve
 from hydftc.core.schema import INF, Field, nonnegative, per_joint, positive
 from hydftc.faults import DEFAULT_TYPE, fault_types, upgraded_entry
 from hydftc.plant.integrator import INTEGRATORS
+from hydftc.scenario.contact import CONTACT_KINDS, check_contact_frames, contact_kinds
 
 #: Deepest nesting of tables and arrays accepted in a TOML file (the schema needs 4; the margin
 #: keeps every recursive step far below Python's recursion limit of 1000).
@@ -59,6 +60,8 @@ class Tagged:
 
 
 FAULT_SCHEMA = Tagged("type", DEFAULT_TYPE, fault_types, upgraded_entry)
+#: One `[[contact]]` entry: its fields depend on its kind (`hydftc.scenario.contact`).
+CONTACT_SCHEMA = Tagged("kind", CONTACT_KINDS[0], contact_kinds)
 
 DIFFERENTIATOR_SCHEMA: dict[str, Field] = {
     "order": Field("int", 2, "", 1, 2),
@@ -107,6 +110,7 @@ SCHEMA: dict[str, Any] = {
         },
     },
     "faults": [FAULT_SCHEMA],
+    "contact": [CONTACT_SCHEMA],
     "valve": {  # the true plant's valves (hydftc.actuators.valve); controller.valve_model = "lag"
         # makes them the controller's nominal spool too (hydftc.controllers.spool)
         "model": Field("str", "ideal", choices=VALVE_MODELS),
@@ -327,6 +331,7 @@ def load_config(path: str | Path, overrides: Mapping[str, Any] | None = None) ->
         raise ConfigError(f"{path}: {err}") from None
     resolved = resolve_config(data, path.parent, str(path))
     check_reference_against_urdf(resolved, str(path))
+    check_contacts_against_urdf(resolved, str(path))
     return resolved
 
 
@@ -461,6 +466,28 @@ def check_reference_against_urdf(config: Mapping[str, Any], source: str) -> None
         check_reference_range(config, joints.names, joints.lower, joints.upper, urdf.name)
     except ConfigError as err:
         raise ConfigError(f"{source}: {err}") from None
+
+
+def check_contacts_against_urdf(config: Mapping[str, Any], source: str) -> None:
+    """Every `[[contact]]` frame is a frame of ``robot.urdf``, when the config is loaded.
+
+    A robot file that does not load is left to `build_scenario`, as for the reference.
+
+    Raises:
+        ConfigError: ``source: contact[k].frame = ... is not a frame of the robot; frames: ...``.
+    """
+    if not config.get("contact"):
+        return
+    from hydftc.model.urdfdom import build_model  # lazy: pinocchio only once a robot is read
+
+    urdf = Path(config["robot"]["urdf"])
+    if not urdf.is_file():
+        return
+    try:
+        model = build_model(urdf)
+    except HydftcError:
+        return
+    check_contact_frames(config["contact"], [f.name for f in model.frames], source)
 
 
 def with_includes(data: dict, path: Path) -> dict:

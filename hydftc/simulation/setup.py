@@ -15,6 +15,7 @@ from hydftc.faults import Fault, fault_table, parse_faults, quiet_table
 from hydftc.model.robot import Robot, load_robot
 from hydftc.plant.build import build_plant
 from hydftc.plant.parameters import PlantDescription
+from hydftc.scenario.contact import check_contact_frames
 from hydftc.scenario.disturbances import Disturbances, matched_coupling
 from hydftc.scenario.profiles import PROFILE_CODES
 from hydftc.scenario.reference import SinusoidReference, reference_at
@@ -159,12 +160,15 @@ def build_scenario(config: dict, robot: Robot | None = None) -> Scenario:
         "stop_at_limit": sim["on_limit"] == "stop",
     }
     valves = build_valves(config, len(robot.valve_actuators))
+    contacts = config.get("contact", [])
+    check_contact_frames(contacts, [f.name for f in robot.model.frames], robot.path.name)
     plant = build_plant(
         robot, true_act, dist, per_joint("mismatch.mass_scale", mismatch["mass_scale"], robot.n),
-        **common, valves=valves,
+        **common, valves=valves, contacts=contacts,
     )
     model = build_plant(robot, actuator_arrays(robot), quiet(dist), None, **common,
                         valves=ideal_valves(len(robot.valve_actuators)))  # the controller's static
+    # valves, and no contact: the controllers never know the contact forces
     reference = build_reference(config, robot.n)
     x0 = initial_state(config, robot, reference)
     if valves.second_order:  # spool at rest at its null
