@@ -22,6 +22,7 @@ from hydftc.faults.channels import N_PLANT_CHANNELS
 from hydftc.faults.table import channel_value
 from hydftc.model.robot import Robot
 from hydftc.plant.parameters import Plant, PlantWorkspace
+from hydftc.scenario.contact import contact_count, contact_force
 from hydftc.scenario.profiles import profile_value
 
 
@@ -88,8 +89,8 @@ def oracle_derivative(
     ])
     valve = np.array(robot.valve_groups.valve_of)  # (n_a,): each cylinder at its valve's pressures
     piston = cyl.area_cap * p1[valve] - cyl.area_rod * p2[valve] - friction_act + stops
-    tau = (jac.T @ piston + ee_jacobian.T @ force - friction_joint
-           - robot.coriolis(q, v) - robot.gravity(q))
+    tau = (jac.T @ piston + ee_jacobian.T @ force + _contact_torque(robot, params, q, v)
+           - friction_joint - robot.coriolis(q, v) - robot.gravity(q))
     # a valve's chambers are its cylinders' summed (stiff lines, docs/assumptions.md A100)
     gain = cyl.volume_gain * (c - cyl.mid_length)  # (n_a,): 0 for a motor's constant volumes
     v1 = np.bincount(valve, cyl.volume_cap + cyl.area_cap * gain, minlength=n_v)  # (n_v,)
@@ -104,6 +105,19 @@ def oracle_derivative(
     qdd = np.linalg.solve(robot.mass_matrix(q), tau)
     out[:end] = np.concatenate([v, qdd, rates[:, 0], rates[:, 1]])
     return out
+
+
+def _contact_torque(robot: Robot, params: Plant, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """J_p^T F (n,) [N m] of every contact, its frame's placement and Jacobian by Pinocchio."""
+    contacts = params.contacts
+    law = getattr(contact_force, "py_func", contact_force)  # the law itself, in Python
+    tau, force = np.zeros(robot.n), np.zeros(3)
+    for c in range(contact_count(contacts)):
+        name = robot.model.frames[int(contacts.model_frame[c])].name
+        jacobian = robot.frame_jacobian(name, q)[:3]  # (3, n)
+        law(contacts, c, robot.frame_position(name, q), jacobian, v, force)
+        tau += jacobian.T @ force
+    return tau
 
 
 def _pressure_rates(

@@ -37,7 +37,8 @@ Layout (format ``hydftc-run``, version `FORMAT_VERSION`)::
         "m^3/(s sqrt(Pa))" for a leakage, "Pa", "V", "rad", "-"; its ``unit`` says so);
         measured_position [rad], measured_pressure_cap [Pa],
         measured_pressure_rod [Pa] (what the controller saw; optional: older records lack
-        them and read back NaN)
+        them and read back NaN), contact_force (R, 3 k) [N]: the world-frame force (x, y, z)
+        of each ``contact[k]`` (optional likewise; no column without contact)
     /full_rate/            one row per controller sample (what the metrics use)
         time (N,) [s], error (N, n) [rad]
     /signals/              (version 2) extra named signals, any number, e.g. a fault's true
@@ -77,6 +78,7 @@ import numpy as np
 from hydftc.core.atomic import atomic_target
 from hydftc.core.errors import HydftcError, RecordError
 from hydftc.faults import fault_labels, fault_units
+from hydftc.scenario.contact import contact_labels
 from hydftc.simulation.runner import loop_settings
 from hydftc.simulation.trace import Trace
 from hydftc.version import __version__
@@ -107,7 +109,8 @@ class Field(NamedTuple):
         symbol: The paper's symbol; the `to_pandas` column stem.
         unit: SI unit.
         description: What the signal is.
-        columns: "joint", "actuator" or "fault" (one per ``faults[k]``): what its columns are
+        columns: "joint", "actuator", "fault" (one per ``faults[k]``) or "contact" (x, y, z of
+            each ``contact[k]``): what its columns are
             ("" for a time axis).
     """
 
@@ -151,13 +154,16 @@ FIELDS = (
           "chamber-1 pressure as measured", "actuator"),
     Field("measured_pressure_rod", "record/measured_pressure_rod", "P2_meas", "Pa",
           "chamber-2 pressure as measured", "actuator"),
+    Field("contact_force", "record/contact_force", "F_c", "N",
+          "world-frame contact force (x, y, z) of each [[contact]], true plant", "contact"),
     Field("error_time", "full_rate/time", "t", "s", "controller sample time", ""),
     Field("error", "full_rate/error", "e", "rad", "tracking error q - q_d"),
 )
 #: Fields with one row per record period, except time (the record-rate signals).
-SIGNALS = FIELDS[1:18]
+SIGNALS = FIELDS[1:19]
 #: Datasets a record written before they existed lacks (read back as NaN).
-OPTIONAL_PATHS = frozenset(f.path for f in FIELDS if f.name.startswith("measured_"))
+OPTIONAL_PATHS = frozenset(f.path for f in FIELDS
+                           if f.name.startswith("measured_") or f.name == "contact_force")
 _ROOT_ATTRS = ("format", "format_version", "controller", "backend", "wall_time", "noise_seed",
                "config", "metrics", "joint_names", "actuator_names", "versions")
 
@@ -248,6 +254,8 @@ def _column_names(spec: Field, contents: RecordContents) -> list[str]:
         return list(contents.joint_names)
     if spec.columns == "fault":
         return fault_labels(contents.config.get("faults", []))
+    if spec.columns == "contact":
+        return contact_labels(contents.config.get("contact", []))
     return list(contents.actuator_names) if spec.columns == "actuator" else []
 
 
@@ -379,13 +387,14 @@ def _check_time(values: np.ndarray, path: Path, dataset: str) -> None:
 
 
 def _read_trace(
-    handle: h5py.File, path: Path, rows: int, samples: int, n: int, faults: int, valves: int
+    handle: h5py.File, path: Path, rows: int, samples: int, n: int, faults: int, valves: int,
+    contacts: int = 0,
 ) -> Trace:
     """The Trace datasets, each checked against the shape the config and names imply."""
     import h5py
 
     arrays = {}
-    widths = {"fault": faults, "actuator": valves}
+    widths = {"fault": faults, "actuator": valves, "contact": 3 * contacts}
     for f in FIELDS:
         count = samples if f.path.startswith("full_rate/") else rows
         width = widths.get(f.columns, n)
@@ -456,7 +465,7 @@ def _contents(handle: h5py.File, path: Path) -> RecordContents:
                           "least one per joint")
     rows, samples = _check_config(config, path)
     trace = _read_trace(handle, path, rows, samples, len(joints), len(config.get("faults", [])),
-                        len(actuators))
+                        len(actuators), len(config.get("contact", [])))
     metrics_error = handle.attrs.get("metrics_error")
     return RecordContents(
         controller=str(_attr(handle, "controller")),

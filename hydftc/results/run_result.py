@@ -40,6 +40,7 @@ from hydftc.results.record import (
     versions,
     write_record,
 )
+from hydftc.scenario.contact import contact_labels
 from hydftc.simulation.runner import SimulationOutput, prepare, run_closed_loop
 from hydftc.simulation.setup import Scenario
 from hydftc.simulation.trace import Trace
@@ -174,6 +175,8 @@ class RunResult:
     def _names_of(self, columns: str) -> tuple[str, ...]:
         if columns == "fault":
             return tuple(fault_labels(self.config.get("faults", [])))
+        if columns == "contact":
+            return tuple(contact_labels(self.config.get("contact", [])))
         return self.actuator_names if columns == "actuator" else self.joint_names
 
     def _record_rows(self) -> np.ndarray:

@@ -81,6 +81,12 @@ def contact_count(contacts: Contacts) -> int:
     return int(contacts.kind.shape[0])
 
 
+def contact_labels(entries: list[dict]) -> list[str]:
+    """The record's column names of the contact forces: "contact[k] frame x|y|z" (3 k)."""
+    return [f"contact[{k}] {entry['frame']} {axis}"
+            for k, entry in enumerate(entries) for axis in "xyz"]
+
+
 def no_contacts() -> Contacts:
     """No contact: the plant of every scenario without `[[contact]]`."""
     return make_contacts([], np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64))
@@ -196,7 +202,12 @@ def contact_force(
         v: Joint velocities (n,) [rad/s].
         out: The force (3,) [N].
     """
-    velocity = (_row_dot(jacobian, 0, v), _row_dot(jacobian, 1, v), _row_dot(jacobian, 2, v))
+    vx = vy = vz = 0.0  # v_p = J_p v (3,) [m/s]
+    for j in range(v.shape[0]):
+        vx += jacobian[0, j] * v[j]
+        vy += jacobian[1, j] * v[j]
+        vz += jacobian[2, j] * v[j]
+    velocity = (vx, vy, vz)
     normal = contacts.normal
     gap = ((position[0] - contacts.point[c, 0]) * normal[c, 0]
            + (position[1] - contacts.point[c, 1]) * normal[c, 1]
@@ -227,11 +238,3 @@ def contact_force(
     for k in range(3):
         out[k] = support * normal[c, k] - scale * tangential[k]
 
-
-@per_sample
-def _row_dot(jacobian: np.ndarray, row: int, v: np.ndarray) -> float:
-    """Row `row` of jacobian (3, n) times v (n,)."""
-    total = 0.0
-    for j in range(v.shape[0]):
-        total += jacobian[row, j] * v[j]
-    return total

@@ -18,9 +18,11 @@ from hydftc.controllers.registry import registry as default_registry
 from hydftc.core.deprecation import renamed_attributes, warn_renamed
 from hydftc.core.errors import ConfigError, SimulationError
 from hydftc.plant.checks import STATUS_OK, describe_failure, recorded_end_stop_events
+from hydftc.plant.contacts import recorded_contact_forces
 from hydftc.plant.integrator import ACCEPTED, INTEGRATORS, REJECTED, RK4, StepControl
 from hydftc.plant.kernels import compile_plant
 from hydftc.plant.parameters import PlantParams, make_workspace
+from hydftc.scenario.contact import contact_count
 from hydftc.simulation.closed_loop import (
     LoopSettings,
     Truth,
@@ -175,8 +177,9 @@ def prepare(
         plant, make_workspace(plant), model, make_workspace(model), scenario.reference,
     )
     records = (settings.samples - 1) // settings.record_every + 1
-    check_trace_memory(n, records, settings.samples, available_memory(), n_v)
-    trace = allocate_trace(n, records, settings.samples, len(scenario.faults), n_v)
+    contacts = contact_count(plant.contacts)
+    check_trace_memory(n, records, settings.samples, available_memory(), n_v, contacts)
+    trace = allocate_trace(n, records, settings.samples, len(scenario.faults), n_v, contacts)
     buf = make_buffers(n, scenario.initial_state.shape[0], n_v)
     x = scenario.initial_state.copy()
     compiled = compiled_law(controller, law) if backend == "compiled" else None
@@ -251,6 +254,8 @@ def run_closed_loop(
         raise SimulationError(f"{controller}: {message}")
     end_stops = () if run.plant.stop_at_limit else recorded_end_stop_events(
         run.plant, cylinders, run.trace.time, run.trace.position)
+    run.trace.contact_force[:] = recorded_contact_forces(run.plant, run.trace.position,
+                                                         run.trace.velocity)
     return SimulationOutput(controller, run.scenario.config, run.trace, wall, run.backend,
                             tuple(robot.joint_names), actuators, end_stops,
                             plant_steps(run.settings, run.truth, done))

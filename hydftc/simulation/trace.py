@@ -44,6 +44,8 @@ class Trace(NamedTuple):
             the measurement noise and the sensor faults (`position` is the true state).
         measured_pressure_cap: P1 as measured (R, n_v) [Pa].
         measured_pressure_rod: P2 as measured (R, n_v) [Pa].
+        contact_force: World-frame force (x, y, z) of each contact (R, 3 k) [N], from the
+            recorded true state (`hydftc.plant.contacts`); no column without contact.
         error_time: Controller sample times (N,) [s].
         error: Tracking error q - q_d at every controller sample (N, n) [rad].
     """
@@ -66,6 +68,7 @@ class Trace(NamedTuple):
     measured_position: np.ndarray
     measured_pressure_cap: np.ndarray
     measured_pressure_rod: np.ndarray
+    contact_force: np.ndarray
     error_time: np.ndarray
     error: np.ndarray
 
@@ -77,11 +80,13 @@ MEASURED_SIGNALS = ("measured_position", "measured_pressure_cap", "measured_pres
 
 
 def allocate_trace(
-    n: int, records: int, samples: int, faults: int = 0, valves: int | None = None
+    n: int, records: int, samples: int, faults: int = 0, valves: int | None = None,
+    contacts: int = 0,
 ) -> Trace:
     """Arrays for `records` recorded rows and `samples` controller samples, NaN-filled.
 
-    n joints and `valves` valves (None: n), the columns of each signal (`JOINT_SIGNALS`).
+    n joints, `valves` valves (None: n) and `contacts` contacts: the columns of each signal
+    (`JOINT_SIGNALS`).
     """
     n_v = n if valves is None else valves
     row = {name: np.full((records, n if name in JOINT_SIGNALS else n_v), np.nan)
@@ -93,6 +98,7 @@ def allocate_trace(
         measured_position=np.full((records, n), np.nan),
         measured_pressure_cap=np.full((records, n_v), np.nan),
         measured_pressure_rod=np.full((records, n_v), np.nan),
+        contact_force=np.full((records, 3 * contacts), np.nan),
         error_time=np.full(samples, np.nan),
         error=np.full((samples, n), np.nan),
     )
@@ -105,14 +111,14 @@ def truncate(trace: Trace, records: int, samples: int) -> Trace:
 
 
 def trace_bytes(
-    n: int, records: int, samples: int, valves: int | None = None
+    n: int, records: int, samples: int, valves: int | None = None, contacts: int = 0
 ) -> tuple[int, int]:
     """Memory of `allocate_trace`'s arrays [bytes]: (record rows, controller samples)."""
     n_v = n if valves is None else valves
     signals = len(Trace._fields[1:14])
     measured_valve = len(MEASURED_SIGNALS) - 1  # P1 and P2 per valve; q per joint
     per_row = (1 + n * (len(JOINT_SIGNALS) + 1)
-               + n_v * (signals - len(JOINT_SIGNALS) + measured_valve))
+               + n_v * (signals - len(JOINT_SIGNALS) + measured_valve) + 3 * contacts)
     per_sample = 1 + n  # error_time + error
     return VALUE_BYTES * records * per_row, VALUE_BYTES * samples * per_sample
 
@@ -132,7 +138,8 @@ def available_memory() -> int | None:
 
 
 def check_trace_memory(
-    n: int, records: int, samples: int, available: int | None, valves: int | None = None
+    n: int, records: int, samples: int, available: int | None, valves: int | None = None,
+    contacts: int = 0,
 ) -> None:
     """Refuse a trace larger than `TRACE_MEMORY_SHARE` of the available memory.
 
@@ -142,11 +149,12 @@ def check_trace_memory(
         samples: Controller samples.
         available: Available memory [bytes] (None: unknown, no check).
         valves: Number of valves (None: n).
+        contacts: Number of contacts.
 
     Raises:
         ConfigError: With the estimate, the memory available and the settings to change.
     """
-    rows, errors = trace_bytes(n, records, samples, valves)
+    rows, errors = trace_bytes(n, records, samples, valves, contacts)
     if available is None or rows + errors <= TRACE_MEMORY_SHARE * available:
         return
     raise ConfigError(
