@@ -54,6 +54,11 @@ def generic_kinematics(params, rb, positions, jacobians, q, v, work):
     for k in range(3):
         for j in range(q.shape[0]):
             work.end_effector_jacobian[k, j] = jacobians[params.end_effector_frame, k, j]
+    for c in range(params.contacts.frame.shape[0]):  # the contact frames (none: nothing)
+        for k in range(3):
+            work.contact_position[c, k] = positions[params.contacts.frame[c], k]
+            for j in range(q.shape[0]):
+                work.contact_jacobian[c, k, j] = jacobians[params.contacts.frame[c], k, j]
 
 
 @nb.njit
