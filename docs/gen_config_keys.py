@@ -17,6 +17,7 @@ from typing import Any
 
 from hydftc.core.schema import Field
 from hydftc.faults import COMMON_FIELDS, fault_types
+from hydftc.scenario.contact import contact_kinds
 from hydftc.simulation.config import SCHEMA, Tagged
 
 PAGE = Path(__file__).parent / "guide" / "config-keys.md"
@@ -120,7 +121,7 @@ def schema_keys(
         elif isinstance(value, Mapping):
             yield from schema_keys(value, key + ".")
         elif isinstance(value, list) and value and isinstance(value[0], Tagged):
-            continue  # the faults: one table per fault type below
+            continue  # the faults and contacts: one table per type or kind below
         else:
             raise TypeError(f"{key}: unexpected schema entry {value!r}")
 
@@ -227,7 +228,42 @@ def render() -> str:
             if key in COMMON_FIELDS:
                 continue
             lines.append(_row(f"faults[].{key}", field, ONE, ""))
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines + _contact_lines()) + "\n"
+
+
+#: Notes on the `[[contact]]` keys (docs/assumptions.md A160-A162).
+CONTACT_NOTES = {
+    "kind": "`plane`: ground with friction (A160, A161); `soil`: cutting resistance (A162)",
+    "frame": "a URDF link or frame of the robot; its origin is the contact point",
+    "point": "a point of the plane, world frame",
+    "normal": "the plane's normal, out of the ground (normalised when read)",
+    "stiffness": "normal stiffness k",
+    "damping": "Hunt-Crossley alpha: F_n = max(0, k d (1 + alpha d_dot))",
+    "slip_velocity": "regularisation v_s of the friction (plane) or the resistance (soil)",
+    "friction": "Coulomb coefficient mu",
+    "width": "cutting width w of the bucket",
+    "density": "soil density rho (unit weight rho g)",
+    "cohesion": "soil cohesion c",
+    "weight_factor": "N_gamma of the Fundamental Earthmoving Equation",
+    "cohesion_factor": "N_c",
+    "inertia_factor": "N_a of McKyes' inertial term",
+}
+
+
+def _contact_lines() -> list[str]:
+    """The `[[contact]]` section: the fields of each kind."""
+    lines = [
+        "",
+        "## `[[contact]]`",
+        "",
+        "Each contact of the true plant with the ground or soil is one `[[contact]]` table;",
+        "`kind` selects its schema. The controllers and diagnosers never see the force.",
+    ]
+    for name in contact_kinds.names():
+        lines += ["", f"### `kind = \"{name}\"`", "", *HEADER]
+        for key, field in contact_kinds.schema(name).items():
+            lines.append(_row(f"contact[].{key}", field, ONE, CONTACT_NOTES[key]))
+    return lines
 
 
 def main() -> int:
