@@ -40,12 +40,16 @@ ALL_FAULTS = {"faults": [
      "profile": "step", "onset": 45.0, "magnitude": -0.05},
 ]}
 PAPER = REPO / "configs" / "paper_tables.toml"
+# The leg standing on the floor (issue 23), and the same run without the floor.
+STANCE = REPO / "configs" / "leg_contact.toml"
 # Today's integration before issue 15 (RK4 at 50 us): measured beside the default in one run.
 TODAY = {"simulation.integrator": "rk4", "simulation.plant_step": 5e-5}
 CASES = (  # (label, config, {backend: simulated duration [s]}, overrides)
     ("hyq_leg", PAPER, {"compiled": 100.0, "python": 0.5, "oracle": 0.1}, {}),
     ("hyq_today", PAPER, {"compiled": 100.0}, TODAY),
     ("hyq_faults", PAPER, {"compiled": 100.0}, ALL_FAULTS),
+    ("hyq_stance", STANCE, {"compiled": 30.0}, {"contact": []}),
+    ("hyq_contact", STANCE, {"compiled": 30.0}, {}),
     ("planar3", REPO / "benchmarks" / "planar3.toml",
      {"compiled": 10.0, "python": 0.5, "oracle": 0.1}, {}),
     ("p3_today", REPO / "benchmarks" / "planar3.toml", {"compiled": 10.0}, TODAY),

@@ -12,6 +12,8 @@ Figures (file stem: content, one subplot per joint or actuator, unit):
 * ``fig12_pressures_<actuator>``: P1 and P2 of actuator 1; ``fig13_pressures_<actuator>``
   for actuator 2 (and any further actuator) [bar]
 * ``fig14_control``: valve voltage u [V]
+* ``contact_forces`` (runs with ``[[contact]]`` only): x, y and z of each contact's world-frame
+  force, true plant [N]
 
 Controllers: each has a fixed colour and place whatever the order the runs are given in: the
 paper's three first (proposed, bc2, bca), then the others by name (`controller_order`,
@@ -415,7 +417,24 @@ def plot_control(records: Sequence[RunLike]) -> Plot:
                                      _actuator_panels(records, (Line("command", "u"),))))
 
 
-_OVERVIEW = {"tracking": plot_tracking, "errors": plot_errors, "control": plot_control}
+def plot_contact(records: Sequence[RunLike]) -> Plot:
+    """Contact forces: x, y and z of each `[[contact]]`'s world-frame force [N]."""
+    _check(records)
+    panels = tuple(
+        Panel(3 * k + axis, f"contact {k + 1} ({entry['kind']} at {entry['frame']}): F_{name}",
+              (Line("contact_force", f"F_{name}"),))
+        for k, entry in enumerate(records[0].config.get("contact", []))
+        for axis, name in enumerate("xyz"))
+    return _draw(records, FigureSpec("contact_forces", "Contact forces (world frame, true plant)",
+                                     "F [N]", 1.0, panels))
+
+
+def _has_contact(records: Sequence[RunLike]) -> bool:
+    return bool(records[0].config.get("contact"))
+
+
+_OVERVIEW = {"tracking": plot_tracking, "errors": plot_errors, "control": plot_control,
+             "contact": plot_contact}
 _DETAIL = {"detection": plot_detection, "leakage": plot_leakage,
            "mismatched": plot_mismatched, "matched": plot_matched}
 
@@ -424,7 +443,8 @@ def figure_kinds(records: Sequence[RunLike]) -> list[str]:
     """Names of the figures of `records`, in order (``pressures_<actuator>`` per actuator)."""
     _check(records)
     return ["tracking", "errors", *_DETAIL,
-            *(f"pressures_{name}" for name in records[0].actuator_names), "control"]
+            *(f"pressures_{name}" for name in records[0].actuator_names), "control",
+            *(["contact"] if _has_contact(records) else [])]
 
 
 def figure(records: Sequence[RunLike], kind: str, controllers: Sequence[str] | None = None
@@ -459,7 +479,7 @@ def all_plots(records: Sequence[RunLike], controllers: Sequence[str] | None = No
     detail = chosen if controllers is not None else detail_runs(chosen)
     return [plot_tracking(chosen), plot_errors(chosen),
             *(draw(detail) for draw in _DETAIL.values()), *plot_pressures(detail),
-            plot_control(chosen)]
+            plot_control(chosen), *([plot_contact(chosen)] if _has_contact(chosen) else [])]
 
 
 def plot_records(

@@ -102,6 +102,12 @@ LINKAGE_BARS = ("rocker", "coupler")
 ACTUAL_PATH_COLOR = 0xff7f0e
 REFERENCE_PATH_COLOR = 0x2ca02c
 TARGET_RADIUS = 0.015
+#: Drawn length of the largest contact force of a run [m], and the arrow's shaft radius and head
+#: (drawing only).
+FORCE_ARROW_LENGTH = 0.25
+FORCE_ARROW_RADIUS = 0.006
+FORCE_ARROW_HEAD = 0.03
+FORCE_ARROW_COLOR = 0xd62728
 """Radius of the reference-position marker [m]."""
 TARGET_OPACITY = 0.5
 CAMERA_DISTANCE = 1.5
@@ -295,6 +301,7 @@ class ReplayData(NamedTuple):
         desired: Desired positions q_d (F, n) [rad].
         pressure_difference: P1 - P2 per actuator (F, n) [Pa].
         fault_state: 0 healthy, 1 under fault, 2 switch set without a fault (F, n).
+        contact_force: World-frame force of each contact (F, 3 k) [N] (none: no column).
     """
 
     time: np.ndarray
@@ -302,6 +309,7 @@ class ReplayData(NamedTuple):
     desired: np.ndarray
     pressure_difference: np.ndarray
     fault_state: np.ndarray
+    contact_force: np.ndarray | None = None
 
 
 def frame_rows(time: np.ndarray, fps: int) -> np.ndarray:
@@ -354,6 +362,7 @@ def replay_data(
         desired=trace.desired[rows],
         pressure_difference=trace.pressure_cap[rows] - trace.pressure_rod[rows],
         fault_state=fault_state(trace, rows, concerns),
+        contact_force=trace.contact_force[rows],
     )
 
 
@@ -706,6 +715,7 @@ def _draw_run(
             mg.Cylinder(cyl.rod_length, cyl.rod_radius), mg.MeshPhongMaterial(color=ROD_COLOR))
     _draw_bars(root, linkages)
 
+    contact_frames, forces, arrow_scale = _draw_contacts(root, shown, robot, data)
     frame = model.getFrameId(robot.end_effector)
     foot = np.empty((len(data.time), 3))  # (F, 3) [m]
     target = np.empty((len(data.time), 3))  # (F, 3) [m]
@@ -732,6 +742,9 @@ def _draw_run(
             pose = np.eye(4)
             pose[:3, 3] = target[k]
             f["reference_marker"].set_transform(pose)
+            for c, fid in enumerate(contact_frames):
+                _pose_arrow(f["contacts"][f"contact{c}"], pdata.oMf[fid].translation,
+                            forces[k, 3 * c : 3 * c + 3] * arrow_scale)
     _animate_colours(anim, root, [d for d, _ in bodies], colour, len(palette))
 
     paths = root["paths"]
@@ -751,6 +764,44 @@ def _draw_run(
     reach = np.vstack([foot, target, lows, np.zeros((1, 3)), *fixed])
     actuators = tuple(a.name for a in robot.valve_actuators)
     return Drawn(shown.label, data, actuators, reach)
+
+
+def _draw_contacts(
+    root: meshcat.Visualizer, shown: Shown, robot: Robot, data: ReplayData
+) -> tuple[list[int], np.ndarray, float]:
+    """An arrow per `[[contact]]` of the run: (frame ids, forces (F, 3 k) [N], m per N).
+
+    The largest force of the run is drawn `FORCE_ARROW_LENGTH` long; a frame without a
+    recorded force (NaN) draws no arrow.
+    """
+    entries = shown.config.get("contact", [])
+    if not entries or data.contact_force is None or data.contact_force.shape[1] != 3 * len(entries):
+        return [], np.zeros((len(data.time), 0)), 0.0
+    forces = np.nan_to_num(data.contact_force)  # (F, 3 k) [N]
+    largest = float(np.max(np.linalg.norm(forces.reshape(len(forces), -1, 3), axis=2),
+                           initial=0.0))
+    for c in range(len(entries)):
+        arrow = root["contacts"][f"contact{c}"]
+        material = mg.MeshPhongMaterial(color=FORCE_ARROW_COLOR)
+        arrow["shaft"].set_object(mg.Cylinder(1.0, FORCE_ARROW_RADIUS), material)
+        arrow["head"].set_object(
+            mg.Cylinder(FORCE_ARROW_HEAD, 0.0, radiusTop=0.0,
+                        radiusBottom=2.5 * FORCE_ARROW_RADIUS), material)
+    frames = [robot.model.getFrameId(e["frame"]) for e in entries]
+    return frames, forces, FORCE_ARROW_LENGTH / largest if largest > 0.0 else 0.0
+
+
+def _pose_arrow(node: Any, start: np.ndarray, vector: np.ndarray) -> None:
+    """An arrow (shaft scaled to |vector|, head at its end) from `start` along `vector` [m]."""
+    length = float(np.linalg.norm(vector))
+    direction = vector / length if length > 0.0 else np.array([0.0, 0.0, 1.0])
+    shaft = segment_transform(start, direction, max(length, 1e-6))
+    shaft[:3, 1] *= max(length, 1e-6)  # the unit-height shaft stretched along its axis
+    node["shaft"].set_transform(shaft)
+    head = segment_transform(start + direction * length, direction, FORCE_ARROW_HEAD)
+    if length == 0.0:
+        head[:3, :3] *= 1e-6  # no force: no head
+    node["head"].set_transform(head)
 
 
 def _draw_bars(root: meshcat.Visualizer, linkages: Sequence[LinkageDrawing]) -> None:
