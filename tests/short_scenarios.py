@@ -16,6 +16,16 @@ SHORT_FIG = {
                {"actuator": "knee_cylinder", "onset": 0.25, "final": 0.7e-9}],
 }
 
+LEG_CONTACT = Path(__file__).parent.parent / "configs" / "leg_contact.toml"
+# 0.2 s of configs/leg_contact.toml (the foot on the floor from the start), no fault.
+SHORT_CONTACT = {
+    "simulation.duration": 0.2,
+    "metrics.healthy_window": [0.05, 0.1],
+    "metrics.faulty_window": [0.1, 0.2],
+    "metrics.transient_window": 0.05,
+    "faults": [],
+}
+
 # One entry of every registered fault type on the leg of PAPER_FIG, a step at 0.2 s (inside
 # SHORT_FIG, after its healthy window). A new type needs an entry here: the tests of compare, of
 # the paper's scenario, of the fault units and of the record's fault columns use each.

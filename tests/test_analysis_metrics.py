@@ -33,6 +33,7 @@ def make_trace(duration: float, error, switch, c_hat, c_true) -> Trace:
     rec["leakage_true"] = c_true(t_rec)
     measured = {name: np.zeros((t_rec.size, 2)) for name in MEASURED_SIGNALS}
     return Trace(time=t_rec, **rec, fault_value=np.zeros((t_rec.size, 0)), **measured,
+                 contact_force=np.zeros((t_rec.size, 0)),
                  error_time=t_err, error=error(t_err))
 
 

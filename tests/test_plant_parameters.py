@@ -21,10 +21,10 @@ from hydftc.plant.parameters import (
 
 
 def test_layout_covers_the_output_without_overlap():
-    for n, n_a in ((1, 1), (2, 2), (5, 7)):
-        layout = kinematics_layout(n, n_a)
+    for n, n_a, k in ((1, 1, 0), (2, 2, 0), (5, 7, 0), (2, 2, 1), (3, 4, 2)):
+        layout = kinematics_layout(n, n_a, contacts=k)
         starts = list(layout[:-1]) + [layout.size]
-        sizes = [n * n, n, n, n * n, 3 * n, n_a, n_a * n]
+        sizes = [n * n, n, n, n * n, 3 * n, n_a, n_a * n, 3 * k, 3 * k * n]  # k contacts last
         assert [b - a for a, b in zip(starts[:-1], starts[1:], strict=True)] == sizes
 
 

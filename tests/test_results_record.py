@@ -7,7 +7,7 @@ import json
 import h5py
 import numpy as np
 import pytest
-from short_scenarios import FAULT_EXAMPLES, PAPER_FIG, SHORT_FIG
+from short_scenarios import FAULT_EXAMPLES, LEG_CONTACT, PAPER_FIG, SHORT_CONTACT, SHORT_FIG
 
 import hydftc
 import hydftc.cli
@@ -424,3 +424,31 @@ def test_named_signals_round_trip(run, tmp_path):
         f["signals/leak"].attrs["rate"] = "hourly"
     with pytest.raises(RecordError, match=r"signals/leak has rate 'hourly'"):
         load_run(tmp_path / "s.h5")
+
+
+@pytest.fixture(scope="module")
+def contact_run():
+    """A short run of the leg standing on the floor (configs/leg_contact.toml)."""
+    return simulate(build_scenario(load_config(LEG_CONTACT, SHORT_CONTACT)), "bc2")
+
+
+def test_contact_force_is_recorded_and_round_trips(contact_run, tmp_path):
+    forces = contact_run.trace.contact_force
+    assert forces.shape == (len(contact_run.trace.time), 3)
+    assert np.isfinite(forces).all() and (forces[:, 2] > 0.0).all()  # the floor pushes up
+    loaded = load_run(contact_run.save(tmp_path / "contact.h5"))
+    np.testing.assert_array_equal(loaded.trace.contact_force, forces)
+    columns = loaded.to_pandas().columns
+    assert "F_c[contact[0] foot z] [N]" in columns
+    with h5py.File(tmp_path / "contact.h5", "r") as f:
+        assert f["record/contact_force"].attrs["unit"] == "N"
+
+
+def test_a_record_without_contact_forces_reads_them_as_nan(contact_run, saved, tmp_path):
+    path = contact_run.save(tmp_path / "older.h5")
+    with h5py.File(path, "a") as f:  # written before contacts were recorded
+        del f["record/contact_force"]
+    older = load_run(path)
+    assert older.trace.contact_force.shape == contact_run.trace.contact_force.shape
+    assert np.isnan(older.trace.contact_force).all()
+    assert saved[1].trace.contact_force.shape == (len(saved[1].trace.time), 0)  # no contact

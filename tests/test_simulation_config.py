@@ -307,3 +307,25 @@ def test_overrides_are_not_modified(paper_config_path):
     faults = [{"actuator": "hip_cylinder", "onset": 40.0, "final": 1e-9}]
     load_config(paper_config_path, {"faults": faults, "faults[0].onset": 45.0})
     assert faults == [{"actuator": "hip_cylinder", "onset": 40.0, "final": 1e-9}]
+
+
+def test_contact_entries_resolve_with_their_kinds_defaults(paper_config_path):
+    config = load_config(paper_config_path, {"contact": [
+        {"frame": "foot", "point": [0.0, 0.0, -0.55]},
+        {"kind": "soil", "frame": "lower_leg", "width": 0.2}]})
+    plane, soil = config["contact"]
+    assert plane["kind"] == "plane" and plane["friction"] == 0.8 and "width" not in plane
+    assert soil["width"] == 0.2 and soil["cohesion"] == 5.0e3 and "friction" not in soil
+
+
+@pytest.mark.parametrize(("entry", "pattern"), [
+    ({"frame": "fot"}, r"paper_tables\.toml: contact\[0\]\.frame = 'fot' is not a frame of the "
+                       r"robot; frames: .*foot.*; did you mean 'foot'\?$"),
+    ({"frame": "foot", "kind": "sand"}, r"contact\[0\]\.kind: unknown contact kind 'sand'"),
+    ({"frame": "foot", "friction": -1.0}, r"contact\[0\]\.friction = -1\.0 is out of range"),
+    ({"frame": "foot", "cohesion": 1.0}, r"unknown key contact\[0\]\.cohesion"),
+    ({"point": [0.0, 0.0, 0.0]}, r"missing required key contact\[0\]\.frame"),
+])
+def test_bad_contact_entries_are_one_line(paper_config_path, entry, pattern):
+    with pytest.raises(ConfigError, match=pattern):
+        load_config(paper_config_path, {"contact": [entry]})

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from short_scenarios import PAPER_FIG, SHORT_FIG
+from short_scenarios import LEG_CONTACT, PAPER_FIG, SHORT_CONTACT, SHORT_FIG
 
 from hydftc import RecordError, build_scenario, cli, load_config, load_run, simulate
 from hydftc.visualisation.plots import (
@@ -214,3 +214,17 @@ def test_cli_run_out(tmp_path):
     loaded = load_run(tmp_path / "rec" / "bc2.h5")
     assert loaded.controller == "bc2" and loaded.config["simulation"]["duration"] == 0.4
     assert loaded.stored_metrics["detection"]["hip_cylinder"]["onset"] == 0.15
+
+
+def test_contact_figure_only_for_runs_with_contact(records):
+    from hydftc.visualisation.plots import figure_kinds, plot_contact
+
+    assert "contact" not in figure_kinds(records)
+    run = simulate(build_scenario(load_config(LEG_CONTACT, SHORT_CONTACT)), "bc2")
+    assert figure_kinds([run])[-1] == "contact"
+    plot = plot_contact([run])
+    axes = plot.figure.axes
+    assert plot.stem == "contact_forces" and len(axes) == 3
+    assert axes[2].get_title() == "contact 1 (plane at foot): F_z"
+    (line,) = axes[2].get_lines()
+    np.testing.assert_array_equal(line.get_ydata(), run.trace.contact_force[:, 2])

@@ -639,3 +639,27 @@ def test_twin_cylinders_are_both_drawn(planar3_twin):
     assert planar3_twin.frame_position("cyl2a_base", q)[1] == pytest.approx(0.03)
     assert planar3_twin.frame_position("cyl2b_base", q)[1] == pytest.approx(-0.03)
     assert left.barrel_length == right.barrel_length
+
+
+def test_contact_force_is_drawn_as_an_arrow_at_its_frame(leg):
+    """The shaft starts at the contact frame, points along F, the largest |F| 0.25 m long."""
+    from hydftc.visualisation.replay import FORCE_ARROW_LENGTH
+
+    rows = 3
+    trace = allocate_trace(leg.n, rows, rows, contacts=1)
+    trace.time[:] = [0.0, 0.1, 0.2]
+    trace.position[:] = [-0.2, 1.4]
+    trace.desired[:] = trace.position
+    trace.pressure_cap[:], trace.pressure_rod[:] = 8e6, 4e6
+    trace.contact_force[:] = [[0.0, 0.0, 100.0], [0.0, 0.0, 200.0], [60.0, 0.0, 80.0]]
+    config = {"contact": [{"kind": "plane", "frame": "foot"}]}
+    by_path = clips(replay_trace(trace, config, robot=leg, fps=10).static_html())
+    shaft = by_path[f"/meshcat/hydftc/{leg.name}/contacts/contact0/shaft"]
+    foot = leg.frame_position("foot", trace.position[0])
+    scale = FORCE_ARROW_LENGTH / 200.0  # [m/N]
+    for frame, force in enumerate(trace.contact_force):
+        length = np.linalg.norm(force) * scale
+        start, end = _segment_ends(shaft, frame, length)
+        np.testing.assert_allclose(start, foot, atol=1e-9)
+        np.testing.assert_allclose(end, foot + force * scale, atol=1e-9)
+        assert track(shaft, ".scale")[frame]["value"][1] == pytest.approx(length)

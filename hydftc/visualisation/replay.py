@@ -792,16 +792,19 @@ def _draw_contacts(
 
 
 def _pose_arrow(node: Any, start: np.ndarray, vector: np.ndarray) -> None:
-    """An arrow (shaft scaled to |vector|, head at its end) from `start` along `vector` [m]."""
+    """An arrow from `start` along `vector` [m]: the unit-height shaft scaled to |vector|.
+
+    An animation frame keeps a pose's position and rotation only, so the length is the shaft's
+    ``scale``; a zero vector shrinks the head to nothing.
+    """
     length = float(np.linalg.norm(vector))
     direction = vector / length if length > 0.0 else np.array([0.0, 0.0, 1.0])
-    shaft = segment_transform(start, direction, max(length, 1e-6))
-    shaft[:3, 1] *= max(length, 1e-6)  # the unit-height shaft stretched along its axis
-    node["shaft"].set_transform(shaft)
+    node["shaft"].set_transform(segment_transform(start, direction, length))
+    node["shaft"].set_property("scale", "vector3", [1.0, max(length, 1e-6), 1.0])
     head = segment_transform(start + direction * length, direction, FORCE_ARROW_HEAD)
-    if length == 0.0:
-        head[:3, :3] *= 1e-6  # no force: no head
     node["head"].set_transform(head)
+    size = 1.0 if length > 0.0 else 1e-6
+    node["head"].set_property("scale", "vector3", [size, size, size])
 
 
 def _draw_bars(root: meshcat.Visualizer, linkages: Sequence[LinkageDrawing]) -> None:
