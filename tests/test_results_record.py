@@ -66,7 +66,8 @@ def test_file_layout_is_self_describing(saved):
         for field in FIELDS:
             dataset = f[field.path]
             assert dataset.attrs["unit"] == field.unit
-            assert dataset.compression == "gzip" and dataset.shuffle
+            if dataset.size:  # one of no columns (no contact here) is stored contiguous
+                assert dataset.compression == "gzip" and dataset.shuffle
         assert f["record/pressure_cap"].attrs["unit"] == "Pa"
         assert f["full_rate/error"].shape[0] == 5 * f["record/time"].shape[0]
 

@@ -67,7 +67,7 @@ def build_plant(
         orifice_transition=float(orifice_transition),
         pressure_tolerance=float(pressure_tolerance),
         valve=valves if valves is not None else ideal_valves(len(robot.valve_actuators)),
-        contacts=make_contacts(list(contacts), contact_frame,
+        contacts=make_contacts(contacts, contact_frame,
                                np.array([robot.model.getFrameId(f) for f in frames],
                                         dtype=np.int64)),
         stop_at_limit=bool(stop_at_limit),

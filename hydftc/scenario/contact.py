@@ -19,6 +19,7 @@ derivative kernel (`hydftc.plant.kernels`).
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -81,7 +82,7 @@ def contact_count(contacts: Contacts) -> int:
     return int(contacts.kind.shape[0])
 
 
-def contact_labels(entries: list[dict]) -> list[str]:
+def contact_labels(entries: Sequence[Mapping[str, Any]]) -> list[str]:
     """The record's column names of the contact forces: "contact[k] frame x|y|z" (3 k)."""
     return [f"contact[{k}] {entry['frame']} {axis}"
             for k, entry in enumerate(entries) for axis in "xyz"]
@@ -138,7 +139,9 @@ class ContactKinds:
 contact_kinds = ContactKinds()
 
 
-def check_contact_frames(entries: list[dict], frames: list[str], source: str) -> None:
+def check_contact_frames(
+    entries: Sequence[Mapping[str, Any]], frames: Sequence[str], source: str
+) -> None:
     """Every `[[contact]]` entry names a frame of the robot.
 
     Raises:
@@ -154,7 +157,7 @@ def check_contact_frames(entries: list[dict], frames: list[str], source: str) ->
             )
 
 
-def _unit_normal(entry: dict, k: int) -> np.ndarray:
+def _unit_normal(entry: Mapping[str, Any], k: int) -> np.ndarray:
     normal = np.asarray(entry["normal"], dtype=float)
     norm = float(np.linalg.norm(normal))
     if norm == 0.0:
@@ -162,7 +165,9 @@ def _unit_normal(entry: dict, k: int) -> np.ndarray:
     return normal / norm
 
 
-def make_contacts(entries: list[dict], frame: np.ndarray, model_frame: np.ndarray) -> Contacts:
+def make_contacts(
+    entries: Sequence[Mapping[str, Any]], frame: np.ndarray, model_frame: np.ndarray
+) -> Contacts:
     """Resolved `[[contact]]` entries as `Contacts` (frames resolved by the plant builder)."""
     k = len(entries)
 
