@@ -2,7 +2,9 @@
 
 For the HyQ leg (configs/paper_tables.toml, proposed controller), the same leg with one fault of
 every built-in type active at once (``hyq_faults``: the paper's two leakage faults replaced by
-`ALL_FAULTS`) and the 3-DOF test chain (benchmarks/planar3.toml) it prints, side by side per
+`ALL_FAULTS`), the leg standing on its floor (configs/leg_contact.toml: ``hyq_contact``, and
+``hyq_stance``, the same run without the floor, its per-step cost's yardstick) and the 3-DOF test
+chain (benchmarks/planar3.toml) it prints, side by side per
 backend (compiled, python, oracle): real-time factor, microseconds per controller step (loop
 wall time / samples), microseconds per plant-derivative evaluation (compiled: a compiled loop of
 `plant_derivative` calls; oracle: `oracle_derivative` called from Python), peak memory of the
