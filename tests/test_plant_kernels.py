@@ -207,7 +207,8 @@ def test_a_compiled_plant_holds_what_compiled_code_reads(leg, quiet_disturbances
     shared = set(PlantParams._fields) & set(PlantDescription._fields)
     # valve: the workspace's state size and the Pinocchio reference plant's spool read it
     # cylinders: the end-stop check reads their strokes
-    assert shared == {"actuators", "cylinders", "disturbances", "orifice_transition",
+    # contacts: the workspace's contact parts and the recorded contact forces read them
+    assert shared == {"actuators", "cylinders", "contacts", "disturbances", "orifice_transition",
                       "pressure_tolerance", "stop_at_limit", "valve"}
     assert all(getattr(params, f) is getattr(description, f) for f in shared)
     again = compile_plant(description)  # same process: the same kernels
