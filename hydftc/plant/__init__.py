@@ -8,6 +8,7 @@ May import the layers up to `scenario` and `faults`; nothing of the estimators o
 from hydftc.core.deprecation import renamed_attributes
 from hydftc.plant.build import build_plant
 from hydftc.plant.checks import STATUS_OK, check_state, describe_failure
+from hydftc.plant.contacts import recorded_contact_forces
 from hydftc.plant.dynamics import plant_derivative, plant_kinematics
 from hydftc.plant.geometry import actuator_geometry
 from hydftc.plant.integrator import (
@@ -41,6 +42,7 @@ __all__ = [
     "plant_derivative",
     "plant_kinematics",
     "oracle_derivative",
+    "recorded_contact_forces",
     "rk4_step",
 ]
 

@@ -1,10 +1,18 @@
-"""Scenario elements: reference trajectory, disturbances and time profiles.
+"""Scenario elements: reference trajectory, disturbances, contacts and time profiles.
 
 Shares its level with `faults` (a fault's time profile is a scenario profile, and the
 disturbances carry the fault table). May import `core`, `compiler`, `model`, `actuators`
 and `faults`.
 """
 
+from hydftc.scenario.contact import (
+    CONTACT_KINDS,
+    Contacts,
+    contact_force,
+    contact_kinds,
+    make_contacts,
+    no_contacts,
+)
 from hydftc.scenario.disturbances import (
     MATCHED_INTERPRETATIONS,
     Disturbances,
@@ -16,14 +24,20 @@ from hydftc.scenario.profiles import PROFILE_CODES, SATURATED_EXPONENT, profile_
 from hydftc.scenario.reference import SinusoidReference, reference_at, reference_position
 
 __all__ = [
+    "CONTACT_KINDS",
     "MATCHED_INTERPRETATIONS",
     "PROFILE_CODES",
     "SATURATED_EXPONENT",
+    "Contacts",
     "Disturbances",
     "SinusoidReference",
+    "contact_force",
+    "contact_kinds",
     "external_force",
+    "make_contacts",
     "matched_coupling",
     "matched_disturbances",
+    "no_contacts",
     "profile_value",
     "reference_at",
     "reference_position",
