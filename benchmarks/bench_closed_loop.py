@@ -2,7 +2,9 @@
 
 For the HyQ leg (configs/paper_tables.toml, proposed controller), the same leg with one fault of
 every built-in type active at once (``hyq_faults``: the paper's two leakage faults replaced by
-`ALL_FAULTS`) and the 3-DOF test chain (benchmarks/planar3.toml) it prints, side by side per
+`ALL_FAULTS`), the leg standing on its floor (configs/leg_contact.toml: ``hyq_contact``, and
+``hyq_stance``, the same run without the floor, its per-step cost's yardstick) and the 3-DOF test
+chain (benchmarks/planar3.toml) it prints, side by side per
 backend (compiled, python, oracle): real-time factor, microseconds per controller step (loop
 wall time / samples), microseconds per plant-derivative evaluation (compiled: a compiled loop of
 `plant_derivative` calls; oracle: `oracle_derivative` called from Python), peak memory of the
@@ -47,6 +49,8 @@ ALL_FAULTS = {"faults": [
 PAPER = REPO / "configs" / "paper_tables.toml"
 FIGURE = REPO / "configs" / "paper_fig.toml"  # the paper run of the example law (issue 24)
 EXAMPLES = REPO / "examples"  # examples/pd_pressure.py, put on the subprocesses' PYTHONPATH
+# The leg standing on the floor (issue 23), and the same run without the floor.
+STANCE = REPO / "configs" / "leg_contact.toml"
 # Today's integration before issue 15 (RK4 at 50 us): measured beside the default in one run.
 TODAY = {"simulation.integrator": "rk4", "simulation.plant_step": 5e-5}
 # The supply model of configs/supply_limited.toml (issue 23): Ps a plant state, the leg's
@@ -62,6 +66,8 @@ CASES = (  # (label, config, {backend: simulated duration [s]}, overrides)
     ("hyq_supply", PAPER, {"compiled": 100.0}, SUPPLY),
     ("hyq_today", PAPER, {"compiled": 100.0}, TODAY),
     ("hyq_faults", PAPER, {"compiled": 100.0}, ALL_FAULTS),
+    ("hyq_stance", STANCE, {"compiled": 30.0}, {"contact": []}),
+    ("hyq_contact", STANCE, {"compiled": 30.0}, {}),
     ("planar3", REPO / "benchmarks" / "planar3.toml",
      {"compiled": 10.0, "python": 0.5, "oracle": 0.1}, {}),
     ("p3_today", REPO / "benchmarks" / "planar3.toml", {"compiled": 10.0}, TODAY),

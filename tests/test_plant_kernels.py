@@ -54,6 +54,11 @@ def generic_kinematics(params, rb, positions, jacobians, q, v, work):
     for k in range(3):
         for j in range(q.shape[0]):
             work.end_effector_jacobian[k, j] = jacobians[params.end_effector_frame, k, j]
+    for c in range(params.contacts.frame.shape[0]):  # the contact frames (none: nothing)
+        for k in range(3):
+            work.contact_position[c, k] = positions[params.contacts.frame[c], k]
+            for j in range(q.shape[0]):
+                work.contact_jacobian[c, k, j] = jacobians[params.contacts.frame[c], k, j]
 
 
 @nb.njit
@@ -251,7 +256,8 @@ def test_a_compiled_plant_holds_what_compiled_code_reads(leg, quiet_disturbances
     shared = set(PlantParams._fields) & set(PlantDescription._fields)
     # valve: the workspace's state size and the Pinocchio reference plant's spool read it
     # cylinders: the end-stop check reads their strokes; the pressure check the cavitation floor
-    assert shared == {"actuators", "cylinders", "disturbances", "orifice_transition",
+    # contacts: the workspace's contact parts and the recorded contact forces read them
+    assert shared == {"actuators", "cylinders", "contacts", "disturbances", "orifice_transition",
                       "pressure_tolerance", "stop_at_limit", "valve", "vapour_pressure",
                       "cavitation_band", "air_fraction", "supply"}
     assert all(getattr(params, f) is getattr(description, f) for f in shared)

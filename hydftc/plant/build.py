@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
+from typing import Any
+
 import numpy as np
 
 from hydftc.actuators.cavitation import AIR_FRACTION, CAVITATION_BAND, VAPOUR_PRESSURE
@@ -11,6 +14,7 @@ from hydftc.actuators.valve import ValveDynamics, ideal_valves
 from hydftc.model.robot import Robot
 from hydftc.model.tree import export_tree, scaled_masses
 from hydftc.plant.parameters import PlantDescription, pivot_frame_names
+from hydftc.scenario.contact import make_contacts
 from hydftc.scenario.disturbances import Disturbances
 
 
@@ -29,6 +33,7 @@ def build_plant(
     air_fraction: float = AIR_FRACTION,
     supply: SupplyModel | None = None,
     cavitation: bool = True,
+    contacts: Sequence[Mapping[str, Any]] = (),
 ) -> PlantDescription:
     """Assemble the plant's description from a loaded robot (`compile_plant` compiles it).
 
@@ -50,12 +55,16 @@ def build_plant(
         supply: The supply model (`hydftc.actuators.supply`); None for the paper's ideal one.
         cavitation: False: the paper's chambers, which do not cavitate (their floor at -inf,
             docs/assumptions.md A158); the pressure check's lower bound is then Pr - tol.
+        contacts: Resolved `[[contact]]` entries (`hydftc.scenario.contact`); their frames
+            must exist (`check_contact_frames` says which do).
     """
     if cylinders is None:
         single = all(len(group) == 1 for group in robot.valve_groups.members)
         cylinders = actuators if single else cylinder_arrays(robot)
     names, base, rod, ee = pivot_frame_names(robot)
-    tree = export_tree(robot.model, names)
+    frames = [entry["frame"] for entry in contacts]
+    contact_frame = np.arange(len(names), len(names) + len(frames), dtype=np.int64)
+    tree = export_tree(robot.model, names + frames)
     if mass_scale is not None:
         tree = scaled_masses(tree, np.asarray(mass_scale, dtype=float))
     return PlantDescription(
@@ -75,5 +84,8 @@ def build_plant(
         air_fraction=float(air_fraction),
         valve=valves if valves is not None else ideal_valves(len(robot.valve_actuators)),
         supply=supply if supply is not None else ideal_supply(),
+        contacts=make_contacts(contacts, contact_frame,
+                               np.array([robot.model.getFrameId(f) for f in frames],
+                                        dtype=np.int64)),
         stop_at_limit=bool(stop_at_limit),
     )

@@ -1,4 +1,4 @@
-"""Scenario elements: reference trajectory, disturbances, time profiles, tasks in the workspace.
+"""Scenario elements: reference trajectory, disturbances, contacts, time profiles, tasks.
 
 A task (`hydftc.scenario.task`) is a frame's path turned into a joint trajectory by inverse
 kinematics (`hydftc.scenario.ik`, with pink, imported only when a task is solved).
@@ -8,6 +8,14 @@ disturbances carry the fault table). May import `core`, `compiler`, `model`, `ac
 and `faults`.
 """
 
+from hydftc.scenario.contact import (
+    CONTACT_KINDS,
+    Contacts,
+    contact_force,
+    contact_kinds,
+    make_contacts,
+    no_contacts,
+)
 from hydftc.scenario.disturbances import (
     MATCHED_INTERPRETATIONS,
     Disturbances,
@@ -26,18 +34,24 @@ from hydftc.scenario.task import (
 )
 
 __all__ = [
+    "CONTACT_KINDS",
     "MATCHED_INTERPRETATIONS",
     "PROFILE_CODES",
     "SATURATED_EXPONENT",
+    "Contacts",
     "Disturbances",
     "JointTrajectory",
     "SinusoidReference",
     "UnreachablePointError",
     "WorkspacePath",
     "default_start",
+    "contact_force",
+    "contact_kinds",
     "external_force",
+    "make_contacts",
     "matched_coupling",
     "matched_disturbances",
+    "no_contacts",
     "profile_value",
     "reference_at",
     "reference_position",
