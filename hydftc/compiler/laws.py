@@ -23,16 +23,18 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any, NamedTuple
 
-from numba import types
-from numba.core.imputils import lower_builtin
-from numba.core.typing.templates import AbstractTemplate, infer_global, signature
 from numba.extending import overload
 
-from hydftc.compiler.handles import HandleType, _field_type
-from hydftc.core.errors import CompiledCodeError
+from hydftc.compiler.dispatch import (
+    PACKAGE,
+    check_named_tuple,
+    check_package_functions,
+    install,
+    numba_entry,
+    python_entry,
+)
 
-#: The package whose functions may be compiled into the loop (its source stamps the cache).
-PACKAGE = "hydftc."
+__all__ = ["PACKAGE", "RegisteredLaw", "law_estimates", "law_step", "register_law", "registered"]
 
 
 class RegisteredLaw(NamedTuple):
@@ -67,17 +69,10 @@ def register_law(cls: type, step: Any, estimates: Any) -> type:
         CompiledCodeError: If `cls` is not a NamedTuple, or a function is not a module-level
             function of hydftc (see the module's notes).
     """
-    if not (isinstance(cls, type) and issubclass(cls, tuple) and hasattr(cls, "_fields")):
-        raise CompiledCodeError(f"register_law takes a NamedTuple class, not {cls!r}")
-    for function in (step, estimates):
-        python = getattr(function, "py_func", function)
-        module = getattr(python, "__module__", "") or ""
-        if not module.startswith(PACKAGE) or "<locals>" in getattr(python, "__qualname__", ""):
-            raise CompiledCodeError(
-                f"register_law({cls.__name__}): {getattr(python, '__qualname__', python)!r} of "
-                f"module {module!r} is not a module-level function of hydftc; a law of your own "
-                "runs by address (hydftc.controllers.kernel.ControllerKernel)"
-            )
+    check_named_tuple("register_law", cls)
+    check_package_functions(f"register_law({cls.__name__})", (step, estimates),
+                            "a law of your own runs by address "
+                            "(hydftc.controllers.kernel.ControllerKernel)")
     _LAWS[cls] = RegisteredLaw(step, estimates)
     return cls
 
@@ -87,88 +82,26 @@ def registered(law: Any) -> RegisteredLaw | None:
     return _LAWS.get(type(law))
 
 
-def _numba_registered(law: Any) -> RegisteredLaw | None:
-    """The registration of a law's numba type (a handle to a NamedTuple, or the tuple)."""
-    kind = law.tuple_type if isinstance(law, HandleType) else law
-    if not isinstance(kind, types.BaseNamedTuple):
-        return None
-    return _LAWS.get(getattr(kind, "instance_class"))  # absent from numba's type hints
-
-
 def law_step(law: Any, t: float, q: Any, p1: Any, p2: Any, u: Any) -> None:
     """One sample of `law` at t [s]: writes u (n_v,) [V] from q (n,) [rad], p1, p2 (n_v,) [Pa].
 
     That is ``step(*law, t, q, p1, p2, u)`` of the registered step: it receives the law's fields.
     """
-    _python_registered(law).step(*law, t, q, p1, p2, u)
+    python_entry(_LAWS, law, "law").step(*law, t, q, p1, p2, u)
 
 
 def law_estimates(law: Any) -> Any:
     """The estimates `law` declares (views of its memory), as the loop records them."""
-    return _python_registered(law).estimates(law)
+    return python_entry(_LAWS, law, "law").estimates(law)
 
 
-def _python_registered(law: Any) -> RegisteredLaw:
-    found = registered(law)
-    if found is None:
-        raise CompiledCodeError(
-            f"{type(law).__name__} is not a registered law; registered: "
-            f"{', '.join(sorted(c.__name__ for c in _LAWS)) or 'none'}"
-        )
-    return found
-
-
-# How numba types and lowers `law_step`: a direct call of the registered step on the law's fields
-# (as numba lowers a call of a dispatcher), not an overload: numba compiles an overload's body
-# on its own to type it, and that body, linking the whole law, cost ~2 s of a cold start.
-
-
-def _fields(law: Any) -> tuple[tuple[str, ...], tuple[Any, ...]]:
-    """Names and numba types of the law's fields as the step receives them."""
-    kind = law.tuple_type if isinstance(law, HandleType) else law
-    names = tuple(kind.fields)
-    if isinstance(law, HandleType):
-        return names, tuple(_field_type(kind, name) for name in names)
-    return names, tuple(kind.types)
-
-
-def _step_signature(context: Any, law: Any, rest: tuple) -> Any:
-    """The registered step's signature for this law and the other arguments, or None."""
-    found = _numba_registered(law)
-    if found is None:
-        return None
-    return context.resolve_function_type(types.Dispatcher(found.step),
-                                         (*_fields(law)[1], *rest), {})
-
-
-@infer_global(law_step)
-class _LawStepTyping(AbstractTemplate):
-    def generic(self, args, kws):
-        if kws or len(args) != 6:
-            return None
-        step = _step_signature(self.context, args[0], tuple(args[1:]))
-        return None if step is None else signature(step.return_type, *args)
-
-
-@lower_builtin(law_step, types.VarArg(types.Any))
-def _lower_law_step(context, builder, sig, args):
-    law_type, law = sig.args[0], args[0]
-    names, kinds = _fields(law_type)
-    if isinstance(law_type, HandleType):
-        values = [context.get_getattr(law_type, name)(context, builder, law_type, law, name)
-                  for name in names]
-    else:
-        values = [builder.extract_value(law, i) for i in range(len(names))]
-    found = _numba_registered(law_type)
-    assert found is not None  # typed by _LawStepTyping
-    function = types.Dispatcher(found.step)
-    step = function.get_call_type(context.typing_context, (*kinds, *sig.args[1:]), {})
-    return context.get_function(function, step)(builder, (*values, *args[1:]))
+# numba types and lowers `law_step` as a direct call of the registered step on the law's fields
+install(law_step, _LAWS, 6)
 
 
 @overload(law_estimates, inline="always", jit_options={"_nrt": False})  # type: ignore[typeddict-unknown-key]
 def _law_estimates(law) -> Callable | None:
-    found = _numba_registered(law)
+    found = numba_entry(_LAWS, law)
     if found is None:
         return None
     estimates = found.estimates

@@ -107,6 +107,20 @@ def _call_law_joints(typingctx, address, t, n, q, p1, p2, u, memory):
     return types.void(address, types.float64, types.int64, *arrays), _law_codegen
 
 
+@intrinsic
+def _call_diagnoser(typingctx, address, t, n, n_v, q, p1, p2, u, supply, switch, alarm, memory):
+    """Call a diagnoser's cfunc at `address` (`hydftc.diagnosers.kernel`).
+
+    ``void diagnoser(double t, int64 n, int64 n_v, double *q, *p1, *p2, *u, *supply, *switch,
+    *alarm, *memory)``.
+    """
+    arrays = (q, p1, p2, u, supply, switch, alarm, memory)
+    if not (isinstance(address, types.Integer) and all(map(_is_float_array, arrays))
+            and isinstance(n, types.Integer) and isinstance(n_v, types.Integer)):
+        return None
+    return types.void(address, types.float64, types.int64, types.int64, *arrays), _law_codegen
+
+
 def _python_call_law(address: int, t: float, n: int, n_v: int, *arrays: np.ndarray) -> None:
     """`call_law` through ctypes (``NUMBA_DISABLE_JIT=1``)."""
     law = ctypes.CFUNCTYPE(None, ctypes.c_double, ctypes.c_int64, ctypes.c_int64,
@@ -165,3 +179,5 @@ call_kernel5: Callable[..., None] = _python_call_kernel5 if _JIT_DISABLED else _
 call_law: Callable[..., None] = _python_call_law if _JIT_DISABLED else _call_law
 call_law_joints: Callable[..., None] = (_python_call_law_joints if _JIT_DISABLED
                                         else _call_law_joints)
+# A diagnoser by address: (t, n, n_v, q, p1, p2, u, supply, switch, alarm, memory).
+call_diagnoser: Callable[..., None] = _python_call_law if _JIT_DISABLED else _call_diagnoser

@@ -22,6 +22,7 @@ from hydftc.core.errors import ConfigError
 from hydftc.core.registry import closest_name
 from hydftc.core.schema import Field
 from hydftc.model.robot import Robot
+from hydftc.plant.parameters import PlantParams
 
 #: The fault type of an alarm no registered hypothesis explains.
 UNKNOWN = "unknown"
@@ -84,6 +85,20 @@ def check_measurements(measurements: Measurements, robot: Robot) -> Measurements
                               f"(t = {time[row]:g} s)")
         out[name] = arr
     return Measurements(**out)  # type: ignore[arg-type]
+
+
+class DiagnoserContext(NamedTuple):
+    """What a diagnoser's compiled form is built from (`Diagnoser.compiled`).
+
+    Attributes:
+        robot: The robot's declared model.
+        model: The controller's nominal plant, compiled (no disturbances, no faults).
+        period: Controller sample period T [s]: the diagnoser runs every sample.
+    """
+
+    robot: Robot
+    model: PlantParams
+    period: float
 
 
 @dataclass(frozen=True)
@@ -197,3 +212,12 @@ class Diagnoser(ABC):
     @abstractmethod
     def diagnose(self, measurements: Measurements) -> tuple[Alarm, ...]:
         """Alarms over a recorded run, in time order (empty: no fault found)."""
+
+    def compiled(self, context: DiagnoserContext) -> Any:
+        """The diagnoser as the compiled loop runs it, every controller sample.
+
+        A NamedTuple registered with `hydftc.compiler.diagnosers.register_diagnoser` (the
+        package's diagnosers), a `hydftc.diagnosers.kernel.DiagnoserKernel` (a user's, by
+        address), or None: this diagnoser runs on recorded runs only (the default).
+        """
+        return None

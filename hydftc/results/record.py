@@ -37,7 +37,8 @@ Layout (format ``hydftc-run``, version `FORMAT_VERSION`)::
         "m^3/(s sqrt(Pa))" for a leakage, "Pa", "V", "rad", "-"; its ``unit`` says so);
         measured_position [rad], measured_pressure_cap [Pa],
         measured_pressure_rod [Pa] (what the controller saw; optional: older records lack
-        them and read back NaN)
+        them and read back NaN), alarm (R, 9): the diagnoser's current alarm, columns
+        `hydftc.diagnosers.alarms.ALARM_FIELDS` (codes; NaN: none; optional likewise)
     /full_rate/            one row per controller sample (what the metrics use)
         time (N,) [s], error (N, n) [rad]
     /signals/              (version 2) extra named signals, any number, e.g. a fault's true
@@ -76,6 +77,7 @@ import numpy as np
 
 from hydftc.core.atomic import atomic_target
 from hydftc.core.errors import HydftcError, RecordError
+from hydftc.diagnosers.alarms import ALARM_FIELDS, ALARM_SIZE
 from hydftc.faults import fault_labels, fault_units
 from hydftc.simulation.runner import loop_settings
 from hydftc.simulation.trace import Trace
@@ -107,8 +109,8 @@ class Field(NamedTuple):
         symbol: The paper's symbol; the `to_pandas` column stem.
         unit: SI unit.
         description: What the signal is.
-        columns: "joint", "actuator" or "fault" (one per ``faults[k]``): what its columns are
-            ("" for a time axis).
+        columns: "joint", "actuator", "fault" (one per ``faults[k]``) or "alarm" (the
+            fields of an alarm row): what its columns are ("" for a time axis).
     """
 
     name: str
@@ -151,13 +153,17 @@ FIELDS = (
           "chamber-1 pressure as measured", "actuator"),
     Field("measured_pressure_rod", "record/measured_pressure_rod", "P2_meas", "Pa",
           "chamber-2 pressure as measured", "actuator"),
+    Field("alarm", "record/alarm", "alarm", "per column (hydftc.diagnosers.alarms)",
+          "the diagnoser's current alarm: time [s], codes, magnitude, explained fractions",
+          "alarm"),
     Field("error_time", "full_rate/time", "t", "s", "controller sample time", ""),
     Field("error", "full_rate/error", "e", "rad", "tracking error q - q_d"),
 )
 #: Fields with one row per record period, except time (the record-rate signals).
 SIGNALS = FIELDS[1:18]
 #: Datasets a record written before they existed lacks (read back as NaN).
-OPTIONAL_PATHS = frozenset(f.path for f in FIELDS if f.name.startswith("measured_"))
+OPTIONAL_PATHS = frozenset(f.path for f in FIELDS
+                            if f.name.startswith("measured_") or f.name == "alarm")
 _ROOT_ATTRS = ("format", "format_version", "controller", "backend", "wall_time", "noise_seed",
                "config", "metrics", "joint_names", "actuator_names", "versions")
 
@@ -248,6 +254,8 @@ def _column_names(spec: Field, contents: RecordContents) -> list[str]:
         return list(contents.joint_names)
     if spec.columns == "fault":
         return fault_labels(contents.config.get("faults", []))
+    if spec.columns == "alarm":
+        return list(ALARM_FIELDS)
     return list(contents.actuator_names) if spec.columns == "actuator" else []
 
 
@@ -385,7 +393,7 @@ def _read_trace(
     import h5py
 
     arrays = {}
-    widths = {"fault": faults, "actuator": valves}
+    widths = {"fault": faults, "actuator": valves, "alarm": ALARM_SIZE}
     for f in FIELDS:
         count = samples if f.path.startswith("full_rate/") else rows
         width = widths.get(f.columns, n)

@@ -3,7 +3,9 @@
 Per controller sample k at t_k = k T:
 1. measure q, P1, P2 (plus optional Gaussian noise, then the sensor faults) — all the controller
    may see (Assumption 2);
-2. the controller computes u, saturated to the valve limits (eq. 39);
+2. the controller computes u, saturated to the valve limits (eq. 39); the diagnoser reads
+   what the controller saw and the saturated u, and writes its current alarm
+   (`hydftc.compiler.diagnosers`; it changes nothing the law or the plant computes);
 3. the tracking error is stored, and every `record_every` samples a record row;
 4. the plant advances T with u held (zero-order hold): `substeps` RK4 steps of h, or
    error-controlled Bogacki-Shampine steps ending exactly at t + T (`simulation.integrator`);
@@ -27,11 +29,13 @@ from typing import NamedTuple
 import numpy as np
 
 from hydftc.actuators.valve import limited_command
+from hydftc.compiler.diagnosers import diagnoser_step, registered_diagnoser
 from hydftc.compiler.handles import by_handle
 from hydftc.compiler.jit import compiled, loop, per_sample, per_sample_inline
 from hydftc.compiler.laws import law_estimates, law_step, registered
 from hydftc.compiler.parallel import Call
 from hydftc.controllers.base import Controller
+from hydftc.diagnosers.alarms import empty_alarm
 from hydftc.faults.channels import INTERNAL_LEAKAGE
 from hydftc.faults.table import apply_sensor_faults, channel_value, record_fault_values
 from hydftc.model.robot import Robot
@@ -93,6 +97,8 @@ class Buffers(NamedTuple):
     x4: np.ndarray  # (n,)
     x5: np.ndarray  # (n_v,)
     xdot: np.ndarray  # (m,) m = the plant state's size, 2n + 2n_v (+ 2n_v spool states)
+    supply: np.ndarray  # (n_v,) supply pressure at each valve as measured [Pa] (NaN: no sensor)
+    alarm: np.ndarray  # (A,) the diagnoser's current alarm (hydftc.diagnosers.alarms)
 
 
 def make_buffers(n: int, size: int | None = None, valves: int | None = None) -> Buffers:
@@ -103,6 +109,7 @@ def make_buffers(n: int, size: int | None = None, valves: int | None = None) -> 
         measured, np.full(n + 2 * n_v, np.nan), measured[:n], measured[n : n + n_v],
         measured[n + n_v :], u=np.zeros(n_v), qd=np.zeros(n), x4=np.zeros(n), x5=np.zeros(n_v),
         xdot=np.zeros(2 * n + 2 * n_v if size is None else size),
+        supply=np.full(n_v, np.nan), alarm=empty_alarm(),
     )
 
 
@@ -179,6 +186,8 @@ def bookkeeping(
         trace.switch[r, i] = s[i]
         trace.measured_pressure_cap[r, i] = buf.p1[i]
         trace.measured_pressure_rod[r, i] = buf.p2[i]
+    for a in range(buf.alarm.shape[0]):
+        trace.alarm[r, a] = buf.alarm[a]
     record_fault_values(truth.plant.disturbances.faults, t, trace.fault_value[r])
 
 
@@ -202,7 +211,8 @@ def close_sample(
 
 @loop
 def run_compiled(
-    truth: Truth, settings: LoopSettings, law: tuple, x: np.ndarray, trace: Trace, buf: Buffers,
+    truth: Truth, settings: LoopSettings, law: tuple, diagnoser: tuple, x: np.ndarray,
+    trace: Trace, buf: Buffers,
 ) -> tuple[int, int, int]:
     """Run the whole closed loop with a compiled law; x is advanced in place.
 
@@ -211,6 +221,9 @@ def run_compiled(
         settings: Timing and noise.
         law: A law registered with `hydftc.compiler.laws` (the built-in `BacksteppingLaw`, a
             `KernelLaw`), called through `law_step`; its declared estimates are recorded.
+        diagnoser: A diagnoser registered with `hydftc.compiler.diagnosers`, called through
+            `diagnoser_step` after the law, with what the law saw and the saturated u; its
+            current alarm is recorded. It changes nothing the law or the plant computes.
         x: State, advanced in place.
         trace: Where the run is recorded.
         buf: Per-sample scratch.
@@ -224,6 +237,9 @@ def run_compiled(
         t = k * settings.period
         measure(truth, settings, t, x, buf)
         law_step(law, t, buf.q, buf.p1, buf.p2, buf.u)
+        saturate(truth.plant, buf.u)  # as applied (close_sample's saturation then keeps it)
+        diagnoser_step(diagnoser, t, buf.q, buf.p1, buf.p2, buf.u, buf.supply, est.switch,
+                       buf.alarm)
         status, index = close_sample(
             truth, settings, trace, buf, k, t, x, est.mismatched, est.matched, est.leakage,
             est.switch,
@@ -237,15 +253,19 @@ def compile_jobs(compiled_loop, arguments: tuple) -> tuple[tuple[Call, ...], ...
     """The large parts `run_compiled` calls, as jobs that compile side by side.
 
     For `hydftc.compiler.parallel.compile_side_by_side`, largest first: the law's step, the
-    plant's sample (its two large callees first), the measurement. Each call is the loop's own,
-    with arguments of the same types (`arguments`: the loop's, NamedTuples not yet by
-    handle); `tests/test_compiler_progress.py` checks on an empty cache that the loop then
-    compiles none of them.
+    plant's sample (its two large callees first), the measurement and the diagnoser's step.
+    Each call is the loop's own, with arguments of the same types (`arguments`: the loop's,
+    NamedTuples not yet by handle); `tests/test_compiler_progress.py` checks on an empty
+    cache that the loop then compiles none of them.
     """
-    truth, settings, law, x, trace, buf = arguments
+    truth, settings, law, diagnoser, x, trace, buf = arguments
     found = registered(law)
     if found is None:
         raise TypeError(f"{type(law).__name__} is not a law registered with hydftc.compiler.laws")
+    watcher = registered_diagnoser(diagnoser)
+    if watcher is None:
+        raise TypeError(f"{type(diagnoser).__name__} is not a diagnoser registered with "
+                        "hydftc.compiler.diagnosers")
     # the types the loop's call has; the Python body (plain already under NUMBA_DISABLE_JIT)
     estimates = getattr(found.estimates, "py_func", found.estimates)(law)
     law_job = (Call(found.step, (*law, 0.0, buf.q, buf.p1, buf.p2, buf.u)),)
@@ -256,15 +276,21 @@ def compile_jobs(compiled_loop, arguments: tuple) -> tuple[tuple[Call, ...], ...
              (truth.plant, truth.plant_work, settings.integration, 0.0, x, buf.u)),
         Call(close_sample, sample),
     )
-    measure_job = (Call(measure, (truth, settings, 0.0, x, buf)),)
+    measure_job = (
+        Call(measure, (truth, settings, 0.0, x, buf)),
+        Call(watcher.step, (*diagnoser, 0.0, buf.q, buf.p1, buf.p2, buf.u, buf.supply,
+                            estimates[3], buf.alarm)),
+    )
     return law_job, plant_job, measure_job
 
 
 def run_python(
-    truth: Truth, settings: LoopSettings, controller: Controller, x: np.ndarray, trace: Trace,
-    buf: Buffers,
+    truth: Truth, settings: LoopSettings, controller: Controller, diagnoser: tuple,
+    x: np.ndarray, trace: Trace, buf: Buffers,
 ) -> tuple[int, int, int]:
     """Run the closed loop calling `controller.step` from Python (any controller).
+
+    The diagnoser runs as in `run_compiled`, after the saturation, called from Python.
 
     The compiled steps get the tuples by handle, as in `run_compiled`: the same compiled
     code, and no tuple typed and unboxed field by field at every call from Python.
@@ -276,8 +302,11 @@ def run_python(
         t = k * settings.period
         measure(truth_r, settings_r, t, x, buf_r)
         buf.u[:] = controller.step(t, buf.q.copy(), buf.p1.copy(), buf.p2.copy())
+        saturate(truth_r.plant, buf.u)
         est = controller.estimates()
         x4_hat, x5_hat, c_hat, s = est if est is not None else (nan, nan, nan, nan)
+        diagnoser_step(diagnoser, t, buf.q, buf.p1, buf.p2, buf.u, buf.supply,
+                       np.ascontiguousarray(s, dtype=float), buf.alarm)
         status, index = close_sample(
             truth_r, settings_r, trace_r, buf_r, k, t, x, x4_hat, x5_hat, c_hat, s
         )
@@ -299,8 +328,8 @@ def oracle_rk4_step(
 
 
 def run_oracle(
-    truth: Truth, settings: LoopSettings, controller: Controller, robot: Robot, x: np.ndarray,
-    trace: Trace, buf: Buffers,
+    truth: Truth, settings: LoopSettings, controller: Controller, diagnoser: tuple,
+    robot: Robot, x: np.ndarray, trace: Trace, buf: Buffers,
 ) -> tuple[int, int, int]:
     """`run_python` with the plant integrated from the Pinocchio oracle derivative.
 
@@ -319,6 +348,8 @@ def run_oracle(
         saturate(plant_r, buf.u)
         est = controller.estimates()
         x4_hat, x5_hat, c_hat, s = est if est is not None else (nan, nan, nan, nan)
+        diagnoser_step(diagnoser, t, buf.q, buf.p1, buf.p2, buf.u, buf.supply,
+                       np.ascontiguousarray(s, dtype=float), buf.alarm)
         bookkeeping(truth_r, settings_r, trace_r, buf_r, k, t, x, x4_hat, x5_hat, c_hat, s)
         for j in range(settings.substeps):
             oracle_rk4_step(robot, truth.plant, truth.plant_work, t + j * h, x, buf.u, h)

@@ -139,6 +139,10 @@ SCHEMA: dict[str, Any] = {
         "force_differentiator": DIFFERENTIATOR_SCHEMA,
         "alpha2_differentiator": DIFFERENTIATOR_SCHEMA,
     },
+    "diagnosis": {
+        # a name of hydftc.diagnosers.registry, checked when the run is prepared
+        "diagnoser": Field("str", "leakage_only"),
+    },
     "noise": {
         "position_std": nonnegative("rad", 0.0),
         "pressure_std": nonnegative("Pa", 0.0),

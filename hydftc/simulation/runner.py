@@ -9,6 +9,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from hydftc.actuators.end_stop import EndStopEvent
+from hydftc.compiler.diagnosers import registered_diagnoser
 from hydftc.compiler.handles import by_handle
 from hydftc.compiler.parallel import compile_side_by_side
 from hydftc.controllers.base import ControllerContext
@@ -16,7 +17,11 @@ from hydftc.controllers.kernel import ControllerKernel, compiled_law, kernel_law
 from hydftc.controllers.registry import ControllerRegistry
 from hydftc.controllers.registry import registry as default_registry
 from hydftc.core.deprecation import renamed_attributes, warn_renamed
-from hydftc.core.errors import ConfigError, SimulationError
+from hydftc.core.errors import ConfigError, RegistryError, SimulationError
+from hydftc.diagnosers.base import DiagnoserContext
+from hydftc.diagnosers.kernel import DiagnoserKernel, kernel_diagnoser
+from hydftc.diagnosers.registry import DiagnoserRegistry
+from hydftc.diagnosers.registry import registry as default_diagnosers
 from hydftc.plant.checks import STATUS_OK, describe_failure, recorded_end_stop_events
 from hydftc.plant.integrator import ACCEPTED, INTEGRATORS, REJECTED, RK4, StepControl
 from hydftc.plant.kernels import compile_plant
@@ -91,10 +96,11 @@ class PreparedRun(NamedTuple):
     x: np.ndarray
     trace: Trace
     controller: Any = None  # kept alive: a compiled law is called by its address
+    diagnoser: Any = None  # likewise: the compiled diagnoser's memory and cfunc
 
 
-def _loop(backend: str, compiled, law, robot, truth: Truth, settings: LoopSettings, x,
-          trace: Trace, buf) -> tuple:
+def _loop(backend: str, compiled, law, diagnoser, robot, truth: Truth, settings: LoopSettings,
+          x, trace: Trace, buf) -> tuple:
     """The loop that runs the law, its arguments and the backend used.
 
     `compiled` (see `compiled_law`) runs in the compiled loop (a `ControllerKernel` as its
@@ -105,10 +111,38 @@ def _loop(backend: str, compiled, law, robot, truth: Truth, settings: LoopSettin
         n, n_v = buf.q.shape[0], buf.u.shape[0]  # joints, valves
         compiled = kernel_law(compiled, n, n_v, f"robot '{robot.name}'")
     if compiled is not None:
-        return run_compiled, (truth, settings, compiled, x, trace, buf), "compiled"
+        return run_compiled, (truth, settings, compiled, diagnoser, x, trace, buf), "compiled"
     if backend == "oracle":
-        return run_oracle, (truth, settings, law, robot, x, trace, buf), "oracle"
-    return run_python, (truth, settings, law, x, trace, buf), "python"
+        return run_oracle, (truth, settings, law, diagnoser, robot, x, trace, buf), "oracle"
+    return run_python, (truth, settings, law, diagnoser, x, trace, buf), "python"
+
+
+def compiled_diagnoser(
+    config: dict, context: DiagnoserContext, registry: DiagnoserRegistry = default_diagnosers,
+) -> tuple:
+    """The diagnoser of ``diagnosis.diagnoser`` as the loop runs it (registered, or by address).
+
+    Raises:
+        ConfigError: If the name is not registered (the message lists the registered ones),
+            or the diagnoser has no compiled form or returns something the loop cannot run.
+    """
+    name = config["diagnosis"]["diagnoser"]
+    try:
+        diagnoser = registry.make(name, context.robot)
+    except RegistryError as err:
+        raise ConfigError(f"diagnosis.diagnoser: {err}") from None
+    compiled = diagnoser.compiled(context)
+    where = f"diagnosis.diagnoser = {name!r}"
+    if isinstance(compiled, DiagnoserKernel):
+        return kernel_diagnoser(compiled, len(context.robot.valve_actuators), where)
+    if compiled is None:
+        raise ConfigError(f"{where} runs on recorded runs only (hydftc.analysis.diagnosis); "
+                          "in the loop: a diagnoser whose compiled() returns its compiled form")
+    if registered_diagnoser(compiled) is None:
+        raise ConfigError(f"{where}: compiled() returned {type(compiled).__name__}; allowed: a "
+                          "DiagnoserKernel or a diagnoser registered with "
+                          "hydftc.compiler.diagnosers")
+    return compiled
 
 
 def loop_compilations() -> int:
@@ -148,6 +182,7 @@ def prepare(
     controller: str,
     backend: str = "compiled",
     registry: ControllerRegistry = default_registry,
+    diagnosers: DiagnoserRegistry = default_diagnosers,
 ) -> PreparedRun:
     """Everything `run_closed_loop` does before its timed loop, the loop's compilation included.
 
@@ -179,16 +214,19 @@ def prepare(
     trace = allocate_trace(n, records, settings.samples, len(scenario.faults), n_v)
     buf = make_buffers(n, scenario.initial_state.shape[0], n_v)
     x = scenario.initial_state.copy()
+    diagnoser = compiled_diagnoser(
+        config, DiagnoserContext(scenario.robot, model, settings.period), diagnosers)
     compiled = compiled_law(controller, law) if backend == "compiled" else None
-    loop, arguments, used = _loop(backend, compiled, law, scenario.robot, truth, settings, x,
-                                  trace, buf)
+    loop, arguments, used = _loop(backend, compiled, law, diagnoser, scenario.robot, truth,
+                                  settings, x, trace, buf)
     if used == "compiled":
         jobs = compile_jobs(loop, arguments)
         arguments = _by_handle(arguments)
         compile_side_by_side(loop, arguments, jobs)  # a cold cache: its parts on every core
         # a run of no sample loads its cached machine code: start-up
         loop(arguments[0], by_handle(settings._replace(samples=0)), *arguments[2:])
-    return PreparedRun(loop, arguments, used, settings, scenario, plant, truth, x, trace, law)
+    return PreparedRun(loop, arguments, used, settings, scenario, plant, truth, x, trace, law,
+                       diagnoser)
 
 
 def _by_handle(arguments: tuple) -> tuple:
@@ -220,6 +258,7 @@ def run_closed_loop(
     controller: str,
     backend: str = "compiled",
     registry: ControllerRegistry = default_registry,
+    diagnosers: DiagnoserRegistry = default_diagnosers,
 ) -> SimulationOutput:
     """Run `controller` on `scenario` (`hydftc.simulate` wraps this in a `RunResult`).
 
@@ -231,12 +270,13 @@ def run_closed_loop(
             "oracle" does too and integrates the Pinocchio oracle plant in Python (slow;
             "reference" before 0.2.0, deprecated).
         registry: Where controller names are looked up.
+        diagnosers: Where the name of ``diagnosis.diagnoser`` is looked up.
 
     Raises:
         SimulationError: If the state diverges; the message names the quantity, the actuator
             or joint and the time.
     """
-    run = prepare(scenario, controller, backend, registry)
+    run = prepare(scenario, controller, backend, registry, diagnosers)
     start = time.perf_counter()
     status, index, done = run.loop(*run.arguments)
     wall = time.perf_counter() - start

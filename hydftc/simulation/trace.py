@@ -9,6 +9,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hydftc.core.errors import ConfigError
+from hydftc.diagnosers.alarms import ALARM_SIZE
 
 #: Share of the available memory one run's trace may take [-]: the metrics copy the error
 #: samples once more (|e| in degrees over a window) and a record is written from the arrays.
@@ -44,6 +45,8 @@ class Trace(NamedTuple):
             the measurement noise and the sensor faults (`position` is the true state).
         measured_pressure_cap: P1 as measured (R, n_v) [Pa].
         measured_pressure_rod: P2 as measured (R, n_v) [Pa].
+        alarm: The diagnoser's current alarm (R, A), A = `hydftc.diagnosers.alarms.ALARM_SIZE`
+            columns `ALARM_FIELDS` (codes; NaN: no alarm).
         error_time: Controller sample times (N,) [s].
         error: Tracking error q - q_d at every controller sample (N, n) [rad].
     """
@@ -66,6 +69,7 @@ class Trace(NamedTuple):
     measured_position: np.ndarray
     measured_pressure_cap: np.ndarray
     measured_pressure_rod: np.ndarray
+    alarm: np.ndarray
     error_time: np.ndarray
     error: np.ndarray
 
@@ -93,6 +97,7 @@ def allocate_trace(
         measured_position=np.full((records, n), np.nan),
         measured_pressure_cap=np.full((records, n_v), np.nan),
         measured_pressure_rod=np.full((records, n_v), np.nan),
+        alarm=np.full((records, ALARM_SIZE), np.nan),
         error_time=np.full(samples, np.nan),
         error=np.full((samples, n), np.nan),
     )
@@ -112,7 +117,7 @@ def trace_bytes(
     signals = len(Trace._fields[1:14])
     measured_valve = len(MEASURED_SIGNALS) - 1  # P1 and P2 per valve; q per joint
     per_row = (1 + n * (len(JOINT_SIGNALS) + 1)
-               + n_v * (signals - len(JOINT_SIGNALS) + measured_valve))
+               + n_v * (signals - len(JOINT_SIGNALS) + measured_valve) + ALARM_SIZE)
     per_sample = 1 + n  # error_time + error
     return VALUE_BYTES * records * per_row, VALUE_BYTES * samples * per_sample
 
