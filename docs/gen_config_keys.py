@@ -101,6 +101,9 @@ SCOPES: dict[str, tuple[str, str]] = {
         JOINT_OF_VALVE,
         "on the desired force alpha2: N/s^(order+1) for a cylinder, N m/s^(order+1) for a "
         "rotary actuator or a motor"),
+    "diagnosis.diagnoser": (ONE, "the diagnoser run in the loop every controller sample, a name "
+                                 "of `hydftc.diagnosers.registry` (its alarm is recorded; it "
+                                 "changes nothing the controller computes)"),
     "noise.position_std": (ONE, "on every joint's measurement"),
     "noise.pressure_std": (ONE, "on every chamber's measurement"),
     "noise.seed": (ONE, ""),

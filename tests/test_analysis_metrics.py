@@ -16,6 +16,7 @@ from hydftc.analysis.metrics import (
     window_stats,
 )
 from hydftc.core.errors import ConfigError
+from hydftc.diagnosers.alarms import ALARM_SIZE
 from hydftc.simulation.trace import MEASURED_SIGNALS, Trace
 
 NAMES = ("hip_cylinder", "knee_cylinder")
@@ -33,7 +34,8 @@ def make_trace(duration: float, error, switch, c_hat, c_true) -> Trace:
     rec["leakage_true"] = c_true(t_rec)
     measured = {name: np.zeros((t_rec.size, 2)) for name in MEASURED_SIGNALS}
     return Trace(time=t_rec, **rec, fault_value=np.zeros((t_rec.size, 0)), **measured,
-                 error_time=t_err, error=error(t_err))
+                 alarm=np.full((t_rec.size, ALARM_SIZE), np.nan), error_time=t_err,
+                 error=error(t_err))
 
 
 def config(faults, healthy=(0.0, 1.0), faulty=(1.0, 2.0), transient=0.5) -> dict:

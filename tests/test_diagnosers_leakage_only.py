@@ -26,3 +26,33 @@ def test_every_rising_flag_is_an_internal_leak_of_its_actuator(leg):
 def test_without_recorded_flags_it_says_so(leg):
     with pytest.raises(ConfigError, match=r"leakage_only: measurements\.switch is None"):
         registry.make("leakage_only", leg).diagnose(_measurements(None))
+
+
+def _online(leg, measurements):
+    """The compiled form's alarm rows, sample by sample, on the same flags."""
+    import types
+
+    from hydftc.compiler.diagnosers import diagnoser_step
+    from hydftc.diagnosers.alarms import empty_alarm
+
+    context = types.SimpleNamespace(robot=leg)
+    diagnoser = registry.make("leakage_only", leg).compiled(context)
+    alarm, rows = empty_alarm(), []
+    for k, t in enumerate(measurements.time):
+        row = [np.ascontiguousarray(a[k]) for a in measurements[1:5]]
+        diagnoser_step(diagnoser, float(t), *row, np.full(2, np.nan),
+                       np.ascontiguousarray(measurements.switch[k]), alarm)
+        rows.append(alarm.copy())
+    return np.array(rows)
+
+
+def test_in_the_loop_it_reports_what_it_reports_offline(leg):
+    from hydftc.diagnosers.alarms import decode_alarms
+
+    switch = np.zeros((6, 2))
+    switch[4:, 1] = 1.0
+    switch[2:, 0] = 1.0
+    meas = _measurements(switch)
+    offline = registry.make("leakage_only", leg).diagnose(meas)
+    assert decode_alarms(leg, _online(leg, meas)) == offline
+    assert np.isnan(_online(leg, _measurements(np.zeros((6, 2))))).all()

@@ -64,6 +64,17 @@ def cfunc_source(name: str, description: str, arguments: str, lines: list[str]) 
     return header + "".join(f"    {line}\n" for line in lines)
 
 
+def cfunc_signature(function: Any) -> Any:
+    """The signature a numba ``cfunc`` was compiled for, or None for anything else.
+
+    For checking a user's kernel by address (`hydftc.diagnosers.kernel`) without importing
+    numba's internals outside this layer.
+    """
+    from numba.core.ccallback import CFunc
+
+    return function._sig if isinstance(function, CFunc) else None  # private, absent from hints
+
+
 def kernel_directory() -> Path:
     """Where generated kernels are kept (see the module docstring)."""
     if os.environ.get(CACHE_ENV):

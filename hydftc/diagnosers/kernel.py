@@ -22,8 +22,8 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import types
-from numba.core.ccallback import CFunc
 
+from hydftc.compiler.cfuncs import cfunc_signature
 from hydftc.compiler.diagnosers import register_diagnoser
 from hydftc.compiler.jit import per_sample
 from hydftc.compiler.pointers import call_diagnoser
@@ -68,8 +68,8 @@ def kernel_diagnoser(kernel: DiagnoserKernel, n_v: int, where: str) -> KernelDia
             writeable, C-contiguous 1-D float64 array.
     """
     step, memory = kernel
-    if not isinstance(step, CFunc) or step._sig != DIAGNOSER_SIGNATURE:  # type: ignore[attr-defined]
-        found = getattr(step, "_sig", type(step).__name__)
+    if cfunc_signature(step) != DIAGNOSER_SIGNATURE:
+        found = cfunc_signature(step) or type(step).__name__
         raise ConfigError(f"{where}: DiagnoserKernel.step must be a numba cfunc of "
                           f"DIAGNOSER_SIGNATURE {DIAGNOSER_SIGNATURE}, got {found}")
     if not (isinstance(memory, np.ndarray) and memory.dtype == np.float64 and memory.ndim == 1
