@@ -1,10 +1,14 @@
 """The paper's detector as a diagnoser (hydftc.diagnosers.leakage_only)."""
 
+import types
+
 import numpy as np
 import pytest
 
+from hydftc.compiler.diagnosers import diagnoser_step
 from hydftc.core.errors import ConfigError
 from hydftc.diagnosers import Measurements, registry
+from hydftc.diagnosers.alarms import decode_alarms, empty_alarm
 
 
 def _measurements(switch):
@@ -30,11 +34,6 @@ def test_without_recorded_flags_it_says_so(leg):
 
 def _online(leg, measurements):
     """The compiled form's alarm rows, sample by sample, on the same flags."""
-    import types
-
-    from hydftc.compiler.diagnosers import diagnoser_step
-    from hydftc.diagnosers.alarms import empty_alarm
-
     context = types.SimpleNamespace(robot=leg)
     diagnoser = registry.make("leakage_only", leg).compiled(context)
     alarm, rows = empty_alarm(), []
@@ -47,12 +46,15 @@ def _online(leg, measurements):
 
 
 def test_in_the_loop_it_reports_what_it_reports_offline(leg):
-    from hydftc.diagnosers.alarms import decode_alarms
-
     switch = np.zeros((6, 2))
     switch[4:, 1] = 1.0
     switch[2:, 0] = 1.0
     meas = _measurements(switch)
     offline = registry.make("leakage_only", leg).diagnose(meas)
-    assert decode_alarms(leg, _online(leg, meas)) == offline
+    online = decode_alarms(leg, _online(leg, meas))
+
+    def key(alarms):
+        return [(a.time, a.fault_type, a.location, a.mode, np.isnan(a.magnitude)) for a in alarms]
+
+    assert key(online) == key(offline) and len(offline) == 2
     assert np.isnan(_online(leg, _measurements(np.zeros((6, 2))))).all()
