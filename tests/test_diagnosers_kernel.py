@@ -117,7 +117,7 @@ def test_the_diagnoser_changes_nothing_the_law_computes(toy_run, paper_config_pa
 def test_an_unknown_diagnoser_lists_the_registered_ones(paper_config_path):
     config = load_config(paper_config_path, {**SHORT, "diagnosis.diagnoser": "leakage_onyl"})
     with pytest.raises(ConfigError, match=r"diagnosis\.diagnoser: Unknown diagnoser "
-                       r"'leakage_onyl'; registered: .*leakage_only.*did you mean 'leakage_only'"):
+                       r"'leakage_onyl'; registered: .*leakage_only.*Did you mean 'leakage_only'"):
         run_closed_loop(build_scenario(config), "bc2", diagnosers=_registry())
 
 

@@ -31,7 +31,14 @@ from typing import NamedTuple
 import numpy as np
 
 from hydftc.core.schema import Field, nonnegative, positive
-from hydftc.diagnosers.base import UNKNOWN, Alarm, Diagnoser, Measurements, check_measurements
+from hydftc.diagnosers.base import (
+    UNKNOWN,
+    Alarm,
+    Diagnoser,
+    DiagnoserContext,
+    Measurements,
+    check_measurements,
+)
 from hydftc.diagnosers.hypotheses import (
     FACTORIES,
     Hypothesis,
@@ -40,6 +47,7 @@ from hydftc.diagnosers.hypotheses import (
     fit_window,
     gain_nuisance,
 )
+from hydftc.diagnosers.online_bank import OnlineBank, online_bank
 from hydftc.diagnosers.residuals import residual_model
 from hydftc.diagnosers.state_variable_filter import make_filter, sample_period
 
@@ -127,6 +135,10 @@ class ResidualBank(Diagnoser):
         "orifice_transition": positive("Pa", 1.0e4),
         "seed": Field("int", 0, "", 0, 2**32 - 1),
     }
+
+    def compiled(self, context: DiagnoserContext) -> OnlineBank:
+        """The online form for the compiled loop (`hydftc.diagnosers.online_bank`)."""
+        return online_bank(context.robot, context.model, context.period, self.params)
 
     def analyse(self, measurements: Measurements) -> Analysis:
         """Residuals, noise scales, hypotheses and the per-window fits (for reports, tests)."""
