@@ -46,6 +46,8 @@ CASES = (  # (label, config, {backend: simulated duration [s]}, overrides)
     ("hyq_leg", PAPER, {"compiled": 100.0, "python": 0.5, "oracle": 0.1}, {}),
     ("hyq_today", PAPER, {"compiled": 100.0}, TODAY),
     ("hyq_faults", PAPER, {"compiled": 100.0}, ALL_FAULTS),
+    # the isolating diagnoser online beside the law (issue 22: at most 1.5x hyq_leg per step)
+    ("hyq_bank", PAPER, {"compiled": 100.0}, {"diagnosis.diagnoser": "residual_bank"}),
     ("planar3", REPO / "benchmarks" / "planar3.toml",
      {"compiled": 10.0, "python": 0.5, "oracle": 0.1}, {}),
     ("p3_today", REPO / "benchmarks" / "planar3.toml", {"compiled": 10.0}, TODAY),

@@ -83,6 +83,10 @@ BULK_LOW, BULK_HIGH = 1.0 / 1.3 - 1.0, 1.0 / 0.7 - 1.0
 #: Coordinate-descent sweeps of a bounded fit (3 variables per block; converged to < 1e-6 of
 #: the leftover in tests against an exact bounded least squares).
 SWEEPS = 12
+#: Rows the filters run before their outputs enter the sums: 15 time constants 1 / w, after
+#: which the start-up transient (from rest on the first sample while the leg moves) is below
+#: 1e-4 of its size (t^2 exp(-w t) / 2 of the triple pole).
+SETTLE_TIME_CONSTANTS = 15.0
 #: Pressure step of the sensor directions' secant [Pa] (`hypotheses.STEP_PRESSURE`).
 PRESSURE_STEP = 1.0e5
 #: Smallest noise scale of a flow residual [m^3/s] (`residual_bank.FLOW_FLOOR`).
@@ -109,6 +113,7 @@ class BankParams(NamedTuple):
         forgetting: Per-row weight of the past in the Gram sums [-].
         start: Time of the first decision [s].
         hop: Rows between decisions [-].
+        settle: Rows the filters run before their outputs enter the sums [-].
         rows_needed: Rows after which the sums span a window [-].
         scales: Noise scale of r_A, r_B per valve (n_v, 2) [m^3/s].
         transition: Orifice laminar transition pressure [Pa].
@@ -138,6 +143,7 @@ class BankParams(NamedTuple):
     forgetting: float
     start: float
     hop: int
+    settle: int
     rows_needed: int
     scales: np.ndarray
     transition: float
@@ -299,9 +305,10 @@ def online_bank(robot: Robot, model: PlantParams, period: float, p: dict) -> Onl
     units[-1], upper[-1] = SUPPLY_UNIT, float(np.max(model.actuators.supply_pressure)) / 1e6
     lower[FIRST + GAIN] = -p["gain_tolerance"]  # a gain loss within tolerance is healthy
     sensors = n + 2 * n_v
+    settle = math.ceil(SETTLE_TIME_CONSTANTS / (p["filter_bandwidth"] * step))
     params = BankParams(
         model, ad, bd, outputs, decimation, 1.0 - 1.0 / width, float(p["start"]),
-        max(1, round(p["step"] / step)), width,
+        max(1, round(p["step"] / step)), settle, settle + width,
         noise_scales(robot, model, noise_gains(ad, bd, outputs), p["position_noise"],
                      p["pressure_noise"]),
         float(p["orifice_transition"]), units, lower, upper, float(p["gain_tolerance"]),
@@ -661,9 +668,11 @@ def online_bank_step(
     if not due:
         return
     filter_row(params, state, q, p1, p2, u)
-    accumulate(params, state, work)
     c[1] += 1.0
     rows = int(c[1])
+    if rows <= params.settle:
+        return
+    accumulate(params, state, work)
     if stuck or t < params.start or rows < params.rows_needed or rows % params.hop != 0:
         return
     decide(params, state, t, alarm)

@@ -1,0 +1,93 @@
+"""The online form of residual_bank (hydftc.diagnosers.online_bank) against closed forms."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import lsq_linear
+
+from hydftc.diagnosers.online_bank import (
+    BULK,
+    BULK_HIGH,
+    BULK_LOW,
+    FIRST,
+    GAIN,
+    RESIDUAL,
+    SLOTS,
+    filter_matrices,
+    fit,
+    noise_gains,
+    online_bank,
+)
+from hydftc.diagnosers.registry import registry
+from hydftc.diagnosers.state_variable_filter import derivatives, make_filter
+from hydftc.plant import compile_plant
+from hydftc.simulation.config import load_config
+from hydftc.simulation.setup import build_scenario
+
+W, T = 2.0 * math.pi * 25.0, 2.0e-3  # the defaults: 25 Hz, rows at 500 Hz
+
+
+def _run_chain(y):
+    ad, bd, outputs = filter_matrices(W, T)
+    x = np.full(3, y[0])  # at rest on the first sample, as `advance` starts it
+    out = []
+    for value in y:
+        out.append(outputs @ x)
+        x = ad @ x + bd * value
+    return np.array(out)
+
+
+def test_the_chain_is_the_offline_state_variable_filter():
+    y = np.random.default_rng(0).normal(size=400).cumsum()
+    chain = _run_chain(y)
+    offline = derivatives(make_filter(W, 3, T), y, 3)
+    for k in range(3):  # both exact for a held input: equal to round-off
+        np.testing.assert_allclose(chain[:, k], offline[k], rtol=0.0,
+                                   atol=1e-12 * np.abs(offline[k]).max())
+
+
+def test_a_ramp_comes_out_delayed_by_three_time_constants_with_its_slope():
+    t = np.arange(2000) * T
+    chain = _run_chain(3.0 * t)
+    late = t > 1.0  # transients of exp(-w t) gone
+    # a held ramp is a staircase: its mean lags the ramp by T / 2, and the sampled slope of
+    # its filtered form is off by a fraction of order (w T)^3 / 4! (4e-5 measured)
+    np.testing.assert_allclose(chain[late, 1], 3.0, rtol=2 * (W * T) ** 3 / 24)
+    np.testing.assert_allclose(chain[late, 0], 3.0 * (t[late] - T / 2 - 3.0 / W),
+                               atol=3.0 * T * 0.1)
+
+
+def test_the_noise_gains_are_the_impulse_responses_energy():
+    ad, bd, outputs = filter_matrices(W, T)
+    gains = noise_gains(ad, bd, outputs)
+    noise = np.random.default_rng(1).normal(size=200_000)
+    measured = _run_chain(noise)[1000:].std(axis=0)
+    np.testing.assert_allclose(measured, gains, rtol=0.02)
+
+
+@pytest.fixture(scope="module")
+def bank(leg, paper_config_path):
+    scenario = build_scenario(load_config(paper_config_path), leg)
+    params = registry.make("residual_bank", leg).params
+    return online_bank(leg, compile_plant(scenario.model), 2.0e-4, params)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_the_bounded_fit_is_the_bounded_least_squares(bank, seed):
+    rng = np.random.default_rng(seed)
+    rows = rng.normal(size=(300, SLOTS))
+    rows[:, RESIDUAL] = rows[:, FIRST] * 2.0 + rows[:, FIRST + GAIN] * 0.4 + rng.normal(
+        size=300) * 0.3  # a fault, a gain error beyond the tolerance, noise
+    bank.state.gram[:] = 0.0
+    bank.state.gram[0] = rows.T @ rows
+    bank.state.leftover[:] = 0.0
+    left, theta = fit(bank.params, bank.state, 0, -1, FIRST)
+    a = rows[:, [FIRST, FIRST + GAIN, BULK]]
+    p = bank.params
+    exact = lsq_linear(a, rows[:, RESIDUAL], bounds=(
+        [p.lower[FIRST], -p.gain_tolerance, BULK_LOW], [p.upper[FIRST], p.gain_tolerance,
+                                                        BULK_HIGH]))
+    assert left == pytest.approx(2.0 * exact.cost, rel=1e-4)
+    assert theta == pytest.approx(exact.x[0], rel=1e-3)
+    assert bank.state.nu[0, 0] == pytest.approx(0.15)  # the gain nuisance at its bound
