@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from scipy.optimize import lsq_linear
 
+from hydftc.diagnosers.alarms import decode_alarms
 from hydftc.diagnosers.online_bank import (
     BULK,
     BULK_HIGH,
@@ -23,6 +24,7 @@ from hydftc.diagnosers.registry import registry
 from hydftc.diagnosers.state_variable_filter import derivatives, make_filter
 from hydftc.plant import compile_plant
 from hydftc.simulation.config import load_config
+from hydftc.simulation.runner import run_closed_loop
 from hydftc.simulation.setup import build_scenario
 
 W, T = 2.0 * math.pi * 25.0, 2.0e-3  # the defaults: 25 Hz, rows at 500 Hz
@@ -91,3 +93,25 @@ def test_the_bounded_fit_is_the_bounded_least_squares(bank, seed):
     assert left == pytest.approx(2.0 * exact.cost, rel=1e-4)
     assert theta == pytest.approx(exact.x[0], rel=1e-3)
     assert bank.state.nu[0, 0] == pytest.approx(0.15)  # the gain nuisance at its bound
+
+
+LOOP = {"simulation.duration": 1.2, "simulation.record_period": 1.0e-3,
+        "metrics.healthy_window": [0.0, 0.6], "metrics.faulty_window": [0.6, 1.2],
+        "disturbances.matched.amplitudes": [0.0, 0.0], "noise.position_std": 1.0e-4,
+        "noise.pressure_std": 2.0e4, "diagnosis.diagnoser": "residual_bank"}
+STUCK = {"type": "pressure_sensor", "actuator": "knee_cylinder", "chamber": "cap",
+         "mode": "stuck", "profile": "step", "onset": 0.8}
+
+
+@pytest.mark.parametrize("faults", [[], [STUCK]], ids=["healthy", "stuck"])
+def test_in_the_loop_it_stays_silent_when_healthy_and_names_a_stuck_sensor(
+        leg, paper_config_path, faults):
+    config = load_config(paper_config_path, {**LOOP, "faults": faults})
+    out = run_closed_loop(build_scenario(config, leg), "bc2")
+    alarms = decode_alarms(leg, out.trace.alarm)
+    if not faults:
+        assert alarms == ()  # decisions from 0.6 s on: six of them, with the stated noise
+        return
+    assert [(a.fault_type, a.location, a.mode) for a in alarms] == [
+        ("pressure_sensor", "knee_cylinder cap", "stuck")]
+    assert 0.8 < alarms[0].time <= 0.8 + 0.021  # 0.02 s of equal samples

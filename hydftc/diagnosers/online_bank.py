@@ -13,7 +13,8 @@ section). Every `decimation` controller samples (the offline `residual_rate`):
    from the model's kinematics at the filtered q (c, J_v), normalised by the stated noise's
    scale per channel (`noise_scales`);
 3. per valve, the exponentially forgotten Gram matrix of [r, the bulk-modulus direction, the
-   hypotheses' directions] (forgetting 1 - 1/N over the N rows of the offline window).
+   hypotheses' directions] (forgetting 1 - 2/W for the W rows of the offline window: the same
+   noise averaging and mean age).
 
 Every `hop` rows after `start`, the decision of the offline bank on those sums: the bounded
 nuisances of the stated model uncertainty (valve gain +-`gain_tolerance`, bulk modulus
@@ -83,6 +84,10 @@ BULK_LOW, BULK_HIGH = 1.0 / 1.3 - 1.0, 1.0 / 0.7 - 1.0
 #: Coordinate-descent sweeps of a bounded fit (3 variables per block; converged to < 1e-6 of
 #: the leftover in tests against an exact bounded least squares).
 SWEEPS = 12
+#: Forgetting 1 - 2 / W per row for the offline window of W rows: an exponential window of
+#: that weight averages the noise as the rectangular one does (2N - 1 ~ W samples' worth) and
+#: has its mean age, W / 2.
+FORGETTING_ROWS = 2.0
 #: Rows the filters run before their outputs enter the sums: 15 time constants 1 / w, after
 #: which the start-up transient (from rest on the first sample while the leg moves) is below
 #: 1e-4 of its size (t^2 exp(-w t) / 2 of the triple pole).
@@ -307,7 +312,7 @@ def online_bank(robot: Robot, model: PlantParams, period: float, p: dict) -> Onl
     sensors = n + 2 * n_v
     settle = math.ceil(SETTLE_TIME_CONSTANTS / (p["filter_bandwidth"] * step))
     params = BankParams(
-        model, ad, bd, outputs, decimation, 1.0 - 1.0 / width, float(p["start"]),
+        model, ad, bd, outputs, decimation, 1.0 - FORGETTING_ROWS / width, float(p["start"]),
         max(1, round(p["step"] / step)), settle, settle + width,
         noise_scales(robot, model, noise_gains(ad, bd, outputs), p["position_noise"],
                      p["pressure_noise"]),
@@ -571,7 +576,14 @@ def hypothesis_codes(params: BankParams, h: int) -> tuple[int, int]:
 @per_sample
 def verdict(params: BankParams, state: BankState, t: float, total: float,
             alarm: np.ndarray) -> None:
-    """Best hypothesis, runner-up of another (type, location); accepted, else unknown."""
+    """Best hypothesis, runner-up of another (type, location); accepted, else unknown.
+
+    As the offline `hypotheses.fit_window`: the stated noise's expected energy (one per row
+    and channel) is not counted against a hypothesis, explained = 1 - (E_k - noise) /
+    (E_0 - noise), and a runner-up leaving at least the noise's energy and ten times the
+    best's separates them too.
+    """
+    noise = 2.0 * state.leftover.shape[0] / (1.0 - params.forgetting)
     best, best_left = -1, math.inf
     for h in range(state.results.shape[0]):
         if state.results[h, 0] < best_left:
@@ -585,10 +597,13 @@ def verdict(params: BankParams, state: BankState, t: float, total: float,
         if other and state.results[h, 0] < runner_left:
             runner, runner_left = h, state.results[h, 0]
     ri, rs = hypothesis_codes(params, runner)
-    explained = 1.0 - best_left / total
-    second = 1.0 - runner_left / total
+    denominator = max(total - noise, 1e-12 * noise)
+    explained = 1.0 - max(best_left - noise, 0.0) / denominator
+    second = 1.0 - max(runner_left - noise, 0.0) / denominator
+    left_best = max(best_left - noise, 0.0) / noise
+    left_runner = max(runner_left - noise, 0.0) / noise
     separated = explained - second >= params.margin_min or (
-        runner_left >= params.leftover_ratio * best_left)
+        left_runner >= 1.0 and left_runner >= params.leftover_ratio * left_best)
     theta = state.results[best, 1]
     magnitude = theta * params.units[bs]
     if bs == FIRST + GAIN:
