@@ -27,20 +27,20 @@ def test_check_refuses_above_the_share_only():
     check_trace_memory(2, 1000, 5000, int(total / TRACE_MEMORY_SHARE))  # exactly at the share
     check_trace_memory(2, 1000, 5000, None)  # unknown memory: no check
     with pytest.raises(ConfigError, match=r"^simulation\.duration: the trace would take "
-                       r"0\.000384 GB \(1000 record rows: 0\.000264 GB, 5000 controller samples: "
+                       r"0\.000456 GB \(1000 record rows: 0\.000336 GB, 5000 controller samples: "
                        r"0\.00012 GB\), more than 0\.5 of the available memory \(0\.0006 GB\); "
                        r"shorten simulation\.duration or raise simulation\.record_period$"):
         check_trace_memory(2, 1000, 5000, 600_000)
 
 
 def test_long_run_refused_before_allocating(paper_config_path, monkeypatch):
-    """1e5 s of the paper scenario needs 38.4 GB: refused on an 8 GB machine, nothing allocated."""
+    """1e5 s of the paper scenario needs 45.6 GB: refused on an 8 GB machine, nothing allocated."""
     monkeypatch.setattr(runner_module, "available_memory", lambda: 8_000_000_000)
     calls = []
     monkeypatch.setattr(runner_module, "allocate_trace", lambda *a: calls.append(a))
     scenario = build_scenario(load_config(paper_config_path, {"simulation.duration": 1e5}))
-    with pytest.raises(ConfigError, match=r"the trace would take 38\.4 GB \(100000000 record "
-                       r"rows: 26\.4 GB, 500000000 controller samples: 12 GB\), more than 0\.5 "
+    with pytest.raises(ConfigError, match=r"the trace would take 45\.6 GB \(100000000 record "
+                       r"rows: 33\.6 GB, 500000000 controller samples: 12 GB\), more than 0\.5 "
                        r"of the available memory \(8 GB\)"):
         run_closed_loop(scenario, "proposed")
     assert calls == []

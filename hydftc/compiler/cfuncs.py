@@ -72,7 +72,9 @@ def cfunc_signature(function: Any) -> Any:
     """
     from numba.core.ccallback import CFunc
 
-    return function._sig if isinstance(function, CFunc) else None  # private, absent from hints
+    if not isinstance(function, CFunc):
+        return None
+    return function._sig  # type: ignore[attr-defined]  # private, absent from numba's hints
 
 
 def kernel_directory() -> Path:

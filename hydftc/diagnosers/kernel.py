@@ -77,7 +77,8 @@ def kernel_diagnoser(kernel: DiagnoserKernel, n_v: int, where: str) -> KernelDia
         raise ConfigError(f"{where}: DiagnoserKernel.memory must be a writeable, C-contiguous "
                           f"1-D float64 array, got {type(memory).__name__} "
                           f"{getattr(memory, 'dtype', '')} {getattr(memory, 'shape', '')}")
-    return KernelDiagnoser(int(step.address), memory, np.zeros(n_v))
+    return KernelDiagnoser(int(step.address), memory,  # type: ignore[attr-defined]
+                           np.zeros(n_v))
 
 
 @per_sample

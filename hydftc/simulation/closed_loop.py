@@ -298,11 +298,12 @@ def run_python(
     seed_noise(settings.seed)
     nan = np.full(buf.u.shape[0], np.nan)
     truth_r, settings_r, trace_r, buf_r = map(by_handle, (truth, settings, trace, buf))
+    plant_r = by_handle(truth.plant)
     for k in range(settings.samples):
         t = k * settings.period
         measure(truth_r, settings_r, t, x, buf_r)
         buf.u[:] = controller.step(t, buf.q.copy(), buf.p1.copy(), buf.p2.copy())
-        saturate(truth_r.plant, buf.u)
+        saturate(plant_r, buf.u)
         est = controller.estimates()
         x4_hat, x5_hat, c_hat, s = est if est is not None else (nan, nan, nan, nan)
         diagnoser_step(diagnoser, t, buf.q, buf.p1, buf.p2, buf.u, buf.supply,
