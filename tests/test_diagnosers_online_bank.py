@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from scipy.optimize import lsq_linear
 
+from hydftc.analysis.diagnosis import measurements_of
 from hydftc.diagnosers.alarms import decode_alarms
 from hydftc.diagnosers.online_bank import (
     BULK,
@@ -115,3 +116,26 @@ def test_in_the_loop_it_stays_silent_when_healthy_and_names_a_stuck_sensor(
     assert [(a.fault_type, a.location, a.mode) for a in alarms] == [
         ("pressure_sensor", "knee_cylinder cap", "stuck")]
     assert 0.8 < alarms[0].time <= 0.8 + 0.021  # 0.02 s of equal samples
+
+
+KNEE_LEAK = {"type": "external_leakage", "actuator": "knee_cylinder", "chamber": "cap",
+             "onset": 2.0, "magnitude": 1.5e-9}
+
+
+@pytest.mark.slow
+def test_online_and_offline_name_the_same_fault_on_a_catalogue_case(leg, paper_config_path):
+    """A knee external leak of the catalogue (docs/diagnosis.md, online against offline)."""
+    config = load_config(paper_config_path, {
+        **LOOP, "simulation.duration": 7.0, "simulation.record_period": 2.0e-4,
+        "metrics.healthy_window": [0.5, 2.0], "metrics.faulty_window": [2.0, 7.0],
+        "simulation.on_limit": "continue", "faults": [KNEE_LEAK]})
+    out = run_closed_loop(build_scenario(config, leg), "bc2")
+    online = decode_alarms(leg, out.trace.alarm)
+    offline = registry.make("residual_bank", leg, load_force=[10.0, 0.0, -20.0],
+                            load_rate=1.0).diagnose(measurements_of(out.trace))
+    named = {(a.fault_type, a.location) for a in online if a.isolated}
+    assert named == {("external_leakage", "knee_cylinder cap")}  # no other type, ever
+    assert (online[-1].fault_type, online[-1].location) == (
+        offline[-1].fault_type, offline[-1].location)
+    assert online[-1].magnitude == pytest.approx(out.trace.fault_value[
+        np.searchsorted(out.trace.time, online[-1].time), 0], rel=0.5)
