@@ -34,13 +34,14 @@ from hydftc.controllers.base import Controller
 from hydftc.controllers.registry import ControllerRegistry
 from hydftc.controllers.registry import registry as default_registry
 from hydftc.core.errors import ConfigError
+from hydftc.diagnosers.base import DiagnoserContext
 from hydftc.envs.faults import FaultDraw, draw_faults, inert_faults
 from hydftc.faults.table import record_fault_values
 from hydftc.model.robot import load_robot
 from hydftc.plant.checks import STATUS_OK, describe_failure
 from hydftc.scenario.reference import reference_at
 from hydftc.simulation.config import load_config, resolve_faults
-from hydftc.simulation.runner import controller_context, loop_parts
+from hydftc.simulation.runner import compiled_diagnoser, controller_context, loop_parts
 from hydftc.simulation.setup import Scenario, build_scenario
 from hydftc.simulation.stepper import LoopState, advance, first_sample, loop_state
 from hydftc.simulation.trace import Trace
@@ -214,8 +215,10 @@ class HydraulicManipulatorEnv(gym.Env):
         super().reset(seed=seed)
         scenario = build_scenario(self._episode_config(), self.robot)
         settings, truth, trace, buf, x = loop_parts(scenario)
+        diagnoser = compiled_diagnoser(  # the config's, recorded in env.trace; not observed
+            scenario.config, DiagnoserContext(self.robot, truth.model, settings.period))
         n = self.robot.n
-        state = EnvState(loop_state(truth, settings, trace, buf, x),
+        state = EnvState(loop_state(truth, settings, diagnoser, trace, buf, x),
                          np.zeros(4 * n + 2 * buf.u.shape[0]), np.zeros(n), np.zeros(n),
                          np.zeros(n), np.zeros(len(scenario.faults)), np.zeros(1))
         self._faults = state.fault_values[: len(self.fault_entries)]  # the inert ones left out

@@ -39,7 +39,9 @@ Layout (format ``hydftc-run``, version `FORMAT_VERSION`)::
         measured_pressure_rod [Pa], measured_supply_pressure [Pa] (NaN without a supply
         sensor) (what the controller saw; optional: older records lack them and read back NaN),
         contact_force (R, 3 k) [N]: the world-frame force (x, y, z) of each ``contact[k]``
-        (optional likewise; no column without contact)
+        (optional likewise; no column without contact),
+        alarm (R, 9): the diagnoser's current alarm, columns
+        `hydftc.diagnosers.alarms.ALARM_FIELDS` (codes; NaN: none; optional likewise)
     /full_rate/            one row per controller sample (what the metrics use)
         time (N,) [s], error (N, n) [rad]
     /signals/              (version 2) extra named signals, any number, e.g. a fault's true
@@ -78,6 +80,7 @@ import numpy as np
 
 from hydftc.core.atomic import atomic_target
 from hydftc.core.errors import HydftcError, RecordError
+from hydftc.diagnosers.alarms import ALARM_FIELDS, ALARM_SIZE
 from hydftc.faults import fault_labels, fault_units
 from hydftc.scenario.contact import contact_labels
 from hydftc.simulation.runner import loop_settings
@@ -110,9 +113,9 @@ class Field(NamedTuple):
         symbol: The paper's symbol; the `to_pandas` column stem.
         unit: SI unit.
         description: What the signal is.
-        columns: "joint", "actuator", "fault" (one per ``faults[k]``) or "contact" (x, y, z of
-            each ``contact[k]``): what its columns are
-            ("" for a time axis).
+        columns: "joint", "actuator", "fault" (one per ``faults[k]``), "contact" (x, y, z of
+            each ``contact[k]``) or "alarm" (the fields of an alarm row): what its columns
+            are ("" for a time axis).
     """
 
     name: str
@@ -160,14 +163,18 @@ FIELDS = (
           "actuator"),
     Field("contact_force", "record/contact_force", "F_c", "N",
           "world-frame contact force (x, y, z) of each [[contact]], true plant", "contact"),
+    Field("alarm", "record/alarm", "alarm", "per column (hydftc.diagnosers.alarms)",
+          "the diagnoser's current alarm: time [s], codes, magnitude, explained fractions",
+          "alarm"),
     Field("error_time", "full_rate/time", "t", "s", "controller sample time", ""),
     Field("error", "full_rate/error", "e", "rad", "tracking error q - q_d"),
 )
 #: Fields with one row per record period, except time (the record-rate signals).
-SIGNALS = FIELDS[1:19]
+SIGNALS = tuple(f for f in FIELDS[1:] if f.path.startswith("record/"))
 #: Datasets a record written before they existed lacks (read back as NaN).
 OPTIONAL_PATHS = frozenset(f.path for f in FIELDS
-                           if f.name.startswith("measured_") or f.name == "contact_force")
+                           if f.name.startswith("measured_")
+                           or f.name in ("contact_force", "alarm"))
 _ROOT_ATTRS = ("format", "format_version", "controller", "backend", "wall_time", "noise_seed",
                "config", "metrics", "joint_names", "actuator_names", "versions")
 
@@ -260,6 +267,8 @@ def _column_names(spec: Field, contents: RecordContents) -> list[str]:
         return fault_labels(contents.config.get("faults", []))
     if spec.columns == "contact":
         return contact_labels(contents.config.get("contact", []))
+    if spec.columns == "alarm":
+        return list(ALARM_FIELDS)
     return list(contents.actuator_names) if spec.columns == "actuator" else []
 
 
@@ -398,7 +407,8 @@ def _read_trace(
     import h5py
 
     arrays = {}
-    widths = {"fault": faults, "actuator": valves, "contact": 3 * contacts}
+    widths = {"fault": faults, "actuator": valves, "contact": 3 * contacts,
+              "alarm": ALARM_SIZE}
     for f in FIELDS:
         count = samples if f.path.startswith("full_rate/") else rows
         width = widths.get(f.columns, n)

@@ -165,6 +165,10 @@ SCHEMA: dict[str, Any] = {
         # a `hydftc.controllers.law.Law`'s parameters: names and shapes checked by the law
         "params": Field("table", {}),
     },
+    "diagnosis": {
+        # a name of hydftc.diagnosers.registry, checked when the run is prepared
+        "diagnoser": Field("str", "leakage_only"),
+    },
     "noise": {
         "position_std": nonnegative("rad", 0.0),
         "pressure_std": nonnegative("Pa", 0.0),

@@ -28,6 +28,7 @@ from hydftc.simulation.closed_loop import (
     LoopSettings,
     Truth,
     close_sample,
+    diagnose,
     measure,
     seed_noise,
 )
@@ -40,6 +41,7 @@ class LoopState(NamedTuple):
     Attributes:
         truth: Plant, nominal model and reference.
         settings: Timing and noise.
+        diagnoser: The run's diagnoser (`hydftc.compiler.diagnosers`), stepped after the law.
         trace: Where the run is recorded.
         buf: The loop's per-sample scratch; `buf.u` is the command the law wrote [V].
         x: The plant state, advanced in place (m,).
@@ -50,6 +52,7 @@ class LoopState(NamedTuple):
 
     truth: Truth
     settings: LoopSettings
+    diagnoser: tuple
     trace: Trace
     buf: Buffers
     x: np.ndarray
@@ -58,12 +61,14 @@ class LoopState(NamedTuple):
 
 
 def loop_state(
-    truth: Truth, settings: LoopSettings, trace: Trace, buf: Buffers, x: np.ndarray,
+    truth: Truth, settings: LoopSettings, diagnoser: tuple, trace: Trace, buf: Buffers,
+    x: np.ndarray,
 ) -> LoopState:
     """A `LoopState` over the loop's arrays, with NaN estimates and its own `seen` copy."""
     n, n_v = buf.q.shape[0], buf.u.shape[0]  # joints, valves
     estimates = Estimates(np.full(n, np.nan), *(np.full(n_v, np.nan) for _ in range(3)))
-    return LoopState(truth, settings, trace, buf, x, estimates, buf.measured.copy())
+    return LoopState(truth, settings, diagnoser, trace, buf, x, estimates,
+                     buf.measured[: n + 2 * n_v].copy())
 
 
 @per_sample_inline
@@ -84,7 +89,8 @@ def first_sample(state: LoopState) -> None:
 def advance(state: LoopState, k: int, count: int) -> tuple[int, int, int]:
     """Close samples k .. k + count - 1 with the command `state.buf.u` held, measure the next.
 
-    Each sample is `close_sample` at t = j T (saturate, record, integrate, check); after it,
+    Each sample is `diagnose` (saturate, the diagnoser's step) and `close_sample` at t = j T
+    (record, integrate, check); after it,
     unless it was the run's last, the next sample is measured into `state.seen`, exactly as
     `run_compiled` orders them.
 
@@ -93,6 +99,7 @@ def advance(state: LoopState, k: int, count: int) -> tuple[int, int, int]:
     """
     settings, est = state.settings, state.estimates
     for j in range(k, k + count):
+        diagnose(state.truth, state.diagnoser, state.buf, j * settings.period, est.switch)
         status, index = close_sample(
             state.truth, settings, state.trace, state.buf, j, j * settings.period, state.x,
             est.mismatched, est.matched, est.leakage, est.switch,
@@ -118,8 +125,8 @@ def copy_estimates(controller: Controller, into: Estimates) -> None:
 
 
 def run_python(
-    truth: Truth, settings: LoopSettings, controller: Controller, x: np.ndarray, trace: Trace,
-    buf: Buffers,
+    truth: Truth, settings: LoopSettings, controller: Controller, diagnoser: tuple,
+    x: np.ndarray, trace: Trace, buf: Buffers,
 ) -> tuple[int, int, int]:
     """Run the closed loop calling `controller.step` from Python (any controller).
 
@@ -131,7 +138,7 @@ def run_python(
         (status, state index, samples done): status STATUS_OK or the failed check's code.
     """
     seed_noise(settings.seed)
-    state = loop_state(truth, settings, trace, buf, x)
+    state = loop_state(truth, settings, diagnoser, trace, buf, x)
     handle = by_handle(state)
     n, n_v = buf.q.shape[0], buf.u.shape[0]  # joints, valves
     q, p1, p2 = state.seen[:n], state.seen[n : n + n_v], state.seen[n + n_v : n + 2 * n_v]

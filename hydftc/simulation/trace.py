@@ -9,6 +9,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hydftc.core.errors import ConfigError
+from hydftc.diagnosers.alarms import ALARM_SIZE
 
 #: Share of the available memory one run's trace may take [-]: the metrics copy the error
 #: samples once more (|e| in degrees over a window) and a record is written from the arrays.
@@ -48,6 +49,8 @@ class Trace(NamedTuple):
             [Pa]; NaN where the robot declares no supply-pressure sensor.
         contact_force: World-frame force (x, y, z) of each contact (R, 3 k) [N], from the
             recorded true state (`hydftc.plant.contacts`); no column without contact.
+        alarm: The diagnoser's current alarm (R, A), A = `hydftc.diagnosers.alarms.ALARM_SIZE`
+            columns `ALARM_FIELDS` (codes; NaN: no alarm).
         error_time: Controller sample times (N,) [s].
         error: Tracking error q - q_d at every controller sample (N, n) [rad].
     """
@@ -72,6 +75,7 @@ class Trace(NamedTuple):
     measured_pressure_rod: np.ndarray
     measured_supply_pressure: np.ndarray
     contact_force: np.ndarray
+    alarm: np.ndarray
     error_time: np.ndarray
     error: np.ndarray
 
@@ -104,6 +108,7 @@ def allocate_trace(
         measured_pressure_rod=np.full((records, n_v), np.nan),
         measured_supply_pressure=np.full((records, n_v), np.nan),
         contact_force=np.full((records, 3 * contacts), np.nan),
+        alarm=np.full((records, ALARM_SIZE), np.nan),
         error_time=np.full(samples, np.nan),
         error=np.full((samples, n), np.nan),
     )
@@ -123,7 +128,8 @@ def trace_bytes(
     signals = len(Trace._fields[1:14])
     measured_valve = len(MEASURED_SIGNALS) - 1  # P1, P2 and Ps per valve; q per joint
     per_row = (1 + n * (len(JOINT_SIGNALS) + 1)
-               + n_v * (signals - len(JOINT_SIGNALS) + measured_valve) + 3 * contacts)
+               + n_v * (signals - len(JOINT_SIGNALS) + measured_valve) + 3 * contacts
+               + ALARM_SIZE)
     per_sample = 1 + n  # error_time + error
     return VALUE_BYTES * records * per_row, VALUE_BYTES * samples * per_sample
 
