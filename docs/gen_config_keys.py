@@ -17,6 +17,7 @@ from typing import Any
 
 from hydftc.core.schema import Field
 from hydftc.faults import COMMON_FIELDS, fault_types
+from hydftc.scenario.reference_kinds import reference_kinds
 from hydftc.simulation.config import SCHEMA, Tagged
 
 PAGE = Path(__file__).parent / "guide" / "config-keys.md"
@@ -47,6 +48,17 @@ SCOPES: dict[str, tuple[str, str]] = {
     "reference.amplitude": (JOINT, "rad (m on a prismatic joint)"),
     "reference.period": (JOINT, ""),
     "reference.phase": (JOINT, ""),
+    "reference.kind": (ONE, "selects the keys below; `sinusoid` when absent"),
+    "reference.terms[].joint": (ONE, "the joint this sinusoid moves, by name"),
+    "reference.terms[].amplitude": (ONE, "rad (m on a prismatic joint)"),
+    "reference.terms[].period": (ONE, ""),
+    "reference.terms[].phase": (ONE, ""),
+    "reference.interpolation": (ONE, "`spline`: quintic spline through the samples; "
+                                "`minimum_jerk`: at rest at each sample"),
+    "reference.waypoints[].time": (ONE, "strictly increasing along the list"),
+    "reference.waypoints[].position": ("one per joint (n)", "rad (m on a prismatic joint)"),
+    "reference.file": (ONE, "`.csv`, `.parquet`, `.h5` or `.hdf5`, relative to the config"),
+    "reference.time_column": (ONE, "the other columns are found by joint name"),
     "disturbances.joint_friction": (ONE, "the joints' viscous and Coulomb friction (URDF "
                                          "`<dynamics>`)"),
     "disturbances.actuator_friction": (ONE, "the actuators' friction (`<hydftc:friction>`)"),
@@ -121,6 +133,8 @@ def schema_keys(
             yield from schema_keys(value, key + ".")
         elif isinstance(value, list) and value and isinstance(value[0], Tagged):
             continue  # the faults: one table per fault type below
+        elif isinstance(value, Tagged):
+            continue  # the reference: one table per kind below
         else:
             raise TypeError(f"{key}: unexpected schema entry {value!r}")
 
@@ -181,6 +195,26 @@ HEADER = ("| key | kind | default | unit | allowed | values | notes |",
           "|---|---|---|---|---|---|---|")
 
 
+def kind_keys(schema: Mapping[str, Any], prefix: str) -> Iterator[tuple[str, Field]]:
+    """The dotted keys of one reference kind; an array of tables as ``key[].field``."""
+    for name, value in schema.items():
+        if isinstance(value, Field):
+            yield f"{prefix}{name}", value
+        else:
+            yield from kind_keys(value[0], f"{prefix}{name}[].")
+
+
+def reference_lines() -> list[str]:
+    """The ``[reference]`` section: one table per kind."""
+    lines = ["", "## `[reference]`", "",
+             "`kind` selects the reference's keys (see [References](references.md)).", ""]
+    for name in reference_kinds.names():
+        lines += ["", f"### `kind = \"{name}\"`", "", *HEADER]
+        for key, field in kind_keys(reference_kinds.schema(name), "reference."):
+            lines.append(_row(key, field, *scope(key)))
+    return lines
+
+
 def render() -> str:
     """The page's Markdown."""
     lines = [
@@ -209,6 +243,7 @@ def render() -> str:
             lines += ["", f"## `[{top}]`", "", *HEADER]
         count, note = scope(key)
         lines.append(_row(key, field, count, note))
+    lines += reference_lines()
     lines += [
         "",
         "## `[[faults]]`",

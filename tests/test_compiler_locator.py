@@ -24,16 +24,19 @@ FOREIGN = textwrap.dedent("""
         amplitude: np.ndarray
         omega: np.ndarray
         phase: np.ndarray
+        breaks: np.ndarray
+        coefficients: np.ndarray
 
     out = [np.zeros(1) for _ in range(3)]
-    reference_at(Foreign(*(np.ones(1) for _ in range(4))), 0.5, *out)
+    reference_at(Foreign(np.ones(1), *(np.ones((1, 1)) for _ in range(3)), np.zeros(0),
+                         np.zeros((0, 6, 1))), 0.5, *out)
 """)
 NATIVE = textwrap.dedent("""
     import numpy as np
-    from hydftc.scenario.reference import SinusoidReference, reference_at
+    from hydftc.scenario.reference import reference_at, sinusoid
 
     out = [np.zeros(1) for _ in range(3)]
-    reference_at(SinusoidReference(*(np.ones(1) for _ in range(4))), 0.5, *out)
+    reference_at(sinusoid(*(np.ones(1) for _ in range(4))), 0.5, *out)
     print(out[0][0])
 """)
 

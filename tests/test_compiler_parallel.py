@@ -14,13 +14,13 @@ from hydftc.compiler import parallel
 from hydftc.compiler.handles import HandleType, by_handle
 from hydftc.compiler.jit import compiled
 from hydftc.core.errors import ConfigError
-from hydftc.scenario.reference import SinusoidReference
+from hydftc.scenario.reference import sinusoid
 
 REPO = Path(__file__).resolve().parent.parent
 
 
 def test_a_named_tuple_is_typed_as_the_handle_the_loops_receive():
-    reference = SinusoidReference(*(np.zeros(2) for _ in range(4)))
+    reference = sinusoid(*(np.zeros(2) for _ in range(4)))
     expected = HandleType(typeof(reference))
     assert parallel.numba_type(reference) == expected
     assert parallel.numba_type(by_handle(reference)) == expected

@@ -25,6 +25,10 @@ def config(paper_config_path):
     return load_config(paper_config_path)
 
 
+#: Two joint names (a sinusoid does not look at them).
+JOINTS = ("hip", "knee")
+
+
 def changed(config, section, **values):
     out = copy.deepcopy(config)
     out[section].update(values)
@@ -32,13 +36,14 @@ def changed(config, section, **values):
 
 
 def test_reference_is_the_sections_sinusoid(config):
-    ref = build_reference(config, 2)
+    ref = build_reference(config, JOINTS)
     np.testing.assert_array_equal(ref.offset, [-0.2, 1.4])
-    np.testing.assert_array_equal(ref.amplitude, [0.5, 0.5])
-    np.testing.assert_allclose(ref.omega, [4 * np.pi / 3] * 2, rtol=1e-15)
-    np.testing.assert_array_equal(ref.phase, [0.0, 0.0])
+    np.testing.assert_array_equal(ref.amplitude, [[0.5], [0.5]])
+    np.testing.assert_allclose(ref.omega, [[4 * np.pi / 3]] * 2, rtol=1e-15)
+    np.testing.assert_array_equal(ref.phase, [[0.0], [0.0]])
+    assert ref.breaks.size == 0  # no polynomial
     with pytest.raises(ConfigError, match=r"^reference\.offset has 3 values; the robot has 2"):
-        build_reference(changed(config, "reference", offset=[0.0, 0.1, 0.2]), 2)
+        build_reference(changed(config, "reference", offset=[0.0, 0.1, 0.2]), JOINTS)
 
 
 def test_disturbances_of_the_paper(config, leg):
@@ -84,11 +89,11 @@ def test_quiet_switches_everything_off_and_keeps_the_layout(config, leg):
 @pytest.mark.parametrize("velocity", ["reference", "rest"])
 def test_initial_state_holds_gravity_on_the_reference(config, leg, velocity):
     config = changed(config, "simulation", initial_velocity=velocity)
-    reference = build_reference(config, 2)
+    reference = build_reference(config, JOINTS)
     x0 = initial_state(config, leg, reference)
     q, v, p1, p2 = x0.reshape(4, 2)
     np.testing.assert_allclose(q, [-0.2, 1.4], rtol=1e-15)  # sin(0) = 0
-    expected_v = reference.amplitude * reference.omega if velocity == "reference" else 0.0
+    expected_v = (reference.amplitude * reference.omega)[:, 0] if velocity == "reference" else 0.0
     np.testing.assert_allclose(v, expected_v, rtol=1e-15)
     act = actuator_arrays(leg)
     np.testing.assert_array_equal(p2, 0.5 * (act.supply_pressure + act.return_pressure))

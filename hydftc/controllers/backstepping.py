@@ -58,7 +58,7 @@ from hydftc.estimators import (
 from hydftc.plant.dynamics import plant_kinematics
 from hydftc.plant.linalg import solve_spd
 from hydftc.plant.parameters import PlantParams, PlantWorkspace
-from hydftc.scenario.reference import SinusoidReference, reference_at
+from hydftc.scenario.reference import Reference, reference_at
 
 SWITCH_NEVER = 0
 SWITCH_ALWAYS = 1
@@ -97,7 +97,7 @@ class BacksteppingParams(NamedTuple):
     """
 
     model: PlantParams
-    reference: SinusoidReference
+    reference: Reference
     k1: np.ndarray
     k2: np.ndarray
     k3: np.ndarray

@@ -10,7 +10,7 @@ import numpy as np
 from hydftc.actuators.valve import ValveDynamics
 from hydftc.model.robot import Robot
 from hydftc.plant.parameters import PlantParams
-from hydftc.scenario.reference import SinusoidReference
+from hydftc.scenario.reference import Reference
 
 
 class ControllerContext(NamedTuple):
@@ -29,7 +29,7 @@ class ControllerContext(NamedTuple):
 
     robot: Robot
     model: PlantParams
-    reference: SinusoidReference
+    reference: Reference
     period: float
     settings: dict[str, Any]
     valves: ValveDynamics | None = None

@@ -39,7 +39,7 @@ from hydftc.plant.checks import STATUS_OK, check_state
 from hydftc.plant.integrator import StepControl, integrate_sample
 from hydftc.plant.oracle import oracle_derivative
 from hydftc.plant.parameters import Plant, PlantParams, PlantWorkspace
-from hydftc.scenario.reference import SinusoidReference, reference_position
+from hydftc.scenario.reference import Reference, reference_position
 from hydftc.simulation.trace import Trace
 from hydftc.simulation.truth import lumped_disturbances
 
@@ -77,7 +77,7 @@ class Truth(NamedTuple):
     plant_work: PlantWorkspace
     model: PlantParams
     model_work: PlantWorkspace
-    reference: SinusoidReference
+    reference: Reference
 
 
 class Buffers(NamedTuple):

@@ -31,6 +31,8 @@ from hydftc.core.resources import CONFIGS, resolve
 from hydftc.core.schema import INF, Field, nonnegative, per_joint, positive
 from hydftc.faults import DEFAULT_TYPE, fault_types, upgraded_entry
 from hydftc.plant.integrator import INTEGRATORS
+from hydftc.scenario.reference import Reference, sampled
+from hydftc.scenario.reference_kinds import DEFAULT_KIND, reference_kinds
 
 #: Deepest nesting of tables and arrays accepted in a TOML file (the schema needs 4; the margin
 #: keeps every recursive step far below Python's recursion limit of 1000).
@@ -59,6 +61,8 @@ class Tagged:
 
 
 FAULT_SCHEMA = Tagged("type", DEFAULT_TYPE, fault_types, upgraded_entry)
+#: ``[reference]``: its ``kind`` selects the schema (`hydftc.scenario.reference_kinds`).
+REFERENCE_SCHEMA = Tagged("kind", DEFAULT_KIND, reference_kinds)
 
 DIFFERENTIATOR_SCHEMA: dict[str, Field] = {
     "order": Field("int", 2, "", 1, 2),
@@ -81,12 +85,7 @@ SCHEMA: dict[str, Any] = {
         "initial_velocity": Field("str", "reference", choices=("reference", "rest")),
         "on_limit": Field("str", "stop", choices=("stop", "continue")),
     },
-    "reference": {
-        "offset": Field("floats", None, "rad"),
-        "amplitude": Field("floats", None, "rad", 0.0),
-        "period": Field("floats", None, "s", 0.0, INF, low_open=True),
-        "phase": Field("floats", 0.0, "rad"),
-    },
+    "reference": REFERENCE_SCHEMA,
     "disturbances": {
         "joint_friction": Field("bool", True),
         "actuator_friction": Field("bool", True),
@@ -389,8 +388,22 @@ def check_depth(data: Any, source: str) -> None:
             stack.append((child, name, depth + 1))
 
 
+def reference_check_times(config: Mapping[str, Any]) -> np.ndarray:
+    """The controller samples of the run (k,) [s], at most `REFERENCE_CHECK_POINTS` of them.
+
+    Evenly spaced over the run beyond that many samples.
+    """
+    sim = config["simulation"]
+    step = sim["controller_period"]  # [s]
+    count = max(1, round(sim["duration"] / step)) + 1
+    if count <= REFERENCE_CHECK_POINTS:
+        return np.arange(count) * step
+    return np.linspace(0.0, (count - 1) * step, REFERENCE_CHECK_POINTS)
+
+
 def check_reference_range(
     config: Mapping[str, Any],
+    reference: Reference,
     joint_names: Sequence[str],
     q_min: np.ndarray,
     q_max: np.ndarray,
@@ -398,12 +411,11 @@ def check_reference_range(
 ) -> None:
     """The reference q_d(t) must stay within the joint limits over the whole run.
 
-    q_d = offset + amplitude sin(2 pi t / period + phase) is evaluated at the controller samples
-    of one reference period (it repeats) or of the run if shorter, at most
-    `REFERENCE_CHECK_POINTS` times per joint (evenly spaced beyond that).
+    q_d is evaluated at the controller samples of the run (`reference_check_times`).
 
     Args:
         config: The resolved configuration (``[reference]``, ``[simulation]``).
+        reference: The config's reference (`reference_kinds.build`).
         joint_names: Joint names in q order, (n,).
         q_min: Lower joint limits (n,) [rad] (prismatic: [m]).
         q_max: Upper joint limits (n,) [rad].
@@ -412,29 +424,28 @@ def check_reference_range(
     Raises:
         ConfigError: Naming the joint, the first time out of range, q_d there and the range.
     """
-    n = len(joint_names)
-    ref, sim = config["reference"], config["simulation"]
-    offset, amplitude, period, phase = (
-        per_joint(f"reference.{key}", ref[key], n)
-        for key in ("offset", "amplitude", "period", "phase")
-    )
-    step = sim["controller_period"]  # [s]
-    samples = max(1, round(sim["duration"] / step))
+    t = reference_check_times(config)  # (k,) [s]
+    with np.errstate(over="ignore", invalid="ignore"):  # a NaN q_d is out of range below
+        qd = sampled(reference, t)[0]  # (k, n)
+    out = ~((qd >= q_min) & (qd <= q_max))  # (k, n), NaN included
     for i, name in enumerate(joint_names):
-        count = min(samples, math.ceil(period[i] / step) + 1)
-        t = (np.arange(count) * step if count <= REFERENCE_CHECK_POINTS
-             else np.linspace(0.0, (count - 1) * step, REFERENCE_CHECK_POINTS))  # (k,) [s]
-        with np.errstate(over="ignore", invalid="ignore"):  # a NaN q_d is out of range below
-            qd = offset[i] + amplitude[i] * np.sin(2.0 * np.pi / period[i] * t + phase[i])
-        out = ~((qd >= q_min[i]) & (qd <= q_max[i]))  # (k,), NaN included
-        if out.any():
-            k = int(np.argmax(out))
+        if out[:, i].any():
+            k = int(np.argmax(out[:, i]))
             raise ConfigError(
                 f"reference of joint '{name}' leaves its range at t = {t[k]:.6g} s: q_d = "
-                f"{qd[k]:.6g} rad, allowed [{q_min[i]:.6g}, {q_max[i]:.6g}] rad ({robot_file} "
-                f"<limit>); change reference.offset[{i}] = {offset[i]:g} or "
-                f"reference.amplitude[{i}] = {amplitude[i]:g}"
+                f"{qd[k, i]:.6g} rad, allowed [{q_min[i]:.6g}, {q_max[i]:.6g}] rad "
+                f"({robot_file} <limit>); {_change_hint(config['reference'], i, len(out[0]))}"
             )
+
+
+def _change_hint(section: Mapping[str, Any], i: int, n: int) -> str:
+    """What to change in ``[reference]`` so that joint i of n stays in its range."""
+    if section.get("kind", DEFAULT_KIND) != "sinusoid":
+        return f"move the reference of joint {i} inside the joint's range"
+    offset = per_joint("reference.offset", section["offset"], n)
+    amplitude = per_joint("reference.amplitude", section["amplitude"], n)
+    return (f"change reference.offset[{i}] = {offset[i]:g} or "
+            f"reference.amplitude[{i}] = {amplitude[i]:g}")
 
 
 def check_reference_against_urdf(config: Mapping[str, Any], source: str) -> None:
@@ -458,7 +469,9 @@ def check_reference_against_urdf(config: Mapping[str, Any], source: str) -> None
     except HydftcError:
         return
     try:
-        check_reference_range(config, joints.names, joints.lower, joints.upper, urdf.name)
+        reference = reference_kinds.build(config["reference"], joints.names)
+        check_reference_range(config, reference, joints.names, joints.lower, joints.upper,
+                              urdf.name)
     except ConfigError as err:
         raise ConfigError(f"{source}: {err}") from None
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -17,7 +18,8 @@ from hydftc.plant.build import build_plant
 from hydftc.plant.parameters import PlantDescription
 from hydftc.scenario.disturbances import Disturbances, matched_coupling
 from hydftc.scenario.profiles import PROFILE_CODES
-from hydftc.scenario.reference import SinusoidReference, reference_at
+from hydftc.scenario.reference import Reference, reference_at
+from hydftc.scenario.reference_kinds import reference_kinds
 from hydftc.simulation.config import check_reference_range
 
 
@@ -40,20 +42,14 @@ class Scenario(NamedTuple):
     robot: Robot
     plant: PlantDescription
     model: PlantDescription
-    reference: SinusoidReference
+    reference: Reference
     initial_state: np.ndarray
     faults: tuple[Fault, ...] = ()
 
 
-def build_reference(config: dict, n: int) -> SinusoidReference:
-    """The `[reference]` section as a SinusoidReference."""
-    ref = config["reference"]
-    return SinusoidReference(
-        offset=per_joint("reference.offset", ref["offset"], n),
-        amplitude=per_joint("reference.amplitude", ref["amplitude"], n),
-        omega=2.0 * np.pi / per_joint("reference.period", ref["period"], n),
-        phase=per_joint("reference.phase", ref["phase"], n),
-    )
+def build_reference(config: dict, joint_names: Sequence[str]) -> Reference:
+    """The `[reference]` section as a `Reference` (any kind), joints in q order."""
+    return reference_kinds.build(config["reference"], joint_names)
 
 
 def build_disturbances(
@@ -111,7 +107,7 @@ def quiet(dist: Disturbances) -> Disturbances:
     return Disturbances(**zero)
 
 
-def initial_state(config: dict, robot: Robot, reference: SinusoidReference) -> np.ndarray:
+def initial_state(config: dict, robot: Robot, reference: Reference) -> np.ndarray:
     """x0: on the reference position, at its velocity (or at rest), pressures holding gravity.
 
     The chamber-2 pressure is set to mid-range (Ps + Pr) / 2 and chamber 1 to the pressure that
@@ -165,9 +161,10 @@ def build_scenario(config: dict, robot: Robot | None = None) -> Scenario:
     )
     model = build_plant(robot, actuator_arrays(robot), quiet(dist), None, **common,
                         valves=ideal_valves(len(robot.valve_actuators)))  # the controller's static
-    reference = build_reference(config, robot.n)
+    reference = build_reference(config, robot.joint_names)
     x0 = initial_state(config, robot, reference)
     if valves.second_order:  # spool at rest at its null
         x0 = np.concatenate([x0, np.zeros(2 * len(robot.valve_actuators))])
-    check_reference_range(config, robot.joint_names, robot.q_min, robot.q_max, robot.path.name)
+    check_reference_range(config, reference, robot.joint_names, robot.q_min, robot.q_max,
+                          robot.path.name)
     return Scenario(config, robot, plant, model, reference, x0, faults)
