@@ -619,7 +619,7 @@ class Robot:
             if len(chain) > 1 or k in grouped
         )  # fmt: skip
         for jac, name in ((members, "J_a"), (valves, "J_v of the valves")):
-            rcond = _row_normalised_rcond(jac)  # (N,)
+            rcond = row_normalised_rcond(jac)  # (N,)
             k = int(np.argmin(rcond))
             if not rcond[k] >= MIN_JACOBIAN_RCOND:
                 raise ModelError(
@@ -696,7 +696,7 @@ def _check_lever(ja: np.ndarray, pose, where: str) -> None:
         )
 
 
-def _row_normalised_rcond(jac: np.ndarray) -> np.ndarray:
+def row_normalised_rcond(jac: np.ndarray) -> np.ndarray:
     """s_min / s_max of each matrix of jac (N, m, n), m >= n, its rows scaled to unit norm (N,)."""
     rows = jac / np.linalg.norm(jac, axis=2, keepdims=True)
     singular = np.linalg.svd(rows, compute_uv=False)  # (N, n), descending

@@ -10,6 +10,7 @@ polynomials (`hydftc.scenario.trajectories`).
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -173,6 +174,21 @@ def sampled(ref: Reference, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.n
 def end_time(ref: Reference) -> float:
     """The last breakpoint [s] (0 without a polynomial): after it the polynomial is held."""
     return float(ref.breaks[-1]) if ref.breaks.size >= 2 else 0.0
+
+
+def repeat_time(ref: Reference) -> float:
+    """A time [s] after which q_d repeats what came before or stays constant (inf: unknown).
+
+    A polynomial alone is constant after its end; a sinusoid of one term per joint repeats
+    after its longest period; a sum of several sinusoids of one joint may never repeat.
+    """
+    moving = ref.amplitude != 0.0  # (n, m)
+    if ref.breaks.size >= 2:
+        return end_time(ref) if not moving.any() else math.inf
+    if (moving.sum(axis=1) > 1).any():
+        return math.inf
+    periods = 2.0 * np.pi / np.abs(ref.omega[moving])
+    return float(periods.max()) if periods.size else 0.0
 
 
 # Deprecated in 0.2.0: a sinusoid is one kind of `Reference`, built by `sinusoid`.

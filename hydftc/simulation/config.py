@@ -31,7 +31,7 @@ from hydftc.core.resources import CONFIGS, resolve
 from hydftc.core.schema import INF, Field, nonnegative, per_joint, positive
 from hydftc.faults import DEFAULT_TYPE, fault_types, upgraded_entry
 from hydftc.plant.integrator import INTEGRATORS
-from hydftc.scenario.reference import Reference, sampled
+from hydftc.scenario.reference import Reference, repeat_time, sampled
 from hydftc.scenario.reference_kinds import DEFAULT_KIND, reference_kinds
 
 #: Deepest nesting of tables and arrays accepted in a TOML file (the schema needs 4; the margin
@@ -388,14 +388,19 @@ def check_depth(data: Any, source: str) -> None:
             stack.append((child, name, depth + 1))
 
 
-def reference_check_times(config: Mapping[str, Any]) -> np.ndarray:
-    """The controller samples of the run (k,) [s], at most `REFERENCE_CHECK_POINTS` of them.
+def reference_check_times(config: Mapping[str, Any], reference: Reference) -> np.ndarray:
+    """The controller samples at which a reference is checked (k,) [s].
 
-    Evenly spaced over the run beyond that many samples.
+    Those of the run up to the reference's `repeat_time` (one period of a sinusoid, the end of
+    a polynomial), at most `REFERENCE_CHECK_POINTS` of them (evenly spaced beyond that).
     """
     sim = config["simulation"]
     step = sim["controller_period"]  # [s]
     count = max(1, round(sim["duration"] / step)) + 1
+    with np.errstate(over="ignore", invalid="ignore"):  # omega = inf: one sample, q_d = NaN
+        horizon = repeat_time(reference)
+    if math.isfinite(horizon):
+        count = min(count, math.ceil(horizon / step) + 1)
     if count <= REFERENCE_CHECK_POINTS:
         return np.arange(count) * step
     return np.linspace(0.0, (count - 1) * step, REFERENCE_CHECK_POINTS)
@@ -411,7 +416,8 @@ def check_reference_range(
 ) -> None:
     """The reference q_d(t) must stay within the joint limits over the whole run.
 
-    q_d is evaluated at the controller samples of the run (`reference_check_times`).
+    q_d is evaluated at the controller samples of the run (`reference_check_times`: up to
+    the time after which it repeats or is constant).
 
     Args:
         config: The resolved configuration (``[reference]``, ``[simulation]``).
@@ -424,7 +430,7 @@ def check_reference_range(
     Raises:
         ConfigError: Naming the joint, the first time out of range, q_d there and the range.
     """
-    t = reference_check_times(config)  # (k,) [s]
+    t = reference_check_times(config, reference)  # (k,) [s]
     with np.errstate(over="ignore", invalid="ignore"):  # a NaN q_d is out of range below
         qd = sampled(reference, t)[0]  # (k, n)
     out = ~((qd >= q_min) & (qd <= q_max))  # (k, n), NaN included

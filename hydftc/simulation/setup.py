@@ -17,10 +17,11 @@ from hydftc.model.robot import Robot, load_robot
 from hydftc.plant.build import build_plant
 from hydftc.plant.parameters import PlantDescription
 from hydftc.scenario.disturbances import Disturbances, matched_coupling
+from hydftc.scenario.feasibility import check_feasible
 from hydftc.scenario.profiles import PROFILE_CODES
 from hydftc.scenario.reference import Reference, reference_at
 from hydftc.scenario.reference_kinds import reference_kinds
-from hydftc.simulation.config import check_reference_range
+from hydftc.simulation.config import check_reference_range, reference_check_times
 
 
 class Scenario(NamedTuple):
@@ -167,4 +168,6 @@ def build_scenario(config: dict, robot: Robot | None = None) -> Scenario:
         x0 = np.concatenate([x0, np.zeros(2 * len(robot.valve_actuators))])
     check_reference_range(config, reference, robot.joint_names, robot.q_min, robot.q_max,
                           robot.path.name)
+    check_feasible(reference, robot, true_act, reference_check_times(config, reference),
+                   "[reference]")
     return Scenario(config, robot, plant, model, reference, x0, faults)
