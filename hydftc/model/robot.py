@@ -41,6 +41,7 @@ from hydftc.model.annotations import (
 )
 from hydftc.model.inertials import check_inertials
 from hydftc.model.linkage import FourBar, check_four_bar, four_bar_from_frames, four_bar_length
+from hydftc.model.local_minimum import local_minimum
 from hydftc.model.structure import check_structure
 from hydftc.model.tree import (
     CONTINUOUS_JOINTS,
@@ -70,6 +71,9 @@ cylinder across joints only: otherwise J_a is diagonal and the lever check suffi
 
 MIN_JACOBIAN_RCOND = 1e-3
 """Smallest inverse condition number of the row-normalised J_a accepted (assumptions A70)."""
+
+JACOBIAN_REFINE_STARTS = 4
+"""Grid poses of least rcond from which a local search looks for a worse pose (A142)."""
 
 FULL_TURN = (-math.pi, math.pi)
 """The range [rad] over which a continuous joint is sampled: one turn holds every pose."""
@@ -608,7 +612,6 @@ class Robot:
         # load), so its column of J_a is e_i at every angle: it is held at 0 (A80).
         bounded = tuple(int(j) for j in np.flatnonzero(~self.continuous))
         qs = self._grid(bounded, JACOBIAN_GRID_POSES)  # (N, n)
-        pose = self._pose_label(qs, bounded)
         members = np.array([self.all_actuator_jacobian(q) for q in qs])  # (N, n_a, n)
         valves = np.array([self._per_valve(jac) for jac in members])  # (N, n_v, n)
         joints = [spec.joint_index for spec in self.all_actuators]
@@ -618,16 +621,39 @@ class Robot:
             for k, (s, chain) in enumerate(zip(self.all_actuators, self._chains, strict=True))
             if len(chain) > 1 or k in grouped
         )  # fmt: skip
-        for jac, name in ((members, "J_a"), (valves, "J_v of the valves")):
+        functions = (self.all_actuator_jacobian, self.valve_jacobian)
+        for jac, name, of in zip((members, valves), ("J_a", "J_v of the valves"), functions,
+                                 strict=True):
             rcond = row_normalised_rcond(jac)  # (N,)
-            k = int(np.argmin(rcond))
-            if not rcond[k] >= MIN_JACOBIAN_RCOND:
+            q, worst = self._refined_rcond(of, qs[np.argsort(rcond)[:JACOBIAN_REFINE_STARTS]],
+                                           bounded)
+            if not worst >= MIN_JACOBIAN_RCOND:
                 raise ModelError(
                     f"{source}: the actuator Jacobian {name} loses full column rank at "
-                    f"{pose(k)}: inverse condition number {rcond[k]:.3g} of its row-normalised "
-                    f"form, allowed >= {MIN_JACOBIAN_RCOND} over the joint ranges; move the "
-                    f"pins of {spanning}"
+                    f"{self._pose_label(q[None], bounded)(0)}: inverse condition number "
+                    f"{worst:.3g} of its row-normalised form, allowed >= {MIN_JACOBIAN_RCOND} "
+                    f"over the joint ranges; move the pins of {spanning}"
                 )
+
+    def _refined_rcond(self, jacobian, starts: np.ndarray,
+                       joints: tuple[int, ...]) -> tuple[np.ndarray, float]:
+        """(pose (n,), value): the least row-normalised rcond of `jacobian` near the starts.
+
+        A local search over `joints` within their ranges from each start (N, n), so a
+        near-singular pose between grid points is found (A142).
+        """
+        cols = list(joints)
+
+        def rcond(x: np.ndarray) -> float:
+            q = starts[0].copy()
+            q[cols] = x
+            return float(row_normalised_rcond(jacobian(q)[None])[0])
+
+        found = local_minimum(rcond, starts[:, cols], self.range_min[cols],
+                              self.range_max[cols])
+        q = starts[0].copy()
+        q[cols] = found.x
+        return q, found.value
 
     def _length_and_lever(
         self, k: int, ids: tuple[int, int] | None, qs: np.ndarray
