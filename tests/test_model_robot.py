@@ -533,6 +533,19 @@ def test_cylinder_pins_must_span_its_joint(tmp_path: Path, test_robots_dir: Path
         load_robot(path)
 
 
+#: Edits of planar3_across.urdf after which cylinders 2 and 3 both span j2-j3 and their rows of
+#: J_a become parallel inside the ranges.
+SINGULAR_ACROSS_EDITS = {
+    'xyz="-0.0249583542 0.03 -0.1512489587"': 'xyz="-0.0755 0 -0.3576"',  # on link1
+    '<parent link="link2"/>\n    <child link="cyl2_rod"/>':
+        '<parent link="link3"/>\n    <child link="cyl2_rod"/>',
+    'xyz="-0.0226443143 0.03 -0.0445784144"': 'xyz="0.0273 0 0.0147"',
+    'stroke="0.085" retracted_length="0.21"\n                     volume_cap="1.6e-5" '
+    'volume_rod="1.1e-5"': 'stroke="0.185" retracted_length="0.18"\n                     '
+    'volume_cap="3.5e-5" volume_rod="2.5e-5"',
+}
+
+
 def test_singular_actuator_jacobian_is_rejected_with_its_pose(
     tmp_path: Path, test_robots_dir: Path
 ) -> None:
@@ -541,22 +554,35 @@ def test_singular_actuator_jacobian_is_rejected_with_its_pose(
     Each one alone is valid (stroke, volumes, one-signed lever on its own joint): only the
     J_a^T check finds the pose.
     """
-    edits = {
-        'xyz="-0.0249583542 0.03 -0.1512489587"': 'xyz="-0.0755 0 -0.3576"',  # on link1
-        '<parent link="link2"/>\n    <child link="cyl2_rod"/>':
-            '<parent link="link3"/>\n    <child link="cyl2_rod"/>',
-        'xyz="-0.0226443143 0.03 -0.0445784144"': 'xyz="0.0273 0 0.0147"',
-        'stroke="0.085" retracted_length="0.21"\n                     volume_cap="1.6e-5" '
-        'volume_rod="1.1e-5"': 'stroke="0.185" retracted_length="0.18"\n                     '
-        'volume_cap="3.5e-5" volume_rod="2.5e-5"',
-    }
-    path = edited_copy(tmp_path, test_robots_dir / "planar3_across.urdf", edits)
+    path = edited_copy(tmp_path, test_robots_dir / "planar3_across.urdf", SINGULAR_ACROSS_EDITS)
     with pytest.raises(ModelError, match=r"planar3_across.urdf: the actuator Jacobian J_a loses "
                        r"full column rank at q\[j1, j2, j3\] = \(-?\d\.\d{4}, \d\.\d{4}, "
                        r"-?\d\.\d{4}\) rad: inverse condition number .* of its row-normalised "
                        r"form, allowed >= 0.001 over the joint ranges; "
                        r"move the pins of cylinder2, cylinder3"):
         load_robot(path)
+
+
+def test_a_singular_pose_between_coarse_grid_points_is_found(
+    tmp_path: Path, test_robots_dir: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """3 points per joint see an rcond of 0.05 at best; the local search finds the rank loss."""
+    import hydftc.model.robot as robot_module
+
+    path = edited_copy(tmp_path, test_robots_dir / "planar3_across.urdf", SINGULAR_ACROSS_EDITS)
+    monkeypatch.setattr(robot_module, "JACOBIAN_GRID_POSES", 27)
+    monkeypatch.setattr(robot_module, "MIN_JACOBIAN_RCOND", 0.0)  # load it to look at the grid
+    robot = robot_module.Robot(path)
+    grid = robot._grid((0, 1, 2), 27)
+    rcond = robot_module.row_normalised_rcond(
+        np.array([robot.all_actuator_jacobian(q) for q in grid]))
+    assert rcond.min() > 0.05  # what the coarse grid alone sees
+    monkeypatch.setattr(robot_module, "MIN_JACOBIAN_RCOND", 1e-3)
+    with pytest.raises(ModelError, match=r"J_a loses full column rank at .* inverse condition "
+                                         r"number (\d\.\d+e-0[4-9]|\d\.\d+e-[1-9]\d|0) "):
+        robot_module.Robot(path)
+
+
 def test_chain6_loads_with_strokes_inside_over_its_range(test_robots_dir: Path) -> None:
     """The 6-DOF scaling robot of the benchmark (docs/assumptions.md A57)."""
     robot = load_robot(test_robots_dir / "chain6.urdf")
