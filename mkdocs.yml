@@ -55,6 +55,7 @@ nav:
       - First run: guide/first-run.md
       - Configs: guide/configs.md
       - Config keys: guide/config-keys.md
+      - References: guide/references.md
       - The URDF annotation: guide/urdf.md
       - Actuator settings: guide/actuator-settings.md
       - Faults: guide/faults.md

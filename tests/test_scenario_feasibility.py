@@ -40,7 +40,7 @@ def test_the_valve_speed_is_the_full_opening_flow_over_the_inflow_area(leg):
 
 
 def test_the_paper_reference_is_feasible(leg):
-    check_feasible(_knee_sinusoid(0.5, 1.5), leg, actuator_arrays(leg), T, "x.toml")
+    check_feasible(_knee_sinusoid(0.5, 1.5), leg, actuator_arrays(leg), T, "x.toml: ")
 
 
 def test_a_joint_faster_than_its_urdf_limit_is_named(leg):
@@ -48,7 +48,7 @@ def test_a_joint_faster_than_its_urdf_limit_is_named(leg):
     with pytest.raises(ConfigError, match=r"^x\.toml: reference of joint 'knee_fe' moves at "
                                           r"15\.71 rad/s at t = 0 s; its velocity limit is 12 "
                                           r"rad/s \(hyq_leg\.urdf <limit velocity>\)$"):
-        check_feasible(_knee_sinusoid(0.5, 0.2), leg, actuator_arrays(leg), T, "x.toml")
+        check_feasible(_knee_sinusoid(0.5, 0.2), leg, actuator_arrays(leg), T, "x.toml: ")
 
 
 def test_a_reference_faster_than_the_valve_is_named_with_its_limit(leg):
@@ -59,7 +59,7 @@ def test_a_reference_faster_than_the_valve_is_named_with_its_limit(leg):
     with pytest.raises(ConfigError, match=r"^x\.toml: reference of joint 'knee_fe' needs \S+ "
                                           r"(extending|retracting) at 0\.3\d+ m/s at t = \S+ s; "
                                           r"its valve delivers at most (0\.3299|0\.5414) m/s"):
-        check_feasible(_knee_sinusoid(0.5, 0.4), leg, act, T, "x.toml")
+        check_feasible(_knee_sinusoid(0.5, 0.4), leg, act, T, "x.toml: ")
     assert extend[1] == pytest.approx(0.3299, abs=1e-4) and retract[1] < 0.55
 
 
@@ -78,4 +78,4 @@ def test_a_near_singular_pose_along_the_reference_is_named():
                                           r"near-singular pose at t = 2 s \(q = \[0\.0, 1\.0\]\): "
                                           r"inverse condition number \S+ of the row-normalised "
                                           r"J_a, allowed >= 0\.001$"):
-        check_valves_and_conditioning(robot, act, t, q, np.zeros((3, 2)), "x.toml")
+        check_valves_and_conditioning(robot, act, t, q, np.zeros((3, 2)), "x.toml: ")

@@ -56,7 +56,7 @@ def check_joint_velocities(robot: Robot, t: np.ndarray, rate: np.ndarray, source
         if over[:, i].any():
             k = int(np.argmax(over[:, i]))
             raise ConfigError(
-                f"{source}: reference of joint '{name}' moves at {rate[k, i]:.4g} rad/s at "
+                f"{source}reference of joint '{name}' moves at {rate[k, i]:.4g} rad/s at "
                 f"t = {t[k]:.6g} s; its velocity limit is {limits[i]:.4g} rad/s "
                 f"({robot.path.name} <limit velocity>)")
 
@@ -78,7 +78,7 @@ def check_valves_and_conditioning(robot: Robot, act: ActuatorArrays, t: np.ndarr
                 joint = robot.joint_names[spec.joint_index]
                 way = "extending" if speed[v] >= 0.0 else "retracting"
                 raise ConfigError(
-                    f"{source}: reference of joint '{joint}' needs {spec.name} {way} at "
+                    f"{source}reference of joint '{joint}' needs {spec.name} {way} at "
                     f"{abs(speed[v]):.4g} m/s at t = {t[k]:.6g} s; its valve delivers at most "
                     f"{limit:.4g} m/s (full opening, Ps - Pr across the edge)")
         jac = robot.all_actuator_jacobian(q[k])  # (n_a, n)
@@ -86,7 +86,7 @@ def check_valves_and_conditioning(robot: Robot, act: ActuatorArrays, t: np.ndarr
         if not rcond >= MIN_JACOBIAN_RCOND:
             joint = robot.joint_names[weakest_joint(jac)]
             raise ConfigError(
-                f"{source}: reference of joint '{joint}' reaches a near-singular pose at "
+                f"{source}reference of joint '{joint}' reaches a near-singular pose at "
                 f"t = {t[k]:.6g} s (q = {np.round(q[k], 4).tolist()}): inverse condition "
                 f"number {rcond:.3g} of the row-normalised J_a, allowed >= "
                 f"{MIN_JACOBIAN_RCOND}")
@@ -107,7 +107,7 @@ def check_feasible(reference: Reference, robot: Robot, act: ActuatorArrays, t: n
         robot: The robot (its URDF limits and kinematics).
         act: The valves' hydraulic parameters (`hydftc.actuators.actuator_arrays`).
         t: The run's samples (k,) [s], increasing.
-        source: The config file, for messages.
+        source: What starts each message (``"file.toml: "``; empty: nothing).
     """
     q, rate, _ = sampled(reference, t)
     check_joint_velocities(robot, t, rate, source)

@@ -168,6 +168,5 @@ def build_scenario(config: dict, robot: Robot | None = None) -> Scenario:
         x0 = np.concatenate([x0, np.zeros(2 * len(robot.valve_actuators))])
     check_reference_range(config, reference, robot.joint_names, robot.q_min, robot.q_max,
                           robot.path.name)
-    check_feasible(reference, robot, true_act, reference_check_times(config, reference),
-                   "[reference]")
+    check_feasible(reference, robot, true_act, reference_check_times(config, reference), "")
     return Scenario(config, robot, plant, model, reference, x0, faults)
