@@ -69,3 +69,13 @@ def test_reference_motion_and_the_markdown(leg):
     text = markdown(leg, [True, False])
     assert "knee_cylinder: u > 0 only" in text
     assert text.count("\n| ") == 2 * 8 + 1 + 1  # header and one row per fault
+
+
+def test_a_waypoint_reference_moves_a_joint_both_ways_only_if_it_turns_back(leg):
+    from hydftc.diagnosers.isolability import motion_of_config
+
+    section = {"kind": "waypoints", "interpolation": "minimum_jerk", "waypoints": [
+        {"time": 0.0, "position": [-0.2, 1.4]}, {"time": 1.0, "position": [0.1, 1.6]},
+        {"time": 2.0, "position": [-0.3, 1.8]}]}  # hip out and back, knee one way
+    config = {"reference": section, "simulation": {"duration": 3.0}}
+    assert motion_of_config(leg, config) == (True, False)

@@ -27,15 +27,19 @@ Jacobian J_v(q) and of dM/dq, dg/dq at a few configurations in the joint ranges.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from hydftc.core.errors import ConfigError
 from hydftc.faults.catalogue import supplies
 from hydftc.model.robot import Robot
+from hydftc.scenario.reference import sampled
+from hydftc.scenario.reference_kinds import reference_kinds
 
 MODES = ("A", "B")
+#: Times at which a reference other than a sinusoid is sampled for its joints' directions.
+MOTION_SAMPLES = 2001
 #: Relative size below which a Jacobian or dynamics entry counts as structurally zero [-].
 STRUCTURAL_ZERO = 1e-9
 #: Configurations the sparsity is read at (seeded draws within the joint ranges) [-].
@@ -287,8 +291,19 @@ def markdown(robot: Robot, moving: Sequence[bool], load_known: bool = True) -> s
     return "\n".join(lines)
 
 
-def motion_of_config(robot: Robot, config: Mapping[str, object]) -> tuple[bool, ...]:
-    """Per valve, whether the config's sinusoidal reference moves its joint both ways."""
+def motion_of_config(robot: Robot, config: Mapping[str, Any]) -> tuple[bool, ...]:
+    """Per valve, whether the config's reference moves its joint both ways.
+
+    A sinusoid by its amplitudes; another kind (resolved) by the signs of its rate at
+    `MOTION_SAMPLES` times over the run.
+    """
     reference = config.get("reference", {})
-    amplitude = reference.get("amplitude", 0.0) if isinstance(reference, Mapping) else 0.0
-    return reference_motion(robot, amplitude)
+    if not isinstance(reference, Mapping):
+        return reference_motion(robot, 0.0)
+    if reference.get("kind", "sinusoid") == "sinusoid":
+        return reference_motion(robot, reference.get("amplitude", 0.0))
+    built = reference_kinds.build(reference, robot.joint_names)
+    t = np.linspace(0.0, float(config["simulation"]["duration"]), MOTION_SAMPLES)
+    rate = sampled(built, t)[1]  # (k, n) [rad/s]
+    both = (rate.max(axis=0) > 0.0) & (rate.min(axis=0) < 0.0)  # (n,)
+    return tuple(bool(both[spec.joint_index]) for spec in robot.valve_actuators)

@@ -274,6 +274,10 @@ def calibrate(path: str | Path, runs: int = DEFAULT_RUNS, margin: float = DEFAUL
     check_arguments(runs, margin, validation_runs)
     start = time.perf_counter()
     base = load_config(path)
+    if base["reference"]["kind"] != "sinusoid":
+        raise ConfigError(
+            f"{path}: reference.kind = {base['reference']['kind']!r}; calibration draws "
+            "sinusoidal references around the config's (reference.kind = \"sinusoid\")")
     robot = load_robot(base["robot"]["urdf"])
     names = tuple(a.name for a in robot.valve_actuators)
     residual, regressor_ms = healthy_statistics(path, base, robot, runs, seed)
