@@ -40,12 +40,19 @@ ALL_FAULTS = {"faults": [
      "profile": "step", "onset": 45.0, "magnitude": -0.05},
 ]}
 PAPER = REPO / "configs" / "paper_tables.toml"
+# The paper's motion as a table (`table_reference`): q_d = offset - amplitude cos(2 pi t / 1.5 s),
+# at rest at t = 0, sampled every TABLE_STEP for TABLE_PERIODS periods, then held.
+TABLE_FILE = Path(tempfile.gettempdir()) / "hydftc_bench_hyq_table.csv"
+TABLE_STEP = 0.01  # [s]
+TABLE_PERIODS = 66  # 99 s of the 100 s run
 # Today's integration before issue 15 (RK4 at 50 us): measured beside the default in one run.
 TODAY = {"simulation.integrator": "rk4", "simulation.plant_step": 5e-5}
 CASES = (  # (label, config, {backend: simulated duration [s]}, overrides)
     ("hyq_leg", PAPER, {"compiled": 100.0, "python": 0.5, "oracle": 0.1}, {}),
     ("hyq_today", PAPER, {"compiled": 100.0}, TODAY),
     ("hyq_faults", PAPER, {"compiled": 100.0}, ALL_FAULTS),
+    ("hyq_table", PAPER, {"compiled": 100.0},
+     {"reference": {"kind": "table", "file": str(TABLE_FILE)}}),
     ("planar3", REPO / "benchmarks" / "planar3.toml",
      {"compiled": 10.0, "python": 0.5, "oracle": 0.1}, {}),
     ("p3_today", REPO / "benchmarks" / "planar3.toml", {"compiled": 10.0}, TODAY),
@@ -59,6 +66,18 @@ DERIVATIVE_CALLS = 1_000_000  # plant_derivative evaluations timed per case
 ORACLE_CALLS = 2_000  # oracle_derivative evaluations timed per case
 REPEATS = 3  # compiled and python runs per case; the fastest is reported (a shared VM)
 WARM_DURATION = 0.01  # [s] run that compiles (or loads) the kernels before timing
+
+
+def table_reference(path: Path = TABLE_FILE) -> Path:
+    """Write the tabulated reference of the ``hyq_table`` case (time, hip_fe, knee_fe)."""
+    import numpy as np
+
+    period = 1.5  # [s], the paper's
+    t = np.arange(0.0, TABLE_PERIODS * period + TABLE_STEP / 2, TABLE_STEP)  # (k,) [s]
+    shape = -0.5 * np.cos(2.0 * np.pi * t / period)  # [rad], amplitude 0.5 as the paper's
+    rows = np.column_stack([t, -0.2 + shape, 1.4 + shape])
+    np.savetxt(path, rows, delimiter=",", header="time,hip_fe,knee_fe", comments="")
+    return path
 
 
 def _overrides(duration: float, extra: dict) -> dict:
@@ -233,6 +252,7 @@ def main(sections: list[str], repeats: int, cases: list[str],
     print(f"{'case':<10} {'backend':<9} {'sim [s]':>8} {'wall [s]':>9} {'RTF':>8} "
           f"{'us/step':>9} {'us/deriv':>9} {'peak MB':>8}")
     compile_times = {}
+    table_reference()
     for label, config, durations, extra in CASES:
         if cases and label not in cases:
             continue
