@@ -54,9 +54,10 @@ def sinusoid(offset: np.ndarray, amplitude: np.ndarray, omega: np.ndarray,
         phase: Phase (n,) [rad].
     """
     offset = np.asarray(offset, dtype=float)
-    column = [np.asarray(v, dtype=float).reshape(-1, 1) for v in (amplitude, omega, phase)]
-    return Reference(offset, *column, np.zeros(0), np.zeros((0, POLYNOMIAL_COEFFICIENTS,
-                                                                offset.size)))
+    amplitude, omega, phase = (np.asarray(v, dtype=float).reshape(-1, 1)
+                               for v in (amplitude, omega, phase))
+    return Reference(offset, amplitude, omega, phase, np.zeros(0),
+                     np.zeros((0, POLYNOMIAL_COEFFICIENTS, offset.size)))
 
 
 def piecewise(breaks: np.ndarray, coefficients: np.ndarray) -> Reference:
@@ -166,9 +167,9 @@ def reference_samples(ref: Reference, t: np.ndarray, qd: np.ndarray, qd_dot: np.
 def sampled(ref: Reference, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(q_d, rate, acceleration) at the times t (k,) [s], each (k, n) [rad, rad/s, rad/s^2]."""
     t = np.ascontiguousarray(t, dtype=float)
-    out = tuple(np.zeros((t.size, ref.offset.size)) for _ in range(3))
-    reference_samples(ref, t, *out)
-    return out
+    qd, qd_dot, qd_ddot = (np.zeros((t.size, ref.offset.size)) for _ in range(3))
+    reference_samples(ref, t, qd, qd_dot, qd_ddot)
+    return qd, qd_dot, qd_ddot
 
 
 def end_time(ref: Reference) -> float:

@@ -8,6 +8,7 @@ other names are ignored. Units: seconds, and rad (revolute) or m (prismatic).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -61,7 +62,7 @@ def read_columns(path: Path) -> dict[str, np.ndarray]:
     except ImportError as err:
         raise ConfigError(f"{path}: cannot read {kind} ({err}); install hydftc[dist] for "
                           "Parquet") from None
-    except Exception as err:  # noqa: BLE001: every reader's own error is one line here
+    except Exception as err:  # noqa: BLE001 (every reader's own error is one line here)
         reason = str(err).splitlines()[0] if str(err) else type(err).__name__
         raise ConfigError(f"{path}: cannot read as {kind}: {reason}") from None
 
@@ -76,7 +77,7 @@ def _numeric(path: Path, name: str, column: Any) -> np.ndarray:
     return values
 
 
-def read_table(path: str | Path, joint_names: list[str] | tuple[str, ...],
+def read_table(path: str | Path, joint_names: Sequence[str],
                time_column: str = "time") -> tuple[np.ndarray, np.ndarray]:
     """(times (k,) [s], positions (k, n) [rad or m]) of a table file, joints in q order.
 
