@@ -260,6 +260,24 @@ def test_denormal_steps_are_refused(paper_config_path, key):
         load_config(paper_config_path, {"simulation.plant_step": 5e-324, key: 5e-324})
 
 
+def test_a_waypoint_reference_out_of_range_is_refused_at_load(paper_config_path):
+    waypoints = [{"time": 0.0, "position": [-0.2, 1.4]}, {"time": 2.0, "position": [-0.2, 2.6]}]
+    with pytest.raises(ConfigError, match=r"^\S*paper_tables\.toml: reference of joint 'knee_fe' "
+                       r"leaves its range at t = 1\.\d+ s: q_d = 2\.44\d+ rad, .*; move the "
+                       r"reference of joint 1 inside the joint's range$"):
+        load_config(paper_config_path, {"reference": {"kind": "waypoints",
+                                                      "waypoints": waypoints}})
+
+
+def test_a_table_without_a_joint_column_names_both_files(tmp_path, paper_config_path):
+    table = tmp_path / "ref.csv"
+    table.write_text("time,hip_fe\n0,0\n1,0\n")
+    with pytest.raises(ConfigError, match=r"^\S*paper_tables\.toml: \S*ref\.csv: no column "
+                       r"'knee_fe'; a reference table needs 'time' and one column per joint "
+                       r"\(hip_fe, knee_fe\); it has time, hip_fe$"):
+        load_config(paper_config_path, {"reference": {"kind": "table", "file": str(table)}})
+
+
 def test_reference_with_an_overflowing_frequency_is_refused(paper_config_path):
     """Found by the config fuzz test: period 1e-310 s gave omega = inf, a NaN q_d."""
     with pytest.raises(ConfigError, match=r"reference of joint 'hip_fe' leaves its range at "
