@@ -2,7 +2,10 @@
 
 For the HyQ leg (configs/paper_tables.toml, proposed controller), the same leg with one fault of
 every built-in type active at once (``hyq_faults``: the paper's two leakage faults replaced by
-`ALL_FAULTS`) and the 3-DOF test chain (benchmarks/planar3.toml) it prints, side by side per
+`ALL_FAULTS`), the same leg following the paper's motion as a table (``hyq_table``: a 10 ms CSV
+written by `table_reference`, interpolated by the quintic spline; 2026-12-22 on the shared VM:
+8.8 us/step beside 11.0 us/step of ``hyq_leg``, the two runs back to back) and the 3-DOF test
+chain (benchmarks/planar3.toml) it prints, side by side per
 backend (compiled, python, oracle): real-time factor, microseconds per controller step (loop
 wall time / samples), microseconds per plant-derivative evaluation (compiled: a compiled loop of
 `plant_derivative` calls; oracle: `oracle_derivative` called from Python), peak memory of the
