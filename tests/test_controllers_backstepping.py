@@ -29,11 +29,12 @@ def controller():
 
 
 def reference(ref, t):
-    """q_d, its rate and acceleration at t [s] (rad, rad/s, rad/s^2)."""
-    angle = ref.omega * t + ref.phase
-    return (ref.offset + ref.amplitude * np.sin(angle),
-            ref.amplitude * ref.omega * np.cos(angle),
-            -ref.amplitude * ref.omega**2 * np.sin(angle))
+    """q_d, its rate and acceleration at t [s] (rad, rad/s, rad/s^2): the paper's sinusoid."""
+    amplitude, omega, phase = ref.amplitude[:, 0], ref.omega[:, 0], ref.phase[:, 0]  # one term
+    angle = omega * t + phase
+    return (ref.offset + amplitude * np.sin(angle),
+            amplitude * omega * np.cos(angle),
+            -amplitude * omega**2 * np.sin(angle))
 
 
 @pytest.mark.parametrize("t", TIMES)

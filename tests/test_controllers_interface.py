@@ -92,7 +92,9 @@ class PidPressure(Controller):
         self.initial = LAYOUT.allocate(
             self.n, self.n_v, period=context.period,
             filter=-np.expm1(-context.period / FILTER_TIME), kp=KP, ki=KI, kd=KD,
-            offset=ref.offset, amplitude=ref.amplitude, omega=ref.omega, phase=ref.phase,
+            # a sinusoid's one term per joint: this kernel evaluates the paper's reference
+            offset=ref.offset, amplitude=ref.amplitude[:, 0], omega=ref.omega[:, 0],
+            phase=ref.phase[:, 0],
             kf=KF, joint=joints, direction=np.sign(jacobian[np.arange(self.n_v), joints]),
         )
         self.reset()

@@ -94,3 +94,44 @@ def test_the_three_backends_agree_on_twin_cylinders(paper_config_path, robot, va
             a, b = getattr(compiled.trace, field), getattr(other.trace, field)
             np.testing.assert_allclose(b, a, rtol=RTOL, atol=RTOL * np.max(np.abs(a)),
                                        err_msg=f"{backend} {field}")
+
+
+#: Every kind of reference but the sinusoid, on the paper's leg (within its ranges and speeds).
+REFERENCE_KINDS = {
+    "multisine": {"kind": "multisine", "offset": [-0.2, 1.4], "terms": [
+        {"joint": "hip_fe", "amplitude": 0.2, "period": 2.0},
+        {"joint": "hip_fe", "amplitude": 0.05, "period": 0.37, "phase": 1.1},
+        {"joint": "knee_fe", "amplitude": 0.3, "period": 1.3}]},
+    "waypoints": {"kind": "waypoints", "waypoints": [
+        {"time": 0.0, "position": [-0.2, 1.4]}, {"time": 1.0, "position": [0.2, 1.0]},
+        {"time": 2.0, "position": [-0.5, 1.8]}, {"time": 2.5, "position": [-0.2, 1.4]}]},
+}
+
+
+def _table(path):
+    """The paper's motion at rest at t = 0 and 3 s (two periods of 1.5 s), every 10 ms."""
+    t = np.arange(0.0, 3.0 + 5e-3, 0.01)  # (k,) [s]
+    shape = 0.25 * (1.0 - np.cos(2.0 * np.pi * t / 1.5))  # [rad], 0 to 0.5
+    np.savetxt(path, np.column_stack([t, -0.2 - shape, 1.0 + shape]), delimiter=",",
+               header="time,hip_fe,knee_fe", comments="")
+    return {"kind": "table", "file": str(path)}
+
+
+@pytest.mark.parametrize("kind", [*sorted(REFERENCE_KINDS), "table"])
+def test_every_reference_kind_is_tracked_in_the_compiled_loop(paper_config_path, tmp_path,
+                                                               kind):
+    from hydftc.scenario.reference import sampled
+
+    reference = _table(tmp_path / "ref.csv") if kind == "table" else REFERENCE_KINDS[kind]
+    config = load_config(paper_config_path, {
+        "simulation.duration": 3.0, "faults": [], "reference": reference,
+        "metrics.healthy_window": [0.0, 1.5], "metrics.faulty_window": [1.5, 3.0],
+    })
+    scenario = build_scenario(config)
+    run = run_closed_loop(scenario, "proposed", backend="compiled")
+    trace = run.trace
+    np.testing.assert_array_equal(trace.desired, sampled(scenario.reference, trace.time)[0])
+    # the paper's healthy maxima are 0.06 and 0.36 deg on a faster sinusoid (Table 3): a
+    # reference the law follows stays within 1 deg once the start-up transient is over
+    late = trace.error_time >= 0.5
+    assert np.degrees(np.abs(trace.error[late])).max() < 1.0
