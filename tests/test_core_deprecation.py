@@ -27,6 +27,8 @@ MODULE_RENAMES = [  # (module, old name, module of the new name, new name)
     ("hydftc.compiler.jit", "kernel_inline", "hydftc.compiler.jit", "compiled_inline"),
     ("hydftc.studies.convergence", "REFERENCE_STEP", "hydftc.studies.convergence",
      "CONVERGED_STEP"),
+    ("hydftc.scenario", "SinusoidReference", "hydftc.scenario.reference", "sinusoid"),
+    ("hydftc.scenario.reference", "SinusoidReference", "hydftc.scenario.reference", "sinusoid"),
 ]
 
 

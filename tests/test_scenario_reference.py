@@ -128,10 +128,3 @@ def test_reference_at_known_times():
     np.testing.assert_allclose(qd, [0.0, -0.5 * np.sin(1.0)], rtol=1e-14, atol=1e-15)
     np.testing.assert_allclose(qdd, [-0.5 * np.pi**2, -np.cos(1.0)], rtol=1e-14)
 
-
-def test_sinusoid_reference_is_a_deprecated_name_of_sinusoid():
-    import hydftc.scenario as scenario
-
-    with pytest.warns(DeprecationWarning, match="hydftc.scenario.reference.sinusoid"):
-        old = scenario.SinusoidReference
-    assert old is sinusoid

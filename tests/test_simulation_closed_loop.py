@@ -103,8 +103,8 @@ REFERENCE_KINDS = {
         {"joint": "hip_fe", "amplitude": 0.05, "period": 0.37, "phase": 1.1},
         {"joint": "knee_fe", "amplitude": 0.3, "period": 1.3}]},
     "waypoints": {"kind": "waypoints", "waypoints": [
-        {"time": 0.0, "position": [-0.2, 1.4]}, {"time": 1.0, "position": [0.2, 1.0]},
-        {"time": 2.0, "position": [-0.5, 1.8]}, {"time": 2.5, "position": [-0.2, 1.4]}]},
+        {"time": 0.0, "position": [-0.2, 1.4]}, {"time": 1.5, "position": [0.1, 1.1]},
+        {"time": 3.0, "position": [-0.3, 1.6]}]},
 }
 
 

@@ -48,6 +48,10 @@ def schema_fields(schema: Any = SCHEMA, prefix: str = "") -> list[tuple[str, Fie
             entry = sub[0]  # a fault entry: every field of every registered fault type
             entry = entry.schemas.all_fields() if isinstance(entry, Tagged) else entry
             fields.extend(schema_fields(entry, f"{dotted}[0]"))
+        elif isinstance(sub, Tagged):  # the reference: the fields of its default kind
+            kind = sub.schemas.schema(sub.default)
+            fields.extend(schema_fields({k: v for k, v in kind.items() if k != sub.key},
+                                        dotted))
         else:
             fields.extend(schema_fields(sub, dotted))
     return fields
