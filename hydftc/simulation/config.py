@@ -37,7 +37,7 @@ from hydftc.scenario.reference_kinds import DEFAULT_KIND, reference_kinds
 #: Deepest nesting of tables and arrays accepted in a TOML file (the schema needs 4; the margin
 #: keeps every recursive step far below Python's recursion limit of 1000).
 MAX_DEPTH = 32
-#: Most reference samples checked per joint against the joint limits (8 MB of float64).
+#: Most reference samples (times) checked against the joint limits (8 MB of float64 per joint).
 REFERENCE_CHECK_POINTS = 1_000_000
 # One part of a dotted key: a name and optional list indices, e.g. "faults[0]".
 _KEY_PART = re.compile(r"(?P<name>[A-Za-z_][A-Za-z0-9_\-]*)(?P<indices>(?:\[\d+\])*)")
