@@ -3,7 +3,10 @@
 For the HyQ leg (configs/paper_tables.toml, proposed controller), the same leg with one fault of
 every built-in type active at once (``hyq_faults``: the paper's two leakage faults replaced by
 `ALL_FAULTS`), the leg standing on its floor (configs/leg_contact.toml: ``hyq_contact``, and
-``hyq_stance``, the same run without the floor, its per-step cost's yardstick) and the 3-DOF test
+``hyq_stance``, the same run without the floor, its per-step cost's yardstick), the same leg
+following the paper's motion as a table (``hyq_table``: a 10 ms CSV written by
+`table_reference`, interpolated by the quintic spline; 2026-12-22 on the shared VM: 8.8 us/step
+beside 11.0 us/step of ``hyq_leg``, the two runs back to back) and the 3-DOF test
 chain (benchmarks/planar3.toml) it prints, side by side per
 backend (compiled, python, oracle): real-time factor, microseconds per controller step (loop
 wall time / samples), microseconds per plant-derivative evaluation (compiled: a compiled loop of
@@ -51,6 +54,11 @@ FIGURE = REPO / "configs" / "paper_fig.toml"  # the paper run of the example law
 EXAMPLES = REPO / "examples"  # examples/pd_pressure.py, put on the subprocesses' PYTHONPATH
 # The leg standing on the floor (issue 23), and the same run without the floor.
 STANCE = REPO / "configs" / "leg_contact.toml"
+# The paper's motion as a table (`table_reference`): q_d = offset - amplitude cos(2 pi t / 1.5 s),
+# at rest at t = 0, sampled every TABLE_STEP for TABLE_PERIODS periods, then held.
+TABLE_FILE = Path(tempfile.gettempdir()) / "hydftc_bench_hyq_table.csv"
+TABLE_STEP = 0.01  # [s]
+TABLE_PERIODS = 66  # 99 s of the 100 s run
 # Today's integration before issue 15 (RK4 at 50 us): measured beside the default in one run.
 TODAY = {"simulation.integrator": "rk4", "simulation.plant_step": 5e-5}
 # The supply model of configs/supply_limited.toml (issue 23): Ps a plant state, the leg's
@@ -70,6 +78,8 @@ CASES = (  # (label, config, {backend: simulated duration [s]}, overrides)
     ("hyq_contact", STANCE, {"compiled": 30.0}, {}),
     # the isolating diagnoser online beside the law (issue 22: at most 1.5x hyq_leg per step)
     ("hyq_bank", PAPER, {"compiled": 100.0}, {"diagnosis.diagnoser": "residual_bank"}),
+    ("hyq_table", PAPER, {"compiled": 100.0},
+     {"reference": {"kind": "table", "file": str(TABLE_FILE)}}),
     ("planar3", REPO / "benchmarks" / "planar3.toml",
      {"compiled": 10.0, "python": 0.5, "oracle": 0.1}, {}),
     ("p3_today", REPO / "benchmarks" / "planar3.toml", {"compiled": 10.0}, TODAY),
@@ -95,6 +105,18 @@ AT_REST = {"simulation.initial_velocity": "rest", "disturbances.external_force":
 PAPER_FIG = REPO / "configs" / "paper_fig.toml"
 PYTHON_DURATION = 2.0  # [s] simulated by the constant law on the Python loop (10,000 samples)
 ENV_STEPS = 20_000  # environment steps of 1 ms timed
+
+
+def table_reference(path: Path = TABLE_FILE) -> Path:
+    """Write the tabulated reference of the ``hyq_table`` case (time, hip_fe, knee_fe)."""
+    import numpy as np
+
+    period = 1.5  # [s], the paper's
+    t = np.arange(0.0, TABLE_PERIODS * period + TABLE_STEP / 2, TABLE_STEP)  # (k,) [s]
+    shape = -0.5 * np.cos(2.0 * np.pi * t / period)  # [rad], amplitude 0.5 as the paper's
+    rows = np.column_stack([t, -0.2 + shape, 1.4 + shape])
+    np.savetxt(path, rows, delimiter=",", header="time,hip_fe,knee_fe", comments="")
+    return path
 
 
 def _overrides(duration: float, extra: dict) -> dict:
@@ -342,6 +364,7 @@ def main(sections: list[str], repeats: int, cases: list[str],
     print(f"{'case':<10} {'backend':<9} {'sim [s]':>8} {'wall [s]':>9} {'RTF':>8} "
           f"{'us/step':>9} {'us/deriv':>9} {'peak MB':>8}")
     compile_times = {}
+    table_reference()
     for label, config, durations, extra in CASES:
         if cases and label not in cases:
             continue

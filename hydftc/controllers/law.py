@@ -50,6 +50,7 @@ from hydftc.controllers.interface import SIZES, Field, Layout
 from hydftc.controllers.kernel import ControllerKernel
 from hydftc.core.errors import CompiledCodeError, ConfigError
 from hydftc.core.registry import closest_name
+from hydftc.scenario.reference import sampled
 
 #: What hydftc fills in for a step of eight arguments, in this order (the `constants` argument;
 #: docs/assumptions.md A182).
@@ -268,14 +269,38 @@ def _shaped(law: Law, f: Field, value: Any, sized: Sized) -> np.ndarray:
         ) from None
 
 
-def constant_values(context: ControllerContext) -> dict[str, Any]:
-    """The `CONSTANTS` of a run, keyed by their names in the layout."""
-    robot, ref = context.robot, context.reference
+def single_sinusoid(reference: Any, law: str) -> tuple[np.ndarray, ...]:
+    """(offset, amplitude, omega, phase), each (n,), of a reference that is one sinusoid.
+
+    Raises:
+        ConfigError: If the reference has several sinusoid terms or a polynomial part (a
+            multisine, waypoints, a table): the `CONSTANTS` describe one sinusoid only.
+    """
+    amplitude = np.asarray(reference.amplitude, dtype=float).reshape(reference.offset.shape[0], -1)
+    if amplitude.shape[1] != 1 or reference.breaks.shape[0] >= 2:
+        raise ConfigError(
+            f"law {law!r} reads the reference from its constants, which describe one sinusoid "
+            f"per joint; this run's reference is not one (reference.kind); allowed: kind = "
+            f"'sinusoid', or a law without the constants argument"
+        )
+    column = [np.asarray(getattr(reference, f), dtype=float).reshape(amplitude.shape)[:, 0]
+              for f in ("amplitude", "omega", "phase")]
+    return (np.asarray(reference.offset, dtype=float), *column)
+
+
+def constant_values(context: ControllerContext, law: str = "law") -> dict[str, Any]:
+    """The `CONSTANTS` of a run, keyed by their names in the layout.
+
+    Raises:
+        ConfigError: If the run's reference is not one sinusoid per joint (`single_sinusoid`).
+    """
+    robot = context.robot
+    offset, amplitude, omega, phase = single_sinusoid(context.reference, law)
     joints = [a.joint_index for a in robot.valve_actuators]
-    jacobian = robot.valve_jacobian(np.asarray(ref.offset))  # (n_v, n)
+    jacobian = robot.valve_jacobian(offset)  # (n_v, n)
     values = {
-        "period": context.period, "offset": ref.offset, "amplitude": ref.amplitude,
-        "omega": ref.omega, "phase": ref.phase, "valve_joint": joints,
+        "period": context.period, "offset": offset, "amplitude": amplitude,
+        "omega": omega, "phase": phase, "valve_joint": joints,
         "valve_direction": np.sign(jacobian[np.arange(len(joints)), joints]),
     }
     return {_CONSTANT_PREFIX + name: value for name, value in values.items()}
@@ -296,13 +321,12 @@ class LawController(Controller):
         self.layout = law.layout()
         values = parameter_values(law, context.settings, self.sized)
         if law.takes_constants:
-            values.update(constant_values(context))
+            values.update(constant_values(context, law.name))
         self.initial = self.layout.allocate(self.sized.n, self.sized.n_v, **values)
         self.reset()
         pressures = np.array([0.5 * (a.supply_pressure + a.return_pressure)
                               for a in robot.valve_actuators])  # (n_v,) [Pa]
-        q = np.asarray(context.reference.offset + context.reference.amplitude
-                       * np.sin(context.reference.phase), dtype=float)  # (n,) q_d(0) [rad]
+        q = sampled(context.reference, np.zeros(1))[0][0]  # (n,) q_d(0) [rad]
         self.step(0.0, q, pressures, pressures.copy())  # one sample on a copy: a wrong u fails here
         self.reset()
 

@@ -8,6 +8,7 @@ disturbances carry the fault table). May import `core`, `compiler`, `model`, `ac
 and `faults`.
 """
 
+from hydftc.core.deprecation import renamed_attributes
 from hydftc.scenario.contact import (
     CONTACT_KINDS,
     Contacts,
@@ -24,7 +25,14 @@ from hydftc.scenario.disturbances import (
     matched_disturbances,
 )
 from hydftc.scenario.profiles import PROFILE_CODES, SATURATED_EXPONENT, profile_value
-from hydftc.scenario.reference import SinusoidReference, reference_at, reference_position
+from hydftc.scenario.reference import (
+    Reference,
+    reference_at,
+    reference_position,
+    sampled,
+    sinusoid,
+)
+from hydftc.scenario.reference_kinds import reference_kinds
 from hydftc.scenario.task import (
     JointTrajectory,
     UnreachablePointError,
@@ -41,7 +49,7 @@ __all__ = [
     "Contacts",
     "Disturbances",
     "JointTrajectory",
-    "SinusoidReference",
+    "Reference",
     "UnreachablePointError",
     "WorkspacePath",
     "default_start",
@@ -54,6 +62,13 @@ __all__ = [
     "no_contacts",
     "profile_value",
     "reference_at",
+    "reference_kinds",
     "reference_position",
+    "sampled",
+    "sinusoid",
     "solve_task",
 ]
+
+# Deprecated in 0.2.0: a sinusoid is one kind of `Reference`.
+__getattr__ = renamed_attributes(
+    __name__, {"SinusoidReference": "hydftc.scenario.reference:sinusoid"})

@@ -34,11 +34,13 @@ from hydftc.core.schema import INF, Field, nonnegative, per_joint, positive
 from hydftc.faults import DEFAULT_TYPE, fault_types, upgraded_entry
 from hydftc.plant.integrator import INTEGRATORS
 from hydftc.scenario.contact import CONTACT_KINDS, check_contact_frames, contact_kinds
+from hydftc.scenario.reference import Reference, repeat_time, sampled
+from hydftc.scenario.reference_kinds import DEFAULT_KIND, reference_kinds
 
 #: Deepest nesting of tables and arrays accepted in a TOML file (the schema needs 4; the margin
 #: keeps every recursive step far below Python's recursion limit of 1000).
 MAX_DEPTH = 32
-#: Most reference samples checked per joint against the joint limits (8 MB of float64).
+#: Most reference samples (times) checked against the joint limits (8 MB of float64 per joint).
 REFERENCE_CHECK_POINTS = 1_000_000
 # One part of a dotted key: a name and optional list indices, e.g. "faults[0]".
 _KEY_PART = re.compile(r"(?P<name>[A-Za-z_][A-Za-z0-9_\-]*)(?P<indices>(?:\[\d+\])*)")
@@ -60,10 +62,26 @@ class Tagged:
     schemas: Any
     upgrade: Any = None
 
+    def all_fields(self) -> dict[str, Any]:
+        """Every key any variant has, with its schema (to check a dotted key of a sweep).
+
+        The registry's own `all_fields` where it has one (the fault types add an older alias).
+        """
+        own = getattr(self.schemas, "all_fields", None)
+        if own is not None:
+            return dict(own())
+        fields: dict[str, Any] = {}
+        for name in self.schemas.names():
+            fields.update({k: v for k, v in self.schemas.schema(name).items() if k not in fields})
+        fields.setdefault(self.key, Field("str", self.default))
+        return fields
+
 
 FAULT_SCHEMA = Tagged("type", DEFAULT_TYPE, fault_types, upgraded_entry)
 #: One `[[contact]]` entry: its fields depend on its kind (`hydftc.scenario.contact`).
 CONTACT_SCHEMA = Tagged("kind", CONTACT_KINDS[0], contact_kinds)
+#: ``[reference]``: its ``kind`` selects the schema (`hydftc.scenario.reference_kinds`).
+REFERENCE_SCHEMA = Tagged("kind", DEFAULT_KIND, reference_kinds)
 
 DIFFERENTIATOR_SCHEMA: dict[str, Field] = {
     "order": Field("int", 2, "", 1, 2),
@@ -92,12 +110,7 @@ SCHEMA: dict[str, Any] = {
         "initial_velocity": Field("str", "reference", choices=("reference", "rest")),
         "on_limit": Field("str", "stop", choices=("stop", "continue")),
     },
-    "reference": {
-        "offset": Field("floats", None, "rad"),
-        "amplitude": Field("floats", None, "rad", 0.0),
-        "period": Field("floats", None, "s", 0.0, INF, low_open=True),
-        "phase": Field("floats", 0.0, "rad"),
-    },
+    "reference": REFERENCE_SCHEMA,
     "disturbances": {
         "joint_friction": Field("bool", True),
         "actuator_friction": Field("bool", True),
@@ -506,8 +519,27 @@ def check_depth(data: Any, source: str) -> None:
             stack.append((child, name, depth + 1))
 
 
+def reference_check_times(config: Mapping[str, Any], reference: Reference) -> np.ndarray:
+    """The controller samples at which a reference is checked (k,) [s].
+
+    Those of the run up to the reference's `repeat_time` (one period of a sinusoid, the end of
+    a polynomial), at most `REFERENCE_CHECK_POINTS` of them (evenly spaced beyond that).
+    """
+    sim = config["simulation"]
+    step = sim["controller_period"]  # [s]
+    count = max(1, round(sim["duration"] / step)) + 1
+    with np.errstate(over="ignore", invalid="ignore"):  # omega = inf: one sample, q_d = NaN
+        horizon = repeat_time(reference)
+    if math.isfinite(horizon):
+        count = min(count, math.ceil(horizon / step) + 1)
+    if count <= REFERENCE_CHECK_POINTS:
+        return np.arange(count) * step
+    return np.linspace(0.0, (count - 1) * step, REFERENCE_CHECK_POINTS)
+
+
 def check_reference_range(
     config: Mapping[str, Any],
+    reference: Reference,
     joint_names: Sequence[str],
     q_min: np.ndarray,
     q_max: np.ndarray,
@@ -515,12 +547,12 @@ def check_reference_range(
 ) -> None:
     """The reference q_d(t) must stay within the joint limits over the whole run.
 
-    q_d = offset + amplitude sin(2 pi t / period + phase) is evaluated at the controller samples
-    of one reference period (it repeats) or of the run if shorter, at most
-    `REFERENCE_CHECK_POINTS` times per joint (evenly spaced beyond that).
+    q_d is evaluated at the controller samples of the run (`reference_check_times`: up to
+    the time after which it repeats or is constant).
 
     Args:
         config: The resolved configuration (``[reference]``, ``[simulation]``).
+        reference: The config's reference (`reference_kinds.build`).
         joint_names: Joint names in q order, (n,).
         q_min: Lower joint limits (n,) [rad] (prismatic: [m]).
         q_max: Upper joint limits (n,) [rad].
@@ -529,29 +561,28 @@ def check_reference_range(
     Raises:
         ConfigError: Naming the joint, the first time out of range, q_d there and the range.
     """
-    n = len(joint_names)
-    ref, sim = config["reference"], config["simulation"]
-    offset, amplitude, period, phase = (
-        per_joint(f"reference.{key}", ref[key], n)
-        for key in ("offset", "amplitude", "period", "phase")
-    )
-    step = sim["controller_period"]  # [s]
-    samples = max(1, round(sim["duration"] / step))
+    t = reference_check_times(config, reference)  # (k,) [s]
+    with np.errstate(over="ignore", invalid="ignore"):  # a NaN q_d is out of range below
+        qd = sampled(reference, t)[0]  # (k, n)
+    out = ~((qd >= q_min) & (qd <= q_max))  # (k, n), NaN included
     for i, name in enumerate(joint_names):
-        count = min(samples, math.ceil(period[i] / step) + 1)
-        t = (np.arange(count) * step if count <= REFERENCE_CHECK_POINTS
-             else np.linspace(0.0, (count - 1) * step, REFERENCE_CHECK_POINTS))  # (k,) [s]
-        with np.errstate(over="ignore", invalid="ignore"):  # a NaN q_d is out of range below
-            qd = offset[i] + amplitude[i] * np.sin(2.0 * np.pi / period[i] * t + phase[i])
-        out = ~((qd >= q_min[i]) & (qd <= q_max[i]))  # (k,), NaN included
-        if out.any():
-            k = int(np.argmax(out))
+        if out[:, i].any():
+            k = int(np.argmax(out[:, i]))
             raise ConfigError(
                 f"reference of joint '{name}' leaves its range at t = {t[k]:.6g} s: q_d = "
-                f"{qd[k]:.6g} rad, allowed [{q_min[i]:.6g}, {q_max[i]:.6g}] rad ({robot_file} "
-                f"<limit>); change reference.offset[{i}] = {offset[i]:g} or "
-                f"reference.amplitude[{i}] = {amplitude[i]:g}"
+                f"{qd[k, i]:.6g} rad, allowed [{q_min[i]:.6g}, {q_max[i]:.6g}] rad "
+                f"({robot_file} <limit>); {_change_hint(config['reference'], i, len(out[0]))}"
             )
+
+
+def _change_hint(section: Mapping[str, Any], i: int, n: int) -> str:
+    """What to change in ``[reference]`` so that joint i of n stays in its range."""
+    if section.get("kind", DEFAULT_KIND) != "sinusoid":
+        return f"move the reference of joint {i} inside the joint's range"
+    offset = per_joint("reference.offset", section["offset"], n)
+    amplitude = per_joint("reference.amplitude", section["amplitude"], n)
+    return (f"change reference.offset[{i}] = {offset[i]:g} or "
+            f"reference.amplitude[{i}] = {amplitude[i]:g}")
 
 
 def check_reference_against_urdf(config: Mapping[str, Any], source: str) -> None:
@@ -575,7 +606,9 @@ def check_reference_against_urdf(config: Mapping[str, Any], source: str) -> None
     except HydftcError:
         return
     try:
-        check_reference_range(config, joints.names, joints.lower, joints.upper, urdf.name)
+        reference = reference_kinds.build(config["reference"], joints.names)
+        check_reference_range(config, reference, joints.names, joints.lower, joints.upper,
+                              urdf.name)
     except ConfigError as err:
         raise ConfigError(f"{source}: {err}") from None
 

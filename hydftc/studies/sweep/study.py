@@ -280,7 +280,7 @@ def check_key(dotted: str, where: str | None = None) -> Field | None:
     node: Any = SCHEMA
     for part in split_key(dotted):
         if isinstance(node, Tagged):  # a fault entry: any field of any registered type
-            node = node.schemas.all_fields()
+            node = node.all_fields()
         if isinstance(part, int):
             if not isinstance(node, list):
                 raise ConfigError(f"{where}: [{part}] indexes something that is not a list")
