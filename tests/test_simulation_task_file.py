@@ -7,6 +7,8 @@ import pytest
 
 from hydftc.core.errors import ConfigError
 from hydftc.scenario import UnreachablePointError
+from hydftc.simulation import build_scenario, run_closed_loop
+from hydftc.simulation.config import load_config
 from hydftc.simulation.task_file import TASK_SCHEMA, load_task, solve_task_file
 
 CONFIGS = Path(__file__).parent.parent / "configs"
@@ -107,3 +109,31 @@ def test_the_guide_lists_every_task_key():
     page = (Path(__file__).parent.parent / "docs" / "guide" / "tasks.md").read_text()
     keys = [f"{table}.{key}" for table, fields in TASK_SCHEMA.items() for key in fields]
     assert [key for key in [*keys, "task.points"] if f"`{key}`" not in page] == []
+
+
+def test_a_solved_task_runs_as_a_table_reference_in_the_compiled_loop(tmp_path):
+    """The leg's swing-and-stance trajectory, as its CSV, drives bc2 in the compiled loop for 0.5 s.
+
+    The first 0.5 s are stance: the foot pressed 10 mm into the floor of configs/leg_contact.toml
+    (placed 10 mm above the stance line, A163). The loop's q_d passes through the table's samples
+    (the spline interpolates them); bc2 tracks within 2 deg (measured 1.06 deg, hip, in the start-up
+    transient); the floor carries k x 10 mm = 200 N less what the tracking error relieves.
+    """
+    trajectory = solve_task_file(CONFIGS / "leg_swing_stance_task.toml").trajectory
+    table = tmp_path / "swing_stance.csv"
+    table.write_text(trajectory.table_text())
+    floor = -0.600 + 0.010  # [m] the stance line of leg_swing_stance_path.csv, plus 10 mm
+    config = load_config("leg_contact", {
+        "reference": {"kind": "table", "file": str(table)}, "simulation.duration": 0.5,
+        "contact[0].point": [0.0, 0.0, floor], "faults": [],
+        "metrics.healthy_window": [0.1, 0.5], "metrics.faulty_window": [0.1, 0.5],
+        "metrics.transient_window": 0.1, "controller.detection_ignore_until": 0.1})
+    trace = run_closed_loop(build_scenario(config), "bc2", "compiled").trace
+    assert trace.time[-1] > 0.5 - 2 * config["simulation"]["record_period"]  # it ran to the end
+    inside = trajectory.times <= trace.time[-1] + 1e-9  # the table's samples the run recorded
+    samples = np.searchsorted(trace.time, trajectory.times[inside] - 1e-9)
+    assert np.allclose(trace.time[samples], trajectory.times[inside], atol=1e-9, rtol=0.0)
+    assert np.allclose(trace.desired[samples], trajectory.q[inside], atol=1e-9, rtol=0.0)
+    assert np.degrees(np.abs(trace.error).max()) < 2.0
+    stiffness = config["contact"][0]["stiffness"]
+    assert trace.contact_force[-1, 2] == pytest.approx(stiffness * 0.010, rel=0.15)
