@@ -36,11 +36,12 @@ def test_spaces_hold_the_valve_limits_and_what_a_controller_sees(leg):
     np.testing.assert_array_equal(env.action_space.high, [s.u_max for s in leg.valve_actuators])
     obs, info = env.reset(seed=0)
     assert obs.shape == (4 * n + 2 * n_v,) and env.observation_space.contains(obs)
-    ref = env.scenario.reference  # q_d(0) = offset + amplitude sin(phase), its derivatives
+    ref = env.scenario.reference  # one sinusoid per joint: q_d(0) = offset + a sin(phase), ...
+    a, w, phase = ref.amplitude[:, 0], ref.omega[:, 0], ref.phase[:, 0]
     np.testing.assert_allclose(obs[n + 2 * n_v : 2 * n + 2 * n_v],
-                               ref.offset + ref.amplitude * np.sin(ref.phase), rtol=1e-15)
+                               ref.offset + a * np.sin(phase), rtol=1e-15)
     np.testing.assert_allclose(obs[2 * n + 2 * n_v : 3 * n + 2 * n_v],
-                               ref.amplitude * ref.omega * np.cos(ref.phase), rtol=1e-15)
+                               a * w * np.cos(phase), rtol=1e-15)
     x0 = env.scenario.initial_state  # no noise in paper_fig: q, P1, P2 measured exactly
     np.testing.assert_array_equal(obs[: n + 2 * n_v], np.r_[x0[:n], x0[2 * n : 2 * n + 2 * n_v]])
     assert info["time"] == 0.0

@@ -21,6 +21,7 @@ import hydftc
 import hydftc.cli
 from hydftc import RecordError, build_scenario, load_config, load_run, simulate
 from hydftc.analysis.metrics import run_metrics
+from hydftc.diagnosers.alarms import ALARM_SIZE
 from hydftc.faults import fault_types
 from hydftc.results.record import FAULT_UNITS, FIELDS, FORMAT_NAME, FORMAT_VERSION, Signal
 from hydftc.simulation.trace import Trace
@@ -116,7 +117,8 @@ def test_a_run_without_faults_saves_and_loads(tmp_path, duration, rows):
                                       err_msg=name)
     assert loaded.config["faults"] == [] and len(loaded.trace.error_time) == 5 * rows
     frame = loaded.to_pandas()
-    assert frame.shape == (rows, 18 * result.n)  # 17 record signals, the error; no fault column
+    # 17 record signals per joint or valve, the error, the alarm row; no fault column
+    assert frame.shape == (rows, 18 * result.n + ALARM_SIZE)
     assert list(frame.columns) == list(result.to_pandas().columns)
     with h5py.File(path, "r") as f:
         assert f["record/fault_value"].shape == (rows, 0)
@@ -133,7 +135,8 @@ def test_to_pandas_names_columns_after_joints_and_actuators(saved):
     frame = loaded.to_pandas()
     rows, n = loaded.trace.position.shape
     faults = len(loaded.config["faults"])  # one column per faults[k]: its true value
-    assert frame.shape == (rows, 18 * n + faults)  # 17 record signals, the error, the faults
+    # 17 record signals per joint or valve, the error, the alarm row, the faults
+    assert frame.shape == (rows, 18 * n + ALARM_SIZE + faults)
     assert "fault[faults[0] internal_leakage hip_cylinder] [m^3/(s sqrt(Pa))]" in frame.columns
     assert frame.index.name == "time"
     np.testing.assert_array_equal(frame.index.to_numpy(), loaded.trace.time)

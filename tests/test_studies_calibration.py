@@ -11,11 +11,9 @@ from hydftc import cli
 from hydftc.core.errors import ConfigError, SimulationError
 from hydftc.simulation.config import load_config
 from hydftc.studies.calibration import (
-    RANGE_MARGIN,
     calibrate,
     fault_run,
     fragment_text,
-    random_reference,
     watchable,
     write_fragment,
 )
@@ -36,21 +34,6 @@ def short_leg(tmp_path: Path, **replace: str) -> Path:
     path = tmp_path / "leg.toml"
     path.write_text(text)
     return path
-
-
-def test_random_reference_stays_in_the_ranges(leg):
-    config = load_config(PAPER_TABLES)
-    rng = np.random.default_rng(7)
-    span = leg.q_max - leg.q_min
-    for _ in range(50):
-        ref = random_reference(config, leg.q_min, leg.q_max, rng)
-        offset, amplitude = np.array(ref["reference.offset"]), np.array(ref["reference.amplitude"])
-        assert np.all(offset - amplitude >= leg.q_min + RANGE_MARGIN * span - 1e-12)
-        assert np.all(offset + amplitude <= leg.q_max - RANGE_MARGIN * span + 1e-12)
-        # the config's own motion, never a gentler one: its period, its amplitude (0.5 rad
-        # fits the leg's ranges)
-        np.testing.assert_array_equal(ref["reference.period"], config["reference"]["period"])
-        np.testing.assert_array_equal(amplitude, config["reference"]["amplitude"])
 
 
 def test_a_fault_run_counts_the_alarms_of_every_valve():

@@ -34,6 +34,11 @@ DEFAULT_SIZES: Mapping[str, tuple[float, float]] = {
     "pressure_sensor.bias": (-1.6e6, 1.6e6),
     "pressure_sensor.gain": (-0.2, 0.0),
 }
+#: The types drawn by default: the seven of the catalogue study (configs/fault_catalogue.toml),
+#: which act on every robot; the supply model's (pump_wear, relief_stuck_open) and the supply
+#: sensor's need a robot and config that have them, and are drawn only when named, with sizes.
+DEFAULT_TYPES = ("internal_leakage", "external_leakage", "supply_pressure_drop",
+                 "valve_gain_loss", "valve_bias", "position_sensor", "pressure_sensor")
 #: Sensor modes drawn per sensor type; "stuck" has no size.
 SENSOR_MODES = {"position_sensor": ("bias", "drift", "stuck", "noise"),
                 "pressure_sensor": ("bias", "stuck", "gain")}
@@ -44,7 +49,8 @@ class FaultDraw:
     """How an episode's faults are drawn.
 
     Attributes:
-        types: Fault types an episode may hold (names of `hydftc.faults.fault_types`).
+        types: Fault types an episode may hold (names of `hydftc.faults.fault_types`; default
+            `DEFAULT_TYPES`).
         count: Faults per episode [-] (0: healthy episodes).
         onset: (earliest, latest) onset, uniform [s].
         profile: Time profile of every drawn fault (`hydftc.faults.registry.PROFILES`).
@@ -52,7 +58,7 @@ class FaultDraw:
             entries replace those of `DEFAULT_SIZES`.
     """
 
-    types: tuple[str, ...] = field(default_factory=lambda: tuple(fault_types.names()))
+    types: tuple[str, ...] = DEFAULT_TYPES
     count: int = 1
     onset: tuple[float, float] = (0.0, 0.0)
     profile: str = "step"
@@ -64,6 +70,10 @@ class FaultDraw:
                 fault_types.get(name)
             except RegistryError as err:
                 raise ConfigError(f"FaultDraw.types: {err}") from None
+            if name not in DEFAULT_TYPES:
+                raise ConfigError(f"FaultDraw.types: {name!r} is not drawn in episodes (it needs "
+                                  "a supply model or a sensor the draw does not set up); "
+                                  f"allowed: {', '.join(DEFAULT_TYPES)}")
         if self.count < 0:
             raise ConfigError(f"FaultDraw.count = {self.count}: a number of faults >= 0")
         low, high = self.onset

@@ -12,7 +12,6 @@ from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
-from scipy.optimize import minimize
 
 #: Function evaluations of one local search per searched coordinate.
 EVALUATIONS_PER_COORDINATE = 150
@@ -43,6 +42,8 @@ def local_minimum(f: Callable[[np.ndarray], float], starts: np.ndarray, lower: n
         lower: Lower bounds (d,).
         upper: Upper bounds (d,).
     """
+    from scipy.optimize import minimize  # here: `import hydftc.cli` stays free of scipy
+
     best = LocalMinimum(np.asarray(starts[0], dtype=float), float(f(starts[0])))
     bounds = list(zip(lower, upper, strict=True))
     for start in starts:

@@ -29,6 +29,7 @@ from hydftc.controllers.registry import ControllerRegistry
 from hydftc.controllers.registry import registry as default_registry
 from hydftc.core.deprecation import renamed_attributes
 from hydftc.core.errors import ConfigError, RecordError
+from hydftc.diagnosers.alarms import ALARM_FIELDS
 from hydftc.faults import fault_labels, fault_units
 from hydftc.results.record import (
     FIELDS,
@@ -177,6 +178,8 @@ class RunResult:
             return tuple(fault_labels(self.config.get("faults", [])))
         if columns == "contact":
             return tuple(contact_labels(self.config.get("contact", [])))
+        if columns == "alarm":
+            return ALARM_FIELDS
         return self.actuator_names if columns == "actuator" else self.joint_names
 
     def _record_rows(self) -> np.ndarray:

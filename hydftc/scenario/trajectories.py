@@ -15,9 +15,9 @@ both ends, so the constant extension beyond the last sample is continuous to the
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
-from scipy.interpolate import BSpline, make_interp_spline
 
 from hydftc.core.errors import ConfigError
 from hydftc.scenario.reference import POLYNOMIAL_COEFFICIENTS, Reference, piecewise
@@ -74,12 +74,14 @@ def quintic_spline(times: np.ndarray, positions: np.ndarray) -> Reference:
         times: Sample times (k,) [s], strictly increasing.
         positions: Joint positions (k, n) [rad].
     """
+    from scipy.interpolate import make_interp_spline  # here: `import hydftc.cli` stays light
+
     rest = [(1, np.zeros(positions.shape[1])), (2, np.zeros(positions.shape[1]))]
     spline = make_interp_spline(times, positions, k=5, bc_type=(rest, rest))
     return piecewise(times, taylor_coefficients(spline, times))
 
 
-def taylor_coefficients(spline: BSpline, breaks: np.ndarray) -> np.ndarray:
+def taylor_coefficients(spline: Any, breaks: np.ndarray) -> np.ndarray:
     """(k, 6, n) ascending Taylor coefficients of a quintic spline at each interval's start.
 
     The spline's knots are the breaks (odd degree), so on each interval the Taylor polynomial

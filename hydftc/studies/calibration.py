@@ -4,9 +4,7 @@
 can include (``include = ["fragment.toml"]``, see `hydftc.simulation.config.load_config`):
 
 1. ``runs`` healthy runs (no fault; the config's disturbances; measurement noise seeded per run)
-   of BC2 on the config's own reference: the first run exactly as configured, the others with
-   its amplitude and period (never gentler) about an offset drawn within the joint ranges
-   (`random_reference`, docs/assumptions.md A132), whose
+   of BC2 on the config's own reference exactly as configured (docs/assumptions.md A132), whose
    matched observer gives the detector's input x5_hat without ever switching. Each lasts
    ``controller.detection_ignore_until`` plus `watch_time`, recorded at every controller sample.
 2. Threshold of actuator i: ``margin`` times the largest |x5_hat_i| over every run after the
@@ -15,11 +13,11 @@ can include (``include = ["fragment.toml"]``, see `hydftc.simulation.config.load
    ``Gamma_i = IDENTIFIER_RATE / mean(f3_i^2)`` over the same runs, so that the identifier's
    rate Gamma f3^2 of eq. (24) is the paper's ~1 1/s whatever the actuator's size.
 4. Checks on fresh data: the false-alarm rate of `proposed` with the calibrated settings on
-   ``validation_runs`` new healthy runs (new seeds and offsets, the first on the configured
-   reference), and the detection delay of each of the config's faults (the reference faults),
-   moved to `FAULT_AFTER_START` after the start-up window, one run per fault, with the alarms
-   of every valve in that run: an alarm on another valve than the faulty one, or on any valve
-   before the onset, is a false alarm of that valve (`Calibration.fault_run_alarms`).
+   ``validation_runs`` new healthy runs (new noise seeds, the configured reference), and the
+   detection delay of each of the config's faults (the reference faults), moved to
+   `FAULT_AFTER_START` after the start-up window, one run per fault, with the alarms of every
+   valve in that run: an alarm on another valve than the faulty one, or on any valve before
+   the onset, is a false alarm of that valve (`Calibration.fault_run_alarms`).
 """
 
 from __future__ import annotations
@@ -40,7 +38,6 @@ from hydftc.controllers.builtin import RATE_UNITS
 from hydftc.controllers.names import BC2, PROPOSED
 from hydftc.core.atomic import write_atomic
 from hydftc.core.errors import ConfigError, SimulationError
-from hydftc.core.schema import per_joint
 from hydftc.faults import fault_types
 from hydftc.model import Robot, load_robot
 from hydftc.simulation import Scenario, build_scenario, run_closed_loop
@@ -61,8 +58,6 @@ WATCH_PERIODS = 2.0
 IDENTIFIER_RATE = 1.0
 #: Reference faults start this long after the start-up window [s].
 FAULT_AFTER_START = 0.5
-#: Drawn references keep this fraction of each joint's range clear at both ends [-].
-RANGE_MARGIN = 0.1
 #: Time between the f3 samples of the gain rule [s] (150 per reference period of 1.5 s).
 REGRESSOR_SAMPLE_PERIOD = 0.01
 
@@ -109,34 +104,6 @@ class Calibration(NamedTuple):
     wall_time: float
 
 
-def random_reference(config: dict, lower: np.ndarray, upper: np.ndarray,
-                     rng: np.random.Generator) -> dict[str, list[float]]:
-    """The config's reference about a drawn offset within the joint ranges, as overrides.
-
-    Per joint: the config's amplitude (capped only where the range left by RANGE_MARGIN is
-    narrower than twice it) and period, never a gentler motion than the one the thresholds are
-    for; offset uniform where offset +- amplitude fits; phase 0 (the run starts on the
-    reference).
-
-    Args:
-        config: Resolved configuration (its ``[reference]``).
-        lower: Lower ends of the drawn ranges (n,) [rad] (`Robot.range_min`: the joint limits,
-            one turn [-pi, pi] on a continuous joint).
-        upper: Upper ends (n,) [rad] (`Robot.range_max`).
-        rng: Seeded generator.
-    """
-    n = lower.shape[0]
-    ref = config["reference"]
-    span = upper - lower  # (n,)
-    lo, hi = lower + RANGE_MARGIN * span, upper - RANGE_MARGIN * span  # (n,)
-    amplitude = np.minimum(np.abs(per_joint("reference.amplitude", ref["amplitude"], n)),
-                           0.5 * (hi - lo))
-    offset = rng.uniform(lo + amplitude, hi - amplitude)
-    period = per_joint("reference.period", ref["period"], n)
-    return {"reference.offset": offset.tolist(), "reference.amplitude": amplitude.tolist(),
-            "reference.period": period.tolist(), "reference.phase": 0.0}
-
-
 def watch_time(config: dict) -> float:
     """Time watched after the start-up window [s]: WATCH_PERIODS slowest reference periods."""
     reference = np.max(config["reference"]["period"])
@@ -154,18 +121,14 @@ def short_run_overrides(config: dict) -> dict[str, Any]:
 
 
 def healthy_run(path: str, base: dict, robot: Robot, k: int, seed: int, controller: str,
-                extra: dict[str, Any], configured: bool = False) \
-        -> tuple[Scenario, SimulationOutput]:
-    """Healthy run number k (seeded noise, drawn offset) of `controller`.
-
-    `configured`: on the config's reference exactly as given (no drawn offset).
+                extra: dict[str, Any]) -> tuple[Scenario, SimulationOutput]:
+    """Healthy run number k of `controller`: the configured reference, seeded noise.
 
     Raises:
         SimulationError: If the run diverges; the message names the run and its seed.
     """
     rng = np.random.default_rng([seed, k])
-    drawn = random_reference(base, robot.range_min, robot.range_max, rng)
-    overrides = {**short_run_overrides(base), "faults": [], **({} if configured else drawn),
+    overrides = {**short_run_overrides(base), "faults": [],
                  "noise.seed": int(rng.integers(2**32)), **extra}
     config = load_config(path, overrides)
     scenario = build_scenario(config, robot)
@@ -290,7 +253,7 @@ def healthy_statistics(path: str, base: dict, robot: Robot, runs: int,
     residual = np.full(len(robot.valve_actuators), np.nan)  # (n_v,)
     squares = []
     for k in range(runs):
-        scenario, result = healthy_run(path, base, robot, k, seed, BC2, {}, configured=k == 0)
+        scenario, result = healthy_run(path, base, robot, k, seed, BC2, {})
         watched = np.abs(result.trace.matched_estimate[watched_rows(result)])  # (R, n)
         if watched.size:
             residual = np.fmax(residual, np.nanmax(watched, axis=0))
@@ -319,8 +282,8 @@ def calibrate(path: str | Path, runs: int = DEFAULT_RUNS, margin: float = DEFAUL
     base = load_config(path)
     if base["reference"]["kind"] != "sinusoid":
         raise ConfigError(
-            f"{path}: reference.kind = {base['reference']['kind']!r}; calibration draws "
-            "sinusoidal references around the config's (reference.kind = \"sinusoid\")")
+            f"{path}: reference.kind = {base['reference']['kind']!r}; calibration watches "
+            "the sinusoid's periods (reference.kind = \"sinusoid\")")
     robot = load_robot(base["robot"]["urdf"])
     names = tuple(a.name for a in robot.valve_actuators)
     residual, regressor_ms = healthy_statistics(path, base, robot, runs, seed)
@@ -329,8 +292,7 @@ def calibrate(path: str | Path, runs: int = DEFAULT_RUNS, margin: float = DEFAUL
     extra = calibrated_overrides(thresholds, gains)
     alarms = np.zeros(len(names))
     for k in range(runs, runs + validation_runs):
-        _, result = healthy_run(path, base, robot, k, seed, PROPOSED, extra,
-                                configured=k == runs)
+        _, result = healthy_run(path, base, robot, k, seed, PROPOSED, extra)
         alarms += (result.trace.switch >= SWITCH_ON).any(axis=0)
     fault_runs = [detection_delay(path, base, robot, k, extra, names)
                   for k, fault in enumerate(base["faults"])
@@ -423,4 +385,4 @@ def summary_lines(cal: Calibration) -> list[str]:
 
 
 __all__ = ["DEFAULT_MARGIN", "DEFAULT_RUNS", "Calibration", "calibrate",
-           "fragment_text", "random_reference", "summary_lines", "write_fragment"]
+           "fragment_text", "summary_lines", "write_fragment"]
