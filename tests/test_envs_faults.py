@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from hydftc.core.errors import ConfigError
-from hydftc.envs.faults import DEFAULT_SIZES, SENSOR_MODES, FaultDraw, draw_faults
+from hydftc.envs.faults import DEFAULT_SIZES, DEFAULT_TYPES, SENSOR_MODES, FaultDraw, draw_faults
 from hydftc.faults import fault_table as make_table
 from hydftc.faults import fault_types, parse_faults
 from hydftc.simulation.config import resolve_faults
@@ -19,7 +19,7 @@ def test_a_seed_gives_one_draw(leg):
 
 def test_every_type_draws_valid_faults_within_its_sizes(leg):
     rng = np.random.default_rng(0)
-    for name in fault_types.names():
+    for name in DEFAULT_TYPES:
         entries = draw_faults(FaultDraw(types=(name,), count=20, onset=(0.5, 1.5)), leg, rng)
         resolved = resolve_faults(entries)
         make_table(parse_faults(resolved), leg)  # targets exist on the leg (ConfigError if not)
@@ -33,6 +33,13 @@ def test_every_type_draws_valid_faults_within_its_sizes(leg):
             assert low <= entry["magnitude"] <= high
         modes = {e.get("mode") for e in entries}
         assert modes == set(SENSOR_MODES.get(name, (None,)))  # 20 draws reach every mode
+
+
+def test_types_the_draw_cannot_set_up_are_refused_in_one_line():
+    assert set(DEFAULT_TYPES) < set(fault_types.names())  # the supply model's are not drawn
+    with pytest.raises(ConfigError, match=r"^FaultDraw\.types: 'pump_wear' is not drawn in "
+                       r"episodes .*; allowed: internal_leakage, "):
+        FaultDraw(types=("pump_wear",))
 
 
 def test_sizes_replace_the_defaults(leg):
