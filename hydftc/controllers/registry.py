@@ -18,7 +18,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from hydftc.controllers.base import Controller, ControllerContext
-from hydftc.controllers.names import BUILTIN_CONTROLLERS
+from hydftc.controllers.names import ACCOMMODATING_CONTROLLERS, BUILTIN_CONTROLLERS
 from hydftc.core.errors import RegistryError
 from hydftc.core.registry import EntryPointRegistry
 
@@ -54,10 +54,12 @@ class ControllerRegistry(EntryPointRegistry[Factory]):
 
 
 def default_registry() -> ControllerRegistry:
-    """A registry holding the paper's controllers and `composite` (beyond the paper)."""
+    """A registry holding the paper's controllers, `composite` and `diagnose_accommodate`."""
     reg = ControllerRegistry()
     for name in BUILTIN_CONTROLLERS:  # each a factory of the same name in builtin
         reg.register(name, f"hydftc.controllers.builtin:{name}")
+    for name, address in ACCOMMODATING_CONTROLLERS.items():
+        reg.register(name, address)
     return reg
 
 

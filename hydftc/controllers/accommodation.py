@@ -1,0 +1,353 @@
+"""`diagnose_accommodate`: BC2's law with its own online diagnoser, accommodating what it isolates.
+
+The law diagnoses for itself (the loop's diagnoser is an observer only): it holds its own copy
+of the online residual bank (`hydftc.diagnosers.online_bank`) and runs it every sample on what
+it measures (q, P1, P2) and the command it applied, exactly as the loop's diagnoser would.
+The bank's current alarm selects one accommodation, applied from the next sample on
+(docs/diagnosis.md, "Accommodation"; docs/assumptions.md A200-A204):
+
+- a sensor fault (pressure-sensor bias or gain) becomes a *virtual sensor*: the law sees
+  (y - b) / (1 + g) in place of the faulty chamber pressure y;
+- a plant fault becomes a *virtual actuator*: the law computes the command u_v of the healthy
+  nominal valve (its observers advance on u_v, so their model stays the nominal one), and the
+  valve receives the command that makes the diagnosed faulty valve deliver u_v's force rate:
+  u = u_v / k (gain loss to the factor k), u = u_v - b (valve bias b), u = u_v + f_L / f1
+  (internal or external leakage: f_L the force rate the diagnosed leakage takes, on the right
+  chamber or both; f1 the valve's authority), u = u_v f1(Ps) / f1(Ps - dPs) (supply drop: the
+  estimated supply pressure in the valve inverse of every valve on that supply);
+- no alarm, "unknown", a position-sensor fault (no redundant measurement of q) or a stuck or
+  noisy pressure sensor: no fault-specific compensation, the command is BC2's to the bit.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from hydftc.actuators.force_dynamics import leakage_regressor, stiffness
+from hydftc.actuators.valve import limited_command
+from hydftc.compiler.jit import per_sample, per_sample_inline
+from hydftc.compiler.laws import register_law
+from hydftc.controllers.backstepping import (
+    BacksteppingParams,
+    BacksteppingState,
+    BacksteppingWork,
+    backstepping_step,
+)
+from hydftc.controllers.base import ControllerContext, Estimates
+from hydftc.controllers.builtin import VARIANTS, BacksteppingController
+from hydftc.controllers.names import BC2
+from hydftc.diagnosers.alarms import (
+    FAULT_TYPES,
+    LOCATION,
+    MAGNITUDE,
+    MODE,
+    MODES,
+    TYPE,
+    empty_alarm,
+    location_names,
+    type_code,
+)
+from hydftc.diagnosers.base import check_parameters
+from hydftc.diagnosers.online_bank import (
+    BankParams,
+    BankState,
+    online_bank,
+    online_bank_step,
+)
+from hydftc.diagnosers.residual_bank import ResidualBank
+from hydftc.faults.catalogue import CHAMBERS, supplies
+from hydftc.model.robot import Robot
+from hydftc.plant.parameters import PlantWorkspace
+
+#: What the law does per diagnosed (type, mode): the accommodation codes of `accommodate`.
+NONE, SENSOR_BIAS, SENSOR_GAIN, INTERNAL, EXTERNAL, SUPPLY, GAIN_LOSS, BIAS = range(8)
+#: Smallest remaining valve-gain factor the law divides by [-]: a gain loss diagnosed beyond it
+#: is accommodated as this one (the command saturates well before; A202).
+GAIN_FLOOR = 0.2
+#: Largest authority ratio f1(Ps) / f1(Ps_hat) of a supply drop's correction [-] (A202).
+SUPPLY_RATIO_MAX = 5.0
+
+
+class AccommodationParams(NamedTuple):
+    """Fixed for a run: how an alarm's codes map to the valves (L locations, n_v valves).
+
+    Attributes:
+        actions: Accommodation code per fault-type code and mode code (types, modes).
+        location_valve: Valve of each location code, -1 for none (L,).
+        location_chamber: Chamber of each location code: 0 cap, 1 rod, -1 both/none (L,).
+        location_supply: Supply index of each location code, -1 for none (L,).
+        valve_supply: Supply index of each valve (n_v,).
+    """
+
+    actions: np.ndarray
+    location_valve: np.ndarray
+    location_chamber: np.ndarray
+    location_supply: np.ndarray
+    valve_supply: np.ndarray
+
+
+class AccommodationState(NamedTuple):
+    """Updated in place (n_v valves).
+
+    Attributes:
+        alarm: The law's own bank's current alarm (ALARM_SIZE,) (NaN: none).
+        p1: The chamber-1 pressures the law sees (virtual sensor) (n_v,) [Pa].
+        p2: The chamber-2 pressures the law sees (n_v,) [Pa].
+        supply: The bank's supply-pressure input: NaN, no such sensor read (n_v,) [Pa].
+        switch: The bank's detector-flag input: NaN, none (n_v,).
+        active: The accommodation code applied at the last sample (1,).
+    """
+
+    alarm: np.ndarray
+    p1: np.ndarray
+    p2: np.ndarray
+    supply: np.ndarray
+    switch: np.ndarray
+    active: np.ndarray
+
+
+class AccommodatingLaw(NamedTuple):
+    """The law as the compiled loop calls it: BC2's three fields, its bank, its accommodation."""
+
+    params: BacksteppingParams
+    state: BacksteppingState
+    work: BacksteppingWork
+    bank_params: BankParams
+    bank_state: BankState
+    bank_work: PlantWorkspace
+    accommodation: AccommodationParams
+    memory: AccommodationState
+
+
+def accommodation_params(robot: Robot) -> AccommodationParams:
+    """The map from an alarm's codes to what the law corrects where, for `robot`."""
+    actions = np.zeros((len(FAULT_TYPES), len(MODES)), dtype=np.int64)
+    for (kind, mode), action in FAULT_ACTIONS.items():
+        actions[type_code(kind), MODES.index(mode)] = action
+    names = location_names(robot)
+    valves = [spec.name for spec in robot.valve_actuators]
+    supply_names = list(supplies(robot))
+    location_valve = np.full(len(names), -1, dtype=np.int64)
+    location_chamber = np.full(len(names), -1, dtype=np.int64)
+    location_supply = np.full(len(names), -1, dtype=np.int64)
+    for code, name in enumerate(names):
+        head, _, tail = name.partition(" ")
+        if name in valves:
+            location_valve[code] = valves.index(name)
+        elif head in valves and tail in CHAMBERS:
+            location_valve[code] = valves.index(head)
+            location_chamber[code] = CHAMBERS.index(tail)
+        elif head == "supply" and tail in supply_names:
+            location_supply[code] = supply_names.index(tail)
+    valve_supply = np.zeros(len(valves), dtype=np.int64)
+    for s, name in enumerate(supply_names):
+        valve_supply[supplies(robot)[name]] = s
+    return AccommodationParams(actions, location_valve, location_chamber, location_supply,
+                               valve_supply)
+
+
+#: (type, mode) -> accommodation; every other pair (unknown, position sensors, stuck or noisy
+#: pressure sensors) is NONE: BC2 as it is.
+FAULT_ACTIONS = {
+    ("pressure_sensor", "bias"): SENSOR_BIAS,
+    ("pressure_sensor", "gain"): SENSOR_GAIN,
+    ("internal_leakage", ""): INTERNAL,
+    ("external_leakage", ""): EXTERNAL,
+    ("supply_pressure_drop", ""): SUPPLY,
+    ("valve_gain_loss", ""): GAIN_LOSS,
+    ("valve_bias", ""): BIAS,
+}
+
+
+def accommodation_memory(n_v: int) -> AccommodationState:
+    """Fresh memory for n_v valves (no alarm)."""
+    nan = np.full(n_v, np.nan)
+    return AccommodationState(empty_alarm(), np.zeros(n_v), np.zeros(n_v), nan, nan.copy(),
+                              np.zeros(1))
+
+
+# --------------------------------------------------------------------------- per sample
+@per_sample_inline
+def current_action(acc: AccommodationParams, alarm: np.ndarray) -> int:
+    """The accommodation code of `alarm` (NONE for no alarm, an unknown or a NaN magnitude)."""
+    if not (math.isfinite(alarm[TYPE]) and math.isfinite(alarm[MAGNITUDE])):
+        return NONE
+    if alarm[LOCATION] < 0.0:
+        return NONE
+    return acc.actions[int(alarm[TYPE]), int(alarm[MODE])]
+
+
+@per_sample
+def virtual_sensors(acc: AccommodationParams, memory: AccommodationState, action: int,
+                    p1: np.ndarray, p2: np.ndarray) -> None:
+    """The pressures the law sees: the measured ones, a diagnosed sensor fault removed."""
+    for i in range(p1.shape[0]):
+        memory.p1[i], memory.p2[i] = p1[i], p2[i]
+    if action != SENSOR_BIAS and action != SENSOR_GAIN:
+        return
+    code = int(memory.alarm[LOCATION])
+    i, chamber = acc.location_valve[code], acc.location_chamber[code]
+    if i < 0 or chamber < 0:
+        return
+    m = memory.alarm[MAGNITUDE]
+    seen = memory.p1 if chamber == 0 else memory.p2
+    if action == SENSOR_BIAS:
+        seen[i] = seen[i] - m
+    elif 1.0 + m > 0.0:
+        seen[i] = seen[i] / (1.0 + m)
+
+
+@per_sample_inline
+def authority_at(params: BacksteppingParams, i: int, c: float, p1: float, p2: float,
+                 positive: bool, supply: float) -> float:
+    """f1 of valve i with the supply pressure `supply` [Pa] (the model's otherwise) [N/(s V)]."""
+    act = params.model.actuators
+    s1, s2 = stiffness(act, i, c)
+    pr = act.return_pressure[i]
+    if positive:
+        r1, r2 = math.sqrt(max(supply - p1, 0.0)), math.sqrt(max(p2 - pr, 0.0))
+    else:
+        r1, r2 = math.sqrt(max(p1 - pr, 0.0)), math.sqrt(max(supply - p2, 0.0))
+    return act.valve_gain[i] * (s1 * r1 + s2 * r2)
+
+
+@per_sample
+def leakage_rate(params: BacksteppingParams, i: int, c: float, p1: float, p2: float,
+                 chamber: int, coefficient: float, internal: bool) -> float:
+    """Force rate the diagnosed leakage takes from valve i's actuator [N/s].
+
+    Internal: f3 C (cap to rod); external from the cap: s1 C sqrt(P1 - Pr); from the rod, the
+    force rises: -s2 C sqrt(P2 - Pr).
+    """
+    act = params.model.actuators
+    if internal:
+        return leakage_regressor(act, i, c, p1, p2) * coefficient
+    s1, s2 = stiffness(act, i, c)
+    pr = act.return_pressure[i]
+    if chamber == 0:
+        return s1 * coefficient * math.sqrt(max(p1 - pr, 0.0))
+    return -s2 * coefficient * math.sqrt(max(p2 - pr, 0.0))
+
+
+@per_sample
+def virtual_actuator(params: BacksteppingParams, work: BacksteppingWork,
+                     acc: AccommodationParams, memory: AccommodationState, action: int,
+                     u: np.ndarray) -> None:
+    """The applied command from the law's u_v (in place): the diagnosed valve fault inverted."""
+    code = int(memory.alarm[LOCATION])
+    m = memory.alarm[MAGNITUDE]
+    act = params.model.actuators
+    for i in range(u.shape[0]):
+        c, p1, p2 = work.plant.length[i], memory.p1[i], memory.p2[i]
+        if action == SUPPLY:
+            supply = acc.location_supply[code]
+            if supply < 0 or acc.valve_supply[i] != supply:
+                continue
+            ps = act.supply_pressure[i]
+            nominal = authority_at(params, i, c, p1, p2, u[i] >= 0.0, ps)
+            reduced = authority_at(params, i, c, p1, p2, u[i] >= 0.0, ps - m)
+            ratio = nominal / reduced if reduced * SUPPLY_RATIO_MAX > nominal \
+                else SUPPLY_RATIO_MAX
+            u[i] = limited_command(act, i, u[i] * ratio)
+            continue
+        if i != acc.location_valve[code]:
+            continue
+        if action == GAIN_LOSS:
+            u[i] = limited_command(act, i, u[i] / max(m, GAIN_FLOOR))
+        elif action == BIAS:
+            u[i] = limited_command(act, i, u[i] - m)
+        elif action == INTERNAL or action == EXTERNAL:
+            rate = leakage_rate(params, i, c, p1, p2, acc.location_chamber[code], m,
+                                action == INTERNAL)
+            authority = authority_at(params, i, c, p1, p2, u[i] >= 0.0,
+                                     act.supply_pressure[i])
+            u[i] = limited_command(act, i, u[i] + rate / max(authority, params.min_authority))
+
+
+@per_sample
+def accommodating_step(
+    params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork,
+    bank_params: BankParams, bank_state: BankState, bank_work: PlantWorkspace,
+    acc: AccommodationParams, memory: AccommodationState, t: float, q: np.ndarray,
+    p1: np.ndarray, p2: np.ndarray, u: np.ndarray,
+) -> None:
+    """One sample at t [s]: accommodate the current alarm, run BC2, then diagnose (module doc).
+
+    The bank sees the measured q, P1, P2 and the applied (saturated) command, as the loop's
+    diagnoser does; its alarm acts from the next sample.
+    """
+    action = current_action(acc, memory.alarm)
+    memory.active[0] = action
+    virtual_sensors(acc, memory, action, p1, p2)
+    backstepping_step(params, state, work, t, q, memory.p1, memory.p2, u)
+    if action != NONE and action != SENSOR_BIAS and action != SENSOR_GAIN:
+        virtual_actuator(params, work, acc, memory, action, u)
+    for i in range(u.shape[0]):
+        u[i] = limited_command(params.model.actuators, i, u[i])
+    online_bank_step(bank_params, bank_state, bank_work, t, q, p1, p2, u, memory.supply,
+                     memory.switch, memory.alarm)
+
+
+@per_sample_inline
+def accommodating_estimates(law: AccommodatingLaw) -> Estimates:
+    """BC2's estimates (x4_hat, x5_hat, C_t_hat = 0, s = 0), views of its state."""
+    state = law.state
+    return Estimates(state.mismatched[:, 2], state.matched[:, 1], state.leakage, state.switch)
+
+
+register_law(AccommodatingLaw, accommodating_step, accommodating_estimates)
+
+
+class AccommodatingController(BacksteppingController):
+    """BC2 with its own online residual bank and the accommodation of its alarms.
+
+    The bank's parameters are `residual_bank`'s defaults (stated noise 1e-4 rad, 2e4 Pa;
+    valve-gain tolerance 15 %; A200).
+    """
+
+    def __init__(self, context: ControllerContext) -> None:
+        super().__init__(context, VARIANTS[BC2])
+        self.robot, self.period = context.robot, context.period
+        self.bank_settings = check_parameters("controller diagnose_accommodate",
+                                              ResidualBank.parameters, {})
+        self.accommodation = accommodation_params(context.robot)
+        self.reset_bank()
+
+    def reset_bank(self) -> None:
+        """A fresh bank and no alarm."""
+        self.bank = online_bank(self.robot, self.params.model, self.period, self.bank_settings)
+        self.memory = accommodation_memory(self.params.k3.shape[0])
+
+    def reset(self) -> None:
+        """Forget everything learnt, the diagnosis included."""
+        super().reset()
+        if hasattr(self, "accommodation"):
+            self.reset_bank()
+
+    def step(self, t: float, q: np.ndarray, p1: np.ndarray, p2: np.ndarray) -> np.ndarray:
+        """Valve voltages (n_v,) [V] for the sample at t [s]."""
+        u = np.zeros(self.params.k3.shape[0])
+        accommodating_step(
+            self.params, self.state, self.work, *self.bank, self.accommodation, self.memory,
+            float(t), np.ascontiguousarray(q, float), np.ascontiguousarray(p1, float),
+            np.ascontiguousarray(p2, float), u,
+        )
+        return u
+
+    def alarm(self) -> np.ndarray:
+        """The law's own current alarm row (`hydftc.diagnosers.alarms`), a copy (ALARM_SIZE,)."""
+        return self.memory.alarm.copy()
+
+    def compiled(self) -> AccommodatingLaw:  # type: ignore[override]
+        """The law for the compiled loop."""
+        return AccommodatingLaw(self.params, self.state, self.work, *self.bank,
+                                self.accommodation, self.memory)
+
+
+def diagnose_accommodate(context: ControllerContext) -> AccommodatingController:
+    """BC2 that isolates faults with its own residual bank and accommodates what it isolates."""
+    return AccommodatingController(context)
+
