@@ -1,0 +1,185 @@
+"""`diagnose_accommodate` against `bc2` on the fault catalogue's knee faults and under mismatch.
+
+Run from the repository root (one short run per case and controller, one at a time)::
+
+    python experiments/accommodation_evaluation.py --out /tmp/accommodation.json > /tmp/acc.md
+
+Each case is one entry of the ``faults[0]`` axis of configs/fault_catalogue.toml on the knee, in
+the scenario of configs/paper_tables.toml, shortened: the fault at ONSET, the run DURATION long,
+the healthy window [0.5, ONSET], the transient window [ONSET, FAULTY_START) and the faulty window
+[FAULTY_START, DURATION]; the stated sensor noise (1e-4 rad, 2e4 Pa) and the paper's matched
+disturbances off (the diagnoser's model does not know them), as in
+experiments/diagnosis_evaluation.py. The loop's diagnoser is ``residual_bank``: an observer
+with the same parameters and inputs as the law's own bank, so its recorded alarm is the one the
+law acted on. Healthy runs under the stated model mismatch (valve gain 0.85/1.15, bulk modulus
+0.7/1.3, link masses 0.75/1.25) give the robustness rows. Targets (issue 22, item 4): do no harm
+(RMSE <= 1.05 x bc2 on every joint, transient peak <= 1.1 x bc2), help (RMSE <= 0.5 x bc2 on
+the faulty joint for plant faults and pressure-sensor bias and gain), healthy within 5 % of bc2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import tomllib
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hydftc.analysis.diagnosis import fault_truth
+from hydftc.core.errors import SimulationError
+from hydftc.diagnosers.alarms import decode_alarms
+from hydftc.model import load_robot
+from hydftc.simulation import build_scenario, run_closed_loop
+from hydftc.simulation.config import load_config
+
+ROOT = Path(__file__).resolve().parent.parent
+STUDY = ROOT / "configs" / "fault_catalogue.toml"
+SCENARIO = ROOT / "configs" / "paper_tables.toml"
+ONSET, FAULTY_START, DURATION = 2.0, 6.0, 8.0  # [s]
+POSITION_NOISE, PRESSURE_NOISE = 1.0e-4, 2.0e4  # [rad], [Pa] (std)
+CONTROLLERS = ("bc2", "diagnose_accommodate")
+HELP_TYPES = {"internal_leakage", "external_leakage", "supply_pressure_drop", "valve_gain_loss",
+              "valve_bias"}
+HELP_SENSOR_MODES = {"bias", "gain"}  # pressure sensor
+MISMATCH = [("mismatch.valve_gain_scale", 0.85), ("mismatch.valve_gain_scale", 1.15),
+            ("mismatch.bulk_modulus_scale", 0.7), ("mismatch.bulk_modulus_scale", 1.3),
+            ("mismatch.mass_scale", 0.75), ("mismatch.mass_scale", 1.25)]
+
+
+def cases() -> list[dict[str, Any]]:
+    """The catalogue's knee faults (nonzero sizes), moved to ONSET."""
+    axis = tomllib.loads(STUDY.read_text())["axis"][0]["values"]
+    return [dict(f, onset=ONSET) for f in axis if f.get("magnitude", 1.0) != 0.0]
+
+
+def run(robot, controller: str, fault: dict[str, Any] | None,
+        extra: dict[str, Any] | None = None) -> dict[str, Any]:
+    """RMSE per joint in the healthy and faulty windows, transient peak [deg], alarms."""
+    overrides: dict[str, Any] = {
+        "simulation.duration": DURATION, "faults": [fault] if fault else [],
+        "noise.position_std": POSITION_NOISE, "noise.pressure_std": PRESSURE_NOISE,
+        "disturbances.matched.amplitudes": [0.0, 0.0], "diagnosis.diagnoser": "residual_bank",
+        "controller.detection_ignore_until": 0.5, "simulation.on_limit": "continue",
+        "metrics.healthy_window": [0.5, ONSET], "metrics.faulty_window": [FAULTY_START, DURATION],
+        "metrics.transient_window": FAULTY_START - ONSET,
+        **(extra or {}),
+    }
+    config = load_config(SCENARIO, overrides)
+    try:
+        result = run_closed_loop(build_scenario(config, robot), controller)
+    except SimulationError as err:
+        return {"failed": str(err)}
+    trace = result.trace
+    t, e = trace.error_time, np.degrees(trace.error)  # (N,), (N, n)
+
+    def rms(lo: float, hi: float) -> list[float]:
+        m = (t >= lo) & (t < hi)
+        return [float(x) for x in np.sqrt(np.mean(e[m] ** 2, axis=0))]
+
+    m = (t >= ONSET) & (t < FAULTY_START)
+    alarms = decode_alarms(robot, trace.alarm)
+    return {"healthy": rms(0.5, ONSET), "faulty": rms(FAULTY_START, DURATION + 1.0),
+            "peak": [float(x) for x in np.abs(e[m]).max(axis=0)],
+            "alarms": [f"{a.time:.2f} s {a.fault_type} {a.mode} {a.location} "
+                       f"{a.magnitude:.3g}".replace("  ", " ") for a in alarms]}
+
+
+def label(fault: dict[str, Any] | None) -> str:
+    """A case's short name."""
+    if not fault:
+        return "healthy"
+    truth = fault_truth(fault)
+    mode = f" {truth.mode}" if truth.mode else ""
+    size = f" {fault['magnitude']:g}" if "magnitude" in fault else ""
+    return f"{truth.fault_type}{mode}{size}"
+
+
+def verdicts(fault: dict[str, Any] | None, ours: dict[str, Any], base: dict[str, Any]) \
+        -> dict[str, Any]:
+    """Ratios against bc2 and which targets are met."""
+    if "failed" in ours or "failed" in base:
+        return {"no_harm": "failed" not in ours, "help": None}
+    window = "faulty" if fault else "healthy"
+    rmse = [a / b for a, b in zip(ours[window], base[window], strict=True)]
+    peak = [a / b for a, b in zip(ours["peak"], base["peak"], strict=True)]
+    out: dict[str, Any] = {"rmse_ratio": rmse, "peak_ratio": peak}
+    if not fault:
+        out["no_harm"] = max(rmse) <= 1.05
+        out["help"] = None
+        return out
+    out["no_harm"] = max(rmse) <= 1.05 and max(peak) <= 1.1
+    truth = fault_truth(fault)
+    wanted = truth.fault_type in HELP_TYPES or (
+        truth.fault_type == "pressure_sensor" and truth.mode in HELP_SENSOR_MODES)
+    out["help"] = (max(rmse) <= 0.5 if truth.fault_type == "supply_pressure_drop"
+                   else rmse[1] <= 0.5) if wanted else None
+    return out
+
+
+def main() -> int:
+    """Run the cases one at a time; print the markdown table; optionally the JSON."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, help="JSON of every run")
+    parser.add_argument("--limit", type=int, default=0, help="first N fault cases only")
+    parser.add_argument("--no-mismatch", action="store_true", help="skip the mismatch runs")
+    args = parser.parse_args()
+    robot = load_robot(ROOT / "robots" / "hyq_leg.urdf")
+    todo: list[tuple[str, dict[str, Any] | None, dict[str, Any]]] = [("healthy", None, {})]
+    todo += [(label(f), f, {}) for f in cases()[: args.limit or None]]
+    if not args.no_mismatch:
+        todo += [(f"healthy, {k.split('.')[1]} {v:g}", None, {k: v}) for k, v in MISMATCH]
+    rows = []
+    for name, fault, extra in todo:
+        runs = {c: run(robot, c, fault, extra) for c in CONTROLLERS}
+        row = {"case": name, "fault": fault, "extra": extra, **runs,
+               **verdicts(fault, runs[CONTROLLERS[1]], runs[CONTROLLERS[0]])}
+        rows.append(row)
+        print(f"{name}: {row.get('rmse_ratio')} no_harm={row['no_harm']} help={row['help']}",
+              file=sys.stderr, flush=True)
+        if args.out:
+            args.out.write_text(json.dumps(rows, indent=1, default=_plain))
+    print(markdown(rows))
+    return 0
+
+
+def _plain(x: Any) -> Any:
+    return None if isinstance(x, float) and not math.isfinite(x) else str(x)
+
+
+def _f(values: list[float] | None) -> str:
+    return "-" if not values else " / ".join(f"{v:.3g}" for v in values)
+
+
+def markdown(rows: list[dict[str, Any]]) -> str:
+    """The table of docs/diagnosis.md (joints hip / knee, degrees)."""
+    lines = ["| case | bc2 RMSE [deg] | d_a RMSE [deg] | RMSE ratio | peak ratio | "
+             "do no harm | help | the law's alarms (first two) |",
+             "|---|---|---|---|---|---|---|---|"]
+    harm = helped = wanted = 0
+    for r in rows:
+        ours, base = r[CONTROLLERS[1]], r[CONTROLLERS[0]]
+        window = "faulty" if r["fault"] else "healthy"
+        if "failed" in ours or "failed" in base:
+            lines.append(f"| {r['case']} | {base.get('failed', '')[:40]} | "
+                         f"{ours.get('failed', '')[:40]} | | | {r['no_harm']} | | |")
+            harm += bool(r["no_harm"])
+            continue
+        harm += bool(r["no_harm"])
+        if r["help"] is not None:
+            wanted += 1
+            helped += bool(r["help"])
+        help_text = "-" if r["help"] is None else ("yes" if r["help"] else "no")
+        lines.append(f"| {r['case']} | {_f(base[window])} | {_f(ours[window])} | "
+                     f"{_f(r['rmse_ratio'])} | {_f(r['peak_ratio']) if r['fault'] else '-'} | "
+                     f"{'yes' if r['no_harm'] else 'no'} | {help_text} | "
+                     f"{'; '.join(ours['alarms'][:2]) or '-'} |")
+    lines += ["", f"Do no harm: {harm} / {len(rows)} cases; help: {helped} / {wanted} cases."]
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,112 @@
+"""diagnose_accommodate: BC2 to the bit without an isolated fault; known answers after isolation."""
+
+import numpy as np
+import pytest
+
+from hydftc.controllers import ControllerContext, check_controller, registry
+from hydftc.controllers.accommodation import (
+    INTERNAL,
+    NONE,
+    SENSOR_BIAS,
+    AccommodatingController,
+    accommodation_params,
+    current_action,
+)
+from hydftc.controllers.builtin import bc2
+from hydftc.controllers.conformance import sample_measurements
+from hydftc.controllers.names import DIAGNOSE_ACCOMMODATE
+from hydftc.diagnosers.alarms import (
+    LOCATION,
+    MAGNITUDE,
+    MODE,
+    MODES,
+    TIME,
+    TYPE,
+    location_code,
+    type_code,
+)
+from hydftc.plant import compile_plant
+from hydftc.simulation import build_scenario
+from hydftc.simulation.config import load_config
+
+
+@pytest.fixture(scope="module")
+def context(paper_config_path):
+    config = load_config(paper_config_path)
+    sc = build_scenario(config)
+    return ControllerContext(sc.robot, compile_plant(sc.model), sc.reference,
+                             config["simulation"]["controller_period"], config["controller"])
+
+
+def set_alarm(controller, kind, place, magnitude, mode=""):
+    """Preset the law's own alarm (as its bank would write it after isolation)."""
+    alarm = controller.memory.alarm
+    alarm[TIME] = 0.0
+    alarm[TYPE] = type_code(kind)
+    alarm[LOCATION] = -1.0 if place is None else location_code(controller.robot, place)
+    alarm[MODE] = MODES.index(mode)
+    alarm[MAGNITUDE] = magnitude
+
+
+def test_registered_and_conforming(context):
+    assert DIAGNOSE_ACCOMMODATE in registry.names()
+    assert isinstance(registry.make(DIAGNOSE_ACCOMMODATE, context), AccommodatingController)
+    check_controller(DIAGNOSE_ACCOMMODATE, context)
+
+
+def test_no_alarm_and_unknown_give_bc2_to_the_bit(context):
+    data = sample_measurements(context, 30)
+    plain, silent, unknown = bc2(context), registry.make(DIAGNOSE_ACCOMMODATE, context), \
+        registry.make(DIAGNOSE_ACCOMMODATE, context)
+    set_alarm(unknown, "unknown", None, np.nan)
+    for t, q, p1, p2 in data:
+        u = plain.step(t, q, p1, p2)
+        assert np.array_equal(silent.step(t, q, p1, p2), u)
+        assert np.array_equal(unknown.step(t, q, p1, p2), u)
+    assert unknown.memory.active[0] == NONE
+
+
+def test_an_isolated_pressure_sensor_bias_is_removed_from_what_the_law_sees(context):
+    bias = 1.6e6  # [Pa] the catalogue's large bias, on the knee's cap sensor
+    data = sample_measurements(context, 30)
+    plain, ours = bc2(context), registry.make(DIAGNOSE_ACCOMMODATE, context)
+    set_alarm(ours, "pressure_sensor", "knee_cylinder cap", bias, "bias")
+    for t, q, p1, p2 in data:
+        faulty = p1.copy()
+        faulty[1] += bias
+        seen = faulty.copy()
+        seen[1] -= bias  # what the virtual sensor gives: the same float operations
+        u = ours.step(t, q, faulty, p2)
+        assert ours.memory.active[0] == SENSOR_BIAS
+        assert np.array_equal(ours.memory.p1, seen)
+        np.testing.assert_allclose(seen, p1, rtol=1e-12)
+        assert np.array_equal(u, plain.step(t, q, seen, p2))
+
+
+def test_a_valve_gain_loss_divides_the_knee_command_only(context):
+    data = sample_measurements(context, 10)
+    plain, ours = bc2(context), registry.make(DIAGNOSE_ACCOMMODATE, context)
+    set_alarm(ours, "valve_gain_loss", "knee_cylinder", 0.5)
+    act = context.model.actuators
+    for t, q, p1, p2 in data:
+        u = plain.step(t, q, p1, p2)
+        got = ours.step(t, q, p1, p2)
+        assert got[0] == u[0]
+        assert got[1] == min(max(u[1] / 0.5, act.u_min[1]), act.u_max[1])
+
+
+def test_codes_map_to_valves_chambers_and_supplies(context):
+    robot = context.robot
+    acc = accommodation_params(robot)
+    rod = location_code(robot, "knee_cylinder rod")
+    assert (acc.location_valve[rod], acc.location_chamber[rod]) == (1, 1)
+    assert acc.location_valve[location_code(robot, "hip_cylinder")] == 0
+    assert acc.location_supply[location_code(robot, "supply main")] == 0
+    alarm = np.full(9, np.nan)
+    assert current_action(acc, alarm) == NONE
+    alarm[[TYPE, LOCATION, MODE, MAGNITUDE]] = type_code("internal_leakage"), 0, 0, 1e-9
+    assert current_action(acc, alarm) == INTERNAL
+    alarm[[TYPE, MODE]] = type_code("pressure_sensor"), MODES.index("stuck")
+    assert current_action(acc, alarm) == NONE
+    alarm[[TYPE, MODE]] = type_code("position_sensor"), MODES.index("bias")
+    assert current_action(acc, alarm) == NONE
