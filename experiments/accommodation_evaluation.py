@@ -64,6 +64,7 @@ def run(robot, controller: str, fault: dict[str, Any] | None,
         "noise.position_std": POSITION_NOISE, "noise.pressure_std": PRESSURE_NOISE,
         "disturbances.matched.amplitudes": [0.0, 0.0], "diagnosis.diagnoser": "residual_bank",
         "controller.detection_ignore_until": 0.5, "simulation.on_limit": "continue",
+        "simulation.cavitation": True,  # as the catalogue (A150-A153, A158)
         "metrics.healthy_window": [0.5, ONSET], "metrics.faulty_window": [FAULTY_START, DURATION],
         "metrics.transient_window": FAULTY_START - ONSET,
         **(extra or {}),

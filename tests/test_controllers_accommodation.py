@@ -5,6 +5,7 @@ import pytest
 
 from hydftc.controllers import ControllerContext, check_controller, registry
 from hydftc.controllers.accommodation import (
+    FADE_TIME,
     INTERNAL,
     NONE,
     SENSOR_BIAS,
@@ -38,14 +39,17 @@ def context(paper_config_path):
                              config["simulation"]["controller_period"], config["controller"])
 
 
-def set_alarm(controller, kind, place, magnitude, mode=""):
-    """Preset the law's own alarm (as its bank would write it after isolation)."""
+def set_alarm(controller, kind, place, magnitude, mode="", faded_in=True):
+    """Preset the law's own alarm (as its bank writes it after isolation), faded in or not."""
     alarm = controller.memory.alarm
     alarm[TIME] = 0.0
     alarm[TYPE] = type_code(kind)
     alarm[LOCATION] = -1.0 if place is None else location_code(controller.robot, place)
     alarm[MODE] = MODES.index(mode)
     alarm[MAGNITUDE] = magnitude
+    if faded_in:
+        controller.memory.held[:] = alarm
+        controller.memory.weight[0] = 1.0
 
 
 def test_registered_and_conforming(context):
@@ -95,9 +99,24 @@ def test_a_valve_gain_loss_divides_the_knee_command_only(context):
         assert got[1] == min(max(u[1] / 0.5, act.u_min[1]), act.u_max[1])
 
 
+def test_a_new_verdict_fades_in_and_an_unknown_one_fades_it_out(context):
+    data = sample_measurements(context, 12)
+    ours = registry.make(DIAGNOSE_ACCOMMODATE, context)
+    set_alarm(ours, "valve_bias", "knee_cylinder", 0.2, faded_in=False)
+    step = context.period / FADE_TIME
+    for k, (t, q, p1, p2) in enumerate(data[:6]):
+        ours.step(t, q, p1, p2)
+        assert ours.memory.weight[0] == pytest.approx(min(1.0, k * step))  # held at k = 0
+    set_alarm(ours, "unknown", None, np.nan, faded_in=False)
+    for t, q, p1, p2 in data[6:]:
+        before = ours.memory.weight[0]
+        ours.step(t, q, p1, p2)
+        assert ours.memory.weight[0] == pytest.approx(max(0.0, before - step))
+
+
 def test_codes_map_to_valves_chambers_and_supplies(context):
     robot = context.robot
-    acc = accommodation_params(robot)
+    acc = accommodation_params(robot, context.period)
     rod = location_code(robot, "knee_cylinder rod")
     assert (acc.location_valve[rod], acc.location_chamber[rod]) == (1, 1)
     assert acc.location_valve[location_code(robot, "hip_cylinder")] == 0

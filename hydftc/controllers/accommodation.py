@@ -3,8 +3,8 @@
 The law diagnoses for itself (the loop's diagnoser is an observer only): it holds its own copy
 of the online residual bank (`hydftc.diagnosers.online_bank`) and runs it every sample on what
 it measures (q, P1, P2) and the command it applied, exactly as the loop's diagnoser would.
-The bank's current alarm selects one accommodation, applied from the next sample on
-(docs/diagnosis.md, "Accommodation"; docs/assumptions.md A200-A204):
+The bank's current alarm selects one accommodation, applied from the next sample on and faded
+in over FADE_TIME (docs/diagnosis.md, "Accommodation"; docs/assumptions.md A200-A205):
 
 - a sensor fault (pressure-sensor bias or gain) becomes a *virtual sensor*: the law sees
   (y - b) / (1 + g) in place of the faulty chamber pressure y;
@@ -67,6 +67,12 @@ NONE, SENSOR_BIAS, SENSOR_GAIN, INTERNAL, EXTERNAL, SUPPLY, GAIN_LOSS, BIAS = ra
 #: Smallest remaining valve-gain factor the law divides by [-]: a gain loss diagnosed beyond it
 #: is accommodated as this one (the command saturates well before; A202).
 GAIN_FLOOR = 0.2
+#: Time over which an accommodation is faded in, or out when the verdict changes [s]: 50 time
+#: constants of the paper's matched observer (bandwidth 100 1/s), whose estimate x5_hat then
+#: lags the disturbance the accommodation removes by about 2 % of it (A205). An abrupt switch
+#: leaves x5_hat compensating what the accommodation already removes, for the observer's
+#: settling time: measured peaks 1.2-1.8 times BC2's at the switch.
+FADE_TIME = 0.5
 #: Largest authority ratio f1(Ps) / f1(Ps_hat) of a supply drop's correction [-] (A202).
 SUPPLY_RATIO_MAX = 5.0
 
@@ -80,6 +86,7 @@ class AccommodationParams(NamedTuple):
         location_chamber: Chamber of each location code: 0 cap, 1 rod, -1 both/none (L,).
         location_supply: Supply index of each location code, -1 for none (L,).
         valve_supply: Supply index of each valve (n_v,).
+        fade: Weight change per sample, period / FADE_TIME [-].
     """
 
     actions: np.ndarray
@@ -87,6 +94,7 @@ class AccommodationParams(NamedTuple):
     location_chamber: np.ndarray
     location_supply: np.ndarray
     valve_supply: np.ndarray
+    fade: float
 
 
 class AccommodationState(NamedTuple):
@@ -99,6 +107,8 @@ class AccommodationState(NamedTuple):
         supply: The bank's supply-pressure input: NaN, no such sensor read (n_v,) [Pa].
         switch: The bank's detector-flag input: NaN, none (n_v,).
         active: The accommodation code applied at the last sample (1,).
+        held: The verdict being accommodated: alarm row (ALARM_SIZE,), NaN type for none.
+        weight: Its weight, faded between 0 and 1 (1,) [-].
     """
 
     alarm: np.ndarray
@@ -107,6 +117,8 @@ class AccommodationState(NamedTuple):
     supply: np.ndarray
     switch: np.ndarray
     active: np.ndarray
+    held: np.ndarray
+    weight: np.ndarray
 
 
 class AccommodatingLaw(NamedTuple):
@@ -122,8 +134,13 @@ class AccommodatingLaw(NamedTuple):
     memory: AccommodationState
 
 
-def accommodation_params(robot: Robot) -> AccommodationParams:
-    """The map from an alarm's codes to what the law corrects where, for `robot`."""
+def accommodation_params(robot: Robot, period: float) -> AccommodationParams:
+    """The map from an alarm's codes to what the law corrects where, for `robot`.
+
+    Args:
+        robot: The robot's declared model.
+        period: Controller period T [s].
+    """
     actions = np.zeros((len(FAULT_TYPES), len(MODES)), dtype=np.int64)
     for (kind, mode), action in FAULT_ACTIONS.items():
         actions[type_code(kind), MODES.index(mode)] = action
@@ -146,7 +163,7 @@ def accommodation_params(robot: Robot) -> AccommodationParams:
     for s, name in enumerate(supply_names):
         valve_supply[supplies(robot)[name]] = s
     return AccommodationParams(actions, location_valve, location_chamber, location_supply,
-                               valve_supply)
+                               valve_supply, min(1.0, period / FADE_TIME))
 
 
 #: (type, mode) -> accommodation; every other pair (unknown, position sensors, stuck or noisy
@@ -166,7 +183,7 @@ def accommodation_memory(n_v: int) -> AccommodationState:
     """Fresh memory for n_v valves (no alarm)."""
     nan = np.full(n_v, np.nan)
     return AccommodationState(empty_alarm(), np.zeros(n_v), np.zeros(n_v), nan, nan.copy(),
-                              np.zeros(1))
+                              np.zeros(1), empty_alarm(), np.zeros(1))
 
 
 # --------------------------------------------------------------------------- per sample
@@ -180,6 +197,35 @@ def current_action(acc: AccommodationParams, alarm: np.ndarray) -> int:
     return acc.actions[int(alarm[TYPE]), int(alarm[MODE])]
 
 
+@per_sample_inline
+def same_verdict(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether alarm rows a and b name the same type, location and mode."""
+    return a[TYPE] == b[TYPE] and a[LOCATION] == b[LOCATION] and a[MODE] == b[MODE]
+
+
+@per_sample
+def fade(acc: AccommodationParams, memory: AccommodationState) -> int:
+    """The accommodation of this sample: the held verdict, faded in or out (A205).
+
+    The current alarm's verdict, if it is one the law accommodates, fades in (its magnitude
+    follows the alarm's latest estimate); any other verdict first fades the held one out, then
+    takes its place. Returns the held verdict's code, NONE once its weight is 0.
+    """
+    alarm, held, w = memory.alarm, memory.held, memory.weight
+    wanted = current_action(acc, alarm)
+    if wanted != NONE and same_verdict(alarm, held):
+        w[0] = min(1.0, w[0] + acc.fade)
+        held[MAGNITUDE] = alarm[MAGNITUDE]
+    else:
+        w[0] = max(0.0, w[0] - acc.fade)
+        if w[0] == 0.0:
+            for k in range(held.shape[0]):
+                held[k] = alarm[k] if wanted != NONE else math.nan
+    if w[0] == 0.0:
+        return NONE
+    return current_action(acc, held)
+
+
 @per_sample
 def virtual_sensors(acc: AccommodationParams, memory: AccommodationState, action: int,
                     p1: np.ndarray, p2: np.ndarray) -> None:
@@ -188,11 +234,11 @@ def virtual_sensors(acc: AccommodationParams, memory: AccommodationState, action
         memory.p1[i], memory.p2[i] = p1[i], p2[i]
     if action != SENSOR_BIAS and action != SENSOR_GAIN:
         return
-    code = int(memory.alarm[LOCATION])
+    code = int(memory.held[LOCATION])
     i, chamber = acc.location_valve[code], acc.location_chamber[code]
     if i < 0 or chamber < 0:
         return
-    m = memory.alarm[MAGNITUDE]
+    m = memory.weight[0] * memory.held[MAGNITUDE]
     seen = memory.p1 if chamber == 0 else memory.p2
     if action == SENSOR_BIAS:
         seen[i] = seen[i] - m
@@ -237,8 +283,9 @@ def virtual_actuator(params: BacksteppingParams, work: BacksteppingWork,
                      acc: AccommodationParams, memory: AccommodationState, action: int,
                      u: np.ndarray) -> None:
     """The applied command from the law's u_v (in place): the diagnosed valve fault inverted."""
-    code = int(memory.alarm[LOCATION])
-    m = memory.alarm[MAGNITUDE]
+    code = int(memory.held[LOCATION])
+    w = memory.weight[0]
+    m = w * memory.held[MAGNITUDE]
     act = params.model.actuators
     for i in range(u.shape[0]):
         c, p1, p2 = work.plant.length[i], memory.p1[i], memory.p2[i]
@@ -256,7 +303,8 @@ def virtual_actuator(params: BacksteppingParams, work: BacksteppingWork,
         if i != acc.location_valve[code]:
             continue
         if action == GAIN_LOSS:
-            u[i] = limited_command(act, i, u[i] / max(m, GAIN_FLOOR))
+            remaining = 1.0 - w * (1.0 - memory.held[MAGNITUDE])  # faded factor [-]
+            u[i] = limited_command(act, i, u[i] / max(remaining, GAIN_FLOOR))
         elif action == BIAS:
             u[i] = limited_command(act, i, u[i] - m)
         elif action == INTERNAL or action == EXTERNAL:
@@ -279,7 +327,7 @@ def accommodating_step(
     The bank sees the measured q, P1, P2 and the applied (saturated) command, as the loop's
     diagnoser does; its alarm acts from the next sample.
     """
-    action = current_action(acc, memory.alarm)
+    action = fade(acc, memory)
     memory.active[0] = action
     virtual_sensors(acc, memory, action, p1, p2)
     backstepping_step(params, state, work, t, q, memory.p1, memory.p2, u)
@@ -313,7 +361,7 @@ class AccommodatingController(BacksteppingController):
         self.robot, self.period = context.robot, context.period
         self.bank_settings = check_parameters("controller diagnose_accommodate",
                                               ResidualBank.parameters, {})
-        self.accommodation = accommodation_params(context.robot)
+        self.accommodation = accommodation_params(context.robot, context.period)
         self.reset_bank()
 
     def reset_bank(self) -> None:
