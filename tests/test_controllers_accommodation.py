@@ -6,6 +6,7 @@ import pytest
 from hydftc.controllers import ControllerContext, check_controller, registry
 from hydftc.controllers.accommodation import (
     FADE_TIME,
+    HOLD,
     INTERNAL,
     NONE,
     SENSOR_BIAS,
@@ -129,3 +130,16 @@ def test_codes_map_to_valves_chambers_and_supplies(context):
     assert current_action(acc, alarm) == NONE
     alarm[[TYPE, MODE]] = type_code("position_sensor"), MODES.index("bias")
     assert current_action(acc, alarm) == NONE
+    alarm[[TYPE, LOCATION, MODE, MAGNITUDE]] = type_code("position_sensor"), \
+        location_code(robot, "knee_fe"), MODES.index("stuck"), np.nan
+    assert current_action(acc, alarm) == HOLD
+
+
+def test_a_stuck_position_sensor_holds_its_joint_valves_at_null(context):
+    data = sample_measurements(context, 5)
+    plain, ours = bc2(context), registry.make(DIAGNOSE_ACCOMMODATE, context)
+    set_alarm(ours, "position_sensor", "knee_fe", np.nan, "stuck")
+    for t, q, p1, p2 in data:
+        u = plain.step(t, q, p1, p2)
+        got = ours.step(t, q, p1, p2)
+        assert got[0] == u[0] and got[1] == 0.0

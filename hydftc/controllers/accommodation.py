@@ -15,8 +15,10 @@ in over FADE_TIME (docs/diagnosis.md, "Accommodation"; docs/assumptions.md A200-
   (internal or external leakage: f_L the force rate the diagnosed leakage takes, on the right
   chamber or both; f1 the valve's authority), u = u_v f1(Ps) / f1(Ps - dPs) (supply drop: the
   estimated supply pressure in the valve inverse of every valve on that supply);
-- no alarm, "unknown", a position-sensor fault (no redundant measurement of q) or a stuck or
-  noisy pressure sensor: no fault-specific compensation, the command is BC2's to the bit.
+- a stuck position sensor (no redundant measurement of q: nothing to replace it with): a hold,
+  the joint's valves faded to their null, which locks the joint hydraulically (a safe stop);
+- no alarm, "unknown", another position-sensor fault or a stuck or noisy pressure sensor: no
+  fault-specific compensation, the command is BC2's to the bit.
 """
 
 from __future__ import annotations
@@ -63,7 +65,7 @@ from hydftc.model.robot import Robot
 from hydftc.plant.parameters import PlantWorkspace
 
 #: What the law does per diagnosed (type, mode): the accommodation codes of `accommodate`.
-NONE, SENSOR_BIAS, SENSOR_GAIN, INTERNAL, EXTERNAL, SUPPLY, GAIN_LOSS, BIAS = range(8)
+NONE, SENSOR_BIAS, SENSOR_GAIN, INTERNAL, EXTERNAL, SUPPLY, GAIN_LOSS, BIAS, HOLD = range(9)
 #: Smallest remaining valve-gain factor the law divides by [-]: a gain loss diagnosed beyond it
 #: is accommodated as this one (the command saturates well before; A202).
 GAIN_FLOOR = 0.2
@@ -85,7 +87,9 @@ class AccommodationParams(NamedTuple):
         location_valve: Valve of each location code, -1 for none (L,).
         location_chamber: Chamber of each location code: 0 cap, 1 rod, -1 both/none (L,).
         location_supply: Supply index of each location code, -1 for none (L,).
+        location_joint: Joint index of each location code, -1 for none (L,).
         valve_supply: Supply index of each valve (n_v,).
+        valve_joint: Joint index of each valve (n_v,).
         fade: Weight change per sample, period / FADE_TIME [-].
     """
 
@@ -93,7 +97,9 @@ class AccommodationParams(NamedTuple):
     location_valve: np.ndarray
     location_chamber: np.ndarray
     location_supply: np.ndarray
+    location_joint: np.ndarray
     valve_supply: np.ndarray
+    valve_joint: np.ndarray
     fade: float
 
 
@@ -150,6 +156,7 @@ def accommodation_params(robot: Robot, period: float) -> AccommodationParams:
     location_valve = np.full(len(names), -1, dtype=np.int64)
     location_chamber = np.full(len(names), -1, dtype=np.int64)
     location_supply = np.full(len(names), -1, dtype=np.int64)
+    location_joint = np.full(len(names), -1, dtype=np.int64)
     for code, name in enumerate(names):
         head, _, tail = name.partition(" ")
         if name in valves:
@@ -159,11 +166,15 @@ def accommodation_params(robot: Robot, period: float) -> AccommodationParams:
             location_chamber[code] = CHAMBERS.index(tail)
         elif head == "supply" and tail in supply_names:
             location_supply[code] = supply_names.index(tail)
+        elif name in robot.joint_names:
+            location_joint[code] = list(robot.joint_names).index(name)
     valve_supply = np.zeros(len(valves), dtype=np.int64)
     for s, name in enumerate(supply_names):
         valve_supply[supplies(robot)[name]] = s
+    valve_joint = np.array([spec.joint_index for spec in robot.valve_actuators], dtype=np.int64)
     return AccommodationParams(actions, location_valve, location_chamber, location_supply,
-                               valve_supply, min(1.0, period / FADE_TIME))
+                               location_joint, valve_supply, valve_joint,
+                               min(1.0, period / FADE_TIME))
 
 
 #: (type, mode) -> accommodation; every other pair (unknown, position sensors, stuck or noisy
@@ -176,6 +187,7 @@ FAULT_ACTIONS = {
     ("supply_pressure_drop", ""): SUPPLY,
     ("valve_gain_loss", ""): GAIN_LOSS,
     ("valve_bias", ""): BIAS,
+    ("position_sensor", "stuck"): HOLD,
 }
 
 
@@ -189,12 +201,16 @@ def accommodation_memory(n_v: int) -> AccommodationState:
 # --------------------------------------------------------------------------- per sample
 @per_sample_inline
 def current_action(acc: AccommodationParams, alarm: np.ndarray) -> int:
-    """The accommodation code of `alarm` (NONE for no alarm, an unknown or a NaN magnitude)."""
-    if not (math.isfinite(alarm[TYPE]) and math.isfinite(alarm[MAGNITUDE])):
+    """The accommodation code of `alarm` (NONE for no alarm, an unknown or a NaN magnitude).
+
+    A hold (stuck position sensor) needs no magnitude.
+    """
+    if not math.isfinite(alarm[TYPE]) or not alarm[LOCATION] >= 0.0:
         return NONE
-    if alarm[LOCATION] < 0.0:
+    action = acc.actions[int(alarm[TYPE]), int(alarm[MODE])]
+    if action != HOLD and not math.isfinite(alarm[MAGNITUDE]):
         return NONE
-    return acc.actions[int(alarm[TYPE]), int(alarm[MODE])]
+    return action
 
 
 @per_sample_inline
@@ -299,6 +315,10 @@ def virtual_actuator(params: BacksteppingParams, work: BacksteppingWork,
             ratio = nominal / reduced if reduced * SUPPLY_RATIO_MAX > nominal \
                 else SUPPLY_RATIO_MAX
             u[i] = limited_command(act, i, u[i] * ratio)
+            continue
+        if action == HOLD:
+            if acc.valve_joint[i] == acc.location_joint[code]:
+                u[i] = (1.0 - w) * u[i]  # faded to the valve's null: the joint holds (A203)
             continue
         if i != acc.location_valve[code]:
             continue
