@@ -36,7 +36,8 @@ from hydftc.controllers.backstepping import (
     BacksteppingParams,
     BacksteppingState,
     BacksteppingWork,
-    backstepping_step,
+    advance_estimators,
+    backstepping_command,
 )
 from hydftc.controllers.base import ControllerContext, Estimates
 from hydftc.controllers.builtin import VARIANTS, BacksteppingController
@@ -115,6 +116,7 @@ class AccommodationState(NamedTuple):
         active: The accommodation code applied at the last sample (1,).
         held: The verdict being accommodated: alarm row (ALARM_SIZE,), NaN type for none.
         weight: Its weight, faded between 0 and 1 (1,) [-].
+        virtual: The command the law's observers advance on (n_v,) [V] (`seen_command`).
     """
 
     alarm: np.ndarray
@@ -125,6 +127,7 @@ class AccommodationState(NamedTuple):
     active: np.ndarray
     held: np.ndarray
     weight: np.ndarray
+    virtual: np.ndarray
 
 
 class AccommodatingLaw(NamedTuple):
@@ -195,7 +198,7 @@ def accommodation_memory(n_v: int) -> AccommodationState:
     """Fresh memory for n_v valves (no alarm)."""
     nan = np.full(n_v, np.nan)
     return AccommodationState(empty_alarm(), np.zeros(n_v), np.zeros(n_v), nan, nan.copy(),
-                              np.zeros(1), empty_alarm(), np.zeros(1))
+                              np.zeros(1), empty_alarm(), np.zeros(1), np.zeros(n_v))
 
 
 # --------------------------------------------------------------------------- per sample
@@ -295,44 +298,80 @@ def leakage_rate(params: BacksteppingParams, i: int, c: float, p1: float, p2: fl
 
 
 @per_sample
-def virtual_actuator(params: BacksteppingParams, work: BacksteppingWork,
-                     acc: AccommodationParams, memory: AccommodationState, action: int,
-                     u: np.ndarray) -> None:
-    """The applied command from the law's u_v (in place): the diagnosed valve fault inverted."""
+def corrected(params: BacksteppingParams, work: BacksteppingWork, acc: AccommodationParams,
+              memory: AccommodationState, action: int, i: int, command: float) -> float:
+    """Valve i's command for the law's u_v = `command`, the held valve fault inverted, unclipped.
+
+    Valves the held fault does not act on keep u_v.
+    """
     code = int(memory.held[LOCATION])
     w = memory.weight[0]
     m = w * memory.held[MAGNITUDE]
     act = params.model.actuators
+    c, p1, p2 = work.plant.length[i], memory.p1[i], memory.p2[i]
+    if action == SUPPLY:
+        supply = acc.location_supply[code]
+        if supply < 0 or acc.valve_supply[i] != supply:
+            return command
+        ps = act.supply_pressure[i]
+        nominal = authority_at(params, i, c, p1, p2, command >= 0.0, ps)
+        reduced = authority_at(params, i, c, p1, p2, command >= 0.0, ps - m)
+        ratio = nominal / reduced if reduced * SUPPLY_RATIO_MAX > nominal else SUPPLY_RATIO_MAX
+        return command * ratio
+    if action == HOLD:
+        if acc.valve_joint[i] == acc.location_joint[code]:
+            return (1.0 - w) * command  # faded to the valve's null: the joint holds (A203)
+        return command
+    if i != acc.location_valve[code]:
+        return command
+    if action == GAIN_LOSS:
+        remaining = 1.0 - w * (1.0 - memory.held[MAGNITUDE])  # faded factor [-]
+        return command / max(remaining, GAIN_FLOOR)
+    if action == BIAS:
+        return command - m
+    if action == INTERNAL or action == EXTERNAL:
+        rate = leakage_rate(params, i, c, p1, p2, acc.location_chamber[code], m,
+                            action == INTERNAL)
+        authority = authority_at(params, i, c, p1, p2, command >= 0.0, act.supply_pressure[i])
+        return command + rate / max(authority, params.min_authority)
+    return command
+
+
+@per_sample
+def virtual_actuator(params: BacksteppingParams, work: BacksteppingWork,
+                     acc: AccommodationParams, memory: AccommodationState, action: int,
+                     u: np.ndarray) -> None:
+    """The applied command from the law's u_v (in place), saturated: the fault inverted."""
     for i in range(u.shape[0]):
-        c, p1, p2 = work.plant.length[i], memory.p1[i], memory.p2[i]
-        if action == SUPPLY:
-            supply = acc.location_supply[code]
-            if supply < 0 or acc.valve_supply[i] != supply:
-                continue
-            ps = act.supply_pressure[i]
-            nominal = authority_at(params, i, c, p1, p2, u[i] >= 0.0, ps)
-            reduced = authority_at(params, i, c, p1, p2, u[i] >= 0.0, ps - m)
-            ratio = nominal / reduced if reduced * SUPPLY_RATIO_MAX > nominal \
-                else SUPPLY_RATIO_MAX
-            u[i] = limited_command(act, i, u[i] * ratio)
+        u[i] = limited_command(params.model.actuators, i,
+                               corrected(params, work, acc, memory, action, i, u[i]))
+
+
+@per_sample
+def seen_command(params: BacksteppingParams, work: BacksteppingWork,
+                 acc: AccommodationParams, memory: AccommodationState, action: int,
+                 u: np.ndarray) -> None:
+    """The command the law's observers advance on (A202).
+
+    u_v, or where the corrected command saturated, the healthy valve's command that the
+    saturated one amounts to. Without it a saturated correction would leave the observers
+    believing in force rate the faulty valve did not deliver (an observer windup). A bias or a
+    leakage keeps the offset u - u_v, a gain loss or a supply drop the ratio u / u_v; a hold
+    keeps u_v.
+    """
+    act = params.model.actuators
+    for i in range(u.shape[0]):
+        wanted = memory.virtual[i]
+        if action == HOLD or u[i] == wanted:
             continue
-        if action == HOLD:
-            if acc.valve_joint[i] == acc.location_joint[code]:
-                u[i] = (1.0 - w) * u[i]  # faded to the valve's null: the joint holds (A203)
-            continue
-        if i != acc.location_valve[code]:
-            continue
-        if action == GAIN_LOSS:
-            remaining = 1.0 - w * (1.0 - memory.held[MAGNITUDE])  # faded factor [-]
-            u[i] = limited_command(act, i, u[i] / max(remaining, GAIN_FLOOR))
-        elif action == BIAS:
-            u[i] = limited_command(act, i, u[i] - m)
-        elif action == INTERNAL or action == EXTERNAL:
-            rate = leakage_rate(params, i, c, p1, p2, acc.location_chamber[code], m,
-                                action == INTERNAL)
-            authority = authority_at(params, i, c, p1, p2, u[i] >= 0.0,
-                                     act.supply_pressure[i])
-            u[i] = limited_command(act, i, u[i] + rate / max(authority, params.min_authority))
+        unclipped = corrected(params, work, acc, memory, action, i, wanted)
+        if unclipped == u[i]:
+            continue  # not saturated: the observers see u_v itself
+        if action == GAIN_LOSS or action == SUPPLY:
+            memory.virtual[i] = wanted * u[i] / unclipped if unclipped != 0.0 else wanted
+        else:  # a bias or a leakage: the offset u - u_v is kept
+            memory.virtual[i] = wanted + (u[i] - unclipped)
+        memory.virtual[i] = limited_command(act, i, memory.virtual[i])
 
 
 @per_sample
@@ -350,9 +389,15 @@ def accommodating_step(
     action = fade(acc, memory)
     memory.active[0] = action
     virtual_sensors(acc, memory, action, p1, p2)
-    backstepping_step(params, state, work, t, q, memory.p1, memory.p2, u)
-    if action != NONE and action != SENSOR_BIAS and action != SENSOR_GAIN:
+    backstepping_command(params, state, work, t, q, memory.p1, memory.p2, u)
+    if action == NONE or action == SENSOR_BIAS or action == SENSOR_GAIN:
+        advance_estimators(params, state, work, q, u)
+    else:
+        for i in range(u.shape[0]):
+            memory.virtual[i] = u[i]
         virtual_actuator(params, work, acc, memory, action, u)
+        seen_command(params, work, acc, memory, action, u)
+        advance_estimators(params, state, work, q, memory.virtual)
     for i in range(u.shape[0]):
         u[i] = limited_command(params.model.actuators, i, u[i])
     online_bank_step(bank_params, bank_state, bank_work, t, q, p1, p2, u, memory.supply,

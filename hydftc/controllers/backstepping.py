@@ -416,6 +416,20 @@ def backstepping_step(
     The estimates used are those for t (built from the samples before it); once u is known,
     every estimator is advanced to the next sample with this sample's data and the held u.
     """
+    backstepping_command(params, state, work, t, q, p1, p2, u)
+    advance_estimators(params, state, work, q, u)
+
+
+@per_sample
+def backstepping_command(
+    params: BacksteppingParams, state: BacksteppingState, work: BacksteppingWork, t: float,
+    q: np.ndarray, p1: np.ndarray, p2: np.ndarray, u: np.ndarray,
+) -> None:
+    """The first part of `backstepping_step`: u [V] for the sample at t, estimators not advanced.
+
+    A law that changes the command before the valve (`hydftc.controllers.accommodation`)
+    advances the estimators itself (`advance_estimators`) with the command they should see.
+    """
     first = state.started[0] == 0.0
     if first:
         initialise(params, state, work, q, p1, p2)
@@ -430,7 +444,6 @@ def backstepping_step(
                 state.alpha2_rate[j, i] = 0.0
             state.alpha2_rate[0, i] = work.alpha2[i]
     control_law(params, state, work, u)
-    advance_estimators(params, state, work, q, u)
 
 
 # the loop calls backstepping_step(law.params, law.state, law.work, t, q, p1, p2, u)
