@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 import sys
 import tomllib
 from pathlib import Path
@@ -102,8 +103,9 @@ def label(fault: dict[str, Any] | None) -> str:
 def verdicts(fault: dict[str, Any] | None, ours: dict[str, Any], base: dict[str, Any]) \
         -> dict[str, Any]:
     """Ratios against bc2 and which targets are met."""
-    if "failed" in ours or "failed" in base:
-        return {"no_harm": "failed" not in ours, "help": None}
+    if "failed" in ours or "failed" in base:  # no harm: no stop, or bc2's own stop exactly
+        return {"no_harm": "failed" not in ours or ours["failed"] == base.get("failed"),
+                "help": None}
     window = "faulty" if fault else "healthy"
     rmse = [a / b for a, b in zip(ours[window], base[window], strict=True)]
     peak = [a / b for a, b in zip(ours["peak"], base["peak"], strict=True)]
@@ -127,7 +129,11 @@ def main() -> int:
     parser.add_argument("--out", type=Path, help="JSON of every run")
     parser.add_argument("--limit", type=int, default=0, help="first N fault cases only")
     parser.add_argument("--no-mismatch", action="store_true", help="skip the mismatch runs")
+    parser.add_argument("--table", type=Path, help="print the table of this JSON (no runs)")
     args = parser.parse_args()
+    if args.table:
+        print(markdown(json.loads(args.table.read_text())))
+        return 0
     robot = load_robot(ROOT / "robots" / "hyq_leg.urdf")
     todo: list[tuple[str, dict[str, Any] | None, dict[str, Any]]] = [("healthy", None, {})]
     todo += [(label(f), f, {}) for f in cases()[: args.limit or None]]
@@ -151,34 +157,50 @@ def _plain(x: Any) -> Any:
     return None if isinstance(x, float) and not math.isfinite(x) else str(x)
 
 
+def _stop(run: dict[str, Any]) -> str:
+    """'stopped at t = ... s' of a failed run, else '-'."""
+    found = re.search(r"at t = ([0-9.]+) s", run.get("failed", ""))
+    return f"stopped at {float(found.group(1)):g} s" if found else "-"
+
+
 def _f(values: list[float] | None) -> str:
     return "-" if not values else " / ".join(f"{v:.3g}" for v in values)
 
 
 def markdown(rows: list[dict[str, Any]]) -> str:
-    """The table of docs/diagnosis.md (joints hip / knee, degrees)."""
+    """The table of docs/diagnosis.md (joints hip / knee, degrees).
+
+    "floor": the faulty-window RMSE over bc2's on the fault-free run in the same window, on the
+    worst joint: where bc2 is already within twice that floor, halving its RMSE is below what
+    the law reaches without any fault.
+    """
+    floor = next((r[CONTROLLERS[0]]["faulty"] for r in rows if r["case"] == "healthy"), None)
     lines = ["| case | bc2 RMSE [deg] | d_a RMSE [deg] | RMSE ratio | peak ratio | "
-             "do no harm | help | the law's alarms (first two) |",
-             "|---|---|---|---|---|---|---|---|"]
-    harm = helped = wanted = 0
+             "d_a / fault-free floor | do no harm | help | the law's alarms (first two) |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    harm = helped = wanted = floored = 0
     for r in rows:
         ours, base = r[CONTROLLERS[1]], r[CONTROLLERS[0]]
         window = "faulty" if r["fault"] else "healthy"
-        if "failed" in ours or "failed" in base:
-            lines.append(f"| {r['case']} | {base.get('failed', '')[:40]} | "
-                         f"{ours.get('failed', '')[:40]} | | | {r['no_harm']} | | |")
-            harm += bool(r["no_harm"])
-            continue
         harm += bool(r["no_harm"])
+        if "failed" in ours or "failed" in base:
+            lines.append(f"| {r['case']} | {_stop(base)} | {_stop(ours)} | | | | "
+                         f"{'yes' if r['no_harm'] else 'no'} | | |")
+            continue
+        to_floor = max(a / b for a, b in zip(ours["faulty"], floor, strict=True)) \
+            if floor else math.nan
         if r["help"] is not None:
             wanted += 1
             helped += bool(r["help"])
+            floored += bool(r["help"]) or to_floor <= 1.1
         help_text = "-" if r["help"] is None else ("yes" if r["help"] else "no")
         lines.append(f"| {r['case']} | {_f(base[window])} | {_f(ours[window])} | "
                      f"{_f(r['rmse_ratio'])} | {_f(r['peak_ratio']) if r['fault'] else '-'} | "
-                     f"{'yes' if r['no_harm'] else 'no'} | {help_text} | "
+                     f"{to_floor:.2f} | {'yes' if r['no_harm'] else 'no'} | {help_text} | "
                      f"{'; '.join(ours['alarms'][:2]) or '-'} |")
-    lines += ["", f"Do no harm: {harm} / {len(rows)} cases; help: {helped} / {wanted} cases."]
+    lines += ["", f"Do no harm: {harm} / {len(rows)} cases; help (RMSE <= 0.5 x bc2): "
+              f"{helped} / {wanted}; help or within 1.1 x the fault-free floor: "
+              f"{floored} / {wanted}."]
     return "\n".join(lines)
 
 
