@@ -76,6 +76,11 @@ GAIN_FLOOR = 0.2
 #: leaves x5_hat compensating what the accommodation already removes, for the observer's
 #: settling time: measured peaks 1.2-1.8 times BC2's at the switch.
 FADE_TIME = 0.5
+#: Relative uncertainty of a diagnosed supply drop [-]: issue 22's accuracy of an isolated
+#: magnitude (within 20 %). The supply correction applied is its lower bound, the ratio less
+#: its change over that uncertainty: none where the estimate cannot say how much authority is
+#: left (a chamber near the reduced supply; A202).
+MAGNITUDE_UNCERTAINTY = 0.2
 #: Largest authority ratio f1(Ps) / f1(Ps_hat) of a supply drop's correction [-] (A202).
 SUPPLY_RATIO_MAX = 5.0
 
@@ -280,6 +285,16 @@ def authority_at(params: BacksteppingParams, i: int, c: float, p1: float, p2: fl
 
 
 @per_sample
+def supply_ratio(params: BacksteppingParams, i: int, c: float, p1: float, p2: float,
+                 positive: bool, drop: float) -> float:
+    """f1(Ps) / f1(Ps - drop) of valve i, at most SUPPLY_RATIO_MAX [-]."""
+    ps = params.model.actuators.supply_pressure[i]
+    nominal = authority_at(params, i, c, p1, p2, positive, ps)
+    reduced = authority_at(params, i, c, p1, p2, positive, ps - drop)
+    return nominal / reduced if reduced * SUPPLY_RATIO_MAX > nominal else SUPPLY_RATIO_MAX
+
+
+@per_sample
 def leakage_rate(params: BacksteppingParams, i: int, c: float, p1: float, p2: float,
                  chamber: int, coefficient: float, internal: bool) -> float:
     """Force rate the diagnosed leakage takes from valve i's actuator [N/s].
@@ -313,11 +328,10 @@ def corrected(params: BacksteppingParams, work: BacksteppingWork, acc: Accommoda
         supply = acc.location_supply[code]
         if supply < 0 or acc.valve_supply[i] != supply:
             return command
-        ps = act.supply_pressure[i]
-        nominal = authority_at(params, i, c, p1, p2, command >= 0.0, ps)
-        reduced = authority_at(params, i, c, p1, p2, command >= 0.0, ps - m)
-        ratio = nominal / reduced if reduced * SUPPLY_RATIO_MAX > nominal else SUPPLY_RATIO_MAX
-        return command * ratio
+        ratio = supply_ratio(params, i, c, p1, p2, command >= 0.0, m)
+        upper = supply_ratio(params, i, c, p1, p2, command >= 0.0,
+                             m * (1.0 + MAGNITUDE_UNCERTAINTY))
+        return command * (1.0 + max(2.0 * ratio - upper - 1.0, 0.0))  # the correction's lower bound
     if action == HOLD:
         if acc.valve_joint[i] == acc.location_joint[code]:
             return (1.0 - w) * command  # faded to the valve's null: the joint holds (A203)
