@@ -18,18 +18,18 @@ registry_module = importlib.import_module("hydftc.controllers.registry")
 
 
 def test_builtin_names():
-    assert default_registry().names() == ["bc2", "bca", "composite", "proposed"]
+    assert default_registry().names() == ["bc2", "bca", "composite", "diagnose_accommodate", "proposed"]
 
 
 def test_unknown_name_suggests():
     reg = default_registry()
     with pytest.raises(
         RegistryError,
-        match=(r"^Unknown controller 'bc3'; registered: bc2, bca, composite, proposed\. "
+        match=(r"^Unknown controller 'bc3'; registered: bc2, bca, composite, diagnose_accommodate, proposed\. "
                r"Did you mean 'bc2'\?$"),
     ):
         reg.factory("bc3")
-    with pytest.raises(RegistryError, match=r"registered: bc2, bca, composite, proposed\.$"):
+    with pytest.raises(RegistryError, match=r"registered: bc2, bca, composite, diagnose_accommodate, proposed\.$"):
         reg.factory("zzzzzz")
     with pytest.raises(KeyError):  # RegistryError is also a KeyError
         reg.factory("bc3")
@@ -79,7 +79,7 @@ def test_entry_point_plugins(monkeypatch):
     monkeypatch.setattr(importlib.import_module("hydftc.core.registry"), "entry_points",
                         fake_entry_points)  # the registries share their discovery
     reg = default_registry()
-    assert reg.names() == ["bc2", "bca", "composite", "plugin_law", "proposed"]
+    assert reg.names() == ["bc2", "bca", "composite", "diagnose_accommodate", "plugin_law", "proposed"]
     assert calls == ["hydftc.controllers"]
     from hydftc.controllers.builtin import bca
 
