@@ -25,11 +25,13 @@ def test_unknown_name_suggests():
     reg = default_registry()
     with pytest.raises(
         RegistryError,
-        match=(r"^Unknown controller 'bc3'; registered: bc2, bca, composite, diagnose_accommodate, proposed\. "
+        match=(r"^Unknown controller 'bc3'; registered: bc2, bca, composite, "
+               r"diagnose_accommodate, proposed\. "
                r"Did you mean 'bc2'\?$"),
     ):
         reg.factory("bc3")
-    with pytest.raises(RegistryError, match=r"registered: bc2, bca, composite, diagnose_accommodate, proposed\.$"):
+    with pytest.raises(RegistryError,
+                       match=r"registered: bc2, bca, composite, diagnose_accommodate, proposed\.$"):
         reg.factory("zzzzzz")
     with pytest.raises(KeyError):  # RegistryError is also a KeyError
         reg.factory("bc3")
