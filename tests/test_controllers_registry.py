@@ -18,7 +18,8 @@ registry_module = importlib.import_module("hydftc.controllers.registry")
 
 
 def test_builtin_names():
-    assert default_registry().names() == ["bc2", "bca", "composite", "diagnose_accommodate", "proposed"]
+    assert default_registry().names() == ["bc2", "bca", "composite", "diagnose_accommodate",
+                                          "proposed"]
 
 
 def test_unknown_name_suggests():
@@ -81,7 +82,8 @@ def test_entry_point_plugins(monkeypatch):
     monkeypatch.setattr(importlib.import_module("hydftc.core.registry"), "entry_points",
                         fake_entry_points)  # the registries share their discovery
     reg = default_registry()
-    assert reg.names() == ["bc2", "bca", "composite", "diagnose_accommodate", "plugin_law", "proposed"]
+    assert reg.names() == ["bc2", "bca", "composite", "diagnose_accommodate", "plugin_law",
+                           "proposed"]
     assert calls == ["hydftc.controllers"]
     from hydftc.controllers.builtin import bca
 
