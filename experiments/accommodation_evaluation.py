@@ -104,8 +104,7 @@ def verdicts(fault: dict[str, Any] | None, ours: dict[str, Any], base: dict[str,
         -> dict[str, Any]:
     """Ratios against bc2 and which targets are met."""
     if "failed" in ours or "failed" in base:  # no harm: no stop, or bc2's own stop exactly
-        return {"no_harm": "failed" not in ours or ours["failed"] == base.get("failed"),
-                "help": None}
+        return {"no_harm": "failed" not in ours or _stop(ours) == _stop(base), "help": None}
     window = "faulty" if fault else "healthy"
     rmse = [a / b for a, b in zip(ours[window], base[window], strict=True)]
     peak = [a / b for a, b in zip(ours["peak"], base["peak"], strict=True)]
@@ -132,7 +131,10 @@ def main() -> int:
     parser.add_argument("--table", type=Path, help="print the table of this JSON (no runs)")
     args = parser.parse_args()
     if args.table:
-        print(markdown(json.loads(args.table.read_text())))
+        rows = json.loads(args.table.read_text())
+        for r in rows:
+            r.update(verdicts(r["fault"], r[CONTROLLERS[1]], r[CONTROLLERS[0]]))
+        print(markdown(rows))
         return 0
     robot = load_robot(ROOT / "robots" / "hyq_leg.urdf")
     todo: list[tuple[str, dict[str, Any] | None, dict[str, Any]]] = [("healthy", None, {})]
