@@ -143,3 +143,38 @@ def test_a_stuck_position_sensor_holds_its_joint_valves_at_null(context):
         u = plain.step(t, q, p1, p2)
         got = ours.step(t, q, p1, p2)
         assert got[0] == u[0] and got[1] == 0.0
+
+
+@pytest.mark.slow
+def test_in_the_compiled_loop_a_cap_sensor_bias_is_isolated_and_removed(paper_config_path, leg):
+    """Knee cap sensor +1.6 MPa at 0.5 s: bc2's run until the law's first alarm, then better.
+
+    The loop's diagnoser (residual_bank, an observer) sees what the law's own bank sees, so its
+    recorded alarm is the law's.
+    """
+    from hydftc.diagnosers.alarms import decode_alarms
+    from hydftc.simulation import run_closed_loop
+
+    onset, end = 0.5, 3.5  # [s]
+    config = load_config(paper_config_path, {
+        "simulation.duration": end, "noise.position_std": 1e-4, "noise.pressure_std": 2e4,
+        "disturbances.matched.amplitudes": [0.0, 0.0], "diagnosis.diagnoser": "residual_bank",
+        "metrics.healthy_window": [0.1, onset], "metrics.faulty_window": [onset, end],
+        "faults": [{"type": "pressure_sensor", "actuator": "knee_cylinder", "chamber": "cap",
+                    "mode": "bias", "profile": "step", "onset": onset, "magnitude": 1.6e6}],
+    })
+    runs = {name: run_closed_loop(build_scenario(config, leg), name).trace
+            for name in ("bc2", DIAGNOSE_ACCOMMODATE)}
+    alarms = [a for a in decode_alarms(leg, runs[DIAGNOSE_ACCOMMODATE].alarm) if a.isolated]
+    assert alarms and (alarms[-1].fault_type, alarms[-1].location) == \
+        ("pressure_sensor", "knee_cylinder cap")
+    t = runs["bc2"].error_time
+    before = t < alarms[0].time
+    assert np.array_equal(runs["bc2"].error[before], runs[DIAGNOSE_ACCOMMODATE].error[before])
+    late = t >= alarms[0].time + 2 * FADE_TIME  # [s] faded in
+    assert late.sum() > 100
+
+    def knee_rms(trace):
+        return float(np.sqrt(np.mean(trace.error[late, 1] ** 2)))
+
+    assert knee_rms(runs[DIAGNOSE_ACCOMMODATE]) < 0.8 * knee_rms(runs["bc2"])
