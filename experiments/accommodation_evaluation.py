@@ -3,6 +3,7 @@
 Run from the repository root (one short run per case and controller, one at a time)::
 
     python experiments/accommodation_evaluation.py --out /tmp/accommodation.json > /tmp/acc.md
+    python experiments/accommodation_evaluation.py --joint hip --no-mismatch > /tmp/acc_hip.md
 
 Each case is one entry of the ``faults[0]`` axis of configs/fault_catalogue.toml on the knee, in
 the scenario of configs/paper_tables.toml, shortened: the fault at ONSET, the run DURATION long,
@@ -51,10 +52,17 @@ MISMATCH = [("mismatch.valve_gain_scale", 0.85), ("mismatch.valve_gain_scale", 1
             ("mismatch.mass_scale", 0.75), ("mismatch.mass_scale", 1.25)]
 
 
-def cases() -> list[dict[str, Any]]:
-    """The catalogue's knee faults (nonzero sizes), moved to ONSET."""
+MOVES = {"knee_cylinder": "hip_cylinder", "knee_fe": "hip_fe"}  # --joint hip
+
+
+def cases(joint: str = "knee") -> list[dict[str, Any]]:
+    """The catalogue's knee faults (nonzero sizes), moved to ONSET (and to the hip: no supply)."""
     axis = tomllib.loads(STUDY.read_text())["axis"][0]["values"]
-    return [dict(f, onset=ONSET) for f in axis if f.get("magnitude", 1.0) != 0.0]
+    faults = [dict(f, onset=ONSET) for f in axis if f.get("magnitude", 1.0) != 0.0]
+    if joint == "knee":
+        return faults
+    return [{k: MOVES.get(v, v) if isinstance(v, str) else v for k, v in f.items()}
+            for f in faults if f["type"] != "supply_pressure_drop"]
 
 
 def run(robot, controller: str, fault: dict[str, Any] | None,
@@ -102,7 +110,7 @@ def label(fault: dict[str, Any] | None) -> str:
 
 def verdicts(fault: dict[str, Any] | None, ours: dict[str, Any], base: dict[str, Any]) \
         -> dict[str, Any]:
-    """Ratios against bc2 and which targets are met."""
+    """Ratios against bc2 and which targets are met (help: on the faulty joint)."""
     if "failed" in ours or "failed" in base:  # no harm: no stop, or bc2's own stop exactly
         return {"no_harm": "failed" not in ours or _stop(ours) == _stop(base), "help": None}
     window = "faulty" if fault else "healthy"
@@ -117,8 +125,9 @@ def verdicts(fault: dict[str, Any] | None, ours: dict[str, Any], base: dict[str,
     truth = fault_truth(fault)
     wanted = truth.fault_type in HELP_TYPES or (
         truth.fault_type == "pressure_sensor" and truth.mode in HELP_SENSOR_MODES)
+    joint = 0 if str(fault.get("actuator", "")).startswith("hip") else 1
     out["help"] = (max(rmse) <= 0.5 if truth.fault_type == "supply_pressure_drop"
-                   else rmse[1] <= 0.5) if wanted else None
+                   else rmse[joint] <= 0.5) if wanted else None
     return out
 
 
@@ -128,6 +137,8 @@ def main() -> int:
     parser.add_argument("--out", type=Path, help="JSON of every run")
     parser.add_argument("--limit", type=int, default=0, help="first N fault cases only")
     parser.add_argument("--no-mismatch", action="store_true", help="skip the mismatch runs")
+    parser.add_argument("--joint", choices=("knee", "hip"), default="knee",
+                        help="the faults on the knee (the catalogue's) or moved to the hip")
     parser.add_argument("--table", type=Path, help="print the table of this JSON (no runs)")
     args = parser.parse_args()
     if args.table:
@@ -138,7 +149,7 @@ def main() -> int:
         return 0
     robot = load_robot(ROOT / "robots" / "hyq_leg.urdf")
     todo: list[tuple[str, dict[str, Any] | None, dict[str, Any]]] = [("healthy", None, {})]
-    todo += [(label(f), f, {}) for f in cases()[: args.limit or None]]
+    todo += [(label(f), f, {}) for f in cases(args.joint)[: args.limit or None]]
     if not args.no_mismatch:
         todo += [(f"healthy, {k.split('.')[1]} {v:g}", None, {k: v}) for k, v in MISMATCH]
     rows = []
