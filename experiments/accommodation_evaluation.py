@@ -139,6 +139,9 @@ def main() -> int:
     parser.add_argument("--no-mismatch", action="store_true", help="skip the mismatch runs")
     parser.add_argument("--joint", choices=("knee", "hip"), default="knee",
                         help="the faults on the knee (the catalogue's) or moved to the hip")
+    parser.add_argument("--paper", action="store_true",
+                        help="the paper's scenario as it is (configs/paper_tables.toml), "
+                             "bc2, composite and diagnose_accommodate")
     parser.add_argument("--table", type=Path, help="print the table of this JSON (no runs)")
     args = parser.parse_args()
     if args.table:
@@ -148,6 +151,9 @@ def main() -> int:
         print(markdown(rows))
         return 0
     robot = load_robot(ROOT / "robots" / "hyq_leg.urdf")
+    if args.paper:
+        print(paper(robot))
+        return 0
     todo: list[tuple[str, dict[str, Any] | None, dict[str, Any]]] = [("healthy", None, {})]
     todo += [(label(f), f, {}) for f in cases(args.joint)[: args.limit or None]]
     if not args.no_mismatch:
@@ -164,6 +170,25 @@ def main() -> int:
             args.out.write_text(json.dumps(rows, indent=1, default=_plain))
     print(markdown(rows))
     return 0
+
+
+def paper(robot) -> str:
+    """RMSE per joint (hip / knee) [deg] in the paper run's windows, and the first alarms."""
+    config = load_config(SCENARIO, {"diagnosis.diagnoser": "residual_bank"})
+    lines = ["| controller | healthy-window RMSE [deg] | faulty-window RMSE [deg] | "
+             "the loop's residual_bank alarms (first four) |", "|---|---|---|---|"]
+    for name in ("bc2", "composite", CONTROLLERS[1]):
+        trace = run_closed_loop(build_scenario(config, robot), name).trace
+        t, e = trace.error_time, np.degrees(trace.error)
+        rms = []
+        for key in ("healthy_window", "faulty_window"):
+            lo, hi = config["metrics"][key]
+            m = (t >= lo) & (t < hi)
+            rms.append([float(x) for x in np.sqrt(np.mean(e[m] ** 2, axis=0))])
+        alarms = [f"{a.time:.1f} s {a.fault_type} {a.location}".strip()
+                  for a in decode_alarms(robot, trace.alarm)[:4]]
+        lines.append(f"| {name} | {_f(rms[0])} | {_f(rms[1])} | {'; '.join(alarms)} |")
+    return "\n".join(lines)
 
 
 def _plain(x: Any) -> Any:
