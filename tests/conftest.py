@@ -154,3 +154,17 @@ def quiet_disturbances():
 def paper_config_path() -> Path:
     """configs/paper_tables.toml."""
     return REPO_DIR / "configs" / "paper_tables.toml"
+
+
+@pytest.fixture(scope="session")
+def paper_context(paper_config_path: Path):
+    """What a controller of configs/paper_tables.toml is made from (`ControllerContext`)."""
+    from hydftc.controllers import ControllerContext
+    from hydftc.plant import compile_plant
+    from hydftc.simulation import build_scenario
+    from hydftc.simulation.config import load_config
+
+    config = load_config(paper_config_path)
+    scenario = build_scenario(config)
+    return ControllerContext(scenario.robot, compile_plant(scenario.model), scenario.reference,
+                             config["simulation"]["controller_period"], config["controller"])

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from hydftc.controllers import ControllerContext, check_controller, registry
+from hydftc.controllers import check_controller, registry
 from hydftc.controllers.accommodation import (
     FADE_TIME,
     HOLD,
@@ -27,17 +27,13 @@ from hydftc.diagnosers.alarms import (
     location_code,
     type_code,
 )
-from hydftc.plant import compile_plant
 from hydftc.simulation import build_scenario
 from hydftc.simulation.config import load_config
 
 
 @pytest.fixture(scope="module")
-def context(paper_config_path):
-    config = load_config(paper_config_path)
-    sc = build_scenario(config)
-    return ControllerContext(sc.robot, compile_plant(sc.model), sc.reference,
-                             config["simulation"]["controller_period"], config["controller"])
+def context(paper_context):
+    return paper_context
 
 
 def set_alarm(controller, kind, place, magnitude, mode="", faded_in=True):

@@ -25,9 +25,6 @@ from hydftc.controllers.builtin import (
     proposed,
 )
 from hydftc.core.errors import ConfigError
-from hydftc.plant import compile_plant
-from hydftc.simulation import build_scenario
-from hydftc.simulation.config import load_config
 
 
 def settings_context(robot, **settings):
@@ -36,11 +33,8 @@ def settings_context(robot, **settings):
 
 
 @pytest.fixture(scope="module")
-def context(paper_config_path):
-    config = load_config(paper_config_path)
-    sc = build_scenario(config)
-    return ControllerContext(sc.robot, compile_plant(sc.model), sc.reference,
-                             config["simulation"]["controller_period"], config["controller"])
+def context(paper_context):
+    return paper_context
 
 
 def test_per_valve_broadcasts_one_value_and_keeps_one_per_valve(planar3_each):

@@ -6,7 +6,6 @@ import pytest
 from hydftc.controllers import (
     ConformanceError,
     Controller,
-    ControllerContext,
     ControllerRegistry,
     Estimates,
     check_controller,
@@ -14,17 +13,11 @@ from hydftc.controllers import (
 )
 from hydftc.controllers.builtin import bc2
 from hydftc.core.errors import HydftcError
-from hydftc.plant import compile_plant
-from hydftc.simulation import build_scenario
-from hydftc.simulation.config import load_config
 
 
 @pytest.fixture(scope="module")
-def context(paper_config_path):
-    config = load_config(paper_config_path)
-    sc = build_scenario(config)
-    return ControllerContext(sc.robot, compile_plant(sc.model), sc.reference,
-                             config["simulation"]["controller_period"], config["controller"])
+def context(paper_context):
+    return paper_context
 
 
 @pytest.mark.parametrize("name", registry.names())
