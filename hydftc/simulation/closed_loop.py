@@ -215,8 +215,8 @@ def diagnose(truth: Truth, diagnoser: tuple, buf: Buffers, t: float, switch: np.
     """Saturate the law's u (as applied) and run the diagnoser's step on the sample at t [s].
 
     The diagnoser sees what the law saw (q, P1, P2, the supply sensors), the saturated u and
-    the law's detector flags `switch` (n_v,); it writes its current alarm into `buf.alarm`
-    (`close_sample`'s saturation then leaves u as it is).
+    the law's detector flags `switch` (n_v,); it writes its current alarm into `buf.alarm`.
+    Every loop calls it before `close_sample`, which records and applies u as saturated here.
     """
     saturate(truth.plant, buf.u)
     diagnoser_step(diagnoser, t, buf.q, buf.p1, buf.p2, buf.u, buf.ps, switch, buf.alarm)
@@ -227,14 +227,13 @@ def close_sample(
     truth: Truth, settings: LoopSettings, trace: Trace, buf: Buffers, k: int, t: float,
     x: np.ndarray, x4_hat: np.ndarray, x5_hat: np.ndarray, c_hat: np.ndarray, s: np.ndarray,
 ) -> tuple[int, int]:
-    """Steps 2-5 after the law wrote buf.u: saturate, record, advance the plant, check.
+    """Steps 3-5 after `diagnose` saturated buf.u: record, advance the plant, check.
 
     One compiled call per sample, so the Python loop unboxes the truth once, not four times.
 
     Returns:
         (status, index) of `check_state`.
     """
-    saturate(truth.plant, buf.u)
     bookkeeping(truth, settings, trace, buf, k, t, x, x4_hat, x5_hat, c_hat, s)
     integrate_sample(truth.plant, truth.plant_work, settings.integration, t, x, buf.u)
     return check_state(truth.plant, truth.plant_work, x)
